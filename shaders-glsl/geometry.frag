@@ -1,0 +1,34 @@
+#version 450
+// Pass 1 (thesis 5.8): decodes the compressed random 3D texture (5.4) and
+// writes the two G-buffers of Table 5.1.
+
+layout(set = 0, binding = 1) uniform sampler2D rndTexture;
+
+layout(location = 0) in vec4 texCoord;
+layout(location = 1) in vec2 direction;
+
+// gl_FragData[0]: grey (rgb), linear depth (w).
+layout(location = 0) out vec4 fragData0;
+// gl_FragData[1]: screen-space direction (xy), window depth (z).
+layout(location = 1) out vec4 fragData1;
+
+void main(void)
+{
+    //Obtenemos el valor de la textura
+    vec4 texel = texture(rndTexture, texCoord.xz);
+    vec4 color = vec4(1.0);
+    //Si es una columna de pixels grises
+    if(texel.r < 0.999){
+        //Calculamos si el pixel corresponde
+        //a un punto gris
+        float rest = (texCoord.y/texel.b);
+        rest = rest - floor(rest);
+        float porcFull = texel.g/texel.b;
+        if(rest < porcFull)
+            color = vec4(texel.r, texel.r
+                , texel.r, 1.0);
+    }
+    fragData0 = vec4(color.rgb, texCoord.w);
+    fragData1 = vec4(direction
+        , gl_FragCoord.z, 0.0);
+}

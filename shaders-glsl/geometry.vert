@@ -1,0 +1,41 @@
+#version 450
+// Pass 1 (thesis 5.8, "Direcciones Paso 1 + Texturado"): vertex shader.
+// gl_Vertex is vertexPosition, gl_MultiTexCoord0 the segment direction;
+// the fixed-function matrices come from the Camera uniform buffer.
+
+layout(set = 0, binding = 0) uniform Camera {
+    mat4 modelView;
+    mat4 modelViewProjection;
+    vec4 aabbMin;
+    vec4 aabbMax;
+    float zNear;
+    float zFar;
+};
+
+layout(location = 0) in vec3 vertexPosition;
+layout(location = 1) in vec3 vertexDirection;
+
+layout(location = 0) out vec4 texCoord;
+layout(location = 1) out vec2 direction;
+
+void main(void)
+{
+    //Calculamos la profundidad lineal.
+    vec4 auxVertex = modelView * vec4(vertexPosition, 1.0);
+    texCoord.w = (-auxVertex.z - zNear)
+        /(zFar - zNear);
+    //Calculamos la coordenada de textura.
+    texCoord.xyz = (vertexPosition - aabbMin.xyz)
+        /(aabbMax.xyz - aabbMin.xyz);
+    //Calculamos la direccion.
+    vec4 position1 = modelViewProjection *
+        vec4(vertexPosition, 1.0);
+    vec4 position2 = modelViewProjection *
+        vec4(vertexPosition + vertexDirection, 1.0);
+    gl_Position = position1;
+    position1 /= position1.w;
+    position2 /= position2.w;
+    // A segment pointing at the camera has no screen direction: keep it zero, not NaN.
+    vec2 screenDirection = position2.xy - position1.xy;
+    direction = dot(screenDirection, screenDirection) > 0.0 ? normalize(screenDirection) : vec2(0.0);
+}

@@ -1,0 +1,101 @@
+#version 450
+// Pass 2 (thesis 5.8, "Direcciones Paso 2 + Silueta + SSAO"): mean
+// direction, silhouette and ambient occlusion over the (2k+1)^2
+// neighbourhood; output as in Table 5.2.
+// Errata fixed: the parentheses of the x coordinate (as in 5.5.1); the SSAO
+// terms use the ssao* parameters and the linear depth (.w); the declared
+// kernelSize and depthThreshold; outlineDepthThreshold's spelling.
+
+layout(set = 0, binding = 0) uniform sampler2D depthTex;      // G-buffer 0
+layout(set = 0, binding = 1) uniform sampler2D directionTex;  // G-buffer 1
+
+layout(push_constant) uniform Params {
+    float screenWidth;
+    float screenHeight;
+    int kernelSize;
+    float depthThreshold;
+    int outlineSize;
+    float outlineDepthThreshold;
+    float ssaoDepthThreshold;
+    float ssaoMinDepthDistance;
+    float ssaoMaxDepthDistance;
+};
+
+layout(location = 0) out vec4 fragColor;
+
+void main(void)
+{
+    //Obtenemos los valores del pixel.
+    vec2 coord = vec2(gl_FragCoord.x/screenWidth
+                    ,gl_FragCoord.y/screenHeight);
+    vec4 currentDirection = texture(directionTex
+                                    ,coord);
+    vec4 currentDepth = texture(depthTex, coord);
+
+    vec2 auxDirection = currentDirection.xy;
+    float outlineDepth = 1.0;
+
+    float ao = 0.0;
+    int numSum = (kernelSize*2)+1;
+    numSum = (numSum*numSum)-1;
+
+    //Iteramos sobre los pixels vecinos.
+    for(int i = -kernelSize; i <= kernelSize; i++)
+    {
+        for(int j = -kernelSize; j <= kernelSize; j++)
+        {
+            //Obtenemos los valores del pixel vecino.
+            vec2 auxCoord = vec2((gl_FragCoord.x+
+                float(i))/screenWidth,(gl_FragCoord.y+
+                float(j))/screenHeight);
+            vec4 auxDepth = texture(depthTex, auxCoord);
+            vec4 direction2 = texture(directionTex
+                ,auxCoord);
+
+            //Calculamos la direccion media.
+            if(abs(currentDepth.w - auxDepth.w)
+                <depthThreshold)
+                auxDirection += direction2.xy;
+
+            //Calculamos la silueta.
+            if(length(vec2(i,j))<=float(outlineSize))
+                if((currentDepth.w - auxDepth.w)
+                    >outlineDepthThreshold)
+                    outlineDepth = min(outlineDepth
+                        ,direction2.z);
+
+            //Calculamos el factor de oclusion.
+            if(i != 0 || j != 0)
+            {
+                float diff = max(currentDepth.w-
+                    auxDepth.w,0.0);
+                diff = diff - ssaoDepthThreshold;
+                if(diff >= 0.0){
+                    if(diff <= ssaoMinDepthDistance)
+                        ao += (ssaoMinDepthDistance - diff)
+                            /ssaoMinDepthDistance;
+                    else{
+                        diff -= ssaoMinDepthDistance;
+                        ao += 1.0-((ssaoMaxDepthDistance -
+                            min(diff,ssaoMaxDepthDistance))
+                            /ssaoMaxDepthDistance);
+                    }
+                }else
+                    ao += 1.0;
+            }
+        }
+    }
+
+    // Opposite directions can cancel: keep zero, not NaN.
+    auxDirection = dot(auxDirection, auxDirection) > 0.0 ? normalize(auxDirection) : vec2(0.0);
+
+    ao = ao/ float(numSum);
+    ao = pow(ao,3.0);
+
+    if(outlineDepth <1.0)
+        fragColor = vec4(auxDirection
+            ,-outlineDepth,ao);
+    else
+        fragColor = vec4(auxDirection
+            ,currentDirection.z,ao);
+}

@@ -1,0 +1,63 @@
+#version 450
+// Pass 3 (thesis 5.8, "Barrido"): drags the darkest grey along the mean
+// direction, blends it with the level's colour (eq. 5.1), draws outlines
+// in the level's colour and writes depth so that levels composite.
+
+layout(set = 0, binding = 0) uniform sampler2D colorTex;      // G-buffer 0
+layout(set = 0, binding = 1) uniform sampler2D directionTex;  // pass 2 output
+
+layout(push_constant) uniform Params {
+    float screenWidth;
+    float screenHeight;
+    int kernelSize;
+    float depthThreshold;
+    int ssaoEnabled;
+    vec4 uncertainColor;
+};
+
+layout(location = 0) out vec4 fragColor;
+
+void main(void)
+{
+    //Obtenemos los valores del pixel.
+    vec2 coord = vec2(gl_FragCoord.x/screenWidth
+        ,gl_FragCoord.y/screenHeight);
+    vec4 currentTexel = texture(colorTex,coord);
+    vec4 currentDir = texture(directionTex,coord);
+
+    // Background that is not outline keeps what earlier levels drew.
+    if(currentDir.z >= 0.0 && currentTexel.w >= 1.0)
+        discard;
+
+    vec4 color = vec4(currentTexel.rgb,1.0);
+
+    //Recorremos los pixels en la direccion calculada
+    //en el paso anterior.
+    for(int i = -kernelSize; i <= kernelSize; i++)
+    {
+        float auxI = float(i);
+        vec2 auxCoord = vec2((gl_FragCoord.x+(currentDir.x
+            *auxI))/screenWidth,(gl_FragCoord.y+
+            (currentDir.y*auxI))/screenHeight);
+        vec4 auxColor = texture(colorTex,auxCoord);
+
+        if((abs(currentTexel.w - auxColor.w)
+            <depthThreshold) && auxColor.r <color.r)
+            color = vec4(auxColor.r,
+                auxColor.r,auxColor.r,1.0);
+    }
+
+    //Calculamos el color final.
+    if(color.r <1.0)
+        color = color*0.5+0.5*vec4(uncertainColor.rgb,1.0);
+    if(currentDir.z <0.0){
+        fragColor = vec4(uncertainColor.rgb,1.0);
+        gl_FragDepth = -currentDir.z;
+    }else{
+        if(ssaoEnabled == 1)
+            fragColor = vec4(color.rgb*currentDir.w, 1.0);
+        else
+            fragColor = color;
+        gl_FragDepth = currentDir.z;
+    }
+}

@@ -1,0 +1,101 @@
+//! An orbit camera about the model's centre, and the uniform block the
+//! geometry pass reads.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec3, Vec4};
+
+/// The `Camera` uniform block of geometry.vert (std140).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct CameraUniform {
+    pub model_view: [[f32; 4]; 4],
+    pub model_view_projection: [[f32; 4]; 4],
+    pub aabb_min: [f32; 4],
+    pub aabb_max: [f32; 4],
+    pub z_near: f32,
+    pub z_far: f32,
+    pub _pad: [f32; 2],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Degrees about the superior (+z) axis; 0 looks from the right (+x).
+    pub azimuth: f32,
+    /// Degrees above the axial plane.
+    pub elevation: f32,
+    /// 1 frames the bounding sphere; 2 is twice as close.
+    pub zoom: f32,
+    /// Vertical field of view in degrees.
+    pub fov_y: f32,
+    pub aabb_min: Vec3,
+    pub aabb_max: Vec3,
+}
+
+impl Camera {
+    /// A camera that frames the bounding box from the given direction.
+    pub fn framing(
+        aabb_min: Vec3,
+        aabb_max: Vec3,
+        azimuth: f32,
+        elevation: f32,
+        zoom: f32,
+    ) -> Self {
+        // A flat model would give a zero extent and infinite texture coordinates.
+        let pad = Vec3::splat(1e-3).max((aabb_max - aabb_min) * 1e-3);
+        Camera {
+            azimuth,
+            elevation,
+            zoom,
+            fov_y: 30.0,
+            aabb_min: aabb_min - pad,
+            aabb_max: aabb_max + pad,
+        }
+    }
+
+    pub fn center(&self) -> Vec3 {
+        (self.aabb_min + self.aabb_max) * 0.5
+    }
+
+    pub fn radius(&self) -> f32 {
+        (self.aabb_max - self.aabb_min).length() * 0.5
+    }
+
+    pub fn eye(&self) -> Vec3 {
+        let (az, el) = (
+            self.azimuth.to_radians(),
+            self.elevation.clamp(-89.0, 89.0).to_radians(),
+        );
+        let toward = Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+        let distance = self.radius() / (self.fov_y.to_radians() * 0.5).sin() / self.zoom.max(1e-3);
+        self.center() + toward * distance
+    }
+
+    pub fn uniform(&self, aspect: f32) -> CameraUniform {
+        let radius = self.radius();
+        let distance = self.eye().distance(self.center());
+        let z_near = (distance - radius).max(radius * 0.01);
+        let z_far = distance + radius;
+        let view = glam::camera::rh::view::look_at_mat4(self.eye(), self.center(), Vec3::Z);
+        let fov = self.fov_y.to_radians();
+        // Keep the whole sphere in view whichever side of the image is shorter.
+        let fov = if aspect < 1.0 {
+            2.0 * ((fov * 0.5).tan() / aspect).atan()
+        } else {
+            fov
+        };
+        let proj = glam::camera::rh::proj::vulkan::perspective(fov, aspect, z_near, z_far);
+        CameraUniform {
+            model_view: view.to_cols_array_2d(),
+            model_view_projection: (proj * view).to_cols_array_2d(),
+            aabb_min: Vec4::from((self.aabb_min, 0.0)).to_array(),
+            aabb_max: Vec4::from((self.aabb_max, 0.0)).to_array(),
+            z_near,
+            z_far,
+            _pad: [0.0; 2],
+        }
+    }
+
+    pub fn view_projection(&self, aspect: f32) -> Mat4 {
+        Mat4::from_cols_array_2d(&self.uniform(aspect).model_view_projection)
+    }
+}

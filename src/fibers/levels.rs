@@ -1,0 +1,145 @@
+//! Uncertainty levels: intervals of the uncertainty range, each with its
+//! own colour and grey range. Level 0 holds the least uncertain fibers.
+
+use crate::error::{Error, Result};
+
+pub const MAX_LEVELS: usize = 4;
+
+/// Colours after the thesis's figures, least uncertain level first:
+/// 2 levels orange and blue (blue = more uncertain), 3 levels green, red, blue.
+pub fn default_colors(levels: usize) -> Vec<[f32; 3]> {
+    const BLUE: [f32; 3] = [0.16, 0.36, 0.85];
+    const ORANGE: [f32; 3] = [0.95, 0.55, 0.10];
+    const GREEN: [f32; 3] = [0.15, 0.65, 0.25];
+    const RED: [f32; 3] = [0.85, 0.15, 0.15];
+    const PURPLE: [f32; 3] = [0.55, 0.25, 0.75];
+    match levels {
+        1 => vec![BLUE],
+        2 => vec![ORANGE, BLUE],
+        3 => vec![GREEN, RED, BLUE],
+        _ => vec![GREEN, ORANGE, RED, BLUE, PURPLE][..levels.min(5)].to_vec(),
+    }
+}
+
+/// Each level's range of greys for its random texture (Fig. 5.6): the more
+/// uncertain, the darker and so the more prominent its strokes.
+pub fn grey_range(level: usize, levels: usize) -> (f32, f32) {
+    let t = if levels > 1 {
+        level as f32 / (levels - 1) as f32
+    } else {
+        1.0
+    };
+    let hi = 0.75 - 0.35 * t;
+    (hi - 0.35, hi)
+}
+
+/// Thresholds `t` split values into levels: a value `v` is in level
+/// `#{t_i <= v}`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Levels {
+    pub thresholds: Vec<f32>,
+}
+
+impl Levels {
+    pub fn count(&self) -> usize {
+        self.thresholds.len() + 1
+    }
+
+    pub fn level_of(&self, v: f32) -> usize {
+        self.thresholds.iter().filter(|&&t| t <= v).count()
+    }
+
+    pub fn sizes(&self, values: &[f32]) -> Vec<usize> {
+        let mut sizes = vec![0; self.count()];
+        for &v in values {
+            sizes[self.level_of(v)] += 1;
+        }
+        sizes
+    }
+
+    /// User thresholds: strictly increasing, at most `MAX_LEVELS - 1`.
+    pub fn from_thresholds(thresholds: Vec<f32>) -> Result<Self> {
+        if thresholds.len() >= MAX_LEVELS {
+            return Err(Error::Usage(format!(
+                "{} thresholds make {} levels, but at most {MAX_LEVELS} are supported",
+                thresholds.len(),
+                thresholds.len() + 1
+            )));
+        }
+        if thresholds.iter().any(|t| !t.is_finite()) || thresholds.windows(2).any(|w| w[0] >= w[1])
+        {
+            return Err(Error::Usage(
+                "the thresholds must be finite and strictly increasing".into(),
+            ));
+        }
+        Ok(Levels { thresholds })
+    }
+
+    /// Thresholds at the quantiles of `values`, moved to the nearest value
+    /// boundary so that no level is empty even when values repeat.
+    pub fn quantiles(values: &[f32], levels: usize) -> Result<Self> {
+        if !(1..=MAX_LEVELS).contains(&levels) {
+            return Err(Error::Usage(format!(
+                "the number of levels must be 1 to {MAX_LEVELS}, not {levels}"
+            )));
+        }
+        let mut sorted = values.to_vec();
+        sorted.sort_by(f32::total_cmp);
+        // Positions where a new distinct value starts: candidate cuts.
+        let cuts: Vec<usize> = (1..sorted.len())
+            .filter(|&i| sorted[i] > sorted[i - 1])
+            .collect();
+        if cuts.len() + 1 < levels {
+            return Err(Error::Usage(format!(
+                "the uncertainty has only {} distinct values, too few for {levels} levels",
+                cuts.len() + 1
+            )));
+        }
+        let mut thresholds = Vec::with_capacity(levels - 1);
+        let mut next = 0; // first cut still free
+        for k in 1..levels {
+            let target = k * sorted.len() / levels;
+            let remaining = levels - 1 - k; // cuts the later thresholds still need
+            let last = cuts.len() - 1 - remaining;
+            let best = (next..=last)
+                .min_by_key(|&c| cuts[c].abs_diff(target))
+                .expect("enough cuts remain");
+            thresholds.push(sorted[cuts[best]]);
+            next = best + 1;
+        }
+        Ok(Levels { thresholds })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_split_evenly_and_never_leave_a_level_empty() {
+        let values: Vec<f32> = (0..100).map(|i| i as f32).collect();
+        let l = Levels::quantiles(&values, 4).unwrap();
+        assert_eq!(l.sizes(&values), vec![25, 25, 25, 25]);
+        // Many repeats of the smallest value: the first cut must still leave level 0 non-empty.
+        let mut skewed = vec![0.0; 90];
+        skewed.extend((1..=10).map(|i| i as f32));
+        let l = Levels::quantiles(&skewed, 3).unwrap();
+        assert!(
+            l.sizes(&skewed).iter().all(|&n| n > 0),
+            "{:?}",
+            l.sizes(&skewed)
+        );
+        assert!(Levels::quantiles(&[1.0, 1.0, 2.0], 3).is_err());
+    }
+
+    #[test]
+    fn thresholds_must_increase() {
+        assert!(Levels::from_thresholds(vec![0.5, 0.2]).is_err());
+        assert_eq!(
+            Levels::from_thresholds(vec![0.2, 0.5])
+                .unwrap()
+                .level_of(0.3),
+            1
+        );
+    }
+}

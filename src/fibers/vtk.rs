@@ -1,0 +1,231 @@
+//! Legacy VTK polydata (POINTS + LINES), ASCII or BINARY, through vtkio.
+
+use std::path::Path;
+
+use glam::Vec3;
+use vtkio::model::{Attribute, DataSet, ElementType, IOBuffer, Piece, VertexNumbers};
+
+use super::{Fibers, Scalar};
+use crate::error::{Error, Result};
+
+/// Counts in a header that exceed the file's size cannot be honest: reject
+/// them before the parser sizes anything by them.
+fn check_declared_counts(path: &Path, bytes: &[u8]) -> Result<()> {
+    const KEYWORDS: [&str; 8] = [
+        "POINTS",
+        "LINES",
+        "VERTICES",
+        "POLYGONS",
+        "TRIANGLE_STRIPS",
+        "POINT_DATA",
+        "CELL_DATA",
+        "OFFSETS",
+    ];
+    for (at, line) in bytes.split(|&b| b == b'\n').scan(0usize, |at, l| {
+        let start = *at;
+        *at += l.len() + 1;
+        Some((start, l))
+    }) {
+        let Ok(text) = std::str::from_utf8(line) else {
+            continue;
+        };
+        let mut words = text.split_ascii_whitespace();
+        let Some(key) = words.next() else { continue };
+        if !KEYWORDS.contains(&key) {
+            continue;
+        }
+        for count in words.filter_map(|w| w.parse::<u64>().ok()) {
+            if count > bytes.len() as u64 {
+                return Err(Error::format(
+                    path,
+                    format!(
+                        "{key} at byte {at} declares {count} items but the file has only {} bytes",
+                        bytes.len()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn to_f32(buf: &IOBuffer) -> Option<Vec<f32>> {
+    match buf {
+        IOBuffer::F32(v) => Some(v.clone()),
+        other => other
+            .cast_into::<f64>()
+            .map(|v| v.into_iter().map(|x| x as f32).collect()),
+    }
+}
+
+/// Each cell's point indices as (start, end) into the connectivity list.
+fn cells(lines: VertexNumbers) -> Option<(Vec<u64>, Vec<(usize, usize)>)> {
+    match lines {
+        VertexNumbers::Legacy {
+            num_cells,
+            vertices,
+        } => {
+            let mut ranges = Vec::with_capacity(num_cells as usize);
+            let mut i = 0usize;
+            for _ in 0..num_cells {
+                let n = *vertices.get(i)? as usize;
+                let end = i.checked_add(1 + n).filter(|&e| e <= vertices.len())?;
+                ranges.push((i + 1, end));
+                i = end;
+            }
+            (i == vertices.len()).then_some(())?;
+            Some((vertices.into_iter().map(u64::from).collect(), ranges))
+        }
+        VertexNumbers::XML {
+            connectivity,
+            offsets,
+        } => {
+            // Version 5 files store a leading 0; XML files do not.
+            let mut start = 0u64;
+            let ends = if offsets.first() == Some(&0) {
+                &offsets[1..]
+            } else {
+                &offsets[..]
+            };
+            let mut ranges = Vec::with_capacity(ends.len());
+            for &end in ends {
+                if end < start || end > connectivity.len() as u64 {
+                    return None;
+                }
+                ranges.push((start as usize, end as usize));
+                start = end;
+            }
+            Some((connectivity, ranges))
+        }
+    }
+}
+
+fn scalars(attributes: Vec<Attribute>) -> Vec<Scalar> {
+    let mut out = Vec::new();
+    for a in attributes {
+        match a {
+            Attribute::DataArray(d) => {
+                if matches!(
+                    d.elem,
+                    ElementType::Scalars { num_comp: 1, .. } | ElementType::Generic(1)
+                ) {
+                    if let Some(values) = to_f32(&d.data) {
+                        out.push(Scalar {
+                            name: d.name,
+                            values,
+                        });
+                    }
+                }
+            }
+            Attribute::Field { data_array, .. } => {
+                for f in data_array.into_iter().filter(|f| f.elem == 1) {
+                    if let Some(values) = to_f32(&f.data) {
+                        out.push(Scalar {
+                            name: f.name,
+                            values,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
+    check_declared_counts(path, bytes)?;
+    let vtk = vtkio::Vtk::parse_legacy_be(bytes)
+        .map_err(|e| Error::format(path, format!("the VTK parser rejected it ({e})")))?;
+    let piece = match vtk.data {
+        DataSet::PolyData { mut pieces, .. } if pieces.len() == 1 => match pieces.pop() {
+            Some(Piece::Inline(p)) => *p,
+            _ => {
+                return Err(Error::format(
+                    path,
+                    "its polydata refers to pieces in other files",
+                ))
+            }
+        },
+        DataSet::PolyData { .. } => {
+            return Err(Error::format(path, "its polydata has no single piece"))
+        }
+        _ => return Err(Error::format(path, "it is not VTK POLYDATA")),
+    };
+    let coords =
+        to_f32(&piece.points).ok_or_else(|| Error::format(path, "its POINTS are not numbers"))?;
+    if coords.len() % 3 != 0 {
+        return Err(Error::format(path, "its POINTS do not come in triples"));
+    }
+    let file_points: Vec<Vec3> = coords.chunks_exact(3).map(Vec3::from_slice).collect();
+    let Some(lines) = piece.lines else {
+        return Err(Error::format(path, "it has no LINES"));
+    };
+    let (connectivity, ranges) = cells(lines)
+        .ok_or_else(|| Error::format(path, "its LINES cell sizes do not match its index list"))?;
+    let cell_values_before_lines = piece.verts.as_ref().map_or(0, |v| v.num_cells());
+
+    let point_scalars = scalars(piece.data.point);
+    let cell_scalars = scalars(piece.data.cell);
+    let mut fibers = Fibers {
+        offsets: vec![0],
+        ..Default::default()
+    };
+    for s in &point_scalars {
+        if s.values.len() != file_points.len() {
+            return Err(Error::format(
+                path,
+                format!(
+                    "POINT_DATA {:?} has {} values for {} points",
+                    s.name,
+                    s.values.len(),
+                    file_points.len()
+                ),
+            ));
+        }
+    }
+    let mut picked: Vec<Scalar> = point_scalars
+        .iter()
+        .map(|s| Scalar {
+            name: s.name.clone(),
+            values: Vec::new(),
+        })
+        .collect();
+    for &(start, end) in &ranges {
+        for &index in &connectivity[start..end] {
+            let Some(&p) = file_points.get(index as usize) else {
+                return Err(Error::format(
+                    path,
+                    format!(
+                        "a line refers to point {index} but there are only {} points",
+                        file_points.len()
+                    ),
+                ));
+            };
+            fibers.points.push(p);
+            for (dst, src) in picked.iter_mut().zip(&point_scalars) {
+                dst.values.push(src.values[index as usize]);
+            }
+        }
+        fibers.offsets.push(fibers.points.len());
+    }
+    fibers.point_scalars = picked;
+    for s in cell_scalars {
+        let range = cell_values_before_lines..cell_values_before_lines + ranges.len();
+        let Some(values) = s.values.get(range) else {
+            return Err(Error::format(
+                path,
+                format!(
+                    "CELL_DATA {:?} has {} values for {} lines",
+                    s.name,
+                    s.values.len(),
+                    ranges.len()
+                ),
+            ));
+        };
+        fibers.fiber_scalars.push(Scalar {
+            name: s.name,
+            values: values.to_vec(),
+        });
+    }
+    Ok(fibers)
+}

@@ -1,0 +1,516 @@
+//! What one frame records: per enabled level, the geometry, neighbourhood
+//! and sweep passes, with a timestamp after each. The same recording serves
+//! the headless renderer here and a window later.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use crate::camera::{Camera, CameraUniform};
+use crate::error::{Result, VkContext};
+use crate::gpu::memory::texel_size;
+use crate::gpu::pipeline::{self, DescriptorPool, Sampler};
+use crate::gpu::{Buffer, Gpu, Image, PassTime, Timestamps};
+use crate::passes::geometry::{GeometryPass, Mesh};
+use crate::passes::neighbourhood::{NeighbourhoodParams, NeighbourhoodPass};
+use crate::passes::sweep::{SweepParams, SweepPass};
+use crate::passes::{DEPTH_FORMAT, FINAL_FORMAT, GBUFFER_FORMAT};
+use crate::scene::Scene;
+use crate::texture::{self, TextureParams, TEXTURE_SIZE};
+
+pub const FRAMES_IN_FLIGHT: usize = 2;
+
+/// Everything a frame's passes read besides the geometry; the defaults
+/// make pictures like the thesis's figures on a brain-sized model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Half the neighbourhood: 2 for 5x5, 3 for 7x7.
+    pub kernel_size: i32,
+    /// Linear-depth difference under which neighbours count as the same fiber.
+    pub depth_threshold: f32,
+    /// Radius in pixels within which a nearer neighbour makes an outline.
+    pub outline_size: i32,
+    /// Linear-depth difference that makes an outline.
+    pub outline_depth_threshold: f32,
+    pub ssao: bool,
+    pub ssao_depth_threshold: f32,
+    pub ssao_min_depth_distance: f32,
+    pub ssao_max_depth_distance: f32,
+    pub background: [f32; 3],
+    /// Per level: its colour, and whether it is drawn.
+    pub colors: Vec<[f32; 3]>,
+    pub enabled: Vec<bool>,
+}
+
+impl Settings {
+    pub fn new(levels: usize) -> Self {
+        Settings {
+            kernel_size: 3,
+            depth_threshold: 0.01,
+            outline_size: 1,
+            outline_depth_threshold: 0.01,
+            ssao: true,
+            ssao_depth_threshold: 0.0005,
+            ssao_min_depth_distance: 0.01,
+            ssao_max_depth_distance: 0.05,
+            background: [1.0, 1.0, 1.0],
+            colors: crate::fibers::levels::default_colors(levels),
+            enabled: vec![true; levels],
+        }
+    }
+}
+
+/// What the GPU and the clock say about one frame.
+#[derive(Clone, Debug, Default)]
+pub struct FrameReport {
+    /// One span per pass per enabled level, in order; empty where the
+    /// device has no timestamps.
+    pub passes: Vec<PassTime>,
+    /// From the frame's first to its last timestamp.
+    pub gpu_ms: Option<f64>,
+    /// From submit until the fence signalled.
+    pub wall_ms: f64,
+    pub triangles: usize,
+}
+
+struct Level {
+    mesh: Mesh,
+    _texture: Image,
+    set: vk::DescriptorSet,
+}
+
+/// The images a frame renders into, at one size.
+pub struct Targets {
+    gpu: Arc<Gpu>,
+    pub extent: vk::Extent2D,
+    /// G-buffer 0: grey (rgb), linear depth (w).
+    pub gbuffer0: Image,
+    /// G-buffer 1: screen direction (xy), window depth (z).
+    pub gbuffer1: Image,
+    pub gbuffer_depth: Image,
+    /// Pass 2's output: mean direction (xy), depth or -outline depth (z), AO (w).
+    pub neighbourhood: Image,
+    /// The final image and its depth.
+    pub color: Image,
+    pub color_depth: Image,
+    framebuffers: [vk::Framebuffer; 3],
+    _pool: DescriptorPool,
+    neighbourhood_set: vk::DescriptorSet,
+    sweep_set: vk::DescriptorSet,
+}
+
+impl Targets {
+    fn new(
+        gpu: &Arc<Gpu>,
+        passes: &Passes,
+        sampler: &Sampler,
+        extent: vk::Extent2D,
+    ) -> Result<Self> {
+        use vk::ImageUsageFlags as U;
+        let sampled = U::COLOR_ATTACHMENT | U::SAMPLED | U::TRANSFER_SRC;
+        let gbuffer0 = Image::new(gpu, "gbuffer0", GBUFFER_FORMAT, extent, sampled)?;
+        let gbuffer1 = Image::new(gpu, "gbuffer1", GBUFFER_FORMAT, extent, sampled)?;
+        let gbuffer_depth = Image::new(
+            gpu,
+            "gbuffer depth",
+            DEPTH_FORMAT,
+            extent,
+            U::DEPTH_STENCIL_ATTACHMENT,
+        )?;
+        let neighbourhood = Image::new(gpu, "neighbourhood", GBUFFER_FORMAT, extent, sampled)?;
+        let color = Image::new(gpu, "final colour", FINAL_FORMAT, extent, sampled)?;
+        let color_depth = Image::new(
+            gpu,
+            "final depth",
+            DEPTH_FORMAT,
+            extent,
+            U::DEPTH_STENCIL_ATTACHMENT,
+        )?;
+        let framebuffer = |pass: vk::RenderPass, views: &[vk::ImageView]| {
+            let info = vk::FramebufferCreateInfo::default()
+                .render_pass(pass)
+                .attachments(views)
+                .width(extent.width)
+                .height(extent.height)
+                .layers(1);
+            unsafe { gpu.device.create_framebuffer(&info, None) }.vk("vkCreateFramebuffer")
+        };
+        let framebuffers = [
+            framebuffer(
+                passes.geometry.objects.render_pass,
+                &[gbuffer0.view, gbuffer1.view, gbuffer_depth.view],
+            )?,
+            framebuffer(
+                passes.neighbourhood.objects.render_pass,
+                &[neighbourhood.view],
+            )?,
+            framebuffer(
+                passes.sweep.objects.render_pass,
+                &[color.view, color_depth.view],
+            )?,
+        ];
+        let pool = DescriptorPool::new(gpu, 2, &[(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 4)])?;
+        let neighbourhood_set = pool.allocate(passes.neighbourhood.objects.set_layout)?;
+        let sweep_set = pool.allocate(passes.sweep.objects.set_layout)?;
+        let s = sampler.sampler;
+        pipeline::write_images(
+            gpu,
+            neighbourhood_set,
+            &[(0, gbuffer0.view, s), (1, gbuffer1.view, s)],
+        );
+        pipeline::write_images(
+            gpu,
+            sweep_set,
+            &[(0, gbuffer0.view, s), (1, neighbourhood.view, s)],
+        );
+        Ok(Targets {
+            gpu: gpu.clone(),
+            extent,
+            gbuffer0,
+            gbuffer1,
+            gbuffer_depth,
+            neighbourhood,
+            color,
+            color_depth,
+            framebuffers,
+            _pool: pool,
+            neighbourhood_set,
+            sweep_set,
+        })
+    }
+
+    /// The final image as RGBA8, top row first.
+    pub fn read_color(&self) -> Result<Vec<u8>> {
+        self.color
+            .read_back(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+    }
+
+    /// An RGBA32F target (a G-buffer or pass 2's output) as floats.
+    pub fn read_f32(image: &Image) -> Result<Vec<[f32; 4]>> {
+        debug_assert_eq!(texel_size(image.format), 16);
+        let bytes = image.read_back(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
+    }
+}
+
+impl Drop for Targets {
+    fn drop(&mut self) {
+        for fb in self.framebuffers {
+            unsafe { self.gpu.device.destroy_framebuffer(fb, None) };
+        }
+    }
+}
+
+struct Passes {
+    geometry: GeometryPass,
+    neighbourhood: NeighbourhoodPass,
+    sweep: SweepPass,
+}
+
+struct FrameSlot {
+    cmd: vk::CommandBuffer,
+    fence: vk::Fence,
+    timestamps: Timestamps,
+}
+
+pub struct Renderer {
+    pub gpu: Arc<Gpu>,
+    passes: Passes,
+    gbuffer_sampler: Sampler,
+    texture_sampler: Sampler,
+    camera: Buffer,
+    camera_stride: u64,
+    levels: Vec<Level>,
+    level_pool: Option<DescriptorPool>,
+    targets: Option<Targets>,
+    frames: Vec<FrameSlot>,
+    frame: usize,
+}
+
+impl Renderer {
+    pub fn new(gpu: &Arc<Gpu>) -> Result<Self> {
+        let passes = Passes {
+            geometry: GeometryPass::new(gpu)?,
+            neighbourhood: NeighbourhoodPass::new(gpu)?,
+            sweep: SweepPass::new(gpu)?,
+        };
+        let align = unsafe { gpu.instance.get_physical_device_properties(gpu.physical) }
+            .limits
+            .min_uniform_buffer_offset_alignment
+            .max(1);
+        let camera_stride = (std::mem::size_of::<CameraUniform>() as u64).div_ceil(align) * align;
+        let camera = Buffer::new(
+            gpu,
+            "camera",
+            camera_stride * FRAMES_IN_FLIGHT as u64,
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+            MemoryLocation::CpuToGpu,
+        )?;
+        let mut frames = Vec::new();
+        for _ in 0..FRAMES_IN_FLIGHT {
+            let fence_info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
+            frames.push(FrameSlot {
+                cmd: gpu.allocate_command_buffer()?,
+                fence: unsafe { gpu.device.create_fence(&fence_info, None) }.vk("vkCreateFence")?,
+                // 3 passes x 4 levels, plus the start.
+                timestamps: Timestamps::new(gpu, 16)?,
+            });
+        }
+        Ok(Renderer {
+            gpu: gpu.clone(),
+            passes,
+            gbuffer_sampler: Sampler::nearest(gpu, vk::SamplerAddressMode::CLAMP_TO_EDGE)?,
+            texture_sampler: Sampler::nearest(gpu, vk::SamplerAddressMode::REPEAT)?,
+            camera,
+            camera_stride,
+            levels: Vec::new(),
+            level_pool: None,
+            targets: None,
+            frames,
+            frame: 0,
+        })
+    }
+
+    /// Uploads the scene's level meshes and a random texture per level
+    /// (from `seed`), replacing what was there.
+    pub fn set_scene(
+        &mut self,
+        scene: &Scene,
+        textures: &[TextureParams],
+        seed: u64,
+    ) -> Result<()> {
+        self.gpu.wait_idle();
+        self.levels.clear();
+        let n = scene.meshes.len() as u32;
+        let pool = DescriptorPool::new(
+            &self.gpu,
+            n,
+            &[
+                (vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, n),
+                (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, n),
+            ],
+        )?;
+        for (i, mesh) in scene.meshes.iter().enumerate() {
+            use vk::BufferUsageFlags as B;
+            let vertices = Buffer::with_data(
+                &self.gpu,
+                "tube vertices",
+                bytemuck::cast_slice(&mesh.vertices),
+                B::VERTEX_BUFFER,
+            )?;
+            let indices = Buffer::with_data(
+                &self.gpu,
+                "tube indices",
+                bytemuck::cast_slice(&mesh.indices),
+                B::INDEX_BUFFER,
+            )?;
+            let texels = texture::random_texture(&textures[i], seed.wrapping_add(i as u64));
+            let extent = vk::Extent2D {
+                width: TEXTURE_SIZE,
+                height: TEXTURE_SIZE,
+            };
+            let tex = Image::with_data(
+                &self.gpu,
+                "random texture",
+                GBUFFER_FORMAT,
+                extent,
+                bytemuck::cast_slice(&texels),
+            )?;
+            let set = pool.allocate(self.passes.geometry.objects.set_layout)?;
+            let buffer_info = [vk::DescriptorBufferInfo {
+                buffer: self.camera.buffer,
+                offset: 0,
+                range: std::mem::size_of::<CameraUniform>() as u64,
+            }];
+            let write = [vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(0)
+                .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC)
+                .buffer_info(&buffer_info)];
+            unsafe { self.gpu.device.update_descriptor_sets(&write, &[]) };
+            pipeline::write_images(
+                &self.gpu,
+                set,
+                &[(1, tex.view, self.texture_sampler.sampler)],
+            );
+            self.levels.push(Level {
+                mesh: Mesh {
+                    vertices,
+                    indices,
+                    index_count: mesh.indices.len() as u32,
+                },
+                _texture: tex,
+                set,
+            });
+        }
+        self.level_pool = Some(pool);
+        Ok(())
+    }
+
+    /// (Re)creates the render targets at `width` x `height`.
+    pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
+        self.gpu.wait_idle();
+        self.targets = None;
+        let extent = vk::Extent2D { width, height };
+        self.targets = Some(Targets::new(
+            &self.gpu,
+            &self.passes,
+            &self.gbuffer_sampler,
+            extent,
+        )?);
+        Ok(())
+    }
+
+    pub fn targets(&self) -> &Targets {
+        self.targets.as_ref().expect("resize() before rendering")
+    }
+
+    /// Records one frame into `cmd`: per enabled level, the three passes.
+    fn record(&mut self, slot: usize, camera: &Camera, settings: &Settings) -> usize {
+        let gpu = &self.gpu;
+        let targets = self.targets.as_ref().expect("resize() before rendering");
+        let extent = targets.extent;
+        let uniform = camera.uniform(extent.width as f32 / extent.height as f32);
+        let offset = slot as u64 * self.camera_stride;
+        self.camera
+            .write(offset as usize, bytemuck::bytes_of(&uniform));
+
+        let frame = &mut self.frames[slot];
+        let cmd = frame.cmd;
+        frame.timestamps.begin(cmd);
+        let (w, h) = (extent.width as f32, extent.height as f32);
+        let neighbourhood = NeighbourhoodParams {
+            screen_width: w,
+            screen_height: h,
+            kernel_size: settings.kernel_size,
+            depth_threshold: settings.depth_threshold,
+            outline_size: settings.outline_size,
+            outline_depth_threshold: settings.outline_depth_threshold,
+            ssao_depth_threshold: settings.ssao_depth_threshold,
+            ssao_min_depth_distance: settings.ssao_min_depth_distance,
+            ssao_max_depth_distance: settings.ssao_max_depth_distance,
+        };
+        let [gfb, nfb, sfb] = targets.framebuffers;
+        let mut first = true;
+        let mut triangles = 0;
+        for (i, level) in self.levels.iter().enumerate() {
+            if !settings.enabled.get(i).copied().unwrap_or(false) {
+                continue;
+            }
+            let name = |pass: &str| format!("level{}/{pass}", i + 1);
+            self.passes.geometry.record(
+                gpu,
+                cmd,
+                gfb,
+                extent,
+                level.set,
+                offset as u32,
+                &level.mesh,
+            );
+            frame.timestamps.mark(cmd, name("geometry"));
+            self.passes.neighbourhood.record(
+                gpu,
+                cmd,
+                nfb,
+                extent,
+                targets.neighbourhood_set,
+                &neighbourhood,
+            );
+            frame.timestamps.mark(cmd, name("neighbourhood"));
+            let [r, g, b] = settings.colors[i];
+            let sweep = SweepParams {
+                screen_width: w,
+                screen_height: h,
+                kernel_size: settings.kernel_size,
+                depth_threshold: settings.depth_threshold,
+                ssao_enabled: settings.ssao as i32,
+                _pad: [0.0; 3],
+                uncertain_color: [r, g, b, 1.0],
+            };
+            let clear = first.then_some(settings.background);
+            self.passes.sweep.record(
+                gpu,
+                cmd,
+                sfb,
+                extent,
+                targets.sweep_set,
+                Some(&sweep),
+                clear,
+            );
+            frame.timestamps.mark(cmd, name("sweep"));
+            first = false;
+            triangles += level.mesh.index_count as usize / 3;
+        }
+        if first {
+            self.passes.sweep.record(
+                gpu,
+                cmd,
+                sfb,
+                extent,
+                targets.sweep_set,
+                None,
+                Some(settings.background),
+            );
+        }
+        triangles
+    }
+
+    /// Renders one frame offscreen and waits for it.
+    pub fn render(&mut self, camera: &Camera, settings: &Settings) -> Result<FrameReport> {
+        let slot = self.frame % FRAMES_IN_FLIGHT;
+        self.frame += 1;
+        let (cmd, fence) = (self.frames[slot].cmd, self.frames[slot].fence);
+        let device = &self.gpu.device;
+        unsafe {
+            device
+                .wait_for_fences(&[fence], true, u64::MAX)
+                .vk("vkWaitForFences")?;
+            device.reset_fences(&[fence]).vk("vkResetFences")?;
+            device
+                .reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
+                .vk("vkResetCommandBuffer")?;
+            device
+                .begin_command_buffer(
+                    cmd,
+                    &vk::CommandBufferBeginInfo::default()
+                        .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+                )
+                .vk("vkBeginCommandBuffer")?;
+        }
+        let triangles = self.record(slot, camera, settings);
+        let device = &self.gpu.device;
+        let start = Instant::now();
+        unsafe {
+            device.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
+            let cmds = [cmd];
+            let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
+            device
+                .queue_submit(self.gpu.queue, &submit, fence)
+                .vk("vkQueueSubmit")?;
+            device
+                .wait_for_fences(&[fence], true, u64::MAX)
+                .vk("vkWaitForFences")?;
+        }
+        let wall_ms = start.elapsed().as_secs_f64() * 1e3;
+        let passes = self.frames[slot].timestamps.read()?;
+        let gpu_ms = (!passes.is_empty()).then(|| passes.iter().map(|p| p.ms).sum());
+        Ok(FrameReport {
+            passes,
+            gpu_ms,
+            wall_ms,
+            triangles,
+        })
+    }
+}
+
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        self.gpu.wait_idle();
+        for f in &self.frames {
+            unsafe { self.gpu.device.destroy_fence(f.fence, None) };
+            self.gpu.free_command_buffer(f.cmd);
+        }
+    }
+}

@@ -1,0 +1,15 @@
+//! fiberpencil: DTI fiber tracts drawn in the illustrative pencil style of
+//! Hermosilla's thesis ("Visualización Ilustrativa de Fibras Cerebrales",
+//! 2011), showing each fiber's uncertainty level, on raw Vulkan.
+
+pub mod camera;
+pub mod error;
+pub mod fibers;
+pub mod frame;
+pub mod gpu;
+pub mod image;
+pub mod passes;
+pub mod scene;
+pub mod texture;
+
+pub use error::{Error, Result};

@@ -1,0 +1,346 @@
+//! The command line: `render`, `info`.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+
+use fiberpencil::camera::Camera;
+use fiberpencil::fibers::{self, levels, uncertainty, Fibers};
+use fiberpencil::frame::{Renderer, Settings};
+use fiberpencil::gpu::{Gpu, GpuOptions};
+use fiberpencil::scene::{Scene, SceneOptions};
+use fiberpencil::texture::TextureParams;
+use fiberpencil::{Error, Result};
+
+#[derive(Parser)]
+#[command(
+    name = "fiberpencil",
+    version,
+    about = "Pencil-style illustrative rendering of DTI fiber tracts with uncertainty levels, on Vulkan"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render one frame offscreen to a PNG and print its per-pass GPU times.
+    Render(RenderArgs),
+    /// Print what a fiber file holds and the uncertainty it gives.
+    Info {
+        /// A legacy VTK (.vtk) or TrackVis (.trk, .trk.gz) file; none: the embedded scene.
+        file: Option<PathBuf>,
+        #[arg(long)]
+        scalar: Option<String>,
+    },
+}
+
+#[derive(Args)]
+struct SceneArgs {
+    /// A legacy VTK (.vtk) or TrackVis (.trk, .trk.gz) file; none: the embedded scene.
+    file: Option<PathBuf>,
+    /// Scalar that gives each fiber's uncertainty (per fiber, or per point averaged along the fiber).
+    #[arg(long)]
+    scalar: Option<String>,
+    /// Number of uncertainty levels, 1 to 4.
+    #[arg(long, default_value_t = 2)]
+    levels: usize,
+    /// Thresholds between levels, increasing (overrides the quantile defaults and --levels).
+    #[arg(long, value_delimiter = ',')]
+    thresholds: Option<Vec<f32>>,
+    /// Tube radius in millimetres.
+    #[arg(long, default_value_t = 0.35)]
+    radius: f32,
+    /// Seed of the random textures.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+#[derive(Args)]
+struct StyleArgs {
+    /// Neighbourhood for mean direction, outline and SSAO: 5 (5x5) or 7 (7x7).
+    #[arg(long, default_value_t = 7, value_parser = parse_kernel)]
+    kernel: u32,
+    /// Turn screen-space ambient occlusion off.
+    #[arg(long)]
+    no_ssao: bool,
+    /// Do not draw level I (1-based); repeatable.
+    #[arg(long = "disable-level", value_name = "I")]
+    disable_level: Vec<usize>,
+    /// Linear-depth difference within which neighbours count as the same surface.
+    #[arg(long, default_value_t = 0.01)]
+    depth_threshold: f32,
+    /// Outline radius in pixels (at most the kernel's half size).
+    #[arg(long, default_value_t = 1)]
+    outline_size: i32,
+    /// Linear-depth difference that makes an outline.
+    #[arg(long, default_value_t = 0.01)]
+    outline_depth_threshold: f32,
+    /// SSAO: depth difference below which a neighbour does not occlude.
+    #[arg(long, default_value_t = 0.0005)]
+    ssao_depth_threshold: f32,
+    /// SSAO: depth difference of the strongest occlusion.
+    #[arg(long, default_value_t = 0.01)]
+    ssao_min_distance: f32,
+    /// SSAO: depth range over which occlusion fades out again.
+    #[arg(long, default_value_t = 0.05)]
+    ssao_max_distance: f32,
+    /// Background colour as R,G,B in 0..1.
+    #[arg(long, value_delimiter = ',', default_value = "1,1,1")]
+    background: Vec<f32>,
+    /// Level colours as R,G,B in 0..1, one --color per level, least uncertain first.
+    #[arg(long = "color", value_name = "R,G,B")]
+    colors: Vec<String>,
+}
+
+#[derive(Args)]
+struct CameraArgs {
+    /// Degrees about the superior axis; 0 looks from the right.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    azimuth: f32,
+    /// Degrees above the axial plane.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    elevation: f32,
+    /// 1 frames the whole model; 2 is twice as close.
+    #[arg(long, default_value_t = 1.0)]
+    zoom: f32,
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    style: StyleArgs,
+    #[command(flatten)]
+    camera: CameraArgs,
+    /// Output PNG.
+    #[arg(short, long, default_value = "fiberpencil.png")]
+    output: PathBuf,
+    /// Replace the output file if it exists.
+    #[arg(long)]
+    overwrite: bool,
+    /// Image size as WIDTHxHEIGHT.
+    #[arg(long, default_value = "1380x900", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Turn on the Vulkan validation layer (also FIBERPENCIL_VALIDATION=1).
+    #[arg(long)]
+    validation: bool,
+}
+
+fn parse_kernel(s: &str) -> std::result::Result<u32, String> {
+    match s {
+        "5" | "5x5" => Ok(5),
+        "7" | "7x7" => Ok(7),
+        _ => Err(format!("{s:?}: the kernel is 5 (5x5) or 7 (7x7)")),
+    }
+}
+
+fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
+    let bad = || format!("{s:?} is not a size like 1380x900");
+    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+    let (w, h) = (
+        w.parse::<u32>().map_err(|_| bad())?,
+        h.parse::<u32>().map_err(|_| bad())?,
+    );
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!("{s:?}: width and height must be 1 to 16384"));
+    }
+    Ok((w, h))
+}
+
+fn load(file: Option<&Path>) -> Result<(Fibers, String)> {
+    match file {
+        Some(path) => Ok((fibers::load(path)?, path.display().to_string())),
+        None => Ok((
+            fibers::load_default_scene()?,
+            format!("{} (embedded)", fibers::DEFAULT_SCENE_NAME),
+        )),
+    }
+}
+
+fn rgb(values: &[f32], what: &str) -> Result<[f32; 3]> {
+    match values {
+        [r, g, b] if values.iter().all(|v| (0.0..=1.0).contains(v)) => Ok([*r, *g, *b]),
+        _ => Err(Error::Usage(format!(
+            "{what} must be three numbers in 0..1 like 1,0.5,0"
+        ))),
+    }
+}
+
+impl SceneArgs {
+    fn build(&self) -> Result<(Scene, String)> {
+        if !(self.radius > 0.0 && self.radius.is_finite()) {
+            return Err(Error::Usage(
+                "--radius must be a positive number of millimetres".into(),
+            ));
+        }
+        let (fibers, name) = load(self.file.as_deref())?;
+        let options = SceneOptions {
+            scalar: self.scalar.clone(),
+            levels: self.levels,
+            thresholds: self.thresholds.clone(),
+            radius: self.radius,
+        };
+        Ok((Scene::new(fibers, &options)?, name))
+    }
+}
+
+impl StyleArgs {
+    fn settings(&self, levels: usize) -> Result<Settings> {
+        let mut s = Settings::new(levels);
+        s.kernel_size = (self.kernel / 2) as i32;
+        s.ssao = !self.no_ssao;
+        s.depth_threshold = self.depth_threshold;
+        s.outline_size = self.outline_size;
+        if !(0..=s.kernel_size).contains(&self.outline_size) {
+            return Err(Error::Usage(format!(
+                "--outline-size must be 0 to {} for a {}x{} kernel",
+                s.kernel_size, self.kernel, self.kernel
+            )));
+        }
+        s.outline_depth_threshold = self.outline_depth_threshold;
+        s.ssao_depth_threshold = self.ssao_depth_threshold;
+        s.ssao_min_depth_distance = self.ssao_min_distance;
+        s.ssao_max_depth_distance = self.ssao_max_distance;
+        if s.ssao_min_depth_distance <= 0.0 || s.ssao_max_depth_distance <= 0.0 {
+            return Err(Error::Usage(
+                "--ssao-min-distance and --ssao-max-distance must be positive".into(),
+            ));
+        }
+        s.background = rgb(&self.background, "--background")?;
+        if !self.colors.is_empty() {
+            if self.colors.len() != levels {
+                return Err(Error::Usage(format!(
+                    "{} --color given for {levels} levels",
+                    self.colors.len()
+                )));
+            }
+            for (i, c) in self.colors.iter().enumerate() {
+                let values: Vec<f32> = c
+                    .split(',')
+                    .map(|v| v.trim().parse().unwrap_or(f32::NAN))
+                    .collect();
+                s.colors[i] = rgb(&values, "--color")?;
+            }
+        }
+        for &i in &self.disable_level {
+            if !(1..=levels).contains(&i) {
+                return Err(Error::Usage(format!(
+                    "--disable-level {i}: the levels are 1 to {levels}"
+                )));
+            }
+            s.enabled[i - 1] = false;
+        }
+        Ok(s)
+    }
+}
+
+fn textures(levels: usize) -> Vec<TextureParams> {
+    (0..levels)
+        .map(|i| TextureParams::for_grey(levels::grey_range(i, levels)))
+        .collect()
+}
+
+fn render(args: &RenderArgs) -> Result<()> {
+    if args.output.exists() && !args.overwrite {
+        return Err(Error::Usage(format!(
+            "{} already exists: pass --overwrite to replace it, or -o another path",
+            args.output.display()
+        )));
+    }
+    let (scene, name) = args.scene.build()?;
+    let settings = args.style.settings(scene.levels.count())?;
+    let mut options = GpuOptions::from_env();
+    options.validation |= args.validation;
+    let gpu = Gpu::new(&options)?;
+    let mut renderer = Renderer::new(&gpu)?;
+    renderer.set_scene(&scene, &textures(scene.levels.count()), args.scene.seed)?;
+    let (w, h) = args.size;
+    renderer.resize(w, h)?;
+    let c = &args.camera;
+    let camera = Camera::framing(scene.aabb.0, scene.aabb.1, c.azimuth, c.elevation, c.zoom);
+    let report = renderer.render(&camera, &settings)?;
+    let pixels = renderer.targets().read_color()?;
+    fiberpencil::image::write_png(&args.output, w, h, &pixels)?;
+
+    println!(
+        "{name}: {} fibers, {} triangles drawn, {} levels",
+        scene.fibers.len(),
+        report.triangles,
+        scene.levels.count()
+    );
+    println!(
+        "device: {} ({} {})",
+        gpu.info.name, gpu.info.driver_name, gpu.info.driver_info
+    );
+    match report.gpu_ms {
+        Some(total) => {
+            for p in &report.passes {
+                println!("  {:<24} {:>9.3} ms", p.name, p.ms);
+            }
+            println!("  {:<24} {:>9.3} ms", "frame (GPU)", total);
+        }
+        None => println!("  this device has no timestamps on its graphics queue: wall time only"),
+    }
+    println!(
+        "  {:<24} {:>9.3} ms",
+        "frame (submit to fence)", report.wall_ms
+    );
+    println!("wrote {}", args.output.display());
+    let messages = gpu.validation_messages();
+    if !messages.is_empty() {
+        return Err(Error::Usage(format!(
+            "the validation layer reported {} messages (printed above)",
+            messages.len()
+        )));
+    }
+    Ok(())
+}
+
+fn info(file: Option<&Path>, scalar: Option<&str>) -> Result<()> {
+    let (fibers, name) = load(file)?;
+    let (lo, hi) = fibers.bounds();
+    println!("{name}");
+    println!("  fibers: {}", fibers.len());
+    println!("  points: {}", fibers.points.len());
+    println!(
+        "  bounding box: ({:.1}, {:.1}, {:.1}) to ({:.1}, {:.1}, {:.1}) mm",
+        lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+    );
+    let range = |v: &[f32]| {
+        let lo = v.iter().copied().fold(f32::INFINITY, f32::min);
+        let hi = v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        format!("{lo} to {hi}")
+    };
+    if fibers.fiber_scalars.is_empty() && fibers.point_scalars.is_empty() {
+        println!("  scalars: none");
+    }
+    for s in &fibers.fiber_scalars {
+        println!("  per-fiber scalar {:?}: {}", s.name, range(&s.values));
+    }
+    for s in &fibers.point_scalars {
+        println!("  per-point scalar {:?}: {}", s.name, range(&s.values));
+    }
+    let (values, source) = uncertainty::uncertainty(&fibers, scalar)?;
+    println!("  uncertainty: {source}");
+    print!("{}", uncertainty::histogram(&values, 12));
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Render(args) => render(args),
+        Command::Info { file, scalar } => info(file.as_deref(), scalar.as_deref()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("fiberpencil: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,129 @@
+//! Pass 1: the level's tubes into the two G-buffers plus depth.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::{spirv, DEPTH_FORMAT, GBUFFER_FORMAT};
+use crate::error::Result;
+use crate::fibers::tubes::Vertex;
+use crate::gpu::pipeline::{self, Attachment, PassObjects, PipelineDesc};
+use crate::gpu::{Buffer, Gpu};
+
+/// What pass 1 clears to: white with linear depth 1 (far), no direction,
+/// window depth 1, so that background next to a fiber becomes outline.
+pub const CLEAR: [vk::ClearValue; 3] = [
+    vk::ClearValue {
+        color: vk::ClearColorValue {
+            float32: [1.0, 1.0, 1.0, 1.0],
+        },
+    },
+    vk::ClearValue {
+        color: vk::ClearColorValue {
+            float32: [0.0, 0.0, 1.0, 0.0],
+        },
+    },
+    vk::ClearValue {
+        depth_stencil: vk::ClearDepthStencilValue {
+            depth: 1.0,
+            stencil: 0,
+        },
+    },
+];
+
+/// A level's tubes on the GPU.
+pub struct Mesh {
+    pub vertices: Buffer,
+    pub indices: Buffer,
+    pub index_count: u32,
+}
+
+pub struct GeometryPass {
+    pub objects: PassObjects,
+}
+
+impl GeometryPass {
+    pub fn new(gpu: &Arc<Gpu>) -> Result<Self> {
+        let target = Attachment::cleared_for_sampling(GBUFFER_FORMAT);
+        let depth = Attachment {
+            format: DEPTH_FORMAT,
+            load: vk::AttachmentLoadOp::CLEAR,
+            initial: vk::ImageLayout::UNDEFINED,
+            final_layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+        };
+        let render_pass = pipeline::render_pass(gpu, &[target, target], Some(depth))?;
+        let set_layout = pipeline::set_layout(
+            gpu,
+            &[
+                vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
+                vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            ],
+        )?;
+        let layout = pipeline::pipeline_layout(gpu, set_layout, 0)?;
+        let pipeline = pipeline::graphics_pipeline(
+            gpu,
+            &PipelineDesc {
+                vertex: spirv!("geometry.vert"),
+                fragment: spirv!("geometry.frag"),
+                layout,
+                render_pass,
+                color_targets: 2,
+                vertex_attributes: &[(0, 0), (1, 12)],
+                vertex_stride: std::mem::size_of::<Vertex>() as u32,
+                depth: true,
+            },
+        )?;
+        Ok(GeometryPass {
+            objects: PassObjects::new(gpu, render_pass, set_layout, layout, pipeline),
+        })
+    }
+
+    pub fn record(
+        &self,
+        gpu: &Gpu,
+        cmd: vk::CommandBuffer,
+        framebuffer: vk::Framebuffer,
+        extent: vk::Extent2D,
+        set: vk::DescriptorSet,
+        camera_offset: u32,
+        mesh: &Mesh,
+    ) {
+        let o = &self.objects;
+        let begin = vk::RenderPassBeginInfo::default()
+            .render_pass(o.render_pass)
+            .framebuffer(framebuffer)
+            .render_area(vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent,
+            })
+            .clear_values(&CLEAR);
+        unsafe {
+            gpu.device
+                .cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
+            gpu.device
+                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
+            pipeline::set_viewport(gpu, cmd, extent);
+            gpu.device.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                o.layout,
+                0,
+                &[set],
+                &[camera_offset],
+            );
+            if mesh.index_count > 0 {
+                gpu.device
+                    .cmd_bind_vertex_buffers(cmd, 0, &[mesh.vertices.buffer], &[0]);
+                gpu.device.cmd_bind_index_buffer(
+                    cmd,
+                    mesh.indices.buffer,
+                    0,
+                    vk::IndexType::UINT32,
+                );
+                gpu.device
+                    .cmd_draw_indexed(cmd, mesh.index_count, 1, 0, 0, 0);
+            }
+            gpu.device.cmd_end_render_pass(cmd);
+        }
+    }
+}

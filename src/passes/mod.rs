@@ -1,0 +1,19 @@
+//! The three passes of thesis 5.8, one file each.
+
+pub mod geometry;
+pub mod neighbourhood;
+pub mod sweep;
+
+use ash::vk;
+
+/// Both G-buffers and the neighbourhood pass's output (Tables 5.1 and 5.2).
+pub const GBUFFER_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+pub const FINAL_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+
+macro_rules! spirv {
+    ($name:literal) => {
+        include_bytes!(concat!(env!("OUT_DIR"), "/", $name, ".spv"))
+    };
+}
+pub(crate) use spirv;
