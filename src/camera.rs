@@ -23,7 +23,7 @@ pub struct Camera {
     pub azimuth: f32,
     /// Degrees above the axial plane.
     pub elevation: f32,
-    /// 1 frames the bounding sphere; 2 is twice as close.
+    /// 1 fits the bounding box in the view; 2 is twice as close.
     pub zoom: f32,
     /// Vertical field of view in degrees.
     pub fov_y: f32,
@@ -60,30 +60,56 @@ impl Camera {
         (self.aabb_max - self.aabb_min).length() * 0.5
     }
 
-    pub fn eye(&self) -> Vec3 {
+    /// Unit vector from the centre toward the eye.
+    pub fn toward_eye(&self) -> Vec3 {
         let (az, el) = (
             self.azimuth.to_radians(),
             self.elevation.clamp(-89.0, 89.0).to_radians(),
         );
-        let toward = Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
-        let distance = self.radius() / (self.fov_y.to_radians() * 0.5).sin() / self.zoom.max(1e-3);
-        self.center() + toward * distance
+        Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin())
+    }
+
+    /// Distance from the centre at which the bounding box just fits the
+    /// view at zoom 1, divided by the zoom.
+    pub fn distance(&self, aspect: f32) -> f32 {
+        let back = self.toward_eye();
+        let right = Vec3::Z.cross(back).normalize();
+        let up = back.cross(right);
+        let tan_y = (self.fov_y.to_radians() * 0.5).tan();
+        let tan_x = tan_y * aspect;
+        let half = (self.aabb_max - self.aabb_min) * 0.5;
+        let mut fit = 0.0f32;
+        for corner in 0..8 {
+            let sign = Vec3::new(
+                if corner & 1 == 0 { -1.0 } else { 1.0 },
+                if corner & 2 == 0 { -1.0 } else { 1.0 },
+                if corner & 4 == 0 { -1.0 } else { 1.0 },
+            );
+            let c = half * sign;
+            let z = c.dot(back);
+            fit = fit
+                .max(z + c.dot(right).abs() / tan_x)
+                .max(z + c.dot(up).abs() / tan_y);
+        }
+        fit / self.zoom.max(1e-3)
+    }
+
+    pub fn eye(&self, aspect: f32) -> Vec3 {
+        self.center() + self.toward_eye() * self.distance(aspect)
     }
 
     pub fn uniform(&self, aspect: f32) -> CameraUniform {
         let radius = self.radius();
-        let distance = self.eye().distance(self.center());
+        let distance = self.distance(aspect);
         let z_near = (distance - radius).max(radius * 0.01);
         let z_far = distance + radius;
-        let view = glam::camera::rh::view::look_at_mat4(self.eye(), self.center(), Vec3::Z);
-        let fov = self.fov_y.to_radians();
-        // Keep the whole sphere in view whichever side of the image is shorter.
-        let fov = if aspect < 1.0 {
-            2.0 * ((fov * 0.5).tan() / aspect).atan()
-        } else {
-            fov
-        };
-        let proj = glam::camera::rh::proj::vulkan::perspective(fov, aspect, z_near, z_far);
+        let view = glam::camera::rh::view::look_at_mat4(self.eye(aspect), self.center(), Vec3::Z);
+        let proj = glam::camera::rh::proj::vulkan::perspective(
+            self.fov_y.to_radians(),
+            aspect,
+            z_near,
+            z_far,
+        );
         CameraUniform {
             model_view: view.to_cols_array_2d(),
             model_view_projection: (proj * view).to_cols_array_2d(),

@@ -62,6 +62,37 @@ impl Settings {
     }
 }
 
+impl Settings {
+    /// Pass 2's push constants for a target of `extent`.
+    pub fn neighbourhood_params(&self, extent: vk::Extent2D) -> NeighbourhoodParams {
+        NeighbourhoodParams {
+            screen_width: extent.width as f32,
+            screen_height: extent.height as f32,
+            kernel_size: self.kernel_size,
+            depth_threshold: self.depth_threshold,
+            outline_size: self.outline_size,
+            outline_depth_threshold: self.outline_depth_threshold,
+            ssao_depth_threshold: self.ssao_depth_threshold,
+            ssao_min_depth_distance: self.ssao_min_depth_distance,
+            ssao_max_depth_distance: self.ssao_max_depth_distance,
+        }
+    }
+
+    /// Pass 3's push constants for `level` on a target of `extent`.
+    pub fn sweep_params(&self, extent: vk::Extent2D, level: usize) -> SweepParams {
+        let [r, g, b] = self.colors[level];
+        SweepParams {
+            screen_width: extent.width as f32,
+            screen_height: extent.height as f32,
+            kernel_size: self.kernel_size,
+            depth_threshold: self.depth_threshold,
+            ssao_enabled: self.ssao as i32,
+            _pad: [0.0; 3],
+            uncertain_color: [r, g, b, 1.0],
+        }
+    }
+}
+
 /// What the GPU and the clock say about one frame.
 #[derive(Clone, Debug, Default)]
 pub struct FrameReport {
@@ -380,18 +411,7 @@ impl Renderer {
         let frame = &mut self.frames[slot];
         let cmd = frame.cmd;
         frame.timestamps.begin(cmd);
-        let (w, h) = (extent.width as f32, extent.height as f32);
-        let neighbourhood = NeighbourhoodParams {
-            screen_width: w,
-            screen_height: h,
-            kernel_size: settings.kernel_size,
-            depth_threshold: settings.depth_threshold,
-            outline_size: settings.outline_size,
-            outline_depth_threshold: settings.outline_depth_threshold,
-            ssao_depth_threshold: settings.ssao_depth_threshold,
-            ssao_min_depth_distance: settings.ssao_min_depth_distance,
-            ssao_max_depth_distance: settings.ssao_max_depth_distance,
-        };
+        let neighbourhood = settings.neighbourhood_params(extent);
         let [gfb, nfb, sfb] = targets.framebuffers;
         let mut first = true;
         let mut triangles = 0;
@@ -419,16 +439,7 @@ impl Renderer {
                 &neighbourhood,
             );
             frame.timestamps.mark(cmd, name("neighbourhood"));
-            let [r, g, b] = settings.colors[i];
-            let sweep = SweepParams {
-                screen_width: w,
-                screen_height: h,
-                kernel_size: settings.kernel_size,
-                depth_threshold: settings.depth_threshold,
-                ssao_enabled: settings.ssao as i32,
-                _pad: [0.0; 3],
-                uncertain_color: [r, g, b, 1.0],
-            };
+            let sweep = settings.sweep_params(extent, i);
             let clear = first.then_some(settings.background);
             self.passes.sweep.record(
                 gpu,

@@ -96,13 +96,16 @@ pub fn render_pass(
         | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
         | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS
         | vk::PipelineStageFlags::FRAGMENT_SHADER;
-    let outside = graphics | vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER;
-    let graphics_writes = vk::AccessFlags::COLOR_ATTACHMENT_WRITE | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE;
+    let outside =
+        graphics | vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER;
+    let graphics_writes =
+        vk::AccessFlags::COLOR_ATTACHMENT_WRITE | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE;
     let graphics_all = graphics_writes
         | vk::AccessFlags::COLOR_ATTACHMENT_READ
         | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ
         | vk::AccessFlags::SHADER_READ;
-    let outside_writes = graphics_writes | vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE;
+    let outside_writes =
+        graphics_writes | vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE;
     let outside_all = graphics_all | outside_writes | vk::AccessFlags::TRANSFER_READ;
     let incoming = vk::SubpassDependency::default()
         .src_subpass(vk::SUBPASS_EXTERNAL)

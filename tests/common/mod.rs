@@ -1,0 +1,206 @@
+//! Shared by the integration tests: a validated GPU, rendering helpers and
+//! small VTK writers.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use fiberpencil::camera::Camera;
+use fiberpencil::fibers::{self, levels, Fibers};
+use fiberpencil::frame::{FrameReport, Renderer, Settings};
+use fiberpencil::gpu::{Gpu, GpuOptions};
+use fiberpencil::scene::{Scene, SceneOptions};
+use fiberpencil::texture::TextureParams;
+
+pub mod reference;
+
+pub fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data")
+        .join(name)
+}
+
+pub fn ukf() -> Fibers {
+    fibers::load(&data("ukf_seeds_tc.vtk")).unwrap()
+}
+
+/// A GPU with the validation layer on; `finish` asserts it stayed silent.
+pub fn gpu() -> Arc<Gpu> {
+    Gpu::new(&GpuOptions {
+        validation: true,
+        device: None,
+    })
+    .expect("a Vulkan device with the validation layer")
+}
+
+pub fn assert_no_validation_messages(gpu: &Gpu) {
+    let messages = gpu.validation_messages();
+    assert!(
+        messages.is_empty(),
+        "validation layer messages:\n{}",
+        messages.join("\n")
+    );
+}
+
+pub fn textures(levels: usize) -> Vec<TextureParams> {
+    (0..levels)
+        .map(|i| TextureParams::for_grey(levels::grey_range(i, levels)))
+        .collect()
+}
+
+pub fn scene(fibers: Fibers, levels: usize) -> Scene {
+    Scene::new(
+        fibers,
+        &SceneOptions {
+            levels,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+/// Thicker tubes, for small test images where the default's are under a pixel.
+pub fn thick_scene(fibers: Fibers, levels: usize) -> Scene {
+    Scene::new(
+        fibers,
+        &SceneOptions {
+            levels,
+            radius: 1.2,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+/// A renderer holding `scene` at `w` x `h`.
+pub fn renderer(gpu: &Arc<Gpu>, scene: &Scene, w: u32, h: u32, seed: u64) -> Renderer {
+    let mut r = Renderer::new(gpu).unwrap();
+    r.set_scene(scene, &textures(scene.levels.count()), seed)
+        .unwrap();
+    r.resize(w, h).unwrap();
+    r
+}
+
+pub fn camera(scene: &Scene) -> Camera {
+    Camera::framing(scene.aabb.0, scene.aabb.1, 30.0, 20.0, 1.0)
+}
+
+/// Renders one frame and returns its RGBA8 pixels and report.
+pub fn draw(r: &mut Renderer, camera: &Camera, settings: &Settings) -> (Vec<u8>, FrameReport) {
+    let report = r.render(camera, settings).unwrap();
+    (r.targets().read_color().unwrap(), report)
+}
+
+pub fn mean_luminance(rgba: &[u8]) -> f64 {
+    let sum: u64 = rgba
+        .chunks_exact(4)
+        .map(|p| p[0] as u64 + p[1] as u64 + p[2] as u64)
+        .sum();
+    sum as f64 / (rgba.len() / 4 * 3) as f64 / 255.0
+}
+
+pub fn to_u8(c: [f32; 3]) -> [u8; 3] {
+    c.map(|v| (v * 255.0).round() as u8)
+}
+
+/// Pixels within `tol` (of 255) of `color` in every channel.
+pub fn count_color(rgba: &[u8], color: [f32; 3], tol: u8) -> usize {
+    let c = to_u8(color);
+    rgba.chunks_exact(4)
+        .filter(|p| (0..3).all(|k| p[k].abs_diff(c[k]) <= tol))
+        .count()
+}
+
+/// Legacy VTK ASCII, version 3.0 style (LINES n size), with per-point
+/// scalars.
+pub fn write_vtk_ascii_legacy(f: &Fibers) -> String {
+    let mut s = String::from("# vtk DataFile Version 3.0\ntest\nASCII\nDATASET POLYDATA\n");
+    s += &format!("POINTS {} float\n", f.points.len());
+    for p in &f.points {
+        s += &format!("{} {} {}\n", p.x, p.y, p.z);
+    }
+    s += &format!("LINES {} {}\n", f.len(), f.len() + f.points.len());
+    for i in 0..f.len() {
+        s += &format!("{}", f.offsets[i + 1] - f.offsets[i]);
+        for k in f.offsets[i]..f.offsets[i + 1] {
+            s += &format!(" {k}");
+        }
+        s += "\n";
+    }
+    s += &point_data_ascii(f);
+    s
+}
+
+/// Legacy VTK ASCII, version 5.1 style (OFFSETS and CONNECTIVITY).
+pub fn write_vtk_ascii_51(f: &Fibers) -> String {
+    let mut s = String::from("# vtk DataFile Version 5.1\ntest\nASCII\nDATASET POLYDATA\n");
+    s += &format!("POINTS {} float\n", f.points.len());
+    for p in &f.points {
+        s += &format!("{} {} {}\n", p.x, p.y, p.z);
+    }
+    s += &format!(
+        "LINES {} {}\nOFFSETS vtktypeint64\n",
+        f.len() + 1,
+        f.points.len()
+    );
+    s += &f
+        .offsets
+        .iter()
+        .map(|o| o.to_string())
+        .collect::<Vec<_>>()
+        .join(" ");
+    s += "\nCONNECTIVITY vtktypeint64\n";
+    s += &(0..f.points.len())
+        .map(|k| k.to_string())
+        .collect::<Vec<_>>()
+        .join(" ");
+    s += "\n";
+    s += &point_data_ascii(f);
+    s
+}
+
+fn point_data_ascii(f: &Fibers) -> String {
+    let mut s = String::new();
+    if !f.point_scalars.is_empty() {
+        s += &format!("POINT_DATA {}\n", f.points.len());
+        for sc in &f.point_scalars {
+            s += &format!("SCALARS {} float 1\nLOOKUP_TABLE default\n", sc.name);
+            s += &sc
+                .values
+                .iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(" ");
+            s += "\n";
+        }
+    }
+    s
+}
+
+/// Legacy VTK BINARY, version 5.1 (big-endian, 64-bit offsets).
+pub fn write_vtk_binary_51(f: &Fibers) -> Vec<u8> {
+    let mut b = b"# vtk DataFile Version 5.1\ntest\nBINARY\nDATASET POLYDATA\n".to_vec();
+    b.extend(format!("POINTS {} float\n", f.points.len()).bytes());
+    for p in &f.points {
+        for c in p.to_array() {
+            b.extend(c.to_be_bytes());
+        }
+    }
+    b.extend(
+        format!(
+            "\nLINES {} {}\nOFFSETS vtktypeint64\n",
+            f.len() + 1,
+            f.points.len()
+        )
+        .bytes(),
+    );
+    for &o in &f.offsets {
+        b.extend((o as i64).to_be_bytes());
+    }
+    b.extend(b"\nCONNECTIVITY vtktypeint64\n");
+    for k in 0..f.points.len() {
+        b.extend((k as i64).to_be_bytes());
+    }
+    b.push(b'\n');
+    b
+}

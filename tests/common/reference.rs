@@ -1,0 +1,148 @@
+//! A plain-Rust implementation of pass 2 (neighbourhood.frag) and pass 3
+//! (sweep.frag), line for line, run on G-buffers read back from the GPU.
+
+use fiberpencil::passes::neighbourhood::NeighbourhoodParams;
+use fiberpencil::passes::sweep::SweepParams;
+
+pub struct Target<'a> {
+    pub width: usize,
+    pub height: usize,
+    pub texels: &'a [[f32; 4]],
+}
+
+impl Target<'_> {
+    /// `texture()` with a nearest, clamp-to-edge sampler.
+    fn texture(&self, u: f32, v: f32) -> [f32; 4] {
+        let x = ((u * self.width as f32).floor() as i64).clamp(0, self.width as i64 - 1) as usize;
+        let y = ((v * self.height as f32).floor() as i64).clamp(0, self.height as i64 - 1) as usize;
+        self.texels[y * self.width + x]
+    }
+}
+
+fn normalize_or_zero(x: f32, y: f32) -> [f32; 2] {
+    let len2 = x * x + y * y;
+    if len2 > 0.0 {
+        let l = len2.sqrt();
+        [x / l, y / l]
+    } else {
+        [0.0, 0.0]
+    }
+}
+
+/// Pass 2 for every pixel: (mean direction xy, depth or -outline depth, AO).
+pub fn neighbourhood(
+    depth_tex: &Target,
+    direction_tex: &Target,
+    p: &NeighbourhoodParams,
+) -> Vec<[f32; 4]> {
+    let (w, h) = (p.screen_width, p.screen_height);
+    let k = p.kernel_size;
+    let mut out = Vec::with_capacity(depth_tex.texels.len());
+    for py in 0..depth_tex.height {
+        for px in 0..depth_tex.width {
+            let (fx, fy) = (px as f32 + 0.5, py as f32 + 0.5);
+            let current_direction = direction_tex.texture(fx / w, fy / h);
+            let current_depth = depth_tex.texture(fx / w, fy / h);
+            let mut aux = [current_direction[0], current_direction[1]];
+            let mut outline_depth = 1.0f32;
+            let mut ao = 0.0f32;
+            let num_sum = ((2 * k + 1) * (2 * k + 1) - 1) as f32;
+            for i in -k..=k {
+                for j in -k..=k {
+                    let (u, v) = ((fx + i as f32) / w, (fy + j as f32) / h);
+                    let aux_depth = depth_tex.texture(u, v);
+                    let direction2 = direction_tex.texture(u, v);
+                    if (current_depth[3] - aux_depth[3]).abs() < p.depth_threshold {
+                        aux[0] += direction2[0];
+                        aux[1] += direction2[1];
+                    }
+                    if ((i * i + j * j) as f32).sqrt() <= p.outline_size as f32
+                        && current_depth[3] - aux_depth[3] > p.outline_depth_threshold
+                    {
+                        outline_depth = outline_depth.min(direction2[2]);
+                    }
+                    if i != 0 || j != 0 {
+                        let mut diff =
+                            (current_depth[3] - aux_depth[3]).max(0.0) - p.ssao_depth_threshold;
+                        if diff >= 0.0 {
+                            if diff <= p.ssao_min_depth_distance {
+                                ao +=
+                                    (p.ssao_min_depth_distance - diff) / p.ssao_min_depth_distance;
+                            } else {
+                                diff -= p.ssao_min_depth_distance;
+                                ao += 1.0
+                                    - (p.ssao_max_depth_distance
+                                        - diff.min(p.ssao_max_depth_distance))
+                                        / p.ssao_max_depth_distance;
+                            }
+                        } else {
+                            ao += 1.0;
+                        }
+                    }
+                }
+            }
+            let [dx, dy] = normalize_or_zero(aux[0], aux[1]);
+            let ao = (ao / num_sum).powf(3.0);
+            let z = if outline_depth < 1.0 {
+                -outline_depth
+            } else {
+                current_direction[2]
+            };
+            out.push([dx, dy, z, ao]);
+        }
+    }
+    out
+}
+
+/// Pass 3 for every pixel: the colour and depth written, or None where
+/// the shader discards.
+pub fn sweep(
+    color_tex: &Target,
+    direction_tex: &Target,
+    p: &SweepParams,
+) -> Vec<Option<([f32; 4], f32)>> {
+    let (w, h) = (p.screen_width, p.screen_height);
+    let mut out = Vec::with_capacity(color_tex.texels.len());
+    for py in 0..color_tex.height {
+        for px in 0..color_tex.width {
+            let (fx, fy) = (px as f32 + 0.5, py as f32 + 0.5);
+            let current_texel = color_tex.texture(fx / w, fy / h);
+            let current_dir = direction_tex.texture(fx / w, fy / h);
+            if current_dir[2] >= 0.0 && current_texel[3] >= 1.0 {
+                out.push(None);
+                continue;
+            }
+            let mut grey = current_texel[0];
+            let mut color = [current_texel[0], current_texel[1], current_texel[2], 1.0];
+            for i in -p.kernel_size..=p.kernel_size {
+                let t = i as f32;
+                let aux =
+                    color_tex.texture((fx + current_dir[0] * t) / w, (fy + current_dir[1] * t) / h);
+                if (current_texel[3] - aux[3]).abs() < p.depth_threshold && aux[0] < grey {
+                    grey = aux[0];
+                    color = [aux[0], aux[0], aux[0], 1.0];
+                }
+            }
+            let c = p.uncertain_color;
+            if color[0] < 1.0 {
+                color = [0, 1, 2, 3].map(|k| color[k] * 0.5 + 0.5 * if k < 3 { c[k] } else { 1.0 });
+            }
+            out.push(Some(if current_dir[2] < 0.0 {
+                ([c[0], c[1], c[2], 1.0], -current_dir[2])
+            } else if p.ssao_enabled == 1 {
+                (
+                    [
+                        color[0] * current_dir[3],
+                        color[1] * current_dir[3],
+                        color[2] * current_dir[3],
+                        1.0,
+                    ],
+                    current_dir[2],
+                )
+            } else {
+                (color, current_dir[2])
+            }));
+        }
+    }
+    out
+}

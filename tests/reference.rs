@@ -1,0 +1,96 @@
+//! The GPU's pass 2 and pass 3 against the plain-Rust reference, on
+//! G-buffers of real fibers read back from the GPU.
+//!
+//! Tolerances: pass 2 direction within 1e-4, depth within 1e-6, AO within
+//! 1e-3; pass 3 colour within 2/255 (the 8-bit target rounds). Pixels may
+//! exceed them only where a comparison sits on its threshold or a sweep
+//! sample on a texel edge, at most 0.5% of the image.
+
+mod common;
+
+use common::reference::{self, Target};
+use fiberpencil::frame::{Settings, Targets};
+
+const W: usize = 96;
+const H: usize = 96;
+
+#[test]
+fn passes_2_and_3_match_the_cpu_reference() {
+    let gpu = common::gpu();
+    let scene = common::thick_scene(common::ukf(), 1);
+    let mut r = common::renderer(&gpu, &scene, W as u32, H as u32, 3);
+    let mut camera = common::camera(&scene);
+    camera.zoom = 2.0;
+    for (kernel, ssao) in [(2, true), (3, true), (3, false)] {
+        let mut settings = Settings::new(1);
+        settings.kernel_size = kernel;
+        settings.ssao = ssao;
+        settings.background = [0.2, 0.3, 0.4];
+        let (color, _) = common::draw(&mut r, &camera, &settings);
+        let t = r.targets();
+        let g0 = Targets::read_f32(&t.gbuffer0).unwrap();
+        let g1 = Targets::read_f32(&t.gbuffer1).unwrap();
+        let gpu_n = Targets::read_f32(&t.neighbourhood).unwrap();
+        let target = |texels| Target {
+            width: W,
+            height: H,
+            texels,
+        };
+        let fibers = g0.iter().filter(|p| p[3] < 1.0).count();
+        assert!(
+            fibers > W * H / 10,
+            "only {fibers} fiber pixels: the test would prove little"
+        );
+
+        let cpu_n = reference::neighbourhood(
+            &target(&g0),
+            &target(&g1),
+            &settings.neighbourhood_params(t.extent),
+        );
+        let off2 = cpu_n
+            .iter()
+            .zip(&gpu_n)
+            .filter(|(c, g)| {
+                (c[0] - g[0]).abs() > 1e-4
+                    || (c[1] - g[1]).abs() > 1e-4
+                    || (c[2] - g[2]).abs() > 1e-6
+                    || (c[3] - g[3]).abs() > 1e-3
+            })
+            .count();
+        assert!(
+            off2 * 200 <= W * H,
+            "pass 2: {off2} of {} pixels differ (kernel {kernel})",
+            W * H
+        );
+        let outlines = gpu_n.iter().filter(|p| p[2] < 0.0).count();
+        assert!(outlines > 0, "no outline pixels");
+
+        // Pass 3 from the GPU's own pass 2 output, so each pass is checked alone.
+        let cpu_3 = reference::sweep(
+            &target(&g0),
+            &target(&gpu_n),
+            &settings.sweep_params(t.extent, 0),
+        );
+        let bg = settings.background.map(|v| v * 255.0);
+        let off3 = cpu_3
+            .iter()
+            .zip(color.chunks_exact(4))
+            .filter(|(c, g)| {
+                let want = match c {
+                    Some((rgba, _)) => [rgba[0] * 255.0, rgba[1] * 255.0, rgba[2] * 255.0],
+                    None => bg,
+                };
+                (0..3).any(|k| (want[k] - g[k] as f32).abs() > 2.0)
+            })
+            .count();
+        eprintln!("kernel {kernel} ssao {ssao}: {fibers} fiber pixels, {outlines} outline; pass 2 off {off2}, pass 3 off {off3}");
+        assert!(
+            off3 * 200 <= W * H,
+            "pass 3: {off3} of {} pixels differ (kernel {kernel}, ssao {ssao})",
+            W * H
+        );
+    }
+    drop(r);
+    common::assert_no_validation_messages(&gpu);
+    assert_eq!(gpu.live_allocations(), 0, "GPU memory leaked");
+}
