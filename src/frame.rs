@@ -16,7 +16,7 @@ use crate::gpu::{Buffer, Gpu, Image, PassTime, Timestamps};
 use crate::passes::geometry::{GeometryPass, Mesh};
 use crate::passes::neighbourhood::{NeighbourhoodParams, NeighbourhoodPass};
 use crate::passes::sweep::{SweepParams, SweepPass};
-use crate::passes::{DEPTH_FORMAT, FINAL_FORMAT, GBUFFER_FORMAT};
+use crate::passes::{Framebuffer, DEPTH_FORMAT, FINAL_FORMAT, GBUFFER_FORMAT};
 use crate::scene::Scene;
 use crate::texture::{self, TextureParams, TEXTURE_SIZE};
 
@@ -412,7 +412,9 @@ impl Renderer {
         let cmd = frame.cmd;
         frame.timestamps.begin(cmd);
         let neighbourhood = settings.neighbourhood_params(extent);
-        let [gfb, nfb, sfb] = targets.framebuffers;
+        let [gfb, nfb, sfb] = targets
+            .framebuffers
+            .map(|handle| Framebuffer { handle, extent });
         let mut first = true;
         let mut triangles = 0;
         for (i, level) in self.levels.iter().enumerate() {
@@ -420,36 +422,23 @@ impl Renderer {
                 continue;
             }
             let name = |pass: &str| format!("level{}/{pass}", i + 1);
-            self.passes.geometry.record(
-                gpu,
-                cmd,
-                gfb,
-                extent,
-                level.set,
-                offset as u32,
-                &level.mesh,
-            );
+            self.passes
+                .geometry
+                .record(gpu, cmd, gfb, level.set, offset as u32, &level.mesh);
             frame.timestamps.mark(cmd, name("geometry"));
             self.passes.neighbourhood.record(
                 gpu,
                 cmd,
                 nfb,
-                extent,
                 targets.neighbourhood_set,
                 &neighbourhood,
             );
             frame.timestamps.mark(cmd, name("neighbourhood"));
             let sweep = settings.sweep_params(extent, i);
             let clear = first.then_some(settings.background);
-            self.passes.sweep.record(
-                gpu,
-                cmd,
-                sfb,
-                extent,
-                targets.sweep_set,
-                Some(&sweep),
-                clear,
-            );
+            self.passes
+                .sweep
+                .record(gpu, cmd, sfb, targets.sweep_set, Some(&sweep), clear);
             frame.timestamps.mark(cmd, name("sweep"));
             first = false;
             triangles += level.mesh.index_count as usize / 3;
@@ -459,7 +448,6 @@ impl Renderer {
                 gpu,
                 cmd,
                 sfb,
-                extent,
                 targets.sweep_set,
                 None,
                 Some(settings.background),

@@ -251,6 +251,17 @@ fn render(args: &RenderArgs) -> Result<()> {
             args.output.display()
         )));
     }
+    let folder = match args.output.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !folder.is_dir() {
+        return Err(Error::Usage(format!(
+            "cannot write {}: the folder {} does not exist",
+            args.output.display(),
+            folder.display()
+        )));
+    }
     let (scene, name) = args.scene.build()?;
     let settings = args.style.settings(scene.levels.count())?;
     let mut options = GpuOptions::from_env();

@@ -58,8 +58,10 @@ fn to_f32(buf: &IOBuffer) -> Option<Vec<f32>> {
     }
 }
 
-/// Each cell's point indices as (start, end) into the connectivity list.
-fn cells(lines: VertexNumbers) -> Option<(Vec<u64>, Vec<(usize, usize)>)> {
+/// The connectivity list and each cell's (start, end) in it.
+type Cells = (Vec<u64>, Vec<(usize, usize)>);
+
+fn cells(lines: VertexNumbers) -> Option<Cells> {
     match lines {
         VertexNumbers::Legacy {
             num_cells,

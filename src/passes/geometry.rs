@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::{spirv, DEPTH_FORMAT, GBUFFER_FORMAT};
+use super::{spirv, Framebuffer, DEPTH_FORMAT, GBUFFER_FORMAT};
 use crate::error::Result;
 use crate::fibers::tubes::Vertex;
 use crate::gpu::pipeline::{self, Attachment, PassObjects, PipelineDesc};
@@ -82,8 +82,7 @@ impl GeometryPass {
         &self,
         gpu: &Gpu,
         cmd: vk::CommandBuffer,
-        framebuffer: vk::Framebuffer,
-        extent: vk::Extent2D,
+        target: Framebuffer,
         set: vk::DescriptorSet,
         camera_offset: u32,
         mesh: &Mesh,
@@ -91,10 +90,10 @@ impl GeometryPass {
         let o = &self.objects;
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(o.render_pass)
-            .framebuffer(framebuffer)
+            .framebuffer(target.handle)
             .render_area(vk::Rect2D {
                 offset: vk::Offset2D::default(),
-                extent,
+                extent: target.extent,
             })
             .clear_values(&CLEAR);
         unsafe {
@@ -102,7 +101,7 @@ impl GeometryPass {
                 .cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
             gpu.device
                 .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
-            pipeline::set_viewport(gpu, cmd, extent);
+            pipeline::set_viewport(gpu, cmd, target.extent);
             gpu.device.cmd_bind_descriptor_sets(
                 cmd,
                 vk::PipelineBindPoint::GRAPHICS,

@@ -11,6 +11,13 @@ pub const GBUFFER_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 pub const FINAL_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 
+/// A framebuffer and its size, what every pass records into.
+#[derive(Clone, Copy)]
+pub struct Framebuffer {
+    pub handle: vk::Framebuffer,
+    pub extent: vk::Extent2D,
+}
+
 macro_rules! spirv {
     ($name:literal) => {
         include_bytes!(concat!(env!("OUT_DIR"), "/", $name, ".spv"))

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
 
-use super::{spirv, GBUFFER_FORMAT};
+use super::{spirv, Framebuffer, GBUFFER_FORMAT};
 use crate::error::Result;
 use crate::gpu::pipeline::{self, Attachment, PassObjects, PipelineDesc};
 use crate::gpu::Gpu;
@@ -64,25 +64,24 @@ impl NeighbourhoodPass {
         &self,
         gpu: &Gpu,
         cmd: vk::CommandBuffer,
-        framebuffer: vk::Framebuffer,
-        extent: vk::Extent2D,
+        target: Framebuffer,
         set: vk::DescriptorSet,
         params: &NeighbourhoodParams,
     ) {
         let o = &self.objects;
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(o.render_pass)
-            .framebuffer(framebuffer)
+            .framebuffer(target.handle)
             .render_area(vk::Rect2D {
                 offset: vk::Offset2D::default(),
-                extent,
+                extent: target.extent,
             });
         unsafe {
             gpu.device
                 .cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
             gpu.device
                 .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
-            pipeline::set_viewport(gpu, cmd, extent);
+            pipeline::set_viewport(gpu, cmd, target.extent);
             gpu.device.cmd_bind_descriptor_sets(
                 cmd,
                 vk::PipelineBindPoint::GRAPHICS,

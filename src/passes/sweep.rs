@@ -6,7 +6,7 @@ use std::sync::Arc;
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
 
-use super::{spirv, DEPTH_FORMAT, FINAL_FORMAT};
+use super::{spirv, Framebuffer, DEPTH_FORMAT, FINAL_FORMAT};
 use crate::error::Result;
 use crate::gpu::pipeline::{self, Attachment, PassObjects, PipelineDesc};
 use crate::gpu::Gpu;
@@ -70,13 +70,11 @@ impl SweepPass {
 
     /// Records the sweep; with `clear_to` the final image is first cleared
     /// to that colour (and far depth), and with no `params` nothing is drawn.
-    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
         gpu: &Gpu,
         cmd: vk::CommandBuffer,
-        framebuffer: vk::Framebuffer,
-        extent: vk::Extent2D,
+        target: Framebuffer,
         set: vk::DescriptorSet,
         params: Option<&SweepParams>,
         clear_to: Option<[f32; 3]>,
@@ -103,10 +101,10 @@ impl SweepPass {
             } else {
                 o.render_pass
             })
-            .framebuffer(framebuffer)
+            .framebuffer(target.handle)
             .render_area(vk::Rect2D {
                 offset: vk::Offset2D::default(),
-                extent,
+                extent: target.extent,
             })
             .clear_values(clear.as_ref().map_or(&[], |c| &c[..]));
         unsafe {
@@ -115,7 +113,7 @@ impl SweepPass {
             if let Some(params) = params {
                 gpu.device
                     .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
-                pipeline::set_viewport(gpu, cmd, extent);
+                pipeline::set_viewport(gpu, cmd, target.extent);
                 gpu.device.cmd_bind_descriptor_sets(
                     cmd,
                     vk::PipelineBindPoint::GRAPHICS,
