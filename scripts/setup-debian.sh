@@ -17,6 +17,6 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 if ! command -v cargo >/dev/null; then
-  echo "setup-debian.sh: cargo was not found: install a Rust toolchain (1.85 or newer, with rustup) first" >&2
+  echo "setup-debian.sh: cargo was not found: install a stable Rust toolchain (with rustup) first" >&2
   exit 1
 fi
