@@ -2,8 +2,34 @@
 //! A compile error fails the build with the file and line.
 
 use std::path::Path;
+use std::process::Command;
+
+/// The commit the binary is built from, for the benchmark's reports;
+/// "-dirty" when tracked files differ from it.
+fn git_commit() -> String {
+    let git = |args: &[&str]| {
+        Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    match git(&["rev-parse", "--short=12", "HEAD"]) {
+        Some(commit) => {
+            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
+                .is_some_and(|s| !s.is_empty());
+            format!("{commit}{}", if dirty { "-dirty" } else { "" })
+        }
+        None => "unknown".into(),
+    }
+}
 
 fn main() {
+    println!("cargo:rustc-env=FIBERPENCIL_COMMIT={}", git_commit());
+    for watched in [".git/HEAD", ".git/index", "src"] {
+        println!("cargo:rerun-if-changed={watched}");
+    }
     let compiler = shaderc::Compiler::new().expect("shaderc is available");
     let out = std::env::var("OUT_DIR").unwrap();
     println!("cargo:rerun-if-changed=shaders-glsl");
@@ -29,6 +55,15 @@ fn main() {
             shaderc::EnvVersion::Vulkan1_2 as u32,
         );
         options.set_optimization_level(shaderc::OptimizationLevel::Performance);
+        options.set_include_callback(|name, _, _, _| {
+            let path = Path::new("shaders-glsl").join(name);
+            let content =
+                std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            Ok(shaderc::ResolvedInclude {
+                resolved_name: path.display().to_string(),
+                content,
+            })
+        });
         // The file name as shaderc prints it is the path, so errors read `shaders-glsl/x.frag:12: ...`.
         match compiler.compile_into_spirv(
             &source,

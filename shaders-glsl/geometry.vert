@@ -3,14 +3,7 @@
 // gl_Vertex is vertexPosition, gl_MultiTexCoord0 the segment direction;
 // the fixed-function matrices come from the Camera uniform buffer.
 
-layout(set = 0, binding = 0) uniform Camera {
-    mat4 modelView;
-    mat4 modelViewProjection;
-    vec4 aabbMin;
-    vec4 aabbMax;
-    float zNear;
-    float zFar;
-};
+#include "camera.glsl"
 
 layout(location = 0) in vec3 vertexPosition;
 layout(location = 1) in vec3 vertexDirection;

@@ -13,6 +13,7 @@ use crate::error::{Result, VkContext};
 use crate::gpu::memory::texel_size;
 use crate::gpu::pipeline::{self, DescriptorPool, Sampler};
 use crate::gpu::{Buffer, Gpu, Image, PassTime, Timestamps};
+use crate::passes::floor::FloorPass;
 use crate::passes::geometry::{GeometryPass, Mesh};
 use crate::passes::neighbourhood::{NeighbourhoodParams, NeighbourhoodPass};
 use crate::passes::sweep::{SweepParams, SweepPass};
@@ -104,6 +105,12 @@ pub struct FrameReport {
     /// From submit until the fence signalled.
     pub wall_ms: f64,
     pub triangles: usize,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum FrameKind {
+    Thesis,
+    Floor,
 }
 
 struct Level {
@@ -238,6 +245,7 @@ struct Passes {
     geometry: GeometryPass,
     neighbourhood: NeighbourhoodPass,
     sweep: SweepPass,
+    floor: FloorPass,
 }
 
 struct FrameSlot {
@@ -262,10 +270,12 @@ pub struct Renderer {
 
 impl Renderer {
     pub fn new(gpu: &Arc<Gpu>) -> Result<Self> {
+        let (geometry, sweep) = (GeometryPass::new(gpu)?, SweepPass::new(gpu)?);
         let passes = Passes {
-            geometry: GeometryPass::new(gpu)?,
+            floor: FloorPass::new(gpu, &geometry, &sweep)?,
             neighbourhood: NeighbourhoodPass::new(gpu)?,
-            sweep: SweepPass::new(gpu)?,
+            geometry,
+            sweep,
         };
         let align = unsafe { gpu.instance.get_physical_device_properties(gpu.physical) }
             .limits
@@ -398,8 +408,15 @@ impl Renderer {
         self.targets.as_ref().expect("resize() before rendering")
     }
 
-    /// Records one frame into `cmd`: per enabled level, the three passes.
-    fn record(&mut self, slot: usize, camera: &Camera, settings: &Settings) -> usize {
+    /// Records one frame into its slot's command buffer: per enabled level,
+    /// the three passes; or, for the floor, the enabled levels' tubes alone.
+    fn record(
+        &mut self,
+        slot: usize,
+        camera: &Camera,
+        settings: &Settings,
+        kind: FrameKind,
+    ) -> usize {
         let gpu = &self.gpu;
         let targets = self.targets.as_ref().expect("resize() before rendering");
         let extent = targets.extent;
@@ -415,10 +432,28 @@ impl Renderer {
         let [gfb, nfb, sfb] = targets
             .framebuffers
             .map(|handle| Framebuffer { handle, extent });
+        let enabled = |i: usize| settings.enabled.get(i).copied().unwrap_or(false);
+        if kind == FrameKind::Floor {
+            let levels: Vec<_> = (0..self.levels.len())
+                .filter(|&i| enabled(i))
+                .map(|i| (self.levels[i].set, &self.levels[i].mesh))
+                .collect();
+            let layout = self.passes.geometry.objects.layout;
+            self.passes.floor.record(
+                cmd,
+                self.passes.sweep.clearing,
+                layout,
+                sfb,
+                offset as u32,
+                &levels,
+            );
+            frame.timestamps.mark(cmd, "floor".to_string());
+            return levels.iter().map(|(_, m)| m.index_count as usize / 3).sum();
+        }
         let mut first = true;
         let mut triangles = 0;
         for (i, level) in self.levels.iter().enumerate() {
-            if !settings.enabled.get(i).copied().unwrap_or(false) {
+            if !enabled(i) {
                 continue;
             }
             let name = |pass: &str| format!("level{}/{pass}", i + 1);
@@ -458,6 +493,21 @@ impl Renderer {
 
     /// Renders one frame offscreen and waits for it.
     pub fn render(&mut self, camera: &Camera, settings: &Settings) -> Result<FrameReport> {
+        self.submit(camera, settings, FrameKind::Thesis)
+    }
+
+    /// Draws only the enabled levels' tubes, with a trivial shader into the
+    /// final image: what the geometry alone costs.
+    pub fn render_floor(&mut self, camera: &Camera, settings: &Settings) -> Result<FrameReport> {
+        self.submit(camera, settings, FrameKind::Floor)
+    }
+
+    fn submit(
+        &mut self,
+        camera: &Camera,
+        settings: &Settings,
+        kind: FrameKind,
+    ) -> Result<FrameReport> {
         let slot = self.frame % FRAMES_IN_FLIGHT;
         self.frame += 1;
         let (cmd, fence) = (self.frames[slot].cmd, self.frames[slot].fence);
@@ -478,7 +528,7 @@ impl Renderer {
                 )
                 .vk("vkBeginCommandBuffer")?;
         }
-        let triangles = self.record(slot, camera, settings);
+        let triangles = self.record(slot, camera, settings, kind);
         let device = &self.gpu.device;
         let start = Instant::now();
         unsafe {
@@ -493,8 +543,7 @@ impl Renderer {
                 .vk("vkWaitForFences")?;
         }
         let wall_ms = start.elapsed().as_secs_f64() * 1e3;
-        let passes = self.frames[slot].timestamps.read()?;
-        let gpu_ms = (!passes.is_empty()).then(|| passes.iter().map(|p| p.ms).sum());
+        let (passes, gpu_ms) = self.frames[slot].timestamps.read()?;
         Ok(FrameReport {
             passes,
             gpu_ms,

@@ -2,6 +2,7 @@
 //! Hermosilla's thesis ("Visualización Ilustrativa de Fibras Cerebrales",
 //! 2011), showing each fiber's uncertainty level, on raw Vulkan.
 
+pub mod bench;
 pub mod camera;
 pub mod error;
 pub mod fibers;

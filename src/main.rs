@@ -1,16 +1,18 @@
-//! The command line: `render`, `info`.
+//! The command line: `render`, `bench`, `info`.
 
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 
+use fiberpencil::bench::{self, Grid, Workload};
 use fiberpencil::camera::Camera;
-use fiberpencil::fibers::{self, levels, uncertainty, Fibers};
+use fiberpencil::fibers::{self, synthetic, uncertainty, Fibers};
 use fiberpencil::frame::{Renderer, Settings};
 use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::{Scene, SceneOptions};
-use fiberpencil::texture::TextureParams;
+use fiberpencil::texture;
 use fiberpencil::{Error, Result};
 
 #[derive(Parser)]
@@ -28,6 +30,8 @@ struct Cli {
 enum Command {
     /// Render one frame offscreen to a PNG and print its per-pass GPU times.
     Render(RenderArgs),
+    /// Time the thesis's grid (levels x kernel x resolution) with GPU timestamps.
+    Bench(BenchArgs),
     /// Print what a fiber file holds and the uncertainty it gives.
     Info {
         /// A legacy VTK (.vtk) or TrackVis (.trk, .trk.gz) file; none: the embedded scene.
@@ -38,31 +42,25 @@ enum Command {
 }
 
 #[derive(Args)]
-struct SceneArgs {
+struct InputArgs {
     /// A legacy VTK (.vtk) or TrackVis (.trk, .trk.gz) file; none: the embedded scene.
     file: Option<PathBuf>,
     /// Scalar that gives each fiber's uncertainty (per fiber, or per point averaged along the fiber).
     #[arg(long)]
     scalar: Option<String>,
-    /// Number of uncertainty levels, 1 to 4.
-    #[arg(long, default_value_t = 2)]
-    levels: usize,
-    /// Thresholds between levels, increasing (overrides the quantile defaults and --levels).
-    #[arg(long, value_delimiter = ',')]
-    thresholds: Option<Vec<f32>>,
     /// Tube radius in millimetres.
     #[arg(long, default_value_t = 0.35)]
     radius: f32,
     /// Seed of the random textures.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Turn on the Vulkan validation layer (also FIBERPENCIL_VALIDATION=1).
+    #[arg(long)]
+    validation: bool,
 }
 
 #[derive(Args)]
 struct StyleArgs {
-    /// Neighbourhood for mean direction, outline and SSAO: 5 (5x5) or 7 (7x7).
-    #[arg(long, default_value_t = 7, value_parser = parse_kernel)]
-    kernel: u32,
     /// Turn screen-space ambient occlusion off.
     #[arg(long)]
     no_ssao: bool,
@@ -96,38 +94,79 @@ struct StyleArgs {
 }
 
 #[derive(Args)]
-struct CameraArgs {
+struct RenderArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    #[command(flatten)]
+    style: StyleArgs,
+    /// Number of uncertainty levels, 1 to 4.
+    #[arg(long, default_value_t = 2)]
+    levels: usize,
+    /// Thresholds between levels, increasing (instead of quantiles; sets the number of levels).
+    #[arg(long, value_delimiter = ',')]
+    thresholds: Option<Vec<f32>>,
+    /// Neighbourhood for mean direction, outline and SSAO: 5 (5x5) or 7 (7x7).
+    #[arg(long, default_value_t = 7, value_parser = parse_kernel)]
+    kernel: u32,
     /// Degrees about the superior axis; 0 looks from the right.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     azimuth: f32,
     /// Degrees above the axial plane.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     elevation: f32,
-    /// 1 frames the whole model; 2 is twice as close.
+    /// 1 fits the model's bounding box in the image; 2 is twice as close.
     #[arg(long, default_value_t = 1.0)]
     zoom: f32,
-}
-
-#[derive(Args)]
-struct RenderArgs {
-    #[command(flatten)]
-    scene: SceneArgs,
-    #[command(flatten)]
-    style: StyleArgs,
-    #[command(flatten)]
-    camera: CameraArgs,
+    /// Image size as WIDTHxHEIGHT.
+    #[arg(long, default_value = "1380x900", value_parser = parse_size)]
+    size: (u32, u32),
     /// Output PNG.
     #[arg(short, long, default_value = "fiberpencil.png")]
     output: PathBuf,
     /// Replace the output file if it exists.
     #[arg(long)]
     overwrite: bool,
-    /// Image size as WIDTHxHEIGHT.
-    #[arg(long, default_value = "1380x900", value_parser = parse_size)]
-    size: (u32, u32),
-    /// Turn on the Vulkan validation layer (also FIBERPENCIL_VALIDATION=1).
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    #[command(flatten)]
+    style: StyleArgs,
+    /// A generated model instead of a file: thesis-synthetic (4,493 fibers, 1.5 M triangles).
+    #[arg(long, conflicts_with = "file", value_parser = [synthetic::NAME])]
+    model: Option<String>,
+    /// Level counts to time.
+    #[arg(long, value_delimiter = ',', default_value = "1,2,3,4")]
+    levels: Vec<usize>,
+    /// Kernels to time: 5 (5x5), 7 (7x7).
+    #[arg(long, value_delimiter = ',', default_value = "7,5", value_parser = parse_kernel)]
+    kernels: Vec<u32>,
+    /// Resolutions to time, WIDTHxHEIGHT.
+    #[arg(long, value_delimiter = ',', default_value = "500x500,1380x900", value_parser = parse_size)]
+    sizes: Vec<(u32, u32)>,
+    /// Frames timed per cell.
+    #[arg(long, default_value_t = Grid::default().frames)]
+    frames: usize,
+    /// Frames rendered and not timed before each cell.
+    #[arg(long, default_value_t = Grid::default().warmup)]
+    warmup: usize,
+    /// Degrees the camera turns per frame.
+    #[arg(long, default_value_t = Grid::default().orbit_degrees)]
+    orbit: f32,
+    /// Also time the tubes alone with a trivial shader (the floor) in every cell.
     #[arg(long)]
-    validation: bool,
+    floor: bool,
+    /// Write every figure as JSON here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Write the tables as markdown here (they are printed either way).
+    #[arg(long)]
+    markdown: Option<PathBuf>,
+    /// Replace the JSON and markdown files if they exist.
+    #[arg(long)]
+    overwrite: bool,
 }
 
 fn parse_kernel(s: &str) -> std::result::Result<u32, String> {
@@ -161,6 +200,37 @@ fn load(file: Option<&Path>) -> Result<(Fibers, String)> {
     }
 }
 
+/// Refuses to replace an existing file, or to write into a missing folder,
+/// before any work is done.
+fn check_output(path: &Path, overwrite: bool) -> Result<()> {
+    if path.exists() && !overwrite {
+        return Err(Error::Usage(format!(
+            "{} already exists: pass --overwrite to replace it, or choose another path",
+            path.display()
+        )));
+    }
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !folder.is_dir() {
+        return Err(Error::Usage(format!(
+            "cannot write {}: the folder {} does not exist",
+            path.display(),
+            folder.display()
+        )));
+    }
+    Ok(())
+}
+
+fn write_file(path: &Path, text: &str) -> Result<()> {
+    std::fs::write(path, text).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        action: "write",
+        source,
+    })
+}
+
 fn rgb(values: &[f32], what: &str) -> Result<[f32; 3]> {
     match values {
         [r, g, b] if values.iter().all(|v| (0.0..=1.0).contains(v)) => Ok([*r, *g, *b]),
@@ -170,35 +240,53 @@ fn rgb(values: &[f32], what: &str) -> Result<[f32; 3]> {
     }
 }
 
-impl SceneArgs {
-    fn build(&self) -> Result<(Scene, String)> {
+impl InputArgs {
+    fn scene_options(&self, levels: usize, thresholds: Option<Vec<f32>>) -> Result<SceneOptions> {
         if !(self.radius > 0.0 && self.radius.is_finite()) {
             return Err(Error::Usage(
                 "--radius must be a positive number of millimetres".into(),
             ));
         }
-        let (fibers, name) = load(self.file.as_deref())?;
-        let options = SceneOptions {
+        Ok(SceneOptions {
             scalar: self.scalar.clone(),
-            levels: self.levels,
-            thresholds: self.thresholds.clone(),
+            levels,
+            thresholds,
             radius: self.radius,
-        };
-        Ok((Scene::new(fibers, &options)?, name))
+        })
+    }
+
+    fn gpu(&self) -> Result<std::sync::Arc<Gpu>> {
+        let mut options = GpuOptions::from_env();
+        options.validation |= self.validation;
+        Gpu::new(&options)
+    }
+}
+
+/// Fails if the validation layer said anything.
+fn check_validation(gpu: &Gpu) -> Result<()> {
+    let messages = gpu.validation_messages();
+    if messages.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::Usage(format!(
+            "the validation layer reported {} messages (printed above)",
+            messages.len()
+        )))
     }
 }
 
 impl StyleArgs {
-    fn settings(&self, levels: usize) -> Result<Settings> {
+    /// Pass parameters for `levels` levels and a kernel of `kernel` x `kernel`.
+    fn settings(&self, levels: usize, kernel: u32) -> Result<Settings> {
         let mut s = Settings::new(levels);
-        s.kernel_size = (self.kernel / 2) as i32;
+        s.kernel_size = (kernel / 2) as i32;
         s.ssao = !self.no_ssao;
         s.depth_threshold = self.depth_threshold;
         s.outline_size = self.outline_size;
         if !(0..=s.kernel_size).contains(&self.outline_size) {
             return Err(Error::Usage(format!(
-                "--outline-size must be 0 to {} for a {}x{} kernel",
-                s.kernel_size, self.kernel, self.kernel
+                "--outline-size must be 0 to {} for a {kernel}x{kernel} kernel",
+                s.kernel_size
             )));
         }
         s.outline_depth_threshold = self.outline_depth_threshold;
@@ -212,13 +300,13 @@ impl StyleArgs {
         }
         s.background = rgb(&self.background, "--background")?;
         if !self.colors.is_empty() {
-            if self.colors.len() != levels {
+            if self.colors.len() < levels {
                 return Err(Error::Usage(format!(
                     "{} --color given for {levels} levels",
                     self.colors.len()
                 )));
             }
-            for (i, c) in self.colors.iter().enumerate() {
+            for (i, c) in self.colors.iter().take(levels).enumerate() {
                 let values: Vec<f32> = c
                     .split(',')
                     .map(|v| v.trim().parse().unwrap_or(f32::NAN))
@@ -238,50 +326,38 @@ impl StyleArgs {
     }
 }
 
-fn textures(levels: usize) -> Vec<TextureParams> {
-    (0..levels)
-        .map(|i| TextureParams::for_grey(levels::grey_range(i, levels)))
-        .collect()
-}
-
 fn render(args: &RenderArgs) -> Result<()> {
-    if args.output.exists() && !args.overwrite {
-        return Err(Error::Usage(format!(
-            "{} already exists: pass --overwrite to replace it, or -o another path",
-            args.output.display()
-        )));
-    }
-    let folder = match args.output.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    if !folder.is_dir() {
-        return Err(Error::Usage(format!(
-            "cannot write {}: the folder {} does not exist",
-            args.output.display(),
-            folder.display()
-        )));
-    }
-    let (scene, name) = args.scene.build()?;
-    let settings = args.style.settings(scene.levels.count())?;
-    let mut options = GpuOptions::from_env();
-    options.validation |= args.validation;
-    let gpu = Gpu::new(&options)?;
+    check_output(&args.output, args.overwrite)?;
+    let levels = args
+        .thresholds
+        .as_ref()
+        .map_or(args.levels, |t| t.len() + 1);
+    let settings = args.style.settings(levels, args.kernel)?;
+    let options = args
+        .input
+        .scene_options(args.levels, args.thresholds.clone())?;
+    let (fibers, name) = load(args.input.file.as_deref())?;
+    let scene = Scene::new(fibers, &options)?;
+    let gpu = args.input.gpu()?;
     let mut renderer = Renderer::new(&gpu)?;
-    renderer.set_scene(&scene, &textures(scene.levels.count()), args.scene.seed)?;
+    renderer.set_scene(&scene, &texture::level_textures(levels), args.input.seed)?;
     let (w, h) = args.size;
     renderer.resize(w, h)?;
-    let c = &args.camera;
-    let camera = Camera::framing(scene.aabb.0, scene.aabb.1, c.azimuth, c.elevation, c.zoom);
+    let camera = Camera::framing(
+        scene.aabb.0,
+        scene.aabb.1,
+        args.azimuth,
+        args.elevation,
+        args.zoom,
+    );
     let report = renderer.render(&camera, &settings)?;
     let pixels = renderer.targets().read_color()?;
     fiberpencil::image::write_png(&args.output, w, h, &pixels)?;
 
     println!(
-        "{name}: {} fibers, {} triangles drawn, {} levels",
+        "{name}: {} fibers, {} triangles drawn, {levels} levels",
         scene.fibers.len(),
-        report.triangles,
-        scene.levels.count()
+        report.triangles
     );
     println!(
         "device: {} ({} {})",
@@ -294,21 +370,111 @@ fn render(args: &RenderArgs) -> Result<()> {
             }
             println!("  {:<24} {:>9.3} ms", "frame (GPU)", total);
         }
-        None => println!("  this device has no timestamps on its graphics queue: wall time only"),
+        None => println!("  this device takes no timestamps on its graphics queue: wall time only"),
     }
     println!(
         "  {:<24} {:>9.3} ms",
         "frame (submit to fence)", report.wall_ms
     );
     println!("wrote {}", args.output.display());
-    let messages = gpu.validation_messages();
-    if !messages.is_empty() {
+    drop(renderer);
+    check_validation(&gpu)
+}
+
+fn progress_bar(done: usize, total: usize, cell: &str) {
+    let mut err = std::io::stderr();
+    if !err.is_terminal() {
+        return;
+    }
+    let width = 30;
+    let filled = width * done / total.max(1);
+    let _ = write!(
+        err,
+        "\r\x1b[2K[{}{}] {done}/{total} {cell}",
+        "#".repeat(filled),
+        ".".repeat(width - filled)
+    );
+    if done == total {
+        let _ = writeln!(err);
+    }
+    let _ = err.flush();
+}
+
+fn run_bench(args: &BenchArgs) -> Result<()> {
+    for path in args.json.iter().chain(&args.markdown) {
+        check_output(path, args.overwrite)?;
+    }
+    if let Some(&bad) = args
+        .levels
+        .iter()
+        .find(|l| !(1..=fibers::levels::MAX_LEVELS).contains(l))
+    {
         return Err(Error::Usage(format!(
-            "the validation layer reported {} messages (printed above)",
-            messages.len()
+            "--levels {bad}: a level count is 1 to {}",
+            fibers::levels::MAX_LEVELS
         )));
     }
-    Ok(())
+    if args.frames == 0 {
+        return Err(Error::Usage("--frames must be at least 1".into()));
+    }
+    // Check the pass parameters once before any work.
+    for &levels in &args.levels {
+        for &kernel in &args.kernels {
+            args.style.settings(levels, kernel)?;
+        }
+    }
+    let workload = match &args.model {
+        Some(_) => Workload {
+            name: format!("{} (seed {})", synthetic::NAME, args.input.seed),
+            fibers: synthetic::thesis_synthetic(args.input.seed),
+            bytes: None,
+        },
+        None => {
+            let (fibers, name) = load(args.input.file.as_deref())?;
+            let bytes = match &args.input.file {
+                Some(path) => std::fs::metadata(path).ok().map(|m| m.len()),
+                None => Some(fibers::DEFAULT_SCENE.len() as u64),
+            };
+            Workload {
+                name,
+                fibers,
+                bytes,
+            }
+        }
+    };
+    let grid = Grid {
+        levels: args.levels.clone(),
+        kernels: args.kernels.clone(),
+        sizes: args.sizes.clone(),
+        frames: args.frames,
+        warmup: args.warmup,
+        orbit_degrees: args.orbit,
+        floor: args.floor,
+    };
+    let options = args.input.scene_options(1, None)?;
+    let gpu = args.input.gpu()?;
+    let settings = |levels| args.style.settings(levels, 7);
+    let report = bench::run(
+        &gpu,
+        workload,
+        &options,
+        args.input.seed,
+        &grid,
+        &settings,
+        &mut progress_bar,
+    )?;
+    let markdown = bench::markdown(&report);
+    print!("{markdown}");
+    if let Some(path) = &args.json {
+        let json = serde_json::to_string_pretty(&report).expect("the report serialises");
+        write_file(path, &json)?;
+        println!("wrote {}", path.display());
+    }
+    if let Some(path) = &args.markdown {
+        write_file(path, &markdown)?;
+        println!("wrote {}", path.display());
+    }
+    check_validation(&gpu)
 }
 
 fn info(file: Option<&Path>, scalar: Option<&str>) -> Result<()> {
@@ -345,6 +511,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Render(args) => render(args),
+        Command::Bench(args) => run_bench(args),
         Command::Info { file, scalar } => info(file.as_deref(), scalar.as_deref()),
     };
     match result {

@@ -59,6 +59,12 @@ impl Scene {
         Ok(scene)
     }
 
+    /// Replaces the levels and rebuilds the meshes.
+    pub fn set_levels(&mut self, levels: Levels, radius: f32) {
+        self.levels = levels;
+        self.rebuild_meshes(radius);
+    }
+
     /// Distributes the fibers into one tube mesh per level (thesis 5.3).
     pub fn rebuild_meshes(&mut self, radius: f32) {
         self.meshes = vec![TubeMesh::default(); self.levels.count()];

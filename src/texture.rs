@@ -32,6 +32,13 @@ impl TextureParams {
     }
 }
 
+/// The default texture of each of `levels` levels, with its grey range.
+pub fn level_textures(levels: usize) -> Vec<TextureParams> {
+    (0..levels)
+        .map(|i| TextureParams::for_grey(crate::fibers::levels::grey_range(i, levels)))
+        .collect()
+}
+
 /// `TEXTURE_SIZE`² RGBA texels, the same for the same seed.
 pub fn random_texture(params: &TextureParams, seed: u64) -> Vec<[f32; 4]> {
     let n = (TEXTURE_SIZE * TEXTURE_SIZE) as usize;

@@ -1,6 +1,7 @@
 //! Fiber models: loading, uncertainty, levels and the tube mesh.
 
 pub mod levels;
+pub mod synthetic;
 pub mod trk;
 pub mod tubes;
 pub mod uncertainty;

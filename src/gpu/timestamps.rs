@@ -76,11 +76,12 @@ impl Timestamps {
         self.names.push(name);
     }
 
-    /// The spans of the last recorded frame, which must have completed.
-    /// Empty where the device cannot take timestamps.
-    pub fn read(&self) -> Result<Vec<PassTime>> {
+    /// The spans of the last recorded frame, which must have completed,
+    /// and the time from its first to its last timestamp. Nothing where
+    /// the device cannot take timestamps.
+    pub fn read(&self) -> Result<(Vec<PassTime>, Option<f64>)> {
         let Some(period) = self.gpu.info.timestamp_period_ns else {
-            return Ok(Vec::new());
+            return Ok((Vec::new(), None));
         };
         let mut ticks = vec![0u64; self.names.len() + 1];
         unsafe {
@@ -97,15 +98,19 @@ impl Timestamps {
         } else {
             (1u64 << self.gpu.info.timestamp_valid_bits) - 1
         };
-        Ok(self
+        let ms = |from: usize, to: usize| {
+            (ticks[to].wrapping_sub(ticks[from]) & mask) as f64 * period * 1e-6
+        };
+        let spans = self
             .names
             .iter()
             .enumerate()
             .map(|(i, name)| PassTime {
                 name: name.clone(),
-                ms: ((ticks[i + 1].wrapping_sub(ticks[i])) & mask) as f64 * period * 1e-6,
+                ms: ms(i, i + 1),
             })
-            .collect())
+            .collect();
+        Ok((spans, Some(ms(0, self.names.len()))))
     }
 }
 

@@ -6,11 +6,11 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use fiberpencil::camera::Camera;
-use fiberpencil::fibers::{self, levels, Fibers};
+use fiberpencil::fibers::{self, Fibers};
 use fiberpencil::frame::{FrameReport, Renderer, Settings};
 use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::{Scene, SceneOptions};
-use fiberpencil::texture::TextureParams;
+use fiberpencil::texture;
 
 pub mod reference;
 
@@ -42,12 +42,6 @@ pub fn assert_no_validation_messages(gpu: &Gpu) {
     );
 }
 
-pub fn textures(levels: usize) -> Vec<TextureParams> {
-    (0..levels)
-        .map(|i| TextureParams::for_grey(levels::grey_range(i, levels)))
-        .collect()
-}
-
 pub fn scene(fibers: Fibers, levels: usize) -> Scene {
     Scene::new(
         fibers,
@@ -75,7 +69,7 @@ pub fn thick_scene(fibers: Fibers, levels: usize) -> Scene {
 /// A renderer holding `scene` at `w` x `h`.
 pub fn renderer(gpu: &Arc<Gpu>, scene: &Scene, w: u32, h: u32, seed: u64) -> Renderer {
     let mut r = Renderer::new(gpu).unwrap();
-    r.set_scene(scene, &textures(scene.levels.count()), seed)
+    r.set_scene(scene, &texture::level_textures(scene.levels.count()), seed)
         .unwrap();
     r.resize(w, h).unwrap();
     r

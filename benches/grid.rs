@@ -1,0 +1,37 @@
+//! `cargo bench`: a short run of the benchmark harness (`fiberpencil bench`)
+//! on the embedded scene: 1 and 4 levels, 7x7, 500x500, with the floor.
+
+use fiberpencil::bench::{self, Grid, Workload};
+use fiberpencil::fibers;
+use fiberpencil::frame::Settings;
+use fiberpencil::gpu::{Gpu, GpuOptions};
+use fiberpencil::scene::SceneOptions;
+
+fn main() {
+    let gpu = Gpu::new(&GpuOptions::from_env()).expect("a Vulkan device");
+    let workload = Workload {
+        name: fibers::DEFAULT_SCENE_NAME.into(),
+        fibers: fibers::load_default_scene().unwrap(),
+        bytes: Some(fibers::DEFAULT_SCENE.len() as u64),
+    };
+    let grid = Grid {
+        levels: vec![1, 4],
+        kernels: vec![7],
+        sizes: vec![(500, 500)],
+        frames: 5,
+        warmup: 1,
+        floor: true,
+        ..Grid::default()
+    };
+    let report = bench::run(
+        &gpu,
+        workload,
+        &SceneOptions::default(),
+        1,
+        &grid,
+        &|n| Ok(Settings::new(n)),
+        &mut |done, total, cell| eprintln!("[{done}/{total}] {cell}"),
+    )
+    .unwrap();
+    print!("{}", bench::markdown(&report));
+}
