@@ -9,8 +9,8 @@ cd "$(dirname "$0")/.."
 cargo build --release --quiet
 bin=target/release/fiberpencil
 frames=${FRAMES:-20}
-device=$("$bin" render --size 8x8 -o /dev/null --overwrite | sed -n 's/^device: \(.*\) (.*/\1/p')
-dir="results/$(echo "$device" | tr -c 'A-Za-z0-9._-' '-' | sed 's/-*$//')"
+device=$("$bin" render --size 8x8 -o /dev/null --overwrite | sed -n 's/^device: //p')
+dir="results/$(echo "$device" | tr -cs 'A-Za-z0-9._' '-' | sed 's/-*$//')"
 mkdir -p "$dir"
 echo "device: $device -> $dir"
 "$bin" bench --floor --frames "$frames" --json "$dir/embedded.json" --markdown "$dir/embedded.md" --overwrite

@@ -359,10 +359,8 @@ fn render(args: &RenderArgs) -> Result<()> {
         scene.fibers.len(),
         report.triangles
     );
-    println!(
-        "device: {} ({} {})",
-        gpu.info.name, gpu.info.driver_name, gpu.info.driver_info
-    );
+    println!("device: {}", gpu.info.name);
+    println!("driver: {} {}", gpu.info.driver_name, gpu.info.driver_info);
     match report.gpu_ms {
         Some(total) => {
             for p in &report.passes {
