@@ -37,10 +37,7 @@ pub const THESIS_FPS: [(usize, u32, (u32, u32), f64); 16] = [
 ];
 
 pub fn thesis_fps(levels: usize, kernel: u32, size: (u32, u32)) -> Option<f64> {
-    THESIS_FPS
-        .iter()
-        .find(|t| (t.0, t.1, t.2) == (levels, kernel, size))
-        .map(|t| t.3)
+    THESIS_FPS.iter().find(|t| (t.0, t.1, t.2) == (levels, kernel, size)).map(|t| t.3)
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -97,11 +94,7 @@ impl Stats {
             let (lo, hi) = (x.floor() as usize, x.ceil() as usize);
             v[lo] + (v[hi] - v[lo]) * (x - lo as f64)
         };
-        Stats {
-            median: at(0.5),
-            p5: at(0.05),
-            p95: at(0.95),
-        }
+        Stats { median: at(0.5), p5: at(0.05), p95: at(0.95) }
     }
 
     fn fps(ms: &[f64]) -> Stats {
@@ -161,11 +154,7 @@ pub struct Cell {
 impl Cell {
     /// Median GPU time of the passes whose name ends with `/pass`.
     pub fn pass_total(&self, pass: &str) -> f64 {
-        self.passes
-            .iter()
-            .filter(|p| p.name.ends_with(&format!("/{pass}")))
-            .map(|p| p.median_ms)
-            .sum()
+        self.passes.iter().filter(|p| p.name.ends_with(&format!("/{pass}"))).map(|p| p.median_ms).sum()
     }
 }
 
@@ -225,30 +214,17 @@ pub fn run(
     progress: &mut dyn FnMut(usize, usize, &str),
 ) -> Result<Report> {
     let first = grid.levels.first().copied().unwrap_or(1);
-    let mut scene = Scene::new(
-        workload.fibers,
-        &SceneOptions {
-            levels: first,
-            ..options.clone()
-        },
-    )?;
+    let mut scene = Scene::new(workload.fibers, &SceneOptions { levels: first, ..options.clone() })?;
     let mut renderer = Renderer::new(gpu)?;
     let mut cells = Vec::new();
     let mut done = 0;
     for &levels in &grid.levels {
-        scene.set_levels(
-            Levels::quantiles(&scene.uncertainty, levels)?,
-            options.radius,
-        );
+        scene.set_levels(Levels::quantiles(&scene.uncertainty, levels)?, options.radius);
         renderer.set_scene(&scene, &texture::level_textures(levels), seed)?;
         for &(width, height) in &grid.sizes {
             renderer.resize(width, height)?;
             for &kernel in &grid.kernels {
-                progress(
-                    done,
-                    grid.cells(),
-                    &format!("{levels} levels, {kernel}x{kernel}, {width}x{height}"),
-                );
+                progress(done, grid.cells(), &format!("{levels} levels, {kernel}x{kernel}, {width}x{height}"));
                 let mut s = settings(levels)?;
                 s.kernel_size = (kernel / 2) as i32;
                 let mut frames = Vec::with_capacity(grid.frames);
@@ -257,11 +233,7 @@ pub fn run(
                     let azimuth = frame as f32 * grid.orbit_degrees;
                     let camera = Camera::framing(scene.aabb.0, scene.aabb.1, azimuth, 15.0, 1.0);
                     let report = renderer.render(&camera, &s)?;
-                    let floor_report = if grid.floor {
-                        Some(renderer.render_floor(&camera, &s)?)
-                    } else {
-                        None
-                    };
+                    let floor_report = if grid.floor { Some(renderer.render_floor(&camera, &s)?) } else { None };
                     if frame >= grid.warmup {
                         frames.push(report);
                         floor.extend(floor_report);
@@ -271,10 +243,7 @@ pub fn run(
                 let passes = (0..frames[0].passes.len())
                     .map(|p| PassMedian {
                         name: frames[0].passes[p].name.clone(),
-                        median_ms: Stats::of(
-                            &frames.iter().map(|f| f.passes[p].ms).collect::<Vec<_>>(),
-                        )
-                        .median,
+                        median_ms: Stats::of(&frames.iter().map(|f| f.passes[p].ms).collect::<Vec<_>>()).median,
                     })
                     .collect();
                 let thesis = thesis_fps(levels, kernel, (width, height));
@@ -362,16 +331,10 @@ pub fn markdown(r: &Report) -> String {
         r.grid.warmup,
         r.grid.orbit_degrees,
     );
-    let columns: Vec<(u32, (u32, u32))> = r
-        .grid
-        .kernels
-        .iter()
-        .flat_map(|&k| r.grid.sizes.iter().map(move |&s| (k, s)))
-        .collect();
+    let columns: Vec<(u32, (u32, u32))> =
+        r.grid.kernels.iter().flat_map(|&k| r.grid.sizes.iter().map(move |&s| (k, s))).collect();
     let cell = |levels: usize, (k, (w, h)): (u32, (u32, u32))| {
-        r.cells
-            .iter()
-            .find(|c| c.levels == levels && c.kernel == k && (c.width, c.height) == (w, h))
+        r.cells.iter().find(|c| c.levels == levels && c.kernel == k && (c.width, c.height) == (w, h))
     };
     let table = |title: &str, value: &dyn Fn(&Cell) -> Option<Stats>, with_thesis: bool| {
         let mut md = format!("### {title}\n\nMedian (p5–p95).\n\n| levels |");
@@ -388,18 +351,12 @@ pub fn markdown(r: &Report) -> String {
             md += &format!("| {levels} |");
             for &col in &columns {
                 let c = cell(levels, col);
-                md += &format!(
-                    " {} |",
-                    c.and_then(value).map_or("–".into(), |s| fmt_stats(&s))
-                );
+                md += &format!(" {} |", c.and_then(value).map_or("–".into(), |s| fmt_stats(&s)));
                 if with_thesis {
                     let t = thesis_fps(levels, col.0, col.1);
                     md += &format!(" {} |", t.map_or("–".into(), |t| format!("{t:.2}")));
-                    md += &format!(
-                        " {} |",
-                        c.and_then(|c| c.ratio_to_thesis)
-                            .map_or("–".into(), |x| format!("{x:.3}"))
-                    );
+                    md +=
+                        &format!(" {} |", c.and_then(|c| c.ratio_to_thesis).map_or("–".into(), |x| format!("{x:.3}")));
                 }
             }
             md += "\n";
@@ -415,11 +372,7 @@ pub fn markdown(r: &Report) -> String {
     } else {
         md += "This device takes no timestamps on its graphics queue: wall time only.\n\n";
     }
-    md += &table(
-        "Frames per second from wall time (submit to fence)",
-        &|c| Some(c.timing.fps_wall),
-        false,
-    );
+    md += &table("Frames per second from wall time (submit to fence)", &|c| Some(c.timing.fps_wall), false);
     if r.device.timestamps {
         md += "### Where the time goes: median GPU ms per frame, each pass summed over the levels\n\n\
                | levels | kernel | size | geometry | neighbourhood | sweep | frame | floor (tubes only) | frame / floor |\n\

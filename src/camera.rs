@@ -33,23 +33,10 @@ pub struct Camera {
 
 impl Camera {
     /// A camera that frames the bounding box from the given direction.
-    pub fn framing(
-        aabb_min: Vec3,
-        aabb_max: Vec3,
-        azimuth: f32,
-        elevation: f32,
-        zoom: f32,
-    ) -> Self {
+    pub fn framing(aabb_min: Vec3, aabb_max: Vec3, azimuth: f32, elevation: f32, zoom: f32) -> Self {
         // A flat model would give a zero extent and infinite texture coordinates.
         let pad = Vec3::splat(1e-3).max((aabb_max - aabb_min) * 1e-3);
-        Camera {
-            azimuth,
-            elevation,
-            zoom,
-            fov_y: 30.0,
-            aabb_min: aabb_min - pad,
-            aabb_max: aabb_max + pad,
-        }
+        Camera { azimuth, elevation, zoom, fov_y: 30.0, aabb_min: aabb_min - pad, aabb_max: aabb_max + pad }
     }
 
     pub fn center(&self) -> Vec3 {
@@ -62,10 +49,7 @@ impl Camera {
 
     /// Unit vector from the centre toward the eye.
     pub fn toward_eye(&self) -> Vec3 {
-        let (az, el) = (
-            self.azimuth.to_radians(),
-            self.elevation.clamp(-89.0, 89.0).to_radians(),
-        );
+        let (az, el) = (self.azimuth.to_radians(), self.elevation.clamp(-89.0, 89.0).to_radians());
         Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin())
     }
 
@@ -87,9 +71,7 @@ impl Camera {
             );
             let c = half * sign;
             let z = c.dot(back);
-            fit = fit
-                .max(z + c.dot(right).abs() / tan_x)
-                .max(z + c.dot(up).abs() / tan_y);
+            fit = fit.max(z + c.dot(right).abs() / tan_x).max(z + c.dot(up).abs() / tan_y);
         }
         fit / self.zoom.max(1e-3)
     }
@@ -104,12 +86,7 @@ impl Camera {
         let z_near = (distance - radius).max(radius * 0.01);
         let z_far = distance + radius;
         let view = glam::camera::rh::view::look_at_mat4(self.eye(aspect), self.center(), Vec3::Z);
-        let proj = glam::camera::rh::proj::vulkan::perspective(
-            self.fov_y.to_radians(),
-            aspect,
-            z_near,
-            z_far,
-        );
+        let proj = glam::camera::rh::proj::vulkan::perspective(self.fov_y.to_radians(), aspect, z_near, z_far);
         CameraUniform {
             model_view: view.to_cols_array_2d(),
             model_view_projection: (proj * view).to_cols_array_2d(),

@@ -9,65 +9,43 @@ use ash::vk;
 #[derive(Debug)]
 pub enum Error {
     /// A file could not be opened, read or written.
-    Io {
-        path: PathBuf,
-        action: &'static str,
-        source: std::io::Error,
-    },
+    Io { path: PathBuf, action: &'static str, source: std::io::Error },
     /// A fiber file whose content is not what its format requires.
     Format { path: PathBuf, problem: String },
     /// A file that parsed but holds no fibers.
     NoFibers { path: PathBuf },
     /// `--scalar NAME` named a scalar the file does not have.
-    UnknownScalar {
-        name: String,
-        available: Vec<String>,
-    },
+    UnknownScalar { name: String, available: Vec<String> },
     /// A flag or combination of flags that cannot be honoured.
     Usage(String),
     /// No Vulkan loader, driver or suitable device.
     NoDevice(String),
     /// A Vulkan call failed.
-    Vulkan {
-        call: &'static str,
-        result: vk::Result,
-    },
+    Vulkan { call: &'static str, result: vk::Result },
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
     pub fn format(path: &Path, problem: impl Into<String>) -> Self {
-        Error::Format {
-            path: path.to_path_buf(),
-            problem: problem.into(),
-        }
+        Error::Format { path: path.to_path_buf(), problem: problem.into() }
     }
 }
 
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Error::Io {
-                path,
-                action,
-                source,
-            } => write!(f, "could not {action} {}: {source}", path.display()),
+            Error::Io { path, action, source } => write!(f, "could not {action} {}: {source}", path.display()),
             Error::Format { path, problem } => {
                 write!(f, "{} is not a valid fiber file: {problem}", path.display())
             }
             Error::NoFibers { path } => write!(f, "{} holds no fibers", path.display()),
             Error::UnknownScalar { name, available } if available.is_empty() => {
-                write!(
-                    f,
-                    "the file has no scalar named {name:?} (it has no scalars)"
-                )
+                write!(f, "the file has no scalar named {name:?} (it has no scalars)")
             }
-            Error::UnknownScalar { name, available } => write!(
-                f,
-                "the file has no scalar named {name:?} (it has: {})",
-                available.join(", ")
-            ),
+            Error::UnknownScalar { name, available } => {
+                write!(f, "the file has no scalar named {name:?} (it has: {})", available.join(", "))
+            }
             Error::Usage(msg) => write!(f, "{msg}"),
             Error::NoDevice(msg) => write!(f, "{msg}"),
             Error::Vulkan { call, result } => {

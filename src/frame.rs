@@ -140,32 +140,15 @@ pub struct Targets {
 }
 
 impl Targets {
-    fn new(
-        gpu: &Arc<Gpu>,
-        passes: &Passes,
-        sampler: &Sampler,
-        extent: vk::Extent2D,
-    ) -> Result<Self> {
+    fn new(gpu: &Arc<Gpu>, passes: &Passes, sampler: &Sampler, extent: vk::Extent2D) -> Result<Self> {
         use vk::ImageUsageFlags as U;
         let sampled = U::COLOR_ATTACHMENT | U::SAMPLED | U::TRANSFER_SRC;
         let gbuffer0 = Image::new(gpu, "gbuffer0", GBUFFER_FORMAT, extent, sampled)?;
         let gbuffer1 = Image::new(gpu, "gbuffer1", GBUFFER_FORMAT, extent, sampled)?;
-        let gbuffer_depth = Image::new(
-            gpu,
-            "gbuffer depth",
-            DEPTH_FORMAT,
-            extent,
-            U::DEPTH_STENCIL_ATTACHMENT,
-        )?;
+        let gbuffer_depth = Image::new(gpu, "gbuffer depth", DEPTH_FORMAT, extent, U::DEPTH_STENCIL_ATTACHMENT)?;
         let neighbourhood = Image::new(gpu, "neighbourhood", GBUFFER_FORMAT, extent, sampled)?;
         let color = Image::new(gpu, "final colour", FINAL_FORMAT, extent, sampled)?;
-        let color_depth = Image::new(
-            gpu,
-            "final depth",
-            DEPTH_FORMAT,
-            extent,
-            U::DEPTH_STENCIL_ATTACHMENT,
-        )?;
+        let color_depth = Image::new(gpu, "final depth", DEPTH_FORMAT, extent, U::DEPTH_STENCIL_ATTACHMENT)?;
         let framebuffer = |pass: vk::RenderPass, views: &[vk::ImageView]| {
             let info = vk::FramebufferCreateInfo::default()
                 .render_pass(pass)
@@ -176,33 +159,16 @@ impl Targets {
             unsafe { gpu.device.create_framebuffer(&info, None) }.vk("vkCreateFramebuffer")
         };
         let framebuffers = [
-            framebuffer(
-                passes.geometry.objects.render_pass,
-                &[gbuffer0.view, gbuffer1.view, gbuffer_depth.view],
-            )?,
-            framebuffer(
-                passes.neighbourhood.objects.render_pass,
-                &[neighbourhood.view],
-            )?,
-            framebuffer(
-                passes.sweep.objects.render_pass,
-                &[color.view, color_depth.view],
-            )?,
+            framebuffer(passes.geometry.objects.render_pass, &[gbuffer0.view, gbuffer1.view, gbuffer_depth.view])?,
+            framebuffer(passes.neighbourhood.objects.render_pass, &[neighbourhood.view])?,
+            framebuffer(passes.sweep.objects.render_pass, &[color.view, color_depth.view])?,
         ];
         let pool = DescriptorPool::new(gpu, 2, &[(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 4)])?;
         let neighbourhood_set = pool.allocate(passes.neighbourhood.objects.set_layout)?;
         let sweep_set = pool.allocate(passes.sweep.objects.set_layout)?;
         let s = sampler.sampler;
-        pipeline::write_images(
-            gpu,
-            neighbourhood_set,
-            &[(0, gbuffer0.view, s), (1, gbuffer1.view, s)],
-        );
-        pipeline::write_images(
-            gpu,
-            sweep_set,
-            &[(0, gbuffer0.view, s), (1, neighbourhood.view, s)],
-        );
+        pipeline::write_images(gpu, neighbourhood_set, &[(0, gbuffer0.view, s), (1, gbuffer1.view, s)]);
+        pipeline::write_images(gpu, sweep_set, &[(0, gbuffer0.view, s), (1, neighbourhood.view, s)]);
         Ok(Targets {
             gpu: gpu.clone(),
             extent,
@@ -221,8 +187,7 @@ impl Targets {
 
     /// The final image as RGBA8, top row first.
     pub fn read_color(&self) -> Result<Vec<u8>> {
-        self.color
-            .read_back(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        self.color.read_back(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
     }
 
     /// An RGBA32F target (a G-buffer or pass 2's output) as floats.
@@ -316,49 +281,25 @@ impl Renderer {
 
     /// Uploads the scene's level meshes and a random texture per level
     /// (from `seed`), replacing what was there.
-    pub fn set_scene(
-        &mut self,
-        scene: &Scene,
-        textures: &[TextureParams],
-        seed: u64,
-    ) -> Result<()> {
+    pub fn set_scene(&mut self, scene: &Scene, textures: &[TextureParams], seed: u64) -> Result<()> {
         self.gpu.wait_idle();
         self.levels.clear();
         let n = scene.meshes.len() as u32;
         let pool = DescriptorPool::new(
             &self.gpu,
             n,
-            &[
-                (vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, n),
-                (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, n),
-            ],
+            &[(vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, n), (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, n)],
         )?;
         for (i, mesh) in scene.meshes.iter().enumerate() {
             use vk::BufferUsageFlags as B;
-            let vertices = Buffer::with_data(
-                &self.gpu,
-                "tube vertices",
-                bytemuck::cast_slice(&mesh.vertices),
-                B::VERTEX_BUFFER,
-            )?;
-            let indices = Buffer::with_data(
-                &self.gpu,
-                "tube indices",
-                bytemuck::cast_slice(&mesh.indices),
-                B::INDEX_BUFFER,
-            )?;
+            let vertices =
+                Buffer::with_data(&self.gpu, "tube vertices", bytemuck::cast_slice(&mesh.vertices), B::VERTEX_BUFFER)?;
+            let indices =
+                Buffer::with_data(&self.gpu, "tube indices", bytemuck::cast_slice(&mesh.indices), B::INDEX_BUFFER)?;
             let texels = texture::random_texture(&textures[i], seed.wrapping_add(i as u64));
-            let extent = vk::Extent2D {
-                width: TEXTURE_SIZE,
-                height: TEXTURE_SIZE,
-            };
-            let tex = Image::with_data(
-                &self.gpu,
-                "random texture",
-                GBUFFER_FORMAT,
-                extent,
-                bytemuck::cast_slice(&texels),
-            )?;
+            let extent = vk::Extent2D { width: TEXTURE_SIZE, height: TEXTURE_SIZE };
+            let tex =
+                Image::with_data(&self.gpu, "random texture", GBUFFER_FORMAT, extent, bytemuck::cast_slice(&texels))?;
             let set = pool.allocate(self.passes.geometry.objects.set_layout)?;
             let buffer_info = [vk::DescriptorBufferInfo {
                 buffer: self.camera.buffer,
@@ -371,17 +312,9 @@ impl Renderer {
                 .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC)
                 .buffer_info(&buffer_info)];
             unsafe { self.gpu.device.update_descriptor_sets(&write, &[]) };
-            pipeline::write_images(
-                &self.gpu,
-                set,
-                &[(1, tex.view, self.texture_sampler.sampler)],
-            );
+            pipeline::write_images(&self.gpu, set, &[(1, tex.view, self.texture_sampler.sampler)]);
             self.levels.push(Level {
-                mesh: Mesh {
-                    vertices,
-                    indices,
-                    index_count: mesh.indices.len() as u32,
-                },
+                mesh: Mesh { vertices, indices, index_count: mesh.indices.len() as u32 },
                 _texture: tex,
                 set,
             });
@@ -395,12 +328,7 @@ impl Renderer {
         self.gpu.wait_idle();
         self.targets = None;
         let extent = vk::Extent2D { width, height };
-        self.targets = Some(Targets::new(
-            &self.gpu,
-            &self.passes,
-            &self.gbuffer_sampler,
-            extent,
-        )?);
+        self.targets = Some(Targets::new(&self.gpu, &self.passes, &self.gbuffer_sampler, extent)?);
         Ok(())
     }
 
@@ -410,28 +338,19 @@ impl Renderer {
 
     /// Records one frame into its slot's command buffer: per enabled level,
     /// the three passes; or, for the floor, the enabled levels' tubes alone.
-    fn record(
-        &mut self,
-        slot: usize,
-        camera: &Camera,
-        settings: &Settings,
-        kind: FrameKind,
-    ) -> usize {
+    fn record(&mut self, slot: usize, camera: &Camera, settings: &Settings, kind: FrameKind) -> usize {
         let gpu = &self.gpu;
         let targets = self.targets.as_ref().expect("resize() before rendering");
         let extent = targets.extent;
         let uniform = camera.uniform(extent.width as f32 / extent.height as f32);
         let offset = slot as u64 * self.camera_stride;
-        self.camera
-            .write(offset as usize, bytemuck::bytes_of(&uniform));
+        self.camera.write(offset as usize, bytemuck::bytes_of(&uniform));
 
         let frame = &mut self.frames[slot];
         let cmd = frame.cmd;
         frame.timestamps.begin(cmd);
         let neighbourhood = settings.neighbourhood_params(extent);
-        let [gfb, nfb, sfb] = targets
-            .framebuffers
-            .map(|handle| Framebuffer { handle, extent });
+        let [gfb, nfb, sfb] = targets.framebuffers.map(|handle| Framebuffer { handle, extent });
         let enabled = |i: usize| settings.enabled.get(i).copied().unwrap_or(false);
         if kind == FrameKind::Floor {
             let levels: Vec<_> = (0..self.levels.len())
@@ -439,14 +358,7 @@ impl Renderer {
                 .map(|i| (self.levels[i].set, &self.levels[i].mesh))
                 .collect();
             let layout = self.passes.geometry.objects.layout;
-            self.passes.floor.record(
-                cmd,
-                self.passes.sweep.clearing,
-                layout,
-                sfb,
-                offset as u32,
-                &levels,
-            );
+            self.passes.floor.record(cmd, self.passes.sweep.clearing, layout, sfb, offset as u32, &levels);
             frame.timestamps.mark(cmd, "floor".to_string());
             return levels.iter().map(|(_, m)| m.index_count as usize / 3).sum();
         }
@@ -457,36 +369,19 @@ impl Renderer {
                 continue;
             }
             let name = |pass: &str| format!("level{}/{pass}", i + 1);
-            self.passes
-                .geometry
-                .record(gpu, cmd, gfb, level.set, offset as u32, &level.mesh);
+            self.passes.geometry.record(gpu, cmd, gfb, level.set, offset as u32, &level.mesh);
             frame.timestamps.mark(cmd, name("geometry"));
-            self.passes.neighbourhood.record(
-                gpu,
-                cmd,
-                nfb,
-                targets.neighbourhood_set,
-                &neighbourhood,
-            );
+            self.passes.neighbourhood.record(gpu, cmd, nfb, targets.neighbourhood_set, &neighbourhood);
             frame.timestamps.mark(cmd, name("neighbourhood"));
             let sweep = settings.sweep_params(extent, i);
             let clear = first.then_some(settings.background);
-            self.passes
-                .sweep
-                .record(gpu, cmd, sfb, targets.sweep_set, Some(&sweep), clear);
+            self.passes.sweep.record(gpu, cmd, sfb, targets.sweep_set, Some(&sweep), clear);
             frame.timestamps.mark(cmd, name("sweep"));
             first = false;
             triangles += level.mesh.index_count as usize / 3;
         }
         if first {
-            self.passes.sweep.record(
-                gpu,
-                cmd,
-                sfb,
-                targets.sweep_set,
-                None,
-                Some(settings.background),
-            );
+            self.passes.sweep.record(gpu, cmd, sfb, targets.sweep_set, None, Some(settings.background));
         }
         triangles
     }
@@ -502,29 +397,19 @@ impl Renderer {
         self.submit(camera, settings, FrameKind::Floor)
     }
 
-    fn submit(
-        &mut self,
-        camera: &Camera,
-        settings: &Settings,
-        kind: FrameKind,
-    ) -> Result<FrameReport> {
+    fn submit(&mut self, camera: &Camera, settings: &Settings, kind: FrameKind) -> Result<FrameReport> {
         let slot = self.frame % FRAMES_IN_FLIGHT;
         self.frame += 1;
         let (cmd, fence) = (self.frames[slot].cmd, self.frames[slot].fence);
         let device = &self.gpu.device;
         unsafe {
-            device
-                .wait_for_fences(&[fence], true, u64::MAX)
-                .vk("vkWaitForFences")?;
+            device.wait_for_fences(&[fence], true, u64::MAX).vk("vkWaitForFences")?;
             device.reset_fences(&[fence]).vk("vkResetFences")?;
-            device
-                .reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
-                .vk("vkResetCommandBuffer")?;
+            device.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
             device
                 .begin_command_buffer(
                     cmd,
-                    &vk::CommandBufferBeginInfo::default()
-                        .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
+                    &vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT),
                 )
                 .vk("vkBeginCommandBuffer")?;
         }
@@ -535,21 +420,12 @@ impl Renderer {
             device.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
             let cmds = [cmd];
             let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
-            device
-                .queue_submit(self.gpu.queue, &submit, fence)
-                .vk("vkQueueSubmit")?;
-            device
-                .wait_for_fences(&[fence], true, u64::MAX)
-                .vk("vkWaitForFences")?;
+            device.queue_submit(self.gpu.queue, &submit, fence).vk("vkQueueSubmit")?;
+            device.wait_for_fences(&[fence], true, u64::MAX).vk("vkWaitForFences")?;
         }
         let wall_ms = start.elapsed().as_secs_f64() * 1e3;
         let (passes, gpu_ms) = self.frames[slot].timestamps.read()?;
-        Ok(FrameReport {
-            passes,
-            gpu_ms,
-            wall_ms,
-            triangles,
-        })
+        Ok(FrameReport { passes, gpu_ms, wall_ms, triangles })
     }
 }
 

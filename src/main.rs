@@ -34,16 +34,19 @@ enum Command {
     Bench(BenchArgs),
     /// Print what a fiber file holds and the uncertainty it gives.
     Info {
-        /// A legacy VTK (.vtk) or TrackVis (.trk, .trk.gz) file; none: the embedded scene.
+        /// A fiber file (.vtk, .vtp, .trk, .trk.gz, .tck, .trx or a TRX folder); none: the embedded scene.
         file: Option<PathBuf>,
         #[arg(long)]
         scalar: Option<String>,
+        /// MRtrix .tsf per-point scalars for a .tck FILE.
+        #[arg(long, value_name = "TSF")]
+        tsf: Option<PathBuf>,
     },
 }
 
 #[derive(Args)]
 struct InputArgs {
-    /// A legacy VTK (.vtk) or TrackVis (.trk, .trk.gz) file; none: the embedded scene.
+    /// A fiber file (.vtk, .vtp, .trk, .trk.gz, .tck, .trx or a TRX folder); none: the embedded scene.
     file: Option<PathBuf>,
     /// Scalar that gives each fiber's uncertainty (per fiber, or per point averaged along the fiber).
     #[arg(long)]
@@ -54,6 +57,9 @@ struct InputArgs {
     /// Seed of the random textures.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// MRtrix .tsf per-point scalars for a .tck FILE.
+    #[arg(long, value_name = "TSF")]
+    tsf: Option<PathBuf>,
     /// Turn on the Vulkan validation layer (also FIBERPENCIL_VALIDATION=1).
     #[arg(long)]
     validation: bool,
@@ -180,24 +186,22 @@ fn parse_kernel(s: &str) -> std::result::Result<u32, String> {
 fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
     let bad = || format!("{s:?} is not a size like 1380x900");
     let (w, h) = s.split_once('x').ok_or_else(bad)?;
-    let (w, h) = (
-        w.parse::<u32>().map_err(|_| bad())?,
-        h.parse::<u32>().map_err(|_| bad())?,
-    );
+    let (w, h) = (w.parse::<u32>().map_err(|_| bad())?, h.parse::<u32>().map_err(|_| bad())?);
     if w == 0 || h == 0 || w > 16384 || h > 16384 {
         return Err(format!("{s:?}: width and height must be 1 to 16384"));
     }
     Ok((w, h))
 }
 
-fn load(file: Option<&Path>) -> Result<(Fibers, String)> {
-    match file {
-        Some(path) => Ok((fibers::load(path)?, path.display().to_string())),
-        None => Ok((
-            fibers::load_default_scene()?,
-            format!("{} (embedded)", fibers::DEFAULT_SCENE_NAME),
-        )),
+fn load(file: Option<&Path>, tsf: Option<&Path>) -> Result<(Fibers, String)> {
+    let (mut fibers, name) = match file {
+        Some(path) => (fibers::load(path)?, path.display().to_string()),
+        None => (fibers::load_default_scene()?, format!("{} (embedded)", fibers::DEFAULT_SCENE_NAME)),
+    };
+    if let Some(tsf) = tsf {
+        fibers::tck::add_tsf(&mut fibers, tsf)?;
     }
+    Ok((fibers, name))
 }
 
 /// Refuses to replace an existing file, or to write into a missing folder,
@@ -224,35 +228,22 @@ fn check_output(path: &Path, overwrite: bool) -> Result<()> {
 }
 
 fn write_file(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        action: "write",
-        source,
-    })
+    std::fs::write(path, text).map_err(|source| Error::Io { path: path.to_path_buf(), action: "write", source })
 }
 
 fn rgb(values: &[f32], what: &str) -> Result<[f32; 3]> {
     match values {
         [r, g, b] if values.iter().all(|v| (0.0..=1.0).contains(v)) => Ok([*r, *g, *b]),
-        _ => Err(Error::Usage(format!(
-            "{what} must be three numbers in 0..1 like 1,0.5,0"
-        ))),
+        _ => Err(Error::Usage(format!("{what} must be three numbers in 0..1 like 1,0.5,0"))),
     }
 }
 
 impl InputArgs {
     fn scene_options(&self, levels: usize, thresholds: Option<Vec<f32>>) -> Result<SceneOptions> {
         if !(self.radius > 0.0 && self.radius.is_finite()) {
-            return Err(Error::Usage(
-                "--radius must be a positive number of millimetres".into(),
-            ));
+            return Err(Error::Usage("--radius must be a positive number of millimetres".into()));
         }
-        Ok(SceneOptions {
-            scalar: self.scalar.clone(),
-            levels,
-            thresholds,
-            radius: self.radius,
-        })
+        Ok(SceneOptions { scalar: self.scalar.clone(), levels, thresholds, radius: self.radius })
     }
 
     fn gpu(&self) -> Result<std::sync::Arc<Gpu>> {
@@ -268,10 +259,7 @@ fn check_validation(gpu: &Gpu) -> Result<()> {
     if messages.is_empty() {
         Ok(())
     } else {
-        Err(Error::Usage(format!(
-            "the validation layer reported {} messages (printed above)",
-            messages.len()
-        )))
+        Err(Error::Usage(format!("the validation layer reported {} messages (printed above)", messages.len())))
     }
 }
 
@@ -294,31 +282,21 @@ impl StyleArgs {
         s.ssao_min_depth_distance = self.ssao_min_distance;
         s.ssao_max_depth_distance = self.ssao_max_distance;
         if s.ssao_min_depth_distance <= 0.0 || s.ssao_max_depth_distance <= 0.0 {
-            return Err(Error::Usage(
-                "--ssao-min-distance and --ssao-max-distance must be positive".into(),
-            ));
+            return Err(Error::Usage("--ssao-min-distance and --ssao-max-distance must be positive".into()));
         }
         s.background = rgb(&self.background, "--background")?;
         if !self.colors.is_empty() {
             if self.colors.len() < levels {
-                return Err(Error::Usage(format!(
-                    "{} --color given for {levels} levels",
-                    self.colors.len()
-                )));
+                return Err(Error::Usage(format!("{} --color given for {levels} levels", self.colors.len())));
             }
             for (i, c) in self.colors.iter().take(levels).enumerate() {
-                let values: Vec<f32> = c
-                    .split(',')
-                    .map(|v| v.trim().parse().unwrap_or(f32::NAN))
-                    .collect();
+                let values: Vec<f32> = c.split(',').map(|v| v.trim().parse().unwrap_or(f32::NAN)).collect();
                 s.colors[i] = rgb(&values, "--color")?;
             }
         }
         for &i in &self.disable_level {
             if !(1..=levels).contains(&i) {
-                return Err(Error::Usage(format!(
-                    "--disable-level {i}: the levels are 1 to {levels}"
-                )));
+                return Err(Error::Usage(format!("--disable-level {i}: the levels are 1 to {levels}")));
             }
             s.enabled[i - 1] = false;
         }
@@ -328,37 +306,22 @@ impl StyleArgs {
 
 fn render(args: &RenderArgs) -> Result<()> {
     check_output(&args.output, args.overwrite)?;
-    let levels = args
-        .thresholds
-        .as_ref()
-        .map_or(args.levels, |t| t.len() + 1);
+    let levels = args.thresholds.as_ref().map_or(args.levels, |t| t.len() + 1);
     let settings = args.style.settings(levels, args.kernel)?;
-    let options = args
-        .input
-        .scene_options(args.levels, args.thresholds.clone())?;
-    let (fibers, name) = load(args.input.file.as_deref())?;
+    let options = args.input.scene_options(args.levels, args.thresholds.clone())?;
+    let (fibers, name) = load(args.input.file.as_deref(), args.input.tsf.as_deref())?;
     let scene = Scene::new(fibers, &options)?;
     let gpu = args.input.gpu()?;
     let mut renderer = Renderer::new(&gpu)?;
     renderer.set_scene(&scene, &texture::level_textures(levels), args.input.seed)?;
     let (w, h) = args.size;
     renderer.resize(w, h)?;
-    let camera = Camera::framing(
-        scene.aabb.0,
-        scene.aabb.1,
-        args.azimuth,
-        args.elevation,
-        args.zoom,
-    );
+    let camera = Camera::framing(scene.aabb.0, scene.aabb.1, args.azimuth, args.elevation, args.zoom);
     let report = renderer.render(&camera, &settings)?;
     let pixels = renderer.targets().read_color()?;
     fiberpencil::image::write_png(&args.output, w, h, &pixels)?;
 
-    println!(
-        "{name}: {} fibers, {} triangles drawn, {levels} levels",
-        scene.fibers.len(),
-        report.triangles
-    );
+    println!("{name}: {} fibers, {} triangles drawn, {levels} levels", scene.fibers.len(), report.triangles);
     println!("device: {}", gpu.info.name);
     println!("driver: {} {}", gpu.info.driver_name, gpu.info.driver_info);
     match report.gpu_ms {
@@ -370,10 +333,7 @@ fn render(args: &RenderArgs) -> Result<()> {
         }
         None => println!("  this device takes no timestamps on its graphics queue: wall time only"),
     }
-    println!(
-        "  {:<24} {:>9.3} ms",
-        "frame (submit to fence)", report.wall_ms
-    );
+    println!("  {:<24} {:>9.3} ms", "frame (submit to fence)", report.wall_ms);
     println!("wrote {}", args.output.display());
     drop(renderer);
     check_validation(&gpu)
@@ -386,12 +346,7 @@ fn progress_bar(done: usize, total: usize, cell: &str) {
     }
     let width = 30;
     let filled = width * done / total.max(1);
-    let _ = write!(
-        err,
-        "\r\x1b[2K[{}{}] {done}/{total} {cell}",
-        "#".repeat(filled),
-        ".".repeat(width - filled)
-    );
+    let _ = write!(err, "\r\x1b[2K[{}{}] {done}/{total} {cell}", "#".repeat(filled), ".".repeat(width - filled));
     if done == total {
         let _ = writeln!(err);
     }
@@ -402,15 +357,8 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
     for path in args.json.iter().chain(&args.markdown) {
         check_output(path, args.overwrite)?;
     }
-    if let Some(&bad) = args
-        .levels
-        .iter()
-        .find(|l| !(1..=fibers::levels::MAX_LEVELS).contains(l))
-    {
-        return Err(Error::Usage(format!(
-            "--levels {bad}: a level count is 1 to {}",
-            fibers::levels::MAX_LEVELS
-        )));
+    if let Some(&bad) = args.levels.iter().find(|l| !(1..=fibers::levels::MAX_LEVELS).contains(l)) {
+        return Err(Error::Usage(format!("--levels {bad}: a level count is 1 to {}", fibers::levels::MAX_LEVELS)));
     }
     if args.frames == 0 {
         return Err(Error::Usage("--frames must be at least 1".into()));
@@ -428,16 +376,12 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
             bytes: None,
         },
         None => {
-            let (fibers, name) = load(args.input.file.as_deref())?;
+            let (fibers, name) = load(args.input.file.as_deref(), args.input.tsf.as_deref())?;
             let bytes = match &args.input.file {
                 Some(path) => std::fs::metadata(path).ok().map(|m| m.len()),
                 None => Some(fibers::DEFAULT_SCENE.len() as u64),
             };
-            Workload {
-                name,
-                fibers,
-                bytes,
-            }
+            Workload { name, fibers, bytes }
         }
     };
     let grid = Grid {
@@ -452,15 +396,7 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
     let options = args.input.scene_options(1, None)?;
     let gpu = args.input.gpu()?;
     let settings = |levels| args.style.settings(levels, 7);
-    let report = bench::run(
-        &gpu,
-        workload,
-        &options,
-        args.input.seed,
-        &grid,
-        &settings,
-        &mut progress_bar,
-    )?;
+    let report = bench::run(&gpu, workload, &options, args.input.seed, &grid, &settings, &mut progress_bar)?;
     let markdown = bench::markdown(&report);
     print!("{markdown}");
     if let Some(path) = &args.json {
@@ -475,16 +411,13 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
     check_validation(&gpu)
 }
 
-fn info(file: Option<&Path>, scalar: Option<&str>) -> Result<()> {
-    let (fibers, name) = load(file)?;
+fn info(file: Option<&Path>, scalar: Option<&str>, tsf: Option<&Path>) -> Result<()> {
+    let (fibers, name) = load(file, tsf)?;
     let (lo, hi) = fibers.bounds();
     println!("{name}");
     println!("  fibers: {}", fibers.len());
     println!("  points: {}", fibers.points.len());
-    println!(
-        "  bounding box: ({:.1}, {:.1}, {:.1}) to ({:.1}, {:.1}, {:.1}) mm",
-        lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
-    );
+    println!("  bounding box: ({:.1}, {:.1}, {:.1}) to ({:.1}, {:.1}, {:.1}) mm", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
     let range = |v: &[f32]| {
         let lo = v.iter().copied().fold(f32::INFINITY, f32::min);
         let hi = v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
@@ -499,6 +432,12 @@ fn info(file: Option<&Path>, scalar: Option<&str>) -> Result<()> {
     for s in &fibers.point_scalars {
         println!("  per-point scalar {:?}: {}", s.name, range(&s.values));
     }
+    for (name, members) in &fibers.groups {
+        println!("  group {name:?}: {} fibers", members.len());
+    }
+    for note in &fibers.notes {
+        println!("  {note}");
+    }
     let (values, source) = uncertainty::uncertainty(&fibers, scalar)?;
     println!("  uncertainty: {source}");
     print!("{}", uncertainty::histogram(&values, 12));
@@ -510,7 +449,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Render(args) => render(args),
         Command::Bench(args) => run_bench(args),
-        Command::Info { file, scalar } => info(file.as_deref(), scalar.as_deref()),
+        Command::Info { file, scalar, tsf } => info(file.as_deref(), scalar.as_deref(), tsf.as_deref()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

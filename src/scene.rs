@@ -22,12 +22,7 @@ pub struct SceneOptions {
 
 impl Default for SceneOptions {
     fn default() -> Self {
-        SceneOptions {
-            scalar: None,
-            levels: 2,
-            thresholds: None,
-            radius: 0.35,
-        }
+        SceneOptions { scalar: None, levels: 2, thresholds: None, radius: 0.35 }
     }
 }
 
@@ -43,18 +38,12 @@ pub struct Scene {
 impl Scene {
     pub fn new(fibers: Fibers, options: &SceneOptions) -> Result<Scene> {
         let (uncertainty, source) = uncertainty::uncertainty(&fibers, options.scalar.as_deref())?;
-        let levels = match &options.thresholds {
-            Some(t) => Levels::from_thresholds(t.clone())?,
-            None => Levels::quantiles(&uncertainty, options.levels)?,
+        let levels = match (&options.thresholds, &source) {
+            (Some(t), _) => Levels::from_thresholds(t.clone())?,
+            (None, Source::Groups(names)) => Levels::groups(names.len())?,
+            (None, _) => Levels::quantiles(&uncertainty, options.levels)?,
         };
-        let mut scene = Scene {
-            aabb: fibers.bounds(),
-            fibers,
-            uncertainty,
-            source,
-            levels,
-            meshes: Vec::new(),
-        };
+        let mut scene = Scene { aabb: fibers.bounds(), fibers, uncertainty, source, levels, meshes: Vec::new() };
         scene.rebuild_meshes(options.radius);
         Ok(scene)
     }

@@ -23,20 +23,13 @@ pub struct TextureParams {
 
 impl TextureParams {
     pub fn for_grey(grey: (f32, f32)) -> Self {
-        TextureParams {
-            grey,
-            density: 0.35,
-            spacing: (0.01, 0.04),
-            fill: (0.3, 0.8),
-        }
+        TextureParams { grey, density: 0.35, spacing: (0.01, 0.04), fill: (0.3, 0.8) }
     }
 }
 
 /// The default texture of each of `levels` levels, with its grey range.
 pub fn level_textures(levels: usize) -> Vec<TextureParams> {
-    (0..levels)
-        .map(|i| TextureParams::for_grey(crate::fibers::levels::grey_range(i, levels)))
-        .collect()
+    (0..levels).map(|i| TextureParams::for_grey(crate::fibers::levels::grey_range(i, levels))).collect()
 }
 
 /// `TEXTURE_SIZE`² RGBA texels, the same for the same seed.
@@ -79,8 +72,6 @@ mod tests {
         let dotted: Vec<_> = a.iter().filter(|t| t[0] < 0.999).collect();
         let fraction = dotted.len() as f32 / a.len() as f32;
         assert!((0.2..0.35).contains(&fraction), "{fraction}");
-        assert!(dotted
-            .iter()
-            .all(|t| (0.2..=0.5).contains(&t[0]) && t[1] < t[2]));
+        assert!(dotted.iter().all(|t| (0.2..=0.5).contains(&t[0]) && t[1] < t[2]));
     }
 }

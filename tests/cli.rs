@@ -33,84 +33,34 @@ fn assert_one_sentence(out: &Output, want: &str) {
 #[test]
 fn bad_files_and_flags_give_one_sentence() {
     let missing = scratch("missing.vtk");
-    assert_one_sentence(
-        &fiberpencil(&["info", missing.to_str().unwrap()], &[]),
-        "could not read",
-    );
+    assert_one_sentence(&fiberpencil(&["info", missing.to_str().unwrap()], &[]), "could not read");
     let bad = scratch("bad.vtk");
-    std::fs::write(
-        &bad,
-        "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 2 float\n0 0 0 1 1 1\n",
-    )
-    .unwrap();
-    assert_one_sentence(
-        &fiberpencil(&["info", bad.to_str().unwrap()], &[]),
-        "has no LINES",
-    );
+    std::fs::write(&bad, "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 2 float\n0 0 0 1 1 1\n")
+        .unwrap();
+    assert_one_sentence(&fiberpencil(&["info", bad.to_str().unwrap()], &[]), "has no LINES");
     let empty = scratch("empty.vtk");
-    std::fs::write(
-        &empty,
-        "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 0 float\nLINES 0 0\n",
-    )
-    .unwrap();
+    std::fs::write(&empty, "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 0 float\nLINES 0 0\n")
+        .unwrap();
     let out = scratch("never.png");
     assert_one_sentence(
-        &fiberpencil(
-            &[
-                "render",
-                empty.to_str().unwrap(),
-                "-o",
-                out.to_str().unwrap(),
-            ],
-            &[],
-        ),
+        &fiberpencil(&["render", empty.to_str().unwrap(), "-o", out.to_str().unwrap()], &[]),
         "holds no fibers",
     );
     let ukf = common::data("ukf_seeds_tc.vtk");
     assert_one_sentence(
-        &fiberpencil(
-            &[
-                "render",
-                ukf.to_str().unwrap(),
-                "--scalar",
-                "FA",
-                "-o",
-                out.to_str().unwrap(),
-            ],
-            &[],
-        ),
+        &fiberpencil(&["render", ukf.to_str().unwrap(), "--scalar", "FA", "-o", out.to_str().unwrap()], &[]),
         "no scalar named \"FA\"",
     );
     assert_one_sentence(
-        &fiberpencil(
-            &[
-                "render",
-                ukf.to_str().unwrap(),
-                "-o",
-                "/nonexistent-folder/x.png",
-            ],
-            &[],
-        ),
+        &fiberpencil(&["render", ukf.to_str().unwrap(), "-o", "/nonexistent-folder/x.png"], &[]),
         "does not exist",
     );
     assert_one_sentence(
-        &fiberpencil(
-            &["render", "--levels", "5", "-o", out.to_str().unwrap()],
-            &[],
-        ),
+        &fiberpencil(&["render", "--levels", "5", "-o", out.to_str().unwrap()], &[]),
         "levels must be 1 to 4",
     );
     assert_one_sentence(
-        &fiberpencil(
-            &[
-                "render",
-                "--disable-level",
-                "3",
-                "-o",
-                out.to_str().unwrap(),
-            ],
-            &[],
-        ),
+        &fiberpencil(&["render", "--disable-level", "3", "-o", out.to_str().unwrap()], &[]),
         "levels are 1 to 2",
     );
     assert!(!out.exists());
@@ -126,10 +76,7 @@ fn an_existing_output_is_not_overwritten() {
     std::fs::write(&out, b"the user's file").unwrap();
     let ukf = common::data("ukf_seeds_tc.vtk");
     assert_one_sentence(
-        &fiberpencil(
-            &["render", ukf.to_str().unwrap(), "-o", out.to_str().unwrap()],
-            &[],
-        ),
+        &fiberpencil(&["render", ukf.to_str().unwrap(), "-o", out.to_str().unwrap()], &[]),
         "already exists",
     );
     assert_eq!(std::fs::read(&out).unwrap(), b"the user's file");
@@ -139,14 +86,8 @@ fn an_existing_output_is_not_overwritten() {
 fn no_vulkan_driver_gives_one_sentence() {
     let out = scratch("nodriver.png");
     let ukf = common::data("ukf_seeds_tc.vtk");
-    let none = [
-        ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
-        ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
-    ];
-    let result = fiberpencil(
-        &["render", ukf.to_str().unwrap(), "-o", out.to_str().unwrap()],
-        &none,
-    );
+    let none = [("VK_DRIVER_FILES", "/nonexistent/icd.json"), ("VK_ICD_FILENAMES", "/nonexistent/icd.json")];
+    let result = fiberpencil(&["render", ukf.to_str().unwrap(), "-o", out.to_str().unwrap()], &none);
     assert_one_sentence(&result, "Vulkan");
     assert!(!out.exists());
 }
@@ -170,11 +111,7 @@ fn render_writes_a_png_and_prints_pass_times() {
         &[],
     );
     let text = String::from_utf8_lossy(&result.stdout);
-    assert!(
-        result.status.success(),
-        "{text}{}",
-        String::from_utf8_lossy(&result.stderr)
-    );
+    assert!(result.status.success(), "{text}{}", String::from_utf8_lossy(&result.stderr));
     for level in 1..=3 {
         for pass in ["geometry", "neighbourhood", "sweep"] {
             assert!(text.contains(&format!("level{level}/{pass}")), "{text}");

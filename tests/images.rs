@@ -17,16 +17,8 @@ fn check_image_properties(scene: Scene, w: u32, h: u32) {
     settings.background = BACKGROUND;
     let (image, report) = common::draw(&mut r, &camera, &settings);
     assert_eq!(report.triangles, scene.triangles());
-    assert_eq!(
-        report.passes.len(),
-        3 * levels,
-        "a timestamp per pass per level"
-    );
-    assert!(
-        report.passes.iter().all(|p| p.ms > 0.0),
-        "{:?}",
-        report.passes
-    );
+    assert_eq!(report.passes.len(), 3 * levels, "a timestamp per pass per level");
+    assert!(report.passes.iter().all(|p| p.ms > 0.0), "{:?}", report.passes);
 
     // Where each level draws: its fibers, and the outline pixels next to them.
     let mut drawn = vec![false; (w * h) as usize];
@@ -45,17 +37,10 @@ fn check_image_properties(scene: Scene, w: u32, h: u32) {
     let pixels: Vec<&[u8]> = image.chunks_exact(4).collect();
     let bg = common::to_u8(BACKGROUND);
     let background: Vec<usize> = (0..drawn.len()).filter(|&i| !drawn[i]).collect();
-    assert!(
-        background.len() > drawn.len() / 10,
-        "the model should not fill the image"
-    );
+    assert!(background.len() > drawn.len() / 10, "the model should not fill the image");
     for &i in &background {
         let near = (0..3).all(|k| pixels[i][k].abs_diff(bg[k]) <= 1);
-        assert!(
-            near,
-            "pixel {i} is background but {:?}, not {bg:?}",
-            &pixels[i][..3]
-        );
+        assert!(near, "pixel {i} is background but {:?}, not {bg:?}", &pixels[i][..3]);
     }
 
     // Each enabled level's colour appears; outlines exist around the model.
@@ -66,11 +51,7 @@ fn check_image_properties(scene: Scene, w: u32, h: u32) {
     let outline_colors: Vec<[u8; 3]> = settings.colors.iter().map(|&c| common::to_u8(c)).collect();
     let around = (0..drawn.len())
         .filter(|&i| {
-            drawn[i]
-                && !fiber[i]
-                && outline_colors
-                    .iter()
-                    .any(|c| (0..3).all(|k| pixels[i][k].abs_diff(c[k]) <= 1))
+            drawn[i] && !fiber[i] && outline_colors.iter().any(|c| (0..3).all(|k| pixels[i][k].abs_diff(c[k]) <= 1))
         })
         .count();
     assert!(around > 0, "no outline pixels around the model");
@@ -79,11 +60,7 @@ fn check_image_properties(scene: Scene, w: u32, h: u32) {
     let mut disabled = settings.clone();
     disabled.enabled[1] = false;
     let (without, _) = common::draw(&mut r, &camera, &disabled);
-    assert_eq!(
-        common::count_color(&without, settings.colors[1], 1),
-        0,
-        "disabled level 2 still drawn"
-    );
+    assert_eq!(common::count_color(&without, settings.colors[1], 1), 0, "disabled level 2 still drawn");
     assert!(common::count_color(&without, settings.colors[0], 1) > 0);
     assert!(common::count_color(&without, settings.colors[2], 1) > 0);
 
@@ -91,39 +68,24 @@ fn check_image_properties(scene: Scene, w: u32, h: u32) {
     let mut no_ssao = settings.clone();
     no_ssao.ssao = false;
     let (flat, _) = common::draw(&mut r, &camera, &no_ssao);
-    let (on, off) = (
-        common::mean_luminance(&image),
-        common::mean_luminance(&flat),
-    );
+    let (on, off) = (common::mean_luminance(&image), common::mean_luminance(&flat));
     assert!(on < off, "SSAO on {on} should be darker than off {off}");
     let mut five = settings.clone();
     five.kernel_size = 2;
     let (small, _) = common::draw(&mut r, &camera, &five);
-    let (seven, five) = (
-        common::mean_luminance(&image),
-        common::mean_luminance(&small),
-    );
+    let (seven, five) = (common::mean_luminance(&image), common::mean_luminance(&small));
     assert!(seven < five, "7x7 {seven} should be darker than 5x5 {five}");
     eprintln!("mean luminance: ssao on {on:.4} off {off:.4}; 7x7 {seven:.4} 5x5 {five:.4}");
 
     // The same seed gives the same image, from this renderer and a new one; another seed does not.
     let (again, _) = common::draw(&mut r, &camera, &settings);
-    assert!(
-        again == image,
-        "same renderer, same settings, different image"
-    );
+    assert!(again == image, "same renderer, same settings, different image");
     drop(r);
     let mut same = common::renderer(&gpu, &scene, w, h, 5);
-    assert!(
-        common::draw(&mut same, &camera, &settings).0 == image,
-        "same seed, different image"
-    );
+    assert!(common::draw(&mut same, &camera, &settings).0 == image, "same seed, different image");
     drop(same);
     let mut other = common::renderer(&gpu, &scene, w, h, 6);
-    assert!(
-        common::draw(&mut other, &camera, &settings).0 != image,
-        "another seed, same image"
-    );
+    assert!(common::draw(&mut other, &camera, &settings).0 != image, "another seed, same image");
     drop(other);
 
     common::assert_no_validation_messages(&gpu);

@@ -31,22 +31,11 @@ fn passes_2_and_3_match_the_cpu_reference() {
         let g0 = Targets::read_f32(&t.gbuffer0).unwrap();
         let g1 = Targets::read_f32(&t.gbuffer1).unwrap();
         let gpu_n = Targets::read_f32(&t.neighbourhood).unwrap();
-        let target = |texels| Target {
-            width: W,
-            height: H,
-            texels,
-        };
+        let target = |texels| Target { width: W, height: H, texels };
         let fibers = g0.iter().filter(|p| p[3] < 1.0).count();
-        assert!(
-            fibers > W * H / 10,
-            "only {fibers} fiber pixels: the test would prove little"
-        );
+        assert!(fibers > W * H / 10, "only {fibers} fiber pixels: the test would prove little");
 
-        let cpu_n = reference::neighbourhood(
-            &target(&g0),
-            &target(&g1),
-            &settings.neighbourhood_params(t.extent),
-        );
+        let cpu_n = reference::neighbourhood(&target(&g0), &target(&g1), &settings.neighbourhood_params(t.extent));
         let off2 = cpu_n
             .iter()
             .zip(&gpu_n)
@@ -57,20 +46,12 @@ fn passes_2_and_3_match_the_cpu_reference() {
                     || (c[3] - g[3]).abs() > 1e-3
             })
             .count();
-        assert!(
-            off2 * 200 <= W * H,
-            "pass 2: {off2} of {} pixels differ (kernel {kernel})",
-            W * H
-        );
+        assert!(off2 * 200 <= W * H, "pass 2: {off2} of {} pixels differ (kernel {kernel})", W * H);
         let outlines = gpu_n.iter().filter(|p| p[2] < 0.0).count();
         assert!(outlines > 0, "no outline pixels");
 
         // Pass 3 from the GPU's own pass 2 output, so each pass is checked alone.
-        let cpu_3 = reference::sweep(
-            &target(&g0),
-            &target(&gpu_n),
-            &settings.sweep_params(t.extent, 0),
-        );
+        let cpu_3 = reference::sweep(&target(&g0), &target(&gpu_n), &settings.sweep_params(t.extent, 0));
         let bg = settings.background.map(|v| v * 255.0);
         let off3 = cpu_3
             .iter()
@@ -84,11 +65,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
             })
             .count();
         eprintln!("kernel {kernel} ssao {ssao}: {fibers} fiber pixels, {outlines} outline; pass 2 off {off2}, pass 3 off {off3}");
-        assert!(
-            off3 * 200 <= W * H,
-            "pass 3: {off3} of {} pixels differ (kernel {kernel}, ssao {ssao})",
-            W * H
-        );
+        assert!(off3 * 200 <= W * H, "pass 3: {off3} of {} pixels differ (kernel {kernel}, ssao {ssao})", W * H);
     }
     drop(r);
     common::assert_no_validation_messages(&gpu);

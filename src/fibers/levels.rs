@@ -24,11 +24,7 @@ pub fn default_colors(levels: usize) -> Vec<[f32; 3]> {
 /// Each level's range of greys for its random texture (Fig. 5.6): the more
 /// uncertain, the darker and so the more prominent its strokes.
 pub fn grey_range(level: usize, levels: usize) -> (f32, f32) {
-    let t = if levels > 1 {
-        level as f32 / (levels - 1) as f32
-    } else {
-        1.0
-    };
+    let t = if levels > 1 { level as f32 / (levels - 1) as f32 } else { 1.0 };
     let hi = 0.75 - 0.35 * t;
     (hi - 0.35, hi)
 }
@@ -66,29 +62,32 @@ impl Levels {
                 thresholds.len() + 1
             )));
         }
-        if thresholds.iter().any(|t| !t.is_finite()) || thresholds.windows(2).any(|w| w[0] >= w[1])
-        {
-            return Err(Error::Usage(
-                "the thresholds must be finite and strictly increasing".into(),
-            ));
+        if thresholds.iter().any(|t| !t.is_finite()) || thresholds.windows(2).any(|w| w[0] >= w[1]) {
+            return Err(Error::Usage("the thresholds must be finite and strictly increasing".into()));
         }
         Ok(Levels { thresholds })
+    }
+
+    /// One level per group, for values that are group indices.
+    pub fn groups(groups: usize) -> Result<Self> {
+        if !(1..=MAX_LEVELS).contains(&groups) {
+            return Err(Error::Usage(format!(
+                "the file has {groups} groups but at most {MAX_LEVELS} levels are supported: pass --scalar or --thresholds"
+            )));
+        }
+        Ok(Levels { thresholds: (1..groups).map(|g| g as f32 - 0.5).collect() })
     }
 
     /// Thresholds at the quantiles of `values`, moved to the nearest value
     /// boundary so that no level is empty even when values repeat.
     pub fn quantiles(values: &[f32], levels: usize) -> Result<Self> {
         if !(1..=MAX_LEVELS).contains(&levels) {
-            return Err(Error::Usage(format!(
-                "the number of levels must be 1 to {MAX_LEVELS}, not {levels}"
-            )));
+            return Err(Error::Usage(format!("the number of levels must be 1 to {MAX_LEVELS}, not {levels}")));
         }
         let mut sorted = values.to_vec();
         sorted.sort_by(f32::total_cmp);
         // Positions where a new distinct value starts: candidate cuts.
-        let cuts: Vec<usize> = (1..sorted.len())
-            .filter(|&i| sorted[i] > sorted[i - 1])
-            .collect();
+        let cuts: Vec<usize> = (1..sorted.len()).filter(|&i| sorted[i] > sorted[i - 1]).collect();
         if cuts.len() + 1 < levels {
             return Err(Error::Usage(format!(
                 "the uncertainty has only {} distinct values, too few for {levels} levels",
@@ -101,9 +100,7 @@ impl Levels {
             let target = k * sorted.len() / levels;
             let remaining = levels - 1 - k; // cuts the later thresholds still need
             let last = cuts.len() - 1 - remaining;
-            let best = (next..=last)
-                .min_by_key(|&c| cuts[c].abs_diff(target))
-                .expect("enough cuts remain");
+            let best = (next..=last).min_by_key(|&c| cuts[c].abs_diff(target)).expect("enough cuts remain");
             thresholds.push(sorted[cuts[best]]);
             next = best + 1;
         }
@@ -124,22 +121,13 @@ mod tests {
         let mut skewed = vec![0.0; 90];
         skewed.extend((1..=10).map(|i| i as f32));
         let l = Levels::quantiles(&skewed, 3).unwrap();
-        assert!(
-            l.sizes(&skewed).iter().all(|&n| n > 0),
-            "{:?}",
-            l.sizes(&skewed)
-        );
+        assert!(l.sizes(&skewed).iter().all(|&n| n > 0), "{:?}", l.sizes(&skewed));
         assert!(Levels::quantiles(&[1.0, 1.0, 2.0], 3).is_err());
     }
 
     #[test]
     fn thresholds_must_increase() {
         assert!(Levels::from_thresholds(vec![0.5, 0.2]).is_err());
-        assert_eq!(
-            Levels::from_thresholds(vec![0.2, 0.5])
-                .unwrap()
-                .level_of(0.3),
-            1
-        );
+        assert_eq!(Levels::from_thresholds(vec![0.2, 0.5]).unwrap().level_of(0.3), 1);
     }
 }

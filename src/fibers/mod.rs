@@ -2,10 +2,13 @@
 
 pub mod levels;
 pub mod synthetic;
+pub mod tck;
 pub mod trk;
+pub mod trx;
 pub mod tubes;
 pub mod uncertainty;
 pub mod vtk;
+mod vtp;
 
 use std::io::Read;
 use std::path::Path;
@@ -29,6 +32,11 @@ pub struct Fibers {
     pub offsets: Vec<usize>,
     pub fiber_scalars: Vec<Scalar>,
     pub point_scalars: Vec<Scalar>,
+    /// Named groups of fibers (TRX groups/): the fiber indices of each.
+    pub groups: Vec<(String, Vec<u32>)>,
+    /// What the loader did that a user should know: the transform it
+    /// applied, what it skipped.
+    pub notes: Vec<String>,
 }
 
 impl Fibers {
@@ -45,14 +53,8 @@ impl Fibers {
     }
 
     pub fn bounds(&self) -> (Vec3, Vec3) {
-        let lo = self
-            .points
-            .iter()
-            .fold(Vec3::splat(f32::MAX), |a, &p| a.min(p));
-        let hi = self
-            .points
-            .iter()
-            .fold(Vec3::splat(f32::MIN), |a, &p| a.max(p));
+        let lo = self.points.iter().fold(Vec3::splat(f32::MAX), |a, &p| a.min(p));
+        let hi = self.points.iter().fold(Vec3::splat(f32::MIN), |a, &p| a.max(p));
         (lo, hi)
     }
 
@@ -61,15 +63,10 @@ impl Fibers {
     /// least one fiber.
     pub fn validate(&self, path: &Path) -> Result<()> {
         if self.is_empty() {
-            return Err(Error::NoFibers {
-                path: path.to_path_buf(),
-            });
+            return Err(Error::NoFibers { path: path.to_path_buf() });
         }
         if let Some(i) = self.points.iter().position(|p| !p.is_finite()) {
-            return Err(Error::format(
-                path,
-                format!("point {i} has a coordinate that is not a finite number"),
-            ));
+            return Err(Error::format(path, format!("point {i} has a coordinate that is not a finite number")));
         }
         debug_assert!(self.offsets.windows(2).all(|w| w[0] <= w[1]));
         debug_assert_eq!(self.offsets.last(), Some(&self.points.len()));
@@ -77,12 +74,7 @@ impl Fibers {
             if s.values.len() != self.len() {
                 return Err(Error::format(
                     path,
-                    format!(
-                        "cell scalar {:?} has {} values for {} fibers",
-                        s.name,
-                        s.values.len(),
-                        self.len()
-                    ),
+                    format!("cell scalar {:?} has {} values for {} fibers", s.name, s.values.len(), self.len()),
                 ));
             }
         }
@@ -90,12 +82,7 @@ impl Fibers {
             if s.values.len() != self.points.len() {
                 return Err(Error::format(
                     path,
-                    format!(
-                        "point scalar {:?} has {} values for {} points",
-                        s.name,
-                        s.values.len(),
-                        self.points.len()
-                    ),
+                    format!("point scalar {:?} has {} values for {} points", s.name, s.values.len(), self.points.len()),
                 ));
             }
         }
@@ -103,13 +90,16 @@ impl Fibers {
     }
 }
 
-/// Reads a fiber file, choosing the format from its content.
+/// Reads a fiber file (or a TRX folder), choosing the format from its
+/// content, and from its extension where the content cannot tell.
 pub fn load(path: &Path) -> Result<Fibers> {
-    let mut bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        action: "read",
-        source,
-    })?;
+    if path.is_dir() {
+        let fibers = trx::parse_folder(path)?;
+        fibers.validate(path)?;
+        return Ok(fibers);
+    }
+    let mut bytes =
+        std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), action: "read", source })?;
     if bytes.starts_with(&[0x1f, 0x8b]) {
         let mut plain = Vec::new();
         flate2::read::MultiGzDecoder::new(&bytes[..])
@@ -120,16 +110,29 @@ pub fn load(path: &Path) -> Result<Fibers> {
     load_bytes(path, &bytes)
 }
 
-/// Parses the bytes of a fiber file; `path` only names it in errors.
+/// Parses the bytes of a fiber file; `path` names it in errors and its
+/// extension breaks ties.
 pub fn load_bytes(path: &Path, bytes: &[u8]) -> Result<Fibers> {
+    let head = &bytes[..bytes.len().min(512)];
+    let xml = head.starts_with(b"<?xml") || head.windows(8).any(|w| w == b"<VTKFile");
     let fibers = if bytes.starts_with(b"TRACK") {
         trk::parse(path, bytes)?
     } else if bytes.starts_with(b"# vtk DataFile") {
-        vtk::parse(path, bytes)?
+        vtk::parse_legacy(path, bytes)?
+    } else if xml {
+        vtk::parse_xml(path, bytes)?
+    } else if bytes.starts_with(b"mrtrix tracks") {
+        tck::parse(path, bytes)?
+    } else if bytes.starts_with(b"PK\x03\x04") || bytes.starts_with(b"PK\x05\x06") {
+        trx::parse_zip(path, bytes)?
     } else {
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
         return Err(Error::format(
             path,
-            "it is neither legacy VTK (\"# vtk DataFile\") nor TrackVis (\"TRACK\")",
+            format!(
+                "its content is none of legacy VTK, VTK XML, TrackVis, MRtrix .tck or TRX (zip){}",
+                if ext.is_empty() { String::new() } else { format!(", whatever its .{ext} extension says") }
+            ),
         ));
     };
     fibers.validate(path)?;

@@ -30,29 +30,18 @@ pub fn thesis_synthetic(seed: u64) -> Fibers {
     let (base, extra) = (points_total / FIBERS, points_total % FIBERS);
     let mut rng = StdRng::seed_from_u64(seed);
     let point_in_box = |rng: &mut StdRng, shrink: f32| {
-        Vec3::new(
-            rng.random_range(-1.0..1.0f32),
-            rng.random_range(-1.0..1.0f32),
-            rng.random_range(-1.0..1.0f32),
-        ) * HALF_BOX
+        Vec3::new(rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32))
+            * HALF_BOX
             * shrink
     };
     let bundles: Vec<([Vec3; 4], f32)> = (0..BUNDLES)
         .map(|_| {
             let ends = [point_in_box(&mut rng, 1.0), point_in_box(&mut rng, 1.0)];
-            let controls = [
-                ends[0],
-                point_in_box(&mut rng, 0.7),
-                point_in_box(&mut rng, 0.7),
-                ends[1],
-            ];
+            let controls = [ends[0], point_in_box(&mut rng, 0.7), point_in_box(&mut rng, 0.7), ends[1]];
             (controls, rng.random_range(3.0..9.0f32))
         })
         .collect();
-    let mut fibers = Fibers {
-        offsets: vec![0],
-        ..Default::default()
-    };
+    let mut fibers = Fibers { offsets: vec![0], ..Default::default() };
     let mut uncertainty = Vec::with_capacity(FIBERS);
     for f in 0..FIBERS {
         let (controls, radius) = &bundles[f % BUNDLES];
@@ -67,28 +56,17 @@ pub fn thesis_synthetic(seed: u64) -> Fibers {
                 break v * *radius;
             }
         };
-        let (start, end) = (
-            rng.random_range(0.0..0.15f32),
-            rng.random_range(0.85..1.0f32),
-        );
-        let (wiggle, phase) = (
-            rng.random_range(0.3..1.5f32),
-            rng.random_range(0.0..std::f32::consts::TAU),
-        );
+        let (start, end) = (rng.random_range(0.0..0.15f32), rng.random_range(0.85..1.0f32));
+        let (wiggle, phase) = (rng.random_range(0.3..1.5f32), rng.random_range(0.0..std::f32::consts::TAU));
         for k in 0..n {
             let t = start + (end - start) * k as f32 / (n - 1) as f32;
             let w = (t * 9.0 + phase).sin() * wiggle;
-            fibers
-                .points
-                .push(bezier(controls, t) + offset + Vec3::new(w, -w, w * 0.5));
+            fibers.points.push(bezier(controls, t) + offset + Vec3::new(w, -w, w * 0.5));
         }
         fibers.offsets.push(fibers.points.len());
         uncertainty.push(offset.length() / radius + rng.random_range(0.0..0.2f32));
     }
-    fibers.fiber_scalars.push(Scalar {
-        name: "uncertainty".into(),
-        values: uncertainty,
-    });
+    fibers.fiber_scalars.push(Scalar { name: "uncertainty".into(), values: uncertainty });
     fibers
 }
 
@@ -110,9 +88,6 @@ mod tests {
         assert_eq!(f, thesis_synthetic(1));
         assert_ne!(f, thesis_synthetic(2));
         let (lo, hi) = f.bounds();
-        assert!(
-            (hi - lo).max_element() < 300.0 && (hi - lo).min_element() > 50.0,
-            "{lo} {hi}"
-        );
+        assert!((hi - lo).max_element() < 300.0 && (hi - lo).min_element() > 50.0, "{lo} {hi}");
     }
 }

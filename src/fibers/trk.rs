@@ -45,47 +45,37 @@ impl Reader<'_> {
 }
 
 /// The transform from the file's point coordinates (voxel millimetres,
-/// origin at the corner of the first voxel) to world RAS+ millimetres.
-fn voxmm_to_ras(r: &Reader) -> Mat4 {
+/// origin at the corner of the first voxel) to world RAS+ millimetres, and
+/// a sentence saying which it is.
+fn voxmm_to_ras(r: &Reader) -> (Mat4, String) {
     let m: [f32; 16] = std::array::from_fn(|i| r.f32(440 + 4 * i));
     let vox_to_ras = Mat4::from_cols_array(&m).transpose();
     if m[15] == 0.0 {
-        // Version 1 files, and version 2 files that left it empty: the points are taken as they are.
-        return Mat4::IDENTITY;
+        // Version 1 files, and version 2 files that left it empty.
+        return (Mat4::IDENTITY, "no vox_to_ras in the header: points taken as they are (voxel mm)".into());
     }
     let size = Vec3::new(r.f32(12), r.f32(16), r.f32(20));
     let size = Vec3::select(size.cmpgt(Vec3::ZERO), size, Vec3::ONE);
-    vox_to_ras * Mat4::from_translation(Vec3::splat(-0.5)) * Mat4::from_scale(size.recip())
+    let rows: Vec<String> = m.chunks(4).map(|row| format!("{row:?}")).collect();
+    let note =
+        format!("applied vox_to_ras {} after dividing by voxel size {size} and shifting half a voxel", rows.join(" "));
+    (vox_to_ras * Mat4::from_translation(Vec3::splat(-0.5)) * Mat4::from_scale(size.recip()), note)
 }
 
 pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
     if bytes.len() < HEADER {
-        return Err(Error::format(
-            path,
-            format!(
-                "its TrackVis header is truncated ({} of 1000 bytes)",
-                bytes.len()
-            ),
-        ));
+        return Err(Error::format(path, format!("its TrackVis header is truncated ({} of 1000 bytes)", bytes.len())));
     }
     let le = i32::from_le_bytes(bytes[996..1000].try_into().unwrap());
     let big_endian = match le {
         1000 => false,
         _ if i32::from_be_bytes(bytes[996..1000].try_into().unwrap()) == 1000 => true,
-        other => {
-            return Err(Error::format(
-                path,
-                format!("its header size field (byte 996) is {other}, not 1000"),
-            ))
-        }
+        other => return Err(Error::format(path, format!("its header size field (byte 996) is {other}, not 1000"))),
     };
     let r = Reader { bytes, big_endian };
     let version = r.i32(992);
     if !(1..=2).contains(&version) {
-        return Err(Error::format(
-            path,
-            format!("TrackVis version {version} is not 1 or 2"),
-        ));
+        return Err(Error::format(path, format!("TrackVis version {version} is not 1 or 2")));
     }
     let n_scalars = r.i16(36);
     let n_props = r.i16(238);
@@ -97,31 +87,19 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
     }
     let (n_scalars, n_props) = (n_scalars as usize, n_props as usize);
     let declared = r.i32(988).max(0) as usize;
-    let to_ras = voxmm_to_ras(&r);
+    let (to_ras, transform) = voxmm_to_ras(&r);
 
     let mut fibers = Fibers {
         offsets: vec![0],
-        point_scalars: (0..n_scalars)
-            .map(|i| Scalar {
-                name: r.name(38 + 20 * i),
-                values: Vec::new(),
-            })
-            .collect(),
-        fiber_scalars: (0..n_props)
-            .map(|i| Scalar {
-                name: r.name(240 + 20 * i),
-                values: Vec::new(),
-            })
-            .collect(),
+        point_scalars: (0..n_scalars).map(|i| Scalar { name: r.name(38 + 20 * i), values: Vec::new() }).collect(),
+        fiber_scalars: (0..n_props).map(|i| Scalar { name: r.name(240 + 20 * i), values: Vec::new() }).collect(),
+        notes: vec![transform],
         ..Default::default()
     };
     let mut at = HEADER;
     while at < bytes.len() {
         if bytes.len() - at < 4 {
-            return Err(Error::format(
-                path,
-                format!("it ends inside a fiber's point count at byte {at}"),
-            ));
+            return Err(Error::format(path, format!("it ends inside a fiber's point count at byte {at}")));
         }
         let n = r.i32(at);
         let record = (n as i64).max(0) as usize * (3 + n_scalars) * 4 + n_props * 4;
@@ -131,19 +109,14 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
                 if n < 1 {
                     format!("fiber {} at byte {at} has {n} points", fibers.len())
                 } else {
-                    format!(
-                        "fiber {} at byte {at} declares {n} points but the file ends first",
-                        fibers.len()
-                    )
+                    format!("fiber {} at byte {at} declares {n} points but the file ends first", fibers.len())
                 },
             ));
         }
         at += 4;
         for _ in 0..n {
             let p = Vec3::new(r.f32(at), r.f32(at + 4), r.f32(at + 8));
-            fibers
-                .points
-                .push((to_ras * Vec4::from((p, 1.0))).truncate());
+            fibers.points.push((to_ras * Vec4::from((p, 1.0))).truncate());
             for (s, scalar) in fibers.point_scalars.iter_mut().enumerate() {
                 scalar.values.push(r.f32(at + 12 + 4 * s));
             }
@@ -158,10 +131,7 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
     if declared != 0 && declared != fibers.len() {
         return Err(Error::format(
             path,
-            format!(
-                "its header declares {declared} fibers but it holds {}",
-                fibers.len()
-            ),
+            format!("its header declares {declared} fibers but it holds {}", fibers.len()),
         ));
     }
     Ok(fibers)

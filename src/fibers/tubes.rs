@@ -41,18 +41,14 @@ impl TubeMesh {
         for seg in points.windows(2) {
             let dir = (seg[1] - seg[0]).normalize();
             // Carry the previous normal along (no twist between segments).
-            normal = (normal - dir * normal.dot(dir))
-                .try_normalize()
-                .unwrap_or_else(|| dir.any_orthonormal_vector());
+            normal = (normal - dir * normal.dot(dir)).try_normalize().unwrap_or_else(|| dir.any_orthonormal_vector());
             let binormal = dir.cross(normal);
             let base = self.vertices.len() as u32;
             let around = [normal, binormal, -normal, -binormal];
             for end in seg {
                 for offset in around {
-                    self.vertices.push(Vertex {
-                        position: (*end + offset * radius).to_array(),
-                        direction: dir.to_array(),
-                    });
+                    self.vertices
+                        .push(Vertex { position: (*end + offset * radius).to_array(), direction: dir.to_array() });
                 }
             }
             for k in 0..4u32 {
@@ -63,8 +59,7 @@ impl TubeMesh {
         }
         let last = self.vertices.len() as u32 - 4;
         for cap in [first, last] {
-            self.indices
-                .extend_from_slice(&[cap, cap + 1, cap + 2, cap, cap + 2, cap + 3]);
+            self.indices.extend_from_slice(&[cap, cap + 1, cap + 2, cap, cap + 2, cap + 3]);
         }
     }
 }

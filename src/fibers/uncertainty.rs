@@ -20,6 +20,9 @@ pub enum Source {
     PointScalarMean(String),
     /// Distance to the mean fiber of the fiber's bundle.
     BundleDistance { bundles: usize },
+    /// The file's groups (TRX), one level each: the value is the index of
+    /// the fiber's first group, or the number of groups for fibers in none.
+    Groups(Vec<String>),
 }
 
 impl std::fmt::Display for Source {
@@ -27,6 +30,7 @@ impl std::fmt::Display for Source {
         match self {
             Source::FiberScalar(n) => write!(f, "per-fiber scalar {n:?}"),
             Source::PointScalarMean(n) => write!(f, "mean along each fiber of per-point scalar {n:?}"),
+            Source::Groups(names) => write!(f, "the file's groups as levels: {}", names.join(", ")),
             Source::BundleDistance { bundles } => write!(
                 f,
                 "distance to the mean fiber of its bundle (computed: {bundles} bundles, MDF < {BUNDLE_THRESHOLD_MM} mm on {RESAMPLE_POINTS} points)"
@@ -38,34 +42,17 @@ impl std::fmt::Display for Source {
 /// Picks the uncertainty: the scalar `name` if given; else a scalar whose
 /// name says "uncertainty", per fiber before per point; else the file's
 /// first per-fiber scalar, else its first per-point scalar; else the
-/// computed bundle distance.
+/// file's groups (TRX), else the computed bundle distance.
 pub fn uncertainty(fibers: &Fibers, name: Option<&str>) -> Result<(Vec<f32>, Source)> {
     // (scalar, is it per fiber) of the first scalar that `want` accepts, per fiber first.
     let pick = |want: &dyn Fn(&Scalar) -> bool| {
-        let per_fiber = fibers
-            .fiber_scalars
-            .iter()
-            .find(|s| want(s))
-            .map(|s| (s, true));
-        per_fiber.or_else(|| {
-            fibers
-                .point_scalars
-                .iter()
-                .find(|s| want(s))
-                .map(|s| (s, false))
-        })
+        let per_fiber = fibers.fiber_scalars.iter().find(|s| want(s)).map(|s| (s, true));
+        per_fiber.or_else(|| fibers.point_scalars.iter().find(|s| want(s)).map(|s| (s, false)))
     };
     let chosen = match name {
-        Some(name) => Some(pick(&|s| s.name == name).ok_or_else(|| {
-            Error::UnknownScalar {
-                name: name.to_string(),
-                available: fibers
-                    .fiber_scalars
-                    .iter()
-                    .chain(&fibers.point_scalars)
-                    .map(|s| s.name.clone())
-                    .collect(),
-            }
+        Some(name) => Some(pick(&|s| s.name == name).ok_or_else(|| Error::UnknownScalar {
+            name: name.to_string(),
+            available: fibers.fiber_scalars.iter().chain(&fibers.point_scalars).map(|s| s.name.clone()).collect(),
         })?),
         None => pick(&|s| s.name.to_lowercase().contains("uncertain")).or_else(|| pick(&|_| true)),
     };
@@ -76,10 +63,20 @@ pub fn uncertainty(fibers: &Fibers, name: Option<&str>) -> Result<(Vec<f32>, Sou
                 let v = &s.values[fibers.offsets[i]..fibers.offsets[i + 1]];
                 (v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64) as f32
             };
-            (
-                (0..fibers.len()).map(mean).collect(),
-                Source::PointScalarMean(s.name.clone()),
-            )
+            ((0..fibers.len()).map(mean).collect(), Source::PointScalarMean(s.name.clone()))
+        }
+        None if !fibers.groups.is_empty() => {
+            let mut values = vec![fibers.groups.len() as f32; fibers.len()];
+            for (g, (_, members)) in fibers.groups.iter().enumerate().rev() {
+                for &m in members {
+                    values[m as usize] = g as f32;
+                }
+            }
+            let mut names: Vec<String> = fibers.groups.iter().map(|(n, _)| n.clone()).collect();
+            if values.iter().any(|&v| v as usize == fibers.groups.len()) {
+                names.push("(no group)".into());
+            }
+            (values, Source::Groups(names))
         }
         None => {
             let (values, bundles) = bundle_distance(fibers);
@@ -87,9 +84,7 @@ pub fn uncertainty(fibers: &Fibers, name: Option<&str>) -> Result<(Vec<f32>, Sou
         }
     };
     if values.iter().any(|v| !v.is_finite()) {
-        return Err(Error::Usage(format!(
-            "the {source} has values that are not finite numbers"
-        )));
+        return Err(Error::Usage(format!("the {source} has values that are not finite numbers")));
     }
     Ok((values, source))
 }
@@ -105,7 +100,7 @@ pub fn resample(fiber: &[Vec3], n: usize) -> Vec<Vec3> {
         cumulative.push(total);
     }
     if total == 0.0 {
-        return vec![fiber[0]; n];
+        return vec![fiber.first().copied().unwrap_or_default(); n];
     }
     let mut out = Vec::with_capacity(n);
     let mut seg = 0;
@@ -115,11 +110,7 @@ pub fn resample(fiber: &[Vec3], n: usize) -> Vec<Vec3> {
             seg += 1;
         }
         let len = cumulative[seg + 1] - cumulative[seg];
-        let t = if len > 0.0 {
-            ((s - cumulative[seg]) / len).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
+        let t = if len > 0.0 { ((s - cumulative[seg]) / len).clamp(0.0, 1.0) } else { 0.0 };
         out.push(fiber[seg].lerp(fiber[seg + 1], t));
     }
     out
@@ -151,9 +142,7 @@ fn mdf(a: &[Vec3], b: &[Vec3], bound: f32) -> (f32, bool) {
 /// distance to its bundle's final centroid, and the number of bundles.
 pub fn bundle_distance(fibers: &Fibers) -> (Vec<f32>, usize) {
     let n = RESAMPLE_POINTS;
-    let tracks: Vec<Vec<Vec3>> = (0..fibers.len())
-        .map(|i| resample(fibers.fiber(i), n))
-        .collect();
+    let tracks: Vec<Vec<Vec3>> = (0..fibers.len()).map(|i| resample(fibers.fiber(i), n)).collect();
     let mut sums: Vec<Vec<Vec3>> = Vec::new();
     let mut counts: Vec<u32> = Vec::new();
     let mut centroids: Vec<Vec<Vec3>> = Vec::new();
@@ -184,11 +173,7 @@ pub fn bundle_distance(fibers: &Fibers) -> (Vec<f32>, usize) {
         }
         member.push(c);
     }
-    let values = tracks
-        .iter()
-        .zip(&member)
-        .map(|(t, &c)| mdf(&centroids[c], t, f32::INFINITY).0)
-        .collect();
+    let values = tracks.iter().zip(&member).map(|(t, &c)| mdf(&centroids[c], t, f32::INFINITY).0).collect();
     (values, centroids.len())
 }
 
@@ -198,11 +183,7 @@ pub fn histogram(values: &[f32], bins: usize) -> String {
     let hi = values.iter().copied().fold(f32::NEG_INFINITY, f32::max);
     let mut counts = vec![0usize; bins];
     for &v in values {
-        let b = if hi > lo {
-            (((v - lo) / (hi - lo)) * bins as f32) as usize
-        } else {
-            0
-        };
+        let b = if hi > lo { (((v - lo) / (hi - lo)) * bins as f32) as usize } else { 0 };
         counts[b.min(bins - 1)] += 1;
     }
     let most = counts.iter().copied().max().unwrap_or(1).max(1);

@@ -1,4 +1,6 @@
-//! Legacy VTK polydata (POINTS + LINES), ASCII or BINARY, through vtkio.
+//! VTK polydata (POINTS + LINES) through vtkio: legacy files (ASCII or
+//! BINARY, versions 3.0 to 5.1) and XML PolyData (.vtp: ascii, binary or
+//! appended data, zlib-compressed or not).
 
 use std::path::Path;
 
@@ -11,16 +13,8 @@ use crate::error::{Error, Result};
 /// Counts in a header that exceed the file's size cannot be honest: reject
 /// them before the parser sizes anything by them.
 fn check_declared_counts(path: &Path, bytes: &[u8]) -> Result<()> {
-    const KEYWORDS: [&str; 8] = [
-        "POINTS",
-        "LINES",
-        "VERTICES",
-        "POLYGONS",
-        "TRIANGLE_STRIPS",
-        "POINT_DATA",
-        "CELL_DATA",
-        "OFFSETS",
-    ];
+    const KEYWORDS: [&str; 8] =
+        ["POINTS", "LINES", "VERTICES", "POLYGONS", "TRIANGLE_STRIPS", "POINT_DATA", "CELL_DATA", "OFFSETS"];
     for (at, line) in bytes.split(|&b| b == b'\n').scan(0usize, |at, l| {
         let start = *at;
         *at += l.len() + 1;
@@ -38,10 +32,7 @@ fn check_declared_counts(path: &Path, bytes: &[u8]) -> Result<()> {
             if count > bytes.len() as u64 {
                 return Err(Error::format(
                     path,
-                    format!(
-                        "{key} at byte {at} declares {count} items but the file has only {} bytes",
-                        bytes.len()
-                    ),
+                    format!("{key} at byte {at} declares {count} items but the file has only {} bytes", bytes.len()),
                 ));
             }
         }
@@ -52,9 +43,7 @@ fn check_declared_counts(path: &Path, bytes: &[u8]) -> Result<()> {
 fn to_f32(buf: &IOBuffer) -> Option<Vec<f32>> {
     match buf {
         IOBuffer::F32(v) => Some(v.clone()),
-        other => other
-            .cast_into::<f64>()
-            .map(|v| v.into_iter().map(|x| x as f32).collect()),
+        other => other.cast_into::<f64>().map(|v| v.into_iter().map(|x| x as f32).collect()),
     }
 }
 
@@ -63,10 +52,7 @@ type Cells = (Vec<u64>, Vec<(usize, usize)>);
 
 fn cells(lines: VertexNumbers) -> Option<Cells> {
     match lines {
-        VertexNumbers::Legacy {
-            num_cells,
-            vertices,
-        } => {
+        VertexNumbers::Legacy { num_cells, vertices } => {
             let mut ranges = Vec::with_capacity(num_cells as usize);
             let mut i = 0usize;
             for _ in 0..num_cells {
@@ -78,17 +64,10 @@ fn cells(lines: VertexNumbers) -> Option<Cells> {
             (i == vertices.len()).then_some(())?;
             Some((vertices.into_iter().map(u64::from).collect(), ranges))
         }
-        VertexNumbers::XML {
-            connectivity,
-            offsets,
-        } => {
+        VertexNumbers::XML { connectivity, offsets } => {
             // Version 5 files store a leading 0; XML files do not.
             let mut start = 0u64;
-            let ends = if offsets.first() == Some(&0) {
-                &offsets[1..]
-            } else {
-                &offsets[..]
-            };
+            let ends = if offsets.first() == Some(&0) { &offsets[1..] } else { &offsets[..] };
             let mut ranges = Vec::with_capacity(ends.len());
             for &end in ends {
                 if end < start || end > connectivity.len() as u64 {
@@ -102,30 +81,29 @@ fn cells(lines: VertexNumbers) -> Option<Cells> {
     }
 }
 
+/// Cells, not counting the leading 0 offset of version 5 files.
+fn real_cells(v: &VertexNumbers) -> usize {
+    match v {
+        VertexNumbers::XML { offsets, .. } if offsets.first() == Some(&0) => offsets.len() - 1,
+        other => other.num_cells(),
+    }
+}
+
 fn scalars(attributes: Vec<Attribute>) -> Vec<Scalar> {
     let mut out = Vec::new();
     for a in attributes {
         match a {
             Attribute::DataArray(d) => {
-                if matches!(
-                    d.elem,
-                    ElementType::Scalars { num_comp: 1, .. } | ElementType::Generic(1)
-                ) {
+                if matches!(d.elem, ElementType::Scalars { num_comp: 1, .. } | ElementType::Generic(1)) {
                     if let Some(values) = to_f32(&d.data) {
-                        out.push(Scalar {
-                            name: d.name,
-                            values,
-                        });
+                        out.push(Scalar { name: d.name, values });
                     }
                 }
             }
             Attribute::Field { data_array, .. } => {
                 for f in data_array.into_iter().filter(|f| f.elem == 1) {
                     if let Some(values) = to_f32(&f.data) {
-                        out.push(Scalar {
-                            name: f.name,
-                            values,
-                        });
+                        out.push(Scalar { name: f.name, values });
                     }
                 }
             }
@@ -134,27 +112,30 @@ fn scalars(attributes: Vec<Attribute>) -> Vec<Scalar> {
     out
 }
 
-pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
+pub fn parse_legacy(path: &Path, bytes: &[u8]) -> Result<Fibers> {
     check_declared_counts(path, bytes)?;
     let vtk = vtkio::Vtk::parse_legacy_be(bytes)
         .map_err(|e| Error::format(path, format!("the VTK parser rejected it ({e})")))?;
+    from_model(path, vtk)
+}
+
+pub fn parse_xml(path: &Path, bytes: &[u8]) -> Result<Fibers> {
+    let normal = super::vtp::normalize(bytes).map_err(|e| Error::format(path, e))?;
+    let vtk = vtkio::Vtk::parse_xml(normal.as_deref().unwrap_or(bytes))
+        .map_err(|e| Error::format(path, format!("the VTK XML parser rejected it ({e})")))?;
+    from_model(path, vtk)
+}
+
+fn from_model(path: &Path, vtk: vtkio::Vtk) -> Result<Fibers> {
     let piece = match vtk.data {
         DataSet::PolyData { mut pieces, .. } if pieces.len() == 1 => match pieces.pop() {
             Some(Piece::Inline(p)) => *p,
-            _ => {
-                return Err(Error::format(
-                    path,
-                    "its polydata refers to pieces in other files",
-                ))
-            }
+            _ => return Err(Error::format(path, "its polydata refers to pieces in other files")),
         },
-        DataSet::PolyData { .. } => {
-            return Err(Error::format(path, "its polydata has no single piece"))
-        }
+        DataSet::PolyData { .. } => return Err(Error::format(path, "its polydata has no single piece")),
         _ => return Err(Error::format(path, "it is not VTK POLYDATA")),
     };
-    let coords =
-        to_f32(&piece.points).ok_or_else(|| Error::format(path, "its POINTS are not numbers"))?;
+    let coords = to_f32(&piece.points).ok_or_else(|| Error::format(path, "its POINTS are not numbers"))?;
     if coords.len() % 3 != 0 {
         return Err(Error::format(path, "its POINTS do not come in triples"));
     }
@@ -162,45 +143,35 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
     let Some(lines) = piece.lines else {
         return Err(Error::format(path, "it has no LINES"));
     };
-    let (connectivity, ranges) = cells(lines)
-        .ok_or_else(|| Error::format(path, "its LINES cell sizes do not match its index list"))?;
-    let cell_values_before_lines = piece.verts.as_ref().map_or(0, |v| v.num_cells());
+    let (connectivity, ranges) =
+        cells(lines).ok_or_else(|| Error::format(path, "its LINES cell sizes do not match its index list"))?;
+    let cell_values_before_lines = piece.verts.as_ref().map_or(0, real_cells);
+    let mut notes = vec!["VTK points are taken as world millimetres: no transform".to_string()];
+    for (name, cells) in [("VERTICES", &piece.verts), ("POLYGONS", &piece.polys), ("TRIANGLE_STRIPS", &piece.strips)] {
+        if let Some(n) = cells.as_ref().map(real_cells).filter(|&n| n > 0) {
+            notes.push(format!("skipped {n} {name} cells: only LINES are fibers"));
+        }
+    }
 
     let point_scalars = scalars(piece.data.point);
     let cell_scalars = scalars(piece.data.cell);
-    let mut fibers = Fibers {
-        offsets: vec![0],
-        ..Default::default()
-    };
+    let mut fibers = Fibers { offsets: vec![0], notes, ..Default::default() };
     for s in &point_scalars {
         if s.values.len() != file_points.len() {
             return Err(Error::format(
                 path,
-                format!(
-                    "POINT_DATA {:?} has {} values for {} points",
-                    s.name,
-                    s.values.len(),
-                    file_points.len()
-                ),
+                format!("POINT_DATA {:?} has {} values for {} points", s.name, s.values.len(), file_points.len()),
             ));
         }
     }
-    let mut picked: Vec<Scalar> = point_scalars
-        .iter()
-        .map(|s| Scalar {
-            name: s.name.clone(),
-            values: Vec::new(),
-        })
-        .collect();
+    let mut picked: Vec<Scalar> =
+        point_scalars.iter().map(|s| Scalar { name: s.name.clone(), values: Vec::new() }).collect();
     for &(start, end) in &ranges {
         for &index in &connectivity[start..end] {
             let Some(&p) = file_points.get(index as usize) else {
                 return Err(Error::format(
                     path,
-                    format!(
-                        "a line refers to point {index} but there are only {} points",
-                        file_points.len()
-                    ),
+                    format!("a line refers to point {index} but there are only {} points", file_points.len()),
                 ));
             };
             fibers.points.push(p);
@@ -216,18 +187,10 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
         let Some(values) = s.values.get(range) else {
             return Err(Error::format(
                 path,
-                format!(
-                    "CELL_DATA {:?} has {} values for {} lines",
-                    s.name,
-                    s.values.len(),
-                    ranges.len()
-                ),
+                format!("CELL_DATA {:?} has {} values for {} lines", s.name, s.values.len(), ranges.len()),
             ));
         };
-        fibers.fiber_scalars.push(Scalar {
-            name: s.name,
-            values: values.to_vec(),
-        });
+        fibers.fiber_scalars.push(Scalar { name: s.name, values: values.to_vec() });
     }
     Ok(fibers)
 }

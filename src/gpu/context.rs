@@ -51,11 +51,7 @@ type Messages = Mutex<Vec<String>>;
 pub struct Gpu {
     pub entry: ash::Entry,
     pub instance: ash::Instance,
-    debug: Option<(
-        debug_utils::Instance,
-        vk::DebugUtilsMessengerEXT,
-        *mut Messages,
-    )>,
+    debug: Option<(debug_utils::Instance, vk::DebugUtilsMessengerEXT, *mut Messages)>,
     pub physical: vk::PhysicalDevice,
     pub device: ash::Device,
     pub queue: vk::Queue,
@@ -76,9 +72,7 @@ unsafe extern "system" fn on_message(
     data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
     user: *mut c_void,
 ) -> vk::Bool32 {
-    let text = unsafe { (*data).message_as_c_str() }
-        .map(|m| m.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let text = unsafe { (*data).message_as_c_str() }.map(|m| m.to_string_lossy().into_owned()).unwrap_or_default();
     let line = format!("{severity:?}: {text}");
     eprintln!("vulkan validation: {line}");
     if let Ok(mut list) = unsafe { &*(user as *const Messages) }.lock() {
@@ -91,21 +85,13 @@ fn pick_device(
     instance: &ash::Instance,
     wanted: Option<&str>,
 ) -> Result<(vk::PhysicalDevice, u32, vk::PhysicalDeviceProperties)> {
-    let devices =
-        unsafe { instance.enumerate_physical_devices() }.vk("vkEnumeratePhysicalDevices")?;
+    let devices = unsafe { instance.enumerate_physical_devices() }.vk("vkEnumeratePhysicalDevices")?;
     let mut candidates = Vec::new();
     for pd in devices {
         let props = unsafe { instance.get_physical_device_properties(pd) };
-        let name = props
-            .device_name_as_c_str()
-            .unwrap_or(c"?")
-            .to_string_lossy()
-            .into_owned();
+        let name = props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
         let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
-        let Some(family) = families
-            .iter()
-            .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
-        else {
+        let Some(family) = families.iter().position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS)) else {
             continue;
         };
         if wanted.is_some_and(|w| !name.to_lowercase().contains(&w.to_lowercase())) {
@@ -138,12 +124,9 @@ impl Gpu {
         let mut layers = Vec::new();
         let mut extensions = Vec::new();
         if options.validation {
-            let available = unsafe { entry.enumerate_instance_layer_properties() }
-                .vk("vkEnumerateInstanceLayerProperties")?;
-            if !available
-                .iter()
-                .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER))
-            {
+            let available =
+                unsafe { entry.enumerate_instance_layer_properties() }.vk("vkEnumerateInstanceLayerProperties")?;
+            if !available.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER)) {
                 return Err(Error::NoDevice(
                     "validation was asked for but VK_LAYER_KHRONOS_validation is not installed (on Debian: apt-get install vulkan-validationlayers)".into(),
                 ));
@@ -152,9 +135,7 @@ impl Gpu {
             extensions.push(debug_utils::NAME.as_ptr());
         }
         let app_name = CString::new("fiberpencil").unwrap();
-        let app = vk::ApplicationInfo::default()
-            .application_name(&app_name)
-            .api_version(vk::API_VERSION_1_2);
+        let app = vk::ApplicationInfo::default().application_name(&app_name).api_version(vk::API_VERSION_1_2);
         let instance_info = vk::InstanceCreateInfo::default()
             .application_info(&app)
             .enabled_layer_names(&layers)
@@ -171,8 +152,7 @@ impl Gpu {
             let loader = debug_utils::Instance::new(&entry, &instance);
             let info = vk::DebugUtilsMessengerCreateInfoEXT::default()
                 .message_severity(
-                    vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
-                        | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+                    vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
                 )
                 .message_type(
                     vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
@@ -181,8 +161,8 @@ impl Gpu {
                 )
                 .pfn_user_callback(Some(on_message))
                 .user_data(messages as *mut c_void);
-            let messenger = unsafe { loader.create_debug_utils_messenger(&info, None) }
-                .vk("vkCreateDebugUtilsMessengerEXT")?;
+            let messenger =
+                unsafe { loader.create_debug_utils_messenger(&info, None) }.vk("vkCreateDebugUtilsMessengerEXT")?;
             Some((loader, messenger, messages))
         } else {
             None
@@ -190,12 +170,10 @@ impl Gpu {
 
         let (physical, queue_family, props) = pick_device(&instance, options.device.as_deref())?;
         let priorities = [1.0];
-        let queues = [vk::DeviceQueueCreateInfo::default()
-            .queue_family_index(queue_family)
-            .queue_priorities(&priorities)];
+        let queues =
+            [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
         let device_info = vk::DeviceCreateInfo::default().queue_create_infos(&queues);
-        let device =
-            unsafe { instance.create_device(physical, &device_info, None) }.vk("vkCreateDevice")?;
+        let device = unsafe { instance.create_device(physical, &device_info, None) }.vk("vkCreateDevice")?;
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
 
         let allocator = Allocator::new(&AllocatorCreateDesc {
@@ -211,33 +189,18 @@ impl Gpu {
         let pool_info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        let command_pool =
-            unsafe { device.create_command_pool(&pool_info, None) }.vk("vkCreateCommandPool")?;
+        let command_pool = unsafe { device.create_command_pool(&pool_info, None) }.vk("vkCreateCommandPool")?;
 
         let mut driver = vk::PhysicalDeviceDriverProperties::default();
         let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
         unsafe { instance.get_physical_device_properties2(physical, &mut props2) };
-        let family = unsafe { instance.get_physical_device_queue_family_properties(physical) }
-            [queue_family as usize];
-        let timestamps = props.limits.timestamp_compute_and_graphics == vk::TRUE
-            && family.timestamp_valid_bits > 0;
+        let family = unsafe { instance.get_physical_device_queue_family_properties(physical) }[queue_family as usize];
+        let timestamps = props.limits.timestamp_compute_and_graphics == vk::TRUE && family.timestamp_valid_bits > 0;
         let v = props.api_version;
         let info = DeviceInfo {
-            name: props
-                .device_name_as_c_str()
-                .unwrap_or(c"?")
-                .to_string_lossy()
-                .into_owned(),
-            driver_name: driver
-                .driver_name_as_c_str()
-                .unwrap_or(c"?")
-                .to_string_lossy()
-                .into_owned(),
-            driver_info: driver
-                .driver_info_as_c_str()
-                .unwrap_or(c"?")
-                .to_string_lossy()
-                .into_owned(),
+            name: props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned(),
+            driver_name: driver.driver_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned(),
+            driver_info: driver.driver_info_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned(),
             driver_version: props.driver_version,
             api_version: format!(
                 "{}.{}.{}",
@@ -266,22 +229,14 @@ impl Gpu {
     /// The validation layer's warnings and errors so far.
     pub fn validation_messages(&self) -> Vec<String> {
         match &self.debug {
-            Some((_, _, list)) => unsafe { &**list }
-                .lock()
-                .map(|l| l.clone())
-                .unwrap_or_default(),
+            Some((_, _, list)) => unsafe { &**list }.lock().map(|l| l.clone()).unwrap_or_default(),
             None => Vec::new(),
         }
     }
 
     /// Allocations still alive in the allocator (0 once every resource is dropped).
     pub fn live_allocations(&self) -> usize {
-        self.allocator
-            .lock()
-            .unwrap()
-            .generate_report()
-            .allocations
-            .len()
+        self.allocator.lock().unwrap().generate_report().allocations.len()
     }
 
     pub fn allocate_command_buffer(&self) -> Result<vk::CommandBuffer> {
@@ -290,10 +245,7 @@ impl Gpu {
             .command_pool(*pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
-        Ok(
-            unsafe { self.device.allocate_command_buffers(&info) }
-                .vk("vkAllocateCommandBuffers")?[0],
-        )
+        Ok(unsafe { self.device.allocate_command_buffers(&info) }.vk("vkAllocateCommandBuffers")?[0])
     }
 
     pub fn free_command_buffer(&self, cmd: vk::CommandBuffer) {
@@ -305,18 +257,13 @@ impl Gpu {
     pub fn one_shot(&self, f: impl FnOnce(vk::CommandBuffer)) -> Result<()> {
         let cmd = self.allocate_command_buffer()?;
         let result = (|| {
-            let begin = vk::CommandBufferBeginInfo::default()
-                .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+            let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
             unsafe { self.device.begin_command_buffer(cmd, &begin) }.vk("vkBeginCommandBuffer")?;
             f(cmd);
             unsafe { self.device.end_command_buffer(cmd) }.vk("vkEndCommandBuffer")?;
             let cmds = [cmd];
             let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
-            unsafe {
-                self.device
-                    .queue_submit(self.queue, &submit, vk::Fence::null())
-            }
-            .vk("vkQueueSubmit")?;
+            unsafe { self.device.queue_submit(self.queue, &submit, vk::Fence::null()) }.vk("vkQueueSubmit")?;
             unsafe { self.device.queue_wait_idle(self.queue) }.vk("vkQueueWaitIdle")
         })();
         self.free_command_buffer(cmd);
@@ -334,8 +281,7 @@ impl Drop for Gpu {
         unsafe {
             self.wait_idle();
             ManuallyDrop::drop(&mut self.allocator);
-            self.device
-                .destroy_command_pool(*self.command_pool.get_mut().unwrap(), None);
+            self.device.destroy_command_pool(*self.command_pool.get_mut().unwrap(), None);
             self.device.destroy_device(None);
             if let Some((loader, messenger, list)) = self.debug.take() {
                 loader.destroy_debug_utils_messenger(messenger, None);

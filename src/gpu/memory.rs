@@ -45,9 +45,7 @@ impl Buffer {
         usage: vk::BufferUsageFlags,
         location: MemoryLocation,
     ) -> Result<Buffer> {
-        let info = vk::BufferCreateInfo::default()
-            .size(size.max(4))
-            .usage(usage);
+        let info = vk::BufferCreateInfo::default().size(size.max(4)).usage(usage);
         let buffer = unsafe { gpu.device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
         let requirements = unsafe { gpu.device.get_buffer_memory_requirements(buffer) };
         let allocation = match allocate(gpu, name, requirements, location, true) {
@@ -57,26 +55,13 @@ impl Buffer {
                 return Err(e);
             }
         };
-        unsafe {
-            gpu.device
-                .bind_buffer_memory(buffer, allocation.memory(), allocation.offset())
-        }
-        .vk("vkBindBufferMemory")?;
-        Ok(Buffer {
-            gpu: gpu.clone(),
-            buffer,
-            size,
-            allocation: Some(allocation),
-        })
+        unsafe { gpu.device.bind_buffer_memory(buffer, allocation.memory(), allocation.offset()) }
+            .vk("vkBindBufferMemory")?;
+        Ok(Buffer { gpu: gpu.clone(), buffer, size, allocation: Some(allocation) })
     }
 
     /// A device-local buffer filled with `data` through a staging buffer.
-    pub fn with_data(
-        gpu: &Arc<Gpu>,
-        name: &str,
-        data: &[u8],
-        usage: vk::BufferUsageFlags,
-    ) -> Result<Buffer> {
+    pub fn with_data(gpu: &Arc<Gpu>, name: &str, data: &[u8], usage: vk::BufferUsageFlags) -> Result<Buffer> {
         let mut staging = Buffer::new(
             gpu,
             "staging",
@@ -94,27 +79,19 @@ impl Buffer {
         )?;
         gpu.one_shot(|cmd| unsafe {
             let region = [vk::BufferCopy::default().size(data.len() as u64)];
-            gpu.device
-                .cmd_copy_buffer(cmd, staging.buffer, buffer.buffer, &region);
+            gpu.device.cmd_copy_buffer(cmd, staging.buffer, buffer.buffer, &region);
         })?;
         Ok(buffer)
     }
 
     /// Writes into a host-visible buffer.
     pub fn write(&mut self, offset: usize, data: &[u8]) {
-        let slice = self
-            .allocation
-            .as_mut()
-            .and_then(|a| a.mapped_slice_mut())
-            .expect("buffer is host visible");
+        let slice = self.allocation.as_mut().and_then(|a| a.mapped_slice_mut()).expect("buffer is host visible");
         slice[offset..offset + data.len()].copy_from_slice(data);
     }
 
     pub fn read(&self) -> &[u8] {
-        self.allocation
-            .as_ref()
-            .and_then(|a| a.mapped_slice())
-            .expect("buffer is host visible")
+        self.allocation.as_ref().and_then(|a| a.mapped_slice()).expect("buffer is host visible")
     }
 }
 
@@ -137,10 +114,7 @@ pub struct Image {
 }
 
 pub fn is_depth(format: vk::Format) -> bool {
-    matches!(
-        format,
-        vk::Format::D32_SFLOAT | vk::Format::D24_UNORM_S8_UINT | vk::Format::D16_UNORM
-    )
+    matches!(format, vk::Format::D32_SFLOAT | vk::Format::D24_UNORM_S8_UINT | vk::Format::D16_UNORM)
 }
 
 pub fn aspect(format: vk::Format) -> vk::ImageAspectFlags {
@@ -171,11 +145,7 @@ impl Image {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
-            .extent(vk::Extent3D {
-                width: extent.width,
-                height: extent.height,
-                depth: 1,
-            })
+            .extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })
             .mip_levels(1)
             .array_layers(1)
             .samples(vk::SampleCountFlags::TYPE_1)
@@ -191,26 +161,15 @@ impl Image {
                 return Err(e);
             }
         };
-        unsafe {
-            gpu.device
-                .bind_image_memory(image, allocation.memory(), allocation.offset())
-        }
-        .vk("vkBindImageMemory")?;
+        unsafe { gpu.device.bind_image_memory(image, allocation.memory(), allocation.offset()) }
+            .vk("vkBindImageMemory")?;
         let view_info = vk::ImageViewCreateInfo::default()
             .image(image)
             .view_type(vk::ImageViewType::TYPE_2D)
             .format(format)
             .subresource_range(subresource(format));
-        let view =
-            unsafe { gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
-        Ok(Image {
-            gpu: gpu.clone(),
-            image,
-            view,
-            format,
-            extent,
-            allocation: Some(allocation),
-        })
+        let view = unsafe { gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+        Ok(Image { gpu: gpu.clone(), image, view, format, extent, allocation: Some(allocation) })
     }
 
     /// A sampled image filled with `data` (tightly packed texels).
@@ -221,13 +180,8 @@ impl Image {
         extent: vk::Extent2D,
         data: &[u8],
     ) -> Result<Image> {
-        let image = Image::new(
-            gpu,
-            name,
-            format,
-            extent,
-            vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
-        )?;
+        let image =
+            Image::new(gpu, name, format, extent, vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST)?;
         let mut staging = Buffer::new(
             gpu,
             "staging",
@@ -237,18 +191,10 @@ impl Image {
         )?;
         staging.write(0, data);
         gpu.one_shot(|cmd| {
-            image.transition(
-                cmd,
-                vk::ImageLayout::UNDEFINED,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-            );
+            image.transition(cmd, vk::ImageLayout::UNDEFINED, vk::ImageLayout::TRANSFER_DST_OPTIMAL);
             let region = [vk::BufferImageCopy::default()
                 .image_subresource(layers(format))
-                .image_extent(vk::Extent3D {
-                    width: extent.width,
-                    height: extent.height,
-                    depth: 1,
-                })];
+                .image_extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })];
             unsafe {
                 gpu.device.cmd_copy_buffer_to_image(
                     cmd,
@@ -258,11 +204,7 @@ impl Image {
                     &region,
                 )
             };
-            image.transition(
-                cmd,
-                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-            );
+            image.transition(cmd, vk::ImageLayout::TRANSFER_DST_OPTIMAL, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
         })?;
         Ok(image)
     }
@@ -307,11 +249,7 @@ impl Image {
             self.transition(cmd, layout, vk::ImageLayout::TRANSFER_SRC_OPTIMAL);
             let region = [vk::BufferImageCopy::default()
                 .image_subresource(layers(self.format))
-                .image_extent(vk::Extent3D {
-                    width: self.extent.width,
-                    height: self.extent.height,
-                    depth: 1,
-                })];
+                .image_extent(vk::Extent3D { width: self.extent.width, height: self.extent.height, depth: 1 })];
             unsafe {
                 self.gpu.device.cmd_copy_image_to_buffer(
                     cmd,
@@ -342,16 +280,11 @@ impl Image {
 }
 
 pub fn subresource(format: vk::Format) -> vk::ImageSubresourceRange {
-    vk::ImageSubresourceRange::default()
-        .aspect_mask(aspect(format))
-        .level_count(1)
-        .layer_count(1)
+    vk::ImageSubresourceRange::default().aspect_mask(aspect(format)).level_count(1).layer_count(1)
 }
 
 fn layers(format: vk::Format) -> vk::ImageSubresourceLayers {
-    vk::ImageSubresourceLayers::default()
-        .aspect_mask(aspect(format))
-        .layer_count(1)
+    vk::ImageSubresourceLayers::default().aspect_mask(aspect(format)).layer_count(1)
 }
 
 impl Drop for Image {

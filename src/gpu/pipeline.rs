@@ -37,16 +37,8 @@ impl Attachment {
         };
         Attachment {
             format,
-            load: if clear {
-                vk::AttachmentLoadOp::CLEAR
-            } else {
-                vk::AttachmentLoadOp::LOAD
-            },
-            initial: if clear {
-                vk::ImageLayout::UNDEFINED
-            } else {
-                layout
-            },
+            load: if clear { vk::AttachmentLoadOp::CLEAR } else { vk::AttachmentLoadOp::LOAD },
+            initial: if clear { vk::ImageLayout::UNDEFINED } else { layout },
             final_layout: layout,
         }
     }
@@ -56,11 +48,7 @@ impl Attachment {
 /// after every earlier pass's attachment writes and shader reads, and
 /// make its writes visible to every later pass's reads and writes: each
 /// pass of the frame consumes what the one before produced.
-pub fn render_pass(
-    gpu: &Gpu,
-    colors: &[Attachment],
-    depth: Option<Attachment>,
-) -> Result<vk::RenderPass> {
+pub fn render_pass(gpu: &Gpu, colors: &[Attachment], depth: Option<Attachment>) -> Result<vk::RenderPass> {
     let describe = |a: &Attachment| {
         vk::AttachmentDescription::default()
             .format(a.format)
@@ -74,10 +62,7 @@ pub fn render_pass(
     };
     let mut attachments: Vec<_> = colors.iter().map(describe).collect();
     let color_refs: Vec<_> = (0..colors.len() as u32)
-        .map(|i| vk::AttachmentReference {
-            attachment: i,
-            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-        })
+        .map(|i| vk::AttachmentReference { attachment: i, layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL })
         .collect();
     let depth_ref = vk::AttachmentReference {
         attachment: colors.len() as u32,
@@ -96,16 +81,13 @@ pub fn render_pass(
         | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
         | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS
         | vk::PipelineStageFlags::FRAGMENT_SHADER;
-    let outside =
-        graphics | vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER;
-    let graphics_writes =
-        vk::AccessFlags::COLOR_ATTACHMENT_WRITE | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE;
+    let outside = graphics | vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::TRANSFER;
+    let graphics_writes = vk::AccessFlags::COLOR_ATTACHMENT_WRITE | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE;
     let graphics_all = graphics_writes
         | vk::AccessFlags::COLOR_ATTACHMENT_READ
         | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ
         | vk::AccessFlags::SHADER_READ;
-    let outside_writes =
-        graphics_writes | vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE;
+    let outside_writes = graphics_writes | vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::TRANSFER_WRITE;
     let outside_all = graphics_all | outside_writes | vk::AccessFlags::TRANSFER_READ;
     let incoming = vk::SubpassDependency::default()
         .src_subpass(vk::SUBPASS_EXTERNAL)
@@ -123,10 +105,8 @@ pub fn render_pass(
         .dst_access_mask(outside_all);
     let dependencies = [incoming, outgoing];
     let subpasses = [subpass];
-    let info = vk::RenderPassCreateInfo::default()
-        .attachments(&attachments)
-        .subpasses(&subpasses)
-        .dependencies(&dependencies);
+    let info =
+        vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
     unsafe { gpu.device.create_render_pass(&info, None) }.vk("vkCreateRenderPass")
 }
 
@@ -148,29 +128,22 @@ pub fn set_layout(gpu: &Gpu, types: &[vk::DescriptorType]) -> Result<vk::Descrip
                 .descriptor_type(t)
                 .descriptor_count(1)
                 .stage_flags(
-                    vk::ShaderStageFlags::VERTEX
-                        | vk::ShaderStageFlags::FRAGMENT
-                        | vk::ShaderStageFlags::COMPUTE,
+                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE,
                 )
         })
         .collect();
     let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-    unsafe { gpu.device.create_descriptor_set_layout(&info, None) }
-        .vk("vkCreateDescriptorSetLayout")
+    unsafe { gpu.device.create_descriptor_set_layout(&info, None) }.vk("vkCreateDescriptorSetLayout")
 }
 
-pub fn pipeline_layout(
-    gpu: &Gpu,
-    set: vk::DescriptorSetLayout,
-    push_bytes: u32,
-) -> Result<vk::PipelineLayout> {
+pub fn pipeline_layout(gpu: &Gpu, set: vk::DescriptorSetLayout, push_bytes: u32) -> Result<vk::PipelineLayout> {
     let sets = [set];
-    let ranges = [vk::PushConstantRange::default()
-        .stage_flags(vk::ShaderStageFlags::FRAGMENT)
-        .size(push_bytes)];
-    let info = vk::PipelineLayoutCreateInfo::default()
-        .set_layouts(&sets)
-        .push_constant_ranges(if push_bytes > 0 { &ranges } else { &[] });
+    let ranges = [vk::PushConstantRange::default().stage_flags(vk::ShaderStageFlags::FRAGMENT).size(push_bytes)];
+    let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&sets).push_constant_ranges(if push_bytes > 0 {
+        &ranges
+    } else {
+        &[]
+    });
     unsafe { gpu.device.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")
 }
 
@@ -192,18 +165,10 @@ pub fn graphics_pipeline(gpu: &Gpu, desc: &PipelineDesc) -> Result<vk::Pipeline>
     let vs = shader_module(gpu, desc.vertex)?;
     let fs = shader_module(gpu, desc.fragment)?;
     let stages = [
-        vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::VERTEX)
-            .module(vs)
-            .name(c"main"),
-        vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::FRAGMENT)
-            .module(fs)
-            .name(c"main"),
+        vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vs).name(c"main"),
+        vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::FRAGMENT).module(fs).name(c"main"),
     ];
-    let bindings = [vk::VertexInputBindingDescription::default()
-        .binding(0)
-        .stride(desc.vertex_stride)];
+    let bindings = [vk::VertexInputBindingDescription::default().binding(0).stride(desc.vertex_stride)];
     let attributes: Vec<_> = desc
         .vertex_attributes
         .iter()
@@ -221,26 +186,20 @@ pub fn graphics_pipeline(gpu: &Gpu, desc: &PipelineDesc) -> Result<vk::Pipeline>
             .vertex_binding_descriptions(&bindings)
             .vertex_attribute_descriptions(&attributes)
     };
-    let assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
-        .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-    let viewport = vk::PipelineViewportStateCreateInfo::default()
-        .viewport_count(1)
-        .scissor_count(1);
+    let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+    let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
     let raster = vk::PipelineRasterizationStateCreateInfo::default()
         .polygon_mode(vk::PolygonMode::FILL)
         .cull_mode(vk::CullModeFlags::NONE)
         .line_width(1.0);
-    let multisample = vk::PipelineMultisampleStateCreateInfo::default()
-        .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let multisample =
+        vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
     let depth = vk::PipelineDepthStencilStateCreateInfo::default()
         .depth_test_enable(desc.depth)
         .depth_write_enable(desc.depth)
         .depth_compare_op(vk::CompareOp::LESS);
     let blend: Vec<_> = (0..desc.color_targets)
-        .map(|_| {
-            vk::PipelineColorBlendAttachmentState::default()
-                .color_write_mask(vk::ColorComponentFlags::RGBA)
-        })
+        .map(|_| vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA))
         .collect();
     let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend);
     let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
@@ -257,12 +216,9 @@ pub fn graphics_pipeline(gpu: &Gpu, desc: &PipelineDesc) -> Result<vk::Pipeline>
         .dynamic_state(&dynamic)
         .layout(desc.layout)
         .render_pass(desc.render_pass)];
-    let pipeline = unsafe {
-        gpu.device
-            .create_graphics_pipelines(vk::PipelineCache::null(), &info, None)
-    }
-    .map_err(|(_, r)| r)
-    .vk("vkCreateGraphicsPipelines");
+    let pipeline = unsafe { gpu.device.create_graphics_pipelines(vk::PipelineCache::null(), &info, None) }
+        .map_err(|(_, r)| r)
+        .vk("vkCreateGraphicsPipelines");
     unsafe {
         gpu.device.destroy_shader_module(vs, None);
         gpu.device.destroy_shader_module(fs, None);
@@ -280,10 +236,7 @@ pub fn set_viewport(gpu: &Gpu, cmd: vk::CommandBuffer, extent: vk::Extent2D) {
         min_depth: 0.0,
         max_depth: 1.0,
     }];
-    let scissor = [vk::Rect2D {
-        offset: vk::Offset2D::default(),
-        extent,
-    }];
+    let scissor = [vk::Rect2D { offset: vk::Offset2D::default(), extent }];
     unsafe {
         gpu.device.cmd_set_viewport(cmd, 0, &viewport);
         gpu.device.cmd_set_scissor(cmd, 0, &scissor);
@@ -307,13 +260,7 @@ impl PassObjects {
         layout: vk::PipelineLayout,
         pipeline: vk::Pipeline,
     ) -> Self {
-        PassObjects {
-            gpu: gpu.clone(),
-            render_pass,
-            set_layout,
-            layout,
-            pipeline,
-        }
+        PassObjects { gpu: gpu.clone(), render_pass, set_layout, layout, pipeline }
     }
 }
 
@@ -322,9 +269,7 @@ impl Drop for PassObjects {
         unsafe {
             self.gpu.device.destroy_pipeline(self.pipeline, None);
             self.gpu.device.destroy_pipeline_layout(self.layout, None);
-            self.gpu
-                .device
-                .destroy_descriptor_set_layout(self.set_layout, None);
+            self.gpu.device.destroy_descriptor_set_layout(self.set_layout, None);
             self.gpu.device.destroy_render_pass(self.render_pass, None);
         }
     }
@@ -340,29 +285,17 @@ impl DescriptorPool {
     pub fn new(gpu: &Arc<Gpu>, max_sets: u32, sizes: &[(vk::DescriptorType, u32)]) -> Result<Self> {
         let sizes: Vec<_> = sizes
             .iter()
-            .map(|&(ty, descriptor_count)| vk::DescriptorPoolSize {
-                ty,
-                descriptor_count: descriptor_count.max(1),
-            })
+            .map(|&(ty, descriptor_count)| vk::DescriptorPoolSize { ty, descriptor_count: descriptor_count.max(1) })
             .collect();
-        let info = vk::DescriptorPoolCreateInfo::default()
-            .max_sets(max_sets.max(1))
-            .pool_sizes(&sizes);
-        let pool = unsafe { gpu.device.create_descriptor_pool(&info, None) }
-            .vk("vkCreateDescriptorPool")?;
-        Ok(DescriptorPool {
-            gpu: gpu.clone(),
-            pool,
-        })
+        let info = vk::DescriptorPoolCreateInfo::default().max_sets(max_sets.max(1)).pool_sizes(&sizes);
+        let pool = unsafe { gpu.device.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")?;
+        Ok(DescriptorPool { gpu: gpu.clone(), pool })
     }
 
     pub fn allocate(&self, layout: vk::DescriptorSetLayout) -> Result<vk::DescriptorSet> {
         let layouts = [layout];
-        let info = vk::DescriptorSetAllocateInfo::default()
-            .descriptor_pool(self.pool)
-            .set_layouts(&layouts);
-        Ok(unsafe { self.gpu.device.allocate_descriptor_sets(&info) }
-            .vk("vkAllocateDescriptorSets")?[0])
+        let info = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.pool).set_layouts(&layouts);
+        Ok(unsafe { self.gpu.device.allocate_descriptor_sets(&info) }.vk("vkAllocateDescriptorSets")?[0])
     }
 }
 
@@ -374,11 +307,7 @@ impl Drop for DescriptorPool {
 
 /// Writes combined image samplers (in SHADER_READ_ONLY_OPTIMAL) to the
 /// given bindings of `set`.
-pub fn write_images(
-    gpu: &Gpu,
-    set: vk::DescriptorSet,
-    images: &[(u32, vk::ImageView, vk::Sampler)],
-) {
+pub fn write_images(gpu: &Gpu, set: vk::DescriptorSet, images: &[(u32, vk::ImageView, vk::Sampler)]) {
     let infos: Vec<[vk::DescriptorImageInfo; 1]> = images
         .iter()
         .map(|&(_, view, sampler)| {
@@ -420,10 +349,7 @@ impl Sampler {
             .address_mode_w(address)
             .max_lod(0.0);
         let sampler = unsafe { gpu.device.create_sampler(&info, None) }.vk("vkCreateSampler")?;
-        Ok(Sampler {
-            gpu: gpu.clone(),
-            sampler,
-        })
+        Ok(Sampler { gpu: gpu.clone(), sampler })
     }
 }
 

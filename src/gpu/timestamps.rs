@@ -24,16 +24,9 @@ pub struct Timestamps {
 
 impl Timestamps {
     pub fn new(gpu: &Arc<Gpu>, capacity: u32) -> Result<Self> {
-        let info = vk::QueryPoolCreateInfo::default()
-            .query_type(vk::QueryType::TIMESTAMP)
-            .query_count(capacity);
+        let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(capacity);
         let pool = unsafe { gpu.device.create_query_pool(&info, None) }.vk("vkCreateQueryPool")?;
-        Ok(Timestamps {
-            gpu: gpu.clone(),
-            pool,
-            capacity,
-            names: Vec::new(),
-        })
+        Ok(Timestamps { gpu: gpu.clone(), pool, capacity, names: Vec::new() })
     }
 
     pub fn enabled(&self) -> bool {
@@ -45,15 +38,8 @@ impl Timestamps {
         self.names.clear();
         if self.enabled() {
             unsafe {
-                self.gpu
-                    .device
-                    .cmd_reset_query_pool(cmd, self.pool, 0, self.capacity);
-                self.gpu.device.cmd_write_timestamp(
-                    cmd,
-                    vk::PipelineStageFlags::TOP_OF_PIPE,
-                    self.pool,
-                    0,
-                );
+                self.gpu.device.cmd_reset_query_pool(cmd, self.pool, 0, self.capacity);
+                self.gpu.device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, self.pool, 0);
             }
         }
     }
@@ -65,14 +51,7 @@ impl Timestamps {
         }
         let index = self.names.len() as u32 + 1;
         assert!(index < self.capacity, "more timestamps than the pool holds");
-        unsafe {
-            self.gpu.device.cmd_write_timestamp(
-                cmd,
-                vk::PipelineStageFlags::BOTTOM_OF_PIPE,
-                self.pool,
-                index,
-            )
-        };
+        unsafe { self.gpu.device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.pool, index) };
         self.names.push(name);
     }
 
@@ -98,18 +77,9 @@ impl Timestamps {
         } else {
             (1u64 << self.gpu.info.timestamp_valid_bits) - 1
         };
-        let ms = |from: usize, to: usize| {
-            (ticks[to].wrapping_sub(ticks[from]) & mask) as f64 * period * 1e-6
-        };
-        let spans = self
-            .names
-            .iter()
-            .enumerate()
-            .map(|(i, name)| PassTime {
-                name: name.clone(),
-                ms: ms(i, i + 1),
-            })
-            .collect();
+        let ms = |from: usize, to: usize| (ticks[to].wrapping_sub(ticks[from]) & mask) as f64 * period * 1e-6;
+        let spans =
+            self.names.iter().enumerate().map(|(i, name)| PassTime { name: name.clone(), ms: ms(i, i + 1) }).collect();
         Ok((spans, Some(ms(0, self.names.len()))))
     }
 }

@@ -36,10 +36,7 @@ impl FloorPass {
                 depth: true,
             },
         )?;
-        Ok(FloorPass {
-            gpu: gpu.clone(),
-            pipeline,
-        })
+        Ok(FloorPass { gpu: gpu.clone(), pipeline })
     }
 
     pub fn record(
@@ -53,29 +50,17 @@ impl FloorPass {
     ) {
         let gpu = &self.gpu;
         let clear = [
-            vk::ClearValue {
-                color: vk::ClearColorValue { float32: [1.0; 4] },
-            },
-            vk::ClearValue {
-                depth_stencil: vk::ClearDepthStencilValue {
-                    depth: 1.0,
-                    stencil: 0,
-                },
-            },
+            vk::ClearValue { color: vk::ClearColorValue { float32: [1.0; 4] } },
+            vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } },
         ];
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(render_pass)
             .framebuffer(target.handle)
-            .render_area(vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent: target.extent,
-            })
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: target.extent })
             .clear_values(&clear);
         unsafe {
-            gpu.device
-                .cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
-            gpu.device
-                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
+            gpu.device.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
+            gpu.device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
             pipeline::set_viewport(gpu, cmd, target.extent);
             for (set, mesh) in levels {
                 if mesh.index_count == 0 {
@@ -89,16 +74,9 @@ impl FloorPass {
                     &[*set],
                     &[camera_offset],
                 );
-                gpu.device
-                    .cmd_bind_vertex_buffers(cmd, 0, &[mesh.vertices.buffer], &[0]);
-                gpu.device.cmd_bind_index_buffer(
-                    cmd,
-                    mesh.indices.buffer,
-                    0,
-                    vk::IndexType::UINT32,
-                );
-                gpu.device
-                    .cmd_draw_indexed(cmd, mesh.index_count, 1, 0, 0, 0);
+                gpu.device.cmd_bind_vertex_buffers(cmd, 0, &[mesh.vertices.buffer], &[0]);
+                gpu.device.cmd_bind_index_buffer(cmd, mesh.indices.buffer, 0, vk::IndexType::UINT32);
+                gpu.device.cmd_draw_indexed(cmd, mesh.index_count, 1, 0, 0, 0);
             }
             gpu.device.cmd_end_render_pass(cmd);
         }

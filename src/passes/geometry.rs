@@ -13,22 +13,9 @@ use crate::gpu::{Buffer, Gpu};
 /// What pass 1 clears to: white with linear depth 1 (far), no direction,
 /// window depth 1, so that background next to a fiber becomes outline.
 pub const CLEAR: [vk::ClearValue; 3] = [
-    vk::ClearValue {
-        color: vk::ClearColorValue {
-            float32: [1.0, 1.0, 1.0, 1.0],
-        },
-    },
-    vk::ClearValue {
-        color: vk::ClearColorValue {
-            float32: [0.0, 0.0, 1.0, 0.0],
-        },
-    },
-    vk::ClearValue {
-        depth_stencil: vk::ClearDepthStencilValue {
-            depth: 1.0,
-            stencil: 0,
-        },
-    },
+    vk::ClearValue { color: vk::ClearColorValue { float32: [1.0, 1.0, 1.0, 1.0] } },
+    vk::ClearValue { color: vk::ClearColorValue { float32: [0.0, 0.0, 1.0, 0.0] } },
+    vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } },
 ];
 
 /// A level's tubes on the GPU.
@@ -54,10 +41,7 @@ impl GeometryPass {
         let render_pass = pipeline::render_pass(gpu, &[target, target], Some(depth))?;
         let set_layout = pipeline::set_layout(
             gpu,
-            &[
-                vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
-                vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            ],
+            &[vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, vk::DescriptorType::COMBINED_IMAGE_SAMPLER],
         )?;
         let layout = pipeline::pipeline_layout(gpu, set_layout, 0)?;
         let pipeline = pipeline::graphics_pipeline(
@@ -73,9 +57,7 @@ impl GeometryPass {
                 depth: true,
             },
         )?;
-        Ok(GeometryPass {
-            objects: PassObjects::new(gpu, render_pass, set_layout, layout, pipeline),
-        })
+        Ok(GeometryPass { objects: PassObjects::new(gpu, render_pass, set_layout, layout, pipeline) })
     }
 
     pub fn record(
@@ -91,16 +73,11 @@ impl GeometryPass {
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(o.render_pass)
             .framebuffer(target.handle)
-            .render_area(vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent: target.extent,
-            })
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: target.extent })
             .clear_values(&CLEAR);
         unsafe {
-            gpu.device
-                .cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
-            gpu.device
-                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
+            gpu.device.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
+            gpu.device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
             pipeline::set_viewport(gpu, cmd, target.extent);
             gpu.device.cmd_bind_descriptor_sets(
                 cmd,
@@ -111,16 +88,9 @@ impl GeometryPass {
                 &[camera_offset],
             );
             if mesh.index_count > 0 {
-                gpu.device
-                    .cmd_bind_vertex_buffers(cmd, 0, &[mesh.vertices.buffer], &[0]);
-                gpu.device.cmd_bind_index_buffer(
-                    cmd,
-                    mesh.indices.buffer,
-                    0,
-                    vk::IndexType::UINT32,
-                );
-                gpu.device
-                    .cmd_draw_indexed(cmd, mesh.index_count, 1, 0, 0, 0);
+                gpu.device.cmd_bind_vertex_buffers(cmd, 0, &[mesh.vertices.buffer], &[0]);
+                gpu.device.cmd_bind_index_buffer(cmd, mesh.indices.buffer, 0, vk::IndexType::UINT32);
+                gpu.device.cmd_draw_indexed(cmd, mesh.index_count, 1, 0, 0, 0);
             }
             gpu.device.cmd_end_render_pass(cmd);
         }

@@ -35,13 +35,8 @@ impl NeighbourhoodPass {
         let mut target = Attachment::cleared_for_sampling(GBUFFER_FORMAT);
         target.load = vk::AttachmentLoadOp::DONT_CARE; // every pixel is written
         let render_pass = pipeline::render_pass(gpu, &[target], None)?;
-        let set_layout =
-            pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 2])?;
-        let layout = pipeline::pipeline_layout(
-            gpu,
-            set_layout,
-            std::mem::size_of::<NeighbourhoodParams>() as u32,
-        )?;
+        let set_layout = pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 2])?;
+        let layout = pipeline::pipeline_layout(gpu, set_layout, std::mem::size_of::<NeighbourhoodParams>() as u32)?;
         let pipeline = pipeline::graphics_pipeline(
             gpu,
             &PipelineDesc {
@@ -55,9 +50,7 @@ impl NeighbourhoodPass {
                 depth: false,
             },
         )?;
-        Ok(NeighbourhoodPass {
-            objects: PassObjects::new(gpu, render_pass, set_layout, layout, pipeline),
-        })
+        Ok(NeighbourhoodPass { objects: PassObjects::new(gpu, render_pass, set_layout, layout, pipeline) })
     }
 
     pub fn record(
@@ -72,31 +65,13 @@ impl NeighbourhoodPass {
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(o.render_pass)
             .framebuffer(target.handle)
-            .render_area(vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent: target.extent,
-            });
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: target.extent });
         unsafe {
-            gpu.device
-                .cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
-            gpu.device
-                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
+            gpu.device.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
+            gpu.device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
             pipeline::set_viewport(gpu, cmd, target.extent);
-            gpu.device.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                o.layout,
-                0,
-                &[set],
-                &[],
-            );
-            gpu.device.cmd_push_constants(
-                cmd,
-                o.layout,
-                vk::ShaderStageFlags::FRAGMENT,
-                0,
-                bytemuck::bytes_of(params),
-            );
+            gpu.device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, o.layout, 0, &[set], &[]);
+            gpu.device.cmd_push_constants(cmd, o.layout, vk::ShaderStageFlags::FRAGMENT, 0, bytemuck::bytes_of(params));
             gpu.device.cmd_draw(cmd, 3, 1, 0, 0);
             gpu.device.cmd_end_render_pass(cmd);
         }

@@ -34,20 +34,13 @@ pub struct SweepPass {
 
 impl SweepPass {
     pub fn new(gpu: &Arc<Gpu>) -> Result<Self> {
-        let attachments = |clear| {
-            [
-                Attachment::kept(FINAL_FORMAT, clear),
-                Attachment::kept(DEPTH_FORMAT, clear),
-            ]
-        };
+        let attachments = |clear| [Attachment::kept(FINAL_FORMAT, clear), Attachment::kept(DEPTH_FORMAT, clear)];
         let [color, depth] = attachments(false);
         let render_pass = pipeline::render_pass(gpu, &[color], Some(depth))?;
         let [color, depth] = attachments(true);
         let clearing = pipeline::render_pass(gpu, &[color], Some(depth))?;
-        let set_layout =
-            pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 2])?;
-        let layout =
-            pipeline::pipeline_layout(gpu, set_layout, std::mem::size_of::<SweepParams>() as u32)?;
+        let set_layout = pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 2])?;
+        let layout = pipeline::pipeline_layout(gpu, set_layout, std::mem::size_of::<SweepParams>() as u32)?;
         let pipeline = pipeline::graphics_pipeline(
             gpu,
             &PipelineDesc {
@@ -82,46 +75,21 @@ impl SweepPass {
         let o = &self.objects;
         let clear = clear_to.map(|[r, g, b]| {
             [
-                vk::ClearValue {
-                    color: vk::ClearColorValue {
-                        float32: [r, g, b, 1.0],
-                    },
-                },
-                vk::ClearValue {
-                    depth_stencil: vk::ClearDepthStencilValue {
-                        depth: 1.0,
-                        stencil: 0,
-                    },
-                },
+                vk::ClearValue { color: vk::ClearColorValue { float32: [r, g, b, 1.0] } },
+                vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } },
             ]
         });
         let begin = vk::RenderPassBeginInfo::default()
-            .render_pass(if clear.is_some() {
-                self.clearing
-            } else {
-                o.render_pass
-            })
+            .render_pass(if clear.is_some() { self.clearing } else { o.render_pass })
             .framebuffer(target.handle)
-            .render_area(vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent: target.extent,
-            })
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: target.extent })
             .clear_values(clear.as_ref().map_or(&[], |c| &c[..]));
         unsafe {
-            gpu.device
-                .cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
+            gpu.device.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
             if let Some(params) = params {
-                gpu.device
-                    .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
+                gpu.device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
                 pipeline::set_viewport(gpu, cmd, target.extent);
-                gpu.device.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::GRAPHICS,
-                    o.layout,
-                    0,
-                    &[set],
-                    &[],
-                );
+                gpu.device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, o.layout, 0, &[set], &[]);
                 gpu.device.cmd_push_constants(
                     cmd,
                     o.layout,

@@ -15,9 +15,7 @@ use fiberpencil::texture;
 pub mod reference;
 
 pub fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("data")
-        .join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data").join(name)
 }
 
 pub fn ukf() -> Fibers {
@@ -26,51 +24,27 @@ pub fn ukf() -> Fibers {
 
 /// A GPU with the validation layer on; `finish` asserts it stayed silent.
 pub fn gpu() -> Arc<Gpu> {
-    Gpu::new(&GpuOptions {
-        validation: true,
-        device: None,
-    })
-    .expect("a Vulkan device with the validation layer")
+    Gpu::new(&GpuOptions { validation: true, device: None }).expect("a Vulkan device with the validation layer")
 }
 
 pub fn assert_no_validation_messages(gpu: &Gpu) {
     let messages = gpu.validation_messages();
-    assert!(
-        messages.is_empty(),
-        "validation layer messages:\n{}",
-        messages.join("\n")
-    );
+    assert!(messages.is_empty(), "validation layer messages:\n{}", messages.join("\n"));
 }
 
 pub fn scene(fibers: Fibers, levels: usize) -> Scene {
-    Scene::new(
-        fibers,
-        &SceneOptions {
-            levels,
-            ..Default::default()
-        },
-    )
-    .unwrap()
+    Scene::new(fibers, &SceneOptions { levels, ..Default::default() }).unwrap()
 }
 
 /// Thicker tubes, for small test images where the default's are under a pixel.
 pub fn thick_scene(fibers: Fibers, levels: usize) -> Scene {
-    Scene::new(
-        fibers,
-        &SceneOptions {
-            levels,
-            radius: 1.2,
-            ..Default::default()
-        },
-    )
-    .unwrap()
+    Scene::new(fibers, &SceneOptions { levels, radius: 1.2, ..Default::default() }).unwrap()
 }
 
 /// A renderer holding `scene` at `w` x `h`.
 pub fn renderer(gpu: &Arc<Gpu>, scene: &Scene, w: u32, h: u32, seed: u64) -> Renderer {
     let mut r = Renderer::new(gpu).unwrap();
-    r.set_scene(scene, &texture::level_textures(scene.levels.count()), seed)
-        .unwrap();
+    r.set_scene(scene, &texture::level_textures(scene.levels.count()), seed).unwrap();
     r.resize(w, h).unwrap();
     r
 }
@@ -86,10 +60,7 @@ pub fn draw(r: &mut Renderer, camera: &Camera, settings: &Settings) -> (Vec<u8>,
 }
 
 pub fn mean_luminance(rgba: &[u8]) -> f64 {
-    let sum: u64 = rgba
-        .chunks_exact(4)
-        .map(|p| p[0] as u64 + p[1] as u64 + p[2] as u64)
-        .sum();
+    let sum: u64 = rgba.chunks_exact(4).map(|p| p[0] as u64 + p[1] as u64 + p[2] as u64).sum();
     sum as f64 / (rgba.len() / 4 * 3) as f64 / 255.0
 }
 
@@ -100,9 +71,7 @@ pub fn to_u8(c: [f32; 3]) -> [u8; 3] {
 /// Pixels within `tol` (of 255) of `color` in every channel.
 pub fn count_color(rgba: &[u8], color: [f32; 3], tol: u8) -> usize {
     let c = to_u8(color);
-    rgba.chunks_exact(4)
-        .filter(|p| (0..3).all(|k| p[k].abs_diff(c[k]) <= tol))
-        .count()
+    rgba.chunks_exact(4).filter(|p| (0..3).all(|k| p[k].abs_diff(c[k]) <= tol)).count()
 }
 
 /// Legacy VTK ASCII, version 3.0 style (LINES n size), with per-point
@@ -132,22 +101,10 @@ pub fn write_vtk_ascii_51(f: &Fibers) -> String {
     for p in &f.points {
         s += &format!("{} {} {}\n", p.x, p.y, p.z);
     }
-    s += &format!(
-        "LINES {} {}\nOFFSETS vtktypeint64\n",
-        f.len() + 1,
-        f.points.len()
-    );
-    s += &f
-        .offsets
-        .iter()
-        .map(|o| o.to_string())
-        .collect::<Vec<_>>()
-        .join(" ");
+    s += &format!("LINES {} {}\nOFFSETS vtktypeint64\n", f.len() + 1, f.points.len());
+    s += &f.offsets.iter().map(|o| o.to_string()).collect::<Vec<_>>().join(" ");
     s += "\nCONNECTIVITY vtktypeint64\n";
-    s += &(0..f.points.len())
-        .map(|k| k.to_string())
-        .collect::<Vec<_>>()
-        .join(" ");
+    s += &(0..f.points.len()).map(|k| k.to_string()).collect::<Vec<_>>().join(" ");
     s += "\n";
     s += &point_data_ascii(f);
     s
@@ -159,12 +116,7 @@ fn point_data_ascii(f: &Fibers) -> String {
         s += &format!("POINT_DATA {}\n", f.points.len());
         for sc in &f.point_scalars {
             s += &format!("SCALARS {} float 1\nLOOKUP_TABLE default\n", sc.name);
-            s += &sc
-                .values
-                .iter()
-                .map(|v| v.to_string())
-                .collect::<Vec<_>>()
-                .join(" ");
+            s += &sc.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" ");
             s += "\n";
         }
     }
@@ -180,14 +132,7 @@ pub fn write_vtk_binary_51(f: &Fibers) -> Vec<u8> {
             b.extend(c.to_be_bytes());
         }
     }
-    b.extend(
-        format!(
-            "\nLINES {} {}\nOFFSETS vtktypeint64\n",
-            f.len() + 1,
-            f.points.len()
-        )
-        .bytes(),
-    );
+    b.extend(format!("\nLINES {} {}\nOFFSETS vtktypeint64\n", f.len() + 1, f.points.len()).bytes());
     for &o in &f.offsets {
         b.extend((o as i64).to_be_bytes());
     }

@@ -30,11 +30,7 @@ fn normalize_or_zero(x: f32, y: f32) -> [f32; 2] {
 }
 
 /// Pass 2 for every pixel: (mean direction xy, depth or -outline depth, AO).
-pub fn neighbourhood(
-    depth_tex: &Target,
-    direction_tex: &Target,
-    p: &NeighbourhoodParams,
-) -> Vec<[f32; 4]> {
+pub fn neighbourhood(depth_tex: &Target, direction_tex: &Target, p: &NeighbourhoodParams) -> Vec<[f32; 4]> {
     let (w, h) = (p.screen_width, p.screen_height);
     let k = p.kernel_size;
     let mut out = Vec::with_capacity(depth_tex.texels.len());
@@ -62,17 +58,14 @@ pub fn neighbourhood(
                         outline_depth = outline_depth.min(direction2[2]);
                     }
                     if i != 0 || j != 0 {
-                        let mut diff =
-                            (current_depth[3] - aux_depth[3]).max(0.0) - p.ssao_depth_threshold;
+                        let mut diff = (current_depth[3] - aux_depth[3]).max(0.0) - p.ssao_depth_threshold;
                         if diff >= 0.0 {
                             if diff <= p.ssao_min_depth_distance {
-                                ao +=
-                                    (p.ssao_min_depth_distance - diff) / p.ssao_min_depth_distance;
+                                ao += (p.ssao_min_depth_distance - diff) / p.ssao_min_depth_distance;
                             } else {
                                 diff -= p.ssao_min_depth_distance;
                                 ao += 1.0
-                                    - (p.ssao_max_depth_distance
-                                        - diff.min(p.ssao_max_depth_distance))
+                                    - (p.ssao_max_depth_distance - diff.min(p.ssao_max_depth_distance))
                                         / p.ssao_max_depth_distance;
                             }
                         } else {
@@ -83,11 +76,7 @@ pub fn neighbourhood(
             }
             let [dx, dy] = normalize_or_zero(aux[0], aux[1]);
             let ao = (ao / num_sum).powf(3.0);
-            let z = if outline_depth < 1.0 {
-                -outline_depth
-            } else {
-                current_direction[2]
-            };
+            let z = if outline_depth < 1.0 { -outline_depth } else { current_direction[2] };
             out.push([dx, dy, z, ao]);
         }
     }
@@ -96,11 +85,7 @@ pub fn neighbourhood(
 
 /// Pass 3 for every pixel: the colour and depth written, or None where
 /// the shader discards.
-pub fn sweep(
-    color_tex: &Target,
-    direction_tex: &Target,
-    p: &SweepParams,
-) -> Vec<Option<([f32; 4], f32)>> {
+pub fn sweep(color_tex: &Target, direction_tex: &Target, p: &SweepParams) -> Vec<Option<([f32; 4], f32)>> {
     let (w, h) = (p.screen_width, p.screen_height);
     let mut out = Vec::with_capacity(color_tex.texels.len());
     for py in 0..color_tex.height {
@@ -116,8 +101,7 @@ pub fn sweep(
             let mut color = [current_texel[0], current_texel[1], current_texel[2], 1.0];
             for i in -p.kernel_size..=p.kernel_size {
                 let t = i as f32;
-                let aux =
-                    color_tex.texture((fx + current_dir[0] * t) / w, (fy + current_dir[1] * t) / h);
+                let aux = color_tex.texture((fx + current_dir[0] * t) / w, (fy + current_dir[1] * t) / h);
                 if (current_texel[3] - aux[3]).abs() < p.depth_threshold && aux[0] < grey {
                     grey = aux[0];
                     color = [aux[0], aux[0], aux[0], 1.0];
@@ -130,15 +114,7 @@ pub fn sweep(
             out.push(Some(if current_dir[2] < 0.0 {
                 ([c[0], c[1], c[2], 1.0], -current_dir[2])
             } else if p.ssao_enabled == 1 {
-                (
-                    [
-                        color[0] * current_dir[3],
-                        color[1] * current_dir[3],
-                        color[2] * current_dir[3],
-                        1.0,
-                    ],
-                    current_dir[2],
-                )
+                ([color[0] * current_dir[3], color[1] * current_dir[3], color[2] * current_dir[3], 1.0], current_dir[2])
             } else {
                 (color, current_dir[2])
             }));

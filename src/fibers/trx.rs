@@ -1,0 +1,177 @@
+//! TRX: a zip archive (or a folder) of little-endian arrays with a JSON
+//! header. positions.3.<float16|float32|float64> are world millimetres
+//! (RAS+); offsets.<uint32|uint64> start each fiber; dps/ holds per-fiber
+//! data, dpv/ per-point data and groups/ the fibers of each group.
+
+use std::collections::BTreeMap;
+use std::io::Read;
+use std::path::Path;
+
+use glam::Vec3;
+
+use super::{Fibers, Scalar};
+use crate::error::{Error, Result};
+
+/// Every file of the archive or folder, by its path inside it.
+type Entries = BTreeMap<String, Vec<u8>>;
+
+fn zip_entries(path: &Path, bytes: &[u8]) -> Result<Entries> {
+    let bad = |e: zip::result::ZipError| Error::format(path, format!("its zip archive is broken ({e})"));
+    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(bytes)).map_err(bad)?;
+    let mut entries = Entries::new();
+    for i in 0..archive.len() {
+        let mut file = archive.by_index(i).map_err(bad)?;
+        if file.is_dir() {
+            continue;
+        }
+        // A declared size past the archive's own cannot be honest (zip bombs aside, it is corrupt).
+        if file.size() > 64 * bytes.len() as u64 + (1 << 20) {
+            return Err(Error::format(path, format!("zip entry {} declares {} bytes", file.name(), file.size())));
+        }
+        let mut data = Vec::with_capacity(file.size() as usize);
+        file.read_to_end(&mut data)
+            .map_err(|e| Error::format(path, format!("zip entry {} is broken ({e})", file.name())))?;
+        entries.insert(file.name().trim_start_matches("./").to_string(), data);
+    }
+    Ok(entries)
+}
+
+fn folder_entries(root: &Path) -> Result<Entries> {
+    let mut entries = Entries::new();
+    let mut stack = vec![root.to_path_buf()];
+    let io = |path: &Path, source| Error::Io { path: path.to_path_buf(), action: "read", source };
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).map_err(|e| io(&dir, e))? {
+            let entry = entry.map_err(|e| io(&dir, e))?;
+            let p = entry.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let name = p.strip_prefix(root).unwrap().to_string_lossy().replace('\\', "/");
+                entries.insert(name, std::fs::read(&p).map_err(|e| io(&p, e))?);
+            }
+        }
+    }
+    Ok(entries)
+}
+
+/// An array file's values as f64, from its dtype extension.
+fn decode(path: &Path, name: &str, data: &[u8]) -> Result<Vec<f64>> {
+    let dtype = name.rsplit('.').next().unwrap_or("");
+    let size = match dtype {
+        "float16" | "int16" | "uint16" => 2,
+        "float32" | "int32" | "uint32" => 4,
+        "float64" | "int64" | "uint64" => 8,
+        "int8" | "uint8" | "bool" => 1,
+        _ => return Err(Error::format(path, format!("{name} has an unknown dtype {dtype:?}"))),
+    };
+    if data.len() % size != 0 {
+        return Err(Error::format(path, format!("{name} is {} bytes, not a whole number of {dtype}", data.len())));
+    }
+    Ok(data
+        .chunks_exact(size)
+        .map(|c| match dtype {
+            "float16" => half::f16::from_le_bytes([c[0], c[1]]).to_f64(),
+            "float32" => f32::from_le_bytes(c.try_into().unwrap()) as f64,
+            "float64" => f64::from_le_bytes(c.try_into().unwrap()),
+            "int16" => i16::from_le_bytes([c[0], c[1]]) as f64,
+            "uint16" => u16::from_le_bytes([c[0], c[1]]) as f64,
+            "int32" => i32::from_le_bytes(c.try_into().unwrap()) as f64,
+            "uint32" => u32::from_le_bytes(c.try_into().unwrap()) as f64,
+            "int64" => i64::from_le_bytes(c.try_into().unwrap()) as f64,
+            "uint64" => u64::from_le_bytes(c.try_into().unwrap()) as f64,
+            "int8" => c[0] as i8 as f64,
+            _ => c[0] as f64,
+        })
+        .collect())
+}
+
+/// The single entry whose name is `stem` followed by a dtype.
+fn find<'a>(entries: &'a Entries, stem: &str) -> Option<(&'a String, &'a Vec<u8>)> {
+    entries
+        .iter()
+        .find(|(name, _)| name.strip_prefix(stem).is_some_and(|rest| !rest.contains('/') && !rest.contains('.')))
+}
+
+/// The entries under `folder/` with one component per value: (name, values).
+fn arrays(path: &Path, entries: &Entries, folder: &str, expected: usize) -> Result<Vec<Scalar>> {
+    let mut out = Vec::new();
+    for (name, data) in entries.iter().filter(|(n, _)| n.starts_with(&format!("{folder}/"))) {
+        let file = &name[folder.len() + 1..];
+        let parts: Vec<&str> = file.split('.').collect();
+        // name.dtype or name.1.dtype hold one value per item; name.N.dtype N values: skipped.
+        let one = parts.len() == 2 || (parts.len() == 3 && parts[1] == "1");
+        if !one {
+            continue;
+        }
+        let values = decode(path, name, data)?;
+        if values.len() != expected {
+            return Err(Error::format(path, format!("{name} has {} values, expected {expected}", values.len())));
+        }
+        out.push(Scalar { name: parts[0].to_string(), values: values.into_iter().map(|v| v as f32).collect() });
+    }
+    Ok(out)
+}
+
+pub fn parse_zip(path: &Path, bytes: &[u8]) -> Result<Fibers> {
+    parse_entries(path, &zip_entries(path, bytes)?)
+}
+
+pub fn parse_folder(path: &Path) -> Result<Fibers> {
+    parse_entries(path, &folder_entries(path)?)
+}
+
+fn parse_entries(path: &Path, entries: &Entries) -> Result<Fibers> {
+    let header = entries.get("header.json").ok_or_else(|| Error::format(path, "it has no header.json"))?;
+    let header: serde_json::Value = serde_json::from_slice(header)
+        .map_err(|e| Error::format(path, format!("its header.json is not JSON ({e})")))?;
+    let count = |key: &str| {
+        header[key].as_u64().map(|v| v as usize).ok_or_else(|| Error::format(path, format!("header.json has no {key}")))
+    };
+    let (n_fibers, n_points) = (count("NB_STREAMLINES")?, count("NB_VERTICES")?);
+    let (name, data) =
+        find(entries, "positions.3.").ok_or_else(|| Error::format(path, "it has no positions.3.<dtype>"))?;
+    let size = data.len() / 3;
+    if n_points > size {
+        return Err(Error::format(path, format!("header.json declares {n_points} points but {name} holds fewer")));
+    }
+    let coords = decode(path, name, data)?;
+    if coords.len() != 3 * n_points {
+        return Err(Error::format(path, format!("{name} holds {} values for {n_points} points", coords.len())));
+    }
+    let points: Vec<Vec3> = coords.chunks_exact(3).map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32)).collect();
+    let (name, data) = find(entries, "offsets.").ok_or_else(|| Error::format(path, "it has no offsets.<dtype>"))?;
+    let mut offsets: Vec<usize> = decode(path, name, data)?.into_iter().map(|v| v as usize).collect();
+    // Older files end with the total; newer ones hold just the starts.
+    if offsets.len() == n_fibers {
+        offsets.push(n_points);
+    }
+    if offsets.len() != n_fibers + 1 {
+        return Err(Error::format(path, format!("{name} has {} entries for {n_fibers} fibers", offsets.len())));
+    }
+    if offsets[0] != 0 || offsets[n_fibers] != n_points || offsets.windows(2).any(|w| w[0] > w[1]) {
+        return Err(Error::format(path, format!("{name} is not increasing from 0 to {n_points}")));
+    }
+    let mut fibers = Fibers {
+        fiber_scalars: arrays(path, entries, "dps", n_fibers)?,
+        point_scalars: arrays(path, entries, "dpv", n_points)?,
+        points,
+        offsets,
+        ..Default::default()
+    };
+    for (name, data) in entries.iter().filter(|(n, _)| n.starts_with("groups/")) {
+        let members = decode(path, name, data)?;
+        if let Some(&bad) = members.iter().find(|&&m| m as usize >= n_fibers) {
+            return Err(Error::format(path, format!("{name} names fiber {bad} of {n_fibers}")));
+        }
+        let group = name["groups/".len()..].split('.').next().unwrap_or("").to_string();
+        fibers.groups.push((group, members.into_iter().map(|m| m as u32).collect()));
+    }
+    if let Some(m) = header["VOXEL_TO_RASMM"].as_array() {
+        let m = serde_json::to_string(m).unwrap_or_default();
+        fibers
+            .notes
+            .push(format!("points are world millimetres (TRX): no transform; VOXEL_TO_RASMM of its image: {m}"));
+    }
+    Ok(fibers)
+}

@@ -1,0 +1,211 @@
+//! Rewrites VTK XML files into the one layout vtkio 0.7 reads reliably:
+//! uncompressed base64. VTK writes appended data raw by default and often
+//! zlib-compresses; vtkio rejects raw appended data and fails on VTK's
+//! compressed arrays (empty arrays underflow its block count). Layouts:
+//! each array is [N][bytes] uncompressed, or [nb][nu][np][nc_1..nc_nb][zlib
+//! blocks] compressed, with N, nb... of the file's header_type; in base64
+//! form the uncompressed array is encoded in one piece and the compressed
+//! one as header and data separately.
+
+use std::io::Read;
+
+use base64::engine::general_purpose::STANDARD;
+use base64::Engine;
+
+/// An attribute's value inside one tag.
+fn attribute<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
+    let at = tag.find(&format!(" {name}=\""))? + name.len() + 3;
+    Some(&tag[at..at + tag[at..].find('"')?])
+}
+
+struct Layout {
+    word: usize,
+    big_endian: bool,
+    compressed: bool,
+}
+
+impl Layout {
+    fn read(&self, b: &[u8], i: usize) -> Result<usize, String> {
+        let w = b.get(i * self.word..(i + 1) * self.word).ok_or("an array header is truncated")?;
+        let mut v = [0u8; 8];
+        if self.big_endian {
+            v[8 - self.word..].copy_from_slice(w);
+            Ok(u64::from_be_bytes(v) as usize)
+        } else {
+            v[..self.word].copy_from_slice(w);
+            Ok(u64::from_le_bytes(v) as usize)
+        }
+    }
+
+    fn word_bytes(&self, n: usize) -> Vec<u8> {
+        let v = (n as u64).to_le_bytes();
+        if self.big_endian {
+            (n as u64).to_be_bytes()[8 - self.word..].to_vec()
+        } else {
+            v[..self.word].to_vec()
+        }
+    }
+
+    /// An uncompressed array as base64 of [N][bytes].
+    fn encode(&self, data: &[u8]) -> String {
+        let mut block = self.word_bytes(data.len());
+        block.extend_from_slice(data);
+        STANDARD.encode(block)
+    }
+
+    /// Inflates the zlib blocks described by `header` from `data`.
+    fn inflate(&self, header: &[u8], data: &[u8], limit: usize) -> Result<Vec<u8>, String> {
+        let (nb, nu, np) = (self.read(header, 0)?, self.read(header, 1)?, self.read(header, 2)?);
+        let total = if nb == 0 {
+            Some(0)
+        } else {
+            nu.checked_mul(nb - 1).and_then(|t| t.checked_add(if np == 0 { nu } else { np }))
+        }
+        .ok_or("an array's block sizes overflow")?;
+        if total > limit {
+            return Err(format!("an array declares {total} bytes, more than the file could hold"));
+        }
+        let mut out = Vec::with_capacity(total);
+        let mut at = 0;
+        for i in 0..nb {
+            let size = self.read(header, 3 + i)?;
+            let block = data.get(at..at + size).ok_or("a compressed block is truncated")?;
+            flate2::read::ZlibDecoder::new(block)
+                .read_to_end(&mut out)
+                .map_err(|e| format!("a zlib block is broken ({e})"))?;
+            at += size;
+        }
+        if out.len() != total {
+            return Err("a compressed array inflates to the wrong size".into());
+        }
+        Ok(out)
+    }
+}
+
+fn b64_len(bytes: usize) -> usize {
+    bytes.div_ceil(3) * 4
+}
+
+fn decode(text: &[u8]) -> Result<Vec<u8>, String> {
+    STANDARD.decode(text).map_err(|e| format!("an array's base64 is broken ({e})"))
+}
+
+/// A compressed base64 array (inline, or appended at its offset): its
+/// uncompressed bytes.
+fn inflate_base64(l: &Layout, text: &[u8], limit: usize) -> Result<Vec<u8>, String> {
+    let text: Vec<u8> = text.iter().copied().filter(|c| !c.is_ascii_whitespace()).collect();
+    let first = decode(text.get(..b64_len(l.word * 3)).ok_or("an array header is truncated")?)?;
+    let nb = l.read(&first, 0)?;
+    let header_chars = b64_len(l.word.checked_mul(3 + nb).ok_or("an array header overflows")?);
+    let header = decode(text.get(..header_chars).ok_or("an array header is truncated")?)?;
+    let compressed: usize = (0..nb).map(|i| l.read(&header, 3 + i)).sum::<Result<usize, String>>()?;
+    let data = decode(text.get(header_chars..header_chars + b64_len(compressed)).ok_or("an array is truncated")?)?;
+    l.inflate(&header, &data, limit)
+}
+
+/// The file in uncompressed base64 form, or None when it already is.
+pub fn normalize(bytes: &[u8]) -> Result<Option<Vec<u8>>, String> {
+    let appended_at = bytes.windows(13).position(|w| w == b"<AppendedData");
+    // The XML part: everything before the appended data (raw bytes may follow).
+    let xml_end = appended_at.unwrap_or(bytes.len());
+    let xml = std::str::from_utf8(&bytes[..xml_end]).map_err(|_| "its XML is not UTF-8")?;
+    let root = xml
+        .find("<VTKFile")
+        .map(|i| &xml[i..i + xml[i..].find('>').unwrap_or(0)])
+        .ok_or("it has no VTKFile element")?;
+    let compressor = attribute(root, "compressor");
+    let layout = Layout {
+        word: if attribute(root, "header_type") == Some("UInt64") { 8 } else { 4 },
+        big_endian: attribute(root, "byte_order") == Some("BigEndian"),
+        compressed: compressor.is_some(),
+    };
+    if let Some(c) = compressor.filter(|&c| c != "vtkZLibDataCompressor") {
+        return Err(format!("its compressor {c} is not supported (only zlib)"));
+    }
+    let (appended, raw) = match appended_at {
+        Some(at) => {
+            let tag_end =
+                at + bytes[at..].iter().position(|&b| b == b'>').ok_or("its AppendedData tag is not closed")?;
+            let tag = std::str::from_utf8(&bytes[at..tag_end]).map_err(|_| "its AppendedData tag is not text")?;
+            let start = tag_end
+                + 1
+                + bytes[tag_end + 1..].iter().position(|&b| b == b'_').ok_or("its AppendedData has no '_'")?
+                + 1;
+            let end = bytes
+                .windows(15)
+                .rposition(|w| w == b"</AppendedData>")
+                .filter(|&e| e >= start)
+                .ok_or("its AppendedData is not closed")?;
+            (&bytes[start..end], attribute(tag, "encoding") != Some("base64"))
+        }
+        None => (&b""[..], false),
+    };
+    if !layout.compressed && !raw {
+        return Ok(None);
+    }
+    let limit = bytes.len().saturating_mul(1100).max(1 << 20); // zlib inflates at most ~1000x
+    let mut out = String::with_capacity(xml.len());
+    let mut new_appended = String::new();
+    let mut moved: Vec<(usize, usize)> = Vec::new(); // old offset -> new offset
+    let mut rest = xml;
+    while let Some(i) = rest.find("<DataArray") {
+        let tag_end = i + rest[i..].find('>').ok_or("a DataArray tag is not closed")?;
+        let tag = &rest[i..tag_end];
+        out.push_str(&rest[..i]);
+        match attribute(tag, "format") {
+            Some("binary") if layout.compressed => {
+                let close = tag_end + rest[tag_end..].find("</DataArray>").ok_or("a DataArray is not closed")?;
+                let data = inflate_base64(&layout, rest[tag_end + 1..close].as_bytes(), limit)?;
+                out.push_str(tag);
+                out.push('>');
+                out.push_str(&layout.encode(&data));
+                rest = &rest[close..];
+                continue;
+            }
+            Some("appended") => {
+                let offset: usize = attribute(tag, "offset")
+                    .and_then(|o| o.parse().ok())
+                    .ok_or("an appended DataArray has no offset")?;
+                let new = match moved.iter().find(|m| m.0 == offset) {
+                    Some(&(_, new)) => new,
+                    None => {
+                        let block = appended.get(offset..).ok_or("an appended offset is past the data")?;
+                        let data = match (raw, layout.compressed) {
+                            (true, false) => {
+                                let n = layout.read(block, 0)?;
+                                block
+                                    .get(layout.word..layout.word + n)
+                                    .ok_or("an appended array is truncated")?
+                                    .to_vec()
+                            }
+                            (true, true) => {
+                                let nb = layout.read(block, 0)?;
+                                let header =
+                                    block.get(..layout.word * (3 + nb)).ok_or("an array header is truncated")?;
+                                layout.inflate(header, &block[header.len()..], limit)?
+                            }
+                            (false, _) => inflate_base64(&layout, block, limit)?,
+                        };
+                        let new = new_appended.len();
+                        new_appended.push_str(&layout.encode(&data));
+                        moved.push((offset, new));
+                        new
+                    }
+                };
+                out.push_str(&tag.replace(&format!("offset=\"{offset}\""), &format!("offset=\"{new}\"")));
+            }
+            _ => out.push_str(tag),
+        }
+        rest = &rest[tag_end..];
+    }
+    out.push_str(rest);
+    if let Some(c) = compressor {
+        out = out.replacen(&format!(" compressor=\"{c}\""), "", 1);
+    }
+    if appended_at.is_some() {
+        out.push_str("<AppendedData encoding=\"base64\">\n_");
+        out.push_str(&new_appended);
+        out.push_str("\n</AppendedData>\n</VTKFile>\n");
+    }
+    Ok(Some(out.into_bytes()))
+}
