@@ -65,7 +65,7 @@ fn decode(path: &Path, name: &str, data: &[u8]) -> Result<Vec<f64>> {
         "int8" | "uint8" | "bool" => 1,
         _ => return Err(Error::format(path, format!("{name} has an unknown dtype {dtype:?}"))),
     };
-    if data.len() % size != 0 {
+    if !data.len().is_multiple_of(size) {
         return Err(Error::format(path, format!("{name} is {} bytes, not a whole number of {dtype}", data.len())));
     }
     Ok(data

@@ -116,6 +116,22 @@ pub fn parse_legacy(path: &Path, bytes: &[u8]) -> Result<Fibers> {
     check_declared_counts(path, bytes)?;
     let vtk = vtkio::Vtk::parse_legacy_be(bytes)
         .map_err(|e| Error::format(path, format!("the VTK parser rejected it ({e})")))?;
+    // The parser accepts a data section header with nothing after it.
+    if let DataSet::PolyData { pieces, .. } = &vtk.data {
+        if let Some(Piece::Inline(p)) = pieces.first() {
+            let declares = |key: &[u8]| bytes.windows(key.len()).any(|w| w == key);
+            let empty = |list: &[Attribute]| {
+                list.is_empty()
+                    || list.iter().any(|a| matches!(a, Attribute::Field { data_array, .. } if data_array.is_empty()))
+            };
+            for (key, list) in [(&b"\nCELL_DATA "[..], &p.data.cell), (&b"\nPOINT_DATA "[..], &p.data.point)] {
+                if declares(key) && empty(list) {
+                    let name = String::from_utf8_lossy(&key[1..key.len() - 1]).into_owned();
+                    return Err(Error::format(path, format!("its {name} section is empty: truncated")));
+                }
+            }
+        }
+    }
     from_model(path, vtk)
 }
 

@@ -155,7 +155,7 @@ pub fn normalize(bytes: &[u8]) -> Result<Option<Vec<u8>>, String> {
         match attribute(tag, "format") {
             Some("binary") if layout.compressed => {
                 let close = tag_end + rest[tag_end..].find("</DataArray>").ok_or("a DataArray is not closed")?;
-                let data = inflate_base64(&layout, rest[tag_end + 1..close].as_bytes(), limit)?;
+                let data = inflate_base64(&layout, &rest.as_bytes()[tag_end + 1..close], limit)?;
                 out.push_str(tag);
                 out.push('>');
                 out.push_str(&layout.encode(&data));
