@@ -25,13 +25,7 @@ fn truth() -> Truth {
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(formats("truth.json")).unwrap()).unwrap();
     let floats = |a: &serde_json::Value| a.as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect();
     Truth {
-        points: v["points"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|p| floats(p))
-            .map(|p: Vec<f32>| [p[0], p[1], p[2]])
-            .collect(),
+        points: v["points"].as_array().unwrap().iter().map(&floats).map(|p: Vec<f32>| [p[0], p[1], p[2]]).collect(),
         counts: v["counts"].as_array().unwrap().iter().map(|c| c.as_u64().unwrap() as usize).collect(),
         fa: floats(&v["fa"]),
         confidence: floats(&v["confidence"]),
@@ -249,9 +243,9 @@ fn malformed_files_of_every_format_are_rejected() {
         &[empty.clone(), ("wrong compressor", replaced(&vtp, "vtkZLibDataCompressor", "vtkLZ4DataCompressor"))],
     );
     let vtp = read("fibers_binary_zlib.vtp");
-    assert_all_rejected("fibers_binary_zlib.vtp", &vtp, &[empty.clone()]);
+    assert_all_rejected("fibers_binary_zlib.vtp", &vtp, std::slice::from_ref(&empty));
     let vtp = read("fibers_ascii.vtp");
-    assert_all_rejected("fibers_ascii.vtp", &vtp, &[empty.clone()]);
+    assert_all_rejected("fibers_ascii.vtp", &vtp, std::slice::from_ref(&empty));
 
     for vtk in ["fibers_binary51.vtk", "fibers_ascii42.vtk"] {
         let good = read(vtk);
@@ -281,4 +275,19 @@ fn rezip(good: &[u8], f: impl Fn(&str, &[u8]) -> Vec<u8>) -> Vec<u8> {
         out.write_all(&f(&name, &data)).unwrap();
     }
     out.finish().unwrap().into_inner()
+}
+
+#[test]
+fn files_the_fuzzers_found_are_rejected() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/malformed");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "md") {
+            continue;
+        }
+        assert!(fibers::load(&path).is_err(), "{} loaded", path.display());
+        seen += 1;
+    }
+    assert!(seen > 0);
 }

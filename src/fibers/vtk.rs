@@ -137,8 +137,17 @@ pub fn parse_legacy(path: &Path, bytes: &[u8]) -> Result<Fibers> {
 
 pub fn parse_xml(path: &Path, bytes: &[u8]) -> Result<Fibers> {
     let normal = super::vtp::normalize(bytes).map_err(|e| Error::format(path, e))?;
-    let vtk = vtkio::Vtk::parse_xml(normal.as_deref().unwrap_or(bytes))
-        .map_err(|e| Error::format(path, format!("the VTK XML parser rejected it ({e})")))?;
+    let input = normal.as_deref().unwrap_or(bytes);
+    // vtkio's XML reader panics on some inconsistent files that the
+    // normalisation does not catch; such a panic is reported as an error.
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let parsed = std::panic::catch_unwind(|| vtkio::Vtk::parse_xml(input));
+    std::panic::set_hook(hook);
+    let vtk = match parsed {
+        Ok(result) => result.map_err(|e| Error::format(path, format!("the VTK XML parser rejected it ({e})")))?,
+        Err(_) => return Err(Error::format(path, "the VTK XML parser failed on its inconsistent arrays")),
+    };
     from_model(path, vtk)
 }
 

@@ -90,10 +90,17 @@ fn decode(text: &[u8]) -> Result<Vec<u8>, String> {
     STANDARD.decode(text).map_err(|e| format!("an array's base64 is broken ({e})"))
 }
 
-/// A compressed base64 array (inline, or appended at its offset): its
-/// uncompressed bytes.
-fn inflate_base64(l: &Layout, text: &[u8], limit: usize) -> Result<Vec<u8>, String> {
+/// A base64 array (inline, or appended at its offset): its uncompressed
+/// bytes, checked against the sizes it declares.
+fn decode_base64_array(l: &Layout, text: &[u8], limit: usize) -> Result<Vec<u8>, String> {
     let text: Vec<u8> = text.iter().copied().filter(|c| !c.is_ascii_whitespace()).collect();
+    if !l.compressed {
+        let first = decode(text.get(..b64_len(l.word)).ok_or("an array header is truncated")?)?;
+        let n = l.read(&first, 0)?;
+        let chars = b64_len(n.checked_add(l.word).filter(|&t| t <= limit).ok_or("an array declares too many bytes")?);
+        let block = decode(text.get(..chars).ok_or("an array is truncated")?)?;
+        return Ok(block.get(l.word..l.word + n).ok_or("an array is truncated")?.to_vec());
+    }
     let first = decode(text.get(..b64_len(l.word * 3)).ok_or("an array header is truncated")?)?;
     let nb = l.read(&first, 0)?;
     let header_chars = b64_len(l.word.checked_mul(3 + nb).ok_or("an array header overflows")?);
@@ -103,7 +110,8 @@ fn inflate_base64(l: &Layout, text: &[u8], limit: usize) -> Result<Vec<u8>, Stri
     l.inflate(&header, &data, limit)
 }
 
-/// The file in uncompressed base64 form, or None when it already is.
+/// The file in uncompressed base64 form with every binary array checked,
+/// or None when it has no binary or appended arrays.
 pub fn normalize(bytes: &[u8]) -> Result<Option<Vec<u8>>, String> {
     let appended_at = bytes.windows(13).position(|w| w == b"<AppendedData");
     // The XML part: everything before the appended data (raw bytes may follow).
@@ -140,7 +148,7 @@ pub fn normalize(bytes: &[u8]) -> Result<Option<Vec<u8>>, String> {
         }
         None => (&b""[..], false),
     };
-    if !layout.compressed && !raw {
+    if appended_at.is_none() && !xml.contains("format=\"binary\"") {
         return Ok(None);
     }
     let limit = bytes.len().saturating_mul(1100).max(1 << 20); // zlib inflates at most ~1000x
@@ -153,9 +161,9 @@ pub fn normalize(bytes: &[u8]) -> Result<Option<Vec<u8>>, String> {
         let tag = &rest[i..tag_end];
         out.push_str(&rest[..i]);
         match attribute(tag, "format") {
-            Some("binary") if layout.compressed => {
+            Some("binary") => {
                 let close = tag_end + rest[tag_end..].find("</DataArray>").ok_or("a DataArray is not closed")?;
-                let data = inflate_base64(&layout, &rest.as_bytes()[tag_end + 1..close], limit)?;
+                let data = decode_base64_array(&layout, &rest.as_bytes()[tag_end + 1..close], limit)?;
                 out.push_str(tag);
                 out.push('>');
                 out.push_str(&layout.encode(&data));
@@ -184,7 +192,7 @@ pub fn normalize(bytes: &[u8]) -> Result<Option<Vec<u8>>, String> {
                                     block.get(..layout.word * (3 + nb)).ok_or("an array header is truncated")?;
                                 layout.inflate(header, &block[header.len()..], limit)?
                             }
-                            (false, _) => inflate_base64(&layout, block, limit)?,
+                            (false, _) => decode_base64_array(&layout, block, limit)?,
                         };
                         let new = new_appended.len();
                         new_appended.push_str(&layout.encode(&data));

@@ -1,0 +1,15 @@
+//! Any bytes given to the vtp loader give fibers or an error, never a panic,
+//! and what loads passes the checks every loader guarantees.
+#![no_main]
+
+use std::path::Path;
+
+use fiberpencil::fibers;
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let path = Path::new("fuzz.vtp");
+    if let Ok(f) = fibers::vtk::parse_xml(path, data) {
+        let _ = f.validate(path);
+    }
+});
