@@ -4,12 +4,18 @@
 
 layout(set = 0, binding = 1) uniform sampler2D rndTexture;
 
+// The level drawn, kept in G-buffer 1's w so that the fused mode can tell
+// levels apart in one G-buffer.
+layout(push_constant) uniform Level {
+    int level;
+};
+
 layout(location = 0) in vec4 texCoord;
 layout(location = 1) in vec2 direction;
 
 // gl_FragData[0]: grey (rgb), linear depth (w).
 layout(location = 0) out vec4 fragData0;
-// gl_FragData[1]: screen-space direction (xy), window depth (z).
+// gl_FragData[1]: screen-space direction (xy), window depth (z), level (w).
 layout(location = 1) out vec4 fragData1;
 
 void main(void)
@@ -30,5 +36,5 @@ void main(void)
     }
     fragData0 = vec4(color.rgb, texCoord.w);
     fragData1 = vec4(direction
-        , gl_FragCoord.z, 0.0);
+        , gl_FragCoord.z, float(level));
 }

@@ -8,6 +8,9 @@
 
 layout(set = 0, binding = 0) uniform sampler2D depthTex;      // G-buffer 0
 layout(set = 0, binding = 1) uniform sampler2D directionTex;  // G-buffer 1
+// Where SSAO finds its occluders: G-buffer 0 itself (the thesis), or a
+// depth pre-pass over every level (--ssao global).
+layout(set = 0, binding = 2) uniform sampler2D occluderTex;
 
 layout(push_constant) uniform Params {
     float screenWidth;
@@ -51,6 +54,7 @@ void main(void)
             vec4 auxDepth = texture(depthTex, auxCoord);
             vec4 direction2 = texture(directionTex
                 ,auxCoord);
+            float occluderDepth = texture(occluderTex, auxCoord).w;
 
             //Calculamos la direccion media.
             if(abs(currentDepth.w - auxDepth.w)
@@ -68,7 +72,7 @@ void main(void)
             if(i != 0 || j != 0)
             {
                 float diff = max(currentDepth.w-
-                    auxDepth.w,0.0);
+                    occluderDepth,0.0);
                 diff = diff - ssaoDepthThreshold;
                 if(diff >= 0.0){
                     if(diff <= ssaoMinDepthDistance)

@@ -10,7 +10,7 @@ use crate::camera::Camera;
 use crate::error::Result;
 use crate::fibers::levels::Levels;
 use crate::fibers::Fibers;
-use crate::frame::{FrameReport, Renderer, Settings};
+use crate::frame::{FrameReport, Mode, Renderer, Settings};
 use crate::gpu::Gpu;
 use crate::scene::{Scene, SceneOptions};
 use crate::texture;
@@ -45,6 +45,7 @@ pub struct Grid {
     pub levels: Vec<usize>,
     /// 5 (5x5) or 7 (7x7).
     pub kernels: Vec<u32>,
+    pub modes: Vec<Mode>,
     pub sizes: Vec<(u32, u32)>,
     /// Frames timed per cell, after `warmup` frames that are not.
     pub frames: usize,
@@ -61,6 +62,7 @@ impl Default for Grid {
         Grid {
             levels: vec![1, 2, 3, 4],
             kernels: vec![7, 5],
+            modes: vec![Mode::Thesis],
             sizes: vec![(500, 500), (1380, 900)],
             frames: 5,
             warmup: 2,
@@ -72,7 +74,7 @@ impl Default for Grid {
 
 impl Grid {
     pub fn cells(&self) -> usize {
-        self.levels.len() * self.kernels.len() * self.sizes.len()
+        self.levels.len() * self.kernels.len() * self.sizes.len() * self.modes.len()
     }
 }
 
@@ -135,6 +137,7 @@ impl Timing {
 
 #[derive(Clone, Debug, Serialize)]
 pub struct Cell {
+    pub mode: Mode,
     pub levels: usize,
     pub kernel: u32,
     pub width: u32,
@@ -223,10 +226,12 @@ pub fn run(
         renderer.set_scene(&scene, &texture::level_textures(levels), seed)?;
         for &(width, height) in &grid.sizes {
             renderer.resize(width, height)?;
-            for &kernel in &grid.kernels {
-                progress(done, grid.cells(), &format!("{levels} levels, {kernel}x{kernel}, {width}x{height}"));
+            for (&kernel, &mode) in grid.kernels.iter().flat_map(|k| grid.modes.iter().map(move |m| (k, m))) {
+                let cell = format!("{mode:?} {levels} levels, {kernel}x{kernel}, {width}x{height}");
+                progress(done, grid.cells(), &cell);
                 let mut s = settings(levels)?;
                 s.kernel_size = (kernel / 2) as i32;
+                s.mode = mode;
                 let mut frames = Vec::with_capacity(grid.frames);
                 let mut floor = Vec::new();
                 for frame in 0..grid.warmup + grid.frames {
@@ -246,8 +251,10 @@ pub fn run(
                         median_ms: Stats::of(&frames.iter().map(|f| f.passes[p].ms).collect::<Vec<_>>()).median,
                     })
                     .collect();
-                let thesis = thesis_fps(levels, kernel, (width, height));
+                // The thesis's figures are for its own mode.
+                let thesis = thesis_fps(levels, kernel, (width, height)).filter(|_| mode == Mode::Thesis);
                 cells.push(Cell {
+                    mode,
                     levels,
                     kernel,
                     width,
@@ -333,11 +340,14 @@ pub fn markdown(r: &Report) -> String {
     );
     let columns: Vec<(u32, (u32, u32))> =
         r.grid.kernels.iter().flat_map(|&k| r.grid.sizes.iter().map(move |&s| (k, s))).collect();
-    let cell = |levels: usize, (k, (w, h)): (u32, (u32, u32))| {
-        r.cells.iter().find(|c| c.levels == levels && c.kernel == k && (c.width, c.height) == (w, h))
-    };
-    let table = |title: &str, value: &dyn Fn(&Cell) -> Option<Stats>, with_thesis: bool| {
-        let mut md = format!("### {title}\n\nMedian (p5–p95).\n\n| levels |");
+    let table = |mode: Mode, title: &str, value: &dyn Fn(&Cell) -> Option<Stats>, with_thesis: bool| {
+        let cell = |levels: usize, (k, (w, h)): (u32, (u32, u32))| {
+            r.cells
+                .iter()
+                .find(|c| c.mode == mode && c.levels == levels && c.kernel == k && (c.width, c.height) == (w, h))
+        };
+        let with_thesis = with_thesis && mode == Mode::Thesis;
+        let mut md = format!("### {title}, {mode:?} mode\n\nMedian (p5–p95).\n\n| levels |");
         for &(k, (w, h)) in &columns {
             md += &format!(" {k}x{k} {w}x{h} |");
             if with_thesis {
@@ -363,25 +373,30 @@ pub fn markdown(r: &Report) -> String {
         }
         md + "\n"
     };
-    if r.device.timestamps {
+    for &mode in &r.grid.modes {
+        if r.device.timestamps {
+            let title = "Frames per second from GPU timestamps, thesis Tables 5.3 (7x7) and 5.4 (5x5) beside";
+            md += &table(mode, title, &|c: &Cell| c.timing.fps_gpu, true);
+        } else {
+            md += "This device takes no timestamps on its graphics queue: wall time only.\n\n";
+        }
         md += &table(
-            "Frames per second from GPU timestamps, thesis Tables 5.3 (7x7) and 5.4 (5x5) beside",
-            &|c| c.timing.fps_gpu,
-            true,
+            mode,
+            "Frames per second from wall time (submit to fence)",
+            &|c: &Cell| Some(c.timing.fps_wall),
+            false,
         );
-    } else {
-        md += "This device takes no timestamps on its graphics queue: wall time only.\n\n";
     }
-    md += &table("Frames per second from wall time (submit to fence)", &|c| Some(c.timing.fps_wall), false);
     if r.device.timestamps {
         md += "### Where the time goes: median GPU ms per frame, each pass summed over the levels\n\n\
-               | levels | kernel | size | geometry | neighbourhood | sweep | frame | floor (tubes only) | frame / floor |\n\
-               |---|---|---|---|---|---|---|---|---|\n";
+               | mode | levels | kernel | size | geometry | neighbourhood | sweep | frame | floor (tubes only) | frame / floor |\n\
+               |---|---|---|---|---|---|---|---|---|---|\n";
         for c in &r.cells {
             let frame = c.timing.gpu_ms.map_or(f64::NAN, |s| s.median);
             let floor = c.floor.as_ref().and_then(|f| f.gpu_ms).map(|s| s.median);
             md += &format!(
-                "| {} | {k}x{k} | {}x{} | {:.2} | {:.2} | {:.2} | {frame:.2} | {} | {} |\n",
+                "| {:?} | {} | {k}x{k} | {}x{} | {:.2} | {:.2} | {:.2} | {frame:.2} | {} | {} |\n",
+                c.mode,
                 c.levels,
                 c.width,
                 c.height,

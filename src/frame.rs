@@ -16,12 +16,23 @@ use crate::gpu::{Buffer, Gpu, Image, PassTime, Timestamps};
 use crate::passes::floor::FloorPass;
 use crate::passes::geometry::{GeometryPass, Mesh};
 use crate::passes::neighbourhood::{NeighbourhoodParams, NeighbourhoodPass};
-use crate::passes::sweep::{SweepParams, SweepPass};
-use crate::passes::{Framebuffer, DEPTH_FORMAT, FINAL_FORMAT, GBUFFER_FORMAT};
+use crate::passes::sweep::{FusedSweepParams, SweepParams, SweepPass};
+use crate::passes::{self, Framebuffer, DEPTH_FORMAT, FINAL_FORMAT, GBUFFER_FORMAT};
 use crate::scene::Scene;
 use crate::texture::{self, TextureParams, TEXTURE_SIZE};
 
 pub const FRAMES_IN_FLIGHT: usize = 2;
+
+/// How a frame runs the passes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// The thesis: the three passes per enabled level.
+    Thesis,
+    /// One geometry pass for every level into one G-buffer, then one
+    /// neighbourhood and one sweep pass for all of them.
+    Fused,
+}
 
 /// Everything a frame's passes read besides the geometry; the defaults
 /// make pictures like the thesis's figures on a brain-sized model.
@@ -36,6 +47,11 @@ pub struct Settings {
     /// Linear-depth difference that makes an outline.
     pub outline_depth_threshold: f32,
     pub ssao: bool,
+    /// In thesis mode, SSAO finds occluders in a depth pre-pass over every
+    /// level instead of only in the level's own G-buffer (fused mode
+    /// always sees every level).
+    pub ssao_global: bool,
+    pub mode: Mode,
     pub ssao_depth_threshold: f32,
     pub ssao_min_depth_distance: f32,
     pub ssao_max_depth_distance: f32,
@@ -53,6 +69,8 @@ impl Settings {
             outline_size: 1,
             outline_depth_threshold: 0.01,
             ssao: true,
+            ssao_global: false,
+            mode: Mode::Thesis,
             ssao_depth_threshold: 0.0005,
             ssao_min_depth_distance: 0.01,
             ssao_max_depth_distance: 0.05,
@@ -90,6 +108,23 @@ impl Settings {
             ssao_enabled: self.ssao as i32,
             _pad: [0.0; 3],
             uncertain_color: [r, g, b, 1.0],
+        }
+    }
+
+    /// Pass 3's push constants in fused mode: every level's colour.
+    pub fn fused_sweep_params(&self, extent: vk::Extent2D) -> FusedSweepParams {
+        let mut level_colors = [[0.0; 4]; 4];
+        for (slot, &[r, g, b]) in level_colors.iter_mut().zip(&self.colors) {
+            *slot = [r, g, b, 1.0];
+        }
+        FusedSweepParams {
+            screen_width: extent.width as f32,
+            screen_height: extent.height as f32,
+            kernel_size: self.kernel_size,
+            depth_threshold: self.depth_threshold,
+            ssao_enabled: self.ssao as i32,
+            _pad: [0.0; 3],
+            level_colors,
         }
     }
 }
@@ -133,9 +168,16 @@ pub struct Targets {
     /// The final image and its depth.
     pub color: Image,
     pub color_depth: Image,
-    framebuffers: [vk::Framebuffer; 3],
+    /// Every level's geometry for `--ssao global` (G-buffer 0's layout; the
+    /// second target and the depth only serve the render pass).
+    pub occluders: [Image; 3],
+    /// Geometry, neighbourhood, sweep, occluder pre-pass.
+    framebuffers: [vk::Framebuffer; 4],
     _pool: DescriptorPool,
+    /// Pass 2's inputs with G-buffer 0 as SSAO's occluders, and with the
+    /// occluder pre-pass instead.
     neighbourhood_set: vk::DescriptorSet,
+    neighbourhood_global_set: vk::DescriptorSet,
     sweep_set: vk::DescriptorSet,
 }
 
@@ -149,6 +191,11 @@ impl Targets {
         let neighbourhood = Image::new(gpu, "neighbourhood", GBUFFER_FORMAT, extent, sampled)?;
         let color = Image::new(gpu, "final colour", FINAL_FORMAT, extent, sampled)?;
         let color_depth = Image::new(gpu, "final depth", DEPTH_FORMAT, extent, U::DEPTH_STENCIL_ATTACHMENT)?;
+        let occluders = [
+            Image::new(gpu, "occluders", GBUFFER_FORMAT, extent, sampled)?,
+            Image::new(gpu, "occluders (unused)", GBUFFER_FORMAT, extent, sampled)?,
+            Image::new(gpu, "occluder depth", DEPTH_FORMAT, extent, U::DEPTH_STENCIL_ATTACHMENT)?,
+        ];
         let framebuffer = |pass: vk::RenderPass, views: &[vk::ImageView]| {
             let info = vk::FramebufferCreateInfo::default()
                 .render_pass(pass)
@@ -162,13 +209,21 @@ impl Targets {
             framebuffer(passes.geometry.objects.render_pass, &[gbuffer0.view, gbuffer1.view, gbuffer_depth.view])?,
             framebuffer(passes.neighbourhood.objects.render_pass, &[neighbourhood.view])?,
             framebuffer(passes.sweep.objects.render_pass, &[color.view, color_depth.view])?,
+            framebuffer(
+                passes.geometry.objects.render_pass,
+                &[occluders[0].view, occluders[1].view, occluders[2].view],
+            )?,
         ];
-        let pool = DescriptorPool::new(gpu, 2, &[(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 4)])?;
+        let pool = DescriptorPool::new(gpu, 3, &[(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 9)])?;
+        // The fused passes' set layouts are defined like these, so the sets serve both modes.
         let neighbourhood_set = pool.allocate(passes.neighbourhood.objects.set_layout)?;
+        let neighbourhood_global_set = pool.allocate(passes.neighbourhood.objects.set_layout)?;
         let sweep_set = pool.allocate(passes.sweep.objects.set_layout)?;
         let s = sampler.sampler;
-        pipeline::write_images(gpu, neighbourhood_set, &[(0, gbuffer0.view, s), (1, gbuffer1.view, s)]);
-        pipeline::write_images(gpu, sweep_set, &[(0, gbuffer0.view, s), (1, neighbourhood.view, s)]);
+        let (g0, g1) = (gbuffer0.view, gbuffer1.view);
+        pipeline::write_images(gpu, neighbourhood_set, &[(0, g0, s), (1, g1, s), (2, g0, s)]);
+        pipeline::write_images(gpu, neighbourhood_global_set, &[(0, g0, s), (1, g1, s), (2, occluders[0].view, s)]);
+        pipeline::write_images(gpu, sweep_set, &[(0, g0, s), (1, neighbourhood.view, s), (2, g1, s)]);
         Ok(Targets {
             gpu: gpu.clone(),
             extent,
@@ -178,9 +233,11 @@ impl Targets {
             neighbourhood,
             color,
             color_depth,
+            occluders,
             framebuffers,
             _pool: pool,
             neighbourhood_set,
+            neighbourhood_global_set,
             sweep_set,
         })
     }
@@ -210,6 +267,8 @@ struct Passes {
     geometry: GeometryPass,
     neighbourhood: NeighbourhoodPass,
     sweep: SweepPass,
+    neighbourhood_fused: NeighbourhoodPass,
+    sweep_fused: SweepPass,
     floor: FloorPass,
 }
 
@@ -235,10 +294,13 @@ pub struct Renderer {
 
 impl Renderer {
     pub fn new(gpu: &Arc<Gpu>) -> Result<Self> {
-        let (geometry, sweep) = (GeometryPass::new(gpu)?, SweepPass::new(gpu)?);
+        let geometry = GeometryPass::new(gpu)?;
+        let sweep = SweepPass::new(gpu, passes::SWEEP, std::mem::size_of::<SweepParams>())?;
         let passes = Passes {
             floor: FloorPass::new(gpu, &geometry, &sweep)?,
-            neighbourhood: NeighbourhoodPass::new(gpu)?,
+            neighbourhood: NeighbourhoodPass::new(gpu, passes::NEIGHBOURHOOD)?,
+            neighbourhood_fused: NeighbourhoodPass::new(gpu, passes::NEIGHBOURHOOD_FUSED)?,
+            sweep_fused: SweepPass::new(gpu, passes::SWEEP_FUSED, std::mem::size_of::<FusedSweepParams>())?,
             geometry,
             sweep,
         };
@@ -350,38 +412,52 @@ impl Renderer {
         let cmd = frame.cmd;
         frame.timestamps.begin(cmd);
         let neighbourhood = settings.neighbourhood_params(extent);
-        let [gfb, nfb, sfb] = targets.framebuffers.map(|handle| Framebuffer { handle, extent });
-        let enabled = |i: usize| settings.enabled.get(i).copied().unwrap_or(false);
-        if kind == FrameKind::Floor {
-            let levels: Vec<_> = (0..self.levels.len())
-                .filter(|&i| enabled(i))
-                .map(|i| (self.levels[i].set, &self.levels[i].mesh))
-                .collect();
-            let layout = self.passes.geometry.objects.layout;
-            self.passes.floor.record(cmd, self.passes.sweep.clearing, layout, sfb, offset as u32, &levels);
-            frame.timestamps.mark(cmd, "floor".to_string());
-            return levels.iter().map(|(_, m)| m.index_count as usize / 3).sum();
-        }
-        let mut first = true;
-        let mut triangles = 0;
-        for (i, level) in self.levels.iter().enumerate() {
-            if !enabled(i) {
-                continue;
+        let [gfb, nfb, sfb, ofb] = targets.framebuffers.map(|handle| Framebuffer { handle, extent });
+        let enabled: Vec<(vk::DescriptorSet, &Mesh, usize)> = (0..self.levels.len())
+            .filter(|&i| settings.enabled.get(i).copied().unwrap_or(false))
+            .map(|i| (self.levels[i].set, &self.levels[i].mesh, i))
+            .collect();
+        let triangles = enabled.iter().map(|(_, m, _)| m.index_count as usize / 3).sum();
+        let camera_offset = offset as u32;
+        let p = &self.passes;
+        match (kind, settings.mode) {
+            (FrameKind::Floor, _) => {
+                let levels: Vec<_> = enabled.iter().map(|&(set, mesh, _)| (set, mesh)).collect();
+                p.floor.record(cmd, p.sweep.clearing, p.geometry.objects.layout, sfb, camera_offset, &levels);
+                frame.timestamps.mark(cmd, "floor".to_string());
             }
-            let name = |pass: &str| format!("level{}/{pass}", i + 1);
-            self.passes.geometry.record(gpu, cmd, gfb, level.set, offset as u32, &level.mesh);
-            frame.timestamps.mark(cmd, name("geometry"));
-            self.passes.neighbourhood.record(gpu, cmd, nfb, targets.neighbourhood_set, &neighbourhood);
-            frame.timestamps.mark(cmd, name("neighbourhood"));
-            let sweep = settings.sweep_params(extent, i);
-            let clear = first.then_some(settings.background);
-            self.passes.sweep.record(gpu, cmd, sfb, targets.sweep_set, Some(&sweep), clear);
-            frame.timestamps.mark(cmd, name("sweep"));
-            first = false;
-            triangles += level.mesh.index_count as usize / 3;
-        }
-        if first {
-            self.passes.sweep.record(gpu, cmd, sfb, targets.sweep_set, None, Some(settings.background));
+            (FrameKind::Thesis, Mode::Fused) => {
+                p.geometry.record(gpu, cmd, gfb, camera_offset, &enabled);
+                frame.timestamps.mark(cmd, "fused/geometry".to_string());
+                p.neighbourhood_fused.record(gpu, cmd, nfb, targets.neighbourhood_set, &neighbourhood);
+                frame.timestamps.mark(cmd, "fused/neighbourhood".to_string());
+                let sweep = settings.fused_sweep_params(extent);
+                let clear = Some(settings.background);
+                p.sweep_fused.record(gpu, cmd, sfb, targets.sweep_set, Some(bytemuck::bytes_of(&sweep)), clear);
+                frame.timestamps.mark(cmd, "fused/sweep".to_string());
+            }
+            (FrameKind::Thesis, Mode::Thesis) => {
+                let global = settings.ssao && settings.ssao_global;
+                if global {
+                    p.geometry.record(gpu, cmd, ofb, camera_offset, &enabled);
+                    frame.timestamps.mark(cmd, "occluders/geometry".to_string());
+                }
+                let set = if global { targets.neighbourhood_global_set } else { targets.neighbourhood_set };
+                for (n, &level) in enabled.iter().enumerate() {
+                    let name = |pass: &str| format!("level{}/{pass}", level.2 + 1);
+                    p.geometry.record(gpu, cmd, gfb, camera_offset, &[level]);
+                    frame.timestamps.mark(cmd, name("geometry"));
+                    p.neighbourhood.record(gpu, cmd, nfb, set, &neighbourhood);
+                    frame.timestamps.mark(cmd, name("neighbourhood"));
+                    let sweep = settings.sweep_params(extent, level.2);
+                    let clear = (n == 0).then_some(settings.background);
+                    p.sweep.record(gpu, cmd, sfb, targets.sweep_set, Some(bytemuck::bytes_of(&sweep)), clear);
+                    frame.timestamps.mark(cmd, name("sweep"));
+                }
+                if enabled.is_empty() {
+                    p.sweep.record(gpu, cmd, sfb, targets.sweep_set, None, Some(settings.background));
+                }
+            }
         }
         triangles
     }

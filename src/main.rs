@@ -9,7 +9,7 @@ use clap::{Args, Parser, Subcommand};
 use fiberpencil::bench::{self, Grid, Workload};
 use fiberpencil::camera::Camera;
 use fiberpencil::fibers::{self, synthetic, uncertainty, Fibers};
-use fiberpencil::frame::{Renderer, Settings};
+use fiberpencil::frame::{Mode, Renderer, Settings};
 use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::{Scene, SceneOptions};
 use fiberpencil::texture;
@@ -70,6 +70,10 @@ struct StyleArgs {
     /// Turn screen-space ambient occlusion off.
     #[arg(long)]
     no_ssao: bool,
+    /// Where SSAO finds occluders in thesis mode: the level's own fibers
+    /// (level, the thesis) or every level's, from a depth pre-pass (global).
+    #[arg(long, default_value = "level", value_parser = ["level", "global"])]
+    ssao: String,
     /// Do not draw level I (1-based); repeatable.
     #[arg(long = "disable-level", value_name = "I")]
     disable_level: Vec<usize>,
@@ -114,6 +118,9 @@ struct RenderArgs {
     /// Neighbourhood for mean direction, outline and SSAO: 5 (5x5) or 7 (7x7).
     #[arg(long, default_value_t = 7, value_parser = parse_kernel)]
     kernel: u32,
+    /// thesis: the three passes per level; fused: one of each for all levels.
+    #[arg(long, default_value = "thesis", value_parser = parse_mode)]
+    mode: Mode,
     /// Degrees about the superior axis; 0 looks from the right.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     azimuth: f32,
@@ -149,6 +156,9 @@ struct BenchArgs {
     /// Kernels to time: 5 (5x5), 7 (7x7).
     #[arg(long, value_delimiter = ',', default_value = "7,5", value_parser = parse_kernel)]
     kernels: Vec<u32>,
+    /// Modes to time: thesis, fused.
+    #[arg(long, value_delimiter = ',', default_value = "thesis", value_parser = parse_mode)]
+    modes: Vec<Mode>,
     /// Resolutions to time, WIDTHxHEIGHT.
     #[arg(long, value_delimiter = ',', default_value = "500x500,1380x900", value_parser = parse_size)]
     sizes: Vec<(u32, u32)>,
@@ -180,6 +190,14 @@ fn parse_kernel(s: &str) -> std::result::Result<u32, String> {
         "5" | "5x5" => Ok(5),
         "7" | "7x7" => Ok(7),
         _ => Err(format!("{s:?}: the kernel is 5 (5x5) or 7 (7x7)")),
+    }
+}
+
+fn parse_mode(s: &str) -> std::result::Result<Mode, String> {
+    match s {
+        "thesis" => Ok(Mode::Thesis),
+        "fused" => Ok(Mode::Fused),
+        _ => Err(format!("{s:?}: the mode is thesis or fused")),
     }
 }
 
@@ -269,6 +287,7 @@ impl StyleArgs {
         let mut s = Settings::new(levels);
         s.kernel_size = (kernel / 2) as i32;
         s.ssao = !self.no_ssao;
+        s.ssao_global = self.ssao == "global";
         s.depth_threshold = self.depth_threshold;
         s.outline_size = self.outline_size;
         if !(0..=s.kernel_size).contains(&self.outline_size) {
@@ -307,7 +326,8 @@ impl StyleArgs {
 fn render(args: &RenderArgs) -> Result<()> {
     check_output(&args.output, args.overwrite)?;
     let levels = args.thresholds.as_ref().map_or(args.levels, |t| t.len() + 1);
-    let settings = args.style.settings(levels, args.kernel)?;
+    let mut settings = args.style.settings(levels, args.kernel)?;
+    settings.mode = args.mode;
     let options = args.input.scene_options(args.levels, args.thresholds.clone())?;
     let (fibers, name) = load(args.input.file.as_deref(), args.input.tsf.as_deref())?;
     let scene = Scene::new(fibers, &options)?;
@@ -387,6 +407,7 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
     let grid = Grid {
         levels: args.levels.clone(),
         kernels: args.kernels.clone(),
+        modes: args.modes.clone(),
         sizes: args.sizes.clone(),
         frames: args.frames,
         warmup: args.warmup,

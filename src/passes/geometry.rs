@@ -11,10 +11,11 @@ use crate::gpu::pipeline::{self, Attachment, PassObjects, PipelineDesc};
 use crate::gpu::{Buffer, Gpu};
 
 /// What pass 1 clears to: white with linear depth 1 (far), no direction,
-/// window depth 1, so that background next to a fiber becomes outline.
+/// window depth 1, level -1 (none), so that background next to a fiber
+/// becomes outline.
 pub const CLEAR: [vk::ClearValue; 3] = [
     vk::ClearValue { color: vk::ClearColorValue { float32: [1.0, 1.0, 1.0, 1.0] } },
-    vk::ClearValue { color: vk::ClearColorValue { float32: [0.0, 0.0, 1.0, 0.0] } },
+    vk::ClearValue { color: vk::ClearColorValue { float32: [0.0, 0.0, 1.0, -1.0] } },
     vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } },
 ];
 
@@ -43,7 +44,7 @@ impl GeometryPass {
             gpu,
             &[vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC, vk::DescriptorType::COMBINED_IMAGE_SAMPLER],
         )?;
-        let layout = pipeline::pipeline_layout(gpu, set_layout, 0)?;
+        let layout = pipeline::pipeline_layout(gpu, set_layout, 4)?;
         let pipeline = pipeline::graphics_pipeline(
             gpu,
             &PipelineDesc {
@@ -60,14 +61,15 @@ impl GeometryPass {
         Ok(GeometryPass { objects: PassObjects::new(gpu, render_pass, set_layout, layout, pipeline) })
     }
 
+    /// Draws the given levels' meshes, each with its descriptor set and its
+    /// level index, into the G-buffers (cleared first).
     pub fn record(
         &self,
         gpu: &Gpu,
         cmd: vk::CommandBuffer,
         target: Framebuffer,
-        set: vk::DescriptorSet,
         camera_offset: u32,
-        mesh: &Mesh,
+        levels: &[(vk::DescriptorSet, &Mesh, usize)],
     ) {
         let o = &self.objects;
         let begin = vk::RenderPassBeginInfo::default()
@@ -79,15 +81,26 @@ impl GeometryPass {
             gpu.device.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
             gpu.device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
             pipeline::set_viewport(gpu, cmd, target.extent);
-            gpu.device.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                o.layout,
-                0,
-                &[set],
-                &[camera_offset],
-            );
-            if mesh.index_count > 0 {
+            for &(set, mesh, level) in levels {
+                if mesh.index_count == 0 {
+                    continue;
+                }
+                gpu.device.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    o.layout,
+                    0,
+                    &[set],
+                    &[camera_offset],
+                );
+                let level = level as i32;
+                gpu.device.cmd_push_constants(
+                    cmd,
+                    o.layout,
+                    vk::ShaderStageFlags::FRAGMENT,
+                    0,
+                    bytemuck::bytes_of(&level),
+                );
                 gpu.device.cmd_bind_vertex_buffers(cmd, 0, &[mesh.vertices.buffer], &[0]);
                 gpu.device.cmd_bind_index_buffer(cmd, mesh.indices.buffer, 0, vk::IndexType::UINT32);
                 gpu.device.cmd_draw_indexed(cmd, mesh.index_count, 1, 0, 0, 0);

@@ -25,3 +25,9 @@ macro_rules! spirv {
     };
 }
 pub(crate) use spirv;
+
+/// The fragment shaders of the post passes, per mode.
+pub const NEIGHBOURHOOD: &[u8] = spirv!("neighbourhood.frag");
+pub const NEIGHBOURHOOD_FUSED: &[u8] = spirv!("neighbourhood_fused.frag");
+pub const SWEEP: &[u8] = spirv!("sweep.frag");
+pub const SWEEP_FUSED: &[u8] = spirv!("sweep_fused.frag");

@@ -31,17 +31,20 @@ pub struct NeighbourhoodPass {
 }
 
 impl NeighbourhoodPass {
-    pub fn new(gpu: &Arc<Gpu>) -> Result<Self> {
+    /// `fragment`: neighbourhood.frag (the thesis, per level) or
+    /// neighbourhood_fused.frag (every level at once).
+    pub fn new(gpu: &Arc<Gpu>, fragment: &[u8]) -> Result<Self> {
         let mut target = Attachment::cleared_for_sampling(GBUFFER_FORMAT);
         target.load = vk::AttachmentLoadOp::DONT_CARE; // every pixel is written
         let render_pass = pipeline::render_pass(gpu, &[target], None)?;
-        let set_layout = pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 2])?;
+        // G-buffer 0, G-buffer 1, SSAO's occluders.
+        let set_layout = pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 3])?;
         let layout = pipeline::pipeline_layout(gpu, set_layout, std::mem::size_of::<NeighbourhoodParams>() as u32)?;
         let pipeline = pipeline::graphics_pipeline(
             gpu,
             &PipelineDesc {
                 vertex: spirv!("fullscreen.vert"),
-                fragment: spirv!("neighbourhood.frag"),
+                fragment,
                 layout,
                 render_pass,
                 color_targets: 1,

@@ -24,6 +24,19 @@ pub struct SweepParams {
     pub uncertain_color: [f32; 4],
 }
 
+/// The push constants of sweep_fused.frag: every level's colour.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct FusedSweepParams {
+    pub screen_width: f32,
+    pub screen_height: f32,
+    pub kernel_size: i32,
+    pub depth_threshold: f32,
+    pub ssao_enabled: i32,
+    pub _pad: [f32; 3],
+    pub level_colors: [[f32; 4]; 4],
+}
+
 pub struct SweepPass {
     /// Its render pass loads the final image; `clearing` clears it first
     /// (for the first level of a frame). Both are compatible with the pipeline.
@@ -33,19 +46,23 @@ pub struct SweepPass {
 }
 
 impl SweepPass {
-    pub fn new(gpu: &Arc<Gpu>) -> Result<Self> {
+    /// `fragment` and the size of its push constants: sweep.frag with
+    /// `SweepParams` (the thesis, per level) or sweep_fused.frag with
+    /// `FusedSweepParams`.
+    pub fn new(gpu: &Arc<Gpu>, fragment: &[u8], push_bytes: usize) -> Result<Self> {
         let attachments = |clear| [Attachment::kept(FINAL_FORMAT, clear), Attachment::kept(DEPTH_FORMAT, clear)];
         let [color, depth] = attachments(false);
         let render_pass = pipeline::render_pass(gpu, &[color], Some(depth))?;
         let [color, depth] = attachments(true);
         let clearing = pipeline::render_pass(gpu, &[color], Some(depth))?;
-        let set_layout = pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 2])?;
-        let layout = pipeline::pipeline_layout(gpu, set_layout, std::mem::size_of::<SweepParams>() as u32)?;
+        // G-buffer 0, pass 2's output, G-buffer 1.
+        let set_layout = pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 3])?;
+        let layout = pipeline::pipeline_layout(gpu, set_layout, push_bytes as u32)?;
         let pipeline = pipeline::graphics_pipeline(
             gpu,
             &PipelineDesc {
                 vertex: spirv!("fullscreen.vert"),
-                fragment: spirv!("sweep.frag"),
+                fragment,
                 layout,
                 render_pass,
                 color_targets: 1,
@@ -69,7 +86,7 @@ impl SweepPass {
         cmd: vk::CommandBuffer,
         target: Framebuffer,
         set: vk::DescriptorSet,
-        params: Option<&SweepParams>,
+        params: Option<&[u8]>,
         clear_to: Option<[f32; 3]>,
     ) {
         let o = &self.objects;
@@ -90,13 +107,7 @@ impl SweepPass {
                 gpu.device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
                 pipeline::set_viewport(gpu, cmd, target.extent);
                 gpu.device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, o.layout, 0, &[set], &[]);
-                gpu.device.cmd_push_constants(
-                    cmd,
-                    o.layout,
-                    vk::ShaderStageFlags::FRAGMENT,
-                    0,
-                    bytemuck::bytes_of(params),
-                );
+                gpu.device.cmd_push_constants(cmd, o.layout, vk::ShaderStageFlags::FRAGMENT, 0, params);
                 gpu.device.cmd_draw(cmd, 3, 1, 0, 0);
             }
             gpu.device.cmd_end_render_pass(cmd);

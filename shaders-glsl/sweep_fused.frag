@@ -1,0 +1,56 @@
+#version 450
+// Pass 3 of the fused mode: the thesis's sweep for every level at once,
+// never mixing levels; each pixel takes its level's colour.
+
+layout(set = 0, binding = 0) uniform sampler2D colorTex;      // G-buffer 0
+layout(set = 0, binding = 1) uniform sampler2D directionTex;  // pass 2 output
+layout(set = 0, binding = 2) uniform sampler2D levelTex;      // G-buffer 1 (level in w)
+
+layout(push_constant) uniform Params {
+    float screenWidth;
+    float screenHeight;
+    int kernelSize;
+    float depthThreshold;
+    int ssaoEnabled;
+    vec4 levelColors[4];
+};
+
+layout(location = 0) out vec4 fragColor;
+
+void main(void)
+{
+    vec2 coord = vec2(gl_FragCoord.x/screenWidth, gl_FragCoord.y/screenHeight);
+    vec4 currentTexel = texture(colorTex, coord);
+    vec4 currentDir = texture(directionTex, coord);
+    float level = texture(levelTex, coord).w;
+
+    if(currentDir.z >= 0.0 && currentTexel.w >= 1.0)
+        discard;
+    if(currentDir.z < 0.0){
+        fragColor = vec4(levelColors[int(currentDir.x)].rgb, 1.0);
+        gl_FragDepth = -currentDir.z;
+        return;
+    }
+
+    vec4 color = vec4(currentTexel.rgb, 1.0);
+    for(int i = -kernelSize; i <= kernelSize; i++)
+    {
+        float auxI = float(i);
+        vec2 auxCoord = vec2((gl_FragCoord.x+(currentDir.x*auxI))/screenWidth,
+            (gl_FragCoord.y+(currentDir.y*auxI))/screenHeight);
+        vec4 auxColor = texture(colorTex, auxCoord);
+        float auxLevel = texture(levelTex, auxCoord).w;
+        if(auxLevel == level && abs(currentTexel.w - auxColor.w) < depthThreshold
+            && auxColor.r < color.r)
+            color = vec4(auxColor.r, auxColor.r, auxColor.r, 1.0);
+    }
+
+    vec3 uncertainColor = levelColors[int(level)].rgb;
+    if(color.r < 1.0)
+        color = color*0.5 + 0.5*vec4(uncertainColor, 1.0);
+    if(ssaoEnabled == 1)
+        fragColor = vec4(color.rgb*currentDir.w, 1.0);
+    else
+        fragColor = color;
+    gl_FragDepth = currentDir.z;
+}

@@ -1,0 +1,125 @@
+//! The modes beyond the thesis: fused matches the thesis wherever a
+//! pixel's neighbourhood holds one level; SSAO across levels darkens what
+//! lies behind other levels' fibers.
+
+mod common;
+
+use fiberpencil::camera::Camera;
+use fiberpencil::fibers::{Fibers, Scalar};
+use fiberpencil::frame::{Mode, Settings, Targets};
+use fiberpencil::scene::{Scene, SceneOptions};
+
+#[test]
+fn fused_matches_thesis_where_the_neighbourhood_holds_one_level() {
+    let gpu = common::gpu();
+    let scene = common::thick_scene(common::ukf(), 3);
+    let (w, h) = (160usize, 160usize);
+    let mut r = common::renderer(&gpu, &scene, w as u32, h as u32, 2);
+    let camera = common::camera(&scene);
+    let settings = Settings::new(3);
+    let k = settings.kernel_size as i64;
+    let mut coverage = vec![vec![false; w * h]; 3];
+    for (level, cov) in coverage.iter_mut().enumerate() {
+        let mut only = settings.clone();
+        only.enabled = (0..3).map(|i| i == level).collect();
+        r.render(&camera, &only).unwrap();
+        for (c, t) in cov.iter_mut().zip(Targets::read_f32(&r.targets().gbuffer0).unwrap()) {
+            *c = t[3] < 1.0;
+        }
+    }
+    let (thesis, _) = common::draw(&mut r, &camera, &settings);
+    let mut fused_settings = settings.clone();
+    fused_settings.mode = Mode::Fused;
+    let (fused, report) = common::draw(&mut r, &camera, &fused_settings);
+    let names: Vec<&str> = report.passes.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, ["fused/geometry", "fused/neighbourhood", "fused/sweep"]);
+
+    let (mut single, mut differ_single, mut multi, mut differ_multi) = (0, 0, 0, 0);
+    for y in 0..h as i64 {
+        for x in 0..w as i64 {
+            let levels = (0..3)
+                .filter(|&l| {
+                    (-k..=k).any(|dy| {
+                        (-k..=k).any(|dx| {
+                            let (qx, qy) = ((x + dx).clamp(0, w as i64 - 1), (y + dy).clamp(0, h as i64 - 1));
+                            coverage[l][(qy * w as i64 + qx) as usize]
+                        })
+                    })
+                })
+                .count();
+            let i = (y * w as i64 + x) as usize * 4;
+            let differs = (0..3).any(|c| thesis[i + c].abs_diff(fused[i + c]) > 1);
+            if levels <= 1 {
+                single += 1;
+                differ_single += differs as usize;
+            } else {
+                multi += 1;
+                differ_multi += differs as usize;
+            }
+        }
+    }
+    eprintln!("single-level pixels {single} ({differ_single} differ); multi-level {multi} ({differ_multi} differ)");
+    assert!(multi > 0 && single > w * h / 3, "the image should have both kinds of pixel");
+    assert_eq!(differ_single, 0, "fused differs from thesis where only one level is near");
+    drop(r);
+    common::assert_no_validation_messages(&gpu);
+}
+
+/// Level 1: fibers along x at z = 0; level 2: fibers along y 3 mm above,
+/// seen from above, so level 2 lies over level 1.
+fn crossing_layers() -> Scene {
+    let mut f = Fibers { offsets: vec![0], ..Default::default() };
+    let mut u = Vec::new();
+    for (level, count, z) in [(0.0, 21, 0.0f32), (1.0, 11, 3.0)] {
+        for n in 0..count {
+            let across = -20.0 + n as f32 * 40.0 / (count - 1) as f32;
+            for t in 0..31 {
+                let along = -30.0 + t as f32 * 2.0;
+                let p =
+                    if level == 0.0 { glam::Vec3::new(along, across, z) } else { glam::Vec3::new(across, along, z) };
+                f.points.push(p);
+            }
+            f.offsets.push(f.points.len());
+            u.push(level);
+        }
+    }
+    f.fiber_scalars.push(Scalar { name: "u".into(), values: u });
+    Scene::new(f, &SceneOptions { levels: 2, radius: 0.8, ..Default::default() }).unwrap()
+}
+
+#[test]
+fn ssao_across_levels_darkens_fibers_behind_other_levels() {
+    let gpu = common::gpu();
+    let scene = crossing_layers();
+    assert_eq!(scene.levels.sizes(&scene.uncertainty), [21, 11]);
+    let mut r = common::renderer(&gpu, &scene, 128, 128, 1);
+    let camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 89.0, 1.0);
+    let local = Settings::new(2);
+    let (per_level, _) = common::draw(&mut r, &camera, &local);
+    let mut global = local.clone();
+    global.ssao_global = true;
+    let (across, report) = common::draw(&mut r, &camera, &global);
+    assert_eq!(report.passes[0].name, "occluders/geometry");
+    let mut fused = local.clone();
+    fused.mode = Mode::Fused;
+    let (fused, _) = common::draw(&mut r, &camera, &fused);
+    let (a, b, c) =
+        (common::mean_luminance(&per_level), common::mean_luminance(&across), common::mean_luminance(&fused));
+    eprintln!("mean luminance: per-level SSAO {a:.4}, global {b:.4}, fused {c:.4}");
+    assert!(b < a - 0.002, "global SSAO {b} should be darker than per-level {a}");
+    assert!(c < a - 0.002, "fused SSAO {c} should be darker than per-level {a}");
+    // Only level 1 (underneath) changes: every changed pixel is within a kernel of its fibers.
+    let mut only_bottom = local.clone();
+    only_bottom.enabled = vec![true, false];
+    r.render(&camera, &only_bottom).unwrap();
+    let bottom = Targets::read_f32(&r.targets().gbuffer0).unwrap();
+    let k = local.kernel_size as usize;
+    for (i, (p, q)) in per_level.chunks_exact(4).zip(across.chunks_exact(4)).enumerate() {
+        let (x, y) = (i % 128, i / 128);
+        let near_bottom = (y.saturating_sub(k)..(y + k + 1).min(128))
+            .any(|yy| (x.saturating_sub(k)..(x + k + 1).min(128)).any(|xx| bottom[yy * 128 + xx][3] < 1.0));
+        assert!(p == q || near_bottom, "pixel {i} changed away from level 1");
+    }
+    drop(r);
+    common::assert_no_validation_messages(&gpu);
+}
