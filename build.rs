@@ -26,7 +26,7 @@ fn git_commit() -> String {
 
 fn main() {
     println!("cargo:rustc-env=FIBERPENCIL_COMMIT={}", git_commit());
-    for watched in [".git/HEAD", ".git/index", "src"] {
+    for watched in [".git/HEAD", ".git/index", ".git/refs/heads", "src"] {
         println!("cargo:rerun-if-changed={watched}");
     }
     let compiler = shaderc::Compiler::new().expect("shaderc is available");

@@ -82,6 +82,48 @@ fn the_same_fibers_load_alike_from_every_format() {
 }
 
 #[test]
+fn trackvis_version_1_and_trx_float64_positions() {
+    let t = truth();
+    // Version 1 has no vox_to_ras: points stay in the file's voxel millimetres.
+    let mut v1 = std::fs::read(formats("fibers.trk")).unwrap();
+    v1[992..996].copy_from_slice(&1i32.to_le_bytes());
+    v1[440..504].fill(0);
+    let f = fibers::load_bytes(Path::new("v1.trk"), &v1).unwrap();
+    assert!(f.notes[0].starts_with("no vox_to_ras"), "{:?}", f.notes);
+    let v2 = fibers::load(&formats("fibers.trk")).unwrap();
+    assert_eq!(f.offsets, v2.offsets);
+    // x is flipped by the LAS grid: voxel mm x = 2 * (90 - x) / 2 + 1 for a 2 mm voxel.
+    let (a, b) = (f.points[0], v2.points[0]);
+    assert!((a.y - (b.y + 126.0 + 1.0)).abs() < 1e-3 && (a.x - (90.0 - b.x + 1.0)).abs() < 1e-3, "{a} {b}");
+    let f64s = rezip(&std::fs::read(formats("fibers.trx")).unwrap(), |name, data| {
+        if name.starts_with("positions") {
+            data.chunks_exact(4).flat_map(|c| (f32::from_le_bytes(c.try_into().unwrap()) as f64).to_le_bytes()).collect()
+        } else {
+            data.to_vec()
+        }
+    });
+    let renamed = rename_entry(&f64s, "positions.3.float32", "positions.3.float64");
+    assert_same("float64 trx", &fibers::load_bytes(Path::new("f64.trx"), &renamed).unwrap(), &t, 1e-4, true);
+}
+
+/// The archive with one entry renamed.
+fn rename_entry(good: &[u8], from: &str, to: &str) -> Vec<u8> {
+    use std::io::{Read, Write};
+    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(good)).unwrap();
+    let mut out = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    for i in 0..archive.len() {
+        let mut entry = archive.by_index(i).unwrap();
+        let name = entry.name().replace(from, to);
+        let mut data = Vec::new();
+        entry.read_to_end(&mut data).unwrap();
+        let stored = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
+        out.start_file(name.as_str(), stored).unwrap();
+        out.write_all(&data).unwrap();
+    }
+    out.finish().unwrap().into_inner()
+}
+
+#[test]
 fn transforms_and_skipped_cells_are_reported() {
     let trk = fibers::load(&formats("fibers.trk")).unwrap();
     assert!(trk.notes[0].starts_with("applied vox_to_ras [-2.0, 0.0, 0.0, 90.0]"), "{:?}", trk.notes);
