@@ -97,7 +97,9 @@ fn trackvis_version_1_and_trx_float64_positions() {
     assert!((a.y - (b.y + 126.0 + 1.0)).abs() < 1e-3 && (a.x - (90.0 - b.x + 1.0)).abs() < 1e-3, "{a} {b}");
     let f64s = rezip(&std::fs::read(formats("fibers.trx")).unwrap(), |name, data| {
         if name.starts_with("positions") {
-            data.chunks_exact(4).flat_map(|c| (f32::from_le_bytes(c.try_into().unwrap()) as f64).to_le_bytes()).collect()
+            data.chunks_exact(4)
+                .flat_map(|c| (f32::from_le_bytes(c.try_into().unwrap()) as f64).to_le_bytes())
+                .collect()
         } else {
             data.to_vec()
         }

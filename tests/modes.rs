@@ -27,13 +27,26 @@ fn fused_matches_thesis_where_the_neighbourhood_holds_one_level() {
             *c = t[3] < 1.0;
         }
     }
-    let (thesis, _) = common::draw(&mut r, &camera, &settings);
     let mut fused_settings = settings.clone();
     fused_settings.mode = Mode::Fused;
-    let (fused, report) = common::draw(&mut r, &camera, &fused_settings);
+    let (_, report) = common::draw(&mut r, &camera, &fused_settings);
     let names: Vec<&str> = report.passes.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(names, ["fused/geometry", "fused/neighbourhood", "fused/sweep"]);
+    for ssao in [true, false] {
+        let (mut thesis_settings, mut fused_settings) = (settings.clone(), fused_settings.clone());
+        thesis_settings.ssao = ssao;
+        fused_settings.ssao = ssao;
+        let (thesis, _) = common::draw(&mut r, &camera, &thesis_settings);
+        let (fused, _) = common::draw(&mut r, &camera, &fused_settings);
+        compare(&thesis, &fused, &coverage, w, h, k, ssao);
+    }
+    drop(r);
+    common::assert_no_validation_messages(&gpu);
+}
 
+/// Asserts the images agree where a pixel's neighbourhood holds at most one
+/// level's fibers, and reports how many pixels differ elsewhere.
+fn compare(thesis: &[u8], fused: &[u8], coverage: &[Vec<bool>], w: usize, h: usize, k: i64, ssao: bool) {
     let (mut single, mut differ_single, mut multi, mut differ_multi) = (0, 0, 0, 0);
     for y in 0..h as i64 {
         for x in 0..w as i64 {
@@ -58,11 +71,9 @@ fn fused_matches_thesis_where_the_neighbourhood_holds_one_level() {
             }
         }
     }
-    eprintln!("single-level pixels {single} ({differ_single} differ); multi-level {multi} ({differ_multi} differ)");
+    eprintln!("ssao {ssao}: single-level pixels {single} ({differ_single} differ); multi-level {multi} ({differ_multi} differ)");
     assert!(multi > 0 && single > w * h / 3, "the image should have both kinds of pixel");
-    assert_eq!(differ_single, 0, "fused differs from thesis where only one level is near");
-    drop(r);
-    common::assert_no_validation_messages(&gpu);
+    assert_eq!(differ_single, 0, "fused differs from thesis where only one level is near (ssao {ssao})");
 }
 
 /// Level 1: fibers along x at z = 0; level 2: fibers along y 3 mm above,
