@@ -8,4 +8,7 @@ layout(set = 0, binding = 0) uniform Camera {
     vec4 aabbMax;
     float zNear;
     float zFar;
+    // (1, 1): the screen direction in NDC, as the thesis; half the viewport:
+    // in pixels (--direction aligned).
+    vec2 directionScale;
 };

@@ -29,6 +29,6 @@ void main(void)
     position1 /= position1.w;
     position2 /= position2.w;
     // A segment pointing at the camera has no screen direction: keep it zero, not NaN.
-    vec2 screenDirection = position2.xy - position1.xy;
+    vec2 screenDirection = (position2.xy - position1.xy) * directionScale;
     direction = dot(screenDirection, screenDirection) > 0.0 ? normalize(screenDirection) : vec2(0.0);
 }

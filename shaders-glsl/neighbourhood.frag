@@ -22,6 +22,9 @@ layout(push_constant) uniform Params {
     float ssaoDepthThreshold;
     float ssaoMinDepthDistance;
     float ssaoMaxDepthDistance;
+    // 1: neighbours' directions flipped to agree in sign with the centre's
+    // before summing (--direction aligned); 0: summed as they are (thesis).
+    int alignDirections;
 };
 
 layout(location = 0) out vec4 fragColor;
@@ -59,7 +62,8 @@ void main(void)
             //Calculamos la direccion media.
             if(abs(currentDepth.w - auxDepth.w)
                 <depthThreshold)
-                auxDirection += direction2.xy;
+                auxDirection += alignDirections == 1 && dot(direction2.xy, currentDirection.xy) < 0.0
+                    ? -direction2.xy : direction2.xy;
 
             //Calculamos la silueta.
             if(length(vec2(i,j))<=float(outlineSize))

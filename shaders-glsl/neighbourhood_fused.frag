@@ -21,6 +21,9 @@ layout(push_constant) uniform Params {
     float ssaoDepthThreshold;
     float ssaoMinDepthDistance;
     float ssaoMaxDepthDistance;
+    // 1: neighbours' directions flipped to agree in sign with the centre's
+    // before summing (--direction aligned); 0: summed as they are (thesis).
+    int alignDirections;
 };
 
 layout(location = 0) out vec4 fragColor;
@@ -50,7 +53,8 @@ void main(void)
 
             if(direction2.w == currentDirection.w
                 && abs(currentDepth.w - auxDepth.w) < depthThreshold)
-                auxDirection += direction2.xy;
+                auxDirection += alignDirections == 1 && dot(direction2.xy, currentDirection.xy) < 0.0
+                    ? -direction2.xy : direction2.xy;
 
             float jump = currentDepth.w - auxDepth.w;
             bool otherLevel = direction2.w != currentDirection.w;

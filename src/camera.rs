@@ -14,7 +14,9 @@ pub struct CameraUniform {
     pub aabb_max: [f32; 4],
     pub z_near: f32,
     pub z_far: f32,
-    pub _pad: [f32; 2],
+    /// Multiplies the NDC direction: (1, 1) keeps NDC (the thesis), half
+    /// the viewport gives pixels.
+    pub direction_scale: [f32; 2],
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -94,7 +96,7 @@ impl Camera {
             aabb_max: Vec4::from((self.aabb_max, 0.0)).to_array(),
             z_near,
             z_far,
-            _pad: [0.0; 2],
+            direction_scale: [1.0, 1.0],
         }
     }
 

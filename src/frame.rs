@@ -52,6 +52,9 @@ pub struct Settings {
     /// always sees every level).
     pub ssao_global: bool,
     pub mode: Mode,
+    /// Directions in pixels, and neighbours flipped to agree in sign with
+    /// the centre before averaging (the thesis: NDC, summed as they are).
+    pub aligned_directions: bool,
     pub ssao_depth_threshold: f32,
     pub ssao_min_depth_distance: f32,
     pub ssao_max_depth_distance: f32,
@@ -71,6 +74,7 @@ impl Settings {
             ssao: true,
             ssao_global: false,
             mode: Mode::Thesis,
+            aligned_directions: false,
             ssao_depth_threshold: 0.0005,
             ssao_min_depth_distance: 0.01,
             ssao_max_depth_distance: 0.05,
@@ -94,6 +98,7 @@ impl Settings {
             ssao_depth_threshold: self.ssao_depth_threshold,
             ssao_min_depth_distance: self.ssao_min_depth_distance,
             ssao_max_depth_distance: self.ssao_max_depth_distance,
+            align_directions: self.aligned_directions as i32,
         }
     }
 
@@ -404,7 +409,10 @@ impl Renderer {
         let gpu = &self.gpu;
         let targets = self.targets.as_ref().expect("resize() before rendering");
         let extent = targets.extent;
-        let uniform = camera.uniform(extent.width as f32 / extent.height as f32);
+        let mut uniform = camera.uniform(extent.width as f32 / extent.height as f32);
+        if settings.aligned_directions {
+            uniform.direction_scale = [extent.width as f32 * 0.5, extent.height as f32 * 0.5];
+        }
         let offset = slot as u64 * self.camera_stride;
         self.camera.write(offset as usize, bytemuck::bytes_of(&uniform));
 

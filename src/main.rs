@@ -70,6 +70,10 @@ struct StyleArgs {
     /// Turn screen-space ambient occlusion off.
     #[arg(long)]
     no_ssao: bool,
+    /// Screen directions: thesis (NDC, summed as they are) or aligned (in
+    /// pixels, neighbours flipped to agree in sign before averaging).
+    #[arg(long, default_value = "thesis", value_parser = ["thesis", "aligned"])]
+    direction: String,
     /// Where SSAO finds occluders in thesis mode: the level's own fibers
     /// (level, the thesis) or every level's, from a depth pre-pass (global).
     #[arg(long, default_value = "level", value_parser = ["level", "global"])]
@@ -288,6 +292,7 @@ impl StyleArgs {
         s.kernel_size = (kernel / 2) as i32;
         s.ssao = !self.no_ssao;
         s.ssao_global = self.ssao == "global";
+        s.aligned_directions = self.direction == "aligned";
         s.depth_threshold = self.depth_threshold;
         s.outline_size = self.outline_size;
         if !(0..=s.kernel_size).contains(&self.outline_size) {

@@ -134,3 +134,86 @@ fn ssao_across_levels_darkens_fibers_behind_other_levels() {
     drop(r);
     common::assert_no_validation_messages(&gpu);
 }
+
+/// One level of straight fibers: each is (start, end) in mm.
+fn lines(segments: &[(glam::Vec3, glam::Vec3)], radius: f32) -> Scene {
+    let mut f = Fibers { offsets: vec![0], ..Default::default() };
+    for &(a, b) in segments {
+        for t in 0..41 {
+            f.points.push(a.lerp(b, t as f32 / 40.0));
+        }
+        f.offsets.push(f.points.len());
+    }
+    f.fiber_scalars.push(Scalar { name: "u".into(), values: vec![0.0; segments.len()] });
+    Scene::new(f, &SceneOptions { levels: 1, radius, ..Default::default() }).unwrap()
+}
+
+/// On the fiber pixels that are not outline: (the pixel's own direction,
+/// pass 2's mean direction).
+fn mean_directions(
+    r: &mut fiberpencil::frame::Renderer,
+    camera: &Camera,
+    settings: &Settings,
+) -> Vec<([f32; 2], [f32; 2])> {
+    r.render(camera, settings).unwrap();
+    let g0 = Targets::read_f32(&r.targets().gbuffer0).unwrap();
+    let g1 = Targets::read_f32(&r.targets().gbuffer1).unwrap();
+    let n = Targets::read_f32(&r.targets().neighbourhood).unwrap();
+    (0..n.len())
+        .filter(|&i| g0[i][3] < 1.0 && n[i][2] >= 0.0)
+        .map(|i| ([g1[i][0], g1[i][1]], [n[i][0], n[i][1]]))
+        .collect()
+}
+
+#[test]
+fn aligned_directions_survive_antiparallel_neighbours_and_keep_screen_angles() {
+    let gpu = common::gpu();
+    let v = glam::Vec3::new;
+    // Five touching fibers along y, drawn in alternating directions, seen from +x.
+    let layers: Vec<_> = (0..5)
+        .map(|i| {
+            let (a, b) = (v(0.0, -40.0, i as f32 * 1.1), v(0.0, 40.0, i as f32 * 1.1));
+            if i % 2 == 0 {
+                (a, b)
+            } else {
+                (b, a)
+            }
+        })
+        .collect();
+    let scene = lines(&layers, 0.5);
+    let mut r = common::renderer(&gpu, &scene, 200, 200, 1);
+    let camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 0.0, 1.0);
+    let thesis = Settings::new(1);
+    let mut aligned = thesis.clone();
+    aligned.aligned_directions = true;
+    // Wrong: zero, or pointing against the pixel's own fiber.
+    let bad = |dirs: &[([f32; 2], [f32; 2])]| dirs.iter().filter(|(o, m)| o[0] * m[0] + o[1] * m[1] <= 0.0).count();
+    let (t, a) = (mean_directions(&mut r, &camera, &thesis), mean_directions(&mut r, &camera, &aligned));
+    eprintln!(
+        "antiparallel: {} of {} thesis mean directions wrong, {} of {} aligned",
+        bad(&t),
+        t.len(),
+        bad(&a),
+        a.len()
+    );
+    assert!(bad(&t) > 0, "the thesis's signed sum should fail somewhere here");
+    assert_eq!(bad(&a), 0);
+    drop(r);
+
+    // A fiber at 45 degrees on screen in a 1380x900 image: NDC skews it to atan(1380/900).
+    let scene = lines(&[(v(0.0, -40.0, -40.0), v(0.0, 40.0, 40.0))], 1.0);
+    let mut r = common::renderer(&gpu, &scene, 1380, 900, 1);
+    let camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 0.0, 1.0);
+    let angle = |dirs: &[([f32; 2], [f32; 2])]| {
+        let mut a: Vec<f32> = dirs.iter().map(|(_, d)| d[1].abs().atan2(d[0].abs()).to_degrees()).collect();
+        a.sort_by(f32::total_cmp);
+        a[a.len() / 2]
+    };
+    let (t, a) =
+        (angle(&mean_directions(&mut r, &camera, &thesis)), angle(&mean_directions(&mut r, &camera, &aligned)));
+    eprintln!("45-degree fiber at 1380x900: thesis {t:.2} degrees, aligned {a:.2}");
+    assert!((a - 45.0).abs() < 1.0, "aligned {a}");
+    assert!((t - (1380.0f32 / 900.0).atan().to_degrees()).abs() < 1.0, "thesis {t}");
+    drop(r);
+    common::assert_no_validation_messages(&gpu);
+}

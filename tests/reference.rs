@@ -21,10 +21,11 @@ fn passes_2_and_3_match_the_cpu_reference() {
     let mut r = common::renderer(&gpu, &scene, W as u32, H as u32, 3);
     let mut camera = common::camera(&scene);
     camera.zoom = 2.0;
-    for (kernel, ssao) in [(2, true), (3, true), (3, false)] {
+    for (kernel, ssao, aligned) in [(2, true, false), (3, true, false), (3, false, false), (3, true, true)] {
         let mut settings = Settings::new(1);
         settings.kernel_size = kernel;
         settings.ssao = ssao;
+        settings.aligned_directions = aligned;
         settings.background = [0.2, 0.3, 0.4];
         let (color, _) = common::draw(&mut r, &camera, &settings);
         let t = r.targets();

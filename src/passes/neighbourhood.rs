@@ -24,6 +24,7 @@ pub struct NeighbourhoodParams {
     pub ssao_depth_threshold: f32,
     pub ssao_min_depth_distance: f32,
     pub ssao_max_depth_distance: f32,
+    pub align_directions: i32,
 }
 
 pub struct NeighbourhoodPass {

@@ -49,8 +49,11 @@ pub fn neighbourhood(depth_tex: &Target, direction_tex: &Target, p: &Neighbourho
                     let aux_depth = depth_tex.texture(u, v);
                     let direction2 = direction_tex.texture(u, v);
                     if (current_depth[3] - aux_depth[3]).abs() < p.depth_threshold {
-                        aux[0] += direction2[0];
-                        aux[1] += direction2[1];
+                        let flip = p.align_directions == 1
+                            && direction2[0] * current_direction[0] + direction2[1] * current_direction[1] < 0.0;
+                        let sign = if flip { -1.0 } else { 1.0 };
+                        aux[0] += sign * direction2[0];
+                        aux[1] += sign * direction2[1];
                     }
                     if ((i * i + j * j) as f32).sqrt() <= p.outline_size as f32
                         && current_depth[3] - aux_depth[3] > p.outline_depth_threshold
