@@ -12,6 +12,9 @@ layout(push_constant) uniform Params {
     int kernelSize;
     float depthThreshold;
     int ssaoEnabled;
+    // Pixels per sweep step: 1 (the thesis), or the zoom, so that strokes
+    // keep their length on the model (--strokes model).
+    float sweepStep;
     vec4 uncertainColor;
 };
 
@@ -37,8 +40,8 @@ void main(void)
     {
         float auxI = float(i);
         vec2 auxCoord = vec2((gl_FragCoord.x+(currentDir.x
-            *auxI))/screenWidth,(gl_FragCoord.y+
-            (currentDir.y*auxI))/screenHeight);
+            *auxI*sweepStep))/screenWidth,(gl_FragCoord.y+
+            (currentDir.y*auxI*sweepStep))/screenHeight);
         vec4 auxColor = texture(colorTex,auxCoord);
 
         if((abs(currentTexel.w - auxColor.w)

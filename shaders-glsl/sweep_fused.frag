@@ -12,6 +12,7 @@ layout(push_constant) uniform Params {
     int kernelSize;
     float depthThreshold;
     int ssaoEnabled;
+    float sweepStep;
     vec4 levelColors[4];
 };
 
@@ -36,8 +37,8 @@ void main(void)
     for(int i = -kernelSize; i <= kernelSize; i++)
     {
         float auxI = float(i);
-        vec2 auxCoord = vec2((gl_FragCoord.x+(currentDir.x*auxI))/screenWidth,
-            (gl_FragCoord.y+(currentDir.y*auxI))/screenHeight);
+        vec2 auxCoord = vec2((gl_FragCoord.x+(currentDir.x*auxI*sweepStep))/screenWidth,
+            (gl_FragCoord.y+(currentDir.y*auxI*sweepStep))/screenHeight);
         vec4 auxColor = texture(colorTex, auxCoord);
         float auxLevel = texture(levelTex, auxCoord).w;
         if(auxLevel == level && abs(currentTexel.w - auxColor.w) < depthThreshold

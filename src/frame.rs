@@ -55,6 +55,10 @@ pub struct Settings {
     /// Directions in pixels, and neighbours flipped to agree in sign with
     /// the centre before averaging (the thesis: NDC, summed as they are).
     pub aligned_directions: bool,
+    /// Sweep length scaled by the zoom, so strokes keep their length on
+    /// the model (the thesis: a fixed number of pixels). The dots of the
+    /// random texture already live on the model.
+    pub strokes_model: bool,
     pub ssao_depth_threshold: f32,
     pub ssao_min_depth_distance: f32,
     pub ssao_max_depth_distance: f32,
@@ -75,6 +79,7 @@ impl Settings {
             ssao_global: false,
             mode: Mode::Thesis,
             aligned_directions: false,
+            strokes_model: false,
             ssao_depth_threshold: 0.0005,
             ssao_min_depth_distance: 0.01,
             ssao_max_depth_distance: 0.05,
@@ -102,8 +107,18 @@ impl Settings {
         }
     }
 
-    /// Pass 3's push constants for `level` on a target of `extent`.
-    pub fn sweep_params(&self, extent: vk::Extent2D, level: usize) -> SweepParams {
+    /// Pixels per sweep step for a camera at `zoom`.
+    pub fn sweep_step(&self, zoom: f32) -> f32 {
+        if self.strokes_model {
+            zoom
+        } else {
+            1.0
+        }
+    }
+
+    /// Pass 3's push constants for `level` on a target of `extent`, the
+    /// camera at `zoom`.
+    pub fn sweep_params(&self, extent: vk::Extent2D, level: usize, zoom: f32) -> SweepParams {
         let [r, g, b] = self.colors[level];
         SweepParams {
             screen_width: extent.width as f32,
@@ -111,13 +126,14 @@ impl Settings {
             kernel_size: self.kernel_size,
             depth_threshold: self.depth_threshold,
             ssao_enabled: self.ssao as i32,
-            _pad: [0.0; 3],
+            sweep_step: self.sweep_step(zoom),
+            _pad: [0.0; 2],
             uncertain_color: [r, g, b, 1.0],
         }
     }
 
     /// Pass 3's push constants in fused mode: every level's colour.
-    pub fn fused_sweep_params(&self, extent: vk::Extent2D) -> FusedSweepParams {
+    pub fn fused_sweep_params(&self, extent: vk::Extent2D, zoom: f32) -> FusedSweepParams {
         let mut level_colors = [[0.0; 4]; 4];
         for (slot, &[r, g, b]) in level_colors.iter_mut().zip(&self.colors) {
             *slot = [r, g, b, 1.0];
@@ -128,7 +144,8 @@ impl Settings {
             kernel_size: self.kernel_size,
             depth_threshold: self.depth_threshold,
             ssao_enabled: self.ssao as i32,
-            _pad: [0.0; 3],
+            sweep_step: self.sweep_step(zoom),
+            _pad: [0.0; 2],
             level_colors,
         }
     }
@@ -439,7 +456,7 @@ impl Renderer {
                 frame.timestamps.mark(cmd, "fused/geometry".to_string());
                 p.neighbourhood_fused.record(gpu, cmd, nfb, targets.neighbourhood_set, &neighbourhood);
                 frame.timestamps.mark(cmd, "fused/neighbourhood".to_string());
-                let sweep = settings.fused_sweep_params(extent);
+                let sweep = settings.fused_sweep_params(extent, camera.zoom);
                 let clear = Some(settings.background);
                 p.sweep_fused.record(gpu, cmd, sfb, targets.sweep_set, Some(bytemuck::bytes_of(&sweep)), clear);
                 frame.timestamps.mark(cmd, "fused/sweep".to_string());
@@ -457,7 +474,7 @@ impl Renderer {
                     frame.timestamps.mark(cmd, name("geometry"));
                     p.neighbourhood.record(gpu, cmd, nfb, set, &neighbourhood);
                     frame.timestamps.mark(cmd, name("neighbourhood"));
-                    let sweep = settings.sweep_params(extent, level.2);
+                    let sweep = settings.sweep_params(extent, level.2, camera.zoom);
                     let clear = (n == 0).then_some(settings.background);
                     p.sweep.record(gpu, cmd, sfb, targets.sweep_set, Some(bytemuck::bytes_of(&sweep)), clear);
                     frame.timestamps.mark(cmd, name("sweep"));

@@ -74,6 +74,10 @@ struct StyleArgs {
     /// pixels, neighbours flipped to agree in sign before averaging).
     #[arg(long, default_value = "thesis", value_parser = ["thesis", "aligned"])]
     direction: String,
+    /// Stroke length: pixels (the thesis: strokes shrink on the model when
+    /// zooming in) or model (the sweep grows with the zoom).
+    #[arg(long, default_value = "pixels", value_parser = ["pixels", "model"])]
+    strokes: String,
     /// Where SSAO finds occluders in thesis mode: the level's own fibers
     /// (level, the thesis) or every level's, from a depth pre-pass (global).
     #[arg(long, default_value = "level", value_parser = ["level", "global"])]
@@ -293,6 +297,7 @@ impl StyleArgs {
         s.ssao = !self.no_ssao;
         s.ssao_global = self.ssao == "global";
         s.aligned_directions = self.direction == "aligned";
+        s.strokes_model = self.strokes == "model";
         s.depth_threshold = self.depth_threshold;
         s.outline_size = self.outline_size;
         if !(0..=s.kernel_size).contains(&self.outline_size) {

@@ -217,3 +217,62 @@ fn aligned_directions_survive_antiparallel_neighbours_and_keep_screen_angles() {
     drop(r);
     common::assert_no_validation_messages(&gpu);
 }
+
+/// Mean length in pixels of the strokes along the middle row of a
+/// horizontal red fiber (strokes: 0.5 grey + 0.5 red; runs cut by the
+/// image's or the fiber's ends are left out).
+fn stroke_length(rgba: &[u8], w: usize, h: usize) -> f64 {
+    let stroke = |p: &[u8]| p[1] < 128 && (100..200).contains(&p[0]);
+    let white = |p: &[u8]| p[..3] == [255, 255, 255];
+    let row = (0..h).max_by_key(|&y| (0..w).filter(|&x| white(&rgba[(y * w + x) * 4..])).count()).unwrap();
+    let px = |x: usize| &rgba[(row * w + x) * 4..(row * w + x) * 4 + 4];
+    let (mut runs, mut run) = (Vec::new(), 0usize);
+    for x in 0..w {
+        if stroke(px(x)) {
+            run += 1;
+        } else {
+            if run > 0 {
+                runs.push((x - run, run));
+            }
+            run = 0;
+        }
+    }
+    assert!(runs.len() >= 5, "too few strokes to measure: {runs:?}");
+    let inner: Vec<f64> = runs[1..runs.len() - 1].iter().map(|&(_, n)| n as f64).collect();
+    assert!(inner.len() >= 3, "too few strokes to measure: {runs:?}");
+    inner.iter().sum::<f64>() / inner.len() as f64
+}
+
+#[test]
+fn model_strokes_double_in_pixels_at_twice_the_zoom() {
+    let gpu = common::gpu();
+    let v = glam::Vec3::new;
+    let scene = lines(&[(v(0.0, -50.0, 0.0), v(0.0, 50.0, 0.0))], 1.5);
+    // Every column dotted, one dot of 1 % of the model every 10 %.
+    let dots =
+        fiberpencil::texture::TextureParams { grey: (0.2, 0.2), density: 6.0, spacing: (0.1, 0.1), fill: (0.1, 0.1) };
+    let (w, h) = (512usize, 128usize);
+    let mut r = fiberpencil::frame::Renderer::new(&gpu).unwrap();
+    r.set_scene(&scene, &[dots], 1).unwrap();
+    r.resize(w as u32, h as u32).unwrap();
+    let mut settings = Settings::new(1);
+    (settings.ssao, settings.background, settings.colors) = (false, [0.0; 3], vec![[1.0, 0.0, 0.0]]);
+    let mut model = settings.clone();
+    model.strokes_model = true;
+    let mut length = |s: &Settings, zoom: f32| {
+        let camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 0.0, zoom);
+        stroke_length(&common::draw(&mut r, &camera, s).0, w, h)
+    };
+    let (p1, p2) = (length(&settings, 1.0), length(&settings, 2.0));
+    let (m1, m2) = (length(&model, 1.0), length(&model, 2.0));
+    eprintln!(
+        "stroke length in pixels: pixels mode {p1:.1} -> {p2:.1} ({:.2}x), model mode {m1:.1} -> {m2:.1} ({:.2}x)",
+        p2 / p1,
+        m2 / m1
+    );
+    assert!((m2 / m1 - 2.0).abs() < 0.15, "model strokes {m1} -> {m2}");
+    // In pixels the drag stays 2k+1 pixels: only the dot under it, which lives on the model, grows.
+    assert!((1.2..1.75).contains(&(p2 / p1)), "pixel strokes {p1} -> {p2}");
+    drop(r);
+    common::assert_no_validation_messages(&gpu);
+}

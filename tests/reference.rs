@@ -22,10 +22,12 @@ fn passes_2_and_3_match_the_cpu_reference() {
     let mut camera = common::camera(&scene);
     camera.zoom = 2.0;
     for (kernel, ssao, aligned) in [(2, true, false), (3, true, false), (3, false, false), (3, true, true)] {
+        let strokes_model = aligned; // covers the scaled sweep too (zoom 2: 2 pixels a step)
         let mut settings = Settings::new(1);
         settings.kernel_size = kernel;
         settings.ssao = ssao;
         settings.aligned_directions = aligned;
+        settings.strokes_model = strokes_model;
         settings.background = [0.2, 0.3, 0.4];
         let (color, _) = common::draw(&mut r, &camera, &settings);
         let t = r.targets();
@@ -52,7 +54,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
         assert!(outlines > 0, "no outline pixels");
 
         // Pass 3 from the GPU's own pass 2 output, so each pass is checked alone.
-        let cpu_3 = reference::sweep(&target(&g0), &target(&gpu_n), &settings.sweep_params(t.extent, 0));
+        let cpu_3 = reference::sweep(&target(&g0), &target(&gpu_n), &settings.sweep_params(t.extent, 0, camera.zoom));
         let bg = settings.background.map(|v| v * 255.0);
         let off3 = cpu_3
             .iter()

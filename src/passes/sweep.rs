@@ -20,7 +20,8 @@ pub struct SweepParams {
     pub kernel_size: i32,
     pub depth_threshold: f32,
     pub ssao_enabled: i32,
-    pub _pad: [f32; 3],
+    pub sweep_step: f32,
+    pub _pad: [f32; 2],
     pub uncertain_color: [f32; 4],
 }
 
@@ -33,7 +34,8 @@ pub struct FusedSweepParams {
     pub kernel_size: i32,
     pub depth_threshold: f32,
     pub ssao_enabled: i32,
-    pub _pad: [f32; 3],
+    pub sweep_step: f32,
+    pub _pad: [f32; 2],
     pub level_colors: [[f32; 4]; 4],
 }
 

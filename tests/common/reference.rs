@@ -104,7 +104,8 @@ pub fn sweep(color_tex: &Target, direction_tex: &Target, p: &SweepParams) -> Vec
             let mut color = [current_texel[0], current_texel[1], current_texel[2], 1.0];
             for i in -p.kernel_size..=p.kernel_size {
                 let t = i as f32;
-                let aux = color_tex.texture((fx + current_dir[0] * t) / w, (fy + current_dir[1] * t) / h);
+                let step = t * p.sweep_step;
+                let aux = color_tex.texture((fx + current_dir[0] * step) / w, (fy + current_dir[1] * step) / h);
                 if (current_texel[3] - aux[3]).abs() < p.depth_threshold && aux[0] < grey {
                     grey = aux[0];
                     color = [aux[0], aux[0], aux[0], 1.0];
