@@ -104,25 +104,8 @@ fn trackvis_version_1_and_trx_float64_positions() {
             data.to_vec()
         }
     });
-    let renamed = rename_entry(&f64s, "positions.3.float32", "positions.3.float64");
+    let renamed = rezip_as(&f64s, |name| name.replace("positions.3.float32", "positions.3.float64"), |_, d| d.to_vec());
     assert_same("float64 trx", &fibers::load_bytes(Path::new("f64.trx"), &renamed).unwrap(), &t, 1e-4, true);
-}
-
-/// The archive with one entry renamed.
-fn rename_entry(good: &[u8], from: &str, to: &str) -> Vec<u8> {
-    use std::io::{Read, Write};
-    let mut archive = zip::ZipArchive::new(std::io::Cursor::new(good)).unwrap();
-    let mut out = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
-    for i in 0..archive.len() {
-        let mut entry = archive.by_index(i).unwrap();
-        let name = entry.name().replace(from, to);
-        let mut data = Vec::new();
-        entry.read_to_end(&mut data).unwrap();
-        let stored = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
-        out.start_file(name.as_str(), stored).unwrap();
-        out.write_all(&data).unwrap();
-    }
-    out.finish().unwrap().into_inner()
 }
 
 #[test]
@@ -303,6 +286,11 @@ fn malformed_files_of_every_format_are_rejected() {
 
 /// The TRX archive with each entry passed through `f`.
 fn rezip(good: &[u8], f: impl Fn(&str, &[u8]) -> Vec<u8>) -> Vec<u8> {
+    rezip_as(good, str::to_string, f)
+}
+
+/// The TRX archive with each entry renamed by `rename` and passed through `f`.
+fn rezip_as(good: &[u8], rename: impl Fn(&str) -> String, f: impl Fn(&str, &[u8]) -> Vec<u8>) -> Vec<u8> {
     use std::io::{Read, Write};
     let mut archive = zip::ZipArchive::new(std::io::Cursor::new(good)).unwrap();
     let mut out = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
@@ -312,7 +300,7 @@ fn rezip(good: &[u8], f: impl Fn(&str, &[u8]) -> Vec<u8>) -> Vec<u8> {
         let mut data = Vec::new();
         entry.read_to_end(&mut data).unwrap();
         out.start_file(
-            name.as_str(),
+            rename(&name),
             zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored),
         )
         .unwrap();

@@ -226,6 +226,27 @@ pub fn graphics_pipeline(gpu: &Gpu, desc: &PipelineDesc) -> Result<vk::Pipeline>
     Ok(pipeline?[0])
 }
 
+impl<'a> PipelineDesc<'a> {
+    /// A full-screen pass: one triangle from fullscreen.vert, no vertex input.
+    pub fn fullscreen(
+        fragment: &'a [u8],
+        layout: vk::PipelineLayout,
+        render_pass: vk::RenderPass,
+        depth: bool,
+    ) -> Self {
+        PipelineDesc {
+            vertex: crate::passes::FULLSCREEN_VERT,
+            fragment,
+            layout,
+            render_pass,
+            color_targets: 1,
+            vertex_attributes: &[],
+            vertex_stride: 0,
+            depth,
+        }
+    }
+}
+
 /// Sets the viewport and scissor to the whole `extent`.
 pub fn set_viewport(gpu: &Gpu, cmd: vk::CommandBuffer, extent: vk::Extent2D) {
     let viewport = [vk::Viewport {

@@ -26,6 +26,8 @@ macro_rules! spirv {
 }
 pub(crate) use spirv;
 
+pub const FULLSCREEN_VERT: &[u8] = spirv!("fullscreen.vert");
+
 /// The fragment shaders of the post passes, per mode.
 pub const NEIGHBOURHOOD: &[u8] = spirv!("neighbourhood.frag");
 pub const NEIGHBOURHOOD_FUSED: &[u8] = spirv!("neighbourhood_fused.frag");

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
 
-use super::{spirv, Framebuffer, GBUFFER_FORMAT};
+use super::{Framebuffer, GBUFFER_FORMAT};
 use crate::error::Result;
 use crate::gpu::pipeline::{self, Attachment, PassObjects, PipelineDesc};
 use crate::gpu::Gpu;
@@ -41,19 +41,8 @@ impl NeighbourhoodPass {
         // G-buffer 0, G-buffer 1, SSAO's occluders.
         let set_layout = pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 3])?;
         let layout = pipeline::pipeline_layout(gpu, set_layout, std::mem::size_of::<NeighbourhoodParams>() as u32)?;
-        let pipeline = pipeline::graphics_pipeline(
-            gpu,
-            &PipelineDesc {
-                vertex: spirv!("fullscreen.vert"),
-                fragment,
-                layout,
-                render_pass,
-                color_targets: 1,
-                vertex_attributes: &[],
-                vertex_stride: 0,
-                depth: false,
-            },
-        )?;
+        let pipeline =
+            pipeline::graphics_pipeline(gpu, &PipelineDesc::fullscreen(fragment, layout, render_pass, false))?;
         Ok(NeighbourhoodPass { objects: PassObjects::new(gpu, render_pass, set_layout, layout, pipeline) })
     }
 

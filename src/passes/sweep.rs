@@ -6,7 +6,7 @@ use std::sync::Arc;
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
 
-use super::{spirv, Framebuffer, DEPTH_FORMAT, FINAL_FORMAT};
+use super::{Framebuffer, DEPTH_FORMAT, FINAL_FORMAT};
 use crate::error::Result;
 use crate::gpu::pipeline::{self, Attachment, PassObjects, PipelineDesc};
 use crate::gpu::Gpu;
@@ -60,19 +60,8 @@ impl SweepPass {
         // G-buffer 0, pass 2's output, G-buffer 1.
         let set_layout = pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 3])?;
         let layout = pipeline::pipeline_layout(gpu, set_layout, push_bytes as u32)?;
-        let pipeline = pipeline::graphics_pipeline(
-            gpu,
-            &PipelineDesc {
-                vertex: spirv!("fullscreen.vert"),
-                fragment,
-                layout,
-                render_pass,
-                color_targets: 1,
-                vertex_attributes: &[],
-                vertex_stride: 0,
-                depth: true,
-            },
-        )?;
+        let pipeline =
+            pipeline::graphics_pipeline(gpu, &PipelineDesc::fullscreen(fragment, layout, render_pass, true))?;
         Ok(SweepPass {
             objects: PassObjects::new(gpu, render_pass, set_layout, layout, pipeline),
             gpu: gpu.clone(),
