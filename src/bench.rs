@@ -10,7 +10,7 @@ use crate::camera::Camera;
 use crate::error::Result;
 use crate::fibers::levels::Levels;
 use crate::fibers::Fibers;
-use crate::frame::{FrameReport, Mode, Renderer, Settings};
+use crate::frame::{FrameReport, Mode, Post, Renderer, Settings};
 use crate::gpu::Gpu;
 use crate::scene::{Scene, SceneOptions};
 use crate::texture;
@@ -46,6 +46,8 @@ pub struct Grid {
     /// 5 (5x5) or 7 (7x7).
     pub kernels: Vec<u32>,
     pub modes: Vec<Mode>,
+    pub posts: Vec<Post>,
+    pub ssao: Vec<Ssao>,
     pub sizes: Vec<(u32, u32)>,
     /// Frames timed per cell, after `warmup` frames that are not.
     pub frames: usize,
@@ -63,6 +65,8 @@ impl Default for Grid {
             levels: vec![1, 2, 3, 4],
             kernels: vec![7, 5],
             modes: vec![Mode::Thesis],
+            posts: vec![Post::Fragment],
+            ssao: vec![Ssao::Level],
             sizes: vec![(500, 500), (1380, 900)],
             frames: 5,
             warmup: 2,
@@ -74,7 +78,62 @@ impl Default for Grid {
 
 impl Grid {
     pub fn cells(&self) -> usize {
-        self.levels.len() * self.kernels.len() * self.sizes.len() * self.modes.len()
+        self.levels.len() * self.kernels.len() * self.sizes.len() * self.variants().len()
+    }
+
+    /// Every combination of mode, post passes and SSAO, in grid order,
+    /// less fused mode with compute post passes (not written yet).
+    pub fn variants(&self) -> Vec<Variant> {
+        let mut v = Vec::new();
+        for &mode in &self.modes {
+            for &post in &self.posts {
+                for &ssao in &self.ssao {
+                    if !(mode == Mode::Fused && post == Post::Compute) {
+                        v.push(Variant { mode, post, ssao });
+                    }
+                }
+            }
+        }
+        v
+    }
+}
+
+/// Where SSAO looks for occluders, or whether it runs at all.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Ssao {
+    /// In the level's own G-buffer (the thesis; every level in fused mode).
+    Level,
+    /// In a depth pre-pass over every level (thesis mode).
+    Global,
+    Off,
+}
+
+/// One way of running the frame: a column group of the tables.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Variant {
+    pub mode: Mode,
+    pub post: Post,
+    pub ssao: Ssao,
+}
+
+impl Variant {
+    fn apply(&self, s: &mut Settings) {
+        s.mode = self.mode;
+        s.post = self.post;
+        s.ssao = self.ssao != Ssao::Off;
+        s.ssao_global = self.ssao == Ssao::Global;
+    }
+
+    /// The thesis's own way, the one its tables measured.
+    fn is_thesis(&self) -> bool {
+        *self == Variant { mode: Mode::Thesis, post: Post::Fragment, ssao: Ssao::Level }
+    }
+}
+
+impl std::fmt::Display for Variant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?} mode, {:?} post passes, SSAO {:?}", self.mode, self.post, self.ssao)
     }
 }
 
@@ -137,7 +196,8 @@ impl Timing {
 
 #[derive(Clone, Debug, Serialize)]
 pub struct Cell {
-    pub mode: Mode,
+    #[serde(flatten)]
+    pub variant: Variant,
     pub levels: usize,
     pub kernel: u32,
     pub width: u32,
@@ -226,12 +286,13 @@ pub fn run(
         renderer.set_scene(&scene, &texture::level_textures(levels), seed)?;
         for &(width, height) in &grid.sizes {
             renderer.resize(width, height)?;
-            for (&kernel, &mode) in grid.kernels.iter().flat_map(|k| grid.modes.iter().map(move |m| (k, m))) {
-                let cell = format!("{mode:?} {levels} levels, {kernel}x{kernel}, {width}x{height}");
+            let variants = grid.variants();
+            for (&kernel, &variant) in grid.kernels.iter().flat_map(|k| variants.iter().map(move |v| (k, v))) {
+                let cell = format!("{variant}: {levels} levels, {kernel}x{kernel}, {width}x{height}");
                 progress(done, grid.cells(), &cell);
                 let mut s = settings(levels)?;
                 s.kernel_size = (kernel / 2) as i32;
-                s.mode = mode;
+                variant.apply(&mut s);
                 let mut frames = Vec::with_capacity(grid.frames);
                 let mut floor = Vec::new();
                 for frame in 0..grid.warmup + grid.frames {
@@ -252,9 +313,9 @@ pub fn run(
                     })
                     .collect();
                 // The thesis's figures are for its own mode.
-                let thesis = thesis_fps(levels, kernel, (width, height)).filter(|_| mode == Mode::Thesis);
+                let thesis = thesis_fps(levels, kernel, (width, height)).filter(|_| variant.is_thesis());
                 cells.push(Cell {
-                    mode,
+                    variant,
                     levels,
                     kernel,
                     width,
@@ -340,14 +401,14 @@ pub fn markdown(r: &Report) -> String {
     );
     let columns: Vec<(u32, (u32, u32))> =
         r.grid.kernels.iter().flat_map(|&k| r.grid.sizes.iter().map(move |&s| (k, s))).collect();
-    let table = |mode: Mode, title: &str, value: &dyn Fn(&Cell) -> Option<Stats>, with_thesis: bool| {
+    let table = |variant: Variant, title: &str, value: &dyn Fn(&Cell) -> Option<Stats>, with_thesis: bool| {
         let cell = |levels: usize, (k, (w, h)): (u32, (u32, u32))| {
             r.cells
                 .iter()
-                .find(|c| c.mode == mode && c.levels == levels && c.kernel == k && (c.width, c.height) == (w, h))
+                .find(|c| c.variant == variant && c.levels == levels && c.kernel == k && (c.width, c.height) == (w, h))
         };
-        let with_thesis = with_thesis && mode == Mode::Thesis;
-        let mut md = format!("### {title}, {mode:?} mode\n\nMedian (p5–p95).\n\n| levels |");
+        let with_thesis = with_thesis && variant.is_thesis();
+        let mut md = format!("### {title}: {variant}\n\nMedian (p5–p95).\n\n| levels |");
         for &(k, (w, h)) in &columns {
             md += &format!(" {k}x{k} {w}x{h} |");
             if with_thesis {
@@ -373,7 +434,7 @@ pub fn markdown(r: &Report) -> String {
         }
         md + "\n"
     };
-    for &mode in &r.grid.modes {
+    for mode in r.grid.variants() {
         if r.device.timestamps {
             let title = "Frames per second from GPU timestamps, thesis Tables 5.3 (7x7) and 5.4 (5x5) beside";
             md += &table(mode, title, &|c: &Cell| c.timing.fps_gpu, true);
@@ -389,14 +450,16 @@ pub fn markdown(r: &Report) -> String {
     }
     if r.device.timestamps {
         md += "### Where the time goes: median GPU ms per frame, each pass summed over the levels\n\n\
-               | mode | levels | kernel | size | geometry | neighbourhood | sweep | frame | floor (tubes only) | frame / floor |\n\
-               |---|---|---|---|---|---|---|---|---|---|\n";
+               | mode | post | SSAO | levels | kernel | size | geometry | neighbourhood | sweep | frame | floor (tubes only) | frame / floor |\n\
+               |---|---|---|---|---|---|---|---|---|---|---|---|\n";
         for c in &r.cells {
             let frame = c.timing.gpu_ms.map_or(f64::NAN, |s| s.median);
             let floor = c.floor.as_ref().and_then(|f| f.gpu_ms).map(|s| s.median);
             md += &format!(
-                "| {:?} | {} | {k}x{k} | {}x{} | {:.2} | {:.2} | {:.2} | {frame:.2} | {} | {} |\n",
-                c.mode,
+                "| {:?} | {:?} | {:?} | {} | {k}x{k} | {}x{} | {:.2} | {:.2} | {:.2} | {frame:.2} | {} | {} |\n",
+                c.variant.mode,
+                c.variant.post,
+                c.variant.ssao,
                 c.levels,
                 c.width,
                 c.height,

@@ -13,6 +13,7 @@ use crate::error::{Result, VkContext};
 use crate::gpu::memory::texel_size;
 use crate::gpu::pipeline::{self, DescriptorPool, Sampler};
 use crate::gpu::{Buffer, Gpu, Image, PassTime, Timestamps};
+use crate::passes::compute::{self, ComputePass};
 use crate::passes::floor::FloorPass;
 use crate::passes::geometry::{GeometryPass, Mesh};
 use crate::passes::neighbourhood::{NeighbourhoodParams, NeighbourhoodPass};
@@ -34,6 +35,16 @@ pub enum Mode {
     Fused,
 }
 
+/// What runs passes 2 and 3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Post {
+    /// Full-screen fragment shaders (the thesis).
+    Fragment,
+    /// Compute shaders; pass 2 loads its tile and apron into shared memory.
+    Compute,
+}
+
 /// Everything a frame's passes read besides the geometry; the defaults
 /// make pictures like the thesis's figures on a brain-sized model.
 #[derive(Clone, Debug, PartialEq)]
@@ -52,6 +63,7 @@ pub struct Settings {
     /// always sees every level).
     pub ssao_global: bool,
     pub mode: Mode,
+    pub post: Post,
     /// Directions in pixels, and neighbours flipped to agree in sign with
     /// the centre before averaging (the thesis: NDC, summed as they are).
     pub aligned_directions: bool,
@@ -78,6 +90,7 @@ impl Settings {
             ssao: true,
             ssao_global: false,
             mode: Mode::Thesis,
+            post: Post::Fragment,
             aligned_directions: false,
             strokes_model: false,
             ssao_depth_threshold: 0.0005,
@@ -193,6 +206,8 @@ pub struct Targets {
     /// Every level's geometry for `--ssao global` (G-buffer 0's layout; the
     /// second target and the depth only serve the render pass).
     pub occluders: [Image; 3],
+    /// The compute sweep's depth (depth formats cannot be storage images).
+    pub compute_depth: Image,
     /// Geometry, neighbourhood, sweep, occluder pre-pass.
     framebuffers: [vk::Framebuffer; 4],
     _pool: DescriptorPool,
@@ -201,6 +216,8 @@ pub struct Targets {
     neighbourhood_set: vk::DescriptorSet,
     neighbourhood_global_set: vk::DescriptorSet,
     sweep_set: vk::DescriptorSet,
+    /// The same for the compute passes.
+    compute_sets: [vk::DescriptorSet; 3],
 }
 
 impl Targets {
@@ -210,8 +227,11 @@ impl Targets {
         let gbuffer0 = Image::new(gpu, "gbuffer0", GBUFFER_FORMAT, extent, sampled)?;
         let gbuffer1 = Image::new(gpu, "gbuffer1", GBUFFER_FORMAT, extent, sampled)?;
         let gbuffer_depth = Image::new(gpu, "gbuffer depth", DEPTH_FORMAT, extent, U::DEPTH_STENCIL_ATTACHMENT)?;
-        let neighbourhood = Image::new(gpu, "neighbourhood", GBUFFER_FORMAT, extent, sampled)?;
-        let color = Image::new(gpu, "final colour", FINAL_FORMAT, extent, sampled)?;
+        let storage = sampled | U::STORAGE | U::TRANSFER_DST;
+        let neighbourhood = Image::new(gpu, "neighbourhood", GBUFFER_FORMAT, extent, storage)?;
+        let color = Image::new(gpu, "final colour", FINAL_FORMAT, extent, storage)?;
+        let compute_depth =
+            Image::new(gpu, "compute depth", vk::Format::R32_SFLOAT, extent, U::STORAGE | U::TRANSFER_DST)?;
         let color_depth = Image::new(gpu, "final depth", DEPTH_FORMAT, extent, U::DEPTH_STENCIL_ATTACHMENT)?;
         let occluders = [
             Image::new(gpu, "occluders", GBUFFER_FORMAT, extent, sampled)?,
@@ -236,7 +256,11 @@ impl Targets {
                 &[occluders[0].view, occluders[1].view, occluders[2].view],
             )?,
         ];
-        let pool = DescriptorPool::new(gpu, 3, &[(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 9)])?;
+        let pool = DescriptorPool::new(
+            gpu,
+            6,
+            &[(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 18), (vk::DescriptorType::STORAGE_IMAGE, 4)],
+        )?;
         // The fused passes' set layouts are defined like these, so the sets serve both modes.
         let neighbourhood_set = pool.allocate(passes.neighbourhood.objects.set_layout)?;
         let neighbourhood_global_set = pool.allocate(passes.neighbourhood.objects.set_layout)?;
@@ -246,6 +270,19 @@ impl Targets {
         pipeline::write_images(gpu, neighbourhood_set, &[(0, g0, s), (1, g1, s), (2, g0, s)]);
         pipeline::write_images(gpu, neighbourhood_global_set, &[(0, g0, s), (1, g1, s), (2, occluders[0].view, s)]);
         pipeline::write_images(gpu, sweep_set, &[(0, g0, s), (1, neighbourhood.view, s), (2, g1, s)]);
+        let compute_sets = [
+            pool.allocate(passes.compute_neighbourhood.set_layout)?,
+            pool.allocate(passes.compute_neighbourhood.set_layout)?,
+            pool.allocate(passes.compute_sweep.set_layout)?,
+        ];
+        pipeline::write_images(gpu, compute_sets[0], &[(0, g0, s), (1, g1, s), (2, g0, s)]);
+        pipeline::write_images(gpu, compute_sets[1], &[(0, g0, s), (1, g1, s), (2, occluders[0].view, s)]);
+        pipeline::write_images(gpu, compute_sets[2], &[(0, g0, s), (1, neighbourhood.view, s), (2, g1, s)]);
+        for set in &compute_sets[..2] {
+            pipeline::write_storage(gpu, *set, 3, neighbourhood.view);
+        }
+        pipeline::write_storage(gpu, compute_sets[2], 3, color.view);
+        pipeline::write_storage(gpu, compute_sets[2], 4, compute_depth.view);
         Ok(Targets {
             gpu: gpu.clone(),
             extent,
@@ -256,12 +293,28 @@ impl Targets {
             color,
             color_depth,
             occluders,
+            compute_depth,
             framebuffers,
             _pool: pool,
             neighbourhood_set,
             neighbourhood_global_set,
             sweep_set,
+            compute_sets,
         })
+    }
+
+    /// Clears the final image to `background` and the compute sweep's
+    /// depth to far, both left in GENERAL layout for the compute passes.
+    fn clear_for_compute(&self, cmd: vk::CommandBuffer, background: [f32; 3]) {
+        use vk::ImageLayout as L;
+        let range = [crate::gpu::memory::subresource(FINAL_FORMAT)];
+        let [r, g, b] = background;
+        for (image, value) in [(&self.color, [r, g, b, 1.0]), (&self.compute_depth, [1.0; 4])] {
+            image.transition(cmd, L::UNDEFINED, L::GENERAL);
+            let clear = vk::ClearColorValue { float32: value };
+            unsafe { self.gpu.device.cmd_clear_color_image(cmd, image.image, L::GENERAL, &clear, &range) };
+            image.transition(cmd, L::GENERAL, L::GENERAL);
+        }
     }
 
     /// The final image as RGBA8, top row first.
@@ -291,6 +344,8 @@ struct Passes {
     sweep: SweepPass,
     neighbourhood_fused: NeighbourhoodPass,
     sweep_fused: SweepPass,
+    compute_neighbourhood: ComputePass,
+    compute_sweep: ComputePass,
     floor: FloorPass,
 }
 
@@ -323,6 +378,18 @@ impl Renderer {
             neighbourhood: NeighbourhoodPass::new(gpu, passes::NEIGHBOURHOOD)?,
             neighbourhood_fused: NeighbourhoodPass::new(gpu, passes::NEIGHBOURHOOD_FUSED)?,
             sweep_fused: SweepPass::new(gpu, passes::SWEEP_FUSED, std::mem::size_of::<FusedSweepParams>())?,
+            compute_neighbourhood: ComputePass::new(
+                gpu,
+                compute::NEIGHBOURHOOD,
+                &compute::NEIGHBOURHOOD_BINDINGS,
+                std::mem::size_of::<NeighbourhoodParams>(),
+            )?,
+            compute_sweep: ComputePass::new(
+                gpu,
+                compute::SWEEP,
+                &compute::SWEEP_BINDINGS,
+                std::mem::size_of::<SweepParams>(),
+            )?,
             geometry,
             sweep,
         };
@@ -468,18 +535,40 @@ impl Renderer {
                     frame.timestamps.mark(cmd, "occluders/geometry".to_string());
                 }
                 let set = if global { targets.neighbourhood_global_set } else { targets.neighbourhood_set };
+                let compute = settings.post == Post::Compute;
+                if compute {
+                    targets.clear_for_compute(cmd, settings.background);
+                }
                 for (n, &level) in enabled.iter().enumerate() {
                     let name = |pass: &str| format!("level{}/{pass}", level.2 + 1);
                     p.geometry.record(gpu, cmd, gfb, camera_offset, &[level]);
                     frame.timestamps.mark(cmd, name("geometry"));
+                    let sweep = settings.sweep_params(extent, level.2, camera.zoom);
+                    if compute {
+                        use vk::ImageLayout as L;
+                        let image = &targets.neighbourhood;
+                        image.transition(cmd, L::UNDEFINED, L::GENERAL);
+                        let set = targets.compute_sets[global as usize];
+                        p.compute_neighbourhood.dispatch(cmd, set, bytemuck::bytes_of(&neighbourhood), extent);
+                        frame.timestamps.mark(cmd, name("neighbourhood"));
+                        image.transition(cmd, L::GENERAL, L::SHADER_READ_ONLY_OPTIMAL);
+                        p.compute_sweep.dispatch(cmd, targets.compute_sets[2], bytemuck::bytes_of(&sweep), extent);
+                        frame.timestamps.mark(cmd, name("sweep"));
+                        // The next level's sweep reads what this one wrote.
+                        targets.color.transition(cmd, L::GENERAL, L::GENERAL);
+                        targets.compute_depth.transition(cmd, L::GENERAL, L::GENERAL);
+                        continue;
+                    }
                     p.neighbourhood.record(gpu, cmd, nfb, set, &neighbourhood);
                     frame.timestamps.mark(cmd, name("neighbourhood"));
-                    let sweep = settings.sweep_params(extent, level.2, camera.zoom);
                     let clear = (n == 0).then_some(settings.background);
                     p.sweep.record(gpu, cmd, sfb, targets.sweep_set, Some(bytemuck::bytes_of(&sweep)), clear);
                     frame.timestamps.mark(cmd, name("sweep"));
                 }
-                if enabled.is_empty() {
+                if compute {
+                    use vk::ImageLayout as L;
+                    targets.color.transition(cmd, L::GENERAL, L::COLOR_ATTACHMENT_OPTIMAL);
+                } else if enabled.is_empty() {
                     p.sweep.record(gpu, cmd, sfb, targets.sweep_set, None, Some(settings.background));
                 }
             }
@@ -499,6 +588,9 @@ impl Renderer {
     }
 
     fn submit(&mut self, camera: &Camera, settings: &Settings, kind: FrameKind) -> Result<FrameReport> {
+        if settings.mode == Mode::Fused && settings.post == Post::Compute {
+            return Err(crate::Error::Usage("--post compute runs thesis mode only so far, not --mode fused".into()));
+        }
         let slot = self.frame % FRAMES_IN_FLIGHT;
         self.frame += 1;
         let (cmd, fence) = (self.frames[slot].cmd, self.frames[slot].fence);

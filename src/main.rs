@@ -6,10 +6,10 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 
-use fiberpencil::bench::{self, Grid, Workload};
+use fiberpencil::bench::{self, Grid, Ssao, Workload};
 use fiberpencil::camera::Camera;
 use fiberpencil::fibers::{self, synthetic, uncertainty, Fibers};
-use fiberpencil::frame::{Mode, Renderer, Settings};
+use fiberpencil::frame::{Mode, Post, Renderer, Settings};
 use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::{Scene, SceneOptions};
 use fiberpencil::texture;
@@ -74,6 +74,9 @@ struct StyleArgs {
     /// pixels, neighbours flipped to agree in sign before averaging).
     #[arg(long, default_value = "thesis", value_parser = ["thesis", "aligned"])]
     direction: String,
+    /// Passes 2 and 3 as fragment shaders (the thesis) or compute shaders.
+    #[arg(long, default_value = "fragment", value_parser = ["fragment", "compute"])]
+    post: String,
     /// Stroke length: pixels (the thesis: strokes shrink on the model when
     /// zooming in) or model (the sweep grows with the zoom).
     #[arg(long, default_value = "pixels", value_parser = ["pixels", "model"])]
@@ -167,6 +170,12 @@ struct BenchArgs {
     /// Modes to time: thesis, fused.
     #[arg(long, value_delimiter = ',', default_value = "thesis", value_parser = parse_mode)]
     modes: Vec<Mode>,
+    /// Post passes to time: fragment, compute.
+    #[arg(long, value_delimiter = ',', default_value = "fragment", value_parser = ["fragment", "compute"])]
+    posts: Vec<String>,
+    /// SSAO variants to time: level (the thesis), global, off.
+    #[arg(long = "ssao-variants", value_delimiter = ',', default_value = "level", value_parser = ["level", "global", "off"])]
+    ssao_variants: Vec<String>,
     /// Resolutions to time, WIDTHxHEIGHT.
     #[arg(long, value_delimiter = ',', default_value = "500x500,1380x900", value_parser = parse_size)]
     sizes: Vec<(u32, u32)>,
@@ -298,6 +307,7 @@ impl StyleArgs {
         s.ssao_global = self.ssao == "global";
         s.aligned_directions = self.direction == "aligned";
         s.strokes_model = self.strokes == "model";
+        s.post = if self.post == "compute" { Post::Compute } else { Post::Fragment };
         s.depth_threshold = self.depth_threshold;
         s.outline_size = self.outline_size;
         if !(0..=s.kernel_size).contains(&self.outline_size) {
@@ -418,6 +428,16 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
         levels: args.levels.clone(),
         kernels: args.kernels.clone(),
         modes: args.modes.clone(),
+        posts: args.posts.iter().map(|p| if p == "compute" { Post::Compute } else { Post::Fragment }).collect(),
+        ssao: args
+            .ssao_variants
+            .iter()
+            .map(|s| match s.as_str() {
+                "global" => Ssao::Global,
+                "off" => Ssao::Off,
+                _ => Ssao::Level,
+            })
+            .collect(),
         sizes: args.sizes.clone(),
         frames: args.frames,
         warmup: args.warmup,

@@ -276,3 +276,30 @@ fn model_strokes_double_in_pixels_at_twice_the_zoom() {
     drop(r);
     common::assert_no_validation_messages(&gpu);
 }
+
+#[test]
+fn compute_post_passes_draw_the_fragment_passes_image() {
+    let gpu = common::gpu();
+    let scene = common::thick_scene(common::ukf(), 3);
+    let mut r = common::renderer(&gpu, &scene, 160, 120, 4);
+    let camera = common::camera(&scene);
+    for global in [false, true] {
+        let mut fragment = Settings::new(3);
+        fragment.ssao_global = global;
+        fragment.enabled[1] = false;
+        let mut compute = fragment.clone();
+        compute.post = fiberpencil::frame::Post::Compute;
+        let (a, _) = common::draw(&mut r, &camera, &fragment);
+        let (b, report) = common::draw(&mut r, &camera, &compute);
+        assert_eq!(report.passes.len(), 6 + global as usize);
+        let off =
+            a.chunks_exact(4).zip(b.chunks_exact(4)).filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 1)).count();
+        assert_eq!(off, 0, "{off} pixels differ between fragment and compute post passes (global SSAO {global})");
+    }
+    let mut fused = Settings::new(3);
+    fused.mode = Mode::Fused;
+    fused.post = fiberpencil::frame::Post::Compute;
+    assert!(r.render(&camera, &fused).is_err(), "fused + compute is not implemented and must say so");
+    drop(r);
+    common::assert_no_validation_messages(&gpu);
+}

@@ -9,7 +9,7 @@
 mod common;
 
 use common::reference::{self, Target};
-use fiberpencil::frame::{Settings, Targets};
+use fiberpencil::frame::{Post, Settings, Targets};
 
 const W: usize = 96;
 const H: usize = 96;
@@ -21,13 +21,15 @@ fn passes_2_and_3_match_the_cpu_reference() {
     let mut r = common::renderer(&gpu, &scene, W as u32, H as u32, 3);
     let mut camera = common::camera(&scene);
     camera.zoom = 2.0;
-    for (kernel, ssao, aligned) in [(2, true, false), (3, true, false), (3, false, false), (3, true, true)] {
+    let cases = [(2, true, false), (3, true, false), (3, false, false), (3, true, true)];
+    for ((kernel, ssao, aligned), post) in cases.into_iter().flat_map(|c| [(c, Post::Fragment), (c, Post::Compute)]) {
         let strokes_model = aligned; // covers the scaled sweep too (zoom 2: 2 pixels a step)
         let mut settings = Settings::new(1);
         settings.kernel_size = kernel;
         settings.ssao = ssao;
         settings.aligned_directions = aligned;
         settings.strokes_model = strokes_model;
+        settings.post = post;
         settings.background = [0.2, 0.3, 0.4];
         let (color, _) = common::draw(&mut r, &camera, &settings);
         let t = r.targets();
@@ -67,7 +69,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
                 (0..3).any(|k| (want[k] - g[k] as f32).abs() > 2.0)
             })
             .count();
-        eprintln!("kernel {kernel} ssao {ssao}: {fibers} fiber pixels, {outlines} outline; pass 2 off {off2}, pass 3 off {off3}");
+        eprintln!("{post:?} kernel {kernel} ssao {ssao} aligned {aligned}: {fibers} fiber pixels, {outlines} outline; pass 2 off {off2}, pass 3 off {off3}");
         assert!(off3 * 200 <= W * H, "pass 3: {off3} of {} pixels differ (kernel {kernel}, ssao {ssao})", W * H);
     }
     drop(r);

@@ -136,9 +136,19 @@ pub fn set_layout(gpu: &Gpu, types: &[vk::DescriptorType]) -> Result<vk::Descrip
     unsafe { gpu.device.create_descriptor_set_layout(&info, None) }.vk("vkCreateDescriptorSetLayout")
 }
 
+/// A layout of one set and push constants for the fragment stage.
 pub fn pipeline_layout(gpu: &Gpu, set: vk::DescriptorSetLayout, push_bytes: u32) -> Result<vk::PipelineLayout> {
+    pipeline_layout_for(gpu, set, push_bytes, vk::ShaderStageFlags::FRAGMENT)
+}
+
+pub fn pipeline_layout_for(
+    gpu: &Gpu,
+    set: vk::DescriptorSetLayout,
+    push_bytes: u32,
+    stages: vk::ShaderStageFlags,
+) -> Result<vk::PipelineLayout> {
     let sets = [set];
-    let ranges = [vk::PushConstantRange::default().stage_flags(vk::ShaderStageFlags::FRAGMENT).size(push_bytes)];
+    let ranges = [vk::PushConstantRange::default().stage_flags(stages).size(push_bytes)];
     let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&sets).push_constant_ranges(if push_bytes > 0 {
         &ranges
     } else {
@@ -351,6 +361,21 @@ pub fn write_images(gpu: &Gpu, set: vk::DescriptorSet, images: &[(u32, vk::Image
         })
         .collect();
     unsafe { gpu.device.update_descriptor_sets(&writes, &[]) };
+}
+
+/// Writes a storage image (in GENERAL layout) to `binding` of `set`.
+pub fn write_storage(gpu: &Gpu, set: vk::DescriptorSet, binding: u32, view: vk::ImageView) {
+    let info = [vk::DescriptorImageInfo {
+        sampler: vk::Sampler::null(),
+        image_view: view,
+        image_layout: vk::ImageLayout::GENERAL,
+    }];
+    let write = [vk::WriteDescriptorSet::default()
+        .dst_set(set)
+        .dst_binding(binding)
+        .descriptor_type(vk::DescriptorType::STORAGE_IMAGE)
+        .image_info(&info)];
+    unsafe { gpu.device.update_descriptor_sets(&write, &[]) };
 }
 
 pub struct Sampler {

@@ -1,5 +1,6 @@
 //! The three passes of thesis 5.8, one file each.
 
+pub mod compute;
 pub mod floor;
 pub mod geometry;
 pub mod neighbourhood;
