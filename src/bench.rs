@@ -10,7 +10,7 @@ use crate::camera::Camera;
 use crate::error::Result;
 use crate::fibers::levels::Levels;
 use crate::fibers::Fibers;
-use crate::frame::{FrameReport, Mode, Post, Renderer, Settings};
+use crate::frame::{FrameReport, GBuffer, Mode, Post, Renderer, Settings};
 use crate::gpu::Gpu;
 use crate::scene::{Scene, SceneOptions};
 use crate::texture;
@@ -56,6 +56,7 @@ pub struct Grid {
     pub orbit_degrees: f32,
     /// Also time the geometry alone (the floor) in every cell.
     pub floor: bool,
+    pub gbuffers: Vec<GBuffer>,
 }
 
 impl Default for Grid {
@@ -72,6 +73,7 @@ impl Default for Grid {
             warmup: 2,
             orbit_degrees: 1.0,
             floor: false,
+            gbuffers: vec![GBuffer::Rgba32f],
         }
     }
 }
@@ -85,11 +87,13 @@ impl Grid {
     /// less fused mode with compute post passes (not written yet).
     pub fn variants(&self) -> Vec<Variant> {
         let mut v = Vec::new();
-        for &mode in &self.modes {
-            for &post in &self.posts {
-                for &ssao in &self.ssao {
-                    if !(mode == Mode::Fused && post == Post::Compute) {
-                        v.push(Variant { mode, post, ssao });
+        for &gbuffer in &self.gbuffers {
+            for &mode in &self.modes {
+                for &post in &self.posts {
+                    for &ssao in &self.ssao {
+                        if !(mode == Mode::Fused && post == Post::Compute) {
+                            v.push(Variant { mode, post, ssao, gbuffer });
+                        }
                     }
                 }
             }
@@ -115,6 +119,7 @@ pub struct Variant {
     pub mode: Mode,
     pub post: Post,
     pub ssao: Ssao,
+    pub gbuffer: GBuffer,
 }
 
 impl Variant {
@@ -127,13 +132,13 @@ impl Variant {
 
     /// The thesis's own way, the one its tables measured.
     fn is_thesis(&self) -> bool {
-        *self == Variant { mode: Mode::Thesis, post: Post::Fragment, ssao: Ssao::Level }
+        (self.mode, self.post, self.ssao, self.gbuffer) == (Mode::Thesis, Post::Fragment, Ssao::Level, GBuffer::Rgba32f)
     }
 }
 
 impl std::fmt::Display for Variant {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{:?} mode, {:?} post passes, SSAO {:?}", self.mode, self.post, self.ssao)
+        write!(f, "{:?} mode, {:?} post passes, SSAO {:?}, {:?}", self.mode, self.post, self.ssao, self.gbuffer)
     }
 }
 
@@ -278,14 +283,21 @@ pub fn run(
 ) -> Result<Report> {
     let first = grid.levels.first().copied().unwrap_or(1);
     let mut scene = Scene::new(workload.fibers, &SceneOptions { levels: first, ..options.clone() })?;
-    let mut renderer = Renderer::new(gpu)?;
+    let mut renderers = Vec::new();
+    for &g in &grid.gbuffers {
+        renderers.push((g, Renderer::with_gbuffer(gpu, g)?));
+    }
     let mut cells = Vec::new();
     let mut done = 0;
     for &levels in &grid.levels {
         scene.set_levels(Levels::quantiles(&scene.uncertainty, levels)?, options.radius);
-        renderer.set_scene(&scene, &texture::level_textures(levels), seed)?;
+        for (_, r) in &mut renderers {
+            r.set_scene(&scene, &texture::level_textures(levels), seed)?;
+        }
         for &(width, height) in &grid.sizes {
-            renderer.resize(width, height)?;
+            for (_, r) in &mut renderers {
+                r.resize(width, height)?;
+            }
             let variants = grid.variants();
             for (&kernel, &variant) in grid.kernels.iter().flat_map(|k| variants.iter().map(move |v| (k, v))) {
                 let cell = format!("{variant}: {levels} levels, {kernel}x{kernel}, {width}x{height}");
@@ -293,6 +305,8 @@ pub fn run(
                 let mut s = settings(levels)?;
                 s.kernel_size = (kernel / 2) as i32;
                 variant.apply(&mut s);
+                let renderer =
+                    &mut renderers.iter_mut().find(|(g, _)| *g == variant.gbuffer).expect("a renderer per format").1;
                 let mut frames = Vec::with_capacity(grid.frames);
                 let mut floor = Vec::new();
                 for frame in 0..grid.warmup + grid.frames {
@@ -450,16 +464,17 @@ pub fn markdown(r: &Report) -> String {
     }
     if r.device.timestamps {
         md += "### Where the time goes: median GPU ms per frame, each pass summed over the levels\n\n\
-               | mode | post | SSAO | levels | kernel | size | geometry | neighbourhood | sweep | frame | floor (tubes only) | frame / floor |\n\
-               |---|---|---|---|---|---|---|---|---|---|---|---|\n";
+               | mode | post | SSAO | G-buffers | levels | kernel | size | geometry | neighbourhood | sweep | frame | floor (tubes only) | frame / floor |\n\
+               |---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
         for c in &r.cells {
             let frame = c.timing.gpu_ms.map_or(f64::NAN, |s| s.median);
             let floor = c.floor.as_ref().and_then(|f| f.gpu_ms).map(|s| s.median);
             md += &format!(
-                "| {:?} | {:?} | {:?} | {} | {k}x{k} | {}x{} | {:.2} | {:.2} | {:.2} | {frame:.2} | {} | {} |\n",
+                "| {:?} | {:?} | {:?} | {:?} | {} | {k}x{k} | {}x{} | {:.2} | {:.2} | {:.2} | {frame:.2} | {} | {} |\n",
                 c.variant.mode,
                 c.variant.post,
                 c.variant.ssao,
+                c.variant.gbuffer,
                 c.levels,
                 c.width,
                 c.height,

@@ -18,7 +18,7 @@ use crate::passes::floor::FloorPass;
 use crate::passes::geometry::{GeometryPass, Mesh};
 use crate::passes::neighbourhood::{NeighbourhoodParams, NeighbourhoodPass};
 use crate::passes::sweep::{FusedSweepParams, SweepParams, SweepPass};
-use crate::passes::{self, Framebuffer, DEPTH_FORMAT, FINAL_FORMAT, GBUFFER_FORMAT};
+use crate::passes::{self, Framebuffer, DEPTH_FORMAT, FINAL_FORMAT, FLOAT4_FORMAT, GBUFFER_FORMAT};
 use crate::scene::Scene;
 use crate::texture::{self, TextureParams, TEXTURE_SIZE};
 
@@ -33,6 +33,25 @@ pub enum Mode {
     /// One geometry pass for every level into one G-buffer, then one
     /// neighbourhood and one sweep pass for all of them.
     Fused,
+}
+
+/// The format of the two G-buffers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GBuffer {
+    /// 4 x 32-bit float (the default).
+    Rgba32f,
+    /// 4 x 16-bit float: half the bandwidth.
+    Rgba16f,
+}
+
+impl GBuffer {
+    pub fn format(self) -> vk::Format {
+        match self {
+            GBuffer::Rgba32f => GBUFFER_FORMAT,
+            GBuffer::Rgba16f => vk::Format::R16G16B16A16_SFLOAT,
+        }
+    }
 }
 
 /// What runs passes 2 and 3.
@@ -224,18 +243,19 @@ impl Targets {
     fn new(gpu: &Arc<Gpu>, passes: &Passes, sampler: &Sampler, extent: vk::Extent2D) -> Result<Self> {
         use vk::ImageUsageFlags as U;
         let sampled = U::COLOR_ATTACHMENT | U::SAMPLED | U::TRANSFER_SRC;
-        let gbuffer0 = Image::new(gpu, "gbuffer0", GBUFFER_FORMAT, extent, sampled)?;
-        let gbuffer1 = Image::new(gpu, "gbuffer1", GBUFFER_FORMAT, extent, sampled)?;
+        let format = passes.gbuffer_format;
+        let gbuffer0 = Image::new(gpu, "gbuffer0", format, extent, sampled)?;
+        let gbuffer1 = Image::new(gpu, "gbuffer1", format, extent, sampled)?;
         let gbuffer_depth = Image::new(gpu, "gbuffer depth", DEPTH_FORMAT, extent, U::DEPTH_STENCIL_ATTACHMENT)?;
         let storage = sampled | U::STORAGE | U::TRANSFER_DST;
-        let neighbourhood = Image::new(gpu, "neighbourhood", GBUFFER_FORMAT, extent, storage)?;
+        let neighbourhood = Image::new(gpu, "neighbourhood", FLOAT4_FORMAT, extent, storage)?;
         let color = Image::new(gpu, "final colour", FINAL_FORMAT, extent, storage)?;
         let compute_depth =
             Image::new(gpu, "compute depth", vk::Format::R32_SFLOAT, extent, U::STORAGE | U::TRANSFER_DST)?;
         let color_depth = Image::new(gpu, "final depth", DEPTH_FORMAT, extent, U::DEPTH_STENCIL_ATTACHMENT)?;
         let occluders = [
-            Image::new(gpu, "occluders", GBUFFER_FORMAT, extent, sampled)?,
-            Image::new(gpu, "occluders (unused)", GBUFFER_FORMAT, extent, sampled)?,
+            Image::new(gpu, "occluders", format, extent, sampled)?,
+            Image::new(gpu, "occluders (unused)", format, extent, sampled)?,
             Image::new(gpu, "occluder depth", DEPTH_FORMAT, extent, U::DEPTH_STENCIL_ATTACHMENT)?,
         ];
         let framebuffer = |pass: vk::RenderPass, views: &[vk::ImageView]| {
@@ -322,11 +342,16 @@ impl Targets {
         self.color.read_back(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
     }
 
-    /// An RGBA32F target (a G-buffer or pass 2's output) as floats.
+    /// An RGBA32F or RGBA16F target (a G-buffer or pass 2's output) as floats.
     pub fn read_f32(image: &Image) -> Result<Vec<[f32; 4]>> {
-        debug_assert_eq!(texel_size(image.format), 16);
         let bytes = image.read_back(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)?;
-        Ok(bytemuck::pod_collect_to_vec(&bytes))
+        Ok(match texel_size(image.format) {
+            8 => bytes
+                .chunks_exact(8)
+                .map(|t| std::array::from_fn(|i| half::f16::from_le_bytes([t[2 * i], t[2 * i + 1]]).to_f32()))
+                .collect(),
+            _ => bytemuck::pod_collect_to_vec(&bytes),
+        })
     }
 }
 
@@ -339,6 +364,7 @@ impl Drop for Targets {
 }
 
 struct Passes {
+    gbuffer_format: vk::Format,
     geometry: GeometryPass,
     neighbourhood: NeighbourhoodPass,
     sweep: SweepPass,
@@ -370,10 +396,18 @@ pub struct Renderer {
 }
 
 impl Renderer {
+    /// A renderer with RGBA32F G-buffers.
     pub fn new(gpu: &Arc<Gpu>) -> Result<Self> {
-        let geometry = GeometryPass::new(gpu)?;
+        Renderer::with_gbuffer(gpu, GBuffer::Rgba32f)
+    }
+
+    /// A renderer whose two G-buffers have the given format.
+    pub fn with_gbuffer(gpu: &Arc<Gpu>, gbuffer: GBuffer) -> Result<Self> {
+        let format = gbuffer.format();
+        let geometry = GeometryPass::new(gpu, format)?;
         let sweep = SweepPass::new(gpu, passes::SWEEP, std::mem::size_of::<SweepParams>())?;
         let passes = Passes {
+            gbuffer_format: format,
             floor: FloorPass::new(gpu, &geometry, &sweep)?,
             neighbourhood: NeighbourhoodPass::new(gpu, passes::NEIGHBOURHOOD)?,
             neighbourhood_fused: NeighbourhoodPass::new(gpu, passes::NEIGHBOURHOOD_FUSED)?,
@@ -450,7 +484,7 @@ impl Renderer {
             let texels = texture::random_texture(&textures[i], seed.wrapping_add(i as u64));
             let extent = vk::Extent2D { width: TEXTURE_SIZE, height: TEXTURE_SIZE };
             let tex =
-                Image::with_data(&self.gpu, "random texture", GBUFFER_FORMAT, extent, bytemuck::cast_slice(&texels))?;
+                Image::with_data(&self.gpu, "random texture", FLOAT4_FORMAT, extent, bytemuck::cast_slice(&texels))?;
             let set = pool.allocate(self.passes.geometry.objects.set_layout)?;
             let buffer_info = [vk::DescriptorBufferInfo {
                 buffer: self.camera.buffer,

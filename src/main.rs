@@ -9,7 +9,7 @@ use clap::{Args, Parser, Subcommand};
 use fiberpencil::bench::{self, Grid, Ssao, Workload};
 use fiberpencil::camera::Camera;
 use fiberpencil::fibers::{self, synthetic, uncertainty, Fibers};
-use fiberpencil::frame::{Mode, Post, Renderer, Settings};
+use fiberpencil::frame::{GBuffer, Mode, Post, Renderer, Settings};
 use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::{Scene, SceneOptions};
 use fiberpencil::texture;
@@ -129,6 +129,9 @@ struct RenderArgs {
     /// Neighbourhood for mean direction, outline and SSAO: 5 (5x5) or 7 (7x7).
     #[arg(long, default_value_t = 7, value_parser = parse_kernel)]
     kernel: u32,
+    /// Format of the two G-buffers: rgba32f or rgba16f.
+    #[arg(long, default_value = "rgba32f", value_parser = ["rgba32f", "rgba16f"])]
+    gbuffer: String,
     /// thesis: the three passes per level; fused: one of each for all levels.
     #[arg(long, default_value = "thesis", value_parser = parse_mode)]
     mode: Mode,
@@ -176,6 +179,9 @@ struct BenchArgs {
     /// SSAO variants to time: level (the thesis), global, off.
     #[arg(long = "ssao-variants", value_delimiter = ',', default_value = "level", value_parser = ["level", "global", "off"])]
     ssao_variants: Vec<String>,
+    /// G-buffer formats to time: rgba32f, rgba16f.
+    #[arg(long, value_delimiter = ',', default_value = "rgba32f", value_parser = ["rgba32f", "rgba16f"])]
+    gbuffers: Vec<String>,
     /// Resolutions to time, WIDTHxHEIGHT.
     #[arg(long, value_delimiter = ',', default_value = "500x500,1380x900", value_parser = parse_size)]
     sizes: Vec<(u32, u32)>,
@@ -207,6 +213,14 @@ fn parse_kernel(s: &str) -> std::result::Result<u32, String> {
         "5" | "5x5" => Ok(5),
         "7" | "7x7" => Ok(7),
         _ => Err(format!("{s:?}: the kernel is 5 (5x5) or 7 (7x7)")),
+    }
+}
+
+fn parse_gbuffer(s: &str) -> GBuffer {
+    if s == "rgba16f" {
+        GBuffer::Rgba16f
+    } else {
+        GBuffer::Rgba32f
     }
 }
 
@@ -352,7 +366,7 @@ fn render(args: &RenderArgs) -> Result<()> {
     let (fibers, name) = load(args.input.file.as_deref(), args.input.tsf.as_deref())?;
     let scene = Scene::new(fibers, &options)?;
     let gpu = args.input.gpu()?;
-    let mut renderer = Renderer::new(&gpu)?;
+    let mut renderer = Renderer::with_gbuffer(&gpu, parse_gbuffer(&args.gbuffer))?;
     renderer.set_scene(&scene, &texture::level_textures(levels), args.input.seed)?;
     let (w, h) = args.size;
     renderer.resize(w, h)?;
@@ -443,6 +457,7 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
         warmup: args.warmup,
         orbit_degrees: args.orbit,
         floor: args.floor,
+        gbuffers: args.gbuffers.iter().map(|g| parse_gbuffer(g)).collect(),
     };
     let options = args.input.scene_options(1, None)?;
     let gpu = args.input.gpu()?;

@@ -303,3 +303,34 @@ fn compute_post_passes_draw_the_fragment_passes_image() {
     drop(r);
     common::assert_no_validation_messages(&gpu);
 }
+
+#[test]
+fn rgba16f_gbuffers_change_few_pixels() {
+    use fiberpencil::frame::GBuffer;
+    let gpu = common::gpu();
+    let default = fiberpencil::fibers::load_default_scene().unwrap();
+    for (name, scene, (w, h)) in
+        [("ukf", common::thick_scene(common::ukf(), 3), (160, 160)), ("default", common::scene(default, 3), (320, 240))]
+    {
+        let camera = common::camera(&scene);
+        let settings = Settings::new(3);
+        let mut images = Vec::new();
+        for gbuffer in [GBuffer::Rgba32f, GBuffer::Rgba16f] {
+            let mut r = common::renderer_with(&gpu, &scene, w, h, 1, gbuffer);
+            images.push(common::draw(&mut r, &camera, &settings).0);
+        }
+        let off = images[0]
+            .chunks_exact(4)
+            .zip(images[1].chunks_exact(4))
+            .filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 2))
+            .count();
+        let share = off as f64 / (w * h) as f64;
+        eprintln!(
+            "{name}: RGBA16F G-buffers change {off} of {} pixels ({:.2} %) by more than 2/255",
+            w * h,
+            share * 100.0
+        );
+        assert!(share < 0.01, "{name}: {off} pixels differ");
+    }
+    common::assert_no_validation_messages(&gpu);
+}

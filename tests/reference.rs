@@ -9,7 +9,7 @@
 mod common;
 
 use common::reference::{self, Target};
-use fiberpencil::frame::{Post, Settings, Targets};
+use fiberpencil::frame::{GBuffer, Post, Settings, Targets};
 
 const W: usize = 96;
 const H: usize = 96;
@@ -18,11 +18,20 @@ const H: usize = 96;
 fn passes_2_and_3_match_the_cpu_reference() {
     let gpu = common::gpu();
     let scene = common::thick_scene(common::ukf(), 1);
-    let mut r = common::renderer(&gpu, &scene, W as u32, H as u32, 3);
     let mut camera = common::camera(&scene);
     camera.zoom = 2.0;
     let cases = [(2, true, false), (3, true, false), (3, false, false), (3, true, true)];
-    for ((kernel, ssao, aligned), post) in cases.into_iter().flat_map(|c| [(c, Post::Fragment), (c, Post::Compute)]) {
+    let cases = cases.into_iter().flat_map(|c| [(c, Post::Fragment), (c, Post::Compute)]);
+    // Every case on RGBA32F G-buffers; one fragment and one compute case on RGBA16F.
+    let runs = cases.map(|c| (c, GBuffer::Rgba32f)).chain([
+        (((3, true, false), Post::Fragment), GBuffer::Rgba16f),
+        (((3, true, false), Post::Compute), GBuffer::Rgba16f),
+    ]);
+    let mut renderers = std::collections::HashMap::new();
+    for (((kernel, ssao, aligned), post), gbuffer) in runs {
+        let r = renderers
+            .entry(gbuffer)
+            .or_insert_with(|| common::renderer_with(&gpu, &scene, W as u32, H as u32, 3, gbuffer));
         let strokes_model = aligned; // covers the scaled sweep too (zoom 2: 2 pixels a step)
         let mut settings = Settings::new(1);
         settings.kernel_size = kernel;
@@ -31,7 +40,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
         settings.strokes_model = strokes_model;
         settings.post = post;
         settings.background = [0.2, 0.3, 0.4];
-        let (color, _) = common::draw(&mut r, &camera, &settings);
+        let (color, _) = common::draw(r, &camera, &settings);
         let t = r.targets();
         let g0 = Targets::read_f32(&t.gbuffer0).unwrap();
         let g1 = Targets::read_f32(&t.gbuffer1).unwrap();
@@ -69,10 +78,10 @@ fn passes_2_and_3_match_the_cpu_reference() {
                 (0..3).any(|k| (want[k] - g[k] as f32).abs() > 2.0)
             })
             .count();
-        eprintln!("{post:?} kernel {kernel} ssao {ssao} aligned {aligned}: {fibers} fiber pixels, {outlines} outline; pass 2 off {off2}, pass 3 off {off3}");
+        eprintln!("{gbuffer:?} {post:?} kernel {kernel} ssao {ssao} aligned {aligned}: {fibers} fiber pixels, {outlines} outline; pass 2 off {off2}, pass 3 off {off3}");
         assert!(off3 * 200 <= W * H, "pass 3: {off3} of {} pixels differ (kernel {kernel}, ssao {ssao})", W * H);
     }
-    drop(r);
+    drop(renderers);
     common::assert_no_validation_messages(&gpu);
     assert_eq!(gpu.live_allocations(), 0, "GPU memory leaked");
 }

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::{spirv, Framebuffer, DEPTH_FORMAT, GBUFFER_FORMAT};
+use super::{spirv, Framebuffer, DEPTH_FORMAT};
 use crate::error::Result;
 use crate::fibers::tubes::Vertex;
 use crate::gpu::pipeline::{self, Attachment, PassObjects, PipelineDesc};
@@ -31,8 +31,9 @@ pub struct GeometryPass {
 }
 
 impl GeometryPass {
-    pub fn new(gpu: &Arc<Gpu>) -> Result<Self> {
-        let target = Attachment::cleared_for_sampling(GBUFFER_FORMAT);
+    /// `gbuffer`: the format of both G-buffers.
+    pub fn new(gpu: &Arc<Gpu>, gbuffer: vk::Format) -> Result<Self> {
+        let target = Attachment::cleared_for_sampling(gbuffer);
         let depth = Attachment {
             format: DEPTH_FORMAT,
             load: vk::AttachmentLoadOp::CLEAR,

@@ -8,8 +8,11 @@ pub mod sweep;
 
 use ash::vk;
 
-/// Both G-buffers and the neighbourhood pass's output (Tables 5.1 and 5.2).
+/// Both G-buffers (Table 5.1) by default; `Renderer::with_gbuffer` takes
+/// RGBA16F instead (docs/BENCHMARKS.md compares them).
 pub const GBUFFER_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+/// The neighbourhood pass's output (Table 5.2) and the random textures.
+pub const FLOAT4_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 pub const FINAL_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 

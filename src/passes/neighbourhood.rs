@@ -6,7 +6,7 @@ use std::sync::Arc;
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
 
-use super::{Framebuffer, GBUFFER_FORMAT};
+use super::{Framebuffer, FLOAT4_FORMAT};
 use crate::error::Result;
 use crate::gpu::pipeline::{self, Attachment, PassObjects, PipelineDesc};
 use crate::gpu::Gpu;
@@ -35,7 +35,7 @@ impl NeighbourhoodPass {
     /// `fragment`: neighbourhood.frag (the thesis, per level) or
     /// neighbourhood_fused.frag (every level at once).
     pub fn new(gpu: &Arc<Gpu>, fragment: &[u8]) -> Result<Self> {
-        let mut target = Attachment::cleared_for_sampling(GBUFFER_FORMAT);
+        let mut target = Attachment::cleared_for_sampling(FLOAT4_FORMAT);
         target.load = vk::AttachmentLoadOp::DONT_CARE; // every pixel is written
         let render_pass = pipeline::render_pass(gpu, &[target], None)?;
         // G-buffer 0, G-buffer 1, SSAO's occluders.

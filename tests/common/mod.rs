@@ -43,7 +43,18 @@ pub fn thick_scene(fibers: Fibers, levels: usize) -> Scene {
 
 /// A renderer holding `scene` at `w` x `h`.
 pub fn renderer(gpu: &Arc<Gpu>, scene: &Scene, w: u32, h: u32, seed: u64) -> Renderer {
-    let mut r = Renderer::new(gpu).unwrap();
+    renderer_with(gpu, scene, w, h, seed, fiberpencil::frame::GBuffer::Rgba32f)
+}
+
+pub fn renderer_with(
+    gpu: &Arc<Gpu>,
+    scene: &Scene,
+    w: u32,
+    h: u32,
+    seed: u64,
+    gbuffer: fiberpencil::frame::GBuffer,
+) -> Renderer {
+    let mut r = Renderer::with_gbuffer(gpu, gbuffer).unwrap();
     r.set_scene(scene, &texture::level_textures(scene.levels.count()), seed).unwrap();
     r.resize(w, h).unwrap();
     r
