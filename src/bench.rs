@@ -83,17 +83,15 @@ impl Grid {
         self.levels.len() * self.kernels.len() * self.sizes.len() * self.variants().len()
     }
 
-    /// Every combination of mode, post passes and SSAO, in grid order,
-    /// less fused mode with compute post passes (not written yet).
+    /// Every combination of mode, post passes, SSAO and G-buffer format,
+    /// in grid order.
     pub fn variants(&self) -> Vec<Variant> {
         let mut v = Vec::new();
         for &gbuffer in &self.gbuffers {
             for &mode in &self.modes {
                 for &post in &self.posts {
                     for &ssao in &self.ssao {
-                        if !(mode == Mode::Fused && post == Post::Compute) {
-                            v.push(Variant { mode, post, ssao, gbuffer });
-                        }
+                        v.push(Variant { mode, post, ssao, gbuffer });
                     }
                 }
             }

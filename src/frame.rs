@@ -372,6 +372,8 @@ struct Passes {
     sweep_fused: SweepPass,
     compute_neighbourhood: ComputePass,
     compute_sweep: ComputePass,
+    compute_neighbourhood_fused: ComputePass,
+    compute_sweep_fused: ComputePass,
     floor: FloorPass,
 }
 
@@ -423,6 +425,18 @@ impl Renderer {
                 compute::SWEEP,
                 &compute::SWEEP_BINDINGS,
                 std::mem::size_of::<SweepParams>(),
+            )?,
+            compute_neighbourhood_fused: ComputePass::new(
+                gpu,
+                compute::NEIGHBOURHOOD_FUSED,
+                &compute::NEIGHBOURHOOD_BINDINGS,
+                std::mem::size_of::<NeighbourhoodParams>(),
+            )?,
+            compute_sweep_fused: ComputePass::new(
+                gpu,
+                compute::SWEEP_FUSED,
+                &compute::SWEEP_BINDINGS,
+                std::mem::size_of::<FusedSweepParams>(),
             )?,
             geometry,
             sweep,
@@ -555,12 +569,25 @@ impl Renderer {
             (FrameKind::Thesis, Mode::Fused) => {
                 p.geometry.record(gpu, cmd, gfb, camera_offset, &enabled);
                 frame.timestamps.mark(cmd, "fused/geometry".to_string());
-                p.neighbourhood_fused.record(gpu, cmd, nfb, targets.neighbourhood_set, &neighbourhood);
-                frame.timestamps.mark(cmd, "fused/neighbourhood".to_string());
                 let sweep = settings.fused_sweep_params(extent, camera.zoom);
-                let clear = Some(settings.background);
-                p.sweep_fused.record(gpu, cmd, sfb, targets.sweep_set, Some(bytemuck::bytes_of(&sweep)), clear);
-                frame.timestamps.mark(cmd, "fused/sweep".to_string());
+                if settings.post == Post::Compute {
+                    use vk::ImageLayout as L;
+                    targets.clear_for_compute(cmd, settings.background);
+                    targets.neighbourhood.transition(cmd, L::UNDEFINED, L::GENERAL);
+                    let n = bytemuck::bytes_of(&neighbourhood);
+                    p.compute_neighbourhood_fused.dispatch(cmd, targets.compute_sets[0], n, extent);
+                    frame.timestamps.mark(cmd, "fused/neighbourhood".to_string());
+                    targets.neighbourhood.transition(cmd, L::GENERAL, L::SHADER_READ_ONLY_OPTIMAL);
+                    p.compute_sweep_fused.dispatch(cmd, targets.compute_sets[2], bytemuck::bytes_of(&sweep), extent);
+                    frame.timestamps.mark(cmd, "fused/sweep".to_string());
+                    targets.color.transition(cmd, L::GENERAL, L::COLOR_ATTACHMENT_OPTIMAL);
+                } else {
+                    p.neighbourhood_fused.record(gpu, cmd, nfb, targets.neighbourhood_set, &neighbourhood);
+                    frame.timestamps.mark(cmd, "fused/neighbourhood".to_string());
+                    let clear = Some(settings.background);
+                    p.sweep_fused.record(gpu, cmd, sfb, targets.sweep_set, Some(bytemuck::bytes_of(&sweep)), clear);
+                    frame.timestamps.mark(cmd, "fused/sweep".to_string());
+                }
             }
             (FrameKind::Thesis, Mode::Thesis) => {
                 let global = settings.ssao && settings.ssao_global;
@@ -622,9 +649,6 @@ impl Renderer {
     }
 
     fn submit(&mut self, camera: &Camera, settings: &Settings, kind: FrameKind) -> Result<FrameReport> {
-        if settings.mode == Mode::Fused && settings.post == Post::Compute {
-            return Err(crate::Error::Usage("--post compute runs thesis mode only so far, not --mode fused".into()));
-        }
         let slot = self.frame % FRAMES_IN_FLIGHT;
         self.frame += 1;
         let (cmd, fence) = (self.frames[slot].cmd, self.frames[slot].fence);

@@ -298,8 +298,13 @@ fn compute_post_passes_draw_the_fragment_passes_image() {
     }
     let mut fused = Settings::new(3);
     fused.mode = Mode::Fused;
-    fused.post = fiberpencil::frame::Post::Compute;
-    assert!(r.render(&camera, &fused).is_err(), "fused + compute is not implemented and must say so");
+    let mut fused_compute = fused.clone();
+    fused_compute.post = fiberpencil::frame::Post::Compute;
+    let (a, _) = common::draw(&mut r, &camera, &fused);
+    let (b, report) = common::draw(&mut r, &camera, &fused_compute);
+    assert_eq!(report.passes.len(), 3);
+    let off = a.chunks_exact(4).zip(b.chunks_exact(4)).filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 1)).count();
+    assert_eq!(off, 0, "{off} pixels differ between fragment and compute post passes in fused mode");
     drop(r);
     common::assert_no_validation_messages(&gpu);
 }

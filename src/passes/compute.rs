@@ -12,15 +12,19 @@ use crate::gpu::Gpu;
 
 pub const NEIGHBOURHOOD: &[u8] = spirv!("neighbourhood.comp");
 pub const SWEEP: &[u8] = spirv!("sweep.comp");
+pub const NEIGHBOURHOOD_FUSED: &[u8] = spirv!("neighbourhood_fused.comp");
+pub const SWEEP_FUSED: &[u8] = spirv!("sweep_fused.comp");
 
-/// Pass 2's bindings: G-buffer 0, G-buffer 1, SSAO's occluders, the output.
+/// Pass 2's bindings: G-buffer 0, G-buffer 1, SSAO's occluders (not read
+/// in fused mode), the output.
 pub const NEIGHBOURHOOD_BINDINGS: [vk::DescriptorType; 4] = [
     vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
     vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
     vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
     vk::DescriptorType::STORAGE_IMAGE,
 ];
-/// Pass 3's bindings: G-buffer 0, pass 2's output, G-buffer 1 (unused),
+/// Pass 3's bindings: G-buffer 0, pass 2's output, G-buffer 1 (levels, in
+/// fused mode),
 /// the final colour and the pass's depth.
 pub const SWEEP_BINDINGS: [vk::DescriptorType; 5] = [
     vk::DescriptorType::COMBINED_IMAGE_SAMPLER,

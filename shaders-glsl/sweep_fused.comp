@@ -1,0 +1,67 @@
+#version 450
+// Pass 3 of the fused mode as a compute shader (--mode fused --post
+// compute): sweep_fused.frag's computation, fetched as sweep.comp.
+// The sweep's samples lie along a direction, up to kernelSize * sweepStep
+// pixels away, so they are fetched directly rather than from a tile. The
+// depth test of the fragment version becomes a compare with a depth image
+// that this pass owns (one invocation per pixel: no races).
+
+layout(local_size_x = 16, local_size_y = 16) in;
+
+layout(set = 0, binding = 0) uniform sampler2D colorTex;      // G-buffer 0
+layout(set = 0, binding = 1) uniform sampler2D directionTex;  // pass 2 output
+layout(set = 0, binding = 2) uniform sampler2D levelTex;      // G-buffer 1 (level in w)
+layout(set = 0, binding = 3, rgba8) uniform image2D finalColor;
+layout(set = 0, binding = 4, r32f) uniform image2D finalDepth;
+
+layout(push_constant) uniform Params {
+    float screenWidth;
+    float screenHeight;
+    int kernelSize;
+    float depthThreshold;
+    int ssaoEnabled;
+    float sweepStep;
+    vec4 levelColors[4];
+};
+
+void main(void)
+{
+    ivec2 size = ivec2(screenWidth, screenHeight);
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    if (pixel.x >= size.x || pixel.y >= size.y)
+        return;
+    vec2 fragCoord = vec2(pixel) + 0.5;
+    vec4 currentTexel = texelFetch(colorTex, pixel, 0);
+    vec4 currentDir = texelFetch(directionTex, pixel, 0);
+    if (currentDir.z >= 0.0 && currentTexel.w >= 1.0)
+        return;
+    float level = texelFetch(levelTex, pixel, 0).w;
+    if (currentDir.z < 0.0) {
+        if (-currentDir.z < imageLoad(finalDepth, pixel).r) {
+            imageStore(finalColor, pixel, vec4(levelColors[int(currentDir.x)].rgb, 1.0));
+            imageStore(finalDepth, pixel, vec4(-currentDir.z));
+        }
+        return;
+    }
+
+    vec4 color = vec4(currentTexel.rgb, 1.0);
+    for (int i = -kernelSize; i <= kernelSize; i++) {
+        float auxI = float(i) * sweepStep;
+        // floor() of the position, as the fragment version's nearest sampler.
+        vec2 at = (fragCoord + currentDir.xy * auxI) / vec2(screenWidth, screenHeight);
+        ivec2 p = clamp(ivec2(floor(at * vec2(screenWidth, screenHeight))), ivec2(0), size - 1);
+        vec4 auxColor = texelFetch(colorTex, p, 0);
+        if (texelFetch(levelTex, p, 0).w == level && (abs(currentTexel.w - auxColor.w) < depthThreshold)
+            && auxColor.r < color.r)
+            color = vec4(auxColor.r, auxColor.r, auxColor.r, 1.0);
+    }
+    if (color.r < 1.0)
+        color = color * 0.5 + 0.5 * vec4(levelColors[int(level)].rgb, 1.0);
+
+    vec4 outColor = ssaoEnabled == 1 ? vec4(color.rgb * currentDir.w, 1.0) : color;
+    float depth = currentDir.z;
+    if (depth < imageLoad(finalDepth, pixel).r) {
+        imageStore(finalColor, pixel, outColor);
+        imageStore(finalDepth, pixel, vec4(depth));
+    }
+}
