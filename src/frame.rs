@@ -193,6 +193,8 @@ pub struct FrameReport {
     pub gpu_ms: Option<f64>,
     /// From submit until the fence signalled.
     pub wall_ms: f64,
+    /// The enabled levels' triangles (the --ssao global pre-pass draws
+    /// them once more).
     pub triangles: usize,
 }
 
