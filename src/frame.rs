@@ -17,7 +17,7 @@ use crate::passes::compute::{self, ComputePass};
 use crate::passes::floor::FloorPass;
 use crate::passes::geometry::{GeometryPass, Mesh};
 use crate::passes::neighbourhood::{NeighbourhoodParams, NeighbourhoodPass};
-use crate::passes::sweep::{FusedSweepParams, SweepParams, SweepPass};
+use crate::passes::sweep::{FusedSweepParams, SweepCommon, SweepParams, SweepPass};
 use crate::passes::{self, Framebuffer, DEPTH_FORMAT, FINAL_FORMAT, FLOAT4_FORMAT, GBUFFER_FORMAT};
 use crate::scene::Scene;
 use crate::texture::{self, TextureParams, TEXTURE_SIZE};
@@ -148,11 +148,8 @@ impl Settings {
         }
     }
 
-    /// Pass 3's push constants for `level` on a target of `extent`, the
-    /// camera at `zoom`.
-    pub fn sweep_params(&self, extent: vk::Extent2D, level: usize, zoom: f32) -> SweepParams {
-        let [r, g, b] = self.colors[level];
-        SweepParams {
+    fn sweep_common(&self, extent: vk::Extent2D, zoom: f32) -> SweepCommon {
+        SweepCommon {
             screen_width: extent.width as f32,
             screen_height: extent.height as f32,
             kernel_size: self.kernel_size,
@@ -160,8 +157,14 @@ impl Settings {
             ssao_enabled: self.ssao as i32,
             sweep_step: self.sweep_step(zoom),
             _pad: [0.0; 2],
-            uncertain_color: [r, g, b, 1.0],
         }
+    }
+
+    /// Pass 3's push constants for `level` on a target of `extent`, the
+    /// camera at `zoom`.
+    pub fn sweep_params(&self, extent: vk::Extent2D, level: usize, zoom: f32) -> SweepParams {
+        let [r, g, b] = self.colors[level];
+        SweepParams { common: self.sweep_common(extent, zoom), uncertain_color: [r, g, b, 1.0] }
     }
 
     /// Pass 3's push constants in fused mode: every level's colour.
@@ -170,16 +173,7 @@ impl Settings {
         for (slot, &[r, g, b]) in level_colors.iter_mut().zip(&self.colors) {
             *slot = [r, g, b, 1.0];
         }
-        FusedSweepParams {
-            screen_width: extent.width as f32,
-            screen_height: extent.height as f32,
-            kernel_size: self.kernel_size,
-            depth_threshold: self.depth_threshold,
-            ssao_enabled: self.ssao as i32,
-            sweep_step: self.sweep_step(zoom),
-            _pad: [0.0; 2],
-            level_colors,
-        }
+        FusedSweepParams { common: self.sweep_common(extent, zoom), level_colors }
     }
 }
 

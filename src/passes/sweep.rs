@@ -11,10 +11,11 @@ use crate::error::Result;
 use crate::gpu::pipeline::{self, Attachment, PassObjects, PipelineDesc};
 use crate::gpu::Gpu;
 
-/// The push constants of sweep.frag, named as in the thesis.
+/// What both sweep shaders' push constants start with, named as in the
+/// thesis.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct SweepParams {
+pub struct SweepCommon {
     pub screen_width: f32,
     pub screen_height: f32,
     pub kernel_size: i32,
@@ -22,6 +23,13 @@ pub struct SweepParams {
     pub ssao_enabled: i32,
     pub sweep_step: f32,
     pub _pad: [f32; 2],
+}
+
+/// The push constants of sweep.frag: one level's colour.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct SweepParams {
+    pub common: SweepCommon,
     pub uncertain_color: [f32; 4],
 }
 
@@ -29,13 +37,7 @@ pub struct SweepParams {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
 pub struct FusedSweepParams {
-    pub screen_width: f32,
-    pub screen_height: f32,
-    pub kernel_size: i32,
-    pub depth_threshold: f32,
-    pub ssao_enabled: i32,
-    pub sweep_step: f32,
-    pub _pad: [f32; 2],
+    pub common: SweepCommon,
     pub level_colors: [[f32; 4]; 4],
 }
 

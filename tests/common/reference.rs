@@ -88,7 +88,8 @@ pub fn neighbourhood(depth_tex: &Target, direction_tex: &Target, p: &Neighbourho
 
 /// Pass 3 for every pixel: the colour and depth written, or None where
 /// the shader discards.
-pub fn sweep(color_tex: &Target, direction_tex: &Target, p: &SweepParams) -> Vec<Option<([f32; 4], f32)>> {
+pub fn sweep(color_tex: &Target, direction_tex: &Target, params: &SweepParams) -> Vec<Option<([f32; 4], f32)>> {
+    let p = &params.common;
     let (w, h) = (p.screen_width, p.screen_height);
     let mut out = Vec::with_capacity(color_tex.texels.len());
     for py in 0..color_tex.height {
@@ -111,7 +112,7 @@ pub fn sweep(color_tex: &Target, direction_tex: &Target, p: &SweepParams) -> Vec
                     color = [aux[0], aux[0], aux[0], 1.0];
                 }
             }
-            let c = p.uncertain_color;
+            let c = params.uncertain_color;
             if color[0] < 1.0 {
                 color = [0, 1, 2, 3].map(|k| color[k] * 0.5 + 0.5 * if k < 3 { c[k] } else { 1.0 });
             }
