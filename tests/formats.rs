@@ -129,8 +129,16 @@ fn real_trx_with_groups_as_levels() {
 }
 
 /// Each malformed variant of `good` gives an error: truncations at many
-/// offsets, and the variants given.
+/// offsets, and the variants given. Every truncation's error must say where
+/// (contain one of `places`).
 fn assert_all_rejected(name: &str, good: &[u8], variants: &[(&str, Vec<u8>)]) {
+    let places: &[&str] = match name.rsplit('.').next() {
+        Some("vtk") => &["line ", "byte "],
+        Some("vtp") => &["byte "],
+        Some("trk") => &["byte"],
+        Some("tck") => &["byte ", "header"],
+        _ => &["zip", "header.json", "positions", "offsets", "groups/"],
+    };
     let path = Path::new(name);
     assert!(fibers::load_bytes(path, good).is_ok(), "{name}: the good file fails");
     let step = (good.len() / 150).max(1);
@@ -140,8 +148,14 @@ fn assert_all_rejected(name: &str, good: &[u8], variants: &[(&str, Vec<u8>)]) {
         let line_end = line + good[line..].iter().position(|&b| b == b'\n').unwrap_or(0);
         let at_section = cut <= line_end
             && [&b"CELL_DATA"[..], b"POINT_DATA", b"METADATA"].iter().any(|k| good[line..].starts_with(k));
-        if let (Ok(f), false) = (fibers::load_bytes(path, &good[..cut]), at_section) {
-            panic!("{name} truncated at {cut} of {} bytes read {} fibers", good.len(), f.len());
+        match (fibers::load_bytes(path, &good[..cut]), at_section) {
+            (Ok(f), false) => panic!("{name} truncated at {cut} of {} bytes read {} fibers", good.len(), f.len()),
+            (Err(e), _) => {
+                let e = e.to_string();
+                let said = places.iter().chain(&["first bytes"]).any(|p| e.contains(p));
+                assert!(cut == 0 || said, "{name} truncated at {cut}: {e:?} does not say where");
+            }
+            _ => {}
         }
     }
     for (what, bytes) in variants {

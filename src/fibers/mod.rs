@@ -8,6 +8,7 @@ pub mod trx;
 pub mod tubes;
 pub mod uncertainty;
 pub mod vtk;
+mod vtk_locate;
 mod vtp;
 
 use std::io::Read;
@@ -130,7 +131,7 @@ pub fn load_bytes(path: &Path, bytes: &[u8]) -> Result<Fibers> {
         return Err(Error::format(
             path,
             format!(
-                "its content is none of legacy VTK, VTK XML, TrackVis, MRtrix .tck or TRX (zip){}",
+                "its first bytes match none of legacy VTK, VTK XML, TrackVis, MRtrix .tck or TRX (zip){}",
                 if ext.is_empty() { String::new() } else { format!(", whatever its .{ext} extension says") }
             ),
         ));

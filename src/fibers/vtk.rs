@@ -114,25 +114,42 @@ fn scalars(attributes: Vec<Attribute>) -> Vec<Scalar> {
 
 pub fn parse_legacy(path: &Path, bytes: &[u8]) -> Result<Fibers> {
     check_declared_counts(path, bytes)?;
-    let vtk = vtkio::Vtk::parse_legacy_be(bytes)
-        .map_err(|e| Error::format(path, format!("the VTK parser rejected it ({e})")))?;
+    let vtk = vtkio::Vtk::parse_legacy_be(bytes).map_err(|e| {
+        Error::format(
+            path,
+            match super::vtk_locate::locate(bytes) {
+                Some(place) => format!("{place} (the VTK parser: {e})"),
+                None => format!("the VTK parser rejected it ({e})"),
+            },
+        )
+    })?;
     // The parser accepts a data section header with nothing after it.
     if let DataSet::PolyData { pieces, .. } = &vtk.data {
         if let Some(Piece::Inline(p)) = pieces.first() {
-            let declares = |key: &[u8]| bytes.windows(key.len()).any(|w| w == key);
+            let declared = |key: &[u8]| bytes.windows(key.len()).position(|w| w == key);
             let empty = |list: &[Attribute]| {
                 list.is_empty()
                     || list.iter().any(|a| matches!(a, Attribute::Field { data_array, .. } if data_array.is_empty()))
             };
             for (key, list) in [(&b"\nCELL_DATA "[..], &p.data.cell), (&b"\nPOINT_DATA "[..], &p.data.point)] {
-                if declares(key) && empty(list) {
+                if let Some(at) = declared(key).filter(|_| empty(list)) {
                     let name = String::from_utf8_lossy(&key[1..key.len() - 1]).into_owned();
-                    return Err(Error::format(path, format!("its {name} section is empty: truncated")));
+                    let line = bytes[..=at].iter().filter(|&&c| c == b'\n').count() + 1;
+                    return Err(Error::format(path, format!("line {line}: its {name} section is empty: truncated")));
                 }
             }
         }
     }
-    from_model(path, vtk)
+    // A structural problem the parser skipped over (a section cut short)
+    // explains a model that lacks something: say where it is.
+    from_model(path, vtk).map_err(|e| match (e, super::vtk_locate::locate(bytes)) {
+        (Error::Format { problem, .. }, Some(place)) => Error::format(path, format!("{place}; so {problem}")),
+        (Error::Format { problem, .. }, None) if problem == NO_LINES => {
+            let lines = bytes.iter().filter(|&&c| c == b'\n').count() + 1;
+            Error::format(path, format!("{problem}: it ends at line {lines} without one"))
+        }
+        (e, _) => e,
+    })
 }
 
 pub fn parse_xml(path: &Path, bytes: &[u8]) -> Result<Fibers> {
@@ -145,11 +162,37 @@ pub fn parse_xml(path: &Path, bytes: &[u8]) -> Result<Fibers> {
     let parsed = std::panic::catch_unwind(|| vtkio::Vtk::parse_xml(input));
     std::panic::set_hook(hook);
     let vtk = match parsed {
-        Ok(result) => result.map_err(|e| Error::format(path, format!("the VTK XML parser rejected it ({e})")))?,
+        Ok(result) => result.map_err(|e| {
+            let place = locate_xml(input).map_or(String::new(), |p| format!("{p}; "));
+            Error::format(path, format!("{place}the VTK XML parser rejected it ({e})"))
+        })?,
         Err(_) => return Err(Error::format(path, "the VTK XML parser failed on its inconsistent arrays")),
     };
     from_model(path, vtk)
 }
+
+/// Where the XML (before any appended data) stops being well formed.
+fn locate_xml(bytes: &[u8]) -> Option<String> {
+    use quick_xml::events::Event;
+    let end = bytes.windows(13).position(|w| w == b"<AppendedData").unwrap_or(bytes.len());
+    let mut reader = quick_xml::Reader::from_reader(&bytes[..end]);
+    let (mut buf, mut open) = (Vec::new(), 0usize);
+    loop {
+        match reader.read_event_into(&mut buf) {
+            Ok(Event::Eof) => {
+                return (open > 0 && end == bytes.len())
+                    .then(|| format!("byte {}: the XML ends with {open} elements still open", bytes.len()));
+            }
+            Ok(Event::Start(_)) => open += 1,
+            Ok(Event::End(_)) => open = open.saturating_sub(1),
+            Ok(_) => {}
+            Err(e) => return Some(format!("byte {}: {e}", reader.error_position())),
+        }
+        buf.clear();
+    }
+}
+
+const NO_LINES: &str = "it has no LINES";
 
 fn from_model(path: &Path, vtk: vtkio::Vtk) -> Result<Fibers> {
     let piece = match vtk.data {
@@ -166,7 +209,7 @@ fn from_model(path: &Path, vtk: vtkio::Vtk) -> Result<Fibers> {
     }
     let file_points: Vec<Vec3> = coords.chunks_exact(3).map(Vec3::from_slice).collect();
     let Some(lines) = piece.lines else {
-        return Err(Error::format(path, "it has no LINES"));
+        return Err(Error::format(path, NO_LINES));
     };
     let (connectivity, ranges) =
         cells(lines).ok_or_else(|| Error::format(path, "its LINES cell sizes do not match its index list"))?;
@@ -191,12 +234,15 @@ fn from_model(path: &Path, vtk: vtkio::Vtk) -> Result<Fibers> {
     }
     let mut picked: Vec<Scalar> =
         point_scalars.iter().map(|s| Scalar { name: s.name.clone(), values: Vec::new() }).collect();
-    for &(start, end) in &ranges {
+    for (cell, &(start, end)) in ranges.iter().enumerate() {
         for &index in &connectivity[start..end] {
             let Some(&p) = file_points.get(index as usize) else {
                 return Err(Error::format(
                     path,
-                    format!("a line refers to point {index} but there are only {} points", file_points.len()),
+                    format!(
+                        "cell {cell} of LINES refers to point {index} but there are only {} points",
+                        file_points.len()
+                    ),
                 ));
             };
             fibers.points.push(p);

@@ -132,18 +132,25 @@ pub fn normalize(bytes: &[u8]) -> Result<Option<Vec<u8>>, String> {
     }
     let (appended, raw) = match appended_at {
         Some(at) => {
-            let tag_end =
-                at + bytes[at..].iter().position(|&b| b == b'>').ok_or("its AppendedData tag is not closed")?;
-            let tag = std::str::from_utf8(&bytes[at..tag_end]).map_err(|_| "its AppendedData tag is not text")?;
+            let tag_end = at
+                + bytes[at..]
+                    .iter()
+                    .position(|&b| b == b'>')
+                    .ok_or_else(|| format!("its AppendedData at byte {at} has no closing '>'"))?;
+            let tag = std::str::from_utf8(&bytes[at..tag_end])
+                .map_err(|_| format!("its AppendedData tag at byte {at} is not text"))?;
             let start = tag_end
                 + 1
-                + bytes[tag_end + 1..].iter().position(|&b| b == b'_').ok_or("its AppendedData has no '_'")?
+                + bytes[tag_end + 1..]
+                    .iter()
+                    .position(|&b| b == b'_')
+                    .ok_or_else(|| format!("its AppendedData at byte {at} has no '_'"))?
                 + 1;
             let end = bytes
                 .windows(15)
                 .rposition(|w| w == b"</AppendedData>")
                 .filter(|&e| e >= start)
-                .ok_or("its AppendedData is not closed")?;
+                .ok_or_else(|| format!("its AppendedData at byte {at} is not closed: truncated"))?;
             (&bytes[start..end], attribute(tag, "encoding") != Some("base64"))
         }
         None => (&b""[..], false),
@@ -157,13 +164,16 @@ pub fn normalize(bytes: &[u8]) -> Result<Option<Vec<u8>>, String> {
     let mut moved: Vec<(usize, usize)> = Vec::new(); // old offset -> new offset
     let mut rest = xml;
     while let Some(i) = rest.find("<DataArray") {
-        let tag_end = i + rest[i..].find('>').ok_or("a DataArray tag is not closed")?;
+        let pos = xml.len() - rest.len() + i;
+        let here = |e: String| format!("the DataArray at byte {pos}: {e}");
+        let tag_end = i + rest[i..].find('>').ok_or_else(|| here("its tag is not closed".into()))?;
         let tag = &rest[i..tag_end];
         out.push_str(&rest[..i]);
         match attribute(tag, "format") {
             Some("binary") => {
-                let close = tag_end + rest[tag_end..].find("</DataArray>").ok_or("a DataArray is not closed")?;
-                let data = decode_base64_array(&layout, &rest.as_bytes()[tag_end + 1..close], limit)?;
+                let close =
+                    tag_end + rest[tag_end..].find("</DataArray>").ok_or_else(|| here("it is not closed".into()))?;
+                let data = decode_base64_array(&layout, &rest.as_bytes()[tag_end + 1..close], limit).map_err(here)?;
                 out.push_str(tag);
                 out.push('>');
                 out.push_str(&layout.encode(&data));
@@ -177,23 +187,26 @@ pub fn normalize(bytes: &[u8]) -> Result<Option<Vec<u8>>, String> {
                 let new = match moved.iter().find(|m| m.0 == offset) {
                     Some(&(_, new)) => new,
                     None => {
-                        let block = appended.get(offset..).ok_or("an appended offset is past the data")?;
-                        let data = match (raw, layout.compressed) {
-                            (true, false) => {
-                                let n = layout.read(block, 0)?;
-                                block
-                                    .get(layout.word..layout.word + n)
-                                    .ok_or("an appended array is truncated")?
-                                    .to_vec()
-                            }
-                            (true, true) => {
-                                let nb = layout.read(block, 0)?;
-                                let header =
-                                    block.get(..layout.word * (3 + nb)).ok_or("an array header is truncated")?;
-                                layout.inflate(header, &block[header.len()..], limit)?
-                            }
-                            (false, _) => decode_base64_array(&layout, block, limit)?,
-                        };
+                        let block = appended.get(offset..).ok_or_else(|| here("its offset is past the data".into()))?;
+                        let data = (|| -> Result<Vec<u8>, String> {
+                            Ok(match (raw, layout.compressed) {
+                                (true, false) => {
+                                    let n = layout.read(block, 0)?;
+                                    block
+                                        .get(layout.word..layout.word + n)
+                                        .ok_or("an appended array is truncated")?
+                                        .to_vec()
+                                }
+                                (true, true) => {
+                                    let nb = layout.read(block, 0)?;
+                                    let header =
+                                        block.get(..layout.word * (3 + nb)).ok_or("an array header is truncated")?;
+                                    layout.inflate(header, &block[header.len()..], limit)?
+                                }
+                                (false, _) => decode_base64_array(&layout, block, limit)?,
+                            })
+                        })()
+                        .map_err(here)?;
                         let new = new_appended.len();
                         new_appended.push_str(&layout.encode(&data));
                         moved.push((offset, new));
