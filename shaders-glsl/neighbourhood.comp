@@ -22,6 +22,7 @@ layout(push_constant) uniform Params {
     float ssaoMinDepthDistance;
     float ssaoMaxDepthDistance;
     int alignDirections;
+    int globalOccluders;
 };
 
 const int TILE = 16;
@@ -43,7 +44,7 @@ void main(void)
         sharedDirection[i] = d.xy;
         sharedWindowDepth[i] = d.z;
         sharedDepth[i] = texelFetch(depthTex, p, 0).w;
-        sharedOccluder[i] = texelFetch(occluderTex, p, 0).w;
+        sharedOccluder[i] = globalOccluders == 1 ? texelFetch(occluderTex, p, 0).w : sharedDepth[i];
     }
     barrier();
 

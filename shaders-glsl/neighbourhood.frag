@@ -25,6 +25,8 @@ layout(push_constant) uniform Params {
     // 1: neighbours' directions flipped to agree in sign with the centre's
     // before summing (--direction aligned); 0: summed as they are (thesis).
     int alignDirections;
+    // 1: SSAO reads occluderTex (--ssao global); 0: G-buffer 0 itself.
+    int globalOccluders;
 };
 
 layout(location = 0) out vec4 fragColor;
@@ -57,7 +59,7 @@ void main(void)
             vec4 auxDepth = texture(depthTex, auxCoord);
             vec4 direction2 = texture(directionTex
                 ,auxCoord);
-            float occluderDepth = texture(occluderTex, auxCoord).w;
+            float occluderDepth = globalOccluders == 1 ? texture(occluderTex, auxCoord).w : auxDepth.w;
 
             //Calculamos la direccion media.
             if(abs(currentDepth.w - auxDepth.w)

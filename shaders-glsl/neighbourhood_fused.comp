@@ -20,6 +20,7 @@ layout(push_constant) uniform Params {
     float ssaoMinDepthDistance;
     float ssaoMaxDepthDistance;
     int alignDirections;
+    int globalOccluders;
 };
 
 const int TILE = 16;

@@ -24,6 +24,7 @@ layout(push_constant) uniform Params {
     // 1: neighbours' directions flipped to agree in sign with the centre's
     // before summing (--direction aligned); 0: summed as they are (thesis).
     int alignDirections;
+    int globalOccluders; // unused: the fused G-buffer holds every level
 };
 
 layout(location = 0) out vec4 fragColor;

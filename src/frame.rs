@@ -136,6 +136,7 @@ impl Settings {
             ssao_min_depth_distance: self.ssao_min_depth_distance,
             ssao_max_depth_distance: self.ssao_max_depth_distance,
             align_directions: self.aligned_directions as i32,
+            global_occluders: (self.ssao && self.ssao_global && self.mode == Mode::Thesis) as i32,
         }
     }
 

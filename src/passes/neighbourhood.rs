@@ -25,6 +25,7 @@ pub struct NeighbourhoodParams {
     pub ssao_min_depth_distance: f32,
     pub ssao_max_depth_distance: f32,
     pub align_directions: i32,
+    pub global_occluders: i32,
 }
 
 pub struct NeighbourhoodPass {
