@@ -559,8 +559,7 @@ impl Renderer {
         let p = &self.passes;
         match (kind, settings.mode) {
             (FrameKind::Floor, _) => {
-                let levels: Vec<_> = enabled.iter().map(|&(set, mesh, _)| (set, mesh)).collect();
-                p.floor.record(cmd, p.sweep.clearing, p.geometry.objects.layout, sfb, camera_offset, &levels);
+                p.floor.record(cmd, p.sweep.clearing, p.geometry.objects.layout, sfb, camera_offset, &enabled);
                 frame.timestamps.mark(cmd, "floor".to_string());
             }
             (FrameKind::Thesis, Mode::Fused) => {

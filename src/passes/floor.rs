@@ -46,7 +46,7 @@ impl FloorPass {
         layout: vk::PipelineLayout,
         target: Framebuffer,
         camera_offset: u32,
-        levels: &[(vk::DescriptorSet, &Mesh)],
+        levels: &[(vk::DescriptorSet, &Mesh, usize)],
     ) {
         let gpu = &self.gpu;
         let clear = [
@@ -62,21 +62,8 @@ impl FloorPass {
             gpu.device.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
             gpu.device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
             pipeline::set_viewport(gpu, cmd, target.extent);
-            for (set, mesh) in levels {
-                if mesh.index_count == 0 {
-                    continue;
-                }
-                gpu.device.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::GRAPHICS,
-                    layout,
-                    0,
-                    &[*set],
-                    &[camera_offset],
-                );
-                gpu.device.cmd_bind_vertex_buffers(cmd, 0, &[mesh.vertices.buffer], &[0]);
-                gpu.device.cmd_bind_index_buffer(cmd, mesh.indices.buffer, 0, vk::IndexType::UINT32);
-                gpu.device.cmd_draw_indexed(cmd, mesh.index_count, 1, 0, 0, 0);
+            for &(set, mesh, _) in levels {
+                mesh.draw(gpu, cmd, layout, set, camera_offset, None);
             }
             gpu.device.cmd_end_render_pass(cmd);
         }

@@ -26,6 +26,35 @@ pub struct Mesh {
     pub index_count: u32,
 }
 
+impl Mesh {
+    /// Binds this mesh with its level's descriptor set and draws it; with
+    /// `level`, pushes the level index first (the geometry pass's shader).
+    pub fn draw(
+        &self,
+        gpu: &Gpu,
+        cmd: vk::CommandBuffer,
+        layout: vk::PipelineLayout,
+        set: vk::DescriptorSet,
+        camera_offset: u32,
+        level: Option<usize>,
+    ) {
+        if self.index_count == 0 {
+            return;
+        }
+        let d = &gpu.device;
+        unsafe {
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[set], &[camera_offset]);
+            if let Some(level) = level {
+                let level = level as i32;
+                d.cmd_push_constants(cmd, layout, vk::ShaderStageFlags::FRAGMENT, 0, bytemuck::bytes_of(&level));
+            }
+            d.cmd_bind_vertex_buffers(cmd, 0, &[self.vertices.buffer], &[0]);
+            d.cmd_bind_index_buffer(cmd, self.indices.buffer, 0, vk::IndexType::UINT32);
+            d.cmd_draw_indexed(cmd, self.index_count, 1, 0, 0, 0);
+        }
+    }
+}
+
 pub struct GeometryPass {
     pub objects: PassObjects,
 }
@@ -83,28 +112,7 @@ impl GeometryPass {
             gpu.device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
             pipeline::set_viewport(gpu, cmd, target.extent);
             for &(set, mesh, level) in levels {
-                if mesh.index_count == 0 {
-                    continue;
-                }
-                gpu.device.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::GRAPHICS,
-                    o.layout,
-                    0,
-                    &[set],
-                    &[camera_offset],
-                );
-                let level = level as i32;
-                gpu.device.cmd_push_constants(
-                    cmd,
-                    o.layout,
-                    vk::ShaderStageFlags::FRAGMENT,
-                    0,
-                    bytemuck::bytes_of(&level),
-                );
-                gpu.device.cmd_bind_vertex_buffers(cmd, 0, &[mesh.vertices.buffer], &[0]);
-                gpu.device.cmd_bind_index_buffer(cmd, mesh.indices.buffer, 0, vk::IndexType::UINT32);
-                gpu.device.cmd_draw_indexed(cmd, mesh.index_count, 1, 0, 0, 0);
+                mesh.draw(gpu, cmd, o.layout, set, camera_offset, Some(level));
             }
             gpu.device.cmd_end_render_pass(cmd);
         }
