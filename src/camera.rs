@@ -2,7 +2,7 @@
 //! geometry pass reads.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 
 /// The `Camera` uniform block of geometry.vert (std140).
 #[repr(C)]
@@ -31,6 +31,13 @@ pub struct Camera {
     pub fov_y: f32,
     pub aabb_min: Vec3,
     pub aabb_max: Vec3,
+    /// A rotation of the model about its centre in view space (x right,
+    /// y up, z toward the eye), after azimuth and elevation: the viewer's
+    /// arcball and roll.
+    pub spin: Quat,
+    /// Shift of the model in the view plane, in half view heights at the
+    /// centre's depth: the viewer's pan.
+    pub pan: Vec2,
 }
 
 impl Camera {
@@ -38,7 +45,16 @@ impl Camera {
     pub fn framing(aabb_min: Vec3, aabb_max: Vec3, azimuth: f32, elevation: f32, zoom: f32) -> Self {
         // A flat model would give a zero extent and infinite texture coordinates.
         let pad = Vec3::splat(1e-3).max((aabb_max - aabb_min) * 1e-3);
-        Camera { azimuth, elevation, zoom, fov_y: 30.0, aabb_min: aabb_min - pad, aabb_max: aabb_max + pad }
+        Camera {
+            azimuth,
+            elevation,
+            zoom,
+            fov_y: 30.0,
+            aabb_min: aabb_min - pad,
+            aabb_max: aabb_max + pad,
+            spin: Quat::IDENTITY,
+            pan: Vec2::ZERO,
+        }
     }
 
     pub fn center(&self) -> Vec3 {
@@ -49,18 +65,53 @@ impl Camera {
         (self.aabb_max - self.aabb_min).length() * 0.5
     }
 
+    /// The view's right, up and toward-the-eye axes in model space.
+    pub fn basis(&self) -> (Vec3, Vec3, Vec3) {
+        let (az, el) = (self.azimuth.to_radians(), self.elevation.clamp(-89.0, 89.0).to_radians());
+        let back = Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+        let right = Vec3::Z.cross(back).normalize();
+        let up = back.cross(right);
+        // Spinning the model by q in view space turns the view axes by q⁻¹.
+        let inverse = self.spin.normalize().inverse();
+        let axis = |v: Vec3| {
+            let w = inverse * v;
+            right * w.x + up * w.y + back * w.z
+        };
+        (axis(Vec3::X), axis(Vec3::Y), axis(Vec3::Z))
+    }
+
     /// Unit vector from the centre toward the eye.
     pub fn toward_eye(&self) -> Vec3 {
-        let (az, el) = (self.azimuth.to_radians(), self.elevation.clamp(-89.0, 89.0).to_radians());
-        Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin())
+        self.basis().2
+    }
+
+    /// Turns the model as an arcball dragged from `from` to `to`, both in
+    /// view coordinates (x right, y up) scaled so that the unit circle is
+    /// the ball.
+    pub fn arcball(&mut self, from: Vec2, to: Vec2) {
+        let on_ball = |p: Vec2| {
+            let d = p.length_squared();
+            if d <= 1.0 {
+                Vec3::new(p.x, p.y, (1.0 - d).sqrt())
+            } else {
+                (p / d.sqrt()).extend(0.0)
+            }
+        };
+        let (a, b) = (on_ball(from), on_ball(to));
+        if a.distance_squared(b) > 1e-12 {
+            self.spin = (Quat::from_rotation_arc(a, b) * self.spin).normalize();
+        }
+    }
+
+    /// Turns the model about the viewing axis, counter-clockwise on screen.
+    pub fn roll(&mut self, radians: f32) {
+        self.spin = (Quat::from_rotation_z(radians) * self.spin).normalize();
     }
 
     /// Distance from the centre at which the bounding box just fits the
     /// view at zoom 1, divided by the zoom.
     pub fn distance(&self, aspect: f32) -> f32 {
-        let back = self.toward_eye();
-        let right = Vec3::Z.cross(back).normalize();
-        let up = back.cross(right);
+        let (right, up, back) = self.basis();
         let tan_y = (self.fov_y.to_radians() * 0.5).tan();
         let tan_x = tan_y * aspect;
         let half = (self.aabb_max - self.aabb_min) * 0.5;
@@ -87,7 +138,10 @@ impl Camera {
         let distance = self.distance(aspect);
         let z_near = (distance - radius).max(radius * 0.01);
         let z_far = distance + radius;
-        let view = glam::camera::rh::view::look_at_mat4(self.eye(aspect), self.center(), Vec3::Z);
+        let up = self.basis().1;
+        let look = glam::camera::rh::view::look_at_mat4(self.eye(aspect), self.center(), up);
+        let half_height = distance * (self.fov_y.to_radians() * 0.5).tan();
+        let view = Mat4::from_translation((self.pan * half_height).extend(0.0)) * look;
         let proj = glam::camera::rh::proj::vulkan::perspective(self.fov_y.to_radians(), aspect, z_near, z_far);
         CameraUniform {
             model_view: view.to_cols_array_2d(),
@@ -102,5 +156,57 @@ impl Camera {
 
     pub fn view_projection(&self, aspect: f32) -> Mat4 {
         Mat4::from_cols_array_2d(&self.uniform(aspect).model_view_projection)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn project(camera: &Camera, p: Vec3) -> Vec2 {
+        let clip = camera.view_projection(1.5) * p.extend(1.0);
+        // Vulkan NDC has y down; return y up like the view.
+        Vec2::new(clip.x / clip.w, -clip.y / clip.w)
+    }
+
+    #[test]
+    fn arcball_roll_and_pan_move_the_model_with_the_mouse() {
+        let camera = Camera::framing(Vec3::splat(-10.0), Vec3::splat(10.0), 30.0, 20.0, 1.0);
+        let (right, up, _) = camera.basis();
+        let centre = camera.center();
+        let on_right = centre + right * 5.0;
+        let base = project(&camera, on_right);
+        assert!(base.x > 0.0 && base.y.abs() < 1e-5, "{base}");
+
+        // Pan by half a view height to the right: the centre moves by 0.5 / aspect in NDC x.
+        let mut panned = camera;
+        panned.pan = Vec2::new(0.5, 0.0);
+        assert!((project(&panned, centre) - Vec2::new(0.5 / 1.5, 0.0)).length() < 1e-5);
+
+        // Roll a quarter turn counter-clockwise: the point on the right goes up.
+        let mut rolled = camera;
+        rolled.roll(std::f32::consts::FRAC_PI_2);
+        let p = project(&rolled, on_right);
+        assert!(p.x.abs() < 1e-5 && p.y > 0.0, "{p}");
+
+        // Dragging the ball upward turns the front of the model up: a point
+        // in front of the centre (toward the eye) moves up on screen, one
+        // above the centre stays on the vertical axis.
+        let mut turned = camera;
+        turned.arcball(Vec2::new(0.0, 0.0), Vec2::new(0.0, 0.3));
+        let front = centre + camera.toward_eye() * 5.0;
+        assert!(project(&turned, front).y > 0.05);
+        assert!(project(&turned, centre + up * 5.0).x.abs() < 1e-5);
+        // The camera's distance keeps the whole box in view whatever the spin.
+        let (lo, hi) = (camera.aabb_min, camera.aabb_max);
+        for corner in 0..8 {
+            let c = Vec3::new(
+                if corner & 1 == 0 { lo.x } else { hi.x },
+                if corner & 2 == 0 { lo.y } else { hi.y },
+                if corner & 4 == 0 { lo.z } else { hi.z },
+            );
+            let p = project(&turned, c);
+            assert!(p.x.abs() <= 1.0 + 1e-4 && p.y.abs() <= 1.0 + 1e-4, "{p}");
+        }
     }
 }

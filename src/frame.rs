@@ -18,7 +18,8 @@ use crate::passes::floor::FloorPass;
 use crate::passes::geometry::{GeometryPass, Mesh};
 use crate::passes::neighbourhood::{NeighbourhoodParams, NeighbourhoodPass};
 use crate::passes::sweep::{FusedSweepParams, SweepCommon, SweepParams, SweepPass};
-use crate::passes::{self, Framebuffer, DEPTH_FORMAT, FINAL_FORMAT, FLOAT4_FORMAT, GBUFFER_FORMAT};
+use crate::shaders::Shaders;
+use crate::passes::{Framebuffer, DEPTH_FORMAT, FINAL_FORMAT, FLOAT4_FORMAT, GBUFFER_FORMAT};
 use crate::scene::Scene;
 use crate::texture::{self, TextureParams, TEXTURE_SIZE};
 
@@ -378,6 +379,18 @@ struct FrameSlot {
     cmd: vk::CommandBuffer,
     fence: vk::Fence,
     timestamps: Timestamps,
+    /// The frame submitted from this slot and not yet read back: when it
+    /// was submitted and the triangles it draws.
+    pending: Option<(Instant, usize)>,
+}
+
+/// Semaphores a frame's submission waits for (each at its stage) and
+/// signals: a window's acquired image and its presentation.
+#[derive(Clone, Copy, Default)]
+pub struct FrameSync<'a> {
+    pub wait: &'a [vk::Semaphore],
+    pub wait_stages: &'a [vk::PipelineStageFlags],
+    pub signal: &'a [vk::Semaphore],
 }
 
 pub struct Renderer {
@@ -402,35 +415,35 @@ impl Renderer {
 
     /// A renderer whose two G-buffers have the given format.
     pub fn with_gbuffer(gpu: &Arc<Gpu>, gbuffer: GBuffer) -> Result<Self> {
+        Renderer::with_shaders(gpu, gbuffer, &Shaders::builtin())
+    }
+
+    /// A renderer with the given G-buffer format and shaders (the built-in
+    /// ones, or shaders-glsl/ compiled at run time).
+    pub fn with_shaders(gpu: &Arc<Gpu>, gbuffer: GBuffer, shaders: &Shaders) -> Result<Self> {
         let format = gbuffer.format();
-        let geometry = GeometryPass::new(gpu, format)?;
-        let sweep = SweepPass::new(gpu, passes::SWEEP, std::mem::size_of::<SweepParams>())?;
+        let s = shaders;
+        let geometry = GeometryPass::new(gpu, s, format)?;
+        let sweep = SweepPass::new(gpu, s, "sweep.frag", std::mem::size_of::<SweepParams>())?;
+        let compute = |shader, bindings: &[vk::DescriptorType], push| ComputePass::new(gpu, s, shader, bindings, push);
         let passes = Passes {
             gbuffer_format: format,
-            floor: FloorPass::new(gpu, &geometry, &sweep)?,
-            neighbourhood: NeighbourhoodPass::new(gpu, passes::NEIGHBOURHOOD)?,
-            neighbourhood_fused: NeighbourhoodPass::new(gpu, passes::NEIGHBOURHOOD_FUSED)?,
-            sweep_fused: SweepPass::new(gpu, passes::SWEEP_FUSED, std::mem::size_of::<FusedSweepParams>())?,
-            compute_neighbourhood: ComputePass::new(
-                gpu,
+            floor: FloorPass::new(gpu, s, &geometry, &sweep)?,
+            neighbourhood: NeighbourhoodPass::new(gpu, s, "neighbourhood.frag")?,
+            neighbourhood_fused: NeighbourhoodPass::new(gpu, s, "neighbourhood_fused.frag")?,
+            sweep_fused: SweepPass::new(gpu, s, "sweep_fused.frag", std::mem::size_of::<FusedSweepParams>())?,
+            compute_neighbourhood: compute(
                 compute::NEIGHBOURHOOD,
                 &compute::NEIGHBOURHOOD_BINDINGS,
                 std::mem::size_of::<NeighbourhoodParams>(),
             )?,
-            compute_sweep: ComputePass::new(
-                gpu,
-                compute::SWEEP,
-                &compute::SWEEP_BINDINGS,
-                std::mem::size_of::<SweepParams>(),
-            )?,
-            compute_neighbourhood_fused: ComputePass::new(
-                gpu,
+            compute_sweep: compute(compute::SWEEP, &compute::SWEEP_BINDINGS, std::mem::size_of::<SweepParams>())?,
+            compute_neighbourhood_fused: compute(
                 compute::NEIGHBOURHOOD_FUSED,
                 &compute::NEIGHBOURHOOD_BINDINGS,
                 std::mem::size_of::<NeighbourhoodParams>(),
             )?,
-            compute_sweep_fused: ComputePass::new(
-                gpu,
+            compute_sweep_fused: compute(
                 compute::SWEEP_FUSED,
                 &compute::SWEEP_BINDINGS,
                 std::mem::size_of::<FusedSweepParams>(),
@@ -458,6 +471,7 @@ impl Renderer {
                 fence: unsafe { gpu.device.create_fence(&fence_info, None) }.vk("vkCreateFence")?,
                 // 3 passes x 4 levels, plus the start.
                 timestamps: Timestamps::new(gpu, 16)?,
+                pending: None,
             });
         }
         Ok(Renderer {
@@ -526,6 +540,16 @@ impl Renderer {
         let extent = vk::Extent2D { width, height };
         self.targets = Some(Targets::new(&self.gpu, &self.passes, &self.gbuffer_sampler, extent)?);
         Ok(())
+    }
+
+    /// The render targets' size, once `resize` made them.
+    pub fn extent(&self) -> Option<vk::Extent2D> {
+        self.targets.as_ref().map(|t| t.extent)
+    }
+
+    /// The frame slot the next frame records into.
+    pub fn next_slot(&self) -> usize {
+        self.frame % FRAMES_IN_FLIGHT
     }
 
     pub fn targets(&self) -> &Targets {
@@ -646,12 +670,59 @@ impl Renderer {
 
     fn submit(&mut self, camera: &Camera, settings: &Settings, kind: FrameKind) -> Result<FrameReport> {
         let slot = self.frame % FRAMES_IN_FLIGHT;
+        self.record_and_submit(camera, settings, kind, |_, _| Ok(()), FrameSync::default())?;
+        Ok(self.finish(slot)?.expect("a frame was just submitted"))
+    }
+
+    /// Waits for the slot's fence and reads back its frame, if one is pending.
+    fn finish(&mut self, slot: usize) -> Result<Option<FrameReport>> {
+        let frame = &mut self.frames[slot];
+        unsafe { self.gpu.device.wait_for_fences(&[frame.fence], true, u64::MAX) }.vk("vkWaitForFences")?;
+        let Some((submitted, triangles)) = frame.pending.take() else {
+            return Ok(None);
+        };
+        let wall_ms = submitted.elapsed().as_secs_f64() * 1e3;
+        let (passes, gpu_ms) = frame.timestamps.read()?;
+        Ok(Some(FrameReport { passes, gpu_ms, wall_ms, triangles }))
+    }
+
+    /// Waits until the slot the next frame records into is free, and
+    /// returns what was measured of the frame that used it last (None the
+    /// first time). Its `wall_ms` runs from that frame's submission until now.
+    pub fn wait_next_slot(&mut self) -> Result<Option<FrameReport>> {
+        self.finish(self.frame % FRAMES_IN_FLIGHT)
+    }
+
+    /// Records a frame, then `after` into the same command buffer (a
+    /// window's blit and panel, with the final image in
+    /// COLOR_ATTACHMENT_OPTIMAL), and submits it with `sync` without
+    /// waiting for it: up to `FRAMES_IN_FLIGHT` frames run at once. Call
+    /// `wait_next_slot` first to get the measurements of the frame the
+    /// slot held, or they are dropped.
+    pub fn render_async(
+        &mut self,
+        camera: &Camera,
+        settings: &Settings,
+        after: impl FnOnce(vk::CommandBuffer, &Targets) -> Result<()>,
+        sync: FrameSync,
+    ) -> Result<()> {
+        self.record_and_submit(camera, settings, FrameKind::Thesis, after, sync)
+    }
+
+    fn record_and_submit(
+        &mut self,
+        camera: &Camera,
+        settings: &Settings,
+        kind: FrameKind,
+        after: impl FnOnce(vk::CommandBuffer, &Targets) -> Result<()>,
+        sync: FrameSync,
+    ) -> Result<()> {
+        let slot = self.frame % FRAMES_IN_FLIGHT;
+        self.finish(slot)?;
         self.frame += 1;
         let (cmd, fence) = (self.frames[slot].cmd, self.frames[slot].fence);
         let device = &self.gpu.device;
         unsafe {
-            device.wait_for_fences(&[fence], true, u64::MAX).vk("vkWaitForFences")?;
-            device.reset_fences(&[fence]).vk("vkResetFences")?;
             device.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
             device
                 .begin_command_buffer(
@@ -661,18 +732,23 @@ impl Renderer {
                 .vk("vkBeginCommandBuffer")?;
         }
         let triangles = self.record(slot, camera, settings, kind);
+        after(cmd, self.targets())?;
         let device = &self.gpu.device;
-        let start = Instant::now();
         unsafe {
             device.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
+            // Reset only now: a failure above leaves the fence signalled for the next wait.
+            device.reset_fences(&[fence]).vk("vkResetFences")?;
             let cmds = [cmd];
-            let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
+            let submit = [vk::SubmitInfo::default()
+                .command_buffers(&cmds)
+                .wait_semaphores(sync.wait)
+                .wait_dst_stage_mask(sync.wait_stages)
+                .signal_semaphores(sync.signal)];
+            let submitted = Instant::now();
             device.queue_submit(self.gpu.queue, &submit, fence).vk("vkQueueSubmit")?;
-            device.wait_for_fences(&[fence], true, u64::MAX).vk("vkWaitForFences")?;
+            self.frames[slot].pending = Some((submitted, triangles));
         }
-        let wall_ms = start.elapsed().as_secs_f64() * 1e3;
-        let (passes, gpu_ms) = self.frames[slot].timestamps.read()?;
-        Ok(FrameReport { passes, gpu_ms, wall_ms, triangles })
+        Ok(())
     }
 }
 

@@ -11,6 +11,8 @@ pub mod gpu;
 pub mod image;
 pub mod passes;
 pub mod scene;
+pub mod shaders;
 pub mod texture;
+pub mod viewer;
 
 pub use error::{Error, Result};

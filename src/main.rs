@@ -1,4 +1,4 @@
-//! The command line: `render`, `bench`, `info`.
+//! The command line: `render`, `bench`, `view`, `info`.
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -32,6 +32,9 @@ enum Command {
     Render(RenderArgs),
     /// Time the thesis's grid (levels x kernel x resolution) with GPU timestamps.
     Bench(BenchArgs),
+    /// Open a window with the model, DTITool's mouse controls and the plugin's panel.
+    #[command(after_help = VIEW_HELP)]
+    View(ViewArgs),
     /// Print what a fiber file holds and the uncertainty it gives.
     Info {
         /// A fiber file (.vtk, .vtp, .trk, .trk.gz, .tck, .trx or a TRX folder); none: the embedded scene.
@@ -153,6 +156,61 @@ struct RenderArgs {
     /// Replace the output file if it exists.
     #[arg(long)]
     overwrite: bool,
+}
+
+const VIEW_HELP: &str = concat!(
+    "Mouse:\n",
+    "  left drag          rotate (arcball)\n",
+    "  shift + left drag  pan\n",
+    "  ctrl + left drag   rotate about the view axis\n",
+    "  wheel              zoom\n",
+    "Keys:\n",
+    "  R          reset the view\n",
+    "  S          SSAO on/off\n",
+    "  K          kernel 5x5 / 7x7\n",
+    "  M          mode thesis / fused\n",
+    "  1 to 4     show/hide level 1 to 4\n",
+    "  + / -      one level more / fewer\n",
+    "  F5         reload shaders\n",
+    "  F12        screenshot\n",
+    "  H          hide/show the panel\n",
+    "  Q, Esc     quit\n",
+    "Drop a fiber file onto the window to open it."
+);
+
+#[derive(Args)]
+struct ViewArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    #[command(flatten)]
+    style: StyleArgs,
+    /// Number of uncertainty levels, 1 to 4.
+    #[arg(long, default_value_t = 2)]
+    levels: usize,
+    /// Thresholds between levels, increasing (instead of quantiles; sets the number of levels).
+    #[arg(long, value_delimiter = ',')]
+    thresholds: Option<Vec<f32>>,
+    /// Neighbourhood for mean direction, outline and SSAO: 5 (5x5) or 7 (7x7).
+    #[arg(long, default_value_t = 7, value_parser = parse_kernel)]
+    kernel: u32,
+    /// Format of the two G-buffers: rgba32f or rgba16f.
+    #[arg(long, default_value = "rgba32f", value_parser = ["rgba32f", "rgba16f"])]
+    gbuffer: String,
+    /// thesis: the three passes per level; fused: one of each for all levels.
+    #[arg(long, default_value = "thesis", value_parser = parse_mode)]
+    mode: Mode,
+    /// Window size as WIDTHxHEIGHT (the panel takes 320 of the width).
+    #[arg(long, default_value = "1380x900", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Present as fast as possible instead of at the display's rate (for measuring).
+    #[arg(long)]
+    no_vsync: bool,
+    /// Run a scripted session (input events, panel actions, waits, screenshots, reports); see src/viewer/script.rs.
+    #[arg(long)]
+    script: Option<PathBuf>,
+    /// Where "reload shaders" compiles from.
+    #[arg(long, default_value_os_t = fiberpencil::shaders::source_dir())]
+    shaders: PathBuf,
 }
 
 #[derive(Args)]
@@ -393,6 +451,25 @@ fn render(args: &RenderArgs) -> Result<()> {
     check_validation(&gpu)
 }
 
+fn view(args: &ViewArgs) -> Result<()> {
+    let levels = args.thresholds.as_ref().map_or(args.levels, |t| t.len() + 1);
+    let mut settings = args.style.settings(levels, args.kernel)?;
+    settings.mode = args.mode;
+    fiberpencil::viewer::run(fiberpencil::viewer::Options {
+        file: args.input.file.clone(),
+        tsf: args.input.tsf.clone(),
+        scene: args.input.scene_options(args.levels, args.thresholds.clone())?,
+        seed: args.input.seed,
+        settings,
+        gbuffer: parse_gbuffer(&args.gbuffer),
+        size: args.size,
+        vsync: !args.no_vsync,
+        script: args.script.clone(),
+        validation: args.input.validation || GpuOptions::from_env().validation,
+        shaders: args.shaders.clone(),
+    })
+}
+
 fn progress_bar(done: usize, total: usize, cell: &str) {
     let mut err = std::io::stderr();
     if !err.is_terminal() {
@@ -515,6 +592,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Render(args) => render(args),
         Command::Bench(args) => run_bench(args),
+        Command::View(args) => view(args),
         Command::Info { file, scalar, tsf } => info(file.as_deref(), scalar.as_deref(), tsf.as_deref()),
     };
     match result {

@@ -1,6 +1,8 @@
 //! A loaded model ready to draw: fibers, their uncertainty, the levels and
 //! one tube mesh per level.
 
+use std::sync::Arc;
+
 use glam::Vec3;
 
 use crate::error::Result;
@@ -27,8 +29,9 @@ impl Default for SceneOptions {
 }
 
 pub struct Scene {
-    pub fibers: Fibers,
-    pub uncertainty: Vec<f32>,
+    /// Shared, so that meshes can be rebuilt on another thread.
+    pub fibers: Arc<Fibers>,
+    pub uncertainty: Arc<Vec<f32>>,
     pub source: Source,
     pub levels: Levels,
     pub meshes: Vec<TubeMesh>,
@@ -43,7 +46,14 @@ impl Scene {
             (None, Source::Groups(names)) => Levels::groups(names.len())?,
             (None, _) => Levels::quantiles(&uncertainty, options.levels)?,
         };
-        let mut scene = Scene { aabb: fibers.bounds(), fibers, uncertainty, source, levels, meshes: Vec::new() };
+        let mut scene = Scene {
+            aabb: fibers.bounds(),
+            fibers: Arc::new(fibers),
+            uncertainty: Arc::new(uncertainty),
+            source,
+            levels,
+            meshes: Vec::new(),
+        };
         scene.rebuild_meshes(options.radius);
         Ok(scene)
     }
@@ -56,13 +66,19 @@ impl Scene {
 
     /// Distributes the fibers into one tube mesh per level (thesis 5.3).
     pub fn rebuild_meshes(&mut self, radius: f32) {
-        self.meshes = vec![TubeMesh::default(); self.levels.count()];
-        for (i, &u) in self.uncertainty.iter().enumerate() {
-            self.meshes[self.levels.level_of(u)].add_fiber(self.fibers.fiber(i), radius);
-        }
+        self.meshes = build_meshes(&self.fibers, &self.uncertainty, &self.levels, radius);
     }
 
     pub fn triangles(&self) -> usize {
         self.meshes.iter().map(TubeMesh::triangles).sum()
     }
+}
+
+/// One tube mesh per level: fiber `i` goes to the level of `uncertainty[i]`.
+pub fn build_meshes(fibers: &Fibers, uncertainty: &[f32], levels: &Levels, radius: f32) -> Vec<TubeMesh> {
+    let mut meshes = vec![TubeMesh::default(); levels.count()];
+    for (i, &u) in uncertainty.iter().enumerate() {
+        meshes[levels.level_of(u)].add_fiber(fibers.fiber(i), radius);
+    }
+    meshes
 }

@@ -6,12 +6,20 @@ use std::ffi::{c_void, CStr, CString};
 use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex};
 
-use ash::{ext::debug_utils, vk};
+use ash::{ext::debug_utils, khr, vk};
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
 use crate::error::{Error, Result, VkContext};
 
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
+
+/// The window a viewer draws into: the instance gets the display's surface
+/// extensions, the device must present to it.
+#[derive(Clone, Copy, Debug)]
+pub struct WindowHandles {
+    pub display: raw_window_handle::RawDisplayHandle,
+    pub window: raw_window_handle::RawWindowHandle,
+}
 
 #[derive(Clone, Debug, Default)]
 pub struct GpuOptions {
@@ -19,6 +27,8 @@ pub struct GpuOptions {
     pub validation: bool,
     /// Pick the first device whose name contains this (case-insensitive).
     pub device: Option<String>,
+    /// Create a surface for this window and a device that presents to it.
+    pub window: Option<WindowHandles>,
 }
 
 impl GpuOptions {
@@ -28,6 +38,7 @@ impl GpuOptions {
         GpuOptions {
             validation: std::env::var("FIBERPENCIL_VALIDATION").is_ok_and(|v| v == "1"),
             device: std::env::var("FIBERPENCIL_DEVICE").ok(),
+            window: None,
         }
     }
 }
@@ -59,6 +70,8 @@ pub struct Gpu {
     pub allocator: ManuallyDrop<Mutex<Allocator>>,
     pub command_pool: Mutex<vk::CommandPool>,
     pub info: DeviceInfo,
+    /// The window's surface, where `GpuOptions::window` was given.
+    pub surface: Option<(khr::surface::Instance, vk::SurfaceKHR)>,
 }
 
 // SAFETY: the raw pointer is the validation callback's message list, a
@@ -84,6 +97,7 @@ unsafe extern "system" fn on_message(
 fn pick_device(
     instance: &ash::Instance,
     wanted: Option<&str>,
+    surface: Option<&(khr::surface::Instance, vk::SurfaceKHR)>,
 ) -> Result<(vk::PhysicalDevice, u32, vk::PhysicalDeviceProperties)> {
     let devices = unsafe { instance.enumerate_physical_devices() }.vk("vkEnumeratePhysicalDevices")?;
     let mut candidates = Vec::new();
@@ -91,7 +105,15 @@ fn pick_device(
         let props = unsafe { instance.get_physical_device_properties(pd) };
         let name = props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
         let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
-        let Some(family) = families.iter().position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS)) else {
+        let presents = |family: usize| match surface {
+            Some((loader, surface)) => unsafe {
+                loader.get_physical_device_surface_support(pd, family as u32, *surface).unwrap_or(false)
+            },
+            None => true,
+        };
+        let Some(family) = (0..families.len())
+            .find(|&i| families[i].queue_flags.contains(vk::QueueFlags::GRAPHICS) && presents(i))
+        else {
             continue;
         };
         if wanted.is_some_and(|w| !name.to_lowercase().contains(&w.to_lowercase())) {
@@ -108,6 +130,7 @@ fn pick_device(
     candidates.sort_by_key(|c| c.0);
     candidates.into_iter().next().map(|(_, pd, f, p)| (pd, f, p)).ok_or_else(|| {
         Error::NoDevice(match wanted {
+            _ if surface.is_some() => "no Vulkan device can present to this window's surface".into(),
             Some(w) => format!("no Vulkan device with graphics and compute whose name contains {w:?} was found"),
             None => "no Vulkan device with graphics and compute was found: install a Vulkan driver (on Debian: apt-get install mesa-vulkan-drivers)".into(),
         })
@@ -133,6 +156,23 @@ impl Gpu {
             }
             layers.push(VALIDATION_LAYER.as_ptr());
             extensions.push(debug_utils::NAME.as_ptr());
+        }
+        if let Some(w) = &options.window {
+            let needed = ash_window::enumerate_required_extensions(w.display).map_err(|_| {
+                Error::NoDevice("Vulkan cannot draw to windows on this display (no surface extension for it)".into())
+            })?;
+            let available = unsafe { entry.enumerate_instance_extension_properties(None) }
+                .vk("vkEnumerateInstanceExtensionProperties")?;
+            for &ext in needed {
+                let name = unsafe { CStr::from_ptr(ext) };
+                if !available.iter().any(|a| a.extension_name_as_c_str() == Ok(name)) {
+                    return Err(Error::NoDevice(format!(
+                        "the Vulkan loader lacks {}, needed to draw to a window on this display",
+                        name.to_string_lossy()
+                    )));
+                }
+            }
+            extensions.extend_from_slice(needed);
         }
         let app_name = CString::new("fiberpencil").unwrap();
         let app = vk::ApplicationInfo::default().application_name(&app_name).api_version(vk::API_VERSION_1_2);
@@ -168,11 +208,21 @@ impl Gpu {
             None
         };
 
-        let (physical, queue_family, props) = pick_device(&instance, options.device.as_deref())?;
+        let surface = match &options.window {
+            Some(w) => {
+                let surface = unsafe { ash_window::create_surface(&entry, &instance, w.display, w.window, None) }
+                    .map_err(|r| Error::NoDevice(format!("no Vulkan surface could be made for the window ({r})")))?;
+                Some((khr::surface::Instance::new(&entry, &instance), surface))
+            }
+            None => None,
+        };
+        let (physical, queue_family, props) = pick_device(&instance, options.device.as_deref(), surface.as_ref())?;
         let priorities = [1.0];
         let queues =
             [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
-        let device_info = vk::DeviceCreateInfo::default().queue_create_infos(&queues);
+        let device_extensions = if surface.is_some() { vec![khr::swapchain::NAME.as_ptr()] } else { Vec::new() };
+        let device_info =
+            vk::DeviceCreateInfo::default().queue_create_infos(&queues).enabled_extension_names(&device_extensions);
         let device = unsafe { instance.create_device(physical, &device_info, None) }.vk("vkCreateDevice")?;
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
 
@@ -223,6 +273,7 @@ impl Gpu {
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             command_pool: Mutex::new(command_pool),
             info,
+            surface,
         }))
     }
 
@@ -283,6 +334,9 @@ impl Drop for Gpu {
             ManuallyDrop::drop(&mut self.allocator);
             self.device.destroy_command_pool(*self.command_pool.get_mut().unwrap(), None);
             self.device.destroy_device(None);
+            if let Some((loader, surface)) = self.surface.take() {
+                loader.destroy_surface(surface, None);
+            }
             if let Some((loader, messenger, list)) = self.debug.take() {
                 loader.destroy_debug_utils_messenger(messenger, None);
                 drop(Box::from_raw(list));

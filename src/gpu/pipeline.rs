@@ -237,15 +237,16 @@ pub fn graphics_pipeline(gpu: &Gpu, desc: &PipelineDesc) -> Result<vk::Pipeline>
 }
 
 impl<'a> PipelineDesc<'a> {
-    /// A full-screen pass: one triangle from fullscreen.vert, no vertex input.
+    /// A full-screen pass: one triangle from `vertex` (fullscreen.vert), no vertex input.
     pub fn fullscreen(
+        vertex: &'a [u8],
         fragment: &'a [u8],
         layout: vk::PipelineLayout,
         render_pass: vk::RenderPass,
         depth: bool,
     ) -> Self {
         PipelineDesc {
-            vertex: crate::passes::FULLSCREEN_VERT,
+            vertex,
             fragment,
             layout,
             render_pass,

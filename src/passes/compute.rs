@@ -1,19 +1,19 @@
 //! Passes 2 and 3 as compute shaders (--post compute): one dispatch over
 //! the image in 16x16 workgroups.
 
+use crate::shaders::Shaders;
 use std::sync::Arc;
 
 use ash::vk;
 
-use super::spirv;
 use crate::error::{Result, VkContext};
 use crate::gpu::pipeline;
 use crate::gpu::Gpu;
 
-pub const NEIGHBOURHOOD: &[u8] = spirv!("neighbourhood.comp");
-pub const SWEEP: &[u8] = spirv!("sweep.comp");
-pub const NEIGHBOURHOOD_FUSED: &[u8] = spirv!("neighbourhood_fused.comp");
-pub const SWEEP_FUSED: &[u8] = spirv!("sweep_fused.comp");
+pub const NEIGHBOURHOOD: &str = "neighbourhood.comp";
+pub const SWEEP: &str = "sweep.comp";
+pub const NEIGHBOURHOOD_FUSED: &str = "neighbourhood_fused.comp";
+pub const SWEEP_FUSED: &str = "sweep_fused.comp";
 
 /// Pass 2's bindings: G-buffer 0, G-buffer 1, SSAO's occluders (not read
 /// in fused mode), the output.
@@ -42,10 +42,10 @@ pub struct ComputePass {
 }
 
 impl ComputePass {
-    pub fn new(gpu: &Arc<Gpu>, shader: &[u8], bindings: &[vk::DescriptorType], push_bytes: usize) -> Result<Self> {
+    pub fn new(gpu: &Arc<Gpu>, shaders: &Shaders, shader: &str, bindings: &[vk::DescriptorType], push_bytes: usize) -> Result<Self> {
         let set_layout = pipeline::set_layout(gpu, bindings)?;
         let layout = pipeline::pipeline_layout_for(gpu, set_layout, push_bytes as u32, vk::ShaderStageFlags::COMPUTE)?;
-        let module = pipeline::shader_module(gpu, shader)?;
+        let module = pipeline::shader_module(gpu, shaders.get(shader))?;
         let stage = vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::COMPUTE)
             .module(module)

@@ -8,7 +8,8 @@ use ash::vk;
 
 use super::geometry::{GeometryPass, Mesh};
 use super::sweep::SweepPass;
-use super::{spirv, Framebuffer};
+use super::Framebuffer;
+use crate::shaders::Shaders;
 use crate::error::Result;
 use crate::fibers::tubes::Vertex;
 use crate::gpu::pipeline::{self, PipelineDesc};
@@ -22,12 +23,12 @@ pub struct FloorPass {
 impl FloorPass {
     /// Uses the geometry pass's layout (its level descriptor sets) and the
     /// sweep's clearing render pass (the final image and its depth).
-    pub fn new(gpu: &Arc<Gpu>, geometry: &GeometryPass, sweep: &SweepPass) -> Result<Self> {
+    pub fn new(gpu: &Arc<Gpu>, shaders: &Shaders, geometry: &GeometryPass, sweep: &SweepPass) -> Result<Self> {
         let pipeline = pipeline::graphics_pipeline(
             gpu,
             &PipelineDesc {
-                vertex: spirv!("floor.vert"),
-                fragment: spirv!("floor.frag"),
+                vertex: shaders.get("floor.vert"),
+                fragment: shaders.get("floor.frag"),
                 layout: geometry.objects.layout,
                 render_pass: sweep.clearing,
                 color_targets: 1,

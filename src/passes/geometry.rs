@@ -4,7 +4,8 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::{spirv, Framebuffer, DEPTH_FORMAT};
+use super::{Framebuffer, DEPTH_FORMAT};
+use crate::shaders::Shaders;
 use crate::error::Result;
 use crate::fibers::tubes::Vertex;
 use crate::gpu::pipeline::{self, Attachment, PassObjects, PipelineDesc};
@@ -61,7 +62,7 @@ pub struct GeometryPass {
 
 impl GeometryPass {
     /// `gbuffer`: the format of both G-buffers.
-    pub fn new(gpu: &Arc<Gpu>, gbuffer: vk::Format) -> Result<Self> {
+    pub fn new(gpu: &Arc<Gpu>, shaders: &Shaders, gbuffer: vk::Format) -> Result<Self> {
         let target = Attachment::cleared_for_sampling(gbuffer);
         let depth = Attachment {
             format: DEPTH_FORMAT,
@@ -78,8 +79,8 @@ impl GeometryPass {
         let pipeline = pipeline::graphics_pipeline(
             gpu,
             &PipelineDesc {
-                vertex: spirv!("geometry.vert"),
-                fragment: spirv!("geometry.frag"),
+                vertex: shaders.get("geometry.vert"),
+                fragment: shaders.get("geometry.frag"),
                 layout,
                 render_pass,
                 color_targets: 2,

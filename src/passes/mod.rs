@@ -22,18 +22,3 @@ pub struct Framebuffer {
     pub handle: vk::Framebuffer,
     pub extent: vk::Extent2D,
 }
-
-macro_rules! spirv {
-    ($name:literal) => {
-        include_bytes!(concat!(env!("OUT_DIR"), "/", $name, ".spv"))
-    };
-}
-pub(crate) use spirv;
-
-pub const FULLSCREEN_VERT: &[u8] = spirv!("fullscreen.vert");
-
-/// The fragment shaders of the post passes, per mode.
-pub const NEIGHBOURHOOD: &[u8] = spirv!("neighbourhood.frag");
-pub const NEIGHBOURHOOD_FUSED: &[u8] = spirv!("neighbourhood_fused.frag");
-pub const SWEEP: &[u8] = spirv!("sweep.frag");
-pub const SWEEP_FUSED: &[u8] = spirv!("sweep_fused.frag");

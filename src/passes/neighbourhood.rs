@@ -1,6 +1,7 @@
 //! Pass 2: full screen; mean direction, silhouette and SSAO over the
 //! neighbourhood of each pixel (Table 5.2).
 
+use crate::shaders::Shaders;
 use std::sync::Arc;
 
 use ash::vk;
@@ -35,7 +36,7 @@ pub struct NeighbourhoodPass {
 impl NeighbourhoodPass {
     /// `fragment`: neighbourhood.frag (the thesis, per level) or
     /// neighbourhood_fused.frag (every level at once).
-    pub fn new(gpu: &Arc<Gpu>, fragment: &[u8]) -> Result<Self> {
+    pub fn new(gpu: &Arc<Gpu>, shaders: &Shaders, fragment: &str) -> Result<Self> {
         let mut target = Attachment::cleared_for_sampling(FLOAT4_FORMAT);
         target.load = vk::AttachmentLoadOp::DONT_CARE; // every pixel is written
         let render_pass = pipeline::render_pass(gpu, &[target], None)?;
@@ -43,7 +44,7 @@ impl NeighbourhoodPass {
         let set_layout = pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 3])?;
         let layout = pipeline::pipeline_layout(gpu, set_layout, std::mem::size_of::<NeighbourhoodParams>() as u32)?;
         let pipeline =
-            pipeline::graphics_pipeline(gpu, &PipelineDesc::fullscreen(fragment, layout, render_pass, false))?;
+            pipeline::graphics_pipeline(gpu, &PipelineDesc::fullscreen(shaders.get("fullscreen.vert"), shaders.get(fragment), layout, render_pass, false))?;
         Ok(NeighbourhoodPass { objects: PassObjects::new(gpu, render_pass, set_layout, layout, pipeline) })
     }
 

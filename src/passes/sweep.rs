@@ -1,6 +1,7 @@
 //! Pass 3: full screen; the sweep along the mean direction into the final
 //! image, with depth written from the shader so levels composite.
 
+use crate::shaders::Shaders;
 use std::sync::Arc;
 
 use ash::vk;
@@ -53,7 +54,7 @@ impl SweepPass {
     /// `fragment` and the size of its push constants: sweep.frag with
     /// `SweepParams` (the thesis, per level) or sweep_fused.frag with
     /// `FusedSweepParams`.
-    pub fn new(gpu: &Arc<Gpu>, fragment: &[u8], push_bytes: usize) -> Result<Self> {
+    pub fn new(gpu: &Arc<Gpu>, shaders: &Shaders, fragment: &str, push_bytes: usize) -> Result<Self> {
         let attachments = |clear| [Attachment::kept(FINAL_FORMAT, clear), Attachment::kept(DEPTH_FORMAT, clear)];
         let [color, depth] = attachments(false);
         let render_pass = pipeline::render_pass(gpu, &[color], Some(depth))?;
@@ -63,7 +64,7 @@ impl SweepPass {
         let set_layout = pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 3])?;
         let layout = pipeline::pipeline_layout(gpu, set_layout, push_bytes as u32)?;
         let pipeline =
-            pipeline::graphics_pipeline(gpu, &PipelineDesc::fullscreen(fragment, layout, render_pass, true))?;
+            pipeline::graphics_pipeline(gpu, &PipelineDesc::fullscreen(shaders.get("fullscreen.vert"), shaders.get(fragment), layout, render_pass, true))?;
         Ok(SweepPass {
             objects: PassObjects::new(gpu, render_pass, set_layout, layout, pipeline),
             gpu: gpu.clone(),

@@ -24,7 +24,7 @@ pub fn ukf() -> Fibers {
 
 /// A GPU with the validation layer on; `finish` asserts it stayed silent.
 pub fn gpu() -> Arc<Gpu> {
-    Gpu::new(&GpuOptions { validation: true, device: None }).expect("a Vulkan device with the validation layer")
+    Gpu::new(&GpuOptions { validation: true, ..Default::default() }).expect("a Vulkan device with the validation layer")
 }
 
 pub fn assert_no_validation_messages(gpu: &Gpu) {

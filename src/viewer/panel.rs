@@ -1,0 +1,293 @@
+//! The plugin's panel (thesis Appendix A) in egui: the model, shaders,
+//! timings, the confidence histogram with its thresholds, the levels and
+//! their colours, the passes' settings, the background and screenshots.
+
+use std::path::PathBuf;
+
+use egui::{Color32, RichText, Sense, Stroke, Ui};
+
+use crate::fibers::levels::Levels;
+use crate::frame::{Mode, Settings};
+use crate::gpu::PassTime;
+
+/// The panel's width in points.
+pub const WIDTH: f32 = 320.0;
+const HISTOGRAM_BINS: usize = 48;
+
+/// The keyboard, as the panel and `--help` list it.
+pub const KEYS: &str = "\
+R          reset the view
+S          SSAO on/off
+K          kernel 5x5 / 7x7
+M          mode thesis / fused
+1 to 4     show/hide level 1 to 4
++ / -      one level more / fewer
+F5         reload shaders
+F12        screenshot
+H          hide/show the panel
+Q, Esc     quit";
+
+/// The mouse, as in DTITool.
+pub const MOUSE: &str = "\
+left drag          rotate (arcball)
+shift + left drag  pan
+ctrl + left drag   rotate about the view axis
+wheel              zoom";
+
+/// What the panel asks for that takes more than changing a setting.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Action {
+    Load(PathBuf),
+    ReloadShaders,
+    LevelCount(usize),
+    Thresholds(Vec<f32>),
+    Screenshot,
+    ResetView,
+}
+
+/// The uncertainty values binned over their range.
+#[derive(Clone, Debug, Default)]
+pub struct Histogram {
+    pub bins: Vec<usize>,
+    pub lo: f32,
+    pub hi: f32,
+}
+
+impl Histogram {
+    pub fn new(values: &[f32]) -> Self {
+        let lo = values.iter().copied().fold(f32::INFINITY, f32::min);
+        let hi = values.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let (lo, hi) = if lo.is_finite() && hi > lo { (lo, hi) } else { (0.0, 1.0) };
+        let mut bins = vec![0; HISTOGRAM_BINS];
+        for &v in values {
+            let b = ((v - lo) / (hi - lo) * HISTOGRAM_BINS as f32) as usize;
+            bins[b.min(HISTOGRAM_BINS - 1)] += 1;
+        }
+        Histogram { bins, lo, hi }
+    }
+}
+
+/// Everything the panel shows and edits.
+pub struct State {
+    pub settings: Settings,
+    pub levels: Levels,
+    /// Fibers per level under `levels` (updated as soon as a threshold moves).
+    pub level_counts: Vec<usize>,
+    pub histogram: Histogram,
+    pub model: String,
+    pub fibers: usize,
+    /// Triangles of the meshes on the GPU.
+    pub triangles: usize,
+    pub load_path: String,
+    /// The last failure to load a model, change the levels or reload the shaders.
+    pub error: Option<String>,
+    /// A line about the last thing done (screenshot written, shaders reloaded).
+    pub note: String,
+    /// Work running in the background (loading, rebuilding the tubes).
+    pub busy: Option<String>,
+    pub device: String,
+    pub present_mode: String,
+    /// Frames per second over the last second, and the last measured frame.
+    pub fps: f64,
+    pub gpu_ms: Option<f64>,
+    pub passes: Vec<PassTime>,
+    pub screenshot_path: String,
+    pub screenshot_size: [u32; 2],
+    /// Render the screenshot offscreen at `screenshot_size` instead of the view's size.
+    pub screenshot_offscreen: bool,
+    /// Take the whole window, panel included, instead of the view.
+    pub screenshot_window: bool,
+    pub overwrite: bool,
+    /// Redraw all the time (for the FPS) or only when something changes.
+    pub continuous: bool,
+    pub visible: bool,
+}
+
+fn color32([r, g, b]: [f32; 3]) -> Color32 {
+    Color32::from_rgb((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
+}
+
+/// Draws the panel on the right; returns what was asked for.
+pub fn show(ui: &mut Ui, state: &mut State) -> Vec<Action> {
+    let mut actions = Vec::new();
+    let frame = egui::Frame::side_top_panel(ui.style()).inner_margin(egui::Margin::symmetric(10, 8));
+    egui::Panel::right("fiberpencil panel").exact_size(WIDTH).resizable(false).frame(frame).show(ui, |ui| {
+        egui::ScrollArea::vertical().show(ui, |ui| contents(ui, state, &mut actions));
+    });
+    actions
+}
+
+fn contents(ui: &mut Ui, state: &mut State, actions: &mut Vec<Action>) {
+    ui.heading("fiberpencil");
+    ui.label(format!("{}: {} fibers, {} triangles", state.model, state.fibers, state.triangles));
+    ui.horizontal(|ui| {
+        ui.add(egui::TextEdit::singleline(&mut state.load_path).desired_width(WIDTH - 100.0).hint_text("fiber file"));
+        if ui.button("Load").clicked() && !state.load_path.trim().is_empty() {
+            actions.push(Action::Load(PathBuf::from(state.load_path.trim())));
+        }
+    });
+    ui.small("or drop a file onto the window");
+    if ui.button("Reload shaders (F5)").clicked() {
+        actions.push(Action::ReloadShaders);
+    }
+    if let Some(busy) = &state.busy {
+        ui.horizontal(|ui| {
+            ui.spinner();
+            ui.label(busy);
+        });
+    }
+    if let Some(error) = &state.error {
+        ui.label(RichText::new(error).monospace().color(Color32::from_rgb(200, 30, 30)));
+    }
+    if !state.note.is_empty() {
+        ui.small(&state.note);
+    }
+
+    ui.separator();
+    ui.label(RichText::new(format!("{:.1} FPS", state.fps)).strong());
+    ui.small(format!("{} ({})", state.device, state.present_mode));
+    match state.gpu_ms {
+        Some(total) => {
+            egui::Grid::new("passes").num_columns(2).show(ui, |ui| {
+                for p in &state.passes {
+                    ui.monospace(&p.name);
+                    ui.monospace(format!("{:8.3} ms", p.ms));
+                    ui.end_row();
+                }
+                ui.monospace("frame (GPU)");
+                ui.monospace(format!("{total:8.3} ms"));
+                ui.end_row();
+            });
+        }
+        None => {
+            ui.small("no GPU timestamps on this device");
+        }
+    }
+    ui.checkbox(&mut state.continuous, "redraw continuously");
+
+    ui.separator();
+    ui.label("Confidence histogram: drag the thresholds");
+    if let Some(thresholds) = histogram(ui, state) {
+        actions.push(Action::Thresholds(thresholds));
+    }
+    let mut count = state.levels.count();
+    ui.horizontal(|ui| {
+        ui.label("levels");
+        for n in 1..=crate::fibers::levels::MAX_LEVELS {
+            ui.radio_value(&mut count, n, n.to_string());
+        }
+    });
+    if count != state.levels.count() {
+        actions.push(Action::LevelCount(count));
+    }
+    let s = &mut state.settings;
+    for (i, fibers) in state.level_counts.iter().enumerate() {
+        ui.horizontal(|ui| {
+            if let Some(enabled) = s.enabled.get_mut(i) {
+                ui.checkbox(enabled, format!("level {}", i + 1));
+            }
+            if let Some(color) = s.colors.get_mut(i) {
+                ui.color_edit_button_rgb(color);
+            }
+            ui.label(format!("{fibers} fibers"));
+        });
+    }
+
+    ui.separator();
+    ui.checkbox(&mut s.ssao, "SSAO (S)");
+    ui.horizontal(|ui| {
+        ui.label("kernel (K)");
+        ui.radio_value(&mut s.kernel_size, 2, "5x5");
+        ui.radio_value(&mut s.kernel_size, 3, "7x7");
+    });
+    s.outline_size = s.outline_size.min(s.kernel_size);
+    ui.horizontal(|ui| {
+        ui.label("mode (M)");
+        ui.radio_value(&mut s.mode, Mode::Thesis, "thesis");
+        ui.radio_value(&mut s.mode, Mode::Fused, "fused");
+    });
+    ui.horizontal(|ui| {
+        ui.label("background");
+        ui.color_edit_button_rgb(&mut s.background);
+    });
+    if ui.button("Reset view (R)").clicked() {
+        actions.push(Action::ResetView);
+    }
+
+    ui.separator();
+    ui.horizontal(|ui| {
+        ui.add(egui::TextEdit::singleline(&mut state.screenshot_path).desired_width(WIDTH - 150.0));
+        if ui.button("Screenshot (F12)").clicked() {
+            actions.push(Action::Screenshot);
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut state.screenshot_offscreen, "offscreen at");
+        let [w, h] = &mut state.screenshot_size;
+        ui.add(egui::DragValue::new(w).range(1..=16384));
+        ui.label("x");
+        ui.add(egui::DragValue::new(h).range(1..=16384));
+    });
+    ui.checkbox(&mut state.screenshot_window, "whole window, panel included");
+    ui.checkbox(&mut state.overwrite, "overwrite an existing file");
+
+    ui.separator();
+    ui.collapsing("Controls", |ui| {
+        ui.monospace(MOUSE);
+        ui.monospace(KEYS);
+    });
+}
+
+/// The histogram of the uncertainty with one handle per threshold; the
+/// new thresholds when one was dragged.
+fn histogram(ui: &mut Ui, state: &State) -> Option<Vec<f32>> {
+    let h = &state.histogram;
+    let width = ui.available_width();
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(width, 90.0), Sense::hover());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 2.0, ui.visuals().extreme_bg_color);
+    let x_of = |v: f32| rect.left() + (v - h.lo) / (h.hi - h.lo) * rect.width();
+    let value_of = |x: f32| h.lo + (x - rect.left()) / rect.width() * (h.hi - h.lo);
+    let tallest = h.bins.iter().copied().max().unwrap_or(1).max(1) as f32;
+    let bin_width = rect.width() / h.bins.len().max(1) as f32;
+    for (i, &n) in h.bins.iter().enumerate() {
+        let centre = h.lo + (i as f32 + 0.5) / h.bins.len() as f32 * (h.hi - h.lo);
+        let level = state.levels.level_of(centre);
+        let color = state.settings.colors.get(level).copied().map(color32).unwrap_or(Color32::GRAY);
+        let top = rect.bottom() - (n as f32 / tallest) * (rect.height() - 4.0);
+        let left = rect.left() + i as f32 * bin_width;
+        painter.rect_filled(egui::Rect::from_min_max(egui::pos2(left, top), egui::pos2(left + bin_width - 1.0, rect.bottom())), 0.0, color);
+    }
+    let mut moved = None;
+    let thresholds = &state.levels.thresholds;
+    for (i, &t) in thresholds.iter().enumerate() {
+        let x = x_of(t).clamp(rect.left(), rect.right());
+        let handle = egui::Rect::from_center_size(egui::pos2(x, rect.center().y), egui::vec2(10.0, rect.height()));
+        let response = ui.interact(handle, ui.id().with(("threshold", i)), Sense::drag());
+        let active = response.dragged() || response.hovered();
+        painter.line_segment(
+            [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+            Stroke::new(if active { 3.0 } else { 2.0 }, ui.visuals().strong_text_color()),
+        );
+        if response.dragged() {
+            if let Some(pointer) = response.interact_pointer_pos() {
+                // Keep the thresholds strictly increasing and inside the range.
+                let step = (h.hi - h.lo) * 1e-3;
+                let lower = if i > 0 { thresholds[i - 1] + step } else { h.lo + step };
+                let upper = thresholds.get(i + 1).map_or(h.hi, |&u| u - step);
+                let v = value_of(pointer.x).clamp(lower, upper.max(lower));
+                if v != t {
+                    let mut new = thresholds.clone();
+                    new[i] = v;
+                    moved = Some(new);
+                }
+            }
+        }
+        response.on_hover_text(format!("threshold {}: {t:.4}", i + 1));
+    }
+    ui.horizontal(|ui| {
+        ui.small(format!("{:.3}", h.lo));
+        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| ui.small(format!("{:.3}", h.hi)));
+    });
+    moved
+}

@@ -1,0 +1,165 @@
+//! `view --script FILE`: a session of input events, panel actions and
+//! waits, one command per line (`#` starts a comment). The viewer runs
+//! them in order between frames, and only while no background work
+//! (loading, rebuilding tubes) is running:
+//!
+//! ```text
+//! wait N                      draw N frames
+//! sleep MS                    let MS milliseconds pass (frames or not)
+//! resize W H                  ask for a W x H window and wait until a frame has that size
+//! minimize | restore          minimise the window, or restore it
+//! drag X0 Y0 X1 Y1 [shift|ctrl]   a left-button drag in window pixels, in 8 moves
+//! scroll LINES                the mouse wheel (positive zooms in)
+//! key K                       a key, as on the keyboard (see --help)
+//! levels N                    the number of levels
+//! threshold I VALUE           moves threshold I (1-based)
+//! load PATH                   loads a model
+//! reload-shaders              compiles shaders-glsl/ again
+//! screenshot PATH [WxH]       the view as PNG; at WxH offscreen
+//! window-screenshot PATH      the whole window, panel included
+//! report PATH                 what the panel shows, as JSON
+//! quit
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec2;
+
+use crate::error::{Error, Result};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Modifier {
+    None,
+    Shift,
+    Ctrl,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    Wait(u32),
+    Sleep(u64),
+    Resize(u32, u32),
+    Minimize,
+    Restore,
+    Drag { from: Vec2, to: Vec2, modifier: Modifier },
+    Scroll(f32),
+    Key(String),
+    Levels(usize),
+    Threshold(usize, f32),
+    Load(PathBuf),
+    ReloadShaders,
+    Screenshot(PathBuf, Option<(u32, u32)>),
+    WindowScreenshot(PathBuf),
+    Report(PathBuf),
+    Quit,
+}
+
+/// Reads a script; an unknown command or a bad argument names its line.
+pub fn load(path: &Path) -> Result<Vec<Command>> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        action: "read",
+        source,
+    })?;
+    parse(&text).map_err(|(line, e)| Error::Usage(format!("{}:{line}: {e}", path.display())))
+}
+
+pub fn parse(text: &str) -> std::result::Result<Vec<Command>, (usize, String)> {
+    let mut commands = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        commands.push(parse_line(line).map_err(|e| (n + 1, e))?);
+    }
+    Ok(commands)
+}
+
+fn number<T: std::str::FromStr>(word: Option<&str>, what: &str) -> std::result::Result<T, String> {
+    let word = word.ok_or_else(|| format!("{what} is missing"))?;
+    word.parse().map_err(|_| format!("{word:?} is not a valid {what}"))
+}
+
+fn parse_line(line: &str) -> std::result::Result<Command, String> {
+    let mut words = line.split_whitespace();
+    let command = words.next().unwrap_or_default();
+    let mut rest = || words.next();
+    let path = |w: Option<&str>| w.map(PathBuf::from).ok_or_else(|| "a path is missing".to_string());
+    let parsed = match command {
+        "wait" => Command::Wait(number(rest(), "frame count")?),
+        "sleep" => Command::Sleep(number(rest(), "number of milliseconds")?),
+        "resize" => {
+            let (w, h) = (number(rest(), "width")?, number(rest(), "height")?);
+            if w == 0 || h == 0 {
+                return Err("a window is at least 1x1 (use minimize)".into());
+            }
+            Command::Resize(w, h)
+        }
+        "minimize" | "minimise" => Command::Minimize,
+        "restore" => Command::Restore,
+        "drag" => {
+            let from = Vec2::new(number(rest(), "x")?, number(rest(), "y")?);
+            let to = Vec2::new(number(rest(), "x")?, number(rest(), "y")?);
+            let modifier = match rest() {
+                None => Modifier::None,
+                Some("shift") => Modifier::Shift,
+                Some("ctrl") => Modifier::Ctrl,
+                Some(m) => return Err(format!("{m:?}: a drag's modifier is shift or ctrl")),
+            };
+            Command::Drag { from, to, modifier }
+        }
+        "scroll" => Command::Scroll(number(rest(), "number of lines")?),
+        "key" => Command::Key(rest().ok_or("a key is missing")?.to_string()),
+        "levels" => Command::Levels(number(rest(), "number of levels")?),
+        "threshold" => Command::Threshold(number(rest(), "threshold index")?, number(rest(), "threshold value")?),
+        "load" => Command::Load(path(rest())?),
+        "reload-shaders" => Command::ReloadShaders,
+        "screenshot" => {
+            let file = path(rest())?;
+            let size = match rest() {
+                None => None,
+                Some(s) => {
+                    let bad = || format!("{s:?} is not a size like 1920x1080");
+                    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+                    let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
+                    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+                        return Err(bad());
+                    }
+                    Some((w, h))
+                }
+            };
+            Command::Screenshot(file, size)
+        }
+        "window-screenshot" => Command::WindowScreenshot(path(rest())?),
+        "report" => Command::Report(path(rest())?),
+        "quit" => Command::Quit,
+        other => return Err(format!("unknown command {other:?}")),
+    };
+    if let Some(extra) = words.next() {
+        return Err(format!("{extra:?} is one argument too many for {command}"));
+    }
+    Ok(parsed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_every_command_and_names_the_bad_line() {
+        let script = "wait 3 # frames\n\nresize 640 480\ndrag 1 2 3.5 4 shift\nscreenshot a.png 800x600\nthreshold 1 0.25\nquit\n";
+        let commands = parse(script).unwrap();
+        assert_eq!(commands.len(), 6);
+        assert_eq!(commands[0], Command::Wait(3));
+        assert_eq!(
+            commands[2],
+            Command::Drag { from: Vec2::new(1.0, 2.0), to: Vec2::new(3.5, 4.0), modifier: Modifier::Shift }
+        );
+        assert_eq!(commands[3], Command::Screenshot("a.png".into(), Some((800, 600))));
+        assert_eq!(parse("wait 1\nfly 3\n").unwrap_err().0, 2);
+        assert!(parse("resize 0 10").is_err());
+        assert!(parse("wait 1 2").is_err());
+        assert!(parse("drag 1 2 3 4 alt").is_err());
+    }
+}

@@ -1,0 +1,275 @@
+//! The window's swapchain: its images, the render pass the panel draws
+//! with, and recreation when the window changes size.
+
+use std::sync::Arc;
+
+use ash::{khr, vk};
+
+use crate::error::{Error, Result, VkContext};
+use crate::gpu::Gpu;
+
+pub struct Swapchain {
+    gpu: Arc<Gpu>,
+    loader: khr::swapchain::Device,
+    handle: vk::SwapchainKHR,
+    pub format: vk::Format,
+    pub extent: vk::Extent2D,
+    pub images: Vec<vk::Image>,
+    views: Vec<vk::ImageView>,
+    pub framebuffers: Vec<vk::Framebuffer>,
+    /// Signalled when image i's frame is drawn; presentation waits for it.
+    pub drawn: Vec<vk::Semaphore>,
+    /// Draws over the blitted view (panel): TRANSFER_DST_OPTIMAL in, PRESENT_SRC out.
+    pub render_pass: vk::RenderPass,
+    pub present_mode: vk::PresentModeKHR,
+    /// Whether images can be copied out (window screenshots).
+    pub readable: bool,
+    /// How many times it was (re)created.
+    pub generation: usize,
+}
+
+/// What acquiring an image gave.
+pub enum Acquired {
+    Image(u32),
+    /// The swapchain no longer matches the window: recreate it.
+    OutOfDate,
+}
+
+fn surface(gpu: &Gpu) -> (&khr::surface::Instance, vk::SurfaceKHR) {
+    let (loader, surface) = gpu.surface.as_ref().expect("the GPU was made for a window");
+    (loader, *surface)
+}
+
+impl Swapchain {
+    pub fn new(gpu: &Arc<Gpu>, width: u32, height: u32, vsync: bool) -> Result<Self> {
+        let (loader, surface) = surface(gpu);
+        let formats =
+            unsafe { loader.get_physical_device_surface_formats(gpu.physical, surface) }.vk("surface formats")?;
+        // The final image holds display values already, so no sRGB encoding on top.
+        let format = [vk::Format::B8G8R8A8_UNORM, vk::Format::R8G8B8A8_UNORM]
+            .into_iter()
+            .find(|f| formats.iter().any(|s| s.format == *f && s.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR))
+            .ok_or_else(|| Error::NoDevice("the window's surface offers no 8-bit RGBA/BGRA UNORM format".into()))?;
+        let modes = unsafe { loader.get_physical_device_surface_present_modes(gpu.physical, surface) }
+            .vk("surface present modes")?;
+        let present_mode = if vsync {
+            vk::PresentModeKHR::FIFO
+        } else {
+            [vk::PresentModeKHR::IMMEDIATE, vk::PresentModeKHR::MAILBOX]
+                .into_iter()
+                .find(|m| modes.contains(m))
+                .unwrap_or(vk::PresentModeKHR::FIFO)
+        };
+        let attachment = vk::AttachmentDescription::default()
+            .format(format)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .load_op(vk::AttachmentLoadOp::LOAD)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+            .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .initial_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+            .final_layout(vk::ImageLayout::PRESENT_SRC_KHR);
+        let color_ref = [vk::AttachmentReference::default()
+            .attachment(0)
+            .layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)];
+        let subpass = vk::SubpassDescription::default()
+            .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+            .color_attachments(&color_ref);
+        let dependencies = [
+            vk::SubpassDependency::default()
+                .src_subpass(vk::SUBPASS_EXTERNAL)
+                .dst_subpass(0)
+                .src_stage_mask(vk::PipelineStageFlags::TRANSFER)
+                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                .dst_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
+                .dst_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_READ | vk::AccessFlags::COLOR_ATTACHMENT_WRITE),
+            vk::SubpassDependency::default()
+                .src_subpass(0)
+                .dst_subpass(vk::SUBPASS_EXTERNAL)
+                .src_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
+                .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
+                .dst_stage_mask(vk::PipelineStageFlags::TRANSFER)
+                .dst_access_mask(vk::AccessFlags::TRANSFER_READ),
+        ];
+        let attachments = [attachment];
+        let subpasses = [subpass];
+        let info = vk::RenderPassCreateInfo::default()
+            .attachments(&attachments)
+            .subpasses(&subpasses)
+            .dependencies(&dependencies);
+        let render_pass = unsafe { gpu.device.create_render_pass(&info, None) }.vk("vkCreateRenderPass")?;
+        let mut swapchain = Swapchain {
+            gpu: gpu.clone(),
+            loader: khr::swapchain::Device::new(&gpu.instance, &gpu.device),
+            handle: vk::SwapchainKHR::null(),
+            format,
+            extent: vk::Extent2D { width, height },
+            images: Vec::new(),
+            views: Vec::new(),
+            framebuffers: Vec::new(),
+            drawn: Vec::new(),
+            render_pass,
+            present_mode,
+            readable: false,
+            generation: 0,
+        };
+        swapchain.recreate(width, height)?;
+        Ok(swapchain)
+    }
+
+    /// Makes the swapchain match a window of `width` x `height` (the
+    /// surface's own extent wins where it has one). Returns false, and
+    /// keeps the old one, while the surface has no area (minimised).
+    pub fn recreate(&mut self, width: u32, height: u32) -> Result<bool> {
+        let gpu = self.gpu.clone();
+        let (loader, surface) = surface(&gpu);
+        let caps = unsafe { loader.get_physical_device_surface_capabilities(gpu.physical, surface) }
+            .vk("surface capabilities")?;
+        let extent = if caps.current_extent.width != u32::MAX {
+            caps.current_extent
+        } else {
+            vk::Extent2D {
+                width: width.clamp(caps.min_image_extent.width, caps.max_image_extent.width),
+                height: height.clamp(caps.min_image_extent.height, caps.max_image_extent.height),
+            }
+        };
+        if extent.width == 0 || extent.height == 0 {
+            return Ok(false);
+        }
+        gpu.wait_idle();
+        self.destroy_images();
+        let mut count = caps.min_image_count + 1;
+        if caps.max_image_count > 0 {
+            count = count.min(caps.max_image_count);
+        }
+        use vk::ImageUsageFlags as U;
+        self.readable = caps.supported_usage_flags.contains(U::TRANSFER_SRC);
+        let usage = U::COLOR_ATTACHMENT | U::TRANSFER_DST | if self.readable { U::TRANSFER_SRC } else { U::empty() };
+        let info = vk::SwapchainCreateInfoKHR::default()
+            .surface(surface)
+            .min_image_count(count)
+            .image_format(self.format)
+            .image_color_space(vk::ColorSpaceKHR::SRGB_NONLINEAR)
+            .image_extent(extent)
+            .image_array_layers(1)
+            .image_usage(usage)
+            .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .pre_transform(caps.current_transform)
+            .composite_alpha(vk::CompositeAlphaFlagsKHR::OPAQUE)
+            .present_mode(self.present_mode)
+            .clipped(true)
+            .old_swapchain(self.handle);
+        let handle = unsafe { self.loader.create_swapchain(&info, None) }.vk("vkCreateSwapchainKHR")?;
+        unsafe { self.loader.destroy_swapchain(self.handle, None) };
+        self.handle = handle;
+        self.extent = extent;
+        self.images = unsafe { self.loader.get_swapchain_images(handle) }.vk("vkGetSwapchainImagesKHR")?;
+        for &image in &self.images {
+            let view_info = vk::ImageViewCreateInfo::default()
+                .image(image)
+                .view_type(vk::ImageViewType::TYPE_2D)
+                .format(self.format)
+                .subresource_range(color_range());
+            let view = unsafe { gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+            self.views.push(view);
+            let views = [view];
+            let fb_info = vk::FramebufferCreateInfo::default()
+                .render_pass(self.render_pass)
+                .attachments(&views)
+                .width(extent.width)
+                .height(extent.height)
+                .layers(1);
+            self.framebuffers
+                .push(unsafe { gpu.device.create_framebuffer(&fb_info, None) }.vk("vkCreateFramebuffer")?);
+            self.drawn.push(
+                unsafe { gpu.device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
+                    .vk("vkCreateSemaphore")?,
+            );
+        }
+        self.generation += 1;
+        Ok(true)
+    }
+
+    pub fn acquire(&self, signal: vk::Semaphore) -> Result<Acquired> {
+        match unsafe { self.loader.acquire_next_image(self.handle, u64::MAX, signal, vk::Fence::null()) } {
+            // Suboptimal still signals the semaphore: draw it, recreate after presenting.
+            Ok((index, _)) => Ok(Acquired::Image(index)),
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Acquired::OutOfDate),
+            Err(result) => Err(Error::Vulkan { call: "vkAcquireNextImageKHR", result }),
+        }
+    }
+
+    /// Presents image `index` once its frame is drawn; false when the
+    /// swapchain should be recreated.
+    pub fn present(&self, index: u32) -> Result<bool> {
+        let wait = [self.drawn[index as usize]];
+        let swapchains = [self.handle];
+        let indices = [index];
+        let info =
+            vk::PresentInfoKHR::default().wait_semaphores(&wait).swapchains(&swapchains).image_indices(&indices);
+        match unsafe { self.loader.queue_present(self.gpu.queue, &info) } {
+            Ok(suboptimal) => Ok(!suboptimal),
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(false),
+            Err(result) => Err(Error::Vulkan { call: "vkQueuePresentKHR", result }),
+        }
+    }
+
+    fn destroy_images(&mut self) {
+        let device = &self.gpu.device;
+        unsafe {
+            for fb in self.framebuffers.drain(..) {
+                device.destroy_framebuffer(fb, None);
+            }
+            for view in self.views.drain(..) {
+                device.destroy_image_view(view, None);
+            }
+            for semaphore in self.drawn.drain(..) {
+                device.destroy_semaphore(semaphore, None);
+            }
+        }
+        self.images.clear();
+    }
+}
+
+impl Drop for Swapchain {
+    fn drop(&mut self) {
+        self.gpu.wait_idle();
+        self.destroy_images();
+        unsafe {
+            self.loader.destroy_swapchain(self.handle, None);
+            self.gpu.device.destroy_render_pass(self.render_pass, None);
+        }
+    }
+}
+
+pub fn color_range() -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange {
+        aspect_mask: vk::ImageAspectFlags::COLOR,
+        base_mip_level: 0,
+        level_count: 1,
+        base_array_layer: 0,
+        layer_count: 1,
+    }
+}
+
+/// A full image barrier between two layouts.
+pub fn barrier(
+    gpu: &Gpu,
+    cmd: vk::CommandBuffer,
+    image: vk::Image,
+    (from, src_stage, src_access): (vk::ImageLayout, vk::PipelineStageFlags, vk::AccessFlags),
+    (to, dst_stage, dst_access): (vk::ImageLayout, vk::PipelineStageFlags, vk::AccessFlags),
+) {
+    let barrier = [vk::ImageMemoryBarrier::default()
+        .src_access_mask(src_access)
+        .dst_access_mask(dst_access)
+        .old_layout(from)
+        .new_layout(to)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image)
+        .subresource_range(color_range())];
+    unsafe {
+        gpu.device.cmd_pipeline_barrier(cmd, src_stage, dst_stage, vk::DependencyFlags::empty(), &[], &[], &barrier)
+    };
+}
