@@ -18,9 +18,9 @@ use crate::passes::floor::FloorPass;
 use crate::passes::geometry::{GeometryPass, Mesh};
 use crate::passes::neighbourhood::{NeighbourhoodParams, NeighbourhoodPass};
 use crate::passes::sweep::{FusedSweepParams, SweepCommon, SweepParams, SweepPass};
-use crate::shaders::Shaders;
 use crate::passes::{Framebuffer, DEPTH_FORMAT, FINAL_FORMAT, FLOAT4_FORMAT, GBUFFER_FORMAT};
 use crate::scene::Scene;
+use crate::shaders::Shaders;
 use crate::texture::{self, TextureParams, TEXTURE_SIZE};
 
 pub const FRAMES_IN_FLIGHT: usize = 2;

@@ -111,8 +111,8 @@ fn pick_device(
             },
             None => true,
         };
-        let Some(family) = (0..families.len())
-            .find(|&i| families[i].queue_flags.contains(vk::QueueFlags::GRAPHICS) && presents(i))
+        let Some(family) =
+            (0..families.len()).find(|&i| families[i].queue_flags.contains(vk::QueueFlags::GRAPHICS) && presents(i))
         else {
             continue;
         };

@@ -42,7 +42,13 @@ pub struct ComputePass {
 }
 
 impl ComputePass {
-    pub fn new(gpu: &Arc<Gpu>, shaders: &Shaders, shader: &str, bindings: &[vk::DescriptorType], push_bytes: usize) -> Result<Self> {
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        shaders: &Shaders,
+        shader: &str,
+        bindings: &[vk::DescriptorType],
+        push_bytes: usize,
+    ) -> Result<Self> {
         let set_layout = pipeline::set_layout(gpu, bindings)?;
         let layout = pipeline::pipeline_layout_for(gpu, set_layout, push_bytes as u32, vk::ShaderStageFlags::COMPUTE)?;
         let module = pipeline::shader_module(gpu, shaders.get(shader))?;

@@ -9,11 +9,11 @@ use ash::vk;
 use super::geometry::{GeometryPass, Mesh};
 use super::sweep::SweepPass;
 use super::Framebuffer;
-use crate::shaders::Shaders;
 use crate::error::Result;
 use crate::fibers::tubes::Vertex;
 use crate::gpu::pipeline::{self, PipelineDesc};
 use crate::gpu::Gpu;
+use crate::shaders::Shaders;
 
 pub struct FloorPass {
     gpu: Arc<Gpu>,

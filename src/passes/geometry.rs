@@ -5,11 +5,11 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::{Framebuffer, DEPTH_FORMAT};
-use crate::shaders::Shaders;
 use crate::error::Result;
 use crate::fibers::tubes::Vertex;
 use crate::gpu::pipeline::{self, Attachment, PassObjects, PipelineDesc};
 use crate::gpu::{Buffer, Gpu};
+use crate::shaders::Shaders;
 
 /// What pass 1 clears to: white with linear depth 1 (far), no direction,
 /// window depth 1, level -1 (none), so that background next to a fiber

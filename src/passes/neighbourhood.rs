@@ -43,8 +43,16 @@ impl NeighbourhoodPass {
         // G-buffer 0, G-buffer 1, SSAO's occluders.
         let set_layout = pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 3])?;
         let layout = pipeline::pipeline_layout(gpu, set_layout, std::mem::size_of::<NeighbourhoodParams>() as u32)?;
-        let pipeline =
-            pipeline::graphics_pipeline(gpu, &PipelineDesc::fullscreen(shaders.get("fullscreen.vert"), shaders.get(fragment), layout, render_pass, false))?;
+        let pipeline = pipeline::graphics_pipeline(
+            gpu,
+            &PipelineDesc::fullscreen(
+                shaders.get("fullscreen.vert"),
+                shaders.get(fragment),
+                layout,
+                render_pass,
+                false,
+            ),
+        )?;
         Ok(NeighbourhoodPass { objects: PassObjects::new(gpu, render_pass, set_layout, layout, pipeline) })
     }
 

@@ -63,8 +63,10 @@ impl SweepPass {
         // G-buffer 0, pass 2's output, G-buffer 1.
         let set_layout = pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 3])?;
         let layout = pipeline::pipeline_layout(gpu, set_layout, push_bytes as u32)?;
-        let pipeline =
-            pipeline::graphics_pipeline(gpu, &PipelineDesc::fullscreen(shaders.get("fullscreen.vert"), shaders.get(fragment), layout, render_pass, true))?;
+        let pipeline = pipeline::graphics_pipeline(
+            gpu,
+            &PipelineDesc::fullscreen(shaders.get("fullscreen.vert"), shaders.get(fragment), layout, render_pass, true),
+        )?;
         Ok(SweepPass {
             objects: PassObjects::new(gpu, render_pass, set_layout, layout, pipeline),
             gpu: gpu.clone(),

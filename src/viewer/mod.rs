@@ -157,7 +157,12 @@ impl ApplicationHandler for App {
 enum Job {
     Loaded(Result<(Scene, String)>),
     /// Tubes for `levels` of the model loaded `generation`-th.
-    Rebuilt { generation: u64, levels: Levels, meshes: Vec<TubeMesh> },
+    Rebuilt {
+        generation: u64,
+        levels: Levels,
+        meshes: Vec<TubeMesh>,
+        built: Duration,
+    },
 }
 
 #[derive(Clone, Copy)]
@@ -512,7 +517,10 @@ impl Viewer {
             },
             Action::Screenshot => {
                 let path = PathBuf::from(self.state.screenshot_path.trim());
-                let size = self.state.screenshot_offscreen.then(|| (self.state.screenshot_size[0], self.state.screenshot_size[1]));
+                let size = self
+                    .state
+                    .screenshot_offscreen
+                    .then(|| (self.state.screenshot_size[0], self.state.screenshot_size[1]));
                 let result = if self.state.screenshot_window {
                     self.request_window_shot(&path)
                 } else {
@@ -545,8 +553,9 @@ impl Viewer {
         let tx = self.jobs_tx.clone();
         let generation = self.generation;
         std::thread::spawn(move || {
+            let started = Instant::now();
             let meshes = scene::build_meshes(&fibers, &uncertainty, &levels, radius);
-            let _ = tx.send(Job::Rebuilt { generation, levels, meshes });
+            let _ = tx.send(Job::Rebuilt { generation, levels, meshes, built: started.elapsed() });
         });
     }
 
@@ -610,9 +619,10 @@ impl Viewer {
                     self.loading = false;
                     self.state.error = Some(format!("{e}; the current model stays"));
                 }
-                Job::Rebuilt { generation, levels, meshes } => {
+                Job::Rebuilt { generation, levels, meshes, built } => {
                     self.rebuilding = false;
                     if generation == self.generation {
+                        let started = Instant::now();
                         self.scene.levels = levels;
                         self.scene.meshes = meshes;
                         self.renderer.set_scene(
@@ -621,6 +631,11 @@ impl Viewer {
                             self.seed,
                         )?;
                         self.state.triangles = self.scene.triangles();
+                        self.state.note = format!(
+                            "tubes rebuilt in {:.0} ms on a worker thread, uploaded in {:.0} ms",
+                            built.as_secs_f64() * 1e3,
+                            started.elapsed().as_secs_f64() * 1e3
+                        );
                     }
                     if let Some(next) = self.rebuild_next.take() {
                         self.set_levels(next);
@@ -656,11 +671,8 @@ impl Viewer {
     /// The part of the window left of the panel, where the model is drawn.
     fn view_extent(&self) -> vk::Extent2D {
         let e = self.swapchain.extent;
-        let panel = if self.state.visible {
-            (panel::WIDTH * self.window.scale_factor() as f32).round() as u32
-        } else {
-            0
-        };
+        let panel =
+            if self.state.visible { (panel::WIDTH * self.window.scale_factor() as f32).round() as u32 } else { 0 };
         vk::Extent2D { width: e.width.saturating_sub(panel).max(1), height: e.height.max(1) }
     }
 
@@ -731,8 +743,13 @@ impl Viewer {
             }
             Some(path) => {
                 let bytes = swapchain.extent.width as u64 * swapchain.extent.height as u64 * 4;
-                let buffer =
-                    Buffer::new(gpu, "window screenshot", bytes, vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuToCpu)?;
+                let buffer = Buffer::new(
+                    gpu,
+                    "window screenshot",
+                    bytes,
+                    vk::BufferUsageFlags::TRANSFER_DST,
+                    MemoryLocation::GpuToCpu,
+                )?;
                 Some((path, buffer))
             }
             None => None,
@@ -743,18 +760,64 @@ impl Viewer {
             use vk::{AccessFlags as A, ImageLayout as L, PipelineStageFlags as P};
             let device = &gpu.device;
             let color = targets.color.image;
-            barrier(gpu, cmd, color, (L::COLOR_ATTACHMENT_OPTIMAL, P::ALL_COMMANDS, A::MEMORY_WRITE), (L::TRANSFER_SRC_OPTIMAL, P::TRANSFER, A::TRANSFER_READ));
-            barrier(gpu, cmd, image, (L::UNDEFINED, P::TRANSFER, A::empty()), (L::TRANSFER_DST_OPTIMAL, P::TRANSFER, A::TRANSFER_WRITE));
+            barrier(
+                gpu,
+                cmd,
+                color,
+                (L::COLOR_ATTACHMENT_OPTIMAL, P::ALL_COMMANDS, A::MEMORY_WRITE),
+                (L::TRANSFER_SRC_OPTIMAL, P::TRANSFER, A::TRANSFER_READ),
+            );
+            barrier(
+                gpu,
+                cmd,
+                image,
+                (L::UNDEFINED, P::TRANSFER, A::empty()),
+                (L::TRANSFER_DST_OPTIMAL, P::TRANSFER, A::TRANSFER_WRITE),
+            );
             let clear = vk::ClearColorValue { float32: [0.1, 0.1, 0.1, 1.0] };
-            unsafe { device.cmd_clear_color_image(cmd, image, L::TRANSFER_DST_OPTIMAL, &clear, &[swapchain::color_range()]) };
-            barrier(gpu, cmd, image, (L::TRANSFER_DST_OPTIMAL, P::TRANSFER, A::TRANSFER_WRITE), (L::TRANSFER_DST_OPTIMAL, P::TRANSFER, A::TRANSFER_WRITE));
-            let layers = vk::ImageSubresourceLayers { aspect_mask: vk::ImageAspectFlags::COLOR, mip_level: 0, base_array_layer: 0, layer_count: 1 };
+            unsafe {
+                device.cmd_clear_color_image(cmd, image, L::TRANSFER_DST_OPTIMAL, &clear, &[swapchain::color_range()])
+            };
+            barrier(
+                gpu,
+                cmd,
+                image,
+                (L::TRANSFER_DST_OPTIMAL, P::TRANSFER, A::TRANSFER_WRITE),
+                (L::TRANSFER_DST_OPTIMAL, P::TRANSFER, A::TRANSFER_WRITE),
+            );
+            let layers = vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            };
             let e = targets.extent;
             let (w, h) = (e.width.min(swapchain.extent.width) as i32, e.height.min(swapchain.extent.height) as i32);
             let corners = [vk::Offset3D::default(), vk::Offset3D { x: w, y: h, z: 1 }];
-            let blit = vk::ImageBlit { src_subresource: layers, src_offsets: corners, dst_subresource: layers, dst_offsets: corners };
-            unsafe { device.cmd_blit_image(cmd, color, L::TRANSFER_SRC_OPTIMAL, image, L::TRANSFER_DST_OPTIMAL, &[blit], vk::Filter::NEAREST) };
-            barrier(gpu, cmd, color, (L::TRANSFER_SRC_OPTIMAL, P::TRANSFER, A::TRANSFER_READ), (L::COLOR_ATTACHMENT_OPTIMAL, P::ALL_COMMANDS, A::MEMORY_READ | A::MEMORY_WRITE));
+            let blit = vk::ImageBlit {
+                src_subresource: layers,
+                src_offsets: corners,
+                dst_subresource: layers,
+                dst_offsets: corners,
+            };
+            unsafe {
+                device.cmd_blit_image(
+                    cmd,
+                    color,
+                    L::TRANSFER_SRC_OPTIMAL,
+                    image,
+                    L::TRANSFER_DST_OPTIMAL,
+                    &[blit],
+                    vk::Filter::NEAREST,
+                )
+            };
+            barrier(
+                gpu,
+                cmd,
+                color,
+                (L::TRANSFER_SRC_OPTIMAL, P::TRANSFER, A::TRANSFER_READ),
+                (L::COLOR_ATTACHMENT_OPTIMAL, P::ALL_COMMANDS, A::MEMORY_READ | A::MEMORY_WRITE),
+            );
 
             let begin = vk::RenderPassBeginInfo::default()
                 .render_pass(swapchain.render_pass)
@@ -767,14 +830,30 @@ impl Viewer {
             unsafe { device.cmd_end_render_pass(cmd) };
 
             if let Some(buffer) = shot {
-                barrier(gpu, cmd, image, (L::PRESENT_SRC_KHR, P::TRANSFER, A::empty()), (L::TRANSFER_SRC_OPTIMAL, P::TRANSFER, A::TRANSFER_READ));
+                barrier(
+                    gpu,
+                    cmd,
+                    image,
+                    (L::PRESENT_SRC_KHR, P::TRANSFER, A::empty()),
+                    (L::TRANSFER_SRC_OPTIMAL, P::TRANSFER, A::TRANSFER_READ),
+                );
                 let region = vk::BufferImageCopy {
                     image_subresource: layers,
-                    image_extent: vk::Extent3D { width: swapchain.extent.width, height: swapchain.extent.height, depth: 1 },
+                    image_extent: vk::Extent3D {
+                        width: swapchain.extent.width,
+                        height: swapchain.extent.height,
+                        depth: 1,
+                    },
                     ..Default::default()
                 };
                 unsafe { device.cmd_copy_image_to_buffer(cmd, image, L::TRANSFER_SRC_OPTIMAL, buffer, &[region]) };
-                barrier(gpu, cmd, image, (L::TRANSFER_SRC_OPTIMAL, P::TRANSFER, A::TRANSFER_READ), (L::PRESENT_SRC_KHR, P::BOTTOM_OF_PIPE, A::empty()));
+                barrier(
+                    gpu,
+                    cmd,
+                    image,
+                    (L::TRANSFER_SRC_OPTIMAL, P::TRANSFER, A::TRANSFER_READ),
+                    (L::PRESENT_SRC_KHR, P::BOTTOM_OF_PIPE, A::empty()),
+                );
             }
             Ok(())
         };
@@ -812,7 +891,8 @@ impl Viewer {
         self.frames_drawn += 1;
         let now = Instant::now();
         self.frame_times.push_back(now);
-        while self.frame_times.front().is_some_and(|t| now.duration_since(*t) > Duration::from_secs(1)) {
+        // Over the last two seconds, or the last two frames where they are slower.
+        while self.frame_times.len() > 2 && now.duration_since(self.frame_times[0]) > Duration::from_secs(2) {
             self.frame_times.pop_front();
         }
         if let (Some(first), n) = (self.frame_times.front(), self.frame_times.len()) {
@@ -834,7 +914,8 @@ impl Viewer {
         if (w, h) != (view.width, view.height) {
             self.renderer.resize(w, h)?;
         }
-        let rendered = self.renderer.render(&self.camera, &self.state.settings).and_then(|_| self.renderer.targets().read_color());
+        let rendered =
+            self.renderer.render(&self.camera, &self.state.settings).and_then(|_| self.renderer.targets().read_color());
         if (w, h) != (view.width, view.height) {
             self.renderer.resize(view.width, view.height)?;
         }
@@ -938,7 +1019,10 @@ impl Viewer {
                 }
                 Command::Levels(n) => {
                     if !(1..=levels::MAX_LEVELS).contains(&n) {
-                        return Err(Error::Usage(format!("script: levels {n}: a level count is 1 to {}", levels::MAX_LEVELS)));
+                        return Err(Error::Usage(format!(
+                            "script: levels {n}: a level count is 1 to {}",
+                            levels::MAX_LEVELS
+                        )));
                     }
                     self.apply(Action::LevelCount(n))?
                 }

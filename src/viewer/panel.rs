@@ -107,6 +107,14 @@ fn color32([r, g, b]: [f32; 3]) -> Color32 {
     Color32::from_rgb((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
 }
 
+/// A colour button for display values in 0..1 (what the passes write).
+fn srgb_button(ui: &mut Ui, rgb: &mut [f32; 3]) {
+    let mut bytes = rgb.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+    if ui.color_edit_button_srgb(&mut bytes).changed() {
+        *rgb = bytes.map(|b| b as f32 / 255.0);
+    }
+}
+
 /// Draws the panel on the right; returns what was asked for.
 pub fn show(ui: &mut Ui, state: &mut State) -> Vec<Action> {
     let mut actions = Vec::new();
@@ -187,7 +195,7 @@ fn contents(ui: &mut Ui, state: &mut State, actions: &mut Vec<Action>) {
                 ui.checkbox(enabled, format!("level {}", i + 1));
             }
             if let Some(color) = s.colors.get_mut(i) {
-                ui.color_edit_button_rgb(color);
+                srgb_button(ui, color);
             }
             ui.label(format!("{fibers} fibers"));
         });
@@ -208,7 +216,7 @@ fn contents(ui: &mut Ui, state: &mut State, actions: &mut Vec<Action>) {
     });
     ui.horizontal(|ui| {
         ui.label("background");
-        ui.color_edit_button_rgb(&mut s.background);
+        srgb_button(ui, &mut s.background);
     });
     if ui.button("Reset view (R)").clicked() {
         actions.push(Action::ResetView);
@@ -256,7 +264,11 @@ fn histogram(ui: &mut Ui, state: &State) -> Option<Vec<f32>> {
         let color = state.settings.colors.get(level).copied().map(color32).unwrap_or(Color32::GRAY);
         let top = rect.bottom() - (n as f32 / tallest) * (rect.height() - 4.0);
         let left = rect.left() + i as f32 * bin_width;
-        painter.rect_filled(egui::Rect::from_min_max(egui::pos2(left, top), egui::pos2(left + bin_width - 1.0, rect.bottom())), 0.0, color);
+        painter.rect_filled(
+            egui::Rect::from_min_max(egui::pos2(left, top), egui::pos2(left + bin_width - 1.0, rect.bottom())),
+            0.0,
+            color,
+        );
     }
     let mut moved = None;
     let thresholds = &state.levels.thresholds;

@@ -69,9 +69,8 @@ impl Swapchain {
             .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
             .initial_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
             .final_layout(vk::ImageLayout::PRESENT_SRC_KHR);
-        let color_ref = [vk::AttachmentReference::default()
-            .attachment(0)
-            .layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)];
+        let color_ref =
+            [vk::AttachmentReference::default().attachment(0).layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)];
         let subpass = vk::SubpassDescription::default()
             .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
             .color_attachments(&color_ref);
@@ -179,8 +178,7 @@ impl Swapchain {
                 .width(extent.width)
                 .height(extent.height)
                 .layers(1);
-            self.framebuffers
-                .push(unsafe { gpu.device.create_framebuffer(&fb_info, None) }.vk("vkCreateFramebuffer")?);
+            self.framebuffers.push(unsafe { gpu.device.create_framebuffer(&fb_info, None) }.vk("vkCreateFramebuffer")?);
             self.drawn.push(
                 unsafe { gpu.device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
                     .vk("vkCreateSemaphore")?,
@@ -205,8 +203,7 @@ impl Swapchain {
         let wait = [self.drawn[index as usize]];
         let swapchains = [self.handle];
         let indices = [index];
-        let info =
-            vk::PresentInfoKHR::default().wait_semaphores(&wait).swapchains(&swapchains).image_indices(&indices);
+        let info = vk::PresentInfoKHR::default().wait_semaphores(&wait).swapchains(&swapchains).image_indices(&indices);
         match unsafe { self.loader.queue_present(self.gpu.queue, &info) } {
             Ok(suboptimal) => Ok(!suboptimal),
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(false),

@@ -1,0 +1,219 @@
+//! The viewer in a real window: Xvfb with a window manager (openbox, so
+//! that minimising works), a scripted session, the validation layer on.
+//! Asserts on the screenshots and reports the script asked for.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use fiberpencil::fibers::levels::{default_colors, Levels};
+use fiberpencil::fibers::uncertainty;
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("fiberpencil-viewer-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs `fiberpencil view ARGS --script SCRIPT` on a fresh Xvfb display
+/// with openbox, the validation layer on.
+fn view(dir: &Path, script: &str, args: &[&str]) -> Output {
+    let script_path = dir.join("session.txt");
+    std::fs::write(&script_path, script).unwrap();
+    let mut command = vec![env!("CARGO_BIN_EXE_fiberpencil").to_string(), "view".into()];
+    command.extend(args.iter().map(|a| a.to_string()));
+    command.extend(["--validation".into(), "--script".into(), script_path.display().to_string()]);
+    let quoted: Vec<String> = command.iter().map(|a| format!("'{a}'")).collect();
+    let session = format!("openbox >/dev/null 2>&1 & sleep 1; {}", quoted.join(" "));
+    Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1600x1000x24", "sh", "-c", &session])
+        .env("XDG_CACHE_HOME", dir.join("cache"))
+        .output()
+        .expect("xvfb-run runs (scripts/setup-debian.sh installs xvfb, xauth and openbox)")
+}
+
+fn png(path: &Path) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut pixels).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgba);
+    (info.width, info.height, pixels)
+}
+
+fn report(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn counts(report: &serde_json::Value) -> Vec<usize> {
+    report["level_fibers"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect()
+}
+
+fn differing(a: &[u8], b: &[u8]) -> usize {
+    a.chunks_exact(4).zip(b.chunks_exact(4)).filter(|(p, q)| (0..3).any(|k| p[k].abs_diff(q[k]) > 2)).count()
+}
+
+fn assert_success(out: &Output) {
+    assert!(
+        out.status.success(),
+        "the viewer failed ({}):\n{}{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn scripted_session_rotates_toggles_moves_thresholds_resizes_and_minimises() {
+    let dir = temp_dir("session");
+    let d = dir.display();
+    let script = format!(
+        "wait 2
+screenshot {d}/start.png
+window-screenshot {d}/window.png
+drag 150 250 260 190
+wait 1
+screenshot {d}/rotated.png
+key s
+wait 1
+screenshot {d}/no-ssao.png
+key s
+report {d}/before.json
+threshold 1 5500
+report {d}/after.json
+reload-shaders
+wait 1
+report {d}/reloaded.json
+screenshot {d}/reloaded.png
+load {d}/missing.vtk
+report {d}/bad-load.json
+resize 640 400
+wait 1
+resize 1000 700
+wait 2
+report {d}/resized.json
+minimize
+sleep 800
+report {d}/minimized-start.json
+sleep 800
+report {d}/minimized.json
+restore
+sleep 500
+wait 2
+report {d}/end.json
+quit
+"
+    );
+    let ukf = common::data("ukf_seeds_tc.vtk");
+    let out = view(&dir, &script, &[ukf.to_str().unwrap(), "--size", "800x500", "--thresholds", "4500"]);
+    assert_success(&out);
+
+    // The model is drawn in the view, left of the 320-pixel panel: both
+    // level colours, background (white) on most pixels.
+    let (w, h, start) = png(&dir.join("start.png"));
+    assert_eq!((w, h), (480, 500));
+    let background = start.chunks_exact(4).filter(|p| p[..3] == [255, 255, 255]).count();
+    assert!(background > start.len() / 4 / 2 && background < start.len() / 4, "{background} background pixels");
+    for c in default_colors(2) {
+        assert!(common::count_color(&start, c, 1) > 20, "level colour {c:?} missing");
+    }
+    // The window shows exactly that image left of the panel.
+    let (ww, wh, window) = png(&dir.join("window.png"));
+    assert_eq!((ww, wh), (800, 500));
+    let left: Vec<u8> = window.chunks_exact(ww as usize * 4).flat_map(|row| row[..480 * 4].to_vec()).collect();
+    assert_eq!(differing(&left, &start), 0, "the window's view differs from the screenshot");
+    let panel: Vec<u8> = window.chunks_exact(ww as usize * 4).flat_map(|row| row[480 * 4..].to_vec()).collect();
+    assert!(common::mean_luminance(&panel) < 0.5, "no dark panel on the right");
+
+    // Rotation changes the image; SSAO off brightens it.
+    let (_, _, rotated) = png(&dir.join("rotated.png"));
+    assert!(differing(&start, &rotated) > 2000, "{} pixels changed by rotating", differing(&start, &rotated));
+    let (_, _, no_ssao) = png(&dir.join("no-ssao.png"));
+    let (with, without) = (common::mean_luminance(&rotated), common::mean_luminance(&no_ssao));
+    assert!(without > with + 0.002, "SSAO off {without:.4} vs on {with:.4}");
+
+    // Moving the threshold changes the fibers per level, as the CPU counts them.
+    let (values, _) = uncertainty::uncertainty(&common::ukf(), None).unwrap();
+    let before = report(&dir.join("before.json"));
+    let after = report(&dir.join("after.json"));
+    assert_eq!(counts(&before), Levels::from_thresholds(vec![4500.0]).unwrap().sizes(&values));
+    assert_eq!(counts(&after), Levels::from_thresholds(vec![5500.0]).unwrap().sizes(&values));
+    assert_ne!(counts(&before), counts(&after));
+
+    // Shaders compiled at run time give the same picture.
+    let reloaded = report(&dir.join("reloaded.json"));
+    assert!(reloaded["note"].as_str().unwrap().starts_with("shaders reloaded"), "{reloaded}");
+    assert!(reloaded["error"].is_null());
+
+    // A model that fails to load is reported and the current one stays.
+    let bad = report(&dir.join("bad-load.json"));
+    assert!(bad["error"].as_str().unwrap().contains("missing.vtk"), "{bad}");
+    assert_eq!(bad["fibers"], 98);
+
+    // Resizes recreate the swapchain at the new size.
+    let resized = report(&dir.join("resized.json"));
+    assert_eq!(
+        (resized["swapchain"]["width"].as_u64(), resized["swapchain"]["height"].as_u64()),
+        (Some(1000), Some(700))
+    );
+    assert_eq!(resized["view"]["width"], 680);
+    assert!(resized["swapchain"]["created"].as_u64().unwrap() >= 3);
+
+    // Minimised: no frames drawn; restored: frames again.
+    let (m0, m1, end) =
+        (report(&dir.join("minimized-start.json")), report(&dir.join("minimized.json")), report(&dir.join("end.json")));
+    assert_eq!(m0["frames_drawn"], m1["frames_drawn"], "frames drawn while minimised");
+    assert!(m1["frames_skipped_minimized"].as_u64().unwrap() > 0);
+    assert!(end["frames_drawn"].as_u64() > m1["frames_drawn"].as_u64());
+
+    // The validation layer stayed silent (the viewer also exits non-zero otherwise).
+    assert_eq!(end["validation_messages"].as_array().unwrap().len(), 0, "{}", end["validation_messages"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_shader_error_is_shown_and_the_running_shaders_stay() {
+    let dir = temp_dir("shaders");
+    let shaders = dir.join("shaders-glsl");
+    std::fs::create_dir_all(&shaders).unwrap();
+    for entry in std::fs::read_dir(fiberpencil::shaders::source_dir()).unwrap() {
+        let path = entry.unwrap().path();
+        std::fs::copy(&path, shaders.join(path.file_name().unwrap())).unwrap();
+    }
+    let sweep = shaders.join("sweep.frag");
+    let broken = std::fs::read_to_string(&sweep)
+        .unwrap()
+        .replace("void main(void)", "void unused() { undefinedThing = 1; }\nvoid main(void)");
+    std::fs::write(&sweep, broken).unwrap();
+    let d = dir.display();
+    let script = format!(
+        "wait 1\nscreenshot {d}/before.png\nreload-shaders\nwait 1\nreport {d}/report.json\nscreenshot {d}/after.png\nquit\n"
+    );
+    let ukf = common::data("ukf_seeds_tc.vtk");
+    let out =
+        view(&dir, &script, &[ukf.to_str().unwrap(), "--size", "600x400", "--shaders", shaders.to_str().unwrap()]);
+    assert_success(&out);
+    let r = report(&dir.join("report.json"));
+    let error = r["error"].as_str().unwrap();
+    assert!(error.contains("sweep.frag:") && error.contains("undefinedThing"), "{error}");
+    let (_, _, before) = png(&dir.join("before.png"));
+    let (_, _, after) = png(&dir.join("after.png"));
+    assert_eq!(differing(&before, &after), 0, "the picture changed after a failed reload");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn no_display_is_one_sentence_and_a_failure() {
+    let out = Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
+        .args(["view", common::data("ukf_seeds_tc.vtk").to_str().unwrap()])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("no display"), "{stderr}");
+}
