@@ -160,6 +160,9 @@ quit
     );
     assert_eq!(resized["view"]["width"], 680);
     assert!(resized["swapchain"]["created"].as_u64().unwrap() >= 3);
+    // Nothing leaks across resizes, screenshots and the shader reload's new renderer.
+    assert_eq!(resized["gpu_allocations"], before["gpu_allocations"]);
+    assert!(before["gpu_allocations"].as_u64().unwrap() > 0);
 
     // Minimised: no frames drawn; restored: frames again.
     let (m0, m1, end) =

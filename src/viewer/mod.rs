@@ -447,7 +447,7 @@ impl Viewer {
         self.redraw = true;
     }
 
-    /// A key, by its name as `--help` lists it; false to quit.
+    /// A key, by its name in `script::KEYS`; false to quit. Other keys do nothing.
     fn key(&mut self, name: &str) -> Result<bool> {
         let s = &mut self.state.settings;
         match name {
@@ -470,7 +470,7 @@ impl Viewer {
             "f12" => self.apply(Action::Screenshot)?,
             "h" => self.state.visible = !self.state.visible,
             "q" | "escape" => return Ok(false),
-            _ => return Err(Error::Usage(format!("{name:?} is not one of the viewer's keys"))),
+            _ => return Ok(true),
         }
         self.redraw = true;
         Ok(true)
@@ -715,6 +715,10 @@ impl Viewer {
             self.last_report = Some(report);
         }
         let queue_pool = (self.gpu.queue, *self.gpu.command_pool.lock().unwrap());
+        if !output.textures_delta.set.is_empty() {
+            // A replaced texture may still be read by a frame in flight.
+            self.gpu.wait_idle();
+        }
         for (id, deltas) in output.textures_delta.set.drain() {
             for delta in &deltas {
                 self.egui_renderer
@@ -955,6 +959,7 @@ impl Viewer {
             "view": { "width": view.width, "height": view.height },
             "gpu_ms": s.gpu_ms,
             "passes": s.passes.iter().map(|p| serde_json::json!({ "name": p.name, "ms": p.ms })).collect::<Vec<_>>(),
+            "gpu_allocations": self.gpu.live_allocations(),
             "validation_messages": self.gpu.validation_messages(),
         })
     }

@@ -27,6 +27,9 @@ use glam::Vec2;
 
 use crate::error::{Error, Result};
 
+/// The keys the viewer acts on, by the names `key` takes.
+pub const KEYS: &[&str] = &["r", "s", "k", "m", "1", "2", "3", "4", "+", "=", "-", "f5", "f12", "h", "q", "escape"];
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Modifier {
     None,
@@ -110,7 +113,13 @@ fn parse_line(line: &str) -> std::result::Result<Command, String> {
             Command::Drag { from, to, modifier }
         }
         "scroll" => Command::Scroll(number(rest(), "number of lines")?),
-        "key" => Command::Key(rest().ok_or("a key is missing")?.to_string()),
+        "key" => {
+            let key = rest().ok_or("a key is missing")?.to_lowercase();
+            if !KEYS.contains(&key.as_str()) {
+                return Err(format!("{key:?} is not one of the viewer's keys ({})", KEYS.join(" ")));
+            }
+            Command::Key(key)
+        }
         "levels" => Command::Levels(number(rest(), "number of levels")?),
         "threshold" => Command::Threshold(number(rest(), "threshold index")?, number(rest(), "threshold value")?),
         "load" => Command::Load(path(rest())?),
@@ -161,5 +170,7 @@ mod tests {
         assert!(parse("resize 0 10").is_err());
         assert!(parse("wait 1 2").is_err());
         assert!(parse("drag 1 2 3 4 alt").is_err());
+        assert_eq!(parse("key F5").unwrap(), [Command::Key("f5".into())]);
+        assert!(parse("key x").is_err());
     }
 }
