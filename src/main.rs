@@ -33,7 +33,7 @@ enum Command {
     /// Time the thesis's grid (levels x kernel x resolution) with GPU timestamps.
     Bench(BenchArgs),
     /// Open a window with the model, DTITool's mouse controls and the plugin's panel.
-    #[command(after_help = VIEW_HELP)]
+    #[command(after_help = fiberpencil::viewer::panel::help())]
     View(ViewArgs),
     /// Print what a fiber file holds and the uncertainty it gives.
     Info {
@@ -157,26 +157,6 @@ struct RenderArgs {
     #[arg(long)]
     overwrite: bool,
 }
-
-const VIEW_HELP: &str = concat!(
-    "Mouse:\n",
-    "  left drag          rotate (arcball)\n",
-    "  shift + left drag  pan\n",
-    "  ctrl + left drag   rotate about the view axis\n",
-    "  wheel              zoom\n",
-    "Keys:\n",
-    "  R          reset the view\n",
-    "  S          SSAO on/off\n",
-    "  K          kernel 5x5 / 7x7\n",
-    "  M          mode thesis / fused\n",
-    "  1 to 4     show/hide level 1 to 4\n",
-    "  + / -      one level more / fewer\n",
-    "  F5         reload shaders\n",
-    "  F12        screenshot\n",
-    "  H          hide/show the panel\n",
-    "  Q, Esc     quit\n",
-    "Drop a fiber file onto the window to open it."
-);
 
 #[derive(Args)]
 struct ViewArgs {

@@ -62,10 +62,15 @@ pub struct Options {
 /// when the validation layer said anything.
 pub fn run(options: Options) -> Result<()> {
     let script = options.script.as_deref().map(script::load).transpose()?;
+    let display = std::env::var("DISPLAY").or_else(|_| std::env::var("WAYLAND_DISPLAY")).unwrap_or_default();
+    if display.is_empty() {
+        return Err(Error::NoDevice(
+            "no display to open a window on: DISPLAY is not set (render writes images without one)".into(),
+        ));
+    }
+    let event_loop = EventLoop::new()
+        .map_err(|_| Error::NoDevice(format!("no display to open a window on: {display} could not be opened")))?;
     let model = load_model(options.file.as_deref(), options.tsf.as_deref(), &options.scene)?;
-    let event_loop = EventLoop::new().map_err(|e| {
-        Error::NoDevice(format!("no display to open a window on ({e}): set DISPLAY or WAYLAND_DISPLAY, or use render"))
-    })?;
     let mut app = App { options, model: Some(model), script, viewer: None, error: None };
     event_loop.run_app(&mut app).map_err(|e| Error::NoDevice(format!("the window system failed: {e}")))?;
     if let Some(e) = app.error {

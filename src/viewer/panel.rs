@@ -34,6 +34,12 @@ shift + left drag  pan
 ctrl + left drag   rotate about the view axis
 wheel              zoom";
 
+/// The controls for `view --help`.
+pub fn help() -> String {
+    let indent = |text: &str| text.lines().map(|l| format!("  {l}\n")).collect::<String>();
+    format!("Mouse:\n{}Keys:\n{}Drop a fiber file onto the window to open it.", indent(MOUSE), indent(KEYS))
+}
+
 /// What the panel asks for that takes more than changing a setting.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Action {
