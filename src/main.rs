@@ -8,7 +8,7 @@ use clap::{Args, Parser, Subcommand};
 
 use fiberpencil::bench::{self, Grid, Ssao, Workload};
 use fiberpencil::camera::Camera;
-use fiberpencil::fibers::{self, synthetic, uncertainty, Fibers};
+use fiberpencil::fibers::{self, synthetic, uncertainty};
 use fiberpencil::frame::{GBuffer, Mode, Post, Renderer, Settings};
 use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::{Scene, SceneOptions};
@@ -117,12 +117,9 @@ struct StyleArgs {
     colors: Vec<String>,
 }
 
+/// What `render` and `view` draw: the levels and the passes.
 #[derive(Args)]
-struct RenderArgs {
-    #[command(flatten)]
-    input: InputArgs,
-    #[command(flatten)]
-    style: StyleArgs,
+struct FrameArgs {
     /// Number of uncertainty levels, 1 to 4.
     #[arg(long, default_value_t = 2)]
     levels: usize,
@@ -138,6 +135,26 @@ struct RenderArgs {
     /// thesis: the three passes per level; fused: one of each for all levels.
     #[arg(long, default_value = "thesis", value_parser = parse_mode)]
     mode: Mode,
+}
+
+impl FrameArgs {
+    /// The number of levels, the scene options and the pass settings.
+    fn resolve(&self, input: &InputArgs, style: &StyleArgs) -> Result<(usize, SceneOptions, Settings)> {
+        let levels = self.thresholds.as_ref().map_or(self.levels, |t| t.len() + 1);
+        let mut settings = style.settings(levels, self.kernel)?;
+        settings.mode = self.mode;
+        Ok((levels, input.scene_options(self.levels, self.thresholds.clone())?, settings))
+    }
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    #[command(flatten)]
+    style: StyleArgs,
+    #[command(flatten)]
+    frame: FrameArgs,
     /// Degrees about the superior axis; 0 looks from the right.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     azimuth: f32,
@@ -164,21 +181,8 @@ struct ViewArgs {
     input: InputArgs,
     #[command(flatten)]
     style: StyleArgs,
-    /// Number of uncertainty levels, 1 to 4.
-    #[arg(long, default_value_t = 2)]
-    levels: usize,
-    /// Thresholds between levels, increasing (instead of quantiles; sets the number of levels).
-    #[arg(long, value_delimiter = ',')]
-    thresholds: Option<Vec<f32>>,
-    /// Neighbourhood for mean direction, outline and SSAO: 5 (5x5) or 7 (7x7).
-    #[arg(long, default_value_t = 7, value_parser = parse_kernel)]
-    kernel: u32,
-    /// Format of the two G-buffers: rgba32f or rgba16f.
-    #[arg(long, default_value = "rgba32f", value_parser = ["rgba32f", "rgba16f"])]
-    gbuffer: String,
-    /// thesis: the three passes per level; fused: one of each for all levels.
-    #[arg(long, default_value = "thesis", value_parser = parse_mode)]
-    mode: Mode,
+    #[command(flatten)]
+    frame: FrameArgs,
     /// Window size as WIDTHxHEIGHT (the panel takes 320 of the width).
     #[arg(long, default_value = "1380x900", value_parser = parse_size)]
     size: (u32, u32),
@@ -280,17 +284,6 @@ fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-fn load(file: Option<&Path>, tsf: Option<&Path>) -> Result<(Fibers, String)> {
-    let (mut fibers, name) = match file {
-        Some(path) => (fibers::load(path)?, path.display().to_string()),
-        None => (fibers::load_default_scene()?, format!("{} (embedded)", fibers::DEFAULT_SCENE_NAME)),
-    };
-    if let Some(tsf) = tsf {
-        fibers::tck::add_tsf(&mut fibers, tsf)?;
-    }
-    Ok((fibers, name))
-}
-
 /// Refuses to replace an existing file, or to write into a missing folder,
 /// before any work is done.
 fn check_output(path: &Path, overwrite: bool) -> Result<()> {
@@ -337,16 +330,6 @@ impl InputArgs {
         let mut options = GpuOptions::from_env();
         options.validation |= self.validation;
         Gpu::new(&options)
-    }
-}
-
-/// Fails if the validation layer said anything.
-fn check_validation(gpu: &Gpu) -> Result<()> {
-    let messages = gpu.validation_messages();
-    if messages.is_empty() {
-        Ok(())
-    } else {
-        Err(Error::Usage(format!("the validation layer reported {} messages (printed above)", messages.len())))
     }
 }
 
@@ -397,14 +380,11 @@ impl StyleArgs {
 
 fn render(args: &RenderArgs) -> Result<()> {
     check_output(&args.output, args.overwrite)?;
-    let levels = args.thresholds.as_ref().map_or(args.levels, |t| t.len() + 1);
-    let mut settings = args.style.settings(levels, args.kernel)?;
-    settings.mode = args.mode;
-    let options = args.input.scene_options(args.levels, args.thresholds.clone())?;
-    let (fibers, name) = load(args.input.file.as_deref(), args.input.tsf.as_deref())?;
+    let (levels, options, settings) = args.frame.resolve(&args.input, &args.style)?;
+    let (fibers, name) = fibers::load_named(args.input.file.as_deref(), args.input.tsf.as_deref())?;
     let scene = Scene::new(fibers, &options)?;
     let gpu = args.input.gpu()?;
-    let mut renderer = Renderer::with_gbuffer(&gpu, parse_gbuffer(&args.gbuffer))?;
+    let mut renderer = Renderer::with_gbuffer(&gpu, parse_gbuffer(&args.frame.gbuffer))?;
     renderer.set_scene(&scene, &texture::level_textures(levels), args.input.seed)?;
     let (w, h) = args.size;
     renderer.resize(w, h)?;
@@ -428,20 +408,18 @@ fn render(args: &RenderArgs) -> Result<()> {
     println!("  {:<24} {:>9.3} ms", "frame (submit to fence)", report.wall_ms);
     println!("wrote {}", args.output.display());
     drop(renderer);
-    check_validation(&gpu)
+    gpu.check_validation()
 }
 
 fn view(args: &ViewArgs) -> Result<()> {
-    let levels = args.thresholds.as_ref().map_or(args.levels, |t| t.len() + 1);
-    let mut settings = args.style.settings(levels, args.kernel)?;
-    settings.mode = args.mode;
+    let (_, scene, settings) = args.frame.resolve(&args.input, &args.style)?;
     fiberpencil::viewer::run(fiberpencil::viewer::Options {
         file: args.input.file.clone(),
         tsf: args.input.tsf.clone(),
-        scene: args.input.scene_options(args.levels, args.thresholds.clone())?,
+        scene,
         seed: args.input.seed,
         settings,
-        gbuffer: parse_gbuffer(&args.gbuffer),
+        gbuffer: parse_gbuffer(&args.frame.gbuffer),
         size: args.size,
         vsync: !args.no_vsync,
         script: args.script.clone(),
@@ -487,7 +465,7 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
             bytes: None,
         },
         None => {
-            let (fibers, name) = load(args.input.file.as_deref(), args.input.tsf.as_deref())?;
+            let (fibers, name) = fibers::load_named(args.input.file.as_deref(), args.input.tsf.as_deref())?;
             let bytes = match &args.input.file {
                 Some(path) => std::fs::metadata(path).ok().map(|m| m.len()),
                 None => Some(fibers::DEFAULT_SCENE.len() as u64),
@@ -531,11 +509,11 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
         write_file(path, &markdown)?;
         println!("wrote {}", path.display());
     }
-    check_validation(&gpu)
+    gpu.check_validation()
 }
 
 fn info(file: Option<&Path>, scalar: Option<&str>, tsf: Option<&Path>) -> Result<()> {
-    let (fibers, name) = load(file, tsf)?;
+    let (fibers, name) = fibers::load_named(file, tsf)?;
     let (lo, hi) = fibers.bounds();
     println!("{name}");
     println!("  fibers: {}", fibers.len());

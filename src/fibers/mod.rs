@@ -153,3 +153,16 @@ pub fn load_default_scene() -> Result<Fibers> {
         .map_err(|e| Error::format(path, format!("its gzip stream is broken ({e})")))?;
     load_bytes(path, &plain)
 }
+
+/// `path`'s fibers (the embedded scene without one) with a name to show,
+/// and per-point scalars from an MRtrix .tsf file where given.
+pub fn load_named(path: Option<&Path>, tsf: Option<&Path>) -> Result<(Fibers, String)> {
+    let (mut fibers, name) = match path {
+        Some(path) => (load(path)?, path.display().to_string()),
+        None => (load_default_scene()?, format!("{DEFAULT_SCENE_NAME} (embedded)")),
+    };
+    if let Some(tsf) = tsf {
+        tck::add_tsf(&mut fibers, tsf)?;
+    }
+    Ok((fibers, name))
+}

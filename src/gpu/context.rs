@@ -285,6 +285,14 @@ impl Gpu {
         }
     }
 
+    /// Fails if the validation layer said anything so far.
+    pub fn check_validation(&self) -> Result<()> {
+        match self.validation_messages().len() {
+            0 => Ok(()),
+            n => Err(Error::Usage(format!("the validation layer reported {n} messages (printed above)"))),
+        }
+    }
+
     /// Allocations still alive in the allocator (0 once every resource is dropped).
     pub fn live_allocations(&self) -> usize {
         self.allocator.lock().unwrap().generate_report().allocations.len()

@@ -80,14 +80,13 @@ pub fn run(options: Options) -> Result<()> {
 }
 
 fn load_model(file: Option<&Path>, tsf: Option<&Path>, options: &SceneOptions) -> Result<(Scene, String)> {
-    let (mut fibers, name) = match file {
-        Some(path) => (fibers::load(path)?, path.display().to_string()),
-        None => (fibers::load_default_scene()?, format!("{} (embedded)", fibers::DEFAULT_SCENE_NAME)),
-    };
-    if let Some(tsf) = tsf {
-        fibers::tck::add_tsf(&mut fibers, tsf)?;
-    }
+    let (fibers, name) = fibers::load_named(file, tsf)?;
     Ok((Scene::new(fibers, options)?, name))
+}
+
+/// The view a model opens with, and R returns to.
+fn home(scene: &Scene) -> Camera {
+    Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 15.0, 1.0)
 }
 
 struct App {
@@ -99,6 +98,17 @@ struct App {
 }
 
 impl App {
+    /// Closes the window; fails if the validation layer said anything during the session.
+    fn close(&mut self, event_loop: &ActiveEventLoop) {
+        if let Some(viewer) = self.viewer.take() {
+            viewer.gpu.wait_idle();
+            if let Err(e) = viewer.gpu.check_validation() {
+                self.error = Some(e);
+            }
+        }
+        event_loop.exit();
+    }
+
     fn fail(&mut self, event_loop: &ActiveEventLoop, error: Error) {
         self.error.get_or_insert(error);
         // The GPU objects go before the window.
@@ -124,13 +134,7 @@ impl ApplicationHandler for App {
         let Some(viewer) = &mut self.viewer else { return };
         match viewer.on_event(&event) {
             Ok(true) => {}
-            Ok(false) => {
-                if let Err(e) = viewer.finish() {
-                    self.error = Some(e);
-                }
-                self.viewer = None;
-                event_loop.exit();
-            }
+            Ok(false) => self.close(event_loop),
             Err(e) => self.fail(event_loop, e),
         }
     }
@@ -146,13 +150,7 @@ impl ApplicationHandler for App {
                     event_loop.set_control_flow(ControlFlow::Wait);
                 }
             }
-            Ok(false) => {
-                if let Err(e) = viewer.finish() {
-                    self.error = Some(e);
-                }
-                self.viewer = None;
-                event_loop.exit();
-            }
+            Ok(false) => self.close(event_loop),
             Err(e) => self.fail(event_loop, e),
         }
     }
@@ -282,7 +280,7 @@ impl Viewer {
             None,
             None,
         );
-        let camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 15.0, 1.0);
+        let camera = home(&scene);
         let mut settings = options.settings.clone();
         fit_levels(&mut settings, scene.levels.count());
         let state = panel::State {
@@ -485,7 +483,7 @@ impl Viewer {
         self.redraw = true;
         match action {
             Action::ResetView => {
-                self.camera = Camera::framing(self.scene.aabb.0, self.scene.aabb.1, 0.0, 15.0, 1.0);
+                self.camera = home(&self.scene);
             }
             Action::Load(path) => {
                 if self.loading {
@@ -603,7 +601,7 @@ impl Viewer {
                 Job::Loaded(Ok((scene, name))) => {
                     self.loading = false;
                     self.renderer.set_scene(&scene, &texture::level_textures(scene.meshes.len()), self.seed)?;
-                    self.camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 15.0, 1.0);
+                    self.camera = home(&scene);
                     let s = &mut self.state;
                     s.settings.colors = levels::default_colors(scene.levels.count());
                     s.settings.enabled = vec![true; scene.levels.count()];
@@ -1063,17 +1061,6 @@ impl Viewer {
             }
         }
         Ok(true)
-    }
-
-    /// Closes: fails if the validation layer said anything during the session.
-    fn finish(&mut self) -> Result<()> {
-        self.gpu.wait_idle();
-        let messages = self.gpu.validation_messages();
-        if messages.is_empty() {
-            Ok(())
-        } else {
-            Err(Error::Usage(format!("the validation layer reported {} messages (printed above)", messages.len())))
-        }
     }
 }
 
