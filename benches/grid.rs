@@ -3,9 +3,9 @@
 
 use fiberpencil::bench::{self, Grid, Workload};
 use fiberpencil::fibers;
-use fiberpencil::frame::Settings;
 use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::SceneOptions;
+use fiberpencil::settings::Settings;
 
 fn main() {
     let gpu = Gpu::new(&GpuOptions::from_env()).expect("a Vulkan device");
@@ -29,7 +29,8 @@ fn main() {
         &SceneOptions::default(),
         1,
         &grid,
-        &|n| Ok(Settings::new(n)),
+        &Settings::default(),
+        &|_| Ok(()),
         &mut |done, total, cell| eprintln!("[{done}/{total}] {cell}"),
     )
     .unwrap();

@@ -1,7 +1,7 @@
 #version 450
 // The benchmark's floor: the tubes drawn with nothing but a transform.
 
-#include "camera.glsl"
+#include "tubes.glsl"
 
 layout(location = 0) in vec3 vertexPosition;
 

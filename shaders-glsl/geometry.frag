@@ -2,13 +2,9 @@
 // Pass 1 (thesis 5.8): decodes the compressed random 3D texture (5.4) and
 // writes the two G-buffers of Table 5.1.
 
-layout(set = 0, binding = 1) uniform sampler2D rndTexture;
-
-// The level drawn, kept in G-buffer 1's w so that the fused mode can tell
-// levels apart in one G-buffer.
-layout(push_constant) uniform Level {
-    int level;
-};
+// rndTexture, and the level drawn (kept in G-buffer 1's w so that the
+// fused mode can tell levels apart in one G-buffer).
+#include "tubes.glsl"
 
 layout(location = 0) in vec4 texCoord;
 layout(location = 1) in vec2 direction;

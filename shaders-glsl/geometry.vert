@@ -3,7 +3,7 @@
 // gl_Vertex is vertexPosition, gl_MultiTexCoord0 the segment direction;
 // the fixed-function matrices come from the Camera uniform buffer.
 
-#include "camera.glsl"
+#include "tubes.glsl"
 
 layout(location = 0) in vec3 vertexPosition;
 layout(location = 1) in vec3 vertexDirection;

@@ -6,28 +6,10 @@
 // terms use the ssao* parameters and the linear depth (.w); the declared
 // kernelSize and depthThreshold; outlineDepthThreshold's spelling.
 
-layout(set = 0, binding = 0) uniform sampler2D depthTex;      // G-buffer 0
-layout(set = 0, binding = 1) uniform sampler2D directionTex;  // G-buffer 1
-// Where SSAO finds its occluders: G-buffer 0 itself (the thesis), or a
-// depth pre-pass over every level (--ssao global).
-layout(set = 0, binding = 2) uniform sampler2D occluderTex;
-
-layout(push_constant) uniform Params {
-    float screenWidth;
-    float screenHeight;
-    int kernelSize;
-    float depthThreshold;
-    int outlineSize;
-    float outlineDepthThreshold;
-    float ssaoDepthThreshold;
-    float ssaoMinDepthDistance;
-    float ssaoMaxDepthDistance;
-    // 1: neighbours' directions flipped to agree in sign with the centre's
-    // before summing (--direction aligned); 0: summed as they are (thesis).
-    int alignDirections;
-    // 1: SSAO reads occluderTex (--ssao global); 0: G-buffer 0 itself.
-    int globalOccluders;
-};
+// depthTex (G-buffer 0), directionTex (G-buffer 1), occluderTex (SSAO's
+// occluders: G-buffer 0, the thesis, or a depth pre-pass over every level,
+// --ssao global) and the push constants, named as in the thesis.
+#include "neighbourhood.glsl"
 
 layout(location = 0) out vec4 fragColor;
 

@@ -5,23 +5,8 @@
 
 layout(local_size_x = 16, local_size_y = 16) in;
 
-layout(set = 0, binding = 0) uniform sampler2D depthTex;      // G-buffer 0
-layout(set = 0, binding = 1) uniform sampler2D directionTex;  // G-buffer 1
-layout(set = 0, binding = 3, rgba32f) uniform writeonly image2D neighbourhoodOut;
-
-layout(push_constant) uniform Params {
-    float screenWidth;
-    float screenHeight;
-    int kernelSize;
-    float depthThreshold;
-    int outlineSize;
-    float outlineDepthThreshold;
-    float ssaoDepthThreshold;
-    float ssaoMinDepthDistance;
-    float ssaoMaxDepthDistance;
-    int alignDirections;
-    int globalOccluders;
-};
+// depthTex, directionTex, neighbourhoodOut and the push constants.
+#include "neighbourhood_compute.glsl"
 
 const int TILE = 16;
 const int APRON = 3; // the largest kernelSize (7x7)

@@ -8,24 +8,9 @@
 // keeps it in front), in the colour of the nearest such neighbour's level
 // (stored in x, which outline pixels do not need). SSAO over every level.
 
-layout(set = 0, binding = 0) uniform sampler2D depthTex;      // G-buffer 0
-layout(set = 0, binding = 1) uniform sampler2D directionTex;  // G-buffer 1
-
-layout(push_constant) uniform Params {
-    float screenWidth;
-    float screenHeight;
-    int kernelSize;
-    float depthThreshold;
-    int outlineSize;
-    float outlineDepthThreshold;
-    float ssaoDepthThreshold;
-    float ssaoMinDepthDistance;
-    float ssaoMaxDepthDistance;
-    // 1: neighbours' directions flipped to agree in sign with the centre's
-    // before summing (--direction aligned); 0: summed as they are (thesis).
-    int alignDirections;
-    int globalOccluders; // unused: the fused G-buffer holds every level
-};
+// depthTex, directionTex and the push constants (occluderTex and
+// globalOccluders are not read: the fused G-buffer holds every level).
+#include "neighbourhood.glsl"
 
 layout(location = 0) out vec4 fragColor;
 

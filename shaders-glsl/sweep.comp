@@ -7,20 +7,8 @@
 
 layout(local_size_x = 16, local_size_y = 16) in;
 
-layout(set = 0, binding = 0) uniform sampler2D colorTex;      // G-buffer 0
-layout(set = 0, binding = 1) uniform sampler2D directionTex;  // pass 2 output
-layout(set = 0, binding = 3, rgba8) uniform image2D finalColor;
-layout(set = 0, binding = 4, r32f) uniform image2D finalDepth;
-
-layout(push_constant) uniform Params {
-    float screenWidth;
-    float screenHeight;
-    int kernelSize;
-    float depthThreshold;
-    int ssaoEnabled;
-    float sweepStep;
-    vec4 uncertainColor;
-};
+// colorTex, directionTex, finalColor, finalDepth and the push constants.
+#include "sweep_compute.glsl"
 
 void main(void)
 {

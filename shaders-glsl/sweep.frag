@@ -3,20 +3,9 @@
 // direction, blends it with the level's colour (eq. 5.1), draws outlines
 // in the level's colour and writes depth so that levels composite.
 
-layout(set = 0, binding = 0) uniform sampler2D colorTex;      // G-buffer 0
-layout(set = 0, binding = 1) uniform sampler2D directionTex;  // pass 2 output
-
-layout(push_constant) uniform Params {
-    float screenWidth;
-    float screenHeight;
-    int kernelSize;
-    float depthThreshold;
-    int ssaoEnabled;
-    // Pixels per sweep step: 1 (the thesis), or the zoom, so that strokes
-    // keep their length on the model (--strokes model).
-    float sweepStep;
-    vec4 uncertainColor;
-};
+// colorTex (G-buffer 0), directionTex (pass 2's output) and the push
+// constants, named as in the thesis.
+#include "sweep.glsl"
 
 layout(location = 0) out vec4 fragColor;
 

@@ -2,19 +2,9 @@
 // Pass 3 of the fused mode: the thesis's sweep for every level at once,
 // never mixing levels; each pixel takes its level's colour.
 
-layout(set = 0, binding = 0) uniform sampler2D colorTex;      // G-buffer 0
-layout(set = 0, binding = 1) uniform sampler2D directionTex;  // pass 2 output
-layout(set = 0, binding = 2) uniform sampler2D levelTex;      // G-buffer 1 (level in w)
-
-layout(push_constant) uniform Params {
-    float screenWidth;
-    float screenHeight;
-    int kernelSize;
-    float depthThreshold;
-    int ssaoEnabled;
-    float sweepStep;
-    vec4 levelColors[4];
-};
+// colorTex, directionTex, levelTex (G-buffer 1, level in w) and the push
+// constants with every level's colour.
+#include "sweep_fused.glsl"
 
 layout(location = 0) out vec4 fragColor;
 

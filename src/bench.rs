@@ -8,12 +8,12 @@ use serde::Serialize;
 
 use crate::camera::Camera;
 use crate::error::Result;
-use crate::fibers::levels::Levels;
+use crate::fibers::levels::Thresholds;
 use crate::fibers::Fibers;
-use crate::frame::{FrameReport, GBuffer, Mode, Post, Renderer, Settings};
+use crate::frame::{FrameReport, Renderer};
 use crate::gpu::Gpu;
 use crate::scene::{Scene, SceneOptions};
-use crate::texture;
+use crate::settings::{GBuffer, Mode, Post, Settings};
 
 /// Thesis Tables 5.3 (7x7) and 5.4 (5x5): frames per second on a GeForce
 /// GTX 280, 4,493 fibers, 1,500,000 triangles.
@@ -101,7 +101,7 @@ impl Grid {
 }
 
 /// Where SSAO looks for occluders, or whether it runs at all.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Ssao {
     /// In the level's own G-buffer (the thesis; every level in fused mode).
@@ -256,7 +256,7 @@ pub struct Report {
     pub grid: Grid,
     pub tube_radius_mm: f32,
     pub seed: u64,
-    /// The pass parameters of the 1-level cells (the kernel varies per cell).
+    /// The pass parameters (the kernel and the variant vary per cell).
     pub settings: serde_json::Value,
     pub cells: Vec<Cell>,
 }
@@ -268,19 +268,23 @@ pub struct Workload {
     pub bytes: Option<u64>,
 }
 
-/// Runs the grid. `settings(levels)` gives the pass parameters for a level
-/// count; `progress(done, total, cell)` is called before each cell.
+/// Runs the grid with the pass parameters of `settings` (the kernel and
+/// the variant change per cell); `style` gives the scene's levels their
+/// colours after each change of the level count; `progress(done, total,
+/// cell)` is called before each cell.
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     gpu: &Arc<Gpu>,
     workload: Workload,
     options: &SceneOptions,
     seed: u64,
     grid: &Grid,
-    settings: &dyn Fn(usize) -> Result<Settings>,
+    settings: &Settings,
+    style: &dyn Fn(&mut Scene) -> Result<()>,
     progress: &mut dyn FnMut(usize, usize, &str),
 ) -> Result<Report> {
     let first = grid.levels.first().copied().unwrap_or(1);
-    let mut scene = Scene::new(workload.fibers, &SceneOptions { levels: first, ..options.clone() })?;
+    let mut scene = Scene::new(workload.fibers, &SceneOptions { levels: Some(first), ..options.clone() })?;
     let mut renderers = Vec::new();
     for &g in &grid.gbuffers {
         renderers.push((g, Renderer::with_gbuffer(gpu, g)?));
@@ -288,9 +292,10 @@ pub fn run(
     let mut cells = Vec::new();
     let mut done = 0;
     for &levels in &grid.levels {
-        scene.set_levels(Levels::quantiles(&scene.uncertainty, levels)?, options.radius);
+        scene.set_levels(Thresholds::quantiles(&scene.uncertainty, levels)?);
+        style(&mut scene)?;
         for (_, r) in &mut renderers {
-            r.set_scene(&scene, &texture::level_textures(levels), seed)?;
+            r.set_scene(&scene, seed)?;
         }
         for &(width, height) in &grid.sizes {
             for (_, r) in &mut renderers {
@@ -300,7 +305,7 @@ pub fn run(
             for (&kernel, &variant) in grid.kernels.iter().flat_map(|k| variants.iter().map(move |v| (k, v))) {
                 let cell = format!("{variant}: {levels} levels, {kernel}x{kernel}, {width}x{height}");
                 progress(done, grid.cells(), &cell);
-                let mut s = settings(levels)?;
+                let mut s = settings.clone();
                 s.kernel_size = (kernel / 2) as i32;
                 variant.apply(&mut s);
                 let renderer =
@@ -310,8 +315,9 @@ pub fn run(
                 for frame in 0..grid.warmup + grid.frames {
                     let azimuth = frame as f32 * grid.orbit_degrees;
                     let camera = Camera::framing(scene.aabb.0, scene.aabb.1, azimuth, 15.0, 1.0);
-                    let report = renderer.render(&camera, &s)?;
-                    let floor_report = if grid.floor { Some(renderer.render_floor(&camera, &s)?) } else { None };
+                    let report = renderer.render(&scene, &camera, &s)?;
+                    let floor_report =
+                        if grid.floor { Some(renderer.render_floor(&scene, &camera, &s)?) } else { None };
                     if frame >= grid.warmup {
                         frames.push(report);
                         floor.extend(floor_report);
@@ -368,7 +374,7 @@ pub fn run(
         grid: grid.clone(),
         tube_radius_mm: options.radius,
         seed,
-        settings: settings_json(&settings(1)?),
+        settings: settings_json(settings),
         cells,
     })
 }

@@ -1,23 +1,9 @@
-//! An orbit camera about the model's centre, and the uniform block the
-//! geometry pass reads.
+//! An orbit camera about the model's centre, and the uniform block it
+//! gives the tube passes.
 
-use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 
-/// The `Camera` uniform block of geometry.vert (std140).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct CameraUniform {
-    pub model_view: [[f32; 4]; 4],
-    pub model_view_projection: [[f32; 4]; 4],
-    pub aabb_min: [f32; 4],
-    pub aabb_max: [f32; 4],
-    pub z_near: f32,
-    pub z_far: f32,
-    /// Multiplies the NDC direction: (1, 1) keeps NDC (the thesis), half
-    /// the viewport gives pixels.
-    pub direction_scale: [f32; 2],
-}
+pub use crate::shaders::interface::CameraUniform;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
@@ -153,10 +139,6 @@ impl Camera {
             direction_scale: [1.0, 1.0],
         }
     }
-
-    pub fn view_projection(&self, aspect: f32) -> Mat4 {
-        Mat4::from_cols_array_2d(&self.uniform(aspect).model_view_projection)
-    }
 }
 
 #[cfg(test)]
@@ -164,7 +146,7 @@ mod tests {
     use super::*;
 
     fn project(camera: &Camera, p: Vec3) -> Vec2 {
-        let clip = camera.view_projection(1.5) * p.extend(1.0);
+        let clip = Mat4::from_cols_array_2d(&camera.uniform(1.5).model_view_projection) * p.extend(1.0);
         // Vulkan NDC has y down; return y up like the view.
         Vec2::new(clip.x / clip.w, -clip.y / clip.w)
     }

@@ -20,6 +20,8 @@ pub enum Error {
     Usage(String),
     /// No Vulkan loader, driver or suitable device.
     NoDevice(String),
+    /// Shaders that do not compile, or disagree with their interfaces.
+    Shader(String),
     /// A Vulkan call failed.
     Vulkan { call: &'static str, result: vk::Result },
 }
@@ -47,7 +49,7 @@ impl fmt::Display for Error {
                 write!(f, "the file has no scalar named {name:?} (it has: {})", available.join(", "))
             }
             Error::Usage(msg) => write!(f, "{msg}"),
-            Error::NoDevice(msg) => write!(f, "{msg}"),
+            Error::NoDevice(msg) | Error::Shader(msg) => write!(f, "{msg}"),
             Error::Vulkan { call, result } => {
                 write!(f, "the Vulkan call {call} failed with {result:?}")
             }

@@ -11,6 +11,7 @@ pub mod gpu;
 pub mod image;
 pub mod passes;
 pub mod scene;
+pub mod settings;
 pub mod shaders;
 pub mod texture;
 pub mod viewer;

@@ -4,15 +4,17 @@ use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use fiberpencil::bench::{self, Grid, Ssao, Workload};
 use fiberpencil::camera::Camera;
+use fiberpencil::fibers::levels::MAX_LEVELS;
 use fiberpencil::fibers::{self, synthetic, uncertainty};
-use fiberpencil::frame::{GBuffer, Mode, Post, Renderer, Settings};
+use fiberpencil::frame::plan::Plan;
+use fiberpencil::frame::Renderer;
 use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::{Scene, SceneOptions};
-use fiberpencil::texture;
+use fiberpencil::settings::{GBuffer, Mode, Post, Settings};
 use fiberpencil::{Error, Result};
 
 #[derive(Parser)]
@@ -47,6 +49,66 @@ enum Command {
     },
 }
 
+/// The neighbourhood of passes 2 and 3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Kernel {
+    #[value(name = "7", alias = "7x7")]
+    Seven,
+    #[value(name = "5", alias = "5x5")]
+    Five,
+}
+
+impl Kernel {
+    fn size(self) -> u32 {
+        match self {
+            Kernel::Seven => 7,
+            Kernel::Five => 5,
+        }
+    }
+}
+
+/// Screen directions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Direction {
+    /// In NDC, summed as they are (the thesis).
+    Thesis,
+    /// In pixels, neighbours flipped to agree in sign before averaging.
+    Aligned,
+}
+
+/// Stroke length.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Strokes {
+    /// A fixed number of pixels (the thesis): strokes shrink on the model when zooming in.
+    Pixels,
+    /// The sweep grows with the zoom.
+    Model,
+}
+
+/// Where SSAO finds occluders in thesis mode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum SsaoScope {
+    /// The level's own fibers (the thesis).
+    Level,
+    /// Every level's, from a depth pre-pass.
+    Global,
+}
+
+/// A generated model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Model {
+    /// 4,493 bundle-shaped fibers, 1.5 M triangles: the size of the thesis's test model.
+    ThesisSynthetic,
+}
+
+/// A level count, 1 to `MAX_LEVELS`.
+fn parse_levels(s: &str) -> std::result::Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n) if (1..=MAX_LEVELS).contains(&n) => Ok(n),
+        _ => Err(format!("the number of levels must be 1 to {MAX_LEVELS}")),
+    }
+}
+
 #[derive(Args)]
 struct InputArgs {
     /// A fiber file (.vtk, .vtp, .trk, .trk.gz, .tck, .trx or a TRX folder); none: the embedded scene.
@@ -73,21 +135,18 @@ struct StyleArgs {
     /// Turn screen-space ambient occlusion off.
     #[arg(long)]
     no_ssao: bool,
-    /// Screen directions: thesis (NDC, summed as they are) or aligned (in
-    /// pixels, neighbours flipped to agree in sign before averaging).
-    #[arg(long, default_value = "thesis", value_parser = ["thesis", "aligned"])]
-    direction: String,
+    /// Screen directions.
+    #[arg(long, value_enum, default_value_t = Direction::Thesis)]
+    direction: Direction,
     /// Passes 2 and 3 as fragment shaders (the thesis) or compute shaders.
-    #[arg(long, default_value = "fragment", value_parser = ["fragment", "compute"])]
-    post: String,
-    /// Stroke length: pixels (the thesis: strokes shrink on the model when
-    /// zooming in) or model (the sweep grows with the zoom).
-    #[arg(long, default_value = "pixels", value_parser = ["pixels", "model"])]
-    strokes: String,
-    /// Where SSAO finds occluders in thesis mode: the level's own fibers
-    /// (level, the thesis) or every level's, from a depth pre-pass (global).
-    #[arg(long, default_value = "level", value_parser = ["level", "global"])]
-    ssao: String,
+    #[arg(long, value_enum, default_value_t = Post::Fragment)]
+    post: Post,
+    /// Stroke length.
+    #[arg(long, value_enum, default_value_t = Strokes::Pixels)]
+    strokes: Strokes,
+    /// Where SSAO finds occluders in thesis mode.
+    #[arg(long, value_enum, default_value_t = SsaoScope::Level)]
+    ssao: SsaoScope,
     /// Do not draw level I (1-based); repeatable.
     #[arg(long = "disable-level", value_name = "I")]
     disable_level: Vec<usize>,
@@ -120,30 +179,36 @@ struct StyleArgs {
 /// What `render` and `view` draw: the levels and the passes.
 #[derive(Args)]
 struct FrameArgs {
-    /// Number of uncertainty levels, 1 to 4.
-    #[arg(long, default_value_t = 2)]
-    levels: usize,
+    /// Number of uncertainty levels, 1 to 4, at the quantiles (default: one per TRX group, else 2).
+    #[arg(long, value_parser = parse_levels)]
+    levels: Option<usize>,
     /// Thresholds between levels, increasing (instead of quantiles; sets the number of levels).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', conflicts_with = "levels")]
     thresholds: Option<Vec<f32>>,
-    /// Neighbourhood for mean direction, outline and SSAO: 5 (5x5) or 7 (7x7).
-    #[arg(long, default_value_t = 7, value_parser = parse_kernel)]
-    kernel: u32,
-    /// Format of the two G-buffers: rgba32f or rgba16f.
-    #[arg(long, default_value = "rgba32f", value_parser = ["rgba32f", "rgba16f"])]
-    gbuffer: String,
+    /// Neighbourhood for mean direction, outline and SSAO.
+    #[arg(long, value_enum, default_value_t = Kernel::Seven)]
+    kernel: Kernel,
+    /// Format of the two G-buffers.
+    #[arg(long, value_enum, default_value_t = GBuffer::Rgba32f)]
+    gbuffer: GBuffer,
     /// thesis: the three passes per level; fused: one of each for all levels.
-    #[arg(long, default_value = "thesis", value_parser = parse_mode)]
+    #[arg(long, value_enum, default_value_t = Mode::Thesis)]
     mode: Mode,
 }
 
+/// How the command line styles the scene's levels, checked against the
+/// scene once it is loaded.
+struct LevelStyle {
+    colors: Vec<[f32; 3]>,
+    hidden: Vec<usize>,
+}
+
 impl FrameArgs {
-    /// The number of levels, the scene options and the pass settings.
-    fn resolve(&self, input: &InputArgs, style: &StyleArgs) -> Result<(usize, SceneOptions, Settings)> {
-        let levels = self.thresholds.as_ref().map_or(self.levels, |t| t.len() + 1);
-        let mut settings = style.settings(levels, self.kernel)?;
+    /// The scene options, the levels' style and the pass settings.
+    fn resolve(&self, input: &InputArgs, style: &StyleArgs) -> Result<(SceneOptions, LevelStyle, Settings)> {
+        let mut settings = style.settings(self.kernel)?;
         settings.mode = self.mode;
-        Ok((levels, input.scene_options(self.levels, self.thresholds.clone())?, settings))
+        Ok((input.scene_options(self.levels, self.thresholds.clone())?, style.level_style()?, settings))
     }
 }
 
@@ -173,6 +238,9 @@ struct RenderArgs {
     /// Replace the output file if it exists.
     #[arg(long)]
     overwrite: bool,
+    /// Print the frame's plan (each pass, what it reads and writes, its timestamp) and exit without rendering.
+    #[arg(long)]
+    print_plan: bool,
 }
 
 #[derive(Args)]
@@ -203,27 +271,27 @@ struct BenchArgs {
     input: InputArgs,
     #[command(flatten)]
     style: StyleArgs,
-    /// A generated model instead of a file: thesis-synthetic (4,493 fibers, 1.5 M triangles).
-    #[arg(long, conflicts_with = "file", value_parser = [synthetic::NAME])]
-    model: Option<String>,
+    /// A generated model instead of a file.
+    #[arg(long, value_enum, conflicts_with = "file")]
+    model: Option<Model>,
     /// Level counts to time.
-    #[arg(long, value_delimiter = ',', default_value = "1,2,3,4")]
+    #[arg(long, value_delimiter = ',', default_value = "1,2,3,4", value_parser = parse_levels)]
     levels: Vec<usize>,
-    /// Kernels to time: 5 (5x5), 7 (7x7).
-    #[arg(long, value_delimiter = ',', default_value = "7,5", value_parser = parse_kernel)]
-    kernels: Vec<u32>,
-    /// Modes to time: thesis, fused.
-    #[arg(long, value_delimiter = ',', default_value = "thesis", value_parser = parse_mode)]
+    /// Kernels to time.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "7,5")]
+    kernels: Vec<Kernel>,
+    /// Modes to time.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "thesis")]
     modes: Vec<Mode>,
-    /// Post passes to time: fragment, compute.
-    #[arg(long, value_delimiter = ',', default_value = "fragment", value_parser = ["fragment", "compute"])]
-    posts: Vec<String>,
+    /// Post passes to time.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "fragment")]
+    posts: Vec<Post>,
     /// SSAO variants to time: level (the thesis), global, off.
-    #[arg(long = "ssao-variants", value_delimiter = ',', default_value = "level", value_parser = ["level", "global", "off"])]
-    ssao_variants: Vec<String>,
-    /// G-buffer formats to time: rgba32f, rgba16f.
-    #[arg(long, value_delimiter = ',', default_value = "rgba32f", value_parser = ["rgba32f", "rgba16f"])]
-    gbuffers: Vec<String>,
+    #[arg(long = "ssao-variants", value_enum, value_delimiter = ',', default_value = "level")]
+    ssao_variants: Vec<Ssao>,
+    /// G-buffer formats to time.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "rgba32f")]
+    gbuffers: Vec<GBuffer>,
     /// Resolutions to time, WIDTHxHEIGHT.
     #[arg(long, value_delimiter = ',', default_value = "500x500,1380x900", value_parser = parse_size)]
     sizes: Vec<(u32, u32)>,
@@ -248,30 +316,6 @@ struct BenchArgs {
     /// Replace the JSON and markdown files if they exist.
     #[arg(long)]
     overwrite: bool,
-}
-
-fn parse_kernel(s: &str) -> std::result::Result<u32, String> {
-    match s {
-        "5" | "5x5" => Ok(5),
-        "7" | "7x7" => Ok(7),
-        _ => Err(format!("{s:?}: the kernel is 5 (5x5) or 7 (7x7)")),
-    }
-}
-
-fn parse_gbuffer(s: &str) -> GBuffer {
-    if s == "rgba16f" {
-        GBuffer::Rgba16f
-    } else {
-        GBuffer::Rgba32f
-    }
-}
-
-fn parse_mode(s: &str) -> std::result::Result<Mode, String> {
-    match s {
-        "thesis" => Ok(Mode::Thesis),
-        "fused" => Ok(Mode::Fused),
-        _ => Err(format!("{s:?}: the mode is thesis or fused")),
-    }
 }
 
 fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
@@ -319,7 +363,7 @@ fn rgb(values: &[f32], what: &str) -> Result<[f32; 3]> {
 }
 
 impl InputArgs {
-    fn scene_options(&self, levels: usize, thresholds: Option<Vec<f32>>) -> Result<SceneOptions> {
+    fn scene_options(&self, levels: Option<usize>, thresholds: Option<Vec<f32>>) -> Result<SceneOptions> {
         if !(self.radius > 0.0 && self.radius.is_finite()) {
             return Err(Error::Usage("--radius must be a positive number of millimetres".into()));
         }
@@ -331,18 +375,27 @@ impl InputArgs {
         options.validation |= self.validation;
         Gpu::new(&options)
     }
+
+    /// The scene of the file (or the embedded scene) and its name.
+    fn scene(&self, options: &SceneOptions, style: &LevelStyle) -> Result<(Scene, String)> {
+        let (fibers, name) = fibers::load_named(self.file.as_deref(), self.tsf.as_deref())?;
+        let mut scene = Scene::new(fibers, options)?;
+        scene.style(&style.colors, &style.hidden)?;
+        Ok((scene, name))
+    }
 }
 
 impl StyleArgs {
-    /// Pass parameters for `levels` levels and a kernel of `kernel` x `kernel`.
-    fn settings(&self, levels: usize, kernel: u32) -> Result<Settings> {
-        let mut s = Settings::new(levels);
+    /// The pass parameters for a kernel of `kernel`.
+    fn settings(&self, kernel: Kernel) -> Result<Settings> {
+        let mut s = Settings::default();
+        let kernel = kernel.size();
         s.kernel_size = (kernel / 2) as i32;
         s.ssao = !self.no_ssao;
-        s.ssao_global = self.ssao == "global";
-        s.aligned_directions = self.direction == "aligned";
-        s.strokes_model = self.strokes == "model";
-        s.post = if self.post == "compute" { Post::Compute } else { Post::Fragment };
+        s.ssao_global = self.ssao == SsaoScope::Global;
+        s.aligned_directions = self.direction == Direction::Aligned;
+        s.strokes_model = self.strokes == Strokes::Model;
+        s.post = self.post;
         s.depth_threshold = self.depth_threshold;
         s.outline_size = self.outline_size;
         if !(0..=s.kernel_size).contains(&self.outline_size) {
@@ -359,40 +412,62 @@ impl StyleArgs {
             return Err(Error::Usage("--ssao-min-distance and --ssao-max-distance must be positive".into()));
         }
         s.background = rgb(&self.background, "--background")?;
-        if !self.colors.is_empty() {
-            if self.colors.len() < levels {
-                return Err(Error::Usage(format!("{} --color given for {levels} levels", self.colors.len())));
-            }
-            for (i, c) in self.colors.iter().take(levels).enumerate() {
-                let values: Vec<f32> = c.split(',').map(|v| v.trim().parse().unwrap_or(f32::NAN)).collect();
-                s.colors[i] = rgb(&values, "--color")?;
-            }
-        }
-        for &i in &self.disable_level {
-            if !(1..=levels).contains(&i) {
-                return Err(Error::Usage(format!("--disable-level {i}: the levels are 1 to {levels}")));
-            }
-            s.enabled[i - 1] = false;
-        }
         Ok(s)
+    }
+
+    /// The --color and --disable-level flags, each colour checked.
+    fn level_style(&self) -> Result<LevelStyle> {
+        let mut colors = Vec::new();
+        for c in &self.colors {
+            let values: Vec<f32> = c.split(',').map(|v| v.trim().parse().unwrap_or(f32::NAN)).collect();
+            colors.push(rgb(&values, "--color")?);
+        }
+        Ok(LevelStyle { colors, hidden: self.disable_level.clone() })
     }
 }
 
+/// What the frame draws, for `render --print-plan` and the notes.
+fn describe_levels(scene: &Scene) -> Vec<String> {
+    let mut notes = Vec::new();
+    for i in scene.empty_levels() {
+        let what = if scene.levels[i].fibers == 0 { "no fibers" } else { "only fibers too short for a tube" };
+        notes.push(format!("note: level {} holds {what}: it is not drawn", i + 1));
+    }
+    notes
+}
+
 fn render(args: &RenderArgs) -> Result<()> {
-    check_output(&args.output, args.overwrite)?;
-    let (levels, options, settings) = args.frame.resolve(&args.input, &args.style)?;
-    let (fibers, name) = fibers::load_named(args.input.file.as_deref(), args.input.tsf.as_deref())?;
-    let scene = Scene::new(fibers, &options)?;
-    let gpu = args.input.gpu()?;
-    let mut renderer = Renderer::with_gbuffer(&gpu, parse_gbuffer(&args.frame.gbuffer))?;
-    renderer.set_scene(&scene, &texture::level_textures(levels), args.input.seed)?;
+    if !args.print_plan {
+        check_output(&args.output, args.overwrite)?;
+    }
+    let (options, style, settings) = args.frame.resolve(&args.input, &args.style)?;
+    let (scene, name) = args.input.scene(&options, &style)?;
+    for note in describe_levels(&scene) {
+        println!("{note}");
+    }
     let (w, h) = args.size;
-    renderer.resize(w, h)?;
     let camera = Camera::framing(scene.aabb.0, scene.aabb.1, args.azimuth, args.elevation, args.zoom);
-    let report = renderer.render(&camera, &settings)?;
-    let pixels = renderer.targets().read_color()?;
+    if args.print_plan {
+        let plan = Plan::frame(&settings, &scene.drawn(), ash::vk::Extent2D { width: w, height: h }, camera.zoom);
+        let drawn: Vec<String> = scene.drawn().iter().map(|l| (l.index + 1).to_string()).collect();
+        println!(
+            "{name}: a {:?} frame ({:?} post passes) of level(s) {} at {w}x{h}:",
+            settings.mode,
+            settings.post,
+            drawn.join(", ")
+        );
+        print!("{plan}");
+        return Ok(());
+    }
+    let gpu = args.input.gpu()?;
+    let mut renderer = Renderer::with_gbuffer(&gpu, args.frame.gbuffer)?;
+    renderer.set_scene(&scene, args.input.seed)?;
+    renderer.resize(w, h)?;
+    let report = renderer.render(&scene, &camera, &settings)?;
+    let pixels = renderer.read_color()?;
     fiberpencil::image::write_png(&args.output, w, h, &pixels)?;
 
+    let levels = scene.levels.len();
     println!("{name}: {} fibers, {} triangles drawn, {levels} levels", scene.fibers.len(), report.triangles);
     println!("device: {}", gpu.info.name);
     println!("driver: {} {}", gpu.info.driver_name, gpu.info.driver_info);
@@ -412,14 +487,16 @@ fn render(args: &RenderArgs) -> Result<()> {
 }
 
 fn view(args: &ViewArgs) -> Result<()> {
-    let (_, scene, settings) = args.frame.resolve(&args.input, &args.style)?;
+    let (scene, style, settings) = args.frame.resolve(&args.input, &args.style)?;
     fiberpencil::viewer::run(fiberpencil::viewer::Options {
         file: args.input.file.clone(),
         tsf: args.input.tsf.clone(),
         scene,
+        colors: style.colors,
+        hidden: style.hidden,
         seed: args.input.seed,
         settings,
-        gbuffer: parse_gbuffer(&args.frame.gbuffer),
+        gbuffer: args.frame.gbuffer,
         size: args.size,
         vsync: !args.no_vsync,
         script: args.script.clone(),
@@ -446,20 +523,19 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
     for path in args.json.iter().chain(&args.markdown) {
         check_output(path, args.overwrite)?;
     }
-    if let Some(&bad) = args.levels.iter().find(|l| !(1..=fibers::levels::MAX_LEVELS).contains(l)) {
-        return Err(Error::Usage(format!("--levels {bad}: a level count is 1 to {}", fibers::levels::MAX_LEVELS)));
-    }
     if args.frames == 0 {
         return Err(Error::Usage("--frames must be at least 1".into()));
     }
-    // Check the pass parameters once before any work.
-    for &levels in &args.levels {
-        for &kernel in &args.kernels {
-            args.style.settings(levels, kernel)?;
-        }
+    // Check the pass parameters and colours once before any work.
+    for &kernel in &args.kernels {
+        args.style.settings(kernel)?;
     }
-    let workload = match &args.model {
-        Some(_) => Workload {
+    let style = args.style.level_style()?;
+    if let Some(&n) = args.levels.iter().find(|&&n| !style.colors.is_empty() && style.colors.len() != n) {
+        return Err(Error::Usage(format!("{} --color given for {n} levels: give one per level", style.colors.len())));
+    }
+    let workload = match args.model {
+        Some(Model::ThesisSynthetic) => Workload {
             name: format!("{} (seed {})", synthetic::NAME, args.input.seed),
             fibers: synthetic::thesis_synthetic(args.input.seed),
             bytes: None,
@@ -475,29 +551,22 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
     };
     let grid = Grid {
         levels: args.levels.clone(),
-        kernels: args.kernels.clone(),
+        kernels: args.kernels.iter().map(|k| k.size()).collect(),
         modes: args.modes.clone(),
-        posts: args.posts.iter().map(|p| if p == "compute" { Post::Compute } else { Post::Fragment }).collect(),
-        ssao: args
-            .ssao_variants
-            .iter()
-            .map(|s| match s.as_str() {
-                "global" => Ssao::Global,
-                "off" => Ssao::Off,
-                _ => Ssao::Level,
-            })
-            .collect(),
+        posts: args.posts.clone(),
+        ssao: args.ssao_variants.clone(),
         sizes: args.sizes.clone(),
         frames: args.frames,
         warmup: args.warmup,
         orbit_degrees: args.orbit,
         floor: args.floor,
-        gbuffers: args.gbuffers.iter().map(|g| parse_gbuffer(g)).collect(),
+        gbuffers: args.gbuffers.clone(),
     };
-    let options = args.input.scene_options(1, None)?;
+    let options = args.input.scene_options(None, None)?;
     let gpu = args.input.gpu()?;
-    let settings = |levels| args.style.settings(levels, 7);
-    let report = bench::run(&gpu, workload, &options, args.input.seed, &grid, &settings, &mut progress_bar)?;
+    let settings = args.style.settings(Kernel::Seven)?;
+    let restyle = |scene: &mut Scene| scene.style(&style.colors, &style.hidden);
+    let report = bench::run(&gpu, workload, &options, args.input.seed, &grid, &settings, &restyle, &mut progress_bar)?;
     let markdown = bench::markdown(&report);
     print!("{markdown}");
     if let Some(path) = &args.json {
@@ -545,8 +614,36 @@ fn info(file: Option<&Path>, scalar: Option<&str>, tsf: Option<&Path>) -> Result
     Ok(())
 }
 
+/// A command-line error as one line: clap's message with its tip, and
+/// where to read more.
+fn one_line(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let mut parts = Vec::new();
+    let mut more = String::new();
+    let mut in_usage = false;
+    for line in text.lines().map(str::trim) {
+        if let Some(rest) = line.strip_prefix("For more information, try ") {
+            more = format!(" (see {})", rest.trim_end_matches('.'));
+        } else if line.starts_with("Usage:") {
+            in_usage = true;
+        } else if line.is_empty() {
+            in_usage = false;
+        } else if !in_usage {
+            parts.push(line.strip_prefix("error: ").unwrap_or(line).to_string());
+        }
+    }
+    format!("{}{more}", parts.join("; "))
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            eprintln!("fiberpencil: {}", one_line(&e));
+            return ExitCode::from(e.exit_code().clamp(1, 255) as u8);
+        }
+    };
     let result = match &cli.command {
         Command::Render(args) => render(args),
         Command::Bench(args) => run_bench(args),

@@ -47,18 +47,6 @@ pub fn random_texture(params: &TextureParams, seed: u64) -> Vec<[f32; 4]> {
     texels
 }
 
-/// The decode of 5.4 on the CPU, for tests and documentation: the grey at
-/// texture coordinate `t` (the position in the bounding box, 0..1).
-pub fn decode(texels: &[[f32; 4]], t: [f32; 3]) -> f32 {
-    let wrap = |c: f32| ((c.rem_euclid(1.0) * TEXTURE_SIZE as f32) as u32).min(TEXTURE_SIZE - 1);
-    let [r, g, b, _] = texels[(wrap(t[2]) * TEXTURE_SIZE + wrap(t[0])) as usize];
-    if r < 0.999 && (t[1] / b).fract() < g / b {
-        r
-    } else {
-        1.0
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

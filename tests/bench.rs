@@ -5,17 +5,17 @@ mod common;
 
 use std::process::Command;
 
-use fiberpencil::frame::Settings;
+use fiberpencil::settings::Settings;
 
 #[test]
 fn pass_times_are_positive_and_add_up_to_at_most_the_frame() {
     let gpu = common::gpu();
-    let scene = common::thick_scene(common::ukf(), 4);
+    let mut scene = common::thick_scene(common::ukf(), 4);
     let mut r = common::renderer(&gpu, &scene, 64, 64, 1);
     let camera = common::camera(&scene);
-    let mut settings = Settings::new(4);
-    settings.enabled[2] = false;
-    let report = r.render(&camera, &settings).unwrap();
+    let settings = Settings::default();
+    scene.levels[2].shown = false;
+    let report = r.render(&scene, &camera, &settings).unwrap();
     let names: Vec<&str> = report.passes.iter().map(|p| p.name.as_str()).collect();
     let expected: Vec<String> = [1, 2, 4]
         .iter()
@@ -27,7 +27,7 @@ fn pass_times_are_positive_and_add_up_to_at_most_the_frame() {
     let sum: f64 = report.passes.iter().map(|p| p.ms).sum();
     assert!(sum <= frame * (1.0 + 1e-9), "passes {sum} ms > frame {frame} ms");
     assert!(report.wall_ms >= frame * 0.5, "wall {} ms, GPU {frame} ms", report.wall_ms);
-    let floor = r.render_floor(&camera, &settings).unwrap();
+    let floor = r.render_floor(&scene, &camera, &settings).unwrap();
     assert_eq!(floor.passes.len(), 1);
     assert_eq!(floor.triangles, report.triangles);
     drop(r);

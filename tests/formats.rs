@@ -125,7 +125,7 @@ fn real_trx_with_groups_as_levels() {
     assert_eq!(groups, [("ARC_L", 486), ("ARC_R", 22)]);
     let scene = Scene::new(f, &SceneOptions::default()).unwrap();
     assert_eq!(scene.source, uncertainty::Source::Groups(vec!["ARC_L".into(), "ARC_R".into()]));
-    assert_eq!(scene.levels.sizes(&scene.uncertainty), [486, 22]);
+    assert_eq!(scene.thresholds.sizes(&scene.uncertainty), [486, 22]);
 }
 
 /// Each malformed variant of `good` gives an error: truncations at many

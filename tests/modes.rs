@@ -6,38 +6,39 @@ mod common;
 
 use fiberpencil::camera::Camera;
 use fiberpencil::fibers::{Fibers, Scalar};
-use fiberpencil::frame::{Mode, Settings, Targets};
+use fiberpencil::frame::targets::Target;
 use fiberpencil::scene::{Scene, SceneOptions};
+use fiberpencil::settings::{Mode, Settings};
 
 #[test]
 fn fused_matches_thesis_where_the_neighbourhood_holds_one_level() {
     let gpu = common::gpu();
-    let scene = common::thick_scene(common::ukf(), 3);
+    let mut scene = common::thick_scene(common::ukf(), 3);
     let (w, h) = (160usize, 160usize);
     let mut r = common::renderer(&gpu, &scene, w as u32, h as u32, 2);
     let camera = common::camera(&scene);
-    let settings = Settings::new(3);
+    let settings = Settings::default();
     let k = settings.kernel_size as i64;
     let mut coverage = vec![vec![false; w * h]; 3];
     for (level, cov) in coverage.iter_mut().enumerate() {
-        let mut only = settings.clone();
-        only.enabled = (0..3).map(|i| i == level).collect();
-        r.render(&camera, &only).unwrap();
-        for (c, t) in cov.iter_mut().zip(Targets::read_f32(&r.targets().gbuffer0).unwrap()) {
+        common::show(&mut scene, &(0..3).map(|i| i == level).collect::<Vec<_>>());
+        r.render(&scene, &camera, &settings).unwrap();
+        for (c, t) in cov.iter_mut().zip(r.read_f32(Target::GBuffer0).unwrap()) {
             *c = t[3] < 1.0;
         }
     }
+    common::show(&mut scene, &[true; 3]);
     let mut fused_settings = settings.clone();
     fused_settings.mode = Mode::Fused;
-    let (_, report) = common::draw(&mut r, &camera, &fused_settings);
+    let (_, report) = common::draw(&mut r, &scene, &camera, &fused_settings);
     let names: Vec<&str> = report.passes.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(names, ["fused/geometry", "fused/neighbourhood", "fused/sweep"]);
     for ssao in [true, false] {
         let (mut thesis_settings, mut fused_settings) = (settings.clone(), fused_settings.clone());
         thesis_settings.ssao = ssao;
         fused_settings.ssao = ssao;
-        let (thesis, _) = common::draw(&mut r, &camera, &thesis_settings);
-        let (fused, _) = common::draw(&mut r, &camera, &fused_settings);
+        let (thesis, _) = common::draw(&mut r, &scene, &camera, &thesis_settings);
+        let (fused, _) = common::draw(&mut r, &scene, &camera, &fused_settings);
         compare(&thesis, &fused, &coverage, w, h, k, ssao);
     }
     drop(r);
@@ -95,35 +96,34 @@ fn crossing_layers() -> Scene {
         }
     }
     f.fiber_scalars.push(Scalar { name: "u".into(), values: u });
-    Scene::new(f, &SceneOptions { levels: 2, radius: 0.8, ..Default::default() }).unwrap()
+    Scene::new(f, &SceneOptions { levels: Some(2), radius: 0.8, ..Default::default() }).unwrap()
 }
 
 #[test]
 fn ssao_across_levels_darkens_fibers_behind_other_levels() {
     let gpu = common::gpu();
-    let scene = crossing_layers();
-    assert_eq!(scene.levels.sizes(&scene.uncertainty), [21, 11]);
+    let mut scene = crossing_layers();
+    assert_eq!(scene.thresholds.sizes(&scene.uncertainty), [21, 11]);
     let mut r = common::renderer(&gpu, &scene, 128, 128, 1);
     let camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 89.0, 1.0);
-    let local = Settings::new(2);
-    let (per_level, _) = common::draw(&mut r, &camera, &local);
+    let local = Settings::default();
+    let (per_level, _) = common::draw(&mut r, &scene, &camera, &local);
     let mut global = local.clone();
     global.ssao_global = true;
-    let (across, report) = common::draw(&mut r, &camera, &global);
+    let (across, report) = common::draw(&mut r, &scene, &camera, &global);
     assert_eq!(report.passes[0].name, "occluders/geometry");
     let mut fused = local.clone();
     fused.mode = Mode::Fused;
-    let (fused, _) = common::draw(&mut r, &camera, &fused);
+    let (fused, _) = common::draw(&mut r, &scene, &camera, &fused);
     let (a, b, c) =
         (common::mean_luminance(&per_level), common::mean_luminance(&across), common::mean_luminance(&fused));
     eprintln!("mean luminance: per-level SSAO {a:.4}, global {b:.4}, fused {c:.4}");
     assert!(b < a - 0.002, "global SSAO {b} should be darker than per-level {a}");
     assert!(c < a - 0.002, "fused SSAO {c} should be darker than per-level {a}");
     // Only level 1 (underneath) changes: every changed pixel is within a kernel of its fibers.
-    let mut only_bottom = local.clone();
-    only_bottom.enabled = vec![true, false];
-    r.render(&camera, &only_bottom).unwrap();
-    let bottom = Targets::read_f32(&r.targets().gbuffer0).unwrap();
+    common::show(&mut scene, &[true, false]);
+    r.render(&scene, &camera, &local).unwrap();
+    let bottom = r.read_f32(Target::GBuffer0).unwrap();
     let k = local.kernel_size as usize;
     for (i, (p, q)) in per_level.chunks_exact(4).zip(across.chunks_exact(4)).enumerate() {
         let (x, y) = (i % 128, i / 128);
@@ -145,20 +145,21 @@ fn lines(segments: &[(glam::Vec3, glam::Vec3)], radius: f32) -> Scene {
         f.offsets.push(f.points.len());
     }
     f.fiber_scalars.push(Scalar { name: "u".into(), values: vec![0.0; segments.len()] });
-    Scene::new(f, &SceneOptions { levels: 1, radius, ..Default::default() }).unwrap()
+    Scene::new(f, &SceneOptions { levels: Some(1), radius, ..Default::default() }).unwrap()
 }
 
 /// On the fiber pixels that are not outline: (the pixel's own direction,
 /// pass 2's mean direction).
 fn mean_directions(
     r: &mut fiberpencil::frame::Renderer,
+    scene: &Scene,
     camera: &Camera,
     settings: &Settings,
 ) -> Vec<([f32; 2], [f32; 2])> {
-    r.render(camera, settings).unwrap();
-    let g0 = Targets::read_f32(&r.targets().gbuffer0).unwrap();
-    let g1 = Targets::read_f32(&r.targets().gbuffer1).unwrap();
-    let n = Targets::read_f32(&r.targets().neighbourhood).unwrap();
+    r.render(scene, camera, settings).unwrap();
+    let g0 = r.read_f32(Target::GBuffer0).unwrap();
+    let g1 = r.read_f32(Target::GBuffer1).unwrap();
+    let n = r.read_f32(Target::Neighbourhood).unwrap();
     (0..n.len())
         .filter(|&i| g0[i][3] < 1.0 && n[i][2] >= 0.0)
         .map(|i| ([g1[i][0], g1[i][1]], [n[i][0], n[i][1]]))
@@ -183,12 +184,13 @@ fn aligned_directions_survive_antiparallel_neighbours_and_keep_screen_angles() {
     let scene = lines(&layers, 0.5);
     let mut r = common::renderer(&gpu, &scene, 200, 200, 1);
     let camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 0.0, 1.0);
-    let thesis = Settings::new(1);
+    let thesis = Settings::default();
     let mut aligned = thesis.clone();
     aligned.aligned_directions = true;
     // Wrong: zero, or pointing against the pixel's own fiber.
     let bad = |dirs: &[([f32; 2], [f32; 2])]| dirs.iter().filter(|(o, m)| o[0] * m[0] + o[1] * m[1] <= 0.0).count();
-    let (t, a) = (mean_directions(&mut r, &camera, &thesis), mean_directions(&mut r, &camera, &aligned));
+    let (t, a) =
+        (mean_directions(&mut r, &scene, &camera, &thesis), mean_directions(&mut r, &scene, &camera, &aligned));
     eprintln!(
         "antiparallel: {} of {} thesis mean directions wrong, {} of {} aligned",
         bad(&t),
@@ -209,8 +211,10 @@ fn aligned_directions_survive_antiparallel_neighbours_and_keep_screen_angles() {
         a.sort_by(f32::total_cmp);
         a[a.len() / 2]
     };
-    let (t, a) =
-        (angle(&mean_directions(&mut r, &camera, &thesis)), angle(&mean_directions(&mut r, &camera, &aligned)));
+    let (t, a) = (
+        angle(&mean_directions(&mut r, &scene, &camera, &thesis)),
+        angle(&mean_directions(&mut r, &scene, &camera, &aligned)),
+    );
     eprintln!("45-degree fiber at 1380x900: thesis {t:.2} degrees, aligned {a:.2}");
     assert!((a - 45.0).abs() < 1.0, "aligned {a}");
     assert!((t - (1380.0f32 / 900.0).atan().to_degrees()).abs() < 1.0, "thesis {t}");
@@ -247,21 +251,22 @@ fn stroke_length(rgba: &[u8], w: usize, h: usize) -> f64 {
 fn model_strokes_double_in_pixels_at_twice_the_zoom() {
     let gpu = common::gpu();
     let v = glam::Vec3::new;
-    let scene = lines(&[(v(0.0, -50.0, 0.0), v(0.0, 50.0, 0.0))], 1.5);
+    let mut scene = lines(&[(v(0.0, -50.0, 0.0), v(0.0, 50.0, 0.0))], 1.5);
     // Every column dotted, one dot of 1 % of the model every 10 %.
     let dots =
         fiberpencil::texture::TextureParams { grey: (0.2, 0.2), density: 6.0, spacing: (0.1, 0.1), fill: (0.1, 0.1) };
     let (w, h) = (512usize, 128usize);
+    (scene.levels[0].texture, scene.levels[0].color) = (dots, [1.0, 0.0, 0.0]);
     let mut r = fiberpencil::frame::Renderer::new(&gpu).unwrap();
-    r.set_scene(&scene, &[dots], 1).unwrap();
+    r.set_scene(&scene, 1).unwrap();
     r.resize(w as u32, h as u32).unwrap();
-    let mut settings = Settings::new(1);
-    (settings.ssao, settings.background, settings.colors) = (false, [0.0; 3], vec![[1.0, 0.0, 0.0]]);
+    let mut settings = Settings::default();
+    (settings.ssao, settings.background) = (false, [0.0; 3]);
     let mut model = settings.clone();
     model.strokes_model = true;
     let mut length = |s: &Settings, zoom: f32| {
         let camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 0.0, zoom);
-        stroke_length(&common::draw(&mut r, &camera, s).0, w, h)
+        stroke_length(&common::draw(&mut r, &scene, &camera, s).0, w, h)
     };
     let (p1, p2) = (length(&settings, 1.0), length(&settings, 2.0));
     let (m1, m2) = (length(&model, 1.0), length(&model, 2.0));
@@ -280,28 +285,27 @@ fn model_strokes_double_in_pixels_at_twice_the_zoom() {
 #[test]
 fn compute_post_passes_draw_the_fragment_passes_image() {
     let gpu = common::gpu();
-    let scene = common::thick_scene(common::ukf(), 3);
+    let mut scene = common::thick_scene(common::ukf(), 3);
     let mut r = common::renderer(&gpu, &scene, 160, 120, 4);
     let camera = common::camera(&scene);
+    scene.levels[1].shown = false;
     for global in [false, true] {
-        let mut fragment = Settings::new(3);
-        fragment.ssao_global = global;
-        fragment.enabled[1] = false;
+        let fragment = Settings { ssao_global: global, ..Default::default() };
         let mut compute = fragment.clone();
-        compute.post = fiberpencil::frame::Post::Compute;
-        let (a, _) = common::draw(&mut r, &camera, &fragment);
-        let (b, report) = common::draw(&mut r, &camera, &compute);
+        compute.post = fiberpencil::settings::Post::Compute;
+        let (a, _) = common::draw(&mut r, &scene, &camera, &fragment);
+        let (b, report) = common::draw(&mut r, &scene, &camera, &compute);
         assert_eq!(report.passes.len(), 6 + global as usize);
         let off =
             a.chunks_exact(4).zip(b.chunks_exact(4)).filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 1)).count();
         assert_eq!(off, 0, "{off} pixels differ between fragment and compute post passes (global SSAO {global})");
     }
-    let mut fused = Settings::new(3);
-    fused.mode = Mode::Fused;
+    scene.levels[1].shown = true;
+    let fused = Settings { mode: Mode::Fused, ..Default::default() };
     let mut fused_compute = fused.clone();
-    fused_compute.post = fiberpencil::frame::Post::Compute;
-    let (a, _) = common::draw(&mut r, &camera, &fused);
-    let (b, report) = common::draw(&mut r, &camera, &fused_compute);
+    fused_compute.post = fiberpencil::settings::Post::Compute;
+    let (a, _) = common::draw(&mut r, &scene, &camera, &fused);
+    let (b, report) = common::draw(&mut r, &scene, &camera, &fused_compute);
     assert_eq!(report.passes.len(), 3);
     let off = a.chunks_exact(4).zip(b.chunks_exact(4)).filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 1)).count();
     assert_eq!(off, 0, "{off} pixels differ between fragment and compute post passes in fused mode");
@@ -311,18 +315,18 @@ fn compute_post_passes_draw_the_fragment_passes_image() {
 
 #[test]
 fn rgba16f_gbuffers_change_few_pixels() {
-    use fiberpencil::frame::GBuffer;
+    use fiberpencil::settings::GBuffer;
     let gpu = common::gpu();
     let default = fiberpencil::fibers::load_default_scene().unwrap();
     for (name, scene, (w, h)) in
         [("ukf", common::thick_scene(common::ukf(), 3), (160, 160)), ("default", common::scene(default, 3), (320, 240))]
     {
         let camera = common::camera(&scene);
-        let settings = Settings::new(3);
+        let settings = Settings::default();
         let mut images = Vec::new();
         for gbuffer in [GBuffer::Rgba32f, GBuffer::Rgba16f] {
             let mut r = common::renderer_with(&gpu, &scene, w, h, 1, gbuffer);
-            images.push(common::draw(&mut r, &camera, &settings).0);
+            images.push(common::draw(&mut r, &scene, &camera, &settings).0);
         }
         let off = images[0]
             .chunks_exact(4)

@@ -8,8 +8,10 @@
 
 mod common;
 
-use common::reference::{self, Target};
-use fiberpencil::frame::{GBuffer, Post, Settings, Targets};
+use common::reference::{self, Texels};
+use fiberpencil::frame::targets::Target;
+use fiberpencil::passes::{neighbourhood, sweep};
+use fiberpencil::settings::{GBuffer, Post, Settings};
 
 const W: usize = 96;
 const H: usize = 96;
@@ -33,23 +35,25 @@ fn passes_2_and_3_match_the_cpu_reference() {
             .entry(gbuffer)
             .or_insert_with(|| common::renderer_with(&gpu, &scene, W as u32, H as u32, 3, gbuffer));
         let strokes_model = aligned; // covers the scaled sweep too (zoom 2: 2 pixels a step)
-        let mut settings = Settings::new(1);
-        settings.kernel_size = kernel;
-        settings.ssao = ssao;
-        settings.aligned_directions = aligned;
-        settings.strokes_model = strokes_model;
-        settings.post = post;
-        settings.background = [0.2, 0.3, 0.4];
-        let (color, _) = common::draw(r, &camera, &settings);
-        let t = r.targets();
-        let g0 = Targets::read_f32(&t.gbuffer0).unwrap();
-        let g1 = Targets::read_f32(&t.gbuffer1).unwrap();
-        let gpu_n = Targets::read_f32(&t.neighbourhood).unwrap();
-        let target = |texels| Target { width: W, height: H, texels };
+        let settings = Settings {
+            kernel_size: kernel,
+            ssao,
+            aligned_directions: aligned,
+            strokes_model,
+            post,
+            background: [0.2, 0.3, 0.4],
+            ..Default::default()
+        };
+        let (color, _) = common::draw(r, &scene, &camera, &settings);
+        let extent = r.targets().extent;
+        let g0 = r.read_f32(Target::GBuffer0).unwrap();
+        let g1 = r.read_f32(Target::GBuffer1).unwrap();
+        let gpu_n = r.read_f32(Target::Neighbourhood).unwrap();
+        let target = |texels| Texels { width: W, height: H, texels };
         let fibers = g0.iter().filter(|p| p[3] < 1.0).count();
         assert!(fibers > W * H / 10, "only {fibers} fiber pixels: the test would prove little");
 
-        let cpu_n = reference::neighbourhood(&target(&g0), &target(&g1), &settings.neighbourhood_params(t.extent));
+        let cpu_n = reference::neighbourhood(&target(&g0), &target(&g1), &neighbourhood::params(&settings, extent));
         let off2 = cpu_n
             .iter()
             .zip(&gpu_n)
@@ -65,7 +69,8 @@ fn passes_2_and_3_match_the_cpu_reference() {
         assert!(outlines > 0, "no outline pixels");
 
         // Pass 3 from the GPU's own pass 2 output, so each pass is checked alone.
-        let cpu_3 = reference::sweep(&target(&g0), &target(&gpu_n), &settings.sweep_params(t.extent, 0, camera.zoom));
+        let params = sweep::params(&settings, extent, camera.zoom, scene.levels[0].color);
+        let cpu_3 = reference::sweep(&target(&g0), &target(&gpu_n), &params);
         let bg = settings.background.map(|v| v * 255.0);
         let off3 = cpu_3
             .iter()

@@ -7,7 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use fiberpencil::fibers::levels::{default_colors, Levels};
+use fiberpencil::fibers::levels::{default_colors, Thresholds};
 use fiberpencil::fibers::uncertainty;
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -138,8 +138,8 @@ quit
     let (values, _) = uncertainty::uncertainty(&common::ukf(), None).unwrap();
     let before = report(&dir.join("before.json"));
     let after = report(&dir.join("after.json"));
-    assert_eq!(counts(&before), Levels::from_thresholds(vec![4500.0]).unwrap().sizes(&values));
-    assert_eq!(counts(&after), Levels::from_thresholds(vec![5500.0]).unwrap().sizes(&values));
+    assert_eq!(counts(&before), Thresholds::from_values(vec![4500.0]).unwrap().sizes(&values));
+    assert_eq!(counts(&after), Thresholds::from_values(vec![5500.0]).unwrap().sizes(&values));
     assert_ne!(counts(&before), counts(&after));
 
     // Shaders compiled at run time give the same picture.

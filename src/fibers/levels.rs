@@ -31,22 +31,23 @@ pub fn grey_range(level: usize, levels: usize) -> (f32, f32) {
 
 /// Thresholds `t` split values into levels: a value `v` is in level
 /// `#{t_i <= v}`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Levels {
-    pub thresholds: Vec<f32>,
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Thresholds {
+    pub values: Vec<f32>,
 }
 
-impl Levels {
-    pub fn count(&self) -> usize {
-        self.thresholds.len() + 1
+impl Thresholds {
+    /// The number of levels.
+    pub fn levels(&self) -> usize {
+        self.values.len() + 1
     }
 
     pub fn level_of(&self, v: f32) -> usize {
-        self.thresholds.iter().filter(|&&t| t <= v).count()
+        self.values.iter().filter(|&&t| t <= v).count()
     }
 
     pub fn sizes(&self, values: &[f32]) -> Vec<usize> {
-        let mut sizes = vec![0; self.count()];
+        let mut sizes = vec![0; self.levels()];
         for &v in values {
             sizes[self.level_of(v)] += 1;
         }
@@ -54,7 +55,7 @@ impl Levels {
     }
 
     /// User thresholds: strictly increasing, at most `MAX_LEVELS - 1`.
-    pub fn from_thresholds(thresholds: Vec<f32>) -> Result<Self> {
+    pub fn from_values(thresholds: Vec<f32>) -> Result<Self> {
         if thresholds.len() >= MAX_LEVELS {
             return Err(Error::Usage(format!(
                 "{} thresholds make {} levels, but at most {MAX_LEVELS} are supported",
@@ -65,7 +66,7 @@ impl Levels {
         if thresholds.iter().any(|t| !t.is_finite()) || thresholds.windows(2).any(|w| w[0] >= w[1]) {
             return Err(Error::Usage("the thresholds must be finite and strictly increasing".into()));
         }
-        Ok(Levels { thresholds })
+        Ok(Thresholds { values: thresholds })
     }
 
     /// One level per group, for values that are group indices.
@@ -75,7 +76,7 @@ impl Levels {
                 "the file has {groups} groups but at most {MAX_LEVELS} levels are supported: pass --scalar or --thresholds"
             )));
         }
-        Ok(Levels { thresholds: (1..groups).map(|g| g as f32 - 0.5).collect() })
+        Ok(Thresholds { values: (1..groups).map(|g| g as f32 - 0.5).collect() })
     }
 
     /// Thresholds at the quantiles of `values`, moved to the nearest value
@@ -104,7 +105,7 @@ impl Levels {
             thresholds.push(sorted[cuts[best]]);
             next = best + 1;
         }
-        Ok(Levels { thresholds })
+        Ok(Thresholds { values: thresholds })
     }
 }
 
@@ -115,19 +116,19 @@ mod tests {
     #[test]
     fn quantiles_split_evenly_and_never_leave_a_level_empty() {
         let values: Vec<f32> = (0..100).map(|i| i as f32).collect();
-        let l = Levels::quantiles(&values, 4).unwrap();
+        let l = Thresholds::quantiles(&values, 4).unwrap();
         assert_eq!(l.sizes(&values), vec![25, 25, 25, 25]);
         // Many repeats of the smallest value: the first cut must still leave level 0 non-empty.
         let mut skewed = vec![0.0; 90];
         skewed.extend((1..=10).map(|i| i as f32));
-        let l = Levels::quantiles(&skewed, 3).unwrap();
+        let l = Thresholds::quantiles(&skewed, 3).unwrap();
         assert!(l.sizes(&skewed).iter().all(|&n| n > 0), "{:?}", l.sizes(&skewed));
-        assert!(Levels::quantiles(&[1.0, 1.0, 2.0], 3).is_err());
+        assert!(Thresholds::quantiles(&[1.0, 1.0, 2.0], 3).is_err());
     }
 
     #[test]
     fn thresholds_must_increase() {
-        assert!(Levels::from_thresholds(vec![0.5, 0.2]).is_err());
-        assert_eq!(Levels::from_thresholds(vec![0.2, 0.5]).unwrap().level_of(0.3), 1);
+        assert!(Thresholds::from_values(vec![0.5, 0.2]).is_err());
+        assert_eq!(Thresholds::from_values(vec![0.2, 0.5]).unwrap().level_of(0.3), 1);
     }
 }

@@ -1,10 +1,12 @@
 //! The Vulkan instance, device, queue and allocator, and the validation
 //! layer's messages. Every other GPU object holds an `Arc<Gpu>`, so the
-//! context is destroyed last.
+//! context is destroyed last. The queue and the one-shot command pool,
+//! which Vulkan requires to be externally synchronised, are reached only
+//! through methods that hold their lock, so any thread may use a `Gpu`.
 
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::{c_void, CStr};
 use std::mem::ManuallyDrop;
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, MutexGuard};
 
 use ash::{ext::debug_utils, khr, vk};
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
@@ -55,29 +57,39 @@ pub struct DeviceInfo {
     /// queues cannot take timestamps.
     pub timestamp_period_ns: Option<f64>,
     pub timestamp_valid_bits: u32,
+    /// Dynamic uniform buffer offsets are multiples of this.
+    pub min_uniform_offset: u64,
 }
 
 type Messages = Mutex<Vec<String>>;
 
-pub struct Gpu {
-    pub entry: ash::Entry,
-    pub instance: ash::Instance,
-    debug: Option<(debug_utils::Instance, vk::DebugUtilsMessengerEXT, *mut Messages)>,
-    pub physical: vk::PhysicalDevice,
-    pub device: ash::Device,
-    pub queue: vk::Queue,
-    pub queue_family: u32,
-    pub allocator: ManuallyDrop<Mutex<Allocator>>,
-    pub command_pool: Mutex<vk::CommandPool>,
-    pub info: DeviceInfo,
-    /// The window's surface, where `GpuOptions::window` was given.
-    pub surface: Option<(khr::surface::Instance, vk::SurfaceKHR)>,
+/// The validation layer's messenger and the list its callback fills.
+struct Messenger {
+    loader: debug_utils::Instance,
+    messenger: vk::DebugUtilsMessengerEXT,
+    /// Boxed: the callback holds its address.
+    messages: Box<Messages>,
 }
 
-// SAFETY: the raw pointer is the validation callback's message list, a
-// Mutex owned by this struct and only freed in Drop.
-unsafe impl Send for Gpu {}
-unsafe impl Sync for Gpu {}
+/// The instance and what hangs off it, destroyed together after the device.
+struct Instance {
+    entry: ash::Entry,
+    instance: ash::Instance,
+    messenger: Option<Messenger>,
+    surface: Option<(khr::surface::Instance, vk::SurfaceKHR)>,
+}
+
+pub struct Gpu {
+    pub device: ash::Device,
+    pub physical: vk::PhysicalDevice,
+    pub queue_family: u32,
+    pub info: DeviceInfo,
+    queue: Mutex<vk::Queue>,
+    /// `one_shot`'s command buffers, allocated, recorded and freed under its lock.
+    one_shot_pool: Mutex<vk::CommandPool>,
+    allocator: ManuallyDrop<Mutex<Allocator>>,
+    instance: Instance,
+}
 
 unsafe extern "system" fn on_message(
     severity: vk::DebugUtilsMessageSeverityFlagsEXT,
@@ -85,27 +97,150 @@ unsafe extern "system" fn on_message(
     data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
     user: *mut c_void,
 ) -> vk::Bool32 {
+    // SAFETY: the layer passes valid callback data for the duration of the call.
     let text = unsafe { (*data).message_as_c_str() }.map(|m| m.to_string_lossy().into_owned()).unwrap_or_default();
     let line = format!("{severity:?}: {text}");
     eprintln!("vulkan validation: {line}");
+    // SAFETY: `user` is the address of `Messenger::messages`, which outlives the messenger.
     if let Ok(mut list) = unsafe { &*(user as *const Messages) }.lock() {
         list.push(line);
     }
     vk::FALSE
 }
 
+impl Instance {
+    fn new(options: &GpuOptions) -> Result<Instance> {
+        // SAFETY: loading the Vulkan library runs no code of ours; nothing else loads it concurrently.
+        let entry = unsafe { ash::Entry::load() }.map_err(|_| {
+            Error::NoDevice(
+                "no Vulkan loader (libvulkan.so.1) was found: install one and a driver (on Debian: apt-get install libvulkan1 mesa-vulkan-drivers)".into(),
+            )
+        })?;
+        let (layers, extensions) = instance_layers_and_extensions(&entry, options)?;
+        let app = vk::ApplicationInfo::default().application_name(c"fiberpencil").api_version(vk::API_VERSION_1_2);
+        let info = vk::InstanceCreateInfo::default()
+            .application_info(&app)
+            .enabled_layer_names(&layers)
+            .enabled_extension_names(&extensions);
+        // SAFETY: the create info and the names it points to live across the call.
+        let instance = unsafe { entry.create_instance(&info, None) }.map_err(|r| match r {
+            vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::NoDevice(
+                "no Vulkan driver was found: install one (on Debian: apt-get install mesa-vulkan-drivers)".into(),
+            ),
+            result => Error::Vulkan { call: "vkCreateInstance", result },
+        })?;
+        // From here on, dropping `made` destroys what was made so far.
+        let mut made = Instance { entry, instance, messenger: None, surface: None };
+        if options.validation {
+            made.messenger = Some(made.messenger()?);
+        }
+        if let Some(w) = &options.window {
+            // SAFETY: the window outlives the surface: the viewer drops the GPU before its window.
+            let surface = unsafe { ash_window::create_surface(&made.entry, &made.instance, w.display, w.window, None) }
+                .map_err(|r| Error::NoDevice(format!("no Vulkan surface could be made for the window ({r})")))?;
+            made.surface = Some((khr::surface::Instance::new(&made.entry, &made.instance), surface));
+        }
+        Ok(made)
+    }
+
+    fn messenger(&self) -> Result<Messenger> {
+        let messages = Box::new(Mutex::new(Vec::new()));
+        let loader = debug_utils::Instance::new(&self.entry, &self.instance);
+        let info = vk::DebugUtilsMessengerCreateInfoEXT::default()
+            .message_severity(
+                vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+            )
+            .message_type(
+                vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+                    | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+                    | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
+            )
+            .pfn_user_callback(Some(on_message))
+            .user_data(&*messages as *const Messages as *mut c_void);
+        // SAFETY: the user data stays at its address until the messenger is destroyed (`Instance::drop`).
+        let messenger =
+            unsafe { loader.create_debug_utils_messenger(&info, None) }.vk("vkCreateDebugUtilsMessengerEXT")?;
+        Ok(Messenger { loader, messenger, messages })
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        // SAFETY: the device and everything made on it are gone (Gpu::drop ran,
+        // or no device was made); each handle is destroyed once, children first.
+        unsafe {
+            if let Some((loader, surface)) = self.surface.take() {
+                loader.destroy_surface(surface, None);
+            }
+            if let Some(m) = self.messenger.take() {
+                m.loader.destroy_debug_utils_messenger(m.messenger, None);
+            }
+            self.instance.destroy_instance(None);
+        }
+    }
+}
+
+/// The validation layer and its extension where asked for, and the
+/// window's surface extensions; a sentence where one is missing.
+fn instance_layers_and_extensions(
+    entry: &ash::Entry,
+    options: &GpuOptions,
+) -> Result<(Vec<*const i8>, Vec<*const i8>)> {
+    let mut layers = Vec::new();
+    let mut extensions = Vec::new();
+    if options.validation {
+        // SAFETY: a query with no pointers of ours.
+        let available =
+            unsafe { entry.enumerate_instance_layer_properties() }.vk("vkEnumerateInstanceLayerProperties")?;
+        if !available.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER)) {
+            return Err(Error::NoDevice(
+                "validation was asked for but VK_LAYER_KHRONOS_validation is not installed (on Debian: apt-get install vulkan-validationlayers)".into(),
+            ));
+        }
+        layers.push(VALIDATION_LAYER.as_ptr());
+        extensions.push(debug_utils::NAME.as_ptr());
+    }
+    if let Some(w) = &options.window {
+        let needed = ash_window::enumerate_required_extensions(w.display).map_err(|_| {
+            Error::NoDevice("Vulkan cannot draw to windows on this display (no surface extension for it)".into())
+        })?;
+        // SAFETY: a query with no pointers of ours.
+        let available = unsafe { entry.enumerate_instance_extension_properties(None) }
+            .vk("vkEnumerateInstanceExtensionProperties")?;
+        for &ext in needed {
+            // SAFETY: ash-window's names are static NUL-terminated strings.
+            let name = unsafe { CStr::from_ptr(ext) };
+            if !available.iter().any(|a| a.extension_name_as_c_str() == Ok(name)) {
+                return Err(Error::NoDevice(format!(
+                    "the Vulkan loader lacks {}, needed to draw to a window on this display",
+                    name.to_string_lossy()
+                )));
+            }
+        }
+        extensions.extend_from_slice(needed);
+    }
+    Ok((layers, extensions))
+}
+
+/// The best device with a graphics queue (that presents to `surface`, if
+/// given) whose name contains `wanted`: discrete before integrated before
+/// virtual before CPU.
 fn pick_device(
     instance: &ash::Instance,
     wanted: Option<&str>,
     surface: Option<&(khr::surface::Instance, vk::SurfaceKHR)>,
 ) -> Result<(vk::PhysicalDevice, u32, vk::PhysicalDeviceProperties)> {
+    // SAFETY: queries on a live instance.
     let devices = unsafe { instance.enumerate_physical_devices() }.vk("vkEnumeratePhysicalDevices")?;
     let mut candidates = Vec::new();
     for pd in devices {
-        let props = unsafe { instance.get_physical_device_properties(pd) };
+        // SAFETY: queries on a device of this instance.
+        let (props, families) = unsafe {
+            (instance.get_physical_device_properties(pd), instance.get_physical_device_queue_family_properties(pd))
+        };
         let name = props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
-        let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
         let presents = |family: usize| match surface {
+            // SAFETY: the surface belongs to this instance.
             Some((loader, surface)) => unsafe {
                 loader.get_physical_device_surface_support(pd, family as u32, *surface).unwrap_or(false)
             },
@@ -137,150 +272,118 @@ fn pick_device(
     })
 }
 
+fn device_info(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+    props: &vk::PhysicalDeviceProperties,
+    family: u32,
+) -> DeviceInfo {
+    let mut driver = vk::PhysicalDeviceDriverProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+    // SAFETY: queries on a device of this instance; `props2` chains only `driver`, alive here.
+    let family = unsafe {
+        instance.get_physical_device_properties2(physical, &mut props2);
+        instance.get_physical_device_queue_family_properties(physical)[family as usize]
+    };
+    let timestamps = props.limits.timestamp_compute_and_graphics == vk::TRUE && family.timestamp_valid_bits > 0;
+    let v = props.api_version;
+    DeviceInfo {
+        name: props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned(),
+        driver_name: driver.driver_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned(),
+        driver_info: driver.driver_info_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned(),
+        driver_version: props.driver_version,
+        api_version: format!("{}.{}.{}", vk::api_version_major(v), vk::api_version_minor(v), vk::api_version_patch(v)),
+        timestamp_period_ns: timestamps.then_some(props.limits.timestamp_period as f64),
+        timestamp_valid_bits: family.timestamp_valid_bits,
+        min_uniform_offset: props.limits.min_uniform_buffer_offset_alignment.max(1),
+    }
+}
+
+/// The device with one queue of `family`, and the swapchain extension
+/// where it draws to a window.
+fn create_device(
+    instance: &ash::Instance,
+    physical: vk::PhysicalDevice,
+    family: u32,
+    window: bool,
+) -> Result<ash::Device> {
+    let priorities = [1.0];
+    let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&priorities)];
+    let extensions = if window { vec![khr::swapchain::NAME.as_ptr()] } else { Vec::new() };
+    let info = vk::DeviceCreateInfo::default().queue_create_infos(&queues).enabled_extension_names(&extensions);
+    // SAFETY: the create info and what it points to live across the call.
+    unsafe { instance.create_device(physical, &info, None) }.vk("vkCreateDevice")
+}
+
+/// The allocator and the one-shot command pool of a new device.
+fn device_objects(
+    instance: &ash::Instance,
+    device: &ash::Device,
+    physical: vk::PhysicalDevice,
+    family: u32,
+) -> Result<(Allocator, vk::CommandPool)> {
+    let allocator = Allocator::new(&AllocatorCreateDesc {
+        instance: instance.clone(),
+        device: device.clone(),
+        physical_device: physical,
+        debug_settings: Default::default(),
+        buffer_device_address: false,
+        allocation_sizes: Default::default(),
+    })
+    .map_err(|e| Error::NoDevice(format!("the GPU memory allocator could not start: {e}")))?;
+    let info = vk::CommandPoolCreateInfo::default().queue_family_index(family);
+    // SAFETY: a plain create on a live device.
+    match unsafe { device.create_command_pool(&info, None) } {
+        Ok(pool) => Ok((allocator, pool)),
+        Err(result) => Err(Error::Vulkan { call: "vkCreateCommandPool", result }),
+    }
+}
+
 impl Gpu {
     pub fn new(options: &GpuOptions) -> Result<Arc<Gpu>> {
-        let entry = unsafe { ash::Entry::load() }.map_err(|_| {
-            Error::NoDevice(
-                "no Vulkan loader (libvulkan.so.1) was found: install one and a driver (on Debian: apt-get install libvulkan1 mesa-vulkan-drivers)".into(),
-            )
-        })?;
-        let mut layers = Vec::new();
-        let mut extensions = Vec::new();
-        if options.validation {
-            let available =
-                unsafe { entry.enumerate_instance_layer_properties() }.vk("vkEnumerateInstanceLayerProperties")?;
-            if !available.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER)) {
-                return Err(Error::NoDevice(
-                    "validation was asked for but VK_LAYER_KHRONOS_validation is not installed (on Debian: apt-get install vulkan-validationlayers)".into(),
-                ));
+        let instance = Instance::new(options)?;
+        let (physical, queue_family, props) =
+            pick_device(&instance.instance, options.device.as_deref(), instance.surface.as_ref())?;
+        let device = create_device(&instance.instance, physical, queue_family, instance.surface.is_some())?;
+        let (allocator, pool) = match device_objects(&instance.instance, &device, physical, queue_family) {
+            Ok(objects) => objects,
+            Err(e) => {
+                // SAFETY: nothing was made on the device (a failed allocator frees what it made).
+                unsafe { device.destroy_device(None) };
+                return Err(e);
             }
-            layers.push(VALIDATION_LAYER.as_ptr());
-            extensions.push(debug_utils::NAME.as_ptr());
-        }
-        if let Some(w) = &options.window {
-            let needed = ash_window::enumerate_required_extensions(w.display).map_err(|_| {
-                Error::NoDevice("Vulkan cannot draw to windows on this display (no surface extension for it)".into())
-            })?;
-            let available = unsafe { entry.enumerate_instance_extension_properties(None) }
-                .vk("vkEnumerateInstanceExtensionProperties")?;
-            for &ext in needed {
-                let name = unsafe { CStr::from_ptr(ext) };
-                if !available.iter().any(|a| a.extension_name_as_c_str() == Ok(name)) {
-                    return Err(Error::NoDevice(format!(
-                        "the Vulkan loader lacks {}, needed to draw to a window on this display",
-                        name.to_string_lossy()
-                    )));
-                }
-            }
-            extensions.extend_from_slice(needed);
-        }
-        let app_name = CString::new("fiberpencil").unwrap();
-        let app = vk::ApplicationInfo::default().application_name(&app_name).api_version(vk::API_VERSION_1_2);
-        let instance_info = vk::InstanceCreateInfo::default()
-            .application_info(&app)
-            .enabled_layer_names(&layers)
-            .enabled_extension_names(&extensions);
-        let instance = unsafe { entry.create_instance(&instance_info, None) }.map_err(|r| match r {
-            vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::NoDevice(
-                "no Vulkan driver was found: install one (on Debian: apt-get install mesa-vulkan-drivers)".into(),
-            ),
-            result => Error::Vulkan { call: "vkCreateInstance", result },
-        })?;
-
-        let debug = if options.validation {
-            let messages: *mut Messages = Box::into_raw(Box::new(Mutex::new(Vec::new())));
-            let loader = debug_utils::Instance::new(&entry, &instance);
-            let info = vk::DebugUtilsMessengerCreateInfoEXT::default()
-                .message_severity(
-                    vk::DebugUtilsMessageSeverityFlagsEXT::WARNING | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
-                )
-                .message_type(
-                    vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
-                        | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
-                        | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
-                )
-                .pfn_user_callback(Some(on_message))
-                .user_data(messages as *mut c_void);
-            let messenger =
-                unsafe { loader.create_debug_utils_messenger(&info, None) }.vk("vkCreateDebugUtilsMessengerEXT")?;
-            Some((loader, messenger, messages))
-        } else {
-            None
         };
-
-        let surface = match &options.window {
-            Some(w) => {
-                let surface = unsafe { ash_window::create_surface(&entry, &instance, w.display, w.window, None) }
-                    .map_err(|r| Error::NoDevice(format!("no Vulkan surface could be made for the window ({r})")))?;
-                Some((khr::surface::Instance::new(&entry, &instance), surface))
-            }
-            None => None,
-        };
-        let (physical, queue_family, props) = pick_device(&instance, options.device.as_deref(), surface.as_ref())?;
-        let priorities = [1.0];
-        let queues =
-            [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
-        let device_extensions = if surface.is_some() { vec![khr::swapchain::NAME.as_ptr()] } else { Vec::new() };
-        let device_info =
-            vk::DeviceCreateInfo::default().queue_create_infos(&queues).enabled_extension_names(&device_extensions);
-        let device = unsafe { instance.create_device(physical, &device_info, None) }.vk("vkCreateDevice")?;
+        // SAFETY: the device was made with one queue of this family.
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
-
-        let allocator = Allocator::new(&AllocatorCreateDesc {
-            instance: instance.clone(),
-            device: device.clone(),
-            physical_device: physical,
-            debug_settings: Default::default(),
-            buffer_device_address: false,
-            allocation_sizes: Default::default(),
-        })
-        .map_err(|e| Error::NoDevice(format!("the GPU memory allocator could not start: {e}")))?;
-
-        let pool_info = vk::CommandPoolCreateInfo::default()
-            .queue_family_index(queue_family)
-            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-        let command_pool = unsafe { device.create_command_pool(&pool_info, None) }.vk("vkCreateCommandPool")?;
-
-        let mut driver = vk::PhysicalDeviceDriverProperties::default();
-        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
-        unsafe { instance.get_physical_device_properties2(physical, &mut props2) };
-        let family = unsafe { instance.get_physical_device_queue_family_properties(physical) }[queue_family as usize];
-        let timestamps = props.limits.timestamp_compute_and_graphics == vk::TRUE && family.timestamp_valid_bits > 0;
-        let v = props.api_version;
-        let info = DeviceInfo {
-            name: props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned(),
-            driver_name: driver.driver_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned(),
-            driver_info: driver.driver_info_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned(),
-            driver_version: props.driver_version,
-            api_version: format!(
-                "{}.{}.{}",
-                vk::api_version_major(v),
-                vk::api_version_minor(v),
-                vk::api_version_patch(v)
-            ),
-            timestamp_period_ns: timestamps.then_some(props.limits.timestamp_period as f64),
-            timestamp_valid_bits: family.timestamp_valid_bits,
-        };
-
         Ok(Arc::new(Gpu {
-            entry,
-            instance,
-            debug,
-            physical,
+            info: device_info(&instance.instance, physical, &props, queue_family),
             device,
-            queue,
+            physical,
             queue_family,
+            queue: Mutex::new(queue),
+            one_shot_pool: Mutex::new(pool),
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
-            command_pool: Mutex::new(command_pool),
-            info,
-            surface,
+            instance,
         }))
+    }
+
+    pub fn entry(&self) -> &ash::Entry {
+        &self.instance.entry
+    }
+
+    pub fn instance(&self) -> &ash::Instance {
+        &self.instance.instance
+    }
+
+    /// The window's surface, where `GpuOptions::window` was given.
+    pub fn surface(&self) -> Option<(&khr::surface::Instance, vk::SurfaceKHR)> {
+        self.instance.surface.as_ref().map(|(loader, surface)| (loader, *surface))
     }
 
     /// The validation layer's warnings and errors so far.
     pub fn validation_messages(&self) -> Vec<String> {
-        match &self.debug {
-            Some((_, _, list)) => unsafe { &**list }.lock().map(|l| l.clone()).unwrap_or_default(),
+        match &self.instance.messenger {
+            Some(m) => m.messages.lock().map(|l| l.clone()).unwrap_or_default(),
             None => Vec::new(),
         }
     }
@@ -293,63 +396,70 @@ impl Gpu {
         }
     }
 
+    pub(crate) fn allocator(&self) -> MutexGuard<'_, Allocator> {
+        self.allocator.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
     /// Allocations still alive in the allocator (0 once every resource is dropped).
     pub fn live_allocations(&self) -> usize {
-        self.allocator.lock().unwrap().generate_report().allocations.len()
+        self.allocator().generate_report().allocations.len()
     }
 
-    pub fn allocate_command_buffer(&self) -> Result<vk::CommandBuffer> {
-        let pool = self.command_pool.lock().unwrap();
-        let info = vk::CommandBufferAllocateInfo::default()
-            .command_pool(*pool)
-            .level(vk::CommandBufferLevel::PRIMARY)
-            .command_buffer_count(1);
-        Ok(unsafe { self.device.allocate_command_buffers(&info) }.vk("vkAllocateCommandBuffers")?[0])
+    /// Runs `f` with the queue while no other thread submits to it.
+    pub fn with_queue<R>(&self, f: impl FnOnce(vk::Queue) -> R) -> R {
+        let queue = self.queue.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        f(*queue)
     }
 
-    pub fn free_command_buffer(&self, cmd: vk::CommandBuffer) {
-        let pool = self.command_pool.lock().unwrap();
-        unsafe { self.device.free_command_buffers(*pool, &[cmd]) };
+    /// Submits to the queue.
+    pub fn submit(&self, submits: &[vk::SubmitInfo], fence: vk::Fence) -> Result<()> {
+        // SAFETY: the queue is locked; the caller's command buffers, semaphores and fence are alive and recorded.
+        self.with_queue(|queue| unsafe { self.device.queue_submit(queue, submits, fence) }).vk("vkQueueSubmit")
     }
 
     /// Records `f` into a command buffer, submits it and waits for it.
     pub fn one_shot(&self, f: impl FnOnce(vk::CommandBuffer)) -> Result<()> {
-        let cmd = self.allocate_command_buffer()?;
+        let pool = self.one_shot_pool.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        let info = vk::CommandBufferAllocateInfo::default()
+            .command_pool(*pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        // SAFETY: the pool is locked for as long as its command buffer lives.
+        let cmd = unsafe { self.device.allocate_command_buffers(&info) }.vk("vkAllocateCommandBuffers")?[0];
         let result = (|| {
             let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+            // SAFETY: a new command buffer of the locked pool.
             unsafe { self.device.begin_command_buffer(cmd, &begin) }.vk("vkBeginCommandBuffer")?;
             f(cmd);
+            // SAFETY: as above; `f` recorded into it.
             unsafe { self.device.end_command_buffer(cmd) }.vk("vkEndCommandBuffer")?;
             let cmds = [cmd];
-            let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
-            unsafe { self.device.queue_submit(self.queue, &submit, vk::Fence::null()) }.vk("vkQueueSubmit")?;
-            unsafe { self.device.queue_wait_idle(self.queue) }.vk("vkQueueWaitIdle")
+            self.submit(&[vk::SubmitInfo::default().command_buffers(&cmds)], vk::Fence::null())?;
+            // SAFETY: the queue is locked while waited on.
+            self.with_queue(|queue| unsafe { self.device.queue_wait_idle(queue) }).vk("vkQueueWaitIdle")
         })();
-        self.free_command_buffer(cmd);
+        // SAFETY: the buffer finished (waited on above) or was never submitted.
+        unsafe { self.device.free_command_buffers(*pool, &[cmd]) };
         result
     }
 
+    /// Waits until the device is idle (every queue locked, as Vulkan requires).
     pub fn wait_idle(&self) {
         // Nothing useful can be done if this fails: the device is lost either way.
-        let _ = unsafe { self.device.device_wait_idle() };
+        // SAFETY: the only queue is locked.
+        let _ = self.with_queue(|_| unsafe { self.device.device_wait_idle() });
     }
 }
 
 impl Drop for Gpu {
     fn drop(&mut self) {
+        self.wait_idle();
+        // SAFETY: every object made on the device holds an Arc of this Gpu, so
+        // all are gone; the allocator goes before the device it allocated from.
         unsafe {
-            self.wait_idle();
             ManuallyDrop::drop(&mut self.allocator);
-            self.device.destroy_command_pool(*self.command_pool.get_mut().unwrap(), None);
+            self.device.destroy_command_pool(*self.one_shot_pool.get_mut().unwrap_or_else(|p| p.into_inner()), None);
             self.device.destroy_device(None);
-            if let Some((loader, surface)) = self.surface.take() {
-                loader.destroy_surface(surface, None);
-            }
-            if let Some((loader, messenger, list)) = self.debug.take() {
-                loader.destroy_debug_utils_messenger(messenger, None);
-                drop(Box::from_raw(list));
-            }
-            self.instance.destroy_instance(None);
         }
     }
 }

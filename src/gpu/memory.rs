@@ -1,5 +1,5 @@
-//! Buffers and images with their memory. Each frees itself on drop; the
-//! owner must make sure the GPU no longer uses it (see `Renderer::drop`).
+//! Buffers and images with their memory, each built from `Owned` parts
+//! (src/gpu/owned.rs) and freed on drop.
 
 use std::sync::Arc;
 
@@ -7,34 +7,53 @@ use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use gpu_allocator::MemoryLocation;
 
-use super::Gpu;
+use super::{Gpu, Owned};
 use crate::error::{Error, Result, VkContext};
 
-fn allocate(
-    gpu: &Gpu,
-    name: &str,
-    requirements: vk::MemoryRequirements,
-    location: MemoryLocation,
-    linear: bool,
-) -> Result<Allocation> {
-    gpu.allocator
-        .lock()
-        .unwrap()
-        .allocate(&AllocationCreateDesc {
-            name,
-            requirements,
-            location,
-            linear,
-            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-        })
-        .map_err(|e| Error::NoDevice(format!("could not allocate GPU memory for {name}: {e}")))
+/// Memory from the allocator, given back on drop.
+struct Memory {
+    gpu: Arc<Gpu>,
+    allocation: Option<Allocation>,
+}
+
+impl Memory {
+    fn new(
+        gpu: &Arc<Gpu>,
+        name: &str,
+        requirements: vk::MemoryRequirements,
+        location: MemoryLocation,
+        linear: bool,
+    ) -> Result<Memory> {
+        let allocation = gpu
+            .allocator()
+            .allocate(&AllocationCreateDesc {
+                name,
+                requirements,
+                location,
+                linear,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            })
+            .map_err(|e| Error::NoDevice(format!("could not allocate GPU memory for {name}: {e}")))?;
+        Ok(Memory { gpu: gpu.clone(), allocation: Some(allocation) })
+    }
+
+    fn get(&self) -> &Allocation {
+        self.allocation.as_ref().expect("memory is held until drop")
+    }
+}
+
+impl Drop for Memory {
+    fn drop(&mut self) {
+        if let Some(a) = self.allocation.take() {
+            // Freeing only fails for an allocation of another allocator.
+            let _ = self.gpu.allocator().free(a);
+        }
+    }
 }
 
 pub struct Buffer {
-    gpu: Arc<Gpu>,
-    pub buffer: vk::Buffer,
-    pub size: u64,
-    allocation: Option<Allocation>,
+    pub buffer: Owned<vk::Buffer>,
+    memory: Memory,
 }
 
 impl Buffer {
@@ -46,71 +65,52 @@ impl Buffer {
         location: MemoryLocation,
     ) -> Result<Buffer> {
         let info = vk::BufferCreateInfo::default().size(size.max(4)).usage(usage);
-        let buffer = unsafe { gpu.device.create_buffer(&info, None) }.vk("vkCreateBuffer")?;
-        let requirements = unsafe { gpu.device.get_buffer_memory_requirements(buffer) };
-        let allocation = match allocate(gpu, name, requirements, location, true) {
-            Ok(a) => a,
-            Err(e) => {
-                unsafe { gpu.device.destroy_buffer(buffer, None) };
-                return Err(e);
-            }
-        };
-        unsafe { gpu.device.bind_buffer_memory(buffer, allocation.memory(), allocation.offset()) }
+        // SAFETY: a plain create on a live device.
+        let buffer = Owned::new(gpu, unsafe { gpu.device.create_buffer(&info, None) }.vk("vkCreateBuffer")?);
+        // SAFETY: the buffer is alive.
+        let requirements = unsafe { gpu.device.get_buffer_memory_requirements(*buffer) };
+        let memory = Memory::new(gpu, name, requirements, location, true)?;
+        // SAFETY: the memory fits the requirements and is bound once, before any use.
+        unsafe { gpu.device.bind_buffer_memory(*buffer, memory.get().memory(), memory.get().offset()) }
             .vk("vkBindBufferMemory")?;
-        Ok(Buffer { gpu: gpu.clone(), buffer, size, allocation: Some(allocation) })
+        Ok(Buffer { buffer, memory })
     }
 
     /// A device-local buffer filled with `data` through a staging buffer.
     pub fn with_data(gpu: &Arc<Gpu>, name: &str, data: &[u8], usage: vk::BufferUsageFlags) -> Result<Buffer> {
-        let mut staging = Buffer::new(
-            gpu,
-            "staging",
-            data.len() as u64,
-            vk::BufferUsageFlags::TRANSFER_SRC,
-            MemoryLocation::CpuToGpu,
-        )?;
+        let size = data.len() as u64;
+        let buffer = Buffer::new(gpu, name, size, usage | vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuOnly)?;
+        if data.is_empty() {
+            return Ok(buffer);
+        }
+        let mut staging =
+            Buffer::new(gpu, "staging", size, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
         staging.write(0, data);
-        let buffer = Buffer::new(
-            gpu,
-            name,
-            data.len() as u64,
-            usage | vk::BufferUsageFlags::TRANSFER_DST,
-            MemoryLocation::GpuOnly,
-        )?;
-        gpu.one_shot(|cmd| unsafe {
-            let region = [vk::BufferCopy::default().size(data.len() as u64)];
-            gpu.device.cmd_copy_buffer(cmd, staging.buffer, buffer.buffer, &region);
+        gpu.one_shot(|cmd| {
+            let region = [vk::BufferCopy::default().size(size)];
+            // SAFETY: both buffers are alive until one_shot has waited for the copy.
+            unsafe { gpu.device.cmd_copy_buffer(cmd, *staging.buffer, *buffer.buffer, &region) };
         })?;
         Ok(buffer)
     }
 
     /// Writes into a host-visible buffer.
     pub fn write(&mut self, offset: usize, data: &[u8]) {
-        let slice = self.allocation.as_mut().and_then(|a| a.mapped_slice_mut()).expect("buffer is host visible");
+        let slice = self.memory.allocation.as_mut().and_then(|a| a.mapped_slice_mut()).expect("buffer is host visible");
         slice[offset..offset + data.len()].copy_from_slice(data);
     }
 
     pub fn read(&self) -> &[u8] {
-        self.allocation.as_ref().and_then(|a| a.mapped_slice()).expect("buffer is host visible")
-    }
-}
-
-impl Drop for Buffer {
-    fn drop(&mut self) {
-        unsafe { self.gpu.device.destroy_buffer(self.buffer, None) };
-        if let Some(a) = self.allocation.take() {
-            let _ = self.gpu.allocator.lock().unwrap().free(a);
-        }
+        self.memory.get().mapped_slice().expect("buffer is host visible")
     }
 }
 
 pub struct Image {
-    gpu: Arc<Gpu>,
-    pub image: vk::Image,
-    pub view: vk::ImageView,
+    pub view: Owned<vk::ImageView>,
+    pub image: Owned<vk::Image>,
+    memory: Memory,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
-    allocation: Option<Allocation>,
 }
 
 pub fn is_depth(format: vk::Format) -> bool {
@@ -134,6 +134,14 @@ pub fn texel_size(format: vk::Format) -> usize {
     }
 }
 
+pub fn subresource(format: vk::Format) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange::default().aspect_mask(aspect(format)).level_count(1).layer_count(1)
+}
+
+fn layers(format: vk::Format) -> vk::ImageSubresourceLayers {
+    vk::ImageSubresourceLayers::default().aspect_mask(aspect(format)).layer_count(1)
+}
+
 impl Image {
     pub fn new(
         gpu: &Arc<Gpu>,
@@ -152,27 +160,26 @@ impl Image {
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(usage)
             .initial_layout(vk::ImageLayout::UNDEFINED);
-        let image = unsafe { gpu.device.create_image(&info, None) }.vk("vkCreateImage")?;
-        let requirements = unsafe { gpu.device.get_image_memory_requirements(image) };
-        let allocation = match allocate(gpu, name, requirements, MemoryLocation::GpuOnly, false) {
-            Ok(a) => a,
-            Err(e) => {
-                unsafe { gpu.device.destroy_image(image, None) };
-                return Err(e);
-            }
-        };
-        unsafe { gpu.device.bind_image_memory(image, allocation.memory(), allocation.offset()) }
+        // SAFETY: a plain create on a live device.
+        let image = Owned::new(gpu, unsafe { gpu.device.create_image(&info, None) }.vk("vkCreateImage")?);
+        // SAFETY: the image is alive.
+        let requirements = unsafe { gpu.device.get_image_memory_requirements(*image) };
+        let memory = Memory::new(gpu, name, requirements, MemoryLocation::GpuOnly, false)?;
+        // SAFETY: the memory fits the requirements and is bound once, before any use.
+        unsafe { gpu.device.bind_image_memory(*image, memory.get().memory(), memory.get().offset()) }
             .vk("vkBindImageMemory")?;
         let view_info = vk::ImageViewCreateInfo::default()
-            .image(image)
+            .image(*image)
             .view_type(vk::ImageViewType::TYPE_2D)
             .format(format)
             .subresource_range(subresource(format));
-        let view = unsafe { gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
-        Ok(Image { gpu: gpu.clone(), image, view, format, extent, allocation: Some(allocation) })
+        // SAFETY: the image is alive and bound to memory.
+        let view = Owned::new(gpu, unsafe { gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?);
+        Ok(Image { view, image, memory, format, extent })
     }
 
-    /// A sampled image filled with `data` (tightly packed texels).
+    /// A sampled image filled with `data` (tightly packed texels), left in
+    /// SHADER_READ_ONLY_OPTIMAL.
     pub fn with_data(
         gpu: &Arc<Gpu>,
         name: &str,
@@ -191,27 +198,21 @@ impl Image {
         )?;
         staging.write(0, data);
         gpu.one_shot(|cmd| {
-            image.transition(cmd, vk::ImageLayout::UNDEFINED, vk::ImageLayout::TRANSFER_DST_OPTIMAL);
+            image.barrier(cmd, vk::ImageLayout::UNDEFINED, vk::ImageLayout::TRANSFER_DST_OPTIMAL);
             let region = [vk::BufferImageCopy::default()
                 .image_subresource(layers(format))
                 .image_extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })];
-            unsafe {
-                gpu.device.cmd_copy_buffer_to_image(
-                    cmd,
-                    staging.buffer,
-                    image.image,
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    &region,
-                )
-            };
-            image.transition(cmd, vk::ImageLayout::TRANSFER_DST_OPTIMAL, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+            let dst = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
+            // SAFETY: buffer and image are alive until one_shot has waited.
+            unsafe { gpu.device.cmd_copy_buffer_to_image(cmd, *staging.buffer, *image.image, dst, &region) };
+            image.barrier(cmd, vk::ImageLayout::TRANSFER_DST_OPTIMAL, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
         })?;
         Ok(image)
     }
 
-    /// A full barrier between whatever came before and whatever comes after,
-    /// changing the layout. Used outside the frame's hot path only.
-    pub fn transition(&self, cmd: vk::CommandBuffer, from: vk::ImageLayout, to: vk::ImageLayout) {
+    /// A full barrier changing the layout, for the one-shot uploads and
+    /// read-backs (a frame's barriers are placed by its recorder).
+    fn barrier(&self, cmd: vk::CommandBuffer, from: vk::ImageLayout, to: vk::ImageLayout) {
         let barrier = [vk::ImageMemoryBarrier::default()
             .src_access_mask(vk::AccessFlags::MEMORY_WRITE)
             .dst_access_mask(vk::AccessFlags::MEMORY_READ | vk::AccessFlags::MEMORY_WRITE)
@@ -219,82 +220,39 @@ impl Image {
             .new_layout(to)
             .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
             .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .image(self.image)
+            .image(*self.image)
             .subresource_range(subresource(self.format))];
-        unsafe {
-            self.gpu.device.cmd_pipeline_barrier(
-                cmd,
-                vk::PipelineStageFlags::ALL_COMMANDS,
-                vk::PipelineStageFlags::ALL_COMMANDS,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
-                &barrier,
-            )
-        };
+        let all = vk::PipelineStageFlags::ALL_COMMANDS;
+        let device = &self.memory.gpu.device;
+        // SAFETY: `cmd` is recording and the image outlives it.
+        unsafe { device.cmd_pipeline_barrier(cmd, all, all, vk::DependencyFlags::empty(), &[], &[], &barrier) };
     }
 
     /// Copies the image, in layout `layout`, back to the host: tightly
     /// packed rows, top row first. The layout is the same afterwards.
     pub fn read_back(&self, layout: vk::ImageLayout) -> Result<Vec<u8>> {
+        let gpu = &self.memory.gpu;
         let size = texel_size(self.format) * (self.extent.width * self.extent.height) as usize;
-        let buffer = Buffer::new(
-            &self.gpu,
-            "readback",
-            size as u64,
-            vk::BufferUsageFlags::TRANSFER_DST,
-            MemoryLocation::GpuToCpu,
-        )?;
-        self.gpu.one_shot(|cmd| {
-            self.transition(cmd, layout, vk::ImageLayout::TRANSFER_SRC_OPTIMAL);
+        let buffer =
+            Buffer::new(gpu, "readback", size as u64, vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuToCpu)?;
+        gpu.one_shot(|cmd| {
+            let src = vk::ImageLayout::TRANSFER_SRC_OPTIMAL;
+            self.barrier(cmd, layout, src);
             let region = [vk::BufferImageCopy::default()
                 .image_subresource(layers(self.format))
                 .image_extent(vk::Extent3D { width: self.extent.width, height: self.extent.height, depth: 1 })];
-            unsafe {
-                self.gpu.device.cmd_copy_image_to_buffer(
-                    cmd,
-                    self.image,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    buffer.buffer,
-                    &region,
-                )
-            };
-            self.transition(cmd, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, layout);
             let to_host = [vk::MemoryBarrier::default()
                 .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
                 .dst_access_mask(vk::AccessFlags::HOST_READ)];
+            let (transfer, host) = (vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::HOST);
+            // SAFETY: image and buffer are alive until one_shot has waited.
+            unsafe { gpu.device.cmd_copy_image_to_buffer(cmd, *self.image, src, *buffer.buffer, &region) };
+            self.barrier(cmd, src, layout);
+            // SAFETY: as above.
             unsafe {
-                self.gpu.device.cmd_pipeline_barrier(
-                    cmd,
-                    vk::PipelineStageFlags::TRANSFER,
-                    vk::PipelineStageFlags::HOST,
-                    vk::DependencyFlags::empty(),
-                    &to_host,
-                    &[],
-                    &[],
-                )
+                gpu.device.cmd_pipeline_barrier(cmd, transfer, host, vk::DependencyFlags::empty(), &to_host, &[], &[])
             };
         })?;
         Ok(buffer.read()[..size].to_vec())
-    }
-}
-
-pub fn subresource(format: vk::Format) -> vk::ImageSubresourceRange {
-    vk::ImageSubresourceRange::default().aspect_mask(aspect(format)).level_count(1).layer_count(1)
-}
-
-fn layers(format: vk::Format) -> vk::ImageSubresourceLayers {
-    vk::ImageSubresourceLayers::default().aspect_mask(aspect(format)).layer_count(1)
-}
-
-impl Drop for Image {
-    fn drop(&mut self) {
-        unsafe {
-            self.gpu.device.destroy_image_view(self.view, None);
-            self.gpu.device.destroy_image(self.image, None);
-        }
-        if let Some(a) = self.allocation.take() {
-            let _ = self.gpu.allocator.lock().unwrap().free(a);
-        }
     }
 }

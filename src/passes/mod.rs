@@ -1,24 +1,307 @@
-//! The three passes of thesis 5.8, one file each.
+//! The passes as data. Each file declares its passes (`PassDesc`): which
+//! shaders, which interface (descriptor bindings and push constants, from
+//! src/shaders/interface.rs) and which attachments. `Passes::new` derives
+//! every Vulkan object from these declarations: one set layout and
+//! pipeline layout per interface, one pipeline per pass, and render passes
+//! per combination of load operations (made when first asked for). A frame
+//! (src/frame/plan.rs) says which targets feed each pass.
+//!
+//! To add a pass: write its shaders (including their interface's
+//! `<name>.glsl`), declare the interface in src/shaders/interface.rs if it
+//! is a new one, add a `PassDesc` and a `PassId`, and let a plan use it.
 
-pub mod compute;
 pub mod floor;
 pub mod geometry;
 pub mod neighbourhood;
 pub mod sweep;
 
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
 use ash::vk;
 
-/// Both G-buffers (Table 5.1) by default; `Renderer::with_gbuffer` takes
-/// RGBA16F instead (docs/BENCHMARKS.md compares them).
+use crate::error::{Error, Result};
+use crate::gpu::pipeline::{self, GraphicsDesc};
+use crate::gpu::{Gpu, Owned};
+use crate::shaders::interface::{self, BindingKind, FusedSweepParams, Interface, NeighbourhoodParams, SweepParams};
+use crate::shaders::{reflect, Shaders};
+
+/// Both G-buffers (Table 5.1) by default; `GBuffer::Rgba16f` halves them
+/// (docs/BENCHMARKS.md compares them).
 pub const GBUFFER_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 /// The neighbourhood pass's output (Table 5.2) and the random textures.
 pub const FLOAT4_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 pub const FINAL_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 
-/// A framebuffer and its size, what every pass records into.
-#[derive(Clone, Copy)]
-pub struct Framebuffer {
-    pub handle: vk::Framebuffer,
-    pub extent: vk::Extent2D,
+/// The shaders a pass runs and how.
+#[derive(Clone, Copy, Debug)]
+pub enum Program {
+    /// The tube meshes, with depth test and writes; `attributes` are the
+    /// vertex attributes the vertex shader reads, as (location, offset)
+    /// into `fibers::tubes::Vertex`.
+    Tubes { vertex: &'static str, fragment: &'static str, attributes: &'static [(u32, u32)] },
+    /// One triangle over the viewport (fullscreen.vert); with `depth`, the
+    /// fragment shader writes depth, tested LESS.
+    FullScreen { fragment: &'static str, depth: bool },
+    /// One invocation per pixel in 16x16 workgroups.
+    Compute { shader: &'static str },
+}
+
+impl Program {
+    pub fn shaders(&self) -> Vec<&'static str> {
+        match *self {
+            Program::Tubes { vertex, fragment, .. } => vec![vertex, fragment],
+            Program::FullScreen { fragment, .. } => vec!["fullscreen.vert", fragment],
+            Program::Compute { shader } => vec![shader],
+        }
+    }
+
+    pub fn bind_point(&self) -> vk::PipelineBindPoint {
+        match self {
+            Program::Compute { .. } => vk::PipelineBindPoint::COMPUTE,
+            _ => vk::PipelineBindPoint::GRAPHICS,
+        }
+    }
+}
+
+/// An attachment's format: the G-buffers' (chosen per renderer) or a fixed one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    GBuffer,
+    Fixed(vk::Format),
+}
+
+impl Format {
+    pub fn resolve(self, gbuffer: vk::Format) -> vk::Format {
+        match self {
+            Format::GBuffer => gbuffer,
+            Format::Fixed(f) => f,
+        }
+    }
+}
+
+/// One pass, declared once.
+#[derive(Clone, Copy, Debug)]
+pub struct PassDesc {
+    pub name: &'static str,
+    pub interface: &'static Interface,
+    pub program: Program,
+    /// Colour attachments, then the depth attachment; none for compute.
+    pub attachments: &'static [Format],
+}
+
+/// Every pass of the program.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum PassId {
+    Geometry,
+    Floor,
+    Neighbourhood,
+    NeighbourhoodFused,
+    NeighbourhoodCompute,
+    NeighbourhoodFusedCompute,
+    Sweep,
+    SweepFused,
+    SweepCompute,
+    SweepFusedCompute,
+}
+
+impl PassId {
+    pub const ALL: [PassId; 10] = [
+        PassId::Geometry,
+        PassId::Floor,
+        PassId::Neighbourhood,
+        PassId::NeighbourhoodFused,
+        PassId::NeighbourhoodCompute,
+        PassId::NeighbourhoodFusedCompute,
+        PassId::Sweep,
+        PassId::SweepFused,
+        PassId::SweepCompute,
+        PassId::SweepFusedCompute,
+    ];
+
+    pub fn desc(self) -> &'static PassDesc {
+        match self {
+            PassId::Geometry => &geometry::GEOMETRY,
+            PassId::Floor => &floor::FLOOR,
+            PassId::Neighbourhood => &neighbourhood::NEIGHBOURHOOD,
+            PassId::NeighbourhoodFused => &neighbourhood::NEIGHBOURHOOD_FUSED,
+            PassId::NeighbourhoodCompute => &neighbourhood::NEIGHBOURHOOD_COMPUTE,
+            PassId::NeighbourhoodFusedCompute => &neighbourhood::NEIGHBOURHOOD_FUSED_COMPUTE,
+            PassId::Sweep => &sweep::SWEEP,
+            PassId::SweepFused => &sweep::SWEEP_FUSED,
+            PassId::SweepCompute => &sweep::SWEEP_COMPUTE,
+            PassId::SweepFusedCompute => &sweep::SWEEP_FUSED_COMPUTE,
+        }
+    }
+}
+
+/// A pass's push constants, typed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Push {
+    /// The tube passes push each level's index with its draw.
+    Levels,
+    Neighbourhood(NeighbourhoodParams),
+    Sweep(SweepParams),
+    FusedSweep(FusedSweepParams),
+}
+
+impl Push {
+    /// The Rust struct pushed, as the interfaces name their blocks.
+    pub fn block(&self) -> &'static str {
+        use interface::Block;
+        match self {
+            Push::Levels => interface::LevelParams::RUST_NAME,
+            Push::Neighbourhood(_) => NeighbourhoodParams::RUST_NAME,
+            Push::Sweep(_) => SweepParams::RUST_NAME,
+            Push::FusedSweep(_) => FusedSweepParams::RUST_NAME,
+        }
+    }
+
+    pub fn bytes(&self) -> &[u8] {
+        match self {
+            Push::Levels => &[],
+            Push::Neighbourhood(p) => bytemuck::bytes_of(p),
+            Push::Sweep(p) => bytemuck::bytes_of(p),
+            Push::FusedSweep(p) => bytemuck::bytes_of(p),
+        }
+    }
+}
+
+pub fn descriptor_type(kind: BindingKind) -> vk::DescriptorType {
+    match kind {
+        BindingKind::Uniform => vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
+        BindingKind::Sampled => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+        BindingKind::Storage { .. } => vk::DescriptorType::STORAGE_IMAGE,
+    }
+}
+
+/// The layouts an interface's shaders share.
+pub struct Layout {
+    pub pipeline: Owned<vk::PipelineLayout>,
+    pub set: Owned<vk::DescriptorSetLayout>,
+    /// The descriptor type at each binding.
+    pub types: Vec<vk::DescriptorType>,
+    pub push_stages: vk::ShaderStageFlags,
+}
+
+impl Layout {
+    fn new(gpu: &Arc<Gpu>, interface: &Interface, compute: bool) -> Result<Layout> {
+        let types: Vec<_> = interface.bindings().into_iter().map(|(_, _, kind)| descriptor_type(kind)).collect();
+        let set = pipeline::set_layout(gpu, &types)?;
+        let push_stages = if compute {
+            vk::ShaderStageFlags::COMPUTE
+        } else {
+            vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT
+        };
+        let push_bytes = interface.push.map_or(0, |b| b.size as u32);
+        let pipeline = pipeline::pipeline_layout(gpu, *set, push_bytes, push_stages)?;
+        Ok(Layout { pipeline, set, types, push_stages })
+    }
+}
+
+/// A pass's pipeline and the render passes it records with.
+pub struct Pass {
+    pub desc: &'static PassDesc,
+    pub pipeline: Owned<vk::Pipeline>,
+    /// By the attachments' load operations; all compatible with the pipeline.
+    render_passes: BTreeMap<Vec<vk::AttachmentLoadOp>, Owned<vk::RenderPass>>,
+    /// The attachments' formats.
+    pub formats: Vec<vk::Format>,
+}
+
+/// Every pass and every interface's layouts, for one G-buffer format.
+pub struct Passes {
+    gpu: Arc<Gpu>,
+    passes: BTreeMap<PassId, Pass>,
+    layouts: BTreeMap<&'static str, Layout>,
+}
+
+impl Passes {
+    /// Checks every shader against its pass's interface, then makes the
+    /// layouts and pipelines.
+    pub fn new(gpu: &Arc<Gpu>, shaders: &Shaders, gbuffer: vk::Format) -> Result<Self> {
+        let mut problems = Vec::new();
+        for id in PassId::ALL {
+            let desc = id.desc();
+            for shader in desc.program.shaders() {
+                if let Err(e) = reflect::check(shader, shaders.get(shader), desc.interface) {
+                    problems.push(e);
+                }
+            }
+        }
+        if !problems.is_empty() {
+            return Err(Error::Shader(format!("the shaders disagree with their interfaces:\n{}", problems.join("\n"))));
+        }
+        let mut passes = Passes { gpu: gpu.clone(), passes: BTreeMap::new(), layouts: BTreeMap::new() };
+        for id in PassId::ALL {
+            let desc = id.desc();
+            let compute = matches!(desc.program, Program::Compute { .. });
+            if !passes.layouts.contains_key(desc.interface.name) {
+                passes.layouts.insert(desc.interface.name, Layout::new(gpu, desc.interface, compute)?);
+            }
+            let pass = passes.make(desc, shaders, gbuffer)?;
+            passes.passes.insert(id, pass);
+        }
+        Ok(passes)
+    }
+
+    fn make(&self, desc: &'static PassDesc, shaders: &Shaders, gbuffer: vk::Format) -> Result<Pass> {
+        let gpu = &self.gpu;
+        let layout = *self.layouts[desc.interface.name].pipeline;
+        let formats: Vec<_> = desc.attachments.iter().map(|f| f.resolve(gbuffer)).collect();
+        let module = |name| pipeline::shader_module(gpu, name, shaders.get(name));
+        let mut render_passes = BTreeMap::new();
+        let pipeline = match desc.program {
+            Program::Compute { shader } => pipeline::compute_pipeline(gpu, &module(shader)?, layout)?,
+            program => {
+                let loads = vec![vk::AttachmentLoadOp::CLEAR; formats.len()];
+                let attachments: Vec<_> = formats.iter().map(|&f| (f, vk::AttachmentLoadOp::CLEAR)).collect();
+                let render_pass = pipeline::render_pass(gpu, &attachments)?;
+                let (vertex, fragment, attributes, depth) = match program {
+                    Program::Tubes { vertex, fragment, attributes } => (vertex, fragment, attributes, true),
+                    Program::FullScreen { fragment, depth } => ("fullscreen.vert", fragment, &[][..], depth),
+                    Program::Compute { .. } => unreachable!("handled above"),
+                };
+                let color_targets = formats.iter().filter(|&&f| !crate::gpu::memory::is_depth(f)).count() as u32;
+                let pipeline = pipeline::graphics_pipeline(
+                    gpu,
+                    &GraphicsDesc {
+                        vertex: &module(vertex)?,
+                        fragment: &module(fragment)?,
+                        layout,
+                        render_pass: *render_pass,
+                        color_targets,
+                        vertex_attributes: attributes,
+                        vertex_stride: std::mem::size_of::<crate::fibers::tubes::Vertex>() as u32,
+                        depth,
+                    },
+                )?;
+                render_passes.insert(loads, render_pass);
+                pipeline
+            }
+        };
+        Ok(Pass { desc, pipeline, render_passes, formats })
+    }
+
+    pub fn pass(&self, id: PassId) -> &Pass {
+        &self.passes[&id]
+    }
+
+    pub fn layout(&self, interface: &Interface) -> &Layout {
+        &self.layouts[interface.name]
+    }
+
+    /// The pass's render pass that loads its attachments with `loads`.
+    pub fn render_pass(&mut self, id: PassId, loads: &[vk::AttachmentLoadOp]) -> Result<vk::RenderPass> {
+        let pass = self.passes.get_mut(&id).expect("every pass is made");
+        if let Some(rp) = pass.render_passes.get(loads) {
+            return Ok(**rp);
+        }
+        let attachments: Vec<_> = pass.formats.iter().copied().zip(loads.iter().copied()).collect();
+        let rp = pipeline::render_pass(&self.gpu, &attachments)?;
+        let handle = *rp;
+        pass.render_passes.insert(loads.to_vec(), rp);
+        Ok(handle)
+    }
 }

@@ -1,118 +1,66 @@
 //! Pass 3: full screen; the sweep along the mean direction into the final
-//! image, with depth written from the shader so levels composite.
-
-use crate::shaders::Shaders;
-use std::sync::Arc;
+//! image, with depth written from the shader so levels composite: per
+//! level as the thesis or for every level at once (fused mode), as a
+//! fragment shader or a compute shader (--post compute).
 
 use ash::vk;
-use bytemuck::{Pod, Zeroable};
 
-use super::{Framebuffer, DEPTH_FORMAT, FINAL_FORMAT};
-use crate::error::Result;
-use crate::gpu::pipeline::{self, Attachment, PassObjects, PipelineDesc};
-use crate::gpu::Gpu;
+use super::{Format, PassDesc, Program, DEPTH_FORMAT, FINAL_FORMAT};
+use crate::settings::Settings;
+use crate::shaders::interface as i;
+pub use crate::shaders::interface::{FusedSweepParams, SweepCommon, SweepParams};
 
-/// What both sweep shaders' push constants start with, named as in the
-/// thesis.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct SweepCommon {
-    pub screen_width: f32,
-    pub screen_height: f32,
-    pub kernel_size: i32,
-    pub depth_threshold: f32,
-    pub ssao_enabled: i32,
-    pub sweep_step: f32,
-    pub _pad: [f32; 2],
-}
+pub const SWEEP: PassDesc = PassDesc {
+    name: "sweep",
+    interface: &i::SWEEP,
+    program: Program::FullScreen { fragment: "sweep.frag", depth: true },
+    attachments: &[Format::Fixed(FINAL_FORMAT), Format::Fixed(DEPTH_FORMAT)],
+};
 
-/// The push constants of sweep.frag: one level's colour.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct SweepParams {
-    pub common: SweepCommon,
-    pub uncertain_color: [f32; 4],
-}
+pub const SWEEP_FUSED: PassDesc = PassDesc {
+    name: "sweep (fused)",
+    interface: &i::SWEEP_FUSED,
+    program: Program::FullScreen { fragment: "sweep_fused.frag", depth: true },
+    ..SWEEP
+};
 
-/// The push constants of sweep_fused.frag: every level's colour.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct FusedSweepParams {
-    pub common: SweepCommon,
-    pub level_colors: [[f32; 4]; 4],
-}
+pub const SWEEP_COMPUTE: PassDesc = PassDesc {
+    name: "sweep (compute)",
+    interface: &i::SWEEP_COMPUTE,
+    program: Program::Compute { shader: "sweep.comp" },
+    attachments: &[],
+};
 
-pub struct SweepPass {
-    /// Its render pass loads the final image; `clearing` clears it first
-    /// (for the first level of a frame). Both are compatible with the pipeline.
-    pub objects: PassObjects,
-    gpu: Arc<Gpu>,
-    pub clearing: vk::RenderPass,
-}
+pub const SWEEP_FUSED_COMPUTE: PassDesc = PassDesc {
+    name: "sweep (fused, compute)",
+    interface: &i::SWEEP_FUSED_COMPUTE,
+    program: Program::Compute { shader: "sweep_fused.comp" },
+    attachments: &[],
+};
 
-impl SweepPass {
-    /// `fragment` and the size of its push constants: sweep.frag with
-    /// `SweepParams` (the thesis, per level) or sweep_fused.frag with
-    /// `FusedSweepParams`.
-    pub fn new(gpu: &Arc<Gpu>, shaders: &Shaders, fragment: &str, push_bytes: usize) -> Result<Self> {
-        let attachments = |clear| [Attachment::kept(FINAL_FORMAT, clear), Attachment::kept(DEPTH_FORMAT, clear)];
-        let [color, depth] = attachments(false);
-        let render_pass = pipeline::render_pass(gpu, &[color], Some(depth))?;
-        let [color, depth] = attachments(true);
-        let clearing = pipeline::render_pass(gpu, &[color], Some(depth))?;
-        // G-buffer 0, pass 2's output, G-buffer 1.
-        let set_layout = pipeline::set_layout(gpu, &[vk::DescriptorType::COMBINED_IMAGE_SAMPLER; 3])?;
-        let layout = pipeline::pipeline_layout(gpu, set_layout, push_bytes as u32)?;
-        let pipeline = pipeline::graphics_pipeline(
-            gpu,
-            &PipelineDesc::fullscreen(shaders.get("fullscreen.vert"), shaders.get(fragment), layout, render_pass, true),
-        )?;
-        Ok(SweepPass {
-            objects: PassObjects::new(gpu, render_pass, set_layout, layout, pipeline),
-            gpu: gpu.clone(),
-            clearing,
-        })
-    }
-
-    /// Records the sweep; with `clear_to` the final image is first cleared
-    /// to that colour (and far depth), and with no `params` nothing is drawn.
-    pub fn record(
-        &self,
-        gpu: &Gpu,
-        cmd: vk::CommandBuffer,
-        target: Framebuffer,
-        set: vk::DescriptorSet,
-        params: Option<&[u8]>,
-        clear_to: Option<[f32; 3]>,
-    ) {
-        let o = &self.objects;
-        let clear = clear_to.map(|[r, g, b]| {
-            [
-                vk::ClearValue { color: vk::ClearColorValue { float32: [r, g, b, 1.0] } },
-                vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 } },
-            ]
-        });
-        let begin = vk::RenderPassBeginInfo::default()
-            .render_pass(if clear.is_some() { self.clearing } else { o.render_pass })
-            .framebuffer(target.handle)
-            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: target.extent })
-            .clear_values(clear.as_ref().map_or(&[], |c| &c[..]));
-        unsafe {
-            gpu.device.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
-            if let Some(params) = params {
-                gpu.device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, o.pipeline);
-                pipeline::set_viewport(gpu, cmd, target.extent);
-                gpu.device.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, o.layout, 0, &[set], &[]);
-                gpu.device.cmd_push_constants(cmd, o.layout, vk::ShaderStageFlags::FRAGMENT, 0, params);
-                gpu.device.cmd_draw(cmd, 3, 1, 0, 0);
-            }
-            gpu.device.cmd_end_render_pass(cmd);
-        }
+fn common(s: &Settings, extent: vk::Extent2D, zoom: f32) -> SweepCommon {
+    SweepCommon {
+        screen_width: extent.width as f32,
+        screen_height: extent.height as f32,
+        kernel_size: s.kernel_size,
+        depth_threshold: s.depth_threshold,
+        ssao_enabled: s.ssao as i32,
+        sweep_step: s.sweep_step(zoom),
+        _pad: [0.0; 2],
     }
 }
 
-impl Drop for SweepPass {
-    fn drop(&mut self) {
-        unsafe { self.gpu.device.destroy_render_pass(self.clearing, None) };
+/// The push constants for one level drawn in `color`, on a target of
+/// `extent`, the camera at `zoom`.
+pub fn params(s: &Settings, extent: vk::Extent2D, zoom: f32, [r, g, b]: [f32; 3]) -> SweepParams {
+    SweepParams { common: common(s, extent, zoom), uncertain_color: [r, g, b, 1.0] }
+}
+
+/// The push constants in fused mode: every level's colour, by level index.
+pub fn fused_params(s: &Settings, extent: vk::Extent2D, zoom: f32, colors: &[[f32; 3]]) -> FusedSweepParams {
+    let mut level_colors = [[0.0; 4]; 4];
+    for (slot, &[r, g, b]) in level_colors.iter_mut().zip(colors) {
+        *slot = [r, g, b, 1.0];
     }
+    FusedSweepParams { common: common(s, extent, zoom), level_colors }
 }

@@ -1,13 +1,15 @@
 //! Compiles the GLSL in shaders-glsl/ to SPIR-V with shaderc: at build time
 //! (build.rs includes this file) and at run time, when the viewer reloads
-//! its shaders.
+//! its shaders. `#include "x.glsl"` finds a generated interface header
+//! (src/shaders/interface.rs) first, then a file beside the shader.
 
 use std::path::Path;
 
 /// Every .vert, .frag and .comp file in `dir`, compiled, as (file name,
 /// SPIR-V) sorted by name; or every error, each naming its file and line
-/// (`shaders-glsl/sweep.frag:35: error: ...`), one per line.
-pub fn compile_dir(dir: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
+/// (`shaders-glsl/sweep.frag:35: error: ...`), one per line. `generated`
+/// holds the interface headers as (include name, text).
+pub fn compile_dir(dir: &Path, generated: &[(String, String)]) -> Result<Vec<(String, Vec<u8>)>, String> {
     let compiler = shaderc::Compiler::new().map_err(|e| format!("shaderc could not start: {e}"))?;
     let listing = std::fs::read_dir(dir).map_err(|e| format!("cannot read {}: {e}", dir.display()))?;
     let mut paths: Vec<_> = listing.filter_map(|e| e.ok().map(|e| e.path())).collect();
@@ -32,7 +34,13 @@ pub fn compile_dir(dir: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
         let mut options = shaderc::CompileOptions::new().map_err(|e| format!("shaderc could not start: {e}"))?;
         options.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
         options.set_optimization_level(shaderc::OptimizationLevel::Performance);
+        // Names stay in the SPIR-V, so src/shaders/reflect.rs can check them.
+        options.set_generate_debug_info();
         options.set_include_callback(|name, _, _, _| {
+            if let Some((_, text)) = generated.iter().find(|(n, _)| n == name) {
+                let resolved_name = format!("{name} (generated from src/shaders/interface.rs)");
+                return Ok(shaderc::ResolvedInclude { resolved_name, content: text.clone() });
+            }
             let path = dir.join(name);
             let content = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
             Ok(shaderc::ResolvedInclude { resolved_name: path.display().to_string(), content })

@@ -2,6 +2,8 @@
 //! compiled again from shaders-glsl/ at run time.
 
 pub mod compile;
+pub mod interface;
+pub mod reflect;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -44,7 +46,7 @@ impl Shaders {
     /// Compiles every shader in `dir` again; fails with the compiler's
     /// messages, or when a shader the passes need is missing.
     pub fn compile(dir: &Path) -> Result<Self, String> {
-        let spirv: BTreeMap<String, Vec<u8>> = compile::compile_dir(dir)?.into_iter().collect();
+        let spirv: BTreeMap<String, Vec<u8>> = compile::compile_dir(dir, &interface::headers()?)?.into_iter().collect();
         let missing: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).filter(|n| !spirv.contains_key(*n)).collect();
         if !missing.is_empty() {
             return Err(format!("{} lacks {}", dir.display(), missing.join(", ")));

@@ -6,9 +6,10 @@ use std::path::PathBuf;
 
 use egui::{Color32, RichText, Sense, Stroke, Ui};
 
-use crate::fibers::levels::Levels;
-use crate::frame::{Mode, Settings};
+use crate::fibers::levels::{default_colors, Thresholds};
 use crate::gpu::PassTime;
+use crate::scene::{Level, Scene};
+use crate::settings::{Mode, Settings};
 
 /// The panel's width in points.
 pub const WIDTH: f32 = 320.0;
@@ -73,11 +74,12 @@ impl Histogram {
     }
 }
 
-/// Everything the panel shows and edits.
+/// Everything the panel shows and edits besides the scene's levels.
 pub struct State {
     pub settings: Settings,
-    pub levels: Levels,
-    /// Fibers per level under `levels` (updated as soon as a threshold moves).
+    /// The thresholds asked for: the scene's, or ones whose tubes are being built.
+    pub thresholds: Thresholds,
+    /// Fibers per level under `thresholds` (updated as soon as a threshold moves).
     pub level_counts: Vec<usize>,
     pub histogram: Histogram,
     pub model: String,
@@ -109,6 +111,52 @@ pub struct State {
     pub visible: bool,
 }
 
+impl State {
+    pub fn new(
+        scene: &Scene,
+        model: String,
+        options: &super::Options,
+        device: &str,
+        present_mode: ash::vk::PresentModeKHR,
+    ) -> Self {
+        State {
+            level_counts: scene.thresholds.sizes(&scene.uncertainty),
+            histogram: Histogram::new(&scene.uncertainty),
+            thresholds: scene.thresholds.clone(),
+            model,
+            fibers: scene.fibers.len(),
+            triangles: scene.triangles(),
+            settings: options.settings.clone(),
+            load_path: options.file.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
+            error: None,
+            note: String::new(),
+            busy: None,
+            device: device.to_string(),
+            present_mode: format!("{present_mode:?}"),
+            fps: 0.0,
+            gpu_ms: None,
+            passes: Vec::new(),
+            screenshot_path: super::free_screenshot_name(),
+            screenshot_size: [1920, 1080],
+            screenshot_offscreen: false,
+            screenshot_window: false,
+            overwrite: false,
+            continuous: true,
+            visible: true,
+        }
+    }
+
+    /// The colour of each level under `thresholds`: the scene's where its
+    /// levels are those, else the defaults for their number.
+    fn colors(&self, levels: &[Level]) -> Vec<[f32; 3]> {
+        if levels.len() == self.thresholds.levels() {
+            levels.iter().map(|l| l.color).collect()
+        } else {
+            default_colors(self.thresholds.levels())
+        }
+    }
+}
+
 fn color32([r, g, b]: [f32; 3]) -> Color32 {
     Color32::from_rgb((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
 }
@@ -121,17 +169,22 @@ fn srgb_button(ui: &mut Ui, rgb: &mut [f32; 3]) {
     }
 }
 
-/// Draws the panel on the right; returns what was asked for.
-pub fn show(ui: &mut Ui, state: &mut State) -> Vec<Action> {
+/// Draws the panel on the right, editing `state` and the scene's
+/// `levels` (shown, colour); returns what was asked for.
+pub fn show(ui: &mut Ui, state: &mut State, levels: &mut [Level]) -> Vec<Action> {
     let mut actions = Vec::new();
     let frame = egui::Frame::side_top_panel(ui.style()).inner_margin(egui::Margin::symmetric(10, 8));
     egui::Panel::right("fiberpencil panel").exact_size(WIDTH).resizable(false).frame(frame).show(ui, |ui| {
-        egui::ScrollArea::vertical().show(ui, |ui| contents(ui, state, &mut actions));
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            model_and_timings(ui, state, &mut actions);
+            levels_and_passes(ui, state, levels, &mut actions);
+            screenshots(ui, state, &mut actions);
+        });
     });
     actions
 }
 
-fn contents(ui: &mut Ui, state: &mut State, actions: &mut Vec<Action>) {
+fn model_and_timings(ui: &mut Ui, state: &mut State, actions: &mut Vec<Action>) {
     ui.heading("fiberpencil");
     ui.label(format!("{}: {} fibers, {} triangles", state.model, state.fibers, state.triangles));
     ui.horizontal(|ui| {
@@ -178,34 +231,34 @@ fn contents(ui: &mut Ui, state: &mut State, actions: &mut Vec<Action>) {
         }
     }
     ui.checkbox(&mut state.continuous, "redraw continuously");
+}
 
+fn levels_and_passes(ui: &mut Ui, state: &mut State, levels: &mut [Level], actions: &mut Vec<Action>) {
     ui.separator();
     ui.label("Confidence histogram: drag the thresholds");
-    if let Some(thresholds) = histogram(ui, state) {
+    if let Some(thresholds) = histogram(ui, state, &state.colors(levels)) {
         actions.push(Action::Thresholds(thresholds));
     }
-    let mut count = state.levels.count();
+    let mut count = state.thresholds.levels();
     ui.horizontal(|ui| {
         ui.label("levels");
         for n in 1..=crate::fibers::levels::MAX_LEVELS {
             ui.radio_value(&mut count, n, n.to_string());
         }
     });
-    if count != state.levels.count() {
+    if count != state.thresholds.levels() {
         actions.push(Action::LevelCount(count));
     }
-    let s = &mut state.settings;
     for (i, fibers) in state.level_counts.iter().enumerate() {
         ui.horizontal(|ui| {
-            if let Some(enabled) = s.enabled.get_mut(i) {
-                ui.checkbox(enabled, format!("level {}", i + 1));
-            }
-            if let Some(color) = s.colors.get_mut(i) {
-                srgb_button(ui, color);
+            if let Some(level) = levels.get_mut(i) {
+                ui.checkbox(&mut level.shown, format!("level {}", i + 1));
+                srgb_button(ui, &mut level.color);
             }
             ui.label(format!("{fibers} fibers"));
         });
     }
+    let s = &mut state.settings;
 
     ui.separator();
     ui.checkbox(&mut s.ssao, "SSAO (S)");
@@ -227,7 +280,9 @@ fn contents(ui: &mut Ui, state: &mut State, actions: &mut Vec<Action>) {
     if ui.button("Reset view (R)").clicked() {
         actions.push(Action::ResetView);
     }
+}
 
+fn screenshots(ui: &mut Ui, state: &mut State, actions: &mut Vec<Action>) {
     ui.separator();
     ui.horizontal(|ui| {
         ui.add(egui::TextEdit::singleline(&mut state.screenshot_path).desired_width(WIDTH - 150.0));
@@ -254,7 +309,7 @@ fn contents(ui: &mut Ui, state: &mut State, actions: &mut Vec<Action>) {
 
 /// The histogram of the uncertainty with one handle per threshold; the
 /// new thresholds when one was dragged.
-fn histogram(ui: &mut Ui, state: &State) -> Option<Vec<f32>> {
+fn histogram(ui: &mut Ui, state: &State, colors: &[[f32; 3]]) -> Option<Vec<f32>> {
     let h = &state.histogram;
     let width = ui.available_width();
     let (rect, _) = ui.allocate_exact_size(egui::vec2(width, 90.0), Sense::hover());
@@ -266,8 +321,8 @@ fn histogram(ui: &mut Ui, state: &State) -> Option<Vec<f32>> {
     let bin_width = rect.width() / h.bins.len().max(1) as f32;
     for (i, &n) in h.bins.iter().enumerate() {
         let centre = h.lo + (i as f32 + 0.5) / h.bins.len() as f32 * (h.hi - h.lo);
-        let level = state.levels.level_of(centre);
-        let color = state.settings.colors.get(level).copied().map(color32).unwrap_or(Color32::GRAY);
+        let level = state.thresholds.level_of(centre);
+        let color = colors.get(level).copied().map(color32).unwrap_or(Color32::GRAY);
         let top = rect.bottom() - (n as f32 / tallest) * (rect.height() - 4.0);
         let left = rect.left() + i as f32 * bin_width;
         painter.rect_filled(
@@ -277,7 +332,7 @@ fn histogram(ui: &mut Ui, state: &State) -> Option<Vec<f32>> {
         );
     }
     let mut moved = None;
-    let thresholds = &state.levels.thresholds;
+    let thresholds = &state.thresholds.values;
     for (i, &t) in thresholds.iter().enumerate() {
         let x = x_of(t).clamp(rect.left(), rect.right());
         let handle = egui::Rect::from_center_size(egui::pos2(x, rect.center().y), egui::vec2(10.0, rect.height()));

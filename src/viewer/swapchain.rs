@@ -6,21 +6,23 @@ use std::sync::Arc;
 use ash::{khr, vk};
 
 use crate::error::{Error, Result, VkContext};
-use crate::gpu::Gpu;
+use crate::gpu::{Gpu, Owned};
 
 pub struct Swapchain {
+    // Field order is drop order: the images' objects before the swapchain
+    // (destroyed in Drop), the render pass last.
+    pub framebuffers: Vec<Owned<vk::Framebuffer>>,
+    views: Vec<Owned<vk::ImageView>>,
+    /// Signalled when image i's frame is drawn; presentation waits for it.
+    pub drawn: Vec<Owned<vk::Semaphore>>,
+    /// Draws over the blitted view (panel): TRANSFER_DST_OPTIMAL in, PRESENT_SRC out.
+    pub render_pass: Owned<vk::RenderPass>,
     gpu: Arc<Gpu>,
     loader: khr::swapchain::Device,
     handle: vk::SwapchainKHR,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
     pub images: Vec<vk::Image>,
-    views: Vec<vk::ImageView>,
-    pub framebuffers: Vec<vk::Framebuffer>,
-    /// Signalled when image i's frame is drawn; presentation waits for it.
-    pub drawn: Vec<vk::Semaphore>,
-    /// Draws over the blitted view (panel): TRANSFER_DST_OPTIMAL in, PRESENT_SRC out.
-    pub render_pass: vk::RenderPass,
     pub present_mode: vk::PresentModeKHR,
     /// Whether images can be copied out (window screenshots).
     pub readable: bool,
@@ -36,13 +38,13 @@ pub enum Acquired {
 }
 
 fn surface(gpu: &Gpu) -> (&khr::surface::Instance, vk::SurfaceKHR) {
-    let (loader, surface) = gpu.surface.as_ref().expect("the GPU was made for a window");
-    (loader, *surface)
+    gpu.surface().expect("the GPU was made for a window")
 }
 
 impl Swapchain {
     pub fn new(gpu: &Arc<Gpu>, width: u32, height: u32, vsync: bool) -> Result<Self> {
         let (loader, surface) = surface(gpu);
+        // SAFETY: queries on the GPU's own surface.
         let formats =
             unsafe { loader.get_physical_device_surface_formats(gpu.physical, surface) }.vk("surface formats")?;
         // The final image holds display values already, so no sRGB encoding on top.
@@ -50,6 +52,7 @@ impl Swapchain {
             .into_iter()
             .find(|f| formats.iter().any(|s| s.format == *f && s.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR))
             .ok_or_else(|| Error::NoDevice("the window's surface offers no 8-bit RGBA/BGRA UNORM format".into()))?;
+        // SAFETY: as above.
         let modes = unsafe { loader.get_physical_device_surface_present_modes(gpu.physical, surface) }
             .vk("surface present modes")?;
         let present_mode = if vsync {
@@ -96,18 +99,19 @@ impl Swapchain {
             .attachments(&attachments)
             .subpasses(&subpasses)
             .dependencies(&dependencies);
+        // SAFETY: the create info and what it points to live across the call.
         let render_pass = unsafe { gpu.device.create_render_pass(&info, None) }.vk("vkCreateRenderPass")?;
         let mut swapchain = Swapchain {
+            framebuffers: Vec::new(),
+            views: Vec::new(),
+            drawn: Vec::new(),
+            render_pass: Owned::new(gpu, render_pass),
             gpu: gpu.clone(),
-            loader: khr::swapchain::Device::new(&gpu.instance, &gpu.device),
+            loader: khr::swapchain::Device::new(gpu.instance(), &gpu.device),
             handle: vk::SwapchainKHR::null(),
             format,
             extent: vk::Extent2D { width, height },
             images: Vec::new(),
-            views: Vec::new(),
-            framebuffers: Vec::new(),
-            drawn: Vec::new(),
-            render_pass,
             present_mode,
             readable: false,
             generation: 0,
@@ -122,6 +126,7 @@ impl Swapchain {
     pub fn recreate(&mut self, width: u32, height: u32) -> Result<bool> {
         let gpu = self.gpu.clone();
         let (loader, surface) = surface(&gpu);
+        // SAFETY: a query on the GPU's own surface.
         let caps = unsafe { loader.get_physical_device_surface_capabilities(gpu.physical, surface) }
             .vk("surface capabilities")?;
         let extent = if caps.current_extent.width != u32::MAX {
@@ -136,7 +141,10 @@ impl Swapchain {
             return Ok(false);
         }
         gpu.wait_idle();
-        self.destroy_images();
+        self.framebuffers.clear();
+        self.views.clear();
+        self.drawn.clear();
+        self.images.clear();
         let mut count = caps.min_image_count + 1;
         if caps.max_image_count > 0 {
             count = count.min(caps.max_image_count);
@@ -158,10 +166,13 @@ impl Swapchain {
             .present_mode(self.present_mode)
             .clipped(true)
             .old_swapchain(self.handle);
+        // SAFETY: the old swapchain is retired by this call and nothing uses its images (waited above).
         let handle = unsafe { self.loader.create_swapchain(&info, None) }.vk("vkCreateSwapchainKHR")?;
+        // SAFETY: retired above; a null handle is ignored.
         unsafe { self.loader.destroy_swapchain(self.handle, None) };
         self.handle = handle;
         self.extent = extent;
+        // SAFETY: the swapchain is alive.
         self.images = unsafe { self.loader.get_swapchain_images(handle) }.vk("vkGetSwapchainImagesKHR")?;
         for &image in &self.images {
             let view_info = vk::ImageViewCreateInfo::default()
@@ -169,26 +180,32 @@ impl Swapchain {
                 .view_type(vk::ImageViewType::TYPE_2D)
                 .format(self.format)
                 .subresource_range(color_range());
+            // SAFETY: the image belongs to the live swapchain.
             let view = unsafe { gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+            let view = Owned::new(&gpu, view);
+            let views = [*view];
             self.views.push(view);
-            let views = [view];
             let fb_info = vk::FramebufferCreateInfo::default()
-                .render_pass(self.render_pass)
+                .render_pass(*self.render_pass)
                 .attachments(&views)
                 .width(extent.width)
                 .height(extent.height)
                 .layers(1);
-            self.framebuffers.push(unsafe { gpu.device.create_framebuffer(&fb_info, None) }.vk("vkCreateFramebuffer")?);
-            self.drawn.push(
-                unsafe { gpu.device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
-                    .vk("vkCreateSemaphore")?,
-            );
+            // SAFETY: the view and render pass are alive; the create info lives across the call.
+            let fb = unsafe { gpu.device.create_framebuffer(&fb_info, None) }.vk("vkCreateFramebuffer")?;
+            self.framebuffers.push(Owned::new(&gpu, fb));
+            // SAFETY: a plain create on a live device.
+            let semaphore = unsafe { gpu.device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
+                .vk("vkCreateSemaphore")?;
+            self.drawn.push(Owned::new(&gpu, semaphore));
         }
         self.generation += 1;
         Ok(true)
     }
 
     pub fn acquire(&self, signal: vk::Semaphore) -> Result<Acquired> {
+        // SAFETY: the swapchain and semaphore are alive; the semaphore has no signal pending
+        // (its last frame's submission waited on it).
         match unsafe { self.loader.acquire_next_image(self.handle, u64::MAX, signal, vk::Fence::null()) } {
             // Suboptimal still signals the semaphore: draw it, recreate after presenting.
             Ok((index, _)) => Ok(Acquired::Image(index)),
@@ -200,42 +217,26 @@ impl Swapchain {
     /// Presents image `index` once its frame is drawn; false when the
     /// swapchain should be recreated.
     pub fn present(&self, index: u32) -> Result<bool> {
-        let wait = [self.drawn[index as usize]];
+        let wait = [*self.drawn[index as usize]];
         let swapchains = [self.handle];
         let indices = [index];
         let info = vk::PresentInfoKHR::default().wait_semaphores(&wait).swapchains(&swapchains).image_indices(&indices);
-        match unsafe { self.loader.queue_present(self.gpu.queue, &info) } {
+        // SAFETY: the queue is locked; the image was acquired and its frame submitted to signal `wait`.
+        match self.gpu.with_queue(|queue| unsafe { self.loader.queue_present(queue, &info) }) {
             Ok(suboptimal) => Ok(!suboptimal),
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(false),
             Err(result) => Err(Error::Vulkan { call: "vkQueuePresentKHR", result }),
         }
-    }
-
-    fn destroy_images(&mut self) {
-        let device = &self.gpu.device;
-        unsafe {
-            for fb in self.framebuffers.drain(..) {
-                device.destroy_framebuffer(fb, None);
-            }
-            for view in self.views.drain(..) {
-                device.destroy_image_view(view, None);
-            }
-            for semaphore in self.drawn.drain(..) {
-                device.destroy_semaphore(semaphore, None);
-            }
-        }
-        self.images.clear();
     }
 }
 
 impl Drop for Swapchain {
     fn drop(&mut self) {
         self.gpu.wait_idle();
-        self.destroy_images();
-        unsafe {
-            self.loader.destroy_swapchain(self.handle, None);
-            self.gpu.device.destroy_render_pass(self.render_pass, None);
-        }
+        self.framebuffers.clear();
+        self.views.clear();
+        // SAFETY: idle, and the views of its images are gone.
+        unsafe { self.loader.destroy_swapchain(self.handle, None) };
     }
 }
 
@@ -266,6 +267,7 @@ pub fn barrier(
         .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
         .image(image)
         .subresource_range(color_range())];
+    // SAFETY: `cmd` is recording outside a render pass; the image outlives the frame.
     unsafe {
         gpu.device.cmd_pipeline_barrier(cmd, src_stage, dst_stage, vk::DependencyFlags::empty(), &[], &[], &barrier)
     };

@@ -7,10 +7,10 @@ use std::sync::Arc;
 
 use fiberpencil::camera::Camera;
 use fiberpencil::fibers::{self, Fibers};
-use fiberpencil::frame::{FrameReport, Renderer, Settings};
+use fiberpencil::frame::{FrameReport, Renderer};
 use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::{Scene, SceneOptions};
-use fiberpencil::texture;
+use fiberpencil::settings::{GBuffer, Settings};
 
 pub mod reference;
 
@@ -22,7 +22,8 @@ pub fn ukf() -> Fibers {
     fibers::load(&data("ukf_seeds_tc.vtk")).unwrap()
 }
 
-/// A GPU with the validation layer on; `finish` asserts it stayed silent.
+/// A GPU with the validation layer on; `assert_no_validation_messages`
+/// asserts it stayed silent.
 pub fn gpu() -> Arc<Gpu> {
     Gpu::new(&GpuOptions { validation: true, ..Default::default() }).expect("a Vulkan device with the validation layer")
 }
@@ -33,29 +34,22 @@ pub fn assert_no_validation_messages(gpu: &Gpu) {
 }
 
 pub fn scene(fibers: Fibers, levels: usize) -> Scene {
-    Scene::new(fibers, &SceneOptions { levels, ..Default::default() }).unwrap()
+    Scene::new(fibers, &SceneOptions { levels: Some(levels), ..Default::default() }).unwrap()
 }
 
 /// Thicker tubes, for small test images where the default's are under a pixel.
 pub fn thick_scene(fibers: Fibers, levels: usize) -> Scene {
-    Scene::new(fibers, &SceneOptions { levels, radius: 1.2, ..Default::default() }).unwrap()
+    Scene::new(fibers, &SceneOptions { levels: Some(levels), radius: 1.2, ..Default::default() }).unwrap()
 }
 
 /// A renderer holding `scene` at `w` x `h`.
 pub fn renderer(gpu: &Arc<Gpu>, scene: &Scene, w: u32, h: u32, seed: u64) -> Renderer {
-    renderer_with(gpu, scene, w, h, seed, fiberpencil::frame::GBuffer::Rgba32f)
+    renderer_with(gpu, scene, w, h, seed, GBuffer::Rgba32f)
 }
 
-pub fn renderer_with(
-    gpu: &Arc<Gpu>,
-    scene: &Scene,
-    w: u32,
-    h: u32,
-    seed: u64,
-    gbuffer: fiberpencil::frame::GBuffer,
-) -> Renderer {
+pub fn renderer_with(gpu: &Arc<Gpu>, scene: &Scene, w: u32, h: u32, seed: u64, gbuffer: GBuffer) -> Renderer {
     let mut r = Renderer::with_gbuffer(gpu, gbuffer).unwrap();
-    r.set_scene(scene, &texture::level_textures(scene.levels.count()), seed).unwrap();
+    r.set_scene(scene, seed).unwrap();
     r.resize(w, h).unwrap();
     r
 }
@@ -65,9 +59,21 @@ pub fn camera(scene: &Scene) -> Camera {
 }
 
 /// Renders one frame and returns its RGBA8 pixels and report.
-pub fn draw(r: &mut Renderer, camera: &Camera, settings: &Settings) -> (Vec<u8>, FrameReport) {
-    let report = r.render(camera, settings).unwrap();
-    (r.targets().read_color().unwrap(), report)
+pub fn draw(r: &mut Renderer, scene: &Scene, camera: &Camera, settings: &Settings) -> (Vec<u8>, FrameReport) {
+    let report = r.render(scene, camera, settings).unwrap();
+    (r.read_color().unwrap(), report)
+}
+
+/// Shows the levels where `shown` is true and hides the others.
+pub fn show(scene: &mut Scene, shown: &[bool]) {
+    for (level, &s) in scene.levels.iter_mut().zip(shown) {
+        level.shown = s;
+    }
+}
+
+/// The levels' colours.
+pub fn colors(scene: &Scene) -> Vec<[f32; 3]> {
+    scene.levels.iter().map(|l| l.color).collect()
 }
 
 pub fn mean_luminance(rgba: &[u8]) -> f64 {

@@ -4,13 +4,13 @@
 use fiberpencil::passes::neighbourhood::NeighbourhoodParams;
 use fiberpencil::passes::sweep::SweepParams;
 
-pub struct Target<'a> {
+pub struct Texels<'a> {
     pub width: usize,
     pub height: usize,
     pub texels: &'a [[f32; 4]],
 }
 
-impl Target<'_> {
+impl Texels<'_> {
     /// `texture()` with a nearest, clamp-to-edge sampler.
     fn texture(&self, u: f32, v: f32) -> [f32; 4] {
         let x = ((u * self.width as f32).floor() as i64).clamp(0, self.width as i64 - 1) as usize;
@@ -30,7 +30,7 @@ fn normalize_or_zero(x: f32, y: f32) -> [f32; 2] {
 }
 
 /// Pass 2 for every pixel: (mean direction xy, depth or -outline depth, AO).
-pub fn neighbourhood(depth_tex: &Target, direction_tex: &Target, p: &NeighbourhoodParams) -> Vec<[f32; 4]> {
+pub fn neighbourhood(depth_tex: &Texels, direction_tex: &Texels, p: &NeighbourhoodParams) -> Vec<[f32; 4]> {
     let (w, h) = (p.screen_width, p.screen_height);
     let k = p.kernel_size;
     let mut out = Vec::with_capacity(depth_tex.texels.len());
@@ -88,7 +88,7 @@ pub fn neighbourhood(depth_tex: &Target, direction_tex: &Target, p: &Neighbourho
 
 /// Pass 3 for every pixel: the colour and depth written, or None where
 /// the shader discards.
-pub fn sweep(color_tex: &Target, direction_tex: &Target, params: &SweepParams) -> Vec<Option<([f32; 4], f32)>> {
+pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -> Vec<Option<([f32; 4], f32)>> {
     let p = &params.common;
     let (w, h) = (p.screen_width, p.screen_height);
     let mut out = Vec::with_capacity(color_tex.texels.len());

@@ -1,0 +1,377 @@
+//! The renderer: a scene on the GPU, the frame's targets, and frames in
+//! flight. A frame is a plan (plan.rs) made from the settings and the
+//! scene's levels, recorded by one recorder that places its barriers
+//! (record.rs) into the targets (targets.rs); the headless renderer and
+//! the viewer's window run the same frames.
+
+pub mod plan;
+mod record;
+pub mod targets;
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use crate::camera::Camera;
+use crate::error::{Error, Result, VkContext};
+use crate::gpu::pipeline::{nearest_sampler, Descriptor, DescriptorSet};
+use crate::gpu::{Buffer, Gpu, Image, Owned, PassTime, Timestamps};
+use crate::passes::geometry::Mesh;
+use crate::passes::{Passes, FLOAT4_FORMAT};
+use crate::scene::Scene;
+use crate::settings::{GBuffer, Settings};
+use crate::shaders::interface::{CameraUniform, TUBES};
+use crate::shaders::Shaders;
+use crate::texture::{self, TEXTURE_SIZE};
+use plan::Plan;
+use record::{Bindings, Recorder};
+use targets::{Target, Targets};
+
+pub const FRAMES_IN_FLIGHT: usize = 2;
+
+/// What the GPU and the clock say about one frame.
+#[derive(Clone, Debug, Default)]
+pub struct FrameReport {
+    /// One span per timed step, in order; empty where the device has no
+    /// timestamps.
+    pub passes: Vec<PassTime>,
+    /// From the frame's first to its last timestamp.
+    pub gpu_ms: Option<f64>,
+    /// From submit until the fence signalled.
+    pub wall_ms: f64,
+    /// The drawn levels' triangles (the --ssao global pre-pass draws them
+    /// once more).
+    pub triangles: usize,
+}
+
+/// A level of the scene on the GPU.
+pub(crate) struct GpuLevel {
+    set: DescriptorSet,
+    mesh: Mesh,
+    _texture: Image,
+}
+
+/// The uploaded scene: per level, its tubes and texture, or nothing for a
+/// level without triangles.
+struct GpuScene {
+    revision: u64,
+    levels: Vec<Option<GpuLevel>>,
+}
+
+struct FrameSlot {
+    cmd: vk::CommandBuffer,
+    fence: Owned<vk::Fence>,
+    timestamps: Timestamps,
+    /// The frame submitted from this slot and not yet read back: when it
+    /// was submitted and the triangles it draws.
+    pending: Option<(Instant, usize)>,
+}
+
+/// Semaphores a frame's submission waits for (each at its stage) and
+/// signals: a window's acquired image and its presentation.
+#[derive(Clone, Copy, Default)]
+pub struct FrameSync<'a> {
+    pub wait: &'a [vk::Semaphore],
+    pub wait_stages: &'a [vk::PipelineStageFlags],
+    pub signal: &'a [vk::Semaphore],
+}
+
+pub struct Renderer {
+    pub gpu: Arc<Gpu>,
+    // Field order is drop order (after `Drop::drop` waited for the GPU).
+    scene: Option<GpuScene>,
+    targets: Option<Targets>,
+    frames: Vec<FrameSlot>,
+    /// Frames' command buffers; used by this renderer's thread only.
+    _command_pool: Owned<vk::CommandPool>,
+    passes: Passes,
+    gbuffer: GBuffer,
+    gbuffer_sampler: Owned<vk::Sampler>,
+    texture_sampler: Owned<vk::Sampler>,
+    camera: Buffer,
+    camera_stride: u64,
+    frame: usize,
+}
+
+impl Renderer {
+    /// A renderer with RGBA32F G-buffers.
+    pub fn new(gpu: &Arc<Gpu>) -> Result<Self> {
+        Renderer::with_gbuffer(gpu, GBuffer::Rgba32f)
+    }
+
+    /// A renderer whose two G-buffers have the given format.
+    pub fn with_gbuffer(gpu: &Arc<Gpu>, gbuffer: GBuffer) -> Result<Self> {
+        Renderer::with_shaders(gpu, gbuffer, &Shaders::builtin())
+    }
+
+    /// A renderer with the given G-buffer format and shaders (the built-in
+    /// ones, or shaders-glsl/ compiled at run time).
+    pub fn with_shaders(gpu: &Arc<Gpu>, gbuffer: GBuffer, shaders: &Shaders) -> Result<Self> {
+        let passes = Passes::new(gpu, shaders, gbuffer.format())?;
+        let align = gpu.info.min_uniform_offset;
+        let camera_stride = (std::mem::size_of::<CameraUniform>() as u64).div_ceil(align) * align;
+        let size = camera_stride * FRAMES_IN_FLIGHT as u64;
+        let camera = Buffer::new(gpu, "camera", size, vk::BufferUsageFlags::UNIFORM_BUFFER, MemoryLocation::CpuToGpu)?;
+        let info = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(gpu.queue_family)
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+        // SAFETY: a plain create on a live device.
+        let command_pool =
+            Owned::new(gpu, unsafe { gpu.device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?);
+        let mut frames = Vec::new();
+        for _ in 0..FRAMES_IN_FLIGHT {
+            let info = vk::CommandBufferAllocateInfo::default()
+                .command_pool(*command_pool)
+                .level(vk::CommandBufferLevel::PRIMARY)
+                .command_buffer_count(1);
+            // SAFETY: the pool is this renderer's; its buffers are freed with it.
+            let cmd = unsafe { gpu.device.allocate_command_buffers(&info) }.vk("vkAllocateCommandBuffers")?[0];
+            let info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
+            // SAFETY: a plain create on a live device.
+            let fence = Owned::new(gpu, unsafe { gpu.device.create_fence(&info, None) }.vk("vkCreateFence")?);
+            frames.push(FrameSlot { cmd, fence, timestamps: Timestamps::new(gpu), pending: None });
+        }
+        Ok(Renderer {
+            gpu: gpu.clone(),
+            scene: None,
+            targets: None,
+            frames,
+            _command_pool: command_pool,
+            passes,
+            gbuffer,
+            gbuffer_sampler: nearest_sampler(gpu, vk::SamplerAddressMode::CLAMP_TO_EDGE)?,
+            texture_sampler: nearest_sampler(gpu, vk::SamplerAddressMode::REPEAT)?,
+            camera,
+            camera_stride,
+            frame: 0,
+        })
+    }
+
+    /// Waits for every frame in flight.
+    fn wait_frames(&mut self) -> Result<()> {
+        for slot in 0..FRAMES_IN_FLIGHT {
+            self.finish(slot)?;
+        }
+        Ok(())
+    }
+
+    /// Uploads the scene's level meshes and makes each level's random
+    /// texture (from `seed`), replacing what was there. Levels without
+    /// triangles get nothing: no buffers, no passes.
+    pub fn set_scene(&mut self, scene: &Scene, seed: u64) -> Result<()> {
+        self.wait_frames()?;
+        self.scene = None;
+        let layout = self.passes.layout(&TUBES);
+        let (set_layout, types) = (*layout.set, layout.types.clone());
+        let mut levels = Vec::new();
+        for (i, level) in scene.levels.iter().enumerate() {
+            if level.mesh.triangles() == 0 {
+                levels.push(None);
+                continue;
+            }
+            use vk::BufferUsageFlags as B;
+            let gpu = &self.gpu;
+            let vertices =
+                Buffer::with_data(gpu, "tube vertices", bytemuck::cast_slice(&level.mesh.vertices), B::VERTEX_BUFFER)?;
+            let indices =
+                Buffer::with_data(gpu, "tube indices", bytemuck::cast_slice(&level.mesh.indices), B::INDEX_BUFFER)?;
+            let texels = texture::random_texture(&level.texture, seed.wrapping_add(i as u64));
+            let extent = vk::Extent2D { width: TEXTURE_SIZE, height: TEXTURE_SIZE };
+            let texture =
+                Image::with_data(gpu, "random texture", FLOAT4_FORMAT, extent, bytemuck::cast_slice(&texels))?;
+            let descriptors = [
+                Descriptor::Uniform(*self.camera.buffer, std::mem::size_of::<CameraUniform>() as u64),
+                Descriptor::Sampled(*texture.view, *self.texture_sampler),
+            ];
+            let set = DescriptorSet::new(gpu, set_layout, &types, &descriptors)?;
+            let index_count = level.mesh.indices.len() as u32;
+            levels.push(Some(GpuLevel { set, mesh: Mesh { vertices, indices, index_count }, _texture: texture }));
+        }
+        self.scene = Some(GpuScene { revision: scene.revision(), levels });
+        Ok(())
+    }
+
+    /// (Re)creates the render targets at `width` x `height`.
+    pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
+        self.wait_frames()?;
+        self.targets = None;
+        self.targets = Some(Targets::new(&self.gpu, vk::Extent2D { width, height }, self.gbuffer.format()));
+        Ok(())
+    }
+
+    /// The render targets' size, once `resize` made them.
+    pub fn extent(&self) -> Option<vk::Extent2D> {
+        self.targets.as_ref().map(|t| t.extent)
+    }
+
+    /// The frame slot the next frame records into.
+    pub fn next_slot(&self) -> usize {
+        self.frame % FRAMES_IN_FLIGHT
+    }
+
+    pub fn targets(&self) -> &Targets {
+        self.targets.as_ref().expect("resize() before rendering")
+    }
+
+    /// The final image of the last frame, RGBA8, top row first.
+    pub fn read_color(&self) -> Result<Vec<u8>> {
+        self.targets().read_back(Target::Color)
+    }
+
+    /// A float target of the last frame (a G-buffer or pass 2's output).
+    pub fn read_f32(&self, target: Target) -> Result<Vec<[f32; 4]>> {
+        self.targets().read_f32(target)
+    }
+
+    /// The plan of a frame of `scene` seen by `camera` at the targets' size.
+    pub fn plan(&self, scene: &Scene, camera: &Camera, settings: &Settings) -> Plan {
+        Plan::frame(settings, &scene.drawn(), self.targets().extent, camera.zoom)
+    }
+
+    /// Renders one frame offscreen and waits for it.
+    pub fn render(&mut self, scene: &Scene, camera: &Camera, settings: &Settings) -> Result<FrameReport> {
+        let plan = self.plan(scene, camera, settings);
+        self.submit(scene, camera, settings, &plan)
+    }
+
+    /// Draws only the shown levels' tubes, with a trivial shader into the
+    /// final image: what the geometry alone costs.
+    pub fn render_floor(&mut self, scene: &Scene, camera: &Camera, settings: &Settings) -> Result<FrameReport> {
+        self.submit(scene, camera, settings, &Plan::floor(&scene.drawn()))
+    }
+
+    fn submit(&mut self, scene: &Scene, camera: &Camera, settings: &Settings, plan: &Plan) -> Result<FrameReport> {
+        let slot = self.next_slot();
+        self.record_and_submit(scene, camera, settings, plan, |_, _| Ok(()), FrameSync::default())?;
+        Ok(self.finish(slot)?.expect("a frame was just submitted"))
+    }
+
+    /// Waits for the slot's fence and reads back its frame, if one is pending.
+    fn finish(&mut self, slot: usize) -> Result<Option<FrameReport>> {
+        let frame = &mut self.frames[slot];
+        // SAFETY: the fence is alive; waiting has no other requirement.
+        unsafe { self.gpu.device.wait_for_fences(&[*frame.fence], true, u64::MAX) }.vk("vkWaitForFences")?;
+        let Some((submitted, triangles)) = frame.pending.take() else {
+            return Ok(None);
+        };
+        let wall_ms = submitted.elapsed().as_secs_f64() * 1e3;
+        let (passes, gpu_ms) = frame.timestamps.read()?;
+        Ok(Some(FrameReport { passes, gpu_ms, wall_ms, triangles }))
+    }
+
+    /// Waits until the slot the next frame records into is free, and
+    /// returns what was measured of the frame that used it last (None the
+    /// first time). Its `wall_ms` runs from that frame's submission until now.
+    pub fn wait_next_slot(&mut self) -> Result<Option<FrameReport>> {
+        self.finish(self.next_slot())
+    }
+
+    /// Records a frame, then `after` into the same command buffer (a
+    /// window's blit and panel, with the final image in
+    /// COLOR_ATTACHMENT_OPTIMAL), and submits it with `sync` without
+    /// waiting for it: up to `FRAMES_IN_FLIGHT` frames run at once. Call
+    /// `wait_next_slot` first to get the measurements of the frame the
+    /// slot held, or they are dropped.
+    pub fn render_async(
+        &mut self,
+        scene: &Scene,
+        camera: &Camera,
+        settings: &Settings,
+        after: impl FnOnce(vk::CommandBuffer, &Image) -> Result<()>,
+        sync: FrameSync,
+    ) -> Result<()> {
+        let plan = self.plan(scene, camera, settings);
+        self.record_and_submit(scene, camera, settings, &plan, after, sync)
+    }
+
+    fn record_and_submit(
+        &mut self,
+        scene: &Scene,
+        camera: &Camera,
+        settings: &Settings,
+        plan: &Plan,
+        after: impl FnOnce(vk::CommandBuffer, &Image) -> Result<()>,
+        sync: FrameSync,
+    ) -> Result<()> {
+        if self.scene.as_ref().map(|s| s.revision) != Some(scene.revision()) {
+            return Err(Error::Usage("the scene changed since it was uploaded: call set_scene first".into()));
+        }
+        let slot = self.next_slot();
+        self.finish(slot)?;
+        self.frame += 1;
+        let cmd = self.frames[slot].cmd;
+        let device = &self.gpu.device;
+        let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        // SAFETY: the slot's previous frame completed (finish waited), so its command buffer can be reset.
+        unsafe {
+            device.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
+            device.begin_command_buffer(cmd, &begin).vk("vkBeginCommandBuffer")?;
+        }
+        let triangles = self.record(slot, plan, camera, settings)?;
+        let targets = self.targets.as_mut().expect("resize() before rendering");
+        after(cmd, targets.image(Target::Color)?)?;
+        let fence = *self.frames[slot].fence;
+        let device = &self.gpu.device;
+        // SAFETY: `cmd` was begun above; the fence's last use completed (finish waited).
+        unsafe {
+            device.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
+            // Reset only now: a failure above leaves the fence signalled for the next wait.
+            device.reset_fences(&[fence]).vk("vkResetFences")?;
+        }
+        let cmds = [cmd];
+        let submit = [vk::SubmitInfo::default()
+            .command_buffers(&cmds)
+            .wait_semaphores(sync.wait)
+            .wait_dst_stage_mask(sync.wait_stages)
+            .signal_semaphores(sync.signal)];
+        let submitted = Instant::now();
+        self.gpu.submit(&submit, fence)?;
+        self.frames[slot].pending = Some((submitted, triangles));
+        Ok(())
+    }
+
+    /// Records `plan` into the slot's command buffer; the triangles it draws.
+    fn record(&mut self, slot: usize, plan: &Plan, camera: &Camera, settings: &Settings) -> Result<usize> {
+        let targets = self.targets.as_mut().expect("resize() before rendering");
+        let extent = targets.extent;
+        let mut uniform = camera.uniform(extent.width as f32 / extent.height as f32);
+        if settings.aligned_directions {
+            uniform.direction_scale = [extent.width as f32 * 0.5, extent.height as f32 * 0.5];
+        }
+        let offset = slot as u64 * self.camera_stride;
+        self.camera.write(offset as usize, bytemuck::bytes_of(&uniform));
+        let levels = &self.scene.as_ref().expect("checked by the caller").levels;
+        let frame = &mut self.frames[slot];
+        frame.timestamps.begin(frame.cmd, plan.timestamps().count())?;
+        let bindings = Bindings { levels, camera_offset: offset as u32, sampler: *self.gbuffer_sampler };
+        Recorder::new(&self.gpu, frame.cmd, &mut self.passes, targets).run(plan, &bindings, &mut frame.timestamps)?;
+        let mut drawn: Vec<usize> = plan
+            .steps
+            .iter()
+            .filter_map(|s| match s {
+                plan::Step::Pass(p) => Some(p.levels.iter().copied()),
+                plan::Step::Clear { .. } => None,
+            })
+            .flatten()
+            .collect();
+        drawn.sort_unstable();
+        drawn.dedup();
+        let triangles = drawn
+            .iter()
+            .filter_map(|&i| levels.get(i).and_then(Option::as_ref))
+            .map(|l| l.mesh.index_count as usize / 3)
+            .sum();
+        Ok(triangles)
+    }
+}
+
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        // The fields drop after this: nothing may still run on them.
+        if self.wait_frames().is_err() {
+            self.gpu.wait_idle();
+        }
+    }
+}

@@ -1,0 +1,310 @@
+//! A frame as a plan: the list of steps it runs (which pass, reading which
+//! targets, writing which, timed under which name), made from the settings
+//! and the levels to draw by one function per kind of frame. The recorder
+//! (src/frame/record.rs) runs any plan and places its barriers;
+//! `fiberpencil render --print-plan` prints one.
+
+use std::fmt;
+
+use ash::vk;
+
+use super::targets::Target;
+use crate::passes::geometry::{CLEAR_GBUFFER0, CLEAR_GBUFFER1};
+use crate::passes::{neighbourhood, sweep, PassId, Program, Push};
+use crate::scene::Drawn;
+use crate::settings::{Mode, Post, Settings};
+
+/// What a pass finds in an attachment or storage image when it starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Load {
+    /// Cleared to this value (depth in the first component).
+    Clear([f32; 4]),
+    /// What the steps before wrote.
+    Keep,
+    /// Anything: the pass writes every pixel.
+    Discard,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Output {
+    pub target: Target,
+    pub load: Load,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct PassStep {
+    pub pass: PassId,
+    /// The levels whose tubes a tube pass draws, by scene index.
+    pub levels: Vec<usize>,
+    /// Sampled images, in the interface's binding order.
+    pub inputs: Vec<Target>,
+    /// Attachments (graphics) or storage images (compute), in order.
+    pub outputs: Vec<Output>,
+    pub push: Push,
+    /// The name of the span this step ends in the frame's timings.
+    pub timestamp: Option<String>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Step {
+    /// Clears a colour target outside any pass.
+    Clear {
+        target: Target,
+        value: [f32; 4],
+    },
+    Pass(PassStep),
+}
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Plan {
+    pub steps: Vec<Step>,
+}
+
+impl Plan {
+    /// The timestamps the plan takes, in order.
+    pub fn timestamps(&self) -> impl Iterator<Item = &str> {
+        self.steps.iter().filter_map(|s| match s {
+            Step::Pass(p) => p.timestamp.as_deref(),
+            Step::Clear { .. } => None,
+        })
+    }
+
+    /// The frame of `settings` drawing `levels` on a target of `extent`,
+    /// the camera at `zoom`: the thesis's three passes per level, or the
+    /// fused mode's three for all; fragment or compute passes 2 and 3; the
+    /// occluder pre-pass of `--ssao global`. No level: a cleared image.
+    pub fn frame(settings: &Settings, levels: &[Drawn], extent: vk::Extent2D, zoom: f32) -> Plan {
+        let [r, g, b] = settings.background;
+        let background = [r, g, b, 1.0];
+        let mut steps = Vec::new();
+        if levels.is_empty() {
+            steps.push(Step::Clear { target: Target::Color, value: background });
+            return Plan { steps };
+        }
+        let compute = settings.post == Post::Compute;
+        if compute {
+            steps.push(Step::Clear { target: Target::Color, value: background });
+            steps.push(Step::Clear { target: Target::ComputeDepth, value: [1.0; 4] });
+        }
+        let neighbourhood = Push::Neighbourhood(neighbourhood::params(settings, extent));
+        match settings.mode {
+            Mode::Fused => {
+                let all: Vec<usize> = levels.iter().map(|l| l.index).collect();
+                let mut colors = vec![[0.0; 3]; all.iter().max().map_or(0, |m| m + 1)];
+                for l in levels {
+                    colors[l.index] = l.color;
+                }
+                let sweep = Push::FusedSweep(sweep::fused_params(settings, extent, zoom, &colors));
+                steps.push(geometry(all, Target::GBuffer0, "fused/geometry".into()));
+                let (n, s) = if compute {
+                    (PassId::NeighbourhoodFusedCompute, PassId::SweepFusedCompute)
+                } else {
+                    (PassId::NeighbourhoodFused, PassId::SweepFused)
+                };
+                steps.push(neighbourhood_step(n, Target::GBuffer0, neighbourhood, "fused/neighbourhood".into()));
+                steps.push(sweep_step(s, background, true, sweep, "fused/sweep".into()));
+            }
+            Mode::Thesis => {
+                let occluders = if settings.ssao && settings.ssao_global {
+                    // Every level's geometry: G-buffer 0 into the occluders; G-buffer 1 and the
+                    // depth serve as scratch, cleared again by each level's pass.
+                    let all = levels.iter().map(|l| l.index).collect();
+                    steps.push(geometry(all, Target::Occluders, "occluders/geometry".into()));
+                    Target::Occluders
+                } else {
+                    Target::GBuffer0
+                };
+                let (n, s) = if compute {
+                    (PassId::NeighbourhoodCompute, PassId::SweepCompute)
+                } else {
+                    (PassId::Neighbourhood, PassId::Sweep)
+                };
+                for (i, level) in levels.iter().enumerate() {
+                    let name = |pass: &str| format!("level{}/{pass}", level.index + 1);
+                    let sweep = Push::Sweep(sweep::params(settings, extent, zoom, level.color));
+                    steps.push(geometry(vec![level.index], Target::GBuffer0, name("geometry")));
+                    steps.push(neighbourhood_step(n, occluders, neighbourhood, name("neighbourhood")));
+                    steps.push(sweep_step(s, background, i == 0, sweep, name("sweep")));
+                }
+            }
+        }
+        Plan { steps }
+    }
+
+    /// The benchmark's floor: `levels`' tubes alone, with a trivial shader
+    /// into the final image.
+    pub fn floor(levels: &[Drawn]) -> Plan {
+        Plan {
+            steps: vec![Step::Pass(PassStep {
+                pass: PassId::Floor,
+                levels: levels.iter().map(|l| l.index).collect(),
+                inputs: vec![],
+                outputs: vec![
+                    Output { target: Target::Color, load: Load::Clear([1.0; 4]) },
+                    Output { target: Target::ColorDepth, load: Load::Clear([1.0; 4]) },
+                ],
+                push: Push::Levels,
+                timestamp: Some("floor".into()),
+            })],
+        }
+    }
+
+    /// Fails where a step binds targets its pass cannot take (count,
+    /// format, usage, push constants) or reads a target that nothing in
+    /// the frame wrote before; `gbuffer` is the G-buffers' format.
+    pub fn check(&self, gbuffer: vk::Format) -> Result<(), String> {
+        let mut written = std::collections::BTreeSet::new();
+        for (n, step) in self.steps.iter().enumerate() {
+            let p = match step {
+                Step::Clear { target, .. } => {
+                    written.insert(*target);
+                    continue;
+                }
+                Step::Pass(p) => p,
+            };
+            let desc = p.pass.desc();
+            let at = |what: String| format!("step {} ({}): {what}", n + 1, desc.name);
+            if p.inputs.len() != desc.interface.sampled.len() {
+                return Err(at(format!("{} inputs for {} bindings", p.inputs.len(), desc.interface.sampled.len())));
+            }
+            if let Some(t) = p.inputs.iter().find(|t| !written.contains(t)) {
+                return Err(at(format!("reads {}, which nothing wrote before", t.name())));
+            }
+            let compute = matches!(desc.program, Program::Compute { .. });
+            let slots = if compute { desc.interface.storage.len() } else { desc.attachments.len() };
+            if p.outputs.len() != slots {
+                return Err(at(format!("{} outputs for {slots} slots", p.outputs.len())));
+            }
+            for (i, o) in p.outputs.iter().enumerate() {
+                if o.load == Load::Keep && !written.contains(&o.target) {
+                    return Err(at(format!("keeps {}, which nothing wrote before", o.target.name())));
+                }
+                if !compute && desc.attachments[i].resolve(gbuffer) != o.target.format(gbuffer) {
+                    return Err(at(format!("{} has the wrong format for attachment {i}", o.target.name())));
+                }
+                let need = if compute {
+                    vk::ImageUsageFlags::STORAGE
+                } else if o.target.is_depth() {
+                    vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+                } else {
+                    vk::ImageUsageFlags::COLOR_ATTACHMENT
+                };
+                if !o.target.usage().contains(need) {
+                    return Err(at(format!("{} cannot be used as {need:?}", o.target.name())));
+                }
+            }
+            if let Some(t) = p.inputs.iter().find(|t| !t.usage().contains(vk::ImageUsageFlags::SAMPLED)) {
+                return Err(at(format!("{} cannot be sampled", t.name())));
+            }
+            if desc.interface.push.map(|b| b.rust_name) != Some(p.push.block()) {
+                return Err(at(format!("pushes {}, the interface takes another block", p.push.block())));
+            }
+            let tubes = matches!(desc.program, Program::Tubes { .. });
+            if tubes == p.levels.is_empty() {
+                return Err(at("levels are drawn by the tube passes, and only by them".into()));
+            }
+            written.extend(p.outputs.iter().map(|o| o.target));
+        }
+        if !written.contains(&Target::Color) {
+            return Err("the plan never writes the final image".into());
+        }
+        Ok(())
+    }
+}
+
+/// Pass 1 for `levels`, G-buffer 0 into `gbuffer0`.
+fn geometry(levels: Vec<usize>, gbuffer0: Target, timestamp: String) -> Step {
+    Step::Pass(PassStep {
+        pass: PassId::Geometry,
+        levels,
+        inputs: vec![],
+        outputs: vec![
+            Output { target: gbuffer0, load: Load::Clear(CLEAR_GBUFFER0) },
+            Output { target: Target::GBuffer1, load: Load::Clear(CLEAR_GBUFFER1) },
+            Output { target: Target::GBufferDepth, load: Load::Clear([1.0; 4]) },
+        ],
+        push: Push::Levels,
+        timestamp: Some(timestamp),
+    })
+}
+
+/// Pass 2 reading the G-buffers and SSAO's `occluders`.
+fn neighbourhood_step(pass: PassId, occluders: Target, push: Push, timestamp: String) -> Step {
+    Step::Pass(PassStep {
+        pass,
+        levels: vec![],
+        inputs: vec![Target::GBuffer0, Target::GBuffer1, occluders],
+        outputs: vec![Output { target: Target::Neighbourhood, load: Load::Discard }],
+        push,
+        timestamp: Some(timestamp),
+    })
+}
+
+/// Pass 3 into the final image; the fragment pass clears it to
+/// `background` first when `first`, the compute pass finds it cleared.
+fn sweep_step(pass: PassId, background: [f32; 4], first: bool, push: Push, timestamp: String) -> Step {
+    let outputs = if matches!(pass.desc().program, Program::Compute { .. }) {
+        vec![
+            Output { target: Target::Color, load: Load::Keep },
+            Output { target: Target::ComputeDepth, load: Load::Keep },
+        ]
+    } else {
+        let (color, depth) =
+            if first { (Load::Clear(background), Load::Clear([1.0; 4])) } else { (Load::Keep, Load::Keep) };
+        vec![Output { target: Target::Color, load: color }, Output { target: Target::ColorDepth, load: depth }]
+    };
+    Step::Pass(PassStep {
+        pass,
+        levels: vec![],
+        inputs: vec![Target::GBuffer0, Target::Neighbourhood, Target::GBuffer1],
+        outputs,
+        push,
+        timestamp: Some(timestamp),
+    })
+}
+
+impl Output {
+    fn describe(&self) -> String {
+        let depth = self.target.is_depth() || self.target == Target::ComputeDepth;
+        let load = match self.load {
+            Load::Clear(v) if depth => format!("cleared to {}", v[0]),
+            Load::Clear([r, g, b, a]) => format!("cleared to ({r}, {g}, {b}, {a})"),
+            Load::Keep => "kept".into(),
+            Load::Discard => "overwritten".into(),
+        };
+        format!("{} ({load})", self.target.name())
+    }
+}
+
+impl fmt::Display for Plan {
+    /// One line a step: what it reads and writes and the span it ends.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (n, step) in self.steps.iter().enumerate() {
+            match step {
+                Step::Clear { target, value } => {
+                    let [r, g, b, a] = value;
+                    writeln!(f, "{:>2}. clear {} to ({r}, {g}, {b}, {a})", n + 1, target.name())?;
+                }
+                Step::Pass(p) => {
+                    let desc = p.pass.desc();
+                    let mut reads: Vec<String> = Vec::new();
+                    if !p.levels.is_empty() {
+                        let levels: Vec<String> = p.levels.iter().map(|l| (l + 1).to_string()).collect();
+                        let s = if levels.len() > 1 { "s" } else { "" };
+                        reads.push(format!("the tubes of level{s} {}", levels.join(", ")));
+                    }
+                    for (t, (name, _)) in p.inputs.iter().zip(desc.interface.sampled) {
+                        reads.push(format!("{name} = {}", t.name()));
+                    }
+                    let writes: Vec<String> = p.outputs.iter().map(Output::describe).collect();
+                    write!(f, "{:>2}. {}: reads {}; writes {}", n + 1, desc.name, reads.join(", "), writes.join(", "))?;
+                    match &p.timestamp {
+                        Some(t) => writeln!(f, "; timed as {t}")?,
+                        None => writeln!(f)?,
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,313 @@
+//! Records a plan into a command buffer. Before each step it places the
+//! barriers the step needs, from what the steps before did to each target
+//! (layout, stages, accesses); the frame's first use of a target waits for
+//! everything submitted before, which covers the other frame in flight.
+//! Render passes start and end their attachments in attachment layouts, so
+//! every layout change and dependency is here.
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::plan::{Load, PassStep, Plan, Step};
+use super::targets::Target;
+use super::GpuLevel;
+use crate::error::Result;
+use crate::gpu::memory::subresource;
+use crate::gpu::{Gpu, Timestamps};
+use crate::passes::{Passes, Program, Push};
+use crate::shaders::interface::LevelParams;
+
+/// How a target was last used, or is about to be.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Use {
+    layout: vk::ImageLayout,
+    stages: vk::PipelineStageFlags,
+    access: vk::AccessFlags,
+}
+
+const WRITES: vk::AccessFlags = vk::AccessFlags::from_raw(
+    vk::AccessFlags::SHADER_WRITE.as_raw()
+        | vk::AccessFlags::COLOR_ATTACHMENT_WRITE.as_raw()
+        | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw()
+        | vk::AccessFlags::TRANSFER_WRITE.as_raw()
+        | vk::AccessFlags::MEMORY_WRITE.as_raw(),
+);
+
+/// Whatever the frames submitted before did.
+const BEFORE_THE_FRAME: Use = Use {
+    layout: vk::ImageLayout::UNDEFINED,
+    stages: vk::PipelineStageFlags::ALL_COMMANDS,
+    access: vk::AccessFlags::MEMORY_WRITE,
+};
+
+impl Use {
+    fn sampled(stages: vk::PipelineStageFlags) -> Use {
+        Use { layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL, stages, access: vk::AccessFlags::SHADER_READ }
+    }
+
+    fn storage() -> Use {
+        Use {
+            layout: vk::ImageLayout::GENERAL,
+            stages: vk::PipelineStageFlags::COMPUTE_SHADER,
+            access: vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE,
+        }
+    }
+
+    fn attachment(depth: bool) -> Use {
+        use vk::{AccessFlags as A, PipelineStageFlags as P};
+        if depth {
+            Use {
+                layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+                stages: P::EARLY_FRAGMENT_TESTS | P::LATE_FRAGMENT_TESTS,
+                access: A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
+            }
+        } else {
+            Use {
+                layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                stages: P::COLOR_ATTACHMENT_OUTPUT,
+                access: A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE,
+            }
+        }
+    }
+
+    fn transfer_write() -> Use {
+        Use {
+            layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            stages: vk::PipelineStageFlags::TRANSFER,
+            access: vk::AccessFlags::TRANSFER_WRITE,
+        }
+    }
+}
+
+/// What a plan's steps bind besides the targets.
+pub(super) struct Bindings<'a> {
+    pub levels: &'a [Option<GpuLevel>],
+    pub camera_offset: u32,
+    /// For the targets the passes sample.
+    pub sampler: vk::Sampler,
+}
+
+pub(super) struct Recorder<'a> {
+    gpu: &'a Arc<Gpu>,
+    cmd: vk::CommandBuffer,
+    passes: &'a mut Passes,
+    targets: &'a mut super::targets::Targets,
+    uses: BTreeMap<Target, Use>,
+}
+
+impl<'a> Recorder<'a> {
+    pub fn new(
+        gpu: &'a Arc<Gpu>,
+        cmd: vk::CommandBuffer,
+        passes: &'a mut Passes,
+        targets: &'a mut super::targets::Targets,
+    ) -> Self {
+        Recorder { gpu, cmd, passes, targets, uses: BTreeMap::new() }
+    }
+
+    /// Records every step of `plan`, marking its timestamps, and leaves the
+    /// final image in COLOR_ATTACHMENT_OPTIMAL; the targets remember the
+    /// layout each image ends in.
+    pub fn run(mut self, plan: &Plan, bindings: &Bindings, timestamps: &mut Timestamps) -> Result<()> {
+        for step in &plan.steps {
+            match step {
+                Step::Clear { target, value } => self.clear(*target, *value)?,
+                Step::Pass(p) => {
+                    self.pass(p, bindings)?;
+                    if let Some(name) = &p.timestamp {
+                        timestamps.mark(self.cmd, name);
+                    }
+                }
+            }
+        }
+        self.transition(&[(Target::Color, Use::attachment(false), false)])?;
+        self.targets.layouts = self.uses.iter().map(|(t, u)| (*t, u.layout)).collect();
+        Ok(())
+    }
+
+    /// Brings each target to its use, with one barrier for all that need
+    /// one; `discard`: the old contents do not matter.
+    fn transition(&mut self, wanted: &[(Target, Use, bool)]) -> Result<()> {
+        let (mut src, mut dst) = (vk::PipelineStageFlags::empty(), vk::PipelineStageFlags::empty());
+        let mut barriers = Vec::new();
+        for &(target, want, discard) in wanted {
+            let was = self.uses.get(&target).copied().unwrap_or(BEFORE_THE_FRAME);
+            let hazard = was.layout != want.layout || was.access.intersects(WRITES) || want.access.intersects(WRITES);
+            if !hazard {
+                // Read after read: later writers must also wait for this reader.
+                let merged = Use { stages: was.stages | want.stages, access: was.access | want.access, ..was };
+                self.uses.insert(target, merged);
+                continue;
+            }
+            let image = self.targets.image(target)?;
+            barriers.push(
+                vk::ImageMemoryBarrier::default()
+                    .src_access_mask(was.access & WRITES)
+                    .dst_access_mask(want.access)
+                    .old_layout(if discard { vk::ImageLayout::UNDEFINED } else { was.layout })
+                    .new_layout(want.layout)
+                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                    .image(*image.image)
+                    .subresource_range(subresource(image.format)),
+            );
+            src |= was.stages;
+            dst |= want.stages;
+            self.uses.insert(target, want);
+        }
+        if !barriers.is_empty() {
+            let d = &self.gpu.device;
+            // SAFETY: `cmd` is recording outside a render pass; the images live as long as the targets,
+            // which the renderer keeps until the frame's fence.
+            unsafe { d.cmd_pipeline_barrier(self.cmd, src, dst, vk::DependencyFlags::empty(), &[], &[], &barriers) };
+        }
+        Ok(())
+    }
+
+    fn clear(&mut self, target: Target, value: [f32; 4]) -> Result<()> {
+        self.transition(&[(target, Use::transfer_write(), true)])?;
+        let image = self.targets.image(target)?;
+        let clear = vk::ClearColorValue { float32: value };
+        let range = [subresource(image.format)];
+        let layout = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
+        // SAFETY: `cmd` is recording outside a render pass; the image is in TRANSFER_DST_OPTIMAL.
+        unsafe { self.gpu.device.cmd_clear_color_image(self.cmd, *image.image, layout, &clear, &range) };
+        Ok(())
+    }
+
+    fn pass(&mut self, step: &PassStep, bindings: &Bindings) -> Result<()> {
+        let desc = step.pass.desc();
+        let compute = matches!(desc.program, Program::Compute { .. });
+        let read_stage =
+            if compute { vk::PipelineStageFlags::COMPUTE_SHADER } else { vk::PipelineStageFlags::FRAGMENT_SHADER };
+        let mut wanted: Vec<(Target, Use, bool)> =
+            step.inputs.iter().map(|&t| (t, Use::sampled(read_stage), false)).collect();
+        for o in &step.outputs {
+            let using = if compute { Use::storage() } else { Use::attachment(o.target.is_depth()) };
+            wanted.push((o.target, using, o.load != Load::Keep));
+        }
+        self.transition(&wanted)?;
+
+        let layout = self.passes.layout(desc.interface);
+        let (pipeline_layout, set_layout, types, push_stages) =
+            (*layout.pipeline, *layout.set, layout.types.clone(), layout.push_stages);
+        let storage: Vec<Target> = if compute { step.outputs.iter().map(|o| o.target).collect() } else { vec![] };
+        let set = match desc.program {
+            Program::Tubes { .. } => None,
+            _ => Some(self.targets.set(
+                desc.interface.name,
+                set_layout,
+                &types,
+                &step.inputs,
+                &storage,
+                bindings.sampler,
+            )?),
+        };
+        let bind_point = desc.program.bind_point();
+        let pipeline = *self.passes.pass(step.pass).pipeline;
+        let d = &self.gpu.device;
+        let cmd = self.cmd;
+        if compute {
+            let extent = self.targets.extent;
+            // SAFETY: `cmd` is recording outside a render pass; the pipeline, set and the images it binds
+            // live until the frame's fence; the push constants are the interface's block (Plan::check).
+            unsafe {
+                d.cmd_bind_pipeline(cmd, bind_point, pipeline);
+                d.cmd_bind_descriptor_sets(cmd, bind_point, pipeline_layout, 0, &[set.expect("made above")], &[]);
+                d.cmd_push_constants(cmd, pipeline_layout, push_stages, 0, step.push.bytes());
+                d.cmd_dispatch(cmd, extent.width.div_ceil(16), extent.height.div_ceil(16), 1);
+            }
+            return Ok(());
+        }
+        self.begin_render_pass(step)?;
+        // SAFETY: `cmd` is recording inside the pass's render pass; pipeline and set live until the fence.
+        unsafe {
+            d.cmd_bind_pipeline(cmd, bind_point, pipeline);
+            set_viewport(d, cmd, self.targets.extent);
+        }
+        match (desc.program, set) {
+            (Program::Tubes { .. }, _) => {
+                for &index in &step.levels {
+                    let Some(level) = bindings.levels.get(index).and_then(Option::as_ref) else { continue };
+                    let level_index = LevelParams { level: index as i32 };
+                    // SAFETY: as above; the level's set and mesh live until the fence.
+                    unsafe {
+                        let offsets = [bindings.camera_offset];
+                        d.cmd_bind_descriptor_sets(cmd, bind_point, pipeline_layout, 0, &[level.set.set], &offsets);
+                        d.cmd_push_constants(cmd, pipeline_layout, push_stages, 0, bytemuck::bytes_of(&level_index));
+                    }
+                    level.mesh.draw(self.gpu, cmd);
+                }
+            }
+            (_, Some(set)) => {
+                debug_assert!(!matches!(step.push, Push::Levels));
+                // SAFETY: as above; the push constants are the interface's block (Plan::check).
+                unsafe {
+                    d.cmd_bind_descriptor_sets(cmd, bind_point, pipeline_layout, 0, &[set], &[]);
+                    d.cmd_push_constants(cmd, pipeline_layout, push_stages, 0, step.push.bytes());
+                    d.cmd_draw(cmd, 3, 1, 0, 0);
+                }
+            }
+            (_, None) => unreachable!("full-screen passes have a set"),
+        }
+        // SAFETY: the render pass begun above.
+        unsafe { d.cmd_end_render_pass(cmd) };
+        Ok(())
+    }
+
+    fn begin_render_pass(&mut self, step: &PassStep) -> Result<()> {
+        let loads: Vec<_> = step
+            .outputs
+            .iter()
+            .map(|o| match o.load {
+                Load::Clear(_) => vk::AttachmentLoadOp::CLEAR,
+                Load::Keep => vk::AttachmentLoadOp::LOAD,
+                Load::Discard => vk::AttachmentLoadOp::DONT_CARE,
+            })
+            .collect();
+        let clears: Vec<_> = step
+            .outputs
+            .iter()
+            .map(|o| {
+                let value = if let Load::Clear(v) = o.load { v } else { [0.0; 4] };
+                if o.target.is_depth() {
+                    vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: value[0], stencil: 0 } }
+                } else {
+                    vk::ClearValue { color: vk::ClearColorValue { float32: value } }
+                }
+            })
+            .collect();
+        let render_pass = self.passes.render_pass(step.pass, &loads)?;
+        let targets: Vec<Target> = step.outputs.iter().map(|o| o.target).collect();
+        let framebuffer = self.targets.framebuffer(step.pass, render_pass, &targets)?;
+        let begin = vk::RenderPassBeginInfo::default()
+            .render_pass(render_pass)
+            .framebuffer(framebuffer)
+            .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: self.targets.extent })
+            .clear_values(&clears);
+        // SAFETY: `cmd` is recording outside a render pass; the attachments are in their attachment
+        // layouts (transitioned by the caller) and live until the fence.
+        unsafe { self.gpu.device.cmd_begin_render_pass(self.cmd, &begin, vk::SubpassContents::INLINE) };
+        Ok(())
+    }
+}
+
+/// Sets the viewport and scissor to the whole `extent`.
+fn set_viewport(device: &ash::Device, cmd: vk::CommandBuffer, extent: vk::Extent2D) {
+    let viewport = [vk::Viewport {
+        x: 0.0,
+        y: 0.0,
+        width: extent.width as f32,
+        height: extent.height as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    }];
+    let scissor = [vk::Rect2D { offset: vk::Offset2D::default(), extent }];
+    // SAFETY: `cmd` is recording with a graphics pipeline whose viewport and scissor are dynamic.
+    unsafe {
+        device.cmd_set_viewport(cmd, 0, &viewport);
+        device.cmd_set_scissor(cmd, 0, &scissor);
+    }
+}

@@ -1,0 +1,210 @@
+//! The images a frame renders into, each declared once with its format and
+//! usage, made at the renderer's size when a plan first names it; and the
+//! framebuffers and descriptor sets that bind them, made when first used.
+//! All of it is dropped and made anew when the size changes.
+
+use std::collections::{BTreeMap, HashMap};
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::error::{Result, VkContext};
+use crate::gpu::memory::texel_size;
+use crate::gpu::pipeline::{Descriptor, DescriptorSet};
+use crate::gpu::{Gpu, Image, Owned};
+use crate::passes::{PassId, DEPTH_FORMAT, FINAL_FORMAT, FLOAT4_FORMAT};
+
+/// A frame's images.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Target {
+    /// G-buffer 0: grey (rgb), linear depth (w).
+    GBuffer0,
+    /// G-buffer 1: screen direction (xy), window depth (z), level (w).
+    GBuffer1,
+    GBufferDepth,
+    /// Every level's G-buffer 0 (linear depth in w) for `--ssao global`.
+    Occluders,
+    /// Pass 2's output: mean direction (xy), depth or -outline depth (z), AO (w).
+    Neighbourhood,
+    /// The final image.
+    Color,
+    ColorDepth,
+    /// The compute sweep's depth (depth formats cannot be storage images).
+    ComputeDepth,
+}
+
+impl Target {
+    pub const ALL: [Target; 8] = [
+        Target::GBuffer0,
+        Target::GBuffer1,
+        Target::GBufferDepth,
+        Target::Occluders,
+        Target::Neighbourhood,
+        Target::Color,
+        Target::ColorDepth,
+        Target::ComputeDepth,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Target::GBuffer0 => "gbuffer0",
+            Target::GBuffer1 => "gbuffer1",
+            Target::GBufferDepth => "gbuffer depth",
+            Target::Occluders => "occluders",
+            Target::Neighbourhood => "neighbourhood",
+            Target::Color => "final colour",
+            Target::ColorDepth => "final depth",
+            Target::ComputeDepth => "compute depth",
+        }
+    }
+
+    /// A depth attachment (the compute sweep's depth is a colour image).
+    pub fn is_depth(self) -> bool {
+        matches!(self, Target::GBufferDepth | Target::ColorDepth)
+    }
+
+    /// The format, for a renderer whose G-buffers have `gbuffer`.
+    pub fn format(self, gbuffer: vk::Format) -> vk::Format {
+        match self {
+            Target::GBuffer0 | Target::GBuffer1 | Target::Occluders => gbuffer,
+            Target::GBufferDepth | Target::ColorDepth => DEPTH_FORMAT,
+            Target::Neighbourhood => FLOAT4_FORMAT,
+            Target::Color => FINAL_FORMAT,
+            Target::ComputeDepth => vk::Format::R32_SFLOAT,
+        }
+    }
+
+    /// Every way the passes, the clears and the read-backs use it.
+    pub fn usage(self) -> vk::ImageUsageFlags {
+        use vk::ImageUsageFlags as U;
+        match self {
+            Target::GBuffer0 | Target::GBuffer1 => U::COLOR_ATTACHMENT | U::SAMPLED | U::TRANSFER_SRC,
+            Target::Occluders => U::COLOR_ATTACHMENT | U::SAMPLED,
+            Target::GBufferDepth | Target::ColorDepth => U::DEPTH_STENCIL_ATTACHMENT,
+            Target::Neighbourhood => U::COLOR_ATTACHMENT | U::SAMPLED | U::STORAGE | U::TRANSFER_SRC,
+            Target::Color => U::COLOR_ATTACHMENT | U::STORAGE | U::TRANSFER_SRC | U::TRANSFER_DST,
+            Target::ComputeDepth => U::STORAGE | U::TRANSFER_DST,
+        }
+    }
+}
+
+pub struct Targets {
+    // Field order is drop order: what binds the images goes first.
+    sets: HashMap<(&'static str, Vec<Target>), DescriptorSet>,
+    framebuffers: HashMap<(PassId, Vec<Target>), Owned<vk::Framebuffer>>,
+    images: BTreeMap<Target, Image>,
+    /// The layout the last recorded frame left each image in.
+    pub(super) layouts: BTreeMap<Target, vk::ImageLayout>,
+    gpu: Arc<Gpu>,
+    pub extent: vk::Extent2D,
+    gbuffer: vk::Format,
+}
+
+impl Targets {
+    /// No image is made until a frame needs it.
+    pub fn new(gpu: &Arc<Gpu>, extent: vk::Extent2D, gbuffer: vk::Format) -> Self {
+        Targets {
+            sets: HashMap::new(),
+            framebuffers: HashMap::new(),
+            images: BTreeMap::new(),
+            layouts: BTreeMap::new(),
+            gpu: gpu.clone(),
+            extent,
+            gbuffer,
+        }
+    }
+
+    /// The image of `target`, made now if no frame used it before.
+    pub fn image(&mut self, target: Target) -> Result<&Image> {
+        if !self.images.contains_key(&target) {
+            let format = target.format(self.gbuffer);
+            let image = Image::new(&self.gpu, target.name(), format, self.extent, target.usage())?;
+            self.images.insert(target, image);
+        }
+        Ok(&self.images[&target])
+    }
+
+    /// The image of `target` if a frame has made it.
+    pub fn get(&self, target: Target) -> Option<&Image> {
+        self.images.get(&target)
+    }
+
+    /// A framebuffer of `outputs` for `pass`, made with any of its render
+    /// passes (they are compatible).
+    pub(super) fn framebuffer(
+        &mut self,
+        pass: PassId,
+        render_pass: vk::RenderPass,
+        outputs: &[Target],
+    ) -> Result<vk::Framebuffer> {
+        let key = (pass, outputs.to_vec());
+        if let Some(fb) = self.framebuffers.get(&key) {
+            return Ok(**fb);
+        }
+        let mut views = Vec::new();
+        for &t in outputs {
+            views.push(*self.image(t)?.view);
+        }
+        let info = vk::FramebufferCreateInfo::default()
+            .render_pass(render_pass)
+            .attachments(&views)
+            .width(self.extent.width)
+            .height(self.extent.height)
+            .layers(1);
+        // SAFETY: the views and the render pass are alive; the create info lives across the call.
+        let fb = unsafe { self.gpu.device.create_framebuffer(&info, None) }.vk("vkCreateFramebuffer")?;
+        let handle = fb;
+        self.framebuffers.insert(key, Owned::new(&self.gpu, fb));
+        Ok(handle)
+    }
+
+    /// A descriptor set of the interface `name` (set layout `layout`,
+    /// bindings `types`) binding `sampled` then `storage` targets.
+    pub(super) fn set(
+        &mut self,
+        name: &'static str,
+        layout: vk::DescriptorSetLayout,
+        types: &[vk::DescriptorType],
+        sampled: &[Target],
+        storage: &[Target],
+        sampler: vk::Sampler,
+    ) -> Result<vk::DescriptorSet> {
+        let key = (name, sampled.iter().chain(storage).copied().collect::<Vec<_>>());
+        if let Some(set) = self.sets.get(&key) {
+            return Ok(set.set);
+        }
+        let mut descriptors = Vec::new();
+        for &t in sampled {
+            descriptors.push(Descriptor::Sampled(*self.image(t)?.view, sampler));
+        }
+        for &t in storage {
+            descriptors.push(Descriptor::Storage(*self.image(t)?.view));
+        }
+        let set = DescriptorSet::new(&self.gpu, layout, types, &descriptors)?;
+        let handle = set.set;
+        self.sets.insert(key, set);
+        Ok(handle)
+    }
+
+    /// An image a frame made, as the last frame left it: RGBA8 bytes or,
+    /// for float formats, texels.
+    pub fn read_back(&self, target: Target) -> Result<Vec<u8>> {
+        let image = self.get(target).ok_or_else(|| {
+            crate::error::Error::Usage(format!("no frame has drawn into {} at this size yet", target.name()))
+        })?;
+        let layout = self.layouts.get(&target).copied().unwrap_or(vk::ImageLayout::UNDEFINED);
+        image.read_back(layout)
+    }
+
+    /// An RGBA32F or RGBA16F target (a G-buffer or pass 2's output) as floats.
+    pub fn read_f32(&self, target: Target) -> Result<Vec<[f32; 4]>> {
+        let bytes = self.read_back(target)?;
+        Ok(match texel_size(target.format(self.gbuffer)) {
+            8 => bytes
+                .chunks_exact(8)
+                .map(|t| std::array::from_fn(|i| half::f16::from_le_bytes([t[2 * i], t[2 * i + 1]]).to_f32()))
+                .collect(),
+            _ => bytemuck::pod_collect_to_vec(&bytes),
+        })
+    }
+}

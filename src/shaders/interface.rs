@@ -1,0 +1,416 @@
+//! Every interface between Rust and the shaders, declared once, here.
+//!
+//! A push-constant or uniform block is a Rust struct declared with
+//! `block!`: each field names its GLSL type, and the GLSL member takes the
+//! field's name in camelCase (the thesis's names). An `Interface` lists a
+//! pass's descriptor bindings in binding order (uniform block, sampled
+//! images, storage images) and its push-constant block. From these the GLSL
+//! of each interface is generated (`Interface::glsl`) and served to the
+//! shaders as `#include "<name>.glsl"`, at build time (build.rs includes
+//! this file) and when the viewer recompiles them; descriptor set layouts,
+//! pipeline layouts and descriptor pools are derived from the same lists
+//! (src/passes/mod.rs), and src/shaders/reflect.rs checks compiled SPIR-V
+//! against them. Changing a parameter means changing its field here.
+//!
+//! This file is shared with build.rs, so it depends on bytemuck alone.
+
+use bytemuck::{Pod, Zeroable};
+
+/// One member of a GLSL block as the Rust struct lays it out.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Member {
+    /// The Rust field, with the path of embedding blocks (`common.kernel_size`).
+    pub rust_name: String,
+    /// The GLSL member: the field's name in camelCase.
+    pub glsl_name: String,
+    /// `float`, `int`, `vec2`, `vec4` or `mat4`.
+    pub glsl_type: &'static str,
+    /// Elements, for an array member (`vec4 levelColors[4]`).
+    pub array: Option<usize>,
+    /// Byte offset and size in the Rust struct.
+    pub offset: usize,
+    pub size: usize,
+}
+
+impl Member {
+    pub fn new(rust_name: &str, glsl_type: &'static str, array: Option<usize>, offset: usize, size: usize) -> Self {
+        Member { rust_name: rust_name.into(), glsl_name: camel_case(rust_name), glsl_type, array, offset, size }
+    }
+
+    /// Alignment and size under GLSL's std430 and std140 rules, which agree
+    /// for the types a block here may use.
+    pub fn glsl_align_size(&self) -> (usize, usize) {
+        let (align, size) = match self.glsl_type {
+            "float" | "int" => (4, 4),
+            "vec2" => (8, 8),
+            "vec4" => (16, 16),
+            "mat4" => (16, 64),
+            other => panic!("{}: GLSL type {other} is not one a block here may use", self.rust_name),
+        };
+        match self.array {
+            // Arrays of vec4 and mat4 keep their element's stride in both layouts.
+            Some(n) if align == 16 => (16, size * n),
+            Some(_) => panic!("{}: arrays of {} differ between std140 and std430", self.rust_name, self.glsl_type),
+            None => (align, size),
+        }
+    }
+
+    fn declaration(&self) -> String {
+        match self.array {
+            Some(n) => format!("{} {}[{n}];", self.glsl_type, self.glsl_name),
+            None => format!("{} {};", self.glsl_type, self.glsl_name),
+        }
+    }
+}
+
+/// `ssao_min_depth_distance` -> `ssaoMinDepthDistance`.
+pub fn camel_case(snake: &str) -> String {
+    let mut out = String::new();
+    let mut upper = false;
+    for c in snake.chars() {
+        if c == '_' {
+            upper = !out.is_empty();
+        } else if upper {
+            out.extend(c.to_uppercase());
+            upper = false;
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// A Rust struct that is also a GLSL block.
+pub trait Block: Pod {
+    const RUST_NAME: &'static str;
+    const GLSL_NAME: &'static str;
+    /// The members GLSL sees, in order, with Rust's offsets plus `base`.
+    /// Padding fields (named `_...`) are left out: GLSL aligns by itself.
+    fn members_at(base: usize) -> Vec<Member>;
+}
+
+macro_rules! member {
+    (embed, $ty:ty, $field:expr, $offset:expr, $array:expr) => {
+        <$ty as Block>::members_at($offset)
+            .into_iter()
+            .map(|mut m| {
+                m.rust_name = format!("{}.{}", $field, m.rust_name);
+                m
+            })
+            .collect::<Vec<Member>>()
+    };
+    ($glsl:ident, $ty:ty, $field:expr, $offset:expr, $array:expr) => {
+        if $field.starts_with('_') {
+            Vec::new()
+        } else {
+            vec![Member::new($field, stringify!($glsl), $array, $offset, std::mem::size_of::<$ty>())]
+        }
+    };
+}
+
+/// Declares a `#[repr(C)]` Pod struct and its GLSL block. Each field says
+/// its GLSL type after `=>`: `float`, `int`, `vec2`, `vec4`, `mat4`,
+/// `vec4[N]`, or `embed` to splice in another block's members.
+macro_rules! block {
+    ($(#[$meta:meta])* pub struct $name:ident as $glsl_name:literal {
+        $($(#[$fmeta:meta])* pub $field:ident: $ty:ty => $glsl:ident $([$n:literal])?),* $(,)?
+    }) => {
+        $(#[$meta])*
+        #[repr(C)]
+        #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+        pub struct $name {
+            $($(#[$fmeta])* pub $field: $ty),*
+        }
+
+        impl Block for $name {
+            const RUST_NAME: &'static str = stringify!($name);
+            const GLSL_NAME: &'static str = $glsl_name;
+            fn members_at(base: usize) -> Vec<Member> {
+                let mut members = Vec::new();
+                $(
+                    #[allow(unused_mut, unused_assignments, unused_variables)]
+                    let mut array: Option<usize> = None;
+                    $(array = Some($n);)?
+                    let offset = base + std::mem::offset_of!($name, $field);
+                    members.extend(member!($glsl, $ty, stringify!($field), offset, array));
+                )*
+                members
+            }
+        }
+    };
+}
+
+block! {
+    /// The camera as the tube passes' vertex shaders read it (uniform,
+    /// std140): the fixed-function matrices and the thesis's uniforms of
+    /// pass 1.
+    pub struct CameraUniform as "Camera" {
+        pub model_view: [[f32; 4]; 4] => mat4,
+        pub model_view_projection: [[f32; 4]; 4] => mat4,
+        pub aabb_min: [f32; 4] => vec4,
+        pub aabb_max: [f32; 4] => vec4,
+        pub z_near: f32 => float,
+        pub z_far: f32 => float,
+        /// Multiplies the NDC direction: (1, 1) keeps NDC (the thesis), half
+        /// the viewport gives pixels (--direction aligned).
+        pub direction_scale: [f32; 2] => vec2,
+    }
+}
+
+block! {
+    /// The tube passes' push constants: the level drawn, which the geometry
+    /// pass keeps in G-buffer 1's w so that fused mode tells levels apart.
+    pub struct LevelParams as "Level" {
+        pub level: i32 => int,
+    }
+}
+
+block! {
+    /// Pass 2's push constants, named as in the thesis.
+    pub struct NeighbourhoodParams as "Params" {
+        pub screen_width: f32 => float,
+        pub screen_height: f32 => float,
+        /// Half the neighbourhood: 2 for 5x5, 3 for 7x7.
+        pub kernel_size: i32 => int,
+        pub depth_threshold: f32 => float,
+        pub outline_size: i32 => int,
+        pub outline_depth_threshold: f32 => float,
+        pub ssao_depth_threshold: f32 => float,
+        pub ssao_min_depth_distance: f32 => float,
+        pub ssao_max_depth_distance: f32 => float,
+        /// 1: neighbours' directions flipped to agree in sign with the
+        /// centre's before summing (--direction aligned); 0: summed as they
+        /// are (the thesis).
+        pub align_directions: i32 => int,
+        /// 1: SSAO reads occluderTex (--ssao global); 0: G-buffer 0 itself.
+        pub global_occluders: i32 => int,
+    }
+}
+
+block! {
+    /// What both sweeps' push constants start with, named as in the thesis.
+    pub struct SweepCommon as "SweepCommon" {
+        pub screen_width: f32 => float,
+        pub screen_height: f32 => float,
+        pub kernel_size: i32 => int,
+        pub depth_threshold: f32 => float,
+        pub ssao_enabled: i32 => int,
+        /// Pixels per sweep step: 1 (the thesis), or the zoom, so that
+        /// strokes keep their length on the model (--strokes model).
+        pub sweep_step: f32 => float,
+        pub _pad: [f32; 2] => float,
+    }
+}
+
+block! {
+    /// Pass 3's push constants in thesis mode: one level's colour.
+    pub struct SweepParams as "Params" {
+        pub common: SweepCommon => embed,
+        pub uncertain_color: [f32; 4] => vec4,
+    }
+}
+
+block! {
+    /// Pass 3's push constants in fused mode: every level's colour.
+    pub struct FusedSweepParams as "Params" {
+        pub common: SweepCommon => embed,
+        pub level_colors: [[f32; 4]; 4] => vec4[4],
+    }
+}
+
+/// A block as data: what an interface needs of it.
+#[derive(Clone, Copy, Debug)]
+pub struct BlockRef {
+    pub rust_name: &'static str,
+    pub glsl_name: &'static str,
+    pub size: usize,
+    pub members: fn(usize) -> Vec<Member>,
+}
+
+pub const fn block<T: Block>() -> BlockRef {
+    BlockRef {
+        rust_name: T::RUST_NAME,
+        glsl_name: T::GLSL_NAME,
+        size: std::mem::size_of::<T>(),
+        members: T::members_at,
+    }
+}
+
+impl BlockRef {
+    /// Fails where GLSL's layout rules would put a member elsewhere than
+    /// the Rust struct does, or give it another size.
+    pub fn check_layout(&self) -> Result<(), String> {
+        let mut end: usize = 0;
+        for m in (self.members)(0) {
+            let (align, size) = m.glsl_align_size();
+            let glsl = end.next_multiple_of(align);
+            if glsl != m.offset || size != m.size {
+                return Err(format!(
+                    "{}.{}: Rust puts {} bytes at byte {}, GLSL {size} bytes at byte {glsl}",
+                    self.rust_name, m.rust_name, m.size, m.offset
+                ));
+            }
+            end = glsl + size;
+        }
+        if end > self.size {
+            return Err(format!("{}: GLSL needs {end} bytes, the Rust struct has {}", self.rust_name, self.size));
+        }
+        Ok(())
+    }
+
+    fn glsl_body(&self) -> String {
+        (self.members)(0).iter().map(|m| format!("    {}\n", m.declaration())).collect()
+    }
+}
+
+/// A storage image a compute pass writes (or reads and writes).
+#[derive(Clone, Copy, Debug)]
+pub struct Storage {
+    pub name: &'static str,
+    /// GLSL's format qualifier: `rgba32f`, `rgba8`, `r32f`.
+    pub format: &'static str,
+    pub write_only: bool,
+    pub about: &'static str,
+}
+
+/// The bindings (all in set 0) and push constants of a family of shaders.
+#[derive(Clone, Copy, Debug)]
+pub struct Interface {
+    /// The shaders include it as `<name>.glsl`.
+    pub name: &'static str,
+    /// A dynamic uniform buffer at binding 0.
+    pub uniform: Option<BlockRef>,
+    /// Combined image samplers, in binding order after the uniform: (GLSL
+    /// name, what it holds).
+    pub sampled: &'static [(&'static str, &'static str)],
+    /// Storage images, in binding order after the sampled ones.
+    pub storage: &'static [Storage],
+    pub push: Option<BlockRef>,
+}
+
+/// What sits at one binding.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BindingKind {
+    Uniform,
+    Sampled,
+    Storage { format: &'static str },
+}
+
+impl Interface {
+    /// (binding, GLSL name, kind), in binding order.
+    pub fn bindings(&self) -> Vec<(u32, &'static str, BindingKind)> {
+        let uniform = self.uniform.iter().map(|b| (b.glsl_name, BindingKind::Uniform));
+        let sampled = self.sampled.iter().map(|(name, _)| (*name, BindingKind::Sampled));
+        let storage = self.storage.iter().map(|s| (s.name, BindingKind::Storage { format: s.format }));
+        uniform.chain(sampled).chain(storage).enumerate().map(|(i, (name, kind))| (i as u32, name, kind)).collect()
+    }
+
+    /// The GLSL declarations the shaders include.
+    pub fn glsl(&self) -> String {
+        let mut s =
+            format!("// The {} interface, generated from src/shaders/interface.rs: change it there.\n", self.name);
+        let mut binding = 0;
+        if let Some(b) = &self.uniform {
+            s += &format!("layout(set = 0, binding = 0) uniform {} {{\n{}}};\n", b.glsl_name, b.glsl_body());
+            binding += 1;
+        }
+        for (name, about) in self.sampled {
+            s += &format!("// {about}\nlayout(set = 0, binding = {binding}) uniform sampler2D {name};\n");
+            binding += 1;
+        }
+        for st in self.storage {
+            let access = if st.write_only { "writeonly " } else { "" };
+            s += &format!(
+                "// {}\nlayout(set = 0, binding = {binding}, {}) uniform {access}image2D {};\n",
+                st.about, st.format, st.name
+            );
+            binding += 1;
+        }
+        if let Some(b) = &self.push {
+            s += &format!("layout(push_constant) uniform {} {{\n{}}};\n", b.glsl_name, b.glsl_body());
+        }
+        s
+    }
+
+    /// The file name the shaders include.
+    pub fn include_name(&self) -> String {
+        format!("{}.glsl", self.name)
+    }
+}
+
+/// The tube passes: geometry (pass 1), the occluder pre-pass, the floor.
+pub const TUBES: Interface = Interface {
+    name: "tubes",
+    uniform: Some(block::<CameraUniform>()),
+    sampled: &[("rndTexture", "the level's compressed random 3D texture (thesis 5.4)")],
+    storage: &[],
+    push: Some(block::<LevelParams>()),
+};
+
+const NEIGHBOURHOOD_INPUTS: &[(&str, &str)] = &[
+    ("depthTex", "G-buffer 0: grey (rgb), linear depth (w)"),
+    ("directionTex", "G-buffer 1: screen direction (xy), window depth (z), level (w)"),
+    ("occluderTex", "where SSAO finds its occluders: G-buffer 0, or the occluder pre-pass (--ssao global)"),
+];
+
+/// Pass 2 as a fragment shader, per level or fused.
+pub const NEIGHBOURHOOD: Interface = Interface {
+    name: "neighbourhood",
+    uniform: None,
+    sampled: NEIGHBOURHOOD_INPUTS,
+    storage: &[],
+    push: Some(block::<NeighbourhoodParams>()),
+};
+
+/// Pass 2 as a compute shader (--post compute).
+pub const NEIGHBOURHOOD_COMPUTE: Interface = Interface {
+    name: "neighbourhood_compute",
+    storage: &[Storage {
+        name: "neighbourhoodOut",
+        format: "rgba32f",
+        write_only: true,
+        about: "pass 2's output (Table 5.2)",
+    }],
+    ..NEIGHBOURHOOD
+};
+
+const SWEEP_INPUTS: &[(&str, &str)] = &[
+    ("colorTex", "G-buffer 0: grey (rgb), linear depth (w)"),
+    ("directionTex", "pass 2's output: mean direction (xy), depth or -outline depth (z), AO (w)"),
+    ("levelTex", "G-buffer 1, whose w is the level (read in fused mode)"),
+];
+
+const SWEEP_STORAGE: &[Storage] = &[
+    Storage { name: "finalColor", format: "rgba8", write_only: false, about: "the final image" },
+    Storage { name: "finalDepth", format: "r32f", write_only: false, about: "the compute sweep's own depth" },
+];
+
+/// Pass 3 as a fragment shader, per level.
+pub const SWEEP: Interface =
+    Interface { name: "sweep", uniform: None, sampled: SWEEP_INPUTS, storage: &[], push: Some(block::<SweepParams>()) };
+
+/// Pass 3 as a fragment shader, fused mode.
+pub const SWEEP_FUSED: Interface = Interface { name: "sweep_fused", push: Some(block::<FusedSweepParams>()), ..SWEEP };
+
+/// Pass 3 as a compute shader, per level.
+pub const SWEEP_COMPUTE: Interface = Interface { name: "sweep_compute", storage: SWEEP_STORAGE, ..SWEEP };
+
+/// Pass 3 as a compute shader, fused mode.
+pub const SWEEP_FUSED_COMPUTE: Interface =
+    Interface { name: "sweep_fused_compute", storage: SWEEP_STORAGE, ..SWEEP_FUSED };
+
+pub const INTERFACES: [&Interface; 7] =
+    [&TUBES, &NEIGHBOURHOOD, &NEIGHBOURHOOD_COMPUTE, &SWEEP, &SWEEP_FUSED, &SWEEP_COMPUTE, &SWEEP_FUSED_COMPUTE];
+
+/// Every interface's GLSL as (include name, text); fails where a block's
+/// Rust layout is not the one GLSL gives it.
+pub fn headers() -> Result<Vec<(String, String)>, String> {
+    let mut headers = Vec::new();
+    for i in INTERFACES {
+        for b in i.uniform.iter().chain(&i.push) {
+            b.check_layout()?;
+        }
+        headers.push((i.include_name(), i.glsl()));
+    }
+    Ok(headers)
+}

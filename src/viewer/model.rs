@@ -1,0 +1,196 @@
+//! What changes the model: loading a file, moving thresholds or changing
+//! the number of levels, reloading the shaders. The slow parts (loading,
+//! building tubes) run on worker threads; their results come back as jobs,
+//! and the current model stays until a new one is ready.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use super::panel::{Action, Histogram};
+use super::{free_screenshot_name, home, load_model, Viewer};
+use crate::error::Result;
+use crate::fibers::levels::Thresholds;
+use crate::fibers::tubes::TubeMesh;
+use crate::fibers::Fibers;
+use crate::frame::Renderer;
+use crate::scene::{self, Scene};
+use crate::shaders::Shaders;
+
+/// Work done on another thread so that the window keeps drawing.
+pub(super) enum Job {
+    Loaded(Result<(Scene, String)>),
+    /// Tubes for `thresholds` of the model loaded `generation`-th.
+    Rebuilt {
+        generation: u64,
+        thresholds: Thresholds,
+        meshes: Vec<TubeMesh>,
+        built: Duration,
+    },
+}
+
+impl Viewer {
+    pub(super) fn apply(&mut self, action: Action) -> Result<()> {
+        self.redraw = true;
+        match action {
+            Action::ResetView => self.camera = home(&self.scene),
+            Action::Load(path) => self.load(path),
+            Action::ReloadShaders => self.reload_shaders()?,
+            Action::LevelCount(n) if n != self.state.thresholds.levels() => {
+                match Thresholds::quantiles(&self.scene.uncertainty, n) {
+                    Ok(thresholds) => self.set_thresholds(thresholds),
+                    Err(e) => self.state.error = Some(e.to_string()),
+                }
+            }
+            Action::LevelCount(_) => {}
+            Action::Thresholds(t) => match Thresholds::from_values(t) {
+                Ok(thresholds) => self.set_thresholds(thresholds),
+                Err(e) => self.state.error = Some(e.to_string()),
+            },
+            Action::Screenshot => {
+                let path = PathBuf::from(self.state.screenshot_path.trim());
+                let size = self
+                    .state
+                    .screenshot_offscreen
+                    .then(|| (self.state.screenshot_size[0], self.state.screenshot_size[1]));
+                let result = if self.state.screenshot_window {
+                    self.request_window_shot(&path)
+                } else {
+                    self.screenshot(&path, size)
+                };
+                match result {
+                    Ok(()) => self.state.screenshot_path = free_screenshot_name(),
+                    Err(e) => self.state.error = Some(e.to_string()),
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Loads `path` on a worker thread, with as many levels as now.
+    fn load(&mut self, path: PathBuf) {
+        if self.loading {
+            self.state.error = Some("a model is already loading".into());
+            return;
+        }
+        self.state.load_path = path.display().to_string();
+        self.state.busy = Some(format!("loading {}", path.display()));
+        self.loading = true;
+        let mut options = self.scene_options.clone();
+        options.levels = Some(self.state.thresholds.levels());
+        options.thresholds = None;
+        let tx = self.jobs_tx.clone();
+        std::thread::spawn(move || {
+            let _ = tx.send(Job::Loaded(load_model(Some(&path), None, &options)));
+        });
+    }
+
+    /// Shows the new level sizes at once and rebuilds the tubes on another thread.
+    fn set_thresholds(&mut self, thresholds: Thresholds) {
+        self.state.level_counts = thresholds.sizes(&self.scene.uncertainty);
+        self.state.thresholds = thresholds.clone();
+        self.state.error = None;
+        if self.rebuilding {
+            self.rebuild_next = Some(thresholds);
+            return;
+        }
+        self.rebuilding = true;
+        self.state.busy = Some("rebuilding the tubes".into());
+        let (fibers, uncertainty): (Arc<Fibers>, Arc<Vec<f32>>) =
+            (self.scene.fibers.clone(), self.scene.uncertainty.clone());
+        let radius = self.scene.radius;
+        let tx = self.jobs_tx.clone();
+        let generation = self.generation;
+        std::thread::spawn(move || {
+            let started = Instant::now();
+            let meshes = scene::build_meshes(&fibers, &uncertainty, &thresholds, radius);
+            let _ = tx.send(Job::Rebuilt { generation, thresholds, meshes, built: started.elapsed() });
+        });
+    }
+
+    /// Compiles the shaders again and swaps in a renderer made with them;
+    /// on any error the running renderer stays and the panel shows why.
+    fn reload_shaders(&mut self) -> Result<()> {
+        let started = Instant::now();
+        let shaders = match Shaders::compile(&self.shaders_dir) {
+            Ok(s) => s,
+            Err(e) => {
+                self.state.error = Some(format!("shaders not reloaded, the running ones stay:\n{e}"));
+                return Ok(());
+            }
+        };
+        let extent = self.renderer.targets().extent;
+        let built = Renderer::with_shaders(&self.gpu, self.gbuffer, &shaders).and_then(|mut r| {
+            r.set_scene(&self.scene, self.seed)?;
+            r.resize(extent.width, extent.height)?;
+            Ok(r)
+        });
+        match built {
+            Ok(renderer) => {
+                self.gpu.wait_idle();
+                self.renderer = renderer;
+                self.state.error = None;
+                let ms = started.elapsed().as_secs_f64() * 1e3;
+                self.state.note = format!("shaders reloaded from {} in {ms:.0} ms", self.shaders_dir.display());
+            }
+            Err(e) => self.state.error = Some(format!("shaders not reloaded, the running ones stay: {e}")),
+        }
+        Ok(())
+    }
+
+    /// Takes finished background work.
+    pub(super) fn poll_jobs(&mut self) -> Result<()> {
+        while let Ok(job) = self.jobs_rx.try_recv() {
+            self.redraw = true;
+            match job {
+                Job::Loaded(Ok((scene, name))) => self.loaded(scene, name)?,
+                Job::Loaded(Err(e)) => {
+                    self.loading = false;
+                    self.state.error = Some(format!("{e}; the current model stays"));
+                }
+                Job::Rebuilt { generation, thresholds, meshes, built } => {
+                    self.rebuilding = false;
+                    if generation == self.generation {
+                        let started = Instant::now();
+                        self.scene.set_meshes(thresholds, meshes);
+                        self.renderer.set_scene(&self.scene, self.seed)?;
+                        self.state.triangles = self.scene.triangles();
+                        self.state.note = format!(
+                            "tubes rebuilt in {:.0} ms on a worker thread, uploaded in {:.0} ms",
+                            built.as_secs_f64() * 1e3,
+                            started.elapsed().as_secs_f64() * 1e3
+                        );
+                    }
+                    if let Some(next) = self.rebuild_next.take() {
+                        self.set_thresholds(next);
+                    }
+                }
+            }
+            if !self.busy() {
+                self.state.busy = None;
+            }
+        }
+        Ok(())
+    }
+
+    /// A newly loaded model replaces the current one.
+    fn loaded(&mut self, scene: Scene, name: String) -> Result<()> {
+        self.loading = false;
+        self.renderer.set_scene(&scene, self.seed)?;
+        self.camera = home(&scene);
+        let s = &mut self.state;
+        s.level_counts = scene.thresholds.sizes(&scene.uncertainty);
+        s.thresholds = scene.thresholds.clone();
+        s.histogram = Histogram::new(&scene.uncertainty);
+        s.fibers = scene.fibers.len();
+        s.triangles = scene.triangles();
+        s.note = format!("loaded {name}");
+        s.model = name;
+        s.error = None;
+        self.window.set_title(&format!("fiberpencil: {}", s.model));
+        self.scene = scene;
+        self.generation += 1;
+        self.rebuild_next = None;
+        Ok(())
+    }
+}

@@ -1,0 +1,156 @@
+//! Runs a scripted session (`view --script`, parsed by script.rs): each
+//! command drives the viewer's own input handlers and actions, between
+//! frames, and waits where it says so.
+
+use std::collections::VecDeque;
+use std::time::{Duration, Instant};
+
+use winit::keyboard::ModifiersState;
+
+use super::panel::Action;
+use super::script::{Command, Modifier};
+use super::Viewer;
+use crate::error::{Error, Result};
+use crate::fibers::levels::MAX_LEVELS;
+
+/// A script command that waits.
+pub(super) enum Waiting {
+    Frames(u64),
+    Until(Instant),
+    Size(u32, u32, Instant),
+}
+
+impl Viewer {
+    /// Runs script commands until one has to wait; false after `quit`.
+    pub(super) fn run_script(&mut self) -> Result<bool> {
+        if self.script.is_none() || self.busy() || !self.waited()? {
+            return Ok(true);
+        }
+        while let Some(command) = self.script.as_mut().and_then(VecDeque::pop_front) {
+            self.redraw = true;
+            if !self.run_command(command)? {
+                return Ok(false);
+            }
+            if self.waiting.is_some() || self.busy() {
+                break;
+            }
+        }
+        Ok(true)
+    }
+
+    /// Whether the command waiting has its condition; fails when a resize
+    /// does not happen in time.
+    fn waited(&mut self) -> Result<bool> {
+        let Some(waiting) = &self.waiting else { return Ok(true) };
+        let done = match *waiting {
+            Waiting::Frames(until) => self.frames_drawn >= until,
+            Waiting::Until(t) => Instant::now() >= t,
+            Waiting::Size(w, h, deadline) => {
+                let e = self.swapchain.extent;
+                if Instant::now() > deadline {
+                    return Err(Error::Usage(format!(
+                        "script: the window did not take the size {w}x{h} (it is {}x{})",
+                        e.width, e.height
+                    )));
+                }
+                (e.width, e.height) == (w, h) && !self.swapchain_stale && self.frames_drawn > 0
+            }
+        };
+        if done {
+            self.waiting = None;
+        }
+        Ok(done)
+    }
+
+    /// One command; false after `quit` (or a key that quits).
+    fn run_command(&mut self, command: Command) -> Result<bool> {
+        match command {
+            Command::Wait(n) => self.waiting = Some(Waiting::Frames(self.frames_drawn + n as u64)),
+            Command::Sleep(ms) => self.waiting = Some(Waiting::Until(Instant::now() + Duration::from_millis(ms))),
+            Command::Resize(w, h) => {
+                let _ = self.window.request_inner_size(winit::dpi::PhysicalSize::new(w, h));
+                self.waiting = Some(Waiting::Size(w, h, Instant::now() + Duration::from_secs(20)));
+            }
+            Command::Minimize => self.window.set_minimized(true),
+            Command::Restore => {
+                self.window.set_minimized(false);
+                self.window.focus_window();
+            }
+            Command::Drag { from, to, modifier } => {
+                let modifiers = match modifier {
+                    Modifier::None => ModifiersState::empty(),
+                    Modifier::Shift => ModifiersState::SHIFT,
+                    Modifier::Ctrl => ModifiersState::CONTROL,
+                };
+                self.pointer_moved(from);
+                self.pointer_button(true, false, modifiers);
+                for step in 1..=8 {
+                    self.pointer_moved(from.lerp(to, step as f32 / 8.0));
+                }
+                self.pointer_button(false, false, modifiers);
+            }
+            Command::Scroll(lines) => self.zoom(lines),
+            Command::Key(k) => return self.key(&k.to_lowercase()),
+            Command::Levels(n) => {
+                if !(1..=MAX_LEVELS).contains(&n) {
+                    return Err(Error::Usage(format!("script: levels {n}: a level count is 1 to {MAX_LEVELS}")));
+                }
+                self.apply(Action::LevelCount(n))?
+            }
+            Command::Threshold(i, value) => {
+                let mut t = self.state.thresholds.values.clone();
+                if i == 0 || i > t.len() {
+                    return Err(Error::Usage(format!("script: threshold {i}: there are {} thresholds", t.len())));
+                }
+                t[i - 1] = value;
+                self.apply(Action::Thresholds(t))?;
+            }
+            Command::Load(path) => self.apply(Action::Load(path))?,
+            Command::ReloadShaders => self.apply(Action::ReloadShaders)?,
+            Command::Screenshot(path, size) => self.screenshot(&path, size)?,
+            Command::WindowScreenshot(path) => {
+                self.request_window_shot(&path)?;
+                // Written with the next frame.
+                self.waiting = Some(Waiting::Frames(self.frames_drawn + 1));
+            }
+            Command::Report(path) => {
+                let text = serde_json::to_string_pretty(&self.report()).expect("the report serialises");
+                std::fs::write(&path, text).map_err(|source| Error::Io { path, action: "write", source })?;
+            }
+            Command::Quit => return Ok(false),
+        }
+        Ok(true)
+    }
+
+    /// What the panel shows, for scripted sessions.
+    fn report(&self) -> serde_json::Value {
+        let s = &self.state;
+        let view = self.view_extent();
+        serde_json::json!({
+            "model": s.model,
+            "fibers": s.fibers,
+            "triangles": s.triangles,
+            "levels": s.thresholds.levels(),
+            "thresholds": s.thresholds.values,
+            "level_fibers": s.level_counts,
+            "enabled": self.scene.levels.iter().map(|l| l.shown).collect::<Vec<_>>(),
+            "ssao": s.settings.ssao,
+            "kernel": s.settings.kernel_size * 2 + 1,
+            "mode": s.settings.mode,
+            "error": s.error,
+            "note": s.note,
+            "frames_drawn": self.frames_drawn,
+            "frames_skipped_minimized": self.frames_skipped,
+            "swapchain": {
+                "width": self.swapchain.extent.width,
+                "height": self.swapchain.extent.height,
+                "created": self.swapchain.generation,
+            },
+            "view": { "width": view.width, "height": view.height },
+            "gpu_ms": s.gpu_ms,
+            "passes": s.passes.iter().map(|p| serde_json::json!({ "name": p.name, "ms": p.ms })).collect::<Vec<_>>(),
+            "gpu_allocations": self.gpu.live_allocations(),
+            "validation_messages": self.gpu.validation_messages(),
+        })
+    }
+}
