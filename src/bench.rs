@@ -310,59 +310,17 @@ pub fn run(
                 variant.apply(&mut s);
                 let renderer =
                     &mut renderers.iter_mut().find(|(g, _)| *g == variant.gbuffer).expect("a renderer per format").1;
-                let mut frames = Vec::with_capacity(grid.frames);
-                let mut floor = Vec::new();
-                for frame in 0..grid.warmup + grid.frames {
-                    let azimuth = frame as f32 * grid.orbit_degrees;
-                    let camera = Camera::framing(scene.aabb.0, scene.aabb.1, azimuth, 15.0, 1.0);
-                    let report = renderer.render(&scene, &camera, &s)?;
-                    let floor_report =
-                        if grid.floor { Some(renderer.render_floor(&scene, &camera, &s)?) } else { None };
-                    if frame >= grid.warmup {
-                        frames.push(report);
-                        floor.extend(floor_report);
-                    }
-                }
-                let timing = Timing::of(&frames);
-                let passes = (0..frames[0].passes.len())
-                    .map(|p| PassMedian {
-                        name: frames[0].passes[p].name.clone(),
-                        median_ms: Stats::of(&frames.iter().map(|f| f.passes[p].ms).collect::<Vec<_>>()).median,
-                    })
-                    .collect();
-                // The thesis's figures are for its own mode.
-                let thesis = thesis_fps(levels, kernel, (width, height)).filter(|_| variant.is_thesis());
-                cells.push(Cell {
-                    variant,
-                    levels,
-                    kernel,
-                    width,
-                    height,
-                    frames: grid.frames,
-                    ratio_to_thesis: thesis.zip(timing.fps_gpu).map(|(t, ours)| ours.median / t),
-                    timing,
-                    passes,
-                    floor: (!floor.is_empty()).then(|| Timing::of(&floor)),
-                    thesis_fps: thesis,
-                });
+                let frames = time_frames(renderer, &scene, &s, grid)?;
+                cells.push(Cell::of(&frames, variant, levels, kernel, (width, height)));
                 done += 1;
             }
         }
     }
     progress(done, grid.cells(), "done");
-    let info = &gpu.info;
     Ok(Report {
         fiberpencil_version: env!("CARGO_PKG_VERSION"),
         commit: env!("FIBERPENCIL_COMMIT"),
-        device: Device {
-            name: info.name.clone(),
-            driver_name: info.driver_name.clone(),
-            driver_info: info.driver_info.clone(),
-            driver_version: info.driver_version,
-            vulkan_api: info.api_version.clone(),
-            timestamps: info.timestamp_period_ns.is_some(),
-            timestamp_period_ns: info.timestamp_period_ns,
-        },
+        device: Device::of(&gpu.info),
         dataset: Dataset {
             name: workload.name,
             fibers: scene.fibers.len(),
@@ -377,6 +335,71 @@ pub fn run(
         settings: settings_json(settings),
         cells,
     })
+}
+
+/// A cell's frames, and its floor's where the grid asks for it, after the warm-up.
+struct CellFrames {
+    frames: Vec<FrameReport>,
+    floor: Vec<FrameReport>,
+}
+
+/// Renders the grid's warm-up and timed frames of one cell, the camera
+/// orbiting.
+fn time_frames(renderer: &mut Renderer, scene: &Scene, settings: &Settings, grid: &Grid) -> Result<CellFrames> {
+    let mut timed = CellFrames { frames: Vec::with_capacity(grid.frames), floor: Vec::new() };
+    for frame in 0..grid.warmup + grid.frames {
+        let azimuth = frame as f32 * grid.orbit_degrees;
+        let camera = Camera::framing(scene.aabb.0, scene.aabb.1, azimuth, 15.0, 1.0);
+        let report = renderer.render(scene, &camera, settings)?;
+        let floor = if grid.floor { Some(renderer.render_floor(scene, &camera, settings)?) } else { None };
+        if frame >= grid.warmup {
+            timed.frames.push(report);
+            timed.floor.extend(floor);
+        }
+    }
+    Ok(timed)
+}
+
+impl Cell {
+    fn of(timed: &CellFrames, variant: Variant, levels: usize, kernel: u32, (width, height): (u32, u32)) -> Cell {
+        let frames = &timed.frames;
+        let timing = Timing::of(frames);
+        let passes = (0..frames[0].passes.len())
+            .map(|p| PassMedian {
+                name: frames[0].passes[p].name.clone(),
+                median_ms: Stats::of(&frames.iter().map(|f| f.passes[p].ms).collect::<Vec<_>>()).median,
+            })
+            .collect();
+        // The thesis's figures are for its own mode.
+        let thesis = thesis_fps(levels, kernel, (width, height)).filter(|_| variant.is_thesis());
+        Cell {
+            variant,
+            levels,
+            kernel,
+            width,
+            height,
+            frames: frames.len(),
+            ratio_to_thesis: thesis.zip(timing.fps_gpu).map(|(t, ours)| ours.median / t),
+            timing,
+            passes,
+            floor: (!timed.floor.is_empty()).then(|| Timing::of(&timed.floor)),
+            thesis_fps: thesis,
+        }
+    }
+}
+
+impl Device {
+    fn of(info: &crate::gpu::DeviceInfo) -> Device {
+        Device {
+            name: info.name.clone(),
+            driver_name: info.driver_name.clone(),
+            driver_info: info.driver_info.clone(),
+            driver_version: info.driver_version,
+            vulkan_api: info.api_version.clone(),
+            timestamps: info.timestamp_period_ns.is_some(),
+            timestamp_period_ns: info.timestamp_period_ns,
+        }
+    }
 }
 
 fn settings_json(s: &Settings) -> serde_json::Value {

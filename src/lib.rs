@@ -2,6 +2,10 @@
 //! Hermosilla's thesis ("Visualización Ilustrativa de Fibras Cerebrales",
 //! 2011), showing each fiber's uncertainty level, on raw Vulkan.
 
+// Every unsafe block says why it is sound (src/gpu/owned.rs gives the
+// ownership rule most of them rely on).
+#![warn(clippy::undocumented_unsafe_blocks)]
+
 pub mod bench;
 pub mod camera;
 pub mod error;

@@ -183,7 +183,7 @@ struct FrameArgs {
     #[arg(long, value_parser = parse_levels)]
     levels: Option<usize>,
     /// Thresholds between levels, increasing (instead of quantiles; sets the number of levels).
-    #[arg(long, value_delimiter = ',', conflicts_with = "levels")]
+    #[arg(long, value_delimiter = ',', conflicts_with = "levels", allow_negative_numbers = true)]
     thresholds: Option<Vec<f32>>,
     /// Neighbourhood for mean direction, outline and SSAO.
     #[arg(long, value_enum, default_value_t = Kernel::Seven)]
@@ -426,8 +426,8 @@ impl StyleArgs {
     }
 }
 
-/// What the frame draws, for `render --print-plan` and the notes.
-fn describe_levels(scene: &Scene) -> Vec<String> {
+/// A note for each level the frame cannot draw.
+fn empty_level_notes(scene: &Scene) -> Vec<String> {
     let mut notes = Vec::new();
     for i in scene.empty_levels() {
         let what = if scene.levels[i].fibers == 0 { "no fibers" } else { "only fibers too short for a tube" };
@@ -442,7 +442,7 @@ fn render(args: &RenderArgs) -> Result<()> {
     }
     let (options, style, settings) = args.frame.resolve(&args.input, &args.style)?;
     let (scene, name) = args.input.scene(&options, &style)?;
-    for note in describe_levels(&scene) {
+    for note in empty_level_notes(&scene) {
         println!("{note}");
     }
     let (w, h) = args.size;
@@ -450,10 +450,11 @@ fn render(args: &RenderArgs) -> Result<()> {
     if args.print_plan {
         let plan = Plan::frame(&settings, &scene.drawn(), ash::vk::Extent2D { width: w, height: h }, camera.zoom);
         let drawn: Vec<String> = scene.drawn().iter().map(|l| (l.index + 1).to_string()).collect();
+        let (mode, post) = (format!("{:?}", settings.mode), format!("{:?}", settings.post));
         println!(
-            "{name}: a {:?} frame ({:?} post passes) of level(s) {} at {w}x{h}:",
-            settings.mode,
-            settings.post,
+            "{name}: a {} frame ({} post passes) of level(s) {} at {w}x{h}:",
+            mode.to_lowercase(),
+            post.to_lowercase(),
             drawn.join(", ")
         );
         print!("{plan}");
@@ -622,8 +623,9 @@ fn one_line(e: &clap::Error) -> String {
     let mut more = String::new();
     let mut in_usage = false;
     for line in text.lines().map(str::trim) {
-        if let Some(rest) = line.strip_prefix("For more information, try ") {
-            more = format!(" (see {})", rest.trim_end_matches('.'));
+        if line.starts_with("For more information") {
+            let sub = std::env::args().skip(1).find(|a| ["render", "bench", "view", "info"].contains(&a.as_str()));
+            more = format!(" (see fiberpencil {}--help)", sub.map(|s| s + " ").unwrap_or_default());
         } else if line.starts_with("Usage:") {
             in_usage = true;
         } else if line.is_empty() {

@@ -121,3 +121,94 @@ fn render_writes_a_png_and_prints_pass_times() {
     let info = decoder.read_info().unwrap().info().clone();
     assert_eq!((info.width, info.height), (64, 48));
 }
+
+fn stdout(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn assert_rendered(out: &Output) -> String {
+    let text = stdout(out);
+    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    text
+}
+
+#[test]
+fn every_level_count_gives_a_picture_or_one_sentence() {
+    let trx = common::data("afq_arcuate.trx");
+    let trx = trx.to_str().unwrap();
+    // Two TRX groups, one level asked for: every fiber in it.
+    let one = scratch("trx-one-level.png");
+    let out = fiberpencil(
+        &["render", trx, "--levels", "1", "--size", "64x64", "--validation", "-o", one.to_str().unwrap()],
+        &[],
+    );
+    let text = assert_rendered(&out);
+    assert!(text.contains("508 fibers") && text.contains("1 levels"), "{text}");
+    assert!(text.contains("level1/sweep") && !text.contains("level2/"), "{text}");
+    assert!(one.exists());
+    // Two groups, three levels asked for.
+    assert_one_sentence(
+        &fiberpencil(&["render", trx, "--levels", "3", "-o", scratch("trx-three.png").to_str().unwrap()], &[]),
+        "too few for 3 levels",
+    );
+    // Six levels with six colours: the parser says what a level count is.
+    let mut args = vec!["render", "--levels", "6"];
+    args.extend(["--color", "1,0,0"].repeat(6));
+    let out = fiberpencil(&args, &[]);
+    assert_one_sentence(&out, "the number of levels must be 1 to 4");
+    assert_eq!(out.status.code(), Some(2));
+    // Colours for another number of levels than the scene has.
+    let ukf = common::data("ukf_seeds_tc.vtk");
+    let colors = ["--color", "1,0,0", "--color", "0,1,0"];
+    let args: Vec<&str> = ["render", ukf.to_str().unwrap(), "--levels", "3"].into_iter().chain(colors).collect();
+    assert_one_sentence(&fiberpencil(&args, &[]), "2 --color given for 3 levels");
+}
+
+#[test]
+fn an_empty_level_is_skipped_in_every_mode() {
+    let ukf = common::data("ukf_seeds_tc.vtk");
+    let ukf = ukf.to_str().unwrap();
+    let modes: [&[&str]; 5] = [
+        &[],
+        &["--mode", "fused"],
+        &["--post", "compute"],
+        &["--ssao", "global"],
+        &["--mode", "fused", "--post", "compute"],
+    ];
+    for (n, mode) in modes.iter().enumerate() {
+        // Above every fiber's uncertainty: level 2 holds none. Below: level 1.
+        for (threshold, empty, drawn) in [("1e9", 2, 1), ("-1e9", 1, 2)] {
+            let out = scratch(&format!("empty-{n}-{empty}.png"));
+            let mut args = vec!["render", ukf, "--thresholds", threshold, "--size", "64x48", "--validation"];
+            args.extend(mode.iter());
+            args.extend(["--overwrite", "-o", out.to_str().unwrap()]);
+            let text = assert_rendered(&fiberpencil(&args, &[]));
+            assert!(text.contains(&format!("note: level {empty} holds no fibers: it is not drawn")), "{text}");
+            if mode.is_empty() {
+                assert!(
+                    text.contains(&format!("level{drawn}/sweep")) && !text.contains(&format!("level{empty}/")),
+                    "{text}"
+                );
+            }
+            assert!(out.exists());
+        }
+    }
+}
+
+#[test]
+fn print_plan_shows_each_pass_without_a_gpu() {
+    let none = [("VK_DRIVER_FILES", "/nonexistent/icd.json"), ("VK_ICD_FILENAMES", "/nonexistent/icd.json")];
+    let out = scratch("plan.png");
+    let ukf = common::data("ukf_seeds_tc.vtk");
+    let plan = fiberpencil(
+        &["render", ukf.to_str().unwrap(), "--print-plan", "--ssao", "global", "-o", out.to_str().unwrap()],
+        &none,
+    );
+    let text = assert_rendered(&plan);
+    let steps: Vec<&str> = text.lines().filter(|l| l.trim_start().starts_with(char::is_numeric)).collect();
+    assert_eq!(steps.len(), 7, "{text}");
+    assert!(steps[0].contains("writes occluders") && steps[0].ends_with("timed as occluders/geometry"), "{text}");
+    assert!(steps[2].contains("occluderTex = occluders"), "{text}");
+    assert!(steps[6].contains("final colour (kept)"), "{text}");
+    assert!(!out.exists());
+}

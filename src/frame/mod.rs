@@ -298,6 +298,7 @@ impl Renderer {
         if self.scene.as_ref().map(|s| s.revision) != Some(scene.revision()) {
             return Err(Error::Usage("the scene changed since it was uploaded: call set_scene first".into()));
         }
+        debug_assert_eq!(plan.check(self.gbuffer.format()), Ok(()), "{plan}");
         let slot = self.next_slot();
         self.finish(slot)?;
         self.frame += 1;

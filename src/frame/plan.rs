@@ -134,6 +134,9 @@ impl Plan {
     /// The benchmark's floor: `levels`' tubes alone, with a trivial shader
     /// into the final image.
     pub fn floor(levels: &[Drawn]) -> Plan {
+        if levels.is_empty() {
+            return Plan { steps: vec![Step::Clear { target: Target::Color, value: [1.0; 4] }] };
+        }
         Plan {
             steps: vec![Step::Pass(PassStep {
                 pass: PassId::Floor,
@@ -164,8 +167,11 @@ impl Plan {
             };
             let desc = p.pass.desc();
             let at = |what: String| format!("step {} ({}): {what}", n + 1, desc.name);
-            if p.inputs.len() != desc.interface.sampled.len() {
-                return Err(at(format!("{} inputs for {} bindings", p.inputs.len(), desc.interface.sampled.len())));
+            let tubes = matches!(desc.program, Program::Tubes { .. });
+            // The tube passes' sampled binding is each level's texture, not a target.
+            let sampled = if tubes { 0 } else { desc.interface.sampled.len() };
+            if p.inputs.len() != sampled {
+                return Err(at(format!("{} inputs for {sampled} sampled bindings", p.inputs.len())));
             }
             if let Some(t) = p.inputs.iter().find(|t| !written.contains(t)) {
                 return Err(at(format!("reads {}, which nothing wrote before", t.name())));
@@ -199,7 +205,6 @@ impl Plan {
             if desc.interface.push.map(|b| b.rust_name) != Some(p.push.block()) {
                 return Err(at(format!("pushes {}, the interface takes another block", p.push.block())));
             }
-            let tubes = matches!(desc.program, Program::Tubes { .. });
             if tubes == p.levels.is_empty() {
                 return Err(at("levels are drawn by the tube passes, and only by them".into()));
             }
@@ -306,5 +311,88 @@ impl fmt::Display for Plan {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::settings::GBuffer;
+
+    /// Every combination of the frame's choices, over every subset of 4 levels.
+    fn every_frame() -> Vec<(Settings, Vec<Drawn>)> {
+        let mut frames = Vec::new();
+        for mode in [Mode::Thesis, Mode::Fused] {
+            for post in [Post::Fragment, Post::Compute] {
+                for (ssao, ssao_global) in [(true, false), (true, true), (false, true), (false, false)] {
+                    for subset in 0..16usize {
+                        let levels = (0..4)
+                            .filter(|i| subset & (1 << i) != 0)
+                            .map(|index| Drawn { index, color: [index as f32 / 4.0, 0.5, 0.5] })
+                            .collect();
+                        frames.push((Settings { mode, post, ssao, ssao_global, ..Default::default() }, levels));
+                    }
+                }
+            }
+        }
+        frames
+    }
+
+    #[test]
+    fn every_plan_binds_what_its_passes_take() {
+        let extent = vk::Extent2D { width: 64, height: 48 };
+        for (settings, levels) in every_frame() {
+            let plan = Plan::frame(&settings, &levels, extent, 1.0);
+            for gbuffer in [GBuffer::Rgba32f, GBuffer::Rgba16f] {
+                if let Err(e) = plan.check(gbuffer.format()) {
+                    panic!("{e}\n{settings:?}, levels {levels:?}:\n{plan}");
+                }
+            }
+            let names: Vec<&str> = plan.timestamps().collect();
+            let expected = match (levels.len(), settings.mode) {
+                (0, _) => vec![],
+                (_, Mode::Fused) => {
+                    vec!["fused/geometry".to_string(), "fused/neighbourhood".into(), "fused/sweep".into()]
+                }
+                (_, Mode::Thesis) => {
+                    let occluders = settings.ssao && settings.ssao_global;
+                    let pre = occluders.then(|| "occluders/geometry".to_string());
+                    pre.into_iter()
+                        .chain(levels.iter().flat_map(|l| {
+                            ["geometry", "neighbourhood", "sweep"].map(|p| format!("level{}/{p}", l.index + 1))
+                        }))
+                        .collect()
+                }
+            };
+            assert_eq!(names, expected, "{settings:?}");
+        }
+        assert!(Plan::floor(&[Drawn { index: 2, color: [0.0; 3] }]).check(GBuffer::Rgba32f.format()).is_ok());
+    }
+
+    #[test]
+    fn a_plan_that_binds_wrongly_is_rejected() {
+        let levels = [Drawn { index: 0, color: [1.0, 0.5, 0.0] }];
+        let extent = vk::Extent2D { width: 64, height: 48 };
+        let format = GBuffer::Rgba32f.format();
+        let good = Plan::frame(&Settings::default(), &levels, extent, 1.0);
+        let mut wrong = good.clone();
+        wrong.steps.swap(0, 1);
+        assert_eq!(
+            wrong.check(format).unwrap_err(),
+            "step 1 (neighbourhood): reads gbuffer0, which nothing wrote before"
+        );
+        let mut wrong = good.clone();
+        if let Step::Pass(p) = &mut wrong.steps[2] {
+            p.push = Push::Neighbourhood(neighbourhood::params(&Settings::default(), extent));
+        }
+        assert!(wrong.check(format).unwrap_err().contains("pushes NeighbourhoodParams"));
+        let mut wrong = good;
+        if let Step::Pass(p) = &mut wrong.steps[0] {
+            p.outputs[2].target = Target::Color;
+        }
+        assert_eq!(
+            wrong.check(format).unwrap_err(),
+            "step 1 (geometry): final colour has the wrong format for attachment 2"
+        );
     }
 }

@@ -16,7 +16,7 @@ use super::GpuLevel;
 use crate::error::Result;
 use crate::gpu::memory::subresource;
 use crate::gpu::{Gpu, Timestamps};
-use crate::passes::{Passes, Program, Push};
+use crate::passes::{Passes, Program};
 use crate::shaders::interface::LevelParams;
 
 /// How a target was last used, or is about to be.
@@ -178,8 +178,8 @@ impl<'a> Recorder<'a> {
     }
 
     fn pass(&mut self, step: &PassStep, bindings: &Bindings) -> Result<()> {
-        let desc = step.pass.desc();
-        let compute = matches!(desc.program, Program::Compute { .. });
+        let program = step.pass.desc().program;
+        let compute = matches!(program, Program::Compute { .. });
         let read_stage =
             if compute { vk::PipelineStageFlags::COMPUTE_SHADER } else { vk::PipelineStageFlags::FRAGMENT_SHADER };
         let mut wanted: Vec<(Target, Use, bool)> =
@@ -189,75 +189,87 @@ impl<'a> Recorder<'a> {
             wanted.push((o.target, using, o.load != Load::Keep));
         }
         self.transition(&wanted)?;
+        match program {
+            Program::Tubes { .. } => self.draw_tubes(step, bindings),
+            Program::FullScreen { .. } => self.draw_full_screen(step, bindings.sampler),
+            Program::Compute { .. } => self.dispatch(step, bindings.sampler),
+        }
+    }
 
-        let layout = self.passes.layout(desc.interface);
-        let (pipeline_layout, set_layout, types, push_stages) =
-            (*layout.pipeline, *layout.set, layout.types.clone(), layout.push_stages);
-        let storage: Vec<Target> = if compute { step.outputs.iter().map(|o| o.target).collect() } else { vec![] };
-        let set = match desc.program {
-            Program::Tubes { .. } => None,
-            _ => Some(self.targets.set(
-                desc.interface.name,
-                set_layout,
-                &types,
-                &step.inputs,
-                &storage,
-                bindings.sampler,
-            )?),
-        };
-        let bind_point = desc.program.bind_point();
-        let pipeline = *self.passes.pass(step.pass).pipeline;
-        let d = &self.gpu.device;
-        let cmd = self.cmd;
-        if compute {
-            let extent = self.targets.extent;
-            // SAFETY: `cmd` is recording outside a render pass; the pipeline, set and the images it binds
-            // live until the frame's fence; the push constants are the interface's block (Plan::check).
+    /// The pass's pipeline, its layout and the stages its push constants reach.
+    fn pipeline(&self, step: &PassStep) -> (vk::Pipeline, vk::PipelineLayout, vk::ShaderStageFlags) {
+        let layout = self.passes.layout(step.pass.desc().interface);
+        (*self.passes.pass(step.pass).pipeline, *layout.pipeline, layout.push_stages)
+    }
+
+    /// The set binding the step's inputs, then its storage images.
+    fn set(&mut self, step: &PassStep, storage: &[Target], sampler: vk::Sampler) -> Result<vk::DescriptorSet> {
+        let interface = step.pass.desc().interface;
+        let layout = self.passes.layout(interface);
+        let (set_layout, types) = (*layout.set, layout.types.clone());
+        self.targets.set(interface.name, set_layout, &types, &step.inputs, storage, sampler)
+    }
+
+    /// Each level's tubes, with its own set and its index pushed.
+    fn draw_tubes(&mut self, step: &PassStep, bindings: &Bindings) -> Result<()> {
+        let (pipeline, layout, stages) = self.pipeline(step);
+        self.begin_render_pass(step, pipeline)?;
+        let (d, cmd) = (&self.gpu.device, self.cmd);
+        for &index in &step.levels {
+            let Some(level) = bindings.levels.get(index).and_then(Option::as_ref) else { continue };
+            let push = LevelParams { level: index as i32 };
+            let offsets = [bindings.camera_offset];
+            // SAFETY: `cmd` is inside the pass's render pass with its pipeline bound; the level's set
+            // and mesh live until the frame's fence (the renderer waits before replacing them).
             unsafe {
-                d.cmd_bind_pipeline(cmd, bind_point, pipeline);
-                d.cmd_bind_descriptor_sets(cmd, bind_point, pipeline_layout, 0, &[set.expect("made above")], &[]);
-                d.cmd_push_constants(cmd, pipeline_layout, push_stages, 0, step.push.bytes());
-                d.cmd_dispatch(cmd, extent.width.div_ceil(16), extent.height.div_ceil(16), 1);
+                d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[level.set.set], &offsets);
+                d.cmd_push_constants(cmd, layout, stages, 0, bytemuck::bytes_of(&push));
             }
-            return Ok(());
-        }
-        self.begin_render_pass(step)?;
-        // SAFETY: `cmd` is recording inside the pass's render pass; pipeline and set live until the fence.
-        unsafe {
-            d.cmd_bind_pipeline(cmd, bind_point, pipeline);
-            set_viewport(d, cmd, self.targets.extent);
-        }
-        match (desc.program, set) {
-            (Program::Tubes { .. }, _) => {
-                for &index in &step.levels {
-                    let Some(level) = bindings.levels.get(index).and_then(Option::as_ref) else { continue };
-                    let level_index = LevelParams { level: index as i32 };
-                    // SAFETY: as above; the level's set and mesh live until the fence.
-                    unsafe {
-                        let offsets = [bindings.camera_offset];
-                        d.cmd_bind_descriptor_sets(cmd, bind_point, pipeline_layout, 0, &[level.set.set], &offsets);
-                        d.cmd_push_constants(cmd, pipeline_layout, push_stages, 0, bytemuck::bytes_of(&level_index));
-                    }
-                    level.mesh.draw(self.gpu, cmd);
-                }
-            }
-            (_, Some(set)) => {
-                debug_assert!(!matches!(step.push, Push::Levels));
-                // SAFETY: as above; the push constants are the interface's block (Plan::check).
-                unsafe {
-                    d.cmd_bind_descriptor_sets(cmd, bind_point, pipeline_layout, 0, &[set], &[]);
-                    d.cmd_push_constants(cmd, pipeline_layout, push_stages, 0, step.push.bytes());
-                    d.cmd_draw(cmd, 3, 1, 0, 0);
-                }
-            }
-            (_, None) => unreachable!("full-screen passes have a set"),
+            level.mesh.draw(self.gpu, cmd);
         }
         // SAFETY: the render pass begun above.
         unsafe { d.cmd_end_render_pass(cmd) };
         Ok(())
     }
 
-    fn begin_render_pass(&mut self, step: &PassStep) -> Result<()> {
+    /// One triangle over the viewport.
+    fn draw_full_screen(&mut self, step: &PassStep, sampler: vk::Sampler) -> Result<()> {
+        let (pipeline, layout, stages) = self.pipeline(step);
+        let set = self.set(step, &[], sampler)?;
+        self.begin_render_pass(step, pipeline)?;
+        let (d, cmd) = (&self.gpu.device, self.cmd);
+        // SAFETY: `cmd` is inside the pass's render pass with its pipeline bound; the set and the images
+        // it binds live until the frame's fence; the push constants are the interface's block (Plan::check).
+        unsafe {
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[set], &[]);
+            d.cmd_push_constants(cmd, layout, stages, 0, step.push.bytes());
+            d.cmd_draw(cmd, 3, 1, 0, 0);
+            d.cmd_end_render_pass(cmd);
+        }
+        Ok(())
+    }
+
+    /// One invocation per pixel in 16x16 workgroups; the outputs are storage images.
+    fn dispatch(&mut self, step: &PassStep, sampler: vk::Sampler) -> Result<()> {
+        let (pipeline, layout, stages) = self.pipeline(step);
+        let storage: Vec<Target> = step.outputs.iter().map(|o| o.target).collect();
+        let set = self.set(step, &storage, sampler)?;
+        let (d, cmd, extent) = (&self.gpu.device, self.cmd, self.targets.extent);
+        let compute = vk::PipelineBindPoint::COMPUTE;
+        // SAFETY: `cmd` is recording outside a render pass; the pipeline, the set and the images it binds
+        // live until the frame's fence; the push constants are the interface's block (Plan::check).
+        unsafe {
+            d.cmd_bind_pipeline(cmd, compute, pipeline);
+            d.cmd_bind_descriptor_sets(cmd, compute, layout, 0, &[set], &[]);
+            d.cmd_push_constants(cmd, layout, stages, 0, step.push.bytes());
+            d.cmd_dispatch(cmd, extent.width.div_ceil(16), extent.height.div_ceil(16), 1);
+        }
+        Ok(())
+    }
+
+    /// Begins the step's render pass, clearing or keeping each attachment
+    /// as it says, and binds `pipeline` with a viewport over the targets.
+    fn begin_render_pass(&mut self, step: &PassStep, pipeline: vk::Pipeline) -> Result<()> {
         let loads: Vec<_> = step
             .outputs
             .iter()
@@ -287,9 +299,14 @@ impl<'a> Recorder<'a> {
             .framebuffer(framebuffer)
             .render_area(vk::Rect2D { offset: vk::Offset2D::default(), extent: self.targets.extent })
             .clear_values(&clears);
+        let d = &self.gpu.device;
         // SAFETY: `cmd` is recording outside a render pass; the attachments are in their attachment
-        // layouts (transitioned by the caller) and live until the fence.
-        unsafe { self.gpu.device.cmd_begin_render_pass(self.cmd, &begin, vk::SubpassContents::INLINE) };
+        // layouts (transitioned by the caller) and, with the pipeline, live until the fence.
+        unsafe {
+            d.cmd_begin_render_pass(self.cmd, &begin, vk::SubpassContents::INLINE);
+            d.cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
+        }
+        set_viewport(d, self.cmd, self.targets.extent);
         Ok(())
     }
 }

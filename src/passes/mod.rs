@@ -56,13 +56,6 @@ impl Program {
             Program::Compute { shader } => vec![shader],
         }
     }
-
-    pub fn bind_point(&self) -> vk::PipelineBindPoint {
-        match self {
-            Program::Compute { .. } => vk::PipelineBindPoint::COMPUTE,
-            _ => vk::PipelineBindPoint::GRAPHICS,
-        }
-    }
 }
 
 /// An attachment's format: the G-buffers' (chosen per renderer) or a fixed one.

@@ -414,3 +414,31 @@ pub fn headers() -> Result<Vec<(String, String)>, String> {
     }
     Ok(headers)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    block! {
+        /// A vec4 straight after a float: GLSL aligns it to 16, Rust does not.
+        pub struct Unpadded as "Unpadded" {
+            pub a: f32 => float,
+            pub v: [f32; 4] => vec4,
+        }
+    }
+
+    #[test]
+    fn layouts_glsl_would_change_are_rejected() {
+        let err = block::<Unpadded>().check_layout().unwrap_err();
+        assert_eq!(err, "Unpadded.v: Rust puts 16 bytes at byte 4, GLSL 16 bytes at byte 16");
+        for b in INTERFACES.iter().flat_map(|i| i.uniform.iter().chain(&i.push)) {
+            b.check_layout().unwrap();
+        }
+        // Embedded blocks keep their path in Rust and their GLSL name.
+        let sweep = block::<FusedSweepParams>();
+        let members = (sweep.members)(0);
+        assert_eq!(members[5].rust_name, "common.sweep_step");
+        assert_eq!((members[6].glsl_name.as_str(), members[6].array, members[6].offset), ("levelColors", Some(4), 32));
+        assert_eq!(camel_case("ssao_min_depth_distance"), "ssaoMinDepthDistance");
+    }
+}

@@ -43,7 +43,8 @@ pub fn check(name: &str, spirv: &[u8], interface: &Interface) -> Result<(), Stri
                     Some((_, want_name, want_kind)) => {
                         if declared != Some(*want_name) {
                             problems.push(format!(
-                                "{name}: binding {binding} is {declared:?}, the {} interface calls it {want_name}",
+                                "{name}: binding {binding} is {}, the {} interface calls it {want_name}",
+                                declared.unwrap_or("unnamed"),
                                 interface.name
                             ));
                         }

@@ -63,49 +63,12 @@ impl Swapchain {
                 .find(|m| modes.contains(m))
                 .unwrap_or(vk::PresentModeKHR::FIFO)
         };
-        let attachment = vk::AttachmentDescription::default()
-            .format(format)
-            .samples(vk::SampleCountFlags::TYPE_1)
-            .load_op(vk::AttachmentLoadOp::LOAD)
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-            .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-            .initial_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-            .final_layout(vk::ImageLayout::PRESENT_SRC_KHR);
-        let color_ref =
-            [vk::AttachmentReference::default().attachment(0).layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)];
-        let subpass = vk::SubpassDescription::default()
-            .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
-            .color_attachments(&color_ref);
-        let dependencies = [
-            vk::SubpassDependency::default()
-                .src_subpass(vk::SUBPASS_EXTERNAL)
-                .dst_subpass(0)
-                .src_stage_mask(vk::PipelineStageFlags::TRANSFER)
-                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                .dst_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
-                .dst_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_READ | vk::AccessFlags::COLOR_ATTACHMENT_WRITE),
-            vk::SubpassDependency::default()
-                .src_subpass(0)
-                .dst_subpass(vk::SUBPASS_EXTERNAL)
-                .src_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
-                .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
-                .dst_stage_mask(vk::PipelineStageFlags::TRANSFER)
-                .dst_access_mask(vk::AccessFlags::TRANSFER_READ),
-        ];
-        let attachments = [attachment];
-        let subpasses = [subpass];
-        let info = vk::RenderPassCreateInfo::default()
-            .attachments(&attachments)
-            .subpasses(&subpasses)
-            .dependencies(&dependencies);
-        // SAFETY: the create info and what it points to live across the call.
-        let render_pass = unsafe { gpu.device.create_render_pass(&info, None) }.vk("vkCreateRenderPass")?;
+        let render_pass = panel_render_pass(gpu, format)?;
         let mut swapchain = Swapchain {
             framebuffers: Vec::new(),
             views: Vec::new(),
             drawn: Vec::new(),
-            render_pass: Owned::new(gpu, render_pass),
+            render_pass,
             gpu: gpu.clone(),
             loader: khr::swapchain::Device::new(gpu.instance(), &gpu.device),
             handle: vk::SwapchainKHR::null(),
@@ -174,6 +137,13 @@ impl Swapchain {
         self.extent = extent;
         // SAFETY: the swapchain is alive.
         self.images = unsafe { self.loader.get_swapchain_images(handle) }.vk("vkGetSwapchainImagesKHR")?;
+        self.make_image_objects()?;
+        self.generation += 1;
+        Ok(true)
+    }
+
+    /// A view, a framebuffer and a "drawn" semaphore per image.
+    fn make_image_objects(&mut self) -> Result<()> {
         for &image in &self.images {
             let view_info = vk::ImageViewCreateInfo::default()
                 .image(image)
@@ -181,26 +151,25 @@ impl Swapchain {
                 .format(self.format)
                 .subresource_range(color_range());
             // SAFETY: the image belongs to the live swapchain.
-            let view = unsafe { gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
-            let view = Owned::new(&gpu, view);
+            let view = unsafe { self.gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+            let view = Owned::new(&self.gpu, view);
             let views = [*view];
             self.views.push(view);
             let fb_info = vk::FramebufferCreateInfo::default()
                 .render_pass(*self.render_pass)
                 .attachments(&views)
-                .width(extent.width)
-                .height(extent.height)
+                .width(self.extent.width)
+                .height(self.extent.height)
                 .layers(1);
             // SAFETY: the view and render pass are alive; the create info lives across the call.
-            let fb = unsafe { gpu.device.create_framebuffer(&fb_info, None) }.vk("vkCreateFramebuffer")?;
-            self.framebuffers.push(Owned::new(&gpu, fb));
+            let fb = unsafe { self.gpu.device.create_framebuffer(&fb_info, None) }.vk("vkCreateFramebuffer")?;
+            self.framebuffers.push(Owned::new(&self.gpu, fb));
             // SAFETY: a plain create on a live device.
-            let semaphore = unsafe { gpu.device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
+            let semaphore = unsafe { self.gpu.device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
                 .vk("vkCreateSemaphore")?;
-            self.drawn.push(Owned::new(&gpu, semaphore));
+            self.drawn.push(Owned::new(&self.gpu, semaphore));
         }
-        self.generation += 1;
-        Ok(true)
+        Ok(())
     }
 
     pub fn acquire(&self, signal: vk::Semaphore) -> Result<Acquired> {
@@ -238,6 +207,48 @@ impl Drop for Swapchain {
         // SAFETY: idle, and the views of its images are gone.
         unsafe { self.loader.destroy_swapchain(self.handle, None) };
     }
+}
+
+/// The render pass the panel draws with over the blitted view: its
+/// image arrives in TRANSFER_DST_OPTIMAL and leaves in PRESENT_SRC.
+fn panel_render_pass(gpu: &Arc<Gpu>, format: vk::Format) -> Result<Owned<vk::RenderPass>> {
+    let attachment = vk::AttachmentDescription::default()
+        .format(format)
+        .samples(vk::SampleCountFlags::TYPE_1)
+        .load_op(vk::AttachmentLoadOp::LOAD)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+        .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .initial_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+        .final_layout(vk::ImageLayout::PRESENT_SRC_KHR);
+    let color_ref =
+        [vk::AttachmentReference::default().attachment(0).layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)];
+    let subpass = vk::SubpassDescription::default()
+        .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+        .color_attachments(&color_ref);
+    let dependencies = [
+        vk::SubpassDependency::default()
+            .src_subpass(vk::SUBPASS_EXTERNAL)
+            .dst_subpass(0)
+            .src_stage_mask(vk::PipelineStageFlags::TRANSFER)
+            .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+            .dst_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
+            .dst_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_READ | vk::AccessFlags::COLOR_ATTACHMENT_WRITE),
+        vk::SubpassDependency::default()
+            .src_subpass(0)
+            .dst_subpass(vk::SUBPASS_EXTERNAL)
+            .src_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
+            .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
+            .dst_stage_mask(vk::PipelineStageFlags::TRANSFER)
+            .dst_access_mask(vk::AccessFlags::TRANSFER_READ),
+    ];
+    let attachments = [attachment];
+    let subpasses = [subpass];
+    let info =
+        vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
+    // SAFETY: the create info and what it points to live across the call.
+    let render_pass = unsafe { gpu.device.create_render_pass(&info, None) }.vk("vkCreateRenderPass")?;
+    Ok(Owned::new(gpu, render_pass))
 }
 
 pub fn color_range() -> vk::ImageSubresourceRange {
