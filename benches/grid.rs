@@ -30,8 +30,12 @@ fn main() {
         1,
         &grid,
         &Settings::default(),
-        &|_| Ok(()),
-        &mut |done, total, cell| eprintln!("[{done}/{total}] {cell}"),
+        bench::Hooks {
+            style: &|_| Ok(()),
+            progress: &mut |done, total, cell| eprintln!("[{done}/{total}] {cell}"),
+            finished_cell: &mut |_| Ok(()),
+            stop: &std::sync::atomic::AtomicBool::new(false),
+        },
     )
     .unwrap();
     print!("{}", bench::markdown(&report));

@@ -2,6 +2,7 @@
 //! resolution), every frame rendered offscreen with the camera orbiting,
 //! timed with GPU timestamps and the wall clock.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use serde::Serialize;
@@ -81,6 +82,25 @@ impl Default for Grid {
 impl Grid {
     pub fn cells(&self) -> usize {
         self.levels.len() * self.kernels.len() * self.sizes.len() * self.variants().len()
+    }
+
+    /// Each cell's name, in the order the grid runs them.
+    pub fn cell_names(&self) -> Vec<String> {
+        let mut names = Vec::new();
+        for &levels in &self.levels {
+            for &(width, height) in &self.sizes {
+                for (kernel, variant) in self.kernels_and_variants() {
+                    names.push(format!("{variant}: {levels} levels, {kernel}x{kernel}, {width}x{height}"));
+                }
+            }
+        }
+        names
+    }
+
+    /// The (kernel, variant) pairs of one size and level count, in grid order.
+    fn kernels_and_variants(&self) -> Vec<(u32, Variant)> {
+        let variants = self.variants();
+        self.kernels.iter().flat_map(|&k| variants.iter().map(move |&v| (k, v))).collect()
     }
 
     /// Every combination of mode, post passes, SSAO and G-buffer format,
@@ -259,6 +279,10 @@ pub struct Report {
     /// The pass parameters (the kernel and the variant vary per cell).
     pub settings: serde_json::Value,
     pub cells: Vec<Cell>,
+    /// The cells not measured (yet), in grid order.
+    pub missing_cells: Vec<String>,
+    /// Whether the run was stopped (SIGINT) before its end.
+    pub interrupted: bool,
 }
 
 /// What to benchmark: fibers and where they came from.
@@ -268,11 +292,22 @@ pub struct Workload {
     pub bytes: Option<u64>,
 }
 
+/// What a run tells its caller as it goes, and asks of it.
+pub struct Hooks<'a> {
+    /// Gives the scene's levels their colours after each change of the level count.
+    pub style: &'a dyn Fn(&mut Scene) -> Result<()>,
+    /// Called before each cell with (cells done, cells in all, the cell).
+    pub progress: &'a mut dyn FnMut(usize, usize, &str),
+    /// Called with the report after each finished cell, so that what is
+    /// finished is kept whatever happens later.
+    pub finished_cell: &'a mut dyn FnMut(&Report) -> Result<()>,
+    /// Once set (SIGINT), the run stops after the frame it is drawing.
+    pub stop: &'a AtomicBool,
+}
+
 /// Runs the grid with the pass parameters of `settings` (the kernel and
-/// the variant change per cell); `style` gives the scene's levels their
-/// colours after each change of the level count; `progress(done, total,
-/// cell)` is called before each cell.
-#[allow(clippy::too_many_arguments)]
+/// the variant change per cell). Returns the report, with the cells not
+/// measured listed, when stopped.
 pub fn run(
     gpu: &Arc<Gpu>,
     workload: Workload,
@@ -280,8 +315,7 @@ pub fn run(
     seed: u64,
     grid: &Grid,
     settings: &Settings,
-    style: &dyn Fn(&mut Scene) -> Result<()>,
-    progress: &mut dyn FnMut(usize, usize, &str),
+    hooks: Hooks,
 ) -> Result<Report> {
     let first = grid.levels.first().copied().unwrap_or(1);
     let mut scene = Scene::new(workload.fibers, &SceneOptions { levels: Some(first), ..options.clone() })?;
@@ -289,35 +323,7 @@ pub fn run(
     for &g in &grid.gbuffers {
         renderers.push((g, Renderer::with_gbuffer(gpu, g)?));
     }
-    let mut cells = Vec::new();
-    let mut done = 0;
-    for &levels in &grid.levels {
-        scene.set_levels(Thresholds::quantiles(&scene.uncertainty, levels)?);
-        style(&mut scene)?;
-        for (_, r) in &mut renderers {
-            r.set_scene(&scene, seed)?;
-        }
-        for &(width, height) in &grid.sizes {
-            for (_, r) in &mut renderers {
-                r.resize(width, height)?;
-            }
-            let variants = grid.variants();
-            for (&kernel, &variant) in grid.kernels.iter().flat_map(|k| variants.iter().map(move |v| (k, v))) {
-                let cell = format!("{variant}: {levels} levels, {kernel}x{kernel}, {width}x{height}");
-                progress(done, grid.cells(), &cell);
-                let mut s = settings.clone();
-                s.kernel_size = (kernel / 2) as i32;
-                variant.apply(&mut s);
-                let renderer =
-                    &mut renderers.iter_mut().find(|(g, _)| *g == variant.gbuffer).expect("a renderer per format").1;
-                let frames = time_frames(renderer, &scene, &s, grid)?;
-                cells.push(Cell::of(&frames, variant, levels, kernel, (width, height)));
-                done += 1;
-            }
-        }
-    }
-    progress(done, grid.cells(), "done");
-    Ok(Report {
+    let mut report = Report {
         fiberpencil_version: env!("CARGO_PKG_VERSION"),
         commit: env!("FIBERPENCIL_COMMIT"),
         device: Device::of(&gpu.info),
@@ -333,8 +339,39 @@ pub fn run(
         tube_radius_mm: options.radius,
         seed,
         settings: settings_json(settings),
-        cells,
-    })
+        cells: Vec::new(),
+        missing_cells: grid.cell_names(),
+        interrupted: false,
+    };
+    for &levels in &grid.levels {
+        scene.set_levels(Thresholds::quantiles(&scene.uncertainty, levels)?);
+        (hooks.style)(&mut scene)?;
+        for (_, r) in &mut renderers {
+            r.set_scene(&scene, seed)?;
+        }
+        for &(width, height) in &grid.sizes {
+            for (_, r) in &mut renderers {
+                r.resize(width, height)?;
+            }
+            for (kernel, variant) in grid.kernels_and_variants() {
+                (hooks.progress)(report.cells.len(), grid.cells(), &report.missing_cells[0]);
+                let mut s = settings.clone();
+                s.kernel_size = (kernel / 2) as i32;
+                variant.apply(&mut s);
+                let renderer =
+                    &mut renderers.iter_mut().find(|(g, _)| *g == variant.gbuffer).expect("a renderer per format").1;
+                let Some(frames) = time_frames(renderer, &scene, &s, grid, hooks.stop)? else {
+                    report.interrupted = true;
+                    return Ok(report);
+                };
+                report.cells.push(Cell::of(&frames, variant, levels, kernel, (width, height)));
+                report.missing_cells.remove(0);
+                (hooks.finished_cell)(&report)?;
+            }
+        }
+    }
+    (hooks.progress)(report.cells.len(), grid.cells(), "done");
+    Ok(report)
 }
 
 /// A cell's frames, and its floor's where the grid asks for it, after the warm-up.
@@ -344,10 +381,19 @@ struct CellFrames {
 }
 
 /// Renders the grid's warm-up and timed frames of one cell, the camera
-/// orbiting.
-fn time_frames(renderer: &mut Renderer, scene: &Scene, settings: &Settings, grid: &Grid) -> Result<CellFrames> {
+/// orbiting; None when `stop` was set.
+fn time_frames(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    settings: &Settings,
+    grid: &Grid,
+    stop: &AtomicBool,
+) -> Result<Option<CellFrames>> {
     let mut timed = CellFrames { frames: Vec::with_capacity(grid.frames), floor: Vec::new() };
     for frame in 0..grid.warmup + grid.frames {
+        if stop.load(Ordering::Relaxed) {
+            return Ok(None);
+        }
         let azimuth = frame as f32 * grid.orbit_degrees;
         let camera = Camera::framing(scene.aabb.0, scene.aabb.1, azimuth, 15.0, 1.0);
         let report = renderer.render(scene, &camera, settings)?;
@@ -357,7 +403,7 @@ fn time_frames(renderer: &mut Renderer, scene: &Scene, settings: &Settings, grid
             timed.floor.extend(floor);
         }
     }
-    Ok(timed)
+    Ok(Some(timed))
 }
 
 impl Cell {
@@ -440,6 +486,15 @@ pub fn markdown(r: &Report) -> String {
         r.grid.warmup,
         r.grid.orbit_degrees,
     );
+    if !r.missing_cells.is_empty() {
+        let why = if r.interrupted { "the run was interrupted" } else { "the run has not reached them" };
+        md += &format!(
+            "**Incomplete:** {} of {} cells were not measured ({why}): {}.\n\n",
+            r.missing_cells.len(),
+            r.grid.cells(),
+            r.missing_cells.join("; ")
+        );
+    }
     let columns: Vec<(u32, (u32, u32))> =
         r.grid.kernels.iter().flat_map(|&k| r.grid.sizes.iter().map(move |&s| (k, s))).collect();
     let table = |variant: Variant, title: &str, value: &dyn Fn(&Cell) -> Option<Stats>, with_thesis: bool| {

@@ -14,6 +14,10 @@ pub enum Error {
     Format { path: PathBuf, problem: String },
     /// A file that parsed but holds no fibers.
     NoFibers { path: PathBuf },
+    /// A file whose data would pass the loading budget (fibers::budget).
+    TooLarge { path: PathBuf, problem: String },
+    /// Standard output was closed (a pipe whose reader ended): the run ends quietly.
+    ClosedOutput,
     /// `--scalar NAME` named a scalar the file does not have.
     UnknownScalar { name: String, available: Vec<String> },
     /// A flag or combination of flags that cannot be honoured.
@@ -42,6 +46,8 @@ impl fmt::Display for Error {
                 write!(f, "{} is not a valid fiber file: {problem}", path.display())
             }
             Error::NoFibers { path } => write!(f, "{} holds no fibers", path.display()),
+            Error::TooLarge { path, problem } => write!(f, "{} is too large to load: {problem}", path.display()),
+            Error::ClosedOutput => write!(f, "standard output was closed"),
             Error::UnknownScalar { name, available } if available.is_empty() => {
                 write!(f, "the file has no scalar named {name:?} (it has no scalars)")
             }

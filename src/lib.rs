@@ -13,6 +13,7 @@ pub mod fibers;
 pub mod frame;
 pub mod gpu;
 pub mod image;
+pub mod output;
 pub mod passes;
 pub mod scene;
 pub mod settings;

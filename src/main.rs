@@ -3,11 +3,13 @@
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use fiberpencil::bench::{self, Grid, Ssao, Workload};
 use fiberpencil::camera::Camera;
+use fiberpencil::fibers::budget;
 use fiberpencil::fibers::levels::MAX_LEVELS;
 use fiberpencil::fibers::{self, synthetic, uncertainty};
 use fiberpencil::frame::plan::Plan;
@@ -16,6 +18,17 @@ use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::{Scene, SceneOptions};
 use fiberpencil::settings::{GBuffer, Mode, Post, Settings};
 use fiberpencil::{Error, Result};
+
+/// Prints to standard output; once it is closed (a pipe whose reader
+/// ended), the command ends quietly, with its files written.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let text = format!($($arg)*);
+        let mut out = std::io::stdout().lock();
+        let end = if text.ends_with('\n') { "" } else { "\n" };
+        write!(out, "{text}{end}").and_then(|()| out.flush()).map_err(|_| Error::ClosedOutput)?
+    }};
+}
 
 #[derive(Parser)]
 #[command(
@@ -26,6 +39,9 @@ use fiberpencil::{Error, Result};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// The most a fiber file may hold, in GiB, and what compressed data may inflate to at most (default 16).
+    #[arg(long, global = true, value_name = "GIB", value_parser = parse_gib)]
+    max_memory: Option<u64>,
 }
 
 #[derive(Subcommand)]
@@ -101,6 +117,34 @@ enum Model {
     ThesisSynthetic,
 }
 
+/// A number of GiB, as bytes.
+fn parse_gib(s: &str) -> std::result::Result<u64, String> {
+    match s.parse::<f64>() {
+        Ok(g) if g.is_finite() && g > 0.0 && g <= 1e6 => Ok((g * (1u64 << 30) as f64) as u64),
+        _ => Err("a memory budget is a number of GiB above 0".into()),
+    }
+}
+
+/// A finite number.
+fn finite(s: &str) -> std::result::Result<f32, String> {
+    s.parse::<f32>().ok().filter(|v| v.is_finite()).ok_or_else(|| "not a finite number".into())
+}
+
+/// A finite number of 0 or more.
+fn non_negative(s: &str) -> std::result::Result<f32, String> {
+    finite(s).and_then(|v| if v >= 0.0 { Ok(v) } else { Err("must be 0 or more".into()) })
+}
+
+/// A finite number above 0.
+fn positive(s: &str) -> std::result::Result<f32, String> {
+    finite(s).and_then(|v| if v > 0.0 { Ok(v) } else { Err("must be above 0".into()) })
+}
+
+/// A zoom: above 0, at most 10,000.
+fn zoom(s: &str) -> std::result::Result<f32, String> {
+    positive(s).and_then(|v| if v <= 1e4 { Ok(v) } else { Err("the zoom is at most 10000".into()) })
+}
+
 /// A level count, 1 to `MAX_LEVELS`.
 fn parse_levels(s: &str) -> std::result::Result<usize, String> {
     match s.parse::<usize>() {
@@ -117,7 +161,7 @@ struct InputArgs {
     #[arg(long)]
     scalar: Option<String>,
     /// Tube radius in millimetres.
-    #[arg(long, default_value_t = 0.35)]
+    #[arg(long, default_value_t = 0.35, value_parser = positive, allow_hyphen_values = true)]
     radius: f32,
     /// Seed of the random textures.
     #[arg(long, default_value_t = 1)]
@@ -151,29 +195,29 @@ struct StyleArgs {
     #[arg(long = "disable-level", value_name = "I")]
     disable_level: Vec<usize>,
     /// Linear-depth difference within which neighbours count as the same surface.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, value_parser = non_negative, allow_hyphen_values = true)]
     depth_threshold: f32,
     /// Outline radius in pixels (at most the kernel's half size).
     #[arg(long, default_value_t = 1)]
     outline_size: i32,
     /// Linear-depth difference that makes an outline.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, value_parser = non_negative, allow_hyphen_values = true)]
     outline_depth_threshold: f32,
     /// SSAO: depth difference below which a neighbour does not occlude.
-    #[arg(long, default_value_t = 0.0005)]
+    #[arg(long, default_value_t = 0.0005, value_parser = non_negative, allow_hyphen_values = true)]
     ssao_depth_threshold: f32,
     /// SSAO: depth difference of the strongest occlusion.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, value_parser = positive, allow_hyphen_values = true)]
     ssao_min_distance: f32,
     /// SSAO: depth range over which occlusion fades out again.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, value_parser = positive, allow_hyphen_values = true)]
     ssao_max_distance: f32,
     /// Background colour as R,G,B in 0..1.
-    #[arg(long, value_delimiter = ',', default_value = "1,1,1")]
-    background: Vec<f32>,
+    #[arg(long, default_value = "1,1,1", value_parser = parse_rgb)]
+    background: Rgb,
     /// Level colours as R,G,B in 0..1, one --color per level, least uncertain first.
-    #[arg(long = "color", value_name = "R,G,B")]
-    colors: Vec<String>,
+    #[arg(long = "color", value_name = "R,G,B", value_parser = parse_rgb)]
+    colors: Vec<Rgb>,
 }
 
 /// What `render` and `view` draw: the levels and the passes.
@@ -183,7 +227,7 @@ struct FrameArgs {
     #[arg(long, value_parser = parse_levels)]
     levels: Option<usize>,
     /// Thresholds between levels, increasing (instead of quantiles; sets the number of levels).
-    #[arg(long, value_delimiter = ',', conflicts_with = "levels", allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', conflicts_with = "levels", allow_negative_numbers = true, value_parser = finite)]
     thresholds: Option<Vec<f32>>,
     /// Neighbourhood for mean direction, outline and SSAO.
     #[arg(long, value_enum, default_value_t = Kernel::Seven)]
@@ -208,7 +252,7 @@ impl FrameArgs {
     fn resolve(&self, input: &InputArgs, style: &StyleArgs) -> Result<(SceneOptions, LevelStyle, Settings)> {
         let mut settings = style.settings(self.kernel)?;
         settings.mode = self.mode;
-        Ok((input.scene_options(self.levels, self.thresholds.clone())?, style.level_style()?, settings))
+        Ok((input.scene_options(self.levels, self.thresholds.clone()), style.level_style(), settings))
     }
 }
 
@@ -221,13 +265,13 @@ struct RenderArgs {
     #[command(flatten)]
     frame: FrameArgs,
     /// Degrees about the superior axis; 0 looks from the right.
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = finite)]
     azimuth: f32,
     /// Degrees above the axial plane.
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = finite)]
     elevation: f32,
     /// 1 fits the model's bounding box in the image; 2 is twice as close.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = zoom, allow_hyphen_values = true)]
     zoom: f32,
     /// Image size as WIDTHxHEIGHT.
     #[arg(long, default_value = "1380x900", value_parser = parse_size)]
@@ -241,6 +285,9 @@ struct RenderArgs {
     /// Print the frame's plan (each pass, what it reads and writes, its timestamp) and exit without rendering.
     #[arg(long)]
     print_plan: bool,
+    /// Write the picture even where it would be blank (every level hidden, no fiber in view).
+    #[arg(long)]
+    allow_empty: bool,
 }
 
 #[derive(Args)]
@@ -295,14 +342,14 @@ struct BenchArgs {
     /// Resolutions to time, WIDTHxHEIGHT.
     #[arg(long, value_delimiter = ',', default_value = "500x500,1380x900", value_parser = parse_size)]
     sizes: Vec<(u32, u32)>,
-    /// Frames timed per cell.
-    #[arg(long, default_value_t = Grid::default().frames)]
+    /// Frames timed per cell, 1 to 1,000,000.
+    #[arg(long, default_value_t = Grid::default().frames, value_parser = parse_frames)]
     frames: usize,
-    /// Frames rendered and not timed before each cell.
-    #[arg(long, default_value_t = Grid::default().warmup)]
+    /// Frames rendered and not timed before each cell, up to 1,000,000.
+    #[arg(long, default_value_t = Grid::default().warmup, value_parser = parse_warmup)]
     warmup: usize,
     /// Degrees the camera turns per frame.
-    #[arg(long, default_value_t = Grid::default().orbit_degrees)]
+    #[arg(long, default_value_t = Grid::default().orbit_degrees, allow_hyphen_values = true, value_parser = finite)]
     orbit: f32,
     /// Also time the tubes alone with a trivial shader (the floor) in every cell.
     #[arg(long)]
@@ -316,6 +363,22 @@ struct BenchArgs {
     /// Replace the JSON and markdown files if they exist.
     #[arg(long)]
     overwrite: bool,
+}
+
+/// A frame count, 1 to 1,000,000.
+fn parse_frames(s: &str) -> std::result::Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n) if (1..=1_000_000).contains(&n) => Ok(n),
+        _ => Err("a frame count is a whole number from 1 to 1000000".into()),
+    }
+}
+
+/// A warm-up frame count, 0 to 1,000,000.
+fn parse_warmup(s: &str) -> std::result::Result<usize, String> {
+    if s == "0" {
+        return Ok(0);
+    }
+    parse_frames(s).map_err(|_| "a warm-up is a whole number of frames from 0 to 1000000".into())
 }
 
 fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
@@ -351,23 +414,21 @@ fn check_output(path: &Path, overwrite: bool) -> Result<()> {
     Ok(())
 }
 
-fn write_file(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).map_err(|source| Error::Io { path: path.to_path_buf(), action: "write", source })
-}
+/// A colour of display values in 0..1.
+#[derive(Clone, Copy, Debug)]
+struct Rgb([f32; 3]);
 
-fn rgb(values: &[f32], what: &str) -> Result<[f32; 3]> {
-    match values {
-        [r, g, b] if values.iter().all(|v| (0.0..=1.0).contains(v)) => Ok([*r, *g, *b]),
-        _ => Err(Error::Usage(format!("{what} must be three numbers in 0..1 like 1,0.5,0"))),
+fn parse_rgb(s: &str) -> std::result::Result<Rgb, String> {
+    let values: Vec<f32> = s.split(',').map(|v| v.trim().parse().unwrap_or(f32::NAN)).collect();
+    match values[..] {
+        [r, g, b] if values.iter().all(|v| (0.0..=1.0).contains(v)) => Ok(Rgb([r, g, b])),
+        _ => Err("a colour is three numbers in 0..1 like 1,0.5,0".into()),
     }
 }
 
 impl InputArgs {
-    fn scene_options(&self, levels: Option<usize>, thresholds: Option<Vec<f32>>) -> Result<SceneOptions> {
-        if !(self.radius > 0.0 && self.radius.is_finite()) {
-            return Err(Error::Usage("--radius must be a positive number of millimetres".into()));
-        }
-        Ok(SceneOptions { scalar: self.scalar.clone(), levels, thresholds, radius: self.radius })
+    fn scene_options(&self, levels: Option<usize>, thresholds: Option<Vec<f32>>) -> SceneOptions {
+        SceneOptions { scalar: self.scalar.clone(), levels, thresholds, radius: self.radius }
     }
 
     fn gpu(&self) -> Result<std::sync::Arc<Gpu>> {
@@ -378,7 +439,7 @@ impl InputArgs {
 
     /// The scene of the file (or the embedded scene) and its name.
     fn scene(&self, options: &SceneOptions, style: &LevelStyle) -> Result<(Scene, String)> {
-        let (fibers, name) = fibers::load_named(self.file.as_deref(), self.tsf.as_deref())?;
+        let (fibers, name) = load(self.file.as_deref(), self.tsf.as_deref())?;
         let mut scene = Scene::new(fibers, options)?;
         scene.style(&style.colors, &style.hidden)?;
         Ok((scene, name))
@@ -408,22 +469,24 @@ impl StyleArgs {
         s.ssao_depth_threshold = self.ssao_depth_threshold;
         s.ssao_min_depth_distance = self.ssao_min_distance;
         s.ssao_max_depth_distance = self.ssao_max_distance;
-        if s.ssao_min_depth_distance <= 0.0 || s.ssao_max_depth_distance <= 0.0 {
-            return Err(Error::Usage("--ssao-min-distance and --ssao-max-distance must be positive".into()));
-        }
-        s.background = rgb(&self.background, "--background")?;
+        s.background = self.background.0;
         Ok(s)
     }
 
-    /// The --color and --disable-level flags, each colour checked.
-    fn level_style(&self) -> Result<LevelStyle> {
-        let mut colors = Vec::new();
-        for c in &self.colors {
-            let values: Vec<f32> = c.split(',').map(|v| v.trim().parse().unwrap_or(f32::NAN)).collect();
-            colors.push(rgb(&values, "--color")?);
-        }
-        Ok(LevelStyle { colors, hidden: self.disable_level.clone() })
+    /// The --color and --disable-level flags.
+    fn level_style(&self) -> LevelStyle {
+        LevelStyle { colors: self.colors.iter().map(|c| c.0).collect(), hidden: self.disable_level.clone() }
     }
+}
+
+/// The file's fibers (the embedded scene without one) and a name to show;
+/// what the loader worked around is printed as warnings.
+fn load(file: Option<&Path>, tsf: Option<&Path>) -> Result<(fibers::Fibers, String)> {
+    let (fibers, name) = fibers::load_named(file, tsf)?;
+    for w in &fibers.warnings {
+        eprintln!("fiberpencil: warning: {w}");
+    }
+    Ok((fibers, name))
 }
 
 /// A note for each level the frame cannot draw.
@@ -443,7 +506,7 @@ fn render(args: &RenderArgs) -> Result<()> {
     let (options, style, settings) = args.frame.resolve(&args.input, &args.style)?;
     let (scene, name) = args.input.scene(&options, &style)?;
     for note in empty_level_notes(&scene) {
-        println!("{note}");
+        say!("{note}");
     }
     let (w, h) = args.size;
     let camera = Camera::framing(scene.aabb.0, scene.aabb.1, args.azimuth, args.elevation, args.zoom);
@@ -451,14 +514,22 @@ fn render(args: &RenderArgs) -> Result<()> {
         let plan = Plan::frame(&settings, &scene.drawn(), ash::vk::Extent2D { width: w, height: h }, camera.zoom);
         let drawn: Vec<String> = scene.drawn().iter().map(|l| (l.index + 1).to_string()).collect();
         let (mode, post) = (format!("{:?}", settings.mode), format!("{:?}", settings.post));
-        println!(
+        say!(
             "{name}: a {} frame ({} post passes) of level(s) {} at {w}x{h}:",
             mode.to_lowercase(),
             post.to_lowercase(),
             drawn.join(", ")
         );
-        print!("{plan}");
+        say!("{plan}");
         return Ok(());
+    }
+    if scene.drawn().is_empty() && !args.allow_empty {
+        let why = if scene.levels.iter().any(|l| l.shown) {
+            "no shown level has a tube to draw"
+        } else {
+            "every level is disabled (--disable-level)"
+        };
+        return Err(Error::Usage(format!("the picture would be blank: {why}; pass --allow-empty to write it anyway")));
     }
     let gpu = args.input.gpu()?;
     let mut renderer = Renderer::with_gbuffer(&gpu, args.frame.gbuffer)?;
@@ -466,25 +537,37 @@ fn render(args: &RenderArgs) -> Result<()> {
     renderer.resize(w, h)?;
     let report = renderer.render(&scene, &camera, &settings)?;
     let pixels = renderer.read_color()?;
-    fiberpencil::image::write_png(&args.output, w, h, &pixels)?;
+    if !args.allow_empty && !scene.drawn().is_empty() && is_blank(&pixels, settings.background) {
+        return Err(Error::Usage(format!(
+            "the picture would be blank: no fiber is in view (at zoom {} the model may be too small to see, or the camera inside it); pass --allow-empty to write it anyway",
+            args.zoom
+        )));
+    }
+    fiberpencil::image::write_png(&args.output, args.overwrite, w, h, &pixels)?;
 
     let levels = scene.levels.len();
-    println!("{name}: {} fibers, {} triangles drawn, {levels} levels", scene.fibers.len(), report.triangles);
-    println!("device: {}", gpu.info.name);
-    println!("driver: {} {}", gpu.info.driver_name, gpu.info.driver_info);
+    say!("{name}: {} fibers, {} triangles drawn, {levels} levels", scene.fibers.len(), report.triangles);
+    say!("device: {}", gpu.info.name);
+    say!("driver: {} {}", gpu.info.driver_name, gpu.info.driver_info);
     match report.gpu_ms {
         Some(total) => {
             for p in &report.passes {
-                println!("  {:<24} {:>9.3} ms", p.name, p.ms);
+                say!("  {:<24} {:>9.3} ms", p.name, p.ms);
             }
-            println!("  {:<24} {:>9.3} ms", "frame (GPU)", total);
+            say!("  {:<24} {:>9.3} ms", "frame (GPU)", total);
         }
-        None => println!("  this device takes no timestamps on its graphics queue: wall time only"),
+        None => say!("  this device takes no timestamps on its graphics queue: wall time only"),
     }
-    println!("  {:<24} {:>9.3} ms", "frame (submit to fence)", report.wall_ms);
-    println!("wrote {}", args.output.display());
+    say!("  {:<24} {:>9.3} ms", "frame (submit to fence)", report.wall_ms);
+    say!("wrote {}", args.output.display());
     drop(renderer);
     gpu.check_validation()
+}
+
+/// Whether every pixel is the background colour.
+fn is_blank(rgba: &[u8], background: [f32; 3]) -> bool {
+    let bg = background.map(|c| (c * 255.0).round() as i32);
+    rgba.chunks_exact(4).all(|p| (0..3).all(|k| (p[k] as i32 - bg[k]).abs() <= 1))
 }
 
 fn view(args: &ViewArgs) -> Result<()> {
@@ -531,7 +614,7 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
     for &kernel in &args.kernels {
         args.style.settings(kernel)?;
     }
-    let style = args.style.level_style()?;
+    let style = args.style.level_style();
     if let Some(&n) = args.levels.iter().find(|&&n| !style.colors.is_empty() && style.colors.len() != n) {
         return Err(Error::Usage(format!("{} --color given for {n} levels: give one per level", style.colors.len())));
     }
@@ -542,7 +625,7 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
             bytes: None,
         },
         None => {
-            let (fibers, name) = fibers::load_named(args.input.file.as_deref(), args.input.tsf.as_deref())?;
+            let (fibers, name) = load(args.input.file.as_deref(), args.input.tsf.as_deref())?;
             let bytes = match &args.input.file {
                 Some(path) => std::fs::metadata(path).ok().map(|m| m.len()),
                 None => Some(fibers::DEFAULT_SCENE.len() as u64),
@@ -563,55 +646,103 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
         floor: args.floor,
         gbuffers: args.gbuffers.clone(),
     };
-    let options = args.input.scene_options(None, None)?;
+    let options = args.input.scene_options(None, None);
     let gpu = args.input.gpu()?;
     let settings = args.style.settings(Kernel::Seven)?;
     let restyle = |scene: &mut Scene| scene.style(&style.colors, &style.hidden);
-    let report = bench::run(&gpu, workload, &options, args.input.seed, &grid, &settings, &restyle, &mut progress_bar)?;
-    let markdown = bench::markdown(&report);
-    print!("{markdown}");
-    if let Some(path) = &args.json {
-        let json = serde_json::to_string_pretty(&report).expect("the report serialises");
-        write_file(path, &json)?;
-        println!("wrote {}", path.display());
+    // Ctrl-C stops after the frame being drawn; what is finished is written.
+    static STOP: AtomicBool = AtomicBool::new(false);
+    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
+    let mut files = ReportFiles { json: args.json.clone(), markdown: args.markdown.clone(), overwrite: args.overwrite };
+    let hooks = bench::Hooks {
+        style: &restyle,
+        progress: &mut progress_bar,
+        finished_cell: &mut |report| files.write(report),
+        stop: &STOP,
+    };
+    let report = bench::run(&gpu, workload, &options, args.input.seed, &grid, &settings, hooks);
+    let report = report.map_err(|e| match (&args.json, &args.markdown) {
+        (None, None) => e,
+        _ => Error::Usage(format!("{e}; the cells finished before are in {}", files.names())),
+    })?;
+    // The files hold every finished cell already; write them once more for the last word.
+    files.write(&report)?;
+    say!("{}", bench::markdown(&report));
+    for path in args.json.iter().chain(&args.markdown) {
+        say!("wrote {}", path.display());
     }
-    if let Some(path) = &args.markdown {
-        write_file(path, &markdown)?;
-        println!("wrote {}", path.display());
+    if report.interrupted {
+        return Err(Error::Usage(format!(
+            "interrupted: {} of {} cells measured{}",
+            report.cells.len(),
+            grid.cells(),
+            if args.json.is_some() || args.markdown.is_some() {
+                format!(", written to {}", files.names())
+            } else {
+                String::new()
+            }
+        )));
     }
     gpu.check_validation()
 }
 
+/// The benchmark's JSON and markdown reports, written after every cell.
+struct ReportFiles {
+    json: Option<PathBuf>,
+    markdown: Option<PathBuf>,
+    /// Whether an existing file may be replaced; true once this run wrote it.
+    overwrite: bool,
+}
+
+impl ReportFiles {
+    fn write(&mut self, report: &bench::Report) -> Result<()> {
+        if let Some(path) = &self.json {
+            let json = serde_json::to_string_pretty(report).expect("the report serialises");
+            fiberpencil::output::write_text(path, self.overwrite, &json)?;
+        }
+        if let Some(path) = &self.markdown {
+            fiberpencil::output::write_text(path, self.overwrite, &bench::markdown(report))?;
+        }
+        self.overwrite = true;
+        Ok(())
+    }
+
+    fn names(&self) -> String {
+        let names: Vec<String> = self.json.iter().chain(&self.markdown).map(|p| p.display().to_string()).collect();
+        names.join(" and ")
+    }
+}
+
 fn info(file: Option<&Path>, scalar: Option<&str>, tsf: Option<&Path>) -> Result<()> {
-    let (fibers, name) = fibers::load_named(file, tsf)?;
+    let (fibers, name) = load(file, tsf)?;
     let (lo, hi) = fibers.bounds();
-    println!("{name}");
-    println!("  fibers: {}", fibers.len());
-    println!("  points: {}", fibers.points.len());
-    println!("  bounding box: ({:.1}, {:.1}, {:.1}) to ({:.1}, {:.1}, {:.1}) mm", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
+    say!("{name}");
+    say!("  fibers: {}", fibers.len());
+    say!("  points: {}", fibers.points.len());
+    say!("  bounding box: ({:.1}, {:.1}, {:.1}) to ({:.1}, {:.1}, {:.1}) mm", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
     let range = |v: &[f32]| {
         let lo = v.iter().copied().fold(f32::INFINITY, f32::min);
         let hi = v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         format!("{lo} to {hi}")
     };
     if fibers.fiber_scalars.is_empty() && fibers.point_scalars.is_empty() {
-        println!("  scalars: none");
+        say!("  scalars: none");
     }
     for s in &fibers.fiber_scalars {
-        println!("  per-fiber scalar {:?}: {}", s.name, range(&s.values));
+        say!("  per-fiber scalar {:?}: {}", s.name, range(&s.values));
     }
     for s in &fibers.point_scalars {
-        println!("  per-point scalar {:?}: {}", s.name, range(&s.values));
+        say!("  per-point scalar {:?}: {}", s.name, range(&s.values));
     }
     for (name, members) in &fibers.groups {
-        println!("  group {name:?}: {} fibers", members.len());
+        say!("  group {name:?}: {} fibers", members.len());
     }
     for note in &fibers.notes {
-        println!("  {note}");
+        say!("  {note}");
     }
     let (values, source) = uncertainty::uncertainty(&fibers, scalar)?;
-    println!("  uncertainty: {source}");
-    print!("{}", uncertainty::histogram(&values, 12));
+    say!("  uncertainty: {source}");
+    say!("{}", uncertainty::histogram(&values, 12));
     Ok(())
 }
 
@@ -646,6 +777,9 @@ fn main() -> ExitCode {
             return ExitCode::from(e.exit_code().clamp(1, 255) as u8);
         }
     };
+    if let Some(bytes) = cli.max_memory {
+        budget::set_cap(bytes);
+    }
     let result = match &cli.command {
         Command::Render(args) => render(args),
         Command::Bench(args) => run_bench(args),
@@ -653,7 +787,7 @@ fn main() -> ExitCode {
         Command::Info { file, scalar, tsf } => info(file.as_deref(), scalar.as_deref(), tsf.as_deref()),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) | Err(Error::ClosedOutput) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("fiberpencil: {e}");
             ExitCode::FAILURE

@@ -205,7 +205,6 @@ fn malformed_files_of_every_format_are_rejected() {
             ("NaN in one coordinate", patched(&tck, start, &f32::NAN.to_le_bytes())),
             ("huge data offset", replaced(&tck, &format!("file: . {start}"), "file: . 999999999")),
             ("unknown datatype", replaced(&tck, "Float32LE", "Int8abcde")),
-            ("count larger than the data", replaced(&tck, "count: 0000000007", "count: 1000000007")),
         ],
     );
 

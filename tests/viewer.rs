@@ -220,3 +220,48 @@ fn no_display_is_one_sentence_and_a_failure() {
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
     assert!(stderr.contains("no display"), "{stderr}");
 }
+
+#[test]
+fn a_long_session_keeps_its_allocations_and_the_validation_layer_silent() {
+    let dir = temp_dir("soak");
+    let d = dir.display();
+    let mut script = format!("wait 2\nreport {d}/start.json\n");
+    for i in 0..100 {
+        let (w, h) = if i % 2 == 0 { (560, 400) } else { (600, 360) };
+        script += &format!("resize {w} {h}\nwait 1\n");
+    }
+    for _ in 0..10 {
+        script += "minimize\nsleep 150\nrestore\nsleep 150\nwait 1\n";
+    }
+    // Thresholds inside the data and outside it (a level with no fibers).
+    for value in [4000.0, 5000.0, -1e9, 6000.0, 1e9].iter().cycle().take(50) {
+        script += &format!("threshold 1 {value}\nwait 1\n");
+    }
+    script += &format!("report {d}/empty-level.json\n");
+    for _ in 0..5 {
+        script += "reload-shaders\nwait 1\n";
+    }
+    script += &format!("threshold 1 4500\nresize 560 400\nwait 2\nreport {d}/end.json\nquit\n");
+    let ukf = common::data("ukf_seeds_tc.vtk");
+    let out = view(&dir, &script, &[ukf.to_str().unwrap(), "--size", "560x400", "--thresholds", "4500"]);
+    assert_success(&out);
+    let (start, empty, end) =
+        (report(&dir.join("start.json")), report(&dir.join("empty-level.json")), report(&dir.join("end.json")));
+    eprintln!(
+        "soak: {} frames, swapchain made {} times, GPU allocations {} -> {} (one level empty) -> {}",
+        end["frames_drawn"],
+        end["swapchain"]["created"],
+        start["gpu_allocations"],
+        empty["gpu_allocations"],
+        end["gpu_allocations"]
+    );
+    // Back at the starting thresholds: exactly the allocations of the start.
+    assert_eq!(end["gpu_allocations"], start["gpu_allocations"]);
+    assert!(end["swapchain"]["created"].as_u64().unwrap() >= 100);
+    // Above the data, level 2 holds nothing and has nothing on the GPU (its tubes and texture).
+    assert_eq!(empty["thresholds"][0], 1e9);
+    assert_eq!(counts(&empty)[1], 0);
+    assert_eq!(empty["gpu_allocations"].as_u64().unwrap() + 3, start["gpu_allocations"].as_u64().unwrap());
+    assert_eq!(end["validation_messages"].as_array().unwrap().len(), 0, "{}", end["validation_messages"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

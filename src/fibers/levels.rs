@@ -90,9 +90,10 @@ impl Thresholds {
         // Positions where a new distinct value starts: candidate cuts.
         let cuts: Vec<usize> = (1..sorted.len()).filter(|&i| sorted[i] > sorted[i - 1]).collect();
         if cuts.len() + 1 < levels {
+            let distinct = cuts.len() + 1;
+            let values = if distinct == 1 { "value" } else { "values" };
             return Err(Error::Usage(format!(
-                "the uncertainty has only {} distinct values, too few for {levels} levels",
-                cuts.len() + 1
+                "the uncertainty has only {distinct} distinct {values}, too few for {levels} levels: pass --levels {distinct} or choose another --scalar"
             )));
         }
         let mut thresholds = Vec::with_capacity(levels - 1);

@@ -1,5 +1,6 @@
 //! Fiber models: loading, uncertainty, levels and the tube mesh.
 
+pub mod budget;
 pub mod levels;
 pub mod synthetic;
 pub mod tck;
@@ -11,7 +12,6 @@ pub mod vtk;
 mod vtk_locate;
 mod vtp;
 
-use std::io::Read;
 use std::path::Path;
 
 use glam::Vec3;
@@ -38,7 +38,14 @@ pub struct Fibers {
     /// What the loader did that a user should know: the transform it
     /// applied, what it skipped.
     pub notes: Vec<String>,
+    /// What the file got wrong that the loader worked around (every
+    /// command prints these).
+    pub warnings: Vec<String>,
 }
+
+/// Coordinates past this many millimetres are not a brain's: the file's
+/// units or transform are wrong, and the passes' depths would overflow.
+pub const MAX_COORDINATE_MM: f32 = 1e6;
 
 impl Fibers {
     pub fn len(&self) -> usize {
@@ -69,6 +76,15 @@ impl Fibers {
         if let Some(i) = self.points.iter().position(|p| !p.is_finite()) {
             return Err(Error::format(path, format!("point {i} has a coordinate that is not a finite number")));
         }
+        if let Some(i) = self.points.iter().position(|p| p.abs().max_element() > MAX_COORDINATE_MM) {
+            let far = self.points[i].abs().max_element();
+            return Err(Error::format(
+                path,
+                format!(
+                    "point {i} has a coordinate of {far:e} mm, beyond {MAX_COORDINATE_MM:e} mm from the origin: its units or transform are wrong"
+                ),
+            ));
+        }
         debug_assert!(self.offsets.windows(2).all(|w| w[0] <= w[1]));
         debug_assert_eq!(self.offsets.last(), Some(&self.points.len()));
         for s in &self.fiber_scalars {
@@ -91,29 +107,75 @@ impl Fibers {
     }
 }
 
+/// What a path that is neither a regular file nor a folder is.
+fn special_kind(meta: &std::fs::Metadata) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    let t = meta.file_type();
+    if t.is_fifo() {
+        "a FIFO"
+    } else if t.is_socket() {
+        "a socket"
+    } else if t.is_char_device() || t.is_block_device() {
+        "a device"
+    } else {
+        "not a regular file"
+    }
+}
+
 /// Reads a fiber file (or a TRX folder), choosing the format from its
-/// content, and from its extension where the content cannot tell.
+/// content, and from its extension where the content cannot tell. Only a
+/// regular file or a TRX folder (recognised by its header.json) is read,
+/// within the loading budget (`budget`).
 pub fn load(path: &Path) -> Result<Fibers> {
-    if path.is_dir() {
+    let io = |source| Error::Io { path: path.to_path_buf(), action: "read", source };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if meta.is_dir() {
         let fibers = trx::parse_folder(path)?;
         fibers.validate(path)?;
         return Ok(fibers);
     }
-    let mut bytes =
-        std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), action: "read", source })?;
-    if bytes.starts_with(&[0x1f, 0x8b]) {
-        let mut plain = Vec::new();
-        flate2::read::MultiGzDecoder::new(&bytes[..])
-            .read_to_end(&mut plain)
-            .map_err(|e| Error::format(path, format!("its gzip stream is broken ({e})")))?;
-        bytes = plain;
-    }
-    load_bytes(path, &bytes)
+    load_bytes(path, &read_regular_file(path)?)
 }
 
-/// Parses the bytes of a fiber file; `path` names it in errors and its
-/// extension breaks ties.
+/// The bytes of `path` if it is a regular file within the budget; a
+/// sentence for anything else (a folder, a FIFO, a device).
+pub(crate) fn read_regular_file(path: &Path) -> Result<Vec<u8>> {
+    let io = |source| Error::Io { path: path.to_path_buf(), action: "read", source };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if meta.is_dir() {
+        return Err(Error::format(path, "it is a folder"));
+    }
+    if !meta.is_file() {
+        return Err(Error::format(path, format!("it is {}, not a fiber file or a TRX folder", special_kind(&meta))));
+    }
+    let too_large = |problem| Error::TooLarge { path: path.to_path_buf(), problem };
+    budget::check("the file", meta.len()).map_err(too_large)?;
+    std::fs::read(path).map_err(io)
+}
+
+/// The data of a gzip file, inflated within the budget.
+fn gunzip(path: &Path, bytes: &[u8]) -> Result<Vec<u8>> {
+    let limit = budget::inflated_limit(bytes.len() as u64);
+    match budget::read_to_end_within(flate2::read::MultiGzDecoder::new(bytes), limit) {
+        Ok(Ok(plain)) => Ok(plain),
+        Ok(Err(())) => Err(Error::TooLarge {
+            path: path.to_path_buf(),
+            problem: budget::inflated_too_much("its gzip stream", limit, bytes.len() as u64),
+        }),
+        Err(e) => Err(Error::format(path, format!("its gzip stream is broken ({e})"))),
+    }
+}
+
+/// Parses the bytes of a fiber file, gzipped or not; `path` names it in
+/// errors and its extension breaks ties.
 pub fn load_bytes(path: &Path, bytes: &[u8]) -> Result<Fibers> {
+    if bytes.starts_with(&[0x1f, 0x8b]) {
+        return parse_plain(path, &gunzip(path, bytes)?);
+    }
+    parse_plain(path, bytes)
+}
+
+fn parse_plain(path: &Path, bytes: &[u8]) -> Result<Fibers> {
     let head = &bytes[..bytes.len().min(512)];
     let xml = head.starts_with(b"<?xml") || head.windows(8).any(|w| w == b"<VTKFile");
     let fibers = if bytes.starts_with(b"TRACK") {
@@ -146,12 +208,7 @@ pub const DEFAULT_SCENE: &[u8] = include_bytes!("../../data/stroke.trk.gz");
 pub const DEFAULT_SCENE_NAME: &str = "stroke.trk.gz";
 
 pub fn load_default_scene() -> Result<Fibers> {
-    let path = Path::new(DEFAULT_SCENE_NAME);
-    let mut plain = Vec::new();
-    flate2::read::GzDecoder::new(DEFAULT_SCENE)
-        .read_to_end(&mut plain)
-        .map_err(|e| Error::format(path, format!("its gzip stream is broken ({e})")))?;
-    load_bytes(path, &plain)
+    load_bytes(Path::new(DEFAULT_SCENE_NAME), DEFAULT_SCENE)
 }
 
 /// `path`'s fibers (the embedded scene without one) with a name to show,

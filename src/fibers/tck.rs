@@ -60,15 +60,16 @@ fn header(path: &Path, bytes: &[u8], magic: &str) -> Result<Header> {
     Ok(Header { data, float64, big_endian, count: count.filter(|&c| c > 0) })
 }
 
-/// The data as f32 values, with the byte offset of each.
-fn values<'a>(h: &'a Header, bytes: &'a [u8]) -> impl Iterator<Item = (usize, f32)> + 'a {
+/// The data as f64 values (so that a float64 file's values past f32's
+/// range are seen as such), with the byte offset of each.
+fn values<'a>(h: &'a Header, bytes: &'a [u8]) -> impl Iterator<Item = (usize, f64)> + 'a {
     let size = if h.float64 { 8 } else { 4 };
     bytes[h.data..].chunks_exact(size).enumerate().map(move |(i, c)| {
         let v = match (h.float64, h.big_endian) {
-            (false, false) => f32::from_le_bytes(c.try_into().unwrap()),
-            (false, true) => f32::from_be_bytes(c.try_into().unwrap()),
-            (true, false) => f64::from_le_bytes(c.try_into().unwrap()) as f32,
-            (true, true) => f64::from_be_bytes(c.try_into().unwrap()) as f32,
+            (false, false) => f32::from_le_bytes(c.try_into().unwrap()) as f64,
+            (false, true) => f32::from_be_bytes(c.try_into().unwrap()) as f64,
+            (true, false) => f64::from_le_bytes(c.try_into().unwrap()),
+            (true, true) => f64::from_be_bytes(c.try_into().unwrap()),
         };
         (h.data + i * size, v)
     })
@@ -93,24 +94,36 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
         let (Some((_, y)), Some((_, z))) = (it.next(), it.next()) else {
             return Err(truncated(path, bytes.len()));
         };
-        let p = Vec3::new(x, y, z);
-        if p.is_finite() {
-            fibers.points.push(p);
-        } else if p.is_nan() && x.is_nan() && y.is_nan() && z.is_nan() {
+        if [x, y, z].iter().all(|v| v.is_finite()) {
+            if let Some(v) = [x, y, z].into_iter().find(|v| v.abs() > f32::MAX as f64) {
+                return Err(Error::format(
+                    path,
+                    format!("the point at byte {at} has a coordinate of {v:e}, out of range"),
+                ));
+            }
+            fibers.points.push(Vec3::new(x as f32, y as f32, z as f32));
+        } else if x.is_nan() && y.is_nan() && z.is_nan() {
             if fibers.points.len() > *fibers.offsets.last().unwrap() {
                 fibers.offsets.push(fibers.points.len());
             }
         } else if x.is_infinite() && y.is_infinite() && z.is_infinite() {
             break;
         } else {
-            return Err(Error::format(path, format!("the point at byte {at} is not finite: {p}")));
+            return Err(Error::format(path, format!("the point at byte {at} is not finite: ({x}, {y}, {z})")));
         }
     }
     if fibers.points.len() > *fibers.offsets.last().unwrap() {
         fibers.offsets.push(fibers.points.len());
     }
+    // MRtrix writes the count when it finishes: interrupted or concatenated
+    // runs leave one that disagrees, and MRtrix reads up to the end marker.
     if let Some(count) = h.count.filter(|&c| c != fibers.len()) {
-        return Err(Error::format(path, format!("its header counts {count} fibers but it holds {}", fibers.len())));
+        fibers.warnings.push(format!(
+            "{}: its header counts {count} fibers but it holds {} up to its end marker; all {} were read, as MRtrix reads them",
+            path.display(),
+            fibers.len(),
+            fibers.len()
+        ));
     }
     Ok(fibers)
 }
@@ -118,7 +131,7 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
 /// Reads a .tsf file of per-point scalars for `fibers` (from the .tck it
 /// belongs to) and adds it as a per-point scalar named after the file.
 pub fn add_tsf(fibers: &mut Fibers, path: &Path) -> Result<()> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), action: "read", source })?;
+    let bytes = super::read_regular_file(path)?;
     let h = header(path, &bytes, "mrtrix track scalars")?;
     let mut scalars = Vec::with_capacity(fibers.points.len());
     let mut fiber = 0;
@@ -129,7 +142,7 @@ pub fn add_tsf(fibers: &mut Fibers, path: &Path) -> Result<()> {
     let mut ended = false;
     for (_, v) in values(&h, &bytes) {
         if v.is_finite() {
-            scalars.push(v);
+            scalars.push(v as f32);
             in_fiber += 1;
         } else if v.is_nan() {
             if in_fiber > 0 {

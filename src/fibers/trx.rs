@@ -4,53 +4,100 @@
 //! data, dpv/ per-point data and groups/ the fibers of each group.
 
 use std::collections::BTreeMap;
-use std::io::Read;
 use std::path::Path;
 
 use glam::Vec3;
 
-use super::{Fibers, Scalar};
+use super::{budget, Fibers, Scalar};
 use crate::error::{Error, Result};
 
-/// Every file of the archive or folder, by its path inside it.
+/// The files of the archive or folder that TRX defines, by their path inside it.
 type Entries = BTreeMap<String, Vec<u8>>;
+
+/// Whether `name` (a path inside the archive or folder) is one TRX defines:
+/// the header, the positions and offsets, and the arrays of dps/, dpv/
+/// and groups/. Nothing else is read.
+fn is_trx_entry(name: &str) -> bool {
+    let name = name.trim_start_matches("./");
+    match name.split_once('/') {
+        None => name == "header.json" || name.starts_with("positions.3.") || name.starts_with("offsets."),
+        Some((folder, file)) => ["dps", "dpv", "groups"].contains(&folder) && !file.is_empty() && !file.contains('/'),
+    }
+}
 
 fn zip_entries(path: &Path, bytes: &[u8]) -> Result<Entries> {
     let bad = |e: zip::result::ZipError| Error::format(path, format!("its zip archive is broken ({e})"));
     let mut archive = zip::ZipArchive::new(std::io::Cursor::new(bytes)).map_err(bad)?;
+    // All the entries together inflate within the budget, each to the size it declares.
+    let limit = budget::inflated_limit(bytes.len() as u64);
+    let mut left = limit;
     let mut entries = Entries::new();
     for i in 0..archive.len() {
         let mut file = archive.by_index(i).map_err(bad)?;
-        if file.is_dir() {
+        if file.is_dir() || !is_trx_entry(file.name()) {
             continue;
         }
-        // A declared size past the archive's own cannot be honest (zip bombs aside, it is corrupt).
-        if file.size() > 64 * bytes.len() as u64 + (1 << 20) {
-            return Err(Error::format(path, format!("zip entry {} declares {} bytes", file.name(), file.size())));
+        let (name, declared) = (file.name().trim_start_matches("./").to_string(), file.size());
+        let too_large = || Error::TooLarge {
+            path: path.to_path_buf(),
+            problem: budget::inflated_too_much("its zip entries together", limit, bytes.len() as u64),
+        };
+        left = left.checked_sub(declared).ok_or_else(too_large)?;
+        let broken = |e: std::io::Error| Error::format(path, format!("zip entry {name} is broken ({e})"));
+        let data = budget::read_to_end_within(&mut file, declared).map_err(broken)?.map_err(|()| {
+            Error::format(path, format!("zip entry {name} holds more than the {declared} bytes it declares"))
+        })?;
+        if data.len() as u64 != declared {
+            return Err(Error::format(
+                path,
+                format!("zip entry {name} holds {} of the {declared} bytes it declares", data.len()),
+            ));
         }
-        let mut data = Vec::with_capacity(file.size() as usize);
-        file.read_to_end(&mut data)
-            .map_err(|e| Error::format(path, format!("zip entry {} is broken ({e})", file.name())))?;
-        entries.insert(file.name().trim_start_matches("./").to_string(), data);
+        entries.insert(name, data);
     }
     Ok(entries)
 }
 
+/// The TRX entries of the folder `root`: regular files inside it (a link
+/// may point only within it), within the budget together.
 fn folder_entries(root: &Path) -> Result<Entries> {
-    let mut entries = Entries::new();
-    let mut stack = vec![root.to_path_buf()];
     let io = |path: &Path, source| Error::Io { path: path.to_path_buf(), action: "read", source };
-    while let Some(dir) = stack.pop() {
+    if !root.join("header.json").is_file() {
+        return Err(Error::format(root, "it is a folder without a header.json, so not a TRX folder"));
+    }
+    let inside = std::fs::canonicalize(root).map_err(|e| io(root, e))?;
+    let mut files = Vec::new();
+    for folder in ["", "dps", "dpv", "groups"] {
+        let dir = root.join(folder);
+        if !folder.is_empty() && !dir.is_dir() {
+            continue;
+        }
         for entry in std::fs::read_dir(&dir).map_err(|e| io(&dir, e))? {
             let entry = entry.map_err(|e| io(&dir, e))?;
-            let p = entry.path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let name = p.strip_prefix(root).unwrap().to_string_lossy().replace('\\', "/");
-                entries.insert(name, std::fs::read(&p).map_err(|e| io(&p, e))?);
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let name = if folder.is_empty() { name } else { format!("{folder}/{name}") };
+            if is_trx_entry(&name) && !entry.path().is_dir() {
+                files.push((name, entry.path()));
             }
         }
+    }
+    let mut total = 0u64;
+    for (name, p) in &files {
+        let real = std::fs::canonicalize(p).map_err(|e| io(p, e))?;
+        if !real.starts_with(&inside) {
+            return Err(Error::format(root, format!("{name} links outside the folder, to {}", real.display())));
+        }
+        let meta = std::fs::metadata(&real).map_err(|e| io(p, e))?;
+        if !meta.is_file() {
+            return Err(Error::format(root, format!("{name} is not a regular file")));
+        }
+        total += meta.len();
+    }
+    budget::check("its files together", total)
+        .map_err(|problem| Error::TooLarge { path: root.to_path_buf(), problem })?;
+    let mut entries = Entries::new();
+    for (name, p) in files {
+        entries.insert(name, std::fs::read(&p).map_err(|e| io(&p, e))?);
     }
     Ok(entries)
 }
@@ -125,8 +172,12 @@ fn parse_entries(path: &Path, entries: &Entries) -> Result<Fibers> {
     let header = entries.get("header.json").ok_or_else(|| Error::format(path, "it has no header.json"))?;
     let header: serde_json::Value = serde_json::from_slice(header)
         .map_err(|e| Error::format(path, format!("its header.json is not JSON ({e})")))?;
-    let count = |key: &str| {
-        header[key].as_u64().map(|v| v as usize).ok_or_else(|| Error::format(path, format!("header.json has no {key}")))
+    let count = |key: &str| match &header[key] {
+        serde_json::Value::Null => Err(Error::format(path, format!("header.json has no {key}"))),
+        v => v
+            .as_u64()
+            .map(|v| v as usize)
+            .ok_or_else(|| Error::format(path, format!("header.json's {key} is {v}, not a count of 0 or more"))),
     };
     let (n_fibers, n_points) = (count("NB_STREAMLINES")?, count("NB_VERTICES")?);
     let (name, data) =

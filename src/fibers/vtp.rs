@@ -63,16 +63,24 @@ impl Layout {
         }
         .ok_or("an array's block sizes overflow")?;
         if total > limit {
-            return Err(format!("an array declares {total} bytes, more than the file could hold"));
+            return Err(format!(
+                "an array declares {total} bytes, past the {limit} the file's arrays may inflate to (a decompression bomb or corrupt)"
+            ));
         }
         let mut out = Vec::with_capacity(total);
-        let mut at = 0;
+        let mut at = 0usize;
         for i in 0..nb {
             let size = self.read(header, 3 + i)?;
-            let block = data.get(at..at + size).ok_or("a compressed block is truncated")?;
+            let block = data.get(at..at.saturating_add(size)).ok_or("a compressed block is truncated")?;
+            // Never past the declared total, whatever the block holds.
+            let room = (total - out.len()) as u64 + 1;
             flate2::read::ZlibDecoder::new(block)
+                .take(room)
                 .read_to_end(&mut out)
                 .map_err(|e| format!("a zlib block is broken ({e})"))?;
+            if out.len() > total {
+                return Err("a compressed array inflates past the size it declares".into());
+            }
             at += size;
         }
         if out.len() != total {
@@ -158,7 +166,8 @@ pub fn normalize(bytes: &[u8]) -> Result<Option<Vec<u8>>, String> {
     if appended_at.is_none() && !xml.contains("format=\"binary\"") {
         return Ok(None);
     }
-    let limit = bytes.len().saturating_mul(1100).max(1 << 20); // zlib inflates at most ~1000x
+    // All the arrays together stay within what the file may inflate to.
+    let mut left = super::budget::inflated_limit(bytes.len() as u64).min(usize::MAX as u64) as usize;
     let mut out = String::with_capacity(xml.len());
     let mut new_appended = String::new();
     let mut moved: Vec<(usize, usize)> = Vec::new(); // old offset -> new offset
@@ -173,7 +182,8 @@ pub fn normalize(bytes: &[u8]) -> Result<Option<Vec<u8>>, String> {
             Some("binary") => {
                 let close =
                     tag_end + rest[tag_end..].find("</DataArray>").ok_or_else(|| here("it is not closed".into()))?;
-                let data = decode_base64_array(&layout, &rest.as_bytes()[tag_end + 1..close], limit).map_err(here)?;
+                let data = decode_base64_array(&layout, &rest.as_bytes()[tag_end + 1..close], left).map_err(here)?;
+                left -= data.len();
                 out.push_str(tag);
                 out.push('>');
                 out.push_str(&layout.encode(&data));
@@ -201,12 +211,14 @@ pub fn normalize(bytes: &[u8]) -> Result<Option<Vec<u8>>, String> {
                                     let nb = layout.read(block, 0)?;
                                     let header =
                                         block.get(..layout.word * (3 + nb)).ok_or("an array header is truncated")?;
-                                    layout.inflate(header, &block[header.len()..], limit)?
+                                    layout.inflate(header, &block[header.len()..], left)?
                                 }
-                                (false, _) => decode_base64_array(&layout, block, limit)?,
+                                (false, _) => decode_base64_array(&layout, block, left)?,
                             })
                         })()
                         .map_err(here)?;
+                        left =
+                            left.checked_sub(data.len()).ok_or_else(|| here("it passes the loading budget".into()))?;
                         let new = new_appended.len();
                         new_appended.push_str(&layout.encode(&data));
                         moved.push((offset, new));

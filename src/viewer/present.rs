@@ -179,7 +179,7 @@ impl Viewer {
                 p.swap(0, 2);
             }
         }
-        match crate::image::write_png(path, e.width, e.height, &pixels) {
+        match crate::image::write_png(path, self.state.overwrite, e.width, e.height, &pixels) {
             Ok(()) => self.state.note = format!("wrote {}", path.display()),
             Err(e) => self.state.error = Some(e.to_string()),
         }
@@ -200,7 +200,7 @@ impl Viewer {
         if (w, h) != (view.width, view.height) {
             self.renderer.resize(view.width, view.height)?;
         }
-        crate::image::write_png(path, w, h, &rendered?)?;
+        crate::image::write_png(path, self.state.overwrite, w, h, &rendered?)?;
         self.state.note = format!("wrote {} ({w}x{h})", path.display());
         Ok(())
     }

@@ -4,7 +4,7 @@
 //! (loading, rebuilding tubes) is running:
 //!
 //! ```text
-//! wait N                      draw N frames
+//! wait N [MS]                 draw N frames; fail if they take over MS milliseconds (60000)
 //! sleep MS                    let MS milliseconds pass (frames or not)
 //! resize W H                  ask for a W x H window and wait until a frame has that size
 //! minimize | restore          minimise the window, or restore it
@@ -27,6 +27,9 @@ use glam::Vec2;
 
 use crate::error::{Error, Result};
 
+/// How long `wait N` lets N frames take.
+pub const DEFAULT_WAIT_MS: u64 = 60_000;
+
 /// The keys the viewer acts on, by the names `key` takes.
 pub const KEYS: &[&str] = &["r", "s", "k", "m", "1", "2", "3", "4", "+", "=", "-", "f5", "f12", "h", "q", "escape"];
 
@@ -39,12 +42,17 @@ pub enum Modifier {
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Command {
-    Wait(u32),
+    /// Frames, and the milliseconds they may take at most.
+    Wait(u32, u64),
     Sleep(u64),
     Resize(u32, u32),
     Minimize,
     Restore,
-    Drag { from: Vec2, to: Vec2, modifier: Modifier },
+    Drag {
+        from: Vec2,
+        to: Vec2,
+        modifier: Modifier,
+    },
     Scroll(f32),
     Key(String),
     Levels(usize),
@@ -90,7 +98,14 @@ fn parse_line(line: &str) -> std::result::Result<Command, String> {
     let mut rest = || words.next();
     let path = |w: Option<&str>| w.map(PathBuf::from).ok_or_else(|| "a path is missing".to_string());
     let parsed = match command {
-        "wait" => Command::Wait(number(rest(), "frame count")?),
+        "wait" => {
+            let frames = number(rest(), "frame count")?;
+            let deadline = match rest() {
+                Some(ms) => number(Some(ms), "number of milliseconds")?,
+                None => DEFAULT_WAIT_MS,
+            };
+            Command::Wait(frames, deadline)
+        }
         "sleep" => Command::Sleep(number(rest(), "number of milliseconds")?),
         "resize" => {
             let (w, h) = (number(rest(), "width")?, number(rest(), "height")?);
@@ -160,7 +175,8 @@ mod tests {
         let script = "wait 3 # frames\n\nresize 640 480\ndrag 1 2 3.5 4 shift\nscreenshot a.png 800x600\nthreshold 1 0.25\nquit\n";
         let commands = parse(script).unwrap();
         assert_eq!(commands.len(), 6);
-        assert_eq!(commands[0], Command::Wait(3));
+        assert_eq!(commands[0], Command::Wait(3, DEFAULT_WAIT_MS));
+        assert_eq!(parse("wait 2 500").unwrap(), [Command::Wait(2, 500)]);
         assert_eq!(
             commands[2],
             Command::Drag { from: Vec2::new(1.0, 2.0), to: Vec2::new(3.5, 4.0), modifier: Modifier::Shift }
@@ -168,7 +184,7 @@ mod tests {
         assert_eq!(commands[3], Command::Screenshot("a.png".into(), Some((800, 600))));
         assert_eq!(parse("wait 1\nfly 3\n").unwrap_err().0, 2);
         assert!(parse("resize 0 10").is_err());
-        assert!(parse("wait 1 2").is_err());
+        assert!(parse("wait 1 2 3").is_err());
         assert!(parse("drag 1 2 3 4 alt").is_err());
         assert_eq!(parse("key F5").unwrap(), [Command::Key("f5".into())]);
         assert!(parse("key x").is_err());

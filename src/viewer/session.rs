@@ -15,7 +15,8 @@ use crate::fibers::levels::MAX_LEVELS;
 
 /// A script command that waits.
 pub(super) enum Waiting {
-    Frames(u64),
+    /// Until this many frames are drawn, before the deadline.
+    Frames(u64, Instant),
     Until(Instant),
     Size(u32, u32, Instant),
 }
@@ -43,7 +44,15 @@ impl Viewer {
     fn waited(&mut self) -> Result<bool> {
         let Some(waiting) = &self.waiting else { return Ok(true) };
         let done = match *waiting {
-            Waiting::Frames(until) => self.frames_drawn >= until,
+            Waiting::Frames(until, deadline) => {
+                if self.frames_drawn < until && Instant::now() > deadline {
+                    return Err(Error::Usage(format!(
+                        "script: the frames waited for were not drawn in time ({} of {until} drawn)",
+                        self.frames_drawn
+                    )));
+                }
+                self.frames_drawn >= until
+            }
             Waiting::Until(t) => Instant::now() >= t,
             Waiting::Size(w, h, deadline) => {
                 let e = self.swapchain.extent;
@@ -65,7 +74,10 @@ impl Viewer {
     /// One command; false after `quit` (or a key that quits).
     fn run_command(&mut self, command: Command) -> Result<bool> {
         match command {
-            Command::Wait(n) => self.waiting = Some(Waiting::Frames(self.frames_drawn + n as u64)),
+            Command::Wait(n, ms) => {
+                let deadline = Instant::now() + Duration::from_millis(ms);
+                self.waiting = Some(Waiting::Frames(self.frames_drawn + n as u64, deadline));
+            }
             Command::Sleep(ms) => self.waiting = Some(Waiting::Until(Instant::now() + Duration::from_millis(ms))),
             Command::Resize(w, h) => {
                 let _ = self.window.request_inner_size(winit::dpi::PhysicalSize::new(w, h));
@@ -111,11 +123,12 @@ impl Viewer {
             Command::WindowScreenshot(path) => {
                 self.request_window_shot(&path)?;
                 // Written with the next frame.
-                self.waiting = Some(Waiting::Frames(self.frames_drawn + 1));
+                let deadline = Instant::now() + Duration::from_millis(super::script::DEFAULT_WAIT_MS);
+                self.waiting = Some(Waiting::Frames(self.frames_drawn + 1, deadline));
             }
             Command::Report(path) => {
                 let text = serde_json::to_string_pretty(&self.report()).expect("the report serialises");
-                std::fs::write(&path, text).map_err(|source| Error::Io { path, action: "write", source })?;
+                crate::output::write_text(&path, true, &text)?;
             }
             Command::Quit => return Ok(false),
         }

@@ -1,0 +1,97 @@
+//! One memory budget for loading. Every allocation a file's declared sizes
+//! would drive is checked against the file's real size and a global cap
+//! before it is made, and every decompressor stops at the size the file
+//! declares and at the budget:
+//!
+//! - a file (or a TRX folder's entries together) may hold at most `cap`
+//!   bytes (16 GiB unless `--max-memory` says otherwise);
+//! - compressed data (a .trk.gz, a TRX zip, VTK XML zlib arrays) may
+//!   inflate to at most `RATIO` times its compressed size (at least
+//!   `FLOOR`), and never past the cap. Tractograms compress 1.0 to 1.5
+//!   times (float coordinates), so this refuses only decompression bombs,
+//!   and keeps the peak memory of loading any file of under 100 MB under
+//!   1 GB.
+
+use std::io::Read;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The cap when none is set: 16 GiB.
+pub const DEFAULT_CAP: u64 = 16 << 30;
+/// How much compressed data may inflate, at most.
+pub const RATIO: u64 = 4;
+/// What compressed data may always inflate to, within the cap.
+pub const FLOOR: u64 = 64 << 20;
+
+static CAP: AtomicU64 = AtomicU64::new(DEFAULT_CAP);
+
+/// Sets the most bytes one file may hold (`--max-memory`).
+pub fn set_cap(bytes: u64) {
+    CAP.store(bytes.max(1), Ordering::Relaxed);
+}
+
+pub fn cap() -> u64 {
+    CAP.load(Ordering::Relaxed)
+}
+
+/// `bytes` in the largest binary unit that keeps it at 1 or more.
+fn gib(bytes: u64) -> String {
+    let b = bytes as f64;
+    match bytes {
+        0..1024 => format!("{bytes} bytes"),
+        1024..1_048_576 => format!("{:.1} KiB", b / 1024.0),
+        1_048_576..1_073_741_824 => format!("{:.1} MiB", b / 1_048_576.0),
+        _ => format!("{:.2} GiB", b / 1_073_741_824.0),
+    }
+}
+
+/// Fails where `bytes` of `what` would pass the cap.
+pub fn check(what: &str, bytes: u64) -> Result<(), String> {
+    if bytes > cap() {
+        return Err(format!(
+            "{what} would take {}, more than the loading budget of {} (--max-memory GIB raises it)",
+            gib(bytes),
+            gib(cap())
+        ));
+    }
+    Ok(())
+}
+
+/// The most bytes `compressed` bytes may inflate to.
+pub fn inflated_limit(compressed: u64) -> u64 {
+    cap().min(FLOOR.max(compressed.saturating_mul(RATIO)))
+}
+
+/// Why data stopped inflating: past `limit` bytes (`compressed` bytes in).
+pub fn inflated_too_much(what: &str, limit: u64, compressed: u64) -> String {
+    if limit == cap() {
+        format!("{what} inflates past the loading budget of {} (--max-memory GIB raises it)", gib(cap()))
+    } else {
+        format!(
+            "{what} would inflate past {} from {compressed} bytes, more than {RATIO} times: a decompression bomb or corrupt",
+            gib(limit)
+        )
+    }
+}
+
+/// Reads `reader` to its end, failing past `limit` bytes.
+pub fn read_to_end_within(reader: impl Read, limit: u64) -> std::io::Result<Result<Vec<u8>, ()>> {
+    let mut out = Vec::new();
+    reader.take(limit.saturating_add(1)).read_to_end(&mut out)?;
+    Ok(if out.len() as u64 > limit { Err(()) } else { Ok(out) })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compressed_data_inflates_within_the_ratio_and_the_cap() {
+        assert_eq!(inflated_limit(1 << 20), FLOOR);
+        assert_eq!(inflated_limit(100 << 20), 400 << 20);
+        assert_eq!(inflated_limit(u64::MAX), cap());
+        let zeros = vec![0u8; 1000];
+        assert_eq!(read_to_end_within(&zeros[..], 1000).unwrap().map(|v| v.len()), Ok(1000));
+        assert!(read_to_end_within(&zeros[..], 999).unwrap().is_err());
+        assert!(check("a file", DEFAULT_CAP + 1).unwrap_err().contains("--max-memory"));
+    }
+}
