@@ -17,7 +17,7 @@ use gpu_allocator::MemoryLocation;
 use crate::camera::Camera;
 use crate::error::{Error, Result, VkContext};
 use crate::gpu::pipeline::{nearest_sampler, Descriptor, DescriptorSet};
-use crate::gpu::{Buffer, Gpu, Image, Owned, PassTime, Timestamps};
+use crate::gpu::{Buffer, Gpu, Image, Owned, PassTime, Statistics, Timestamps};
 use crate::passes::geometry::Mesh;
 use crate::passes::{Passes, FLOAT4_FORMAT};
 use crate::scene::Scene;
@@ -64,9 +64,18 @@ struct FrameSlot {
     cmd: vk::CommandBuffer,
     fence: Owned<vk::Fence>,
     timestamps: Timestamps,
-    /// The frame submitted from this slot and not yet read back: when it
-    /// was submitted and the triangles it draws.
-    pending: Option<(Instant, usize)>,
+    /// The passes' counters, where the renderer counts them.
+    statistics: Statistics,
+    /// The frame submitted from this slot and not yet read back.
+    pending: Option<Pending>,
+}
+
+/// What is known of a submitted frame before it completes.
+struct Pending {
+    submitted: Instant,
+    triangles: usize,
+    /// Whether its passes were counted.
+    counted: bool,
 }
 
 /// Semaphores a frame's submission waits for (each at its stage) and
@@ -93,6 +102,8 @@ pub struct Renderer {
     camera: Buffer,
     camera_stride: u64,
     frame: usize,
+    /// Whether frames count their passes' work (pipeline statistics).
+    counters: bool,
 }
 
 impl Renderer {
@@ -118,8 +129,11 @@ impl Renderer {
             .queue_family_index(gpu.queue_family)
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
         // SAFETY: a plain create on a live device.
-        let command_pool =
-            Owned::new(gpu, unsafe { gpu.device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?);
+        let command_pool = Owned::new(
+            gpu,
+            unsafe { gpu.device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?,
+            "renderer commands",
+        );
         let mut frames = Vec::new();
         for _ in 0..FRAMES_IN_FLIGHT {
             let info = vk::CommandBufferAllocateInfo::default()
@@ -130,8 +144,19 @@ impl Renderer {
             let cmd = unsafe { gpu.device.allocate_command_buffers(&info) }.vk("vkAllocateCommandBuffers")?[0];
             let info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
             // SAFETY: a plain create on a live device.
-            let fence = Owned::new(gpu, unsafe { gpu.device.create_fence(&info, None) }.vk("vkCreateFence")?);
-            frames.push(FrameSlot { cmd, fence, timestamps: Timestamps::new(gpu), pending: None });
+            let fence = Owned::new(
+                gpu,
+                unsafe { gpu.device.create_fence(&info, None) }.vk("vkCreateFence")?,
+                &format!("frame slot {} done", frames.len()),
+            );
+            gpu.name(cmd, &format!("frame slot {}", frames.len()));
+            frames.push(FrameSlot {
+                cmd,
+                fence,
+                timestamps: Timestamps::new(gpu),
+                statistics: Statistics::new(gpu),
+                pending: None,
+            });
         }
         Ok(Renderer {
             gpu: gpu.clone(),
@@ -141,12 +166,24 @@ impl Renderer {
             _command_pool: command_pool,
             passes,
             gbuffer,
-            gbuffer_sampler: nearest_sampler(gpu, vk::SamplerAddressMode::CLAMP_TO_EDGE)?,
-            texture_sampler: nearest_sampler(gpu, vk::SamplerAddressMode::REPEAT)?,
+            gbuffer_sampler: nearest_sampler(gpu, "targets (nearest, clamped)", vk::SamplerAddressMode::CLAMP_TO_EDGE)?,
+            texture_sampler: nearest_sampler(
+                gpu,
+                "random textures (nearest, repeated)",
+                vk::SamplerAddressMode::REPEAT,
+            )?,
             camera,
             camera_stride,
             frame: 0,
+            counters: false,
         })
+    }
+
+    /// Counts each pass's work in the frames from now on (pipeline-statistics
+    /// queries), where the device can; returns whether it counts.
+    pub fn set_counters(&mut self, on: bool) -> bool {
+        self.counters = on && self.gpu.info.pipeline_statistics;
+        self.counters
     }
 
     /// Waits for every frame in flight.
@@ -173,19 +210,20 @@ impl Renderer {
             }
             use vk::BufferUsageFlags as B;
             let gpu = &self.gpu;
+            let (vertex_name, index_name) = (format!("level{} vertices", i + 1), format!("level{} indices", i + 1));
             let vertices =
-                Buffer::with_data(gpu, "tube vertices", bytemuck::cast_slice(&level.mesh.vertices), B::VERTEX_BUFFER)?;
+                Buffer::with_data(gpu, &vertex_name, bytemuck::cast_slice(&level.mesh.vertices), B::VERTEX_BUFFER)?;
             let indices =
-                Buffer::with_data(gpu, "tube indices", bytemuck::cast_slice(&level.mesh.indices), B::INDEX_BUFFER)?;
+                Buffer::with_data(gpu, &index_name, bytemuck::cast_slice(&level.mesh.indices), B::INDEX_BUFFER)?;
             let texels = texture::random_texture(&level.texture, seed.wrapping_add(i as u64));
             let extent = vk::Extent2D { width: TEXTURE_SIZE, height: TEXTURE_SIZE };
-            let texture =
-                Image::with_data(gpu, "random texture", FLOAT4_FORMAT, extent, bytemuck::cast_slice(&texels))?;
+            let name = format!("level{} random texture", i + 1);
+            let texture = Image::with_data(gpu, &name, FLOAT4_FORMAT, extent, bytemuck::cast_slice(&texels))?;
             let descriptors = [
                 Descriptor::Uniform(*self.camera.buffer, std::mem::size_of::<CameraUniform>() as u64),
                 Descriptor::Sampled(*texture.view, *self.texture_sampler),
             ];
-            let set = DescriptorSet::new(gpu, set_layout, &types, &descriptors)?;
+            let set = DescriptorSet::new(gpu, &format!("level{} tubes", i + 1), set_layout, &types, &descriptors)?;
             let index_count = level.mesh.indices.len() as u32;
             levels.push(Some(GpuLevel { set, mesh: Mesh { vertices, indices, index_count }, _texture: texture }));
         }
@@ -253,11 +291,16 @@ impl Renderer {
         let frame = &mut self.frames[slot];
         // SAFETY: the fence is alive; waiting has no other requirement.
         unsafe { self.gpu.device.wait_for_fences(&[*frame.fence], true, u64::MAX) }.vk("vkWaitForFences")?;
-        let Some((submitted, triangles)) = frame.pending.take() else {
+        let Some(Pending { submitted, triangles, counted }) = frame.pending.take() else {
             return Ok(None);
         };
         let wall_ms = submitted.elapsed().as_secs_f64() * 1e3;
-        let (passes, gpu_ms) = frame.timestamps.read()?;
+        let (mut passes, gpu_ms) = frame.timestamps.read()?;
+        if counted {
+            for (pass, c) in passes.iter_mut().zip(frame.statistics.read()?) {
+                pass.counters = Some(c);
+            }
+        }
         Ok(Some(FrameReport { passes, gpu_ms, wall_ms, triangles }))
     }
 
@@ -310,9 +353,12 @@ impl Renderer {
             device.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
             device.begin_command_buffer(cmd, &begin).vk("vkBeginCommandBuffer")?;
         }
+        // One label over the whole frame, its steps' labels inside.
+        self.gpu.begin_label(cmd, &format!("frame {}", self.frame));
         let triangles = self.record(slot, plan, camera, settings)?;
         let targets = self.targets.as_mut().expect("resize() before rendering");
         after(cmd, targets.image(Target::Color)?)?;
+        self.gpu.end_label(cmd);
         let fence = *self.frames[slot].fence;
         let device = &self.gpu.device;
         // SAFETY: `cmd` was begun above; the fence's last use completed (finish waited).
@@ -329,7 +375,7 @@ impl Renderer {
             .signal_semaphores(sync.signal)];
         let submitted = Instant::now();
         self.gpu.submit(&submit, fence)?;
-        self.frames[slot].pending = Some((submitted, triangles));
+        self.frames[slot].pending = Some(Pending { submitted, triangles, counted: self.counters });
         Ok(())
     }
 
@@ -346,8 +392,15 @@ impl Renderer {
         let levels = &self.scene.as_ref().expect("checked by the caller").levels;
         let frame = &mut self.frames[slot];
         frame.timestamps.begin(frame.cmd, plan.timestamps().count())?;
+        let counters = if self.counters {
+            frame.statistics.begin(frame.cmd, plan.timestamps().count())?;
+            Some(&mut frame.statistics)
+        } else {
+            None
+        };
         let bindings = Bindings { levels, camera_offset: offset as u32, sampler: *self.gbuffer_sampler };
-        Recorder::new(&self.gpu, frame.cmd, &mut self.passes, targets).run(plan, &bindings, &mut frame.timestamps)?;
+        let recorder = Recorder::new(&self.gpu, frame.cmd, &mut self.passes, targets);
+        recorder.run(plan, &bindings, &mut frame.timestamps, counters)?;
         let mut drawn: Vec<usize> = plan
             .steps
             .iter()

@@ -15,7 +15,7 @@ use super::targets::Target;
 use super::GpuLevel;
 use crate::error::Result;
 use crate::gpu::memory::subresource;
-use crate::gpu::{Gpu, Timestamps};
+use crate::gpu::{Gpu, Statistics, Timestamps};
 use crate::passes::{Passes, Program};
 use crate::shaders::interface::LevelParams;
 
@@ -107,18 +107,37 @@ impl<'a> Recorder<'a> {
         Recorder { gpu, cmd, passes, targets, uses: BTreeMap::new() }
     }
 
-    /// Records every step of `plan`, marking its timestamps, and leaves the
-    /// final image in COLOR_ATTACHMENT_OPTIMAL; the targets remember the
-    /// layout each image ends in.
-    pub fn run(mut self, plan: &Plan, bindings: &Bindings, timestamps: &mut Timestamps) -> Result<()> {
+    /// Records every step of `plan`, each in a label for capture tools,
+    /// marking its timestamps and, with `counters`, counting each pass; and
+    /// leaves the final image in COLOR_ATTACHMENT_OPTIMAL. The targets
+    /// remember the layout each image ends in.
+    pub fn run(
+        mut self,
+        plan: &Plan,
+        bindings: &Bindings,
+        timestamps: &mut Timestamps,
+        mut counters: Option<&mut Statistics>,
+    ) -> Result<()> {
         for step in &plan.steps {
             match step {
-                Step::Clear { target, value } => self.clear(*target, *value)?,
+                Step::Clear { target, value } => {
+                    self.gpu.begin_label(self.cmd, &format!("clear {}", target.name()));
+                    self.clear(*target, *value)?;
+                    self.gpu.end_label(self.cmd);
+                }
                 Step::Pass(p) => {
+                    self.gpu.begin_label(self.cmd, p.timestamp.as_deref().unwrap_or(p.pass.desc().name));
+                    if let Some(c) = counters.as_deref() {
+                        c.start(self.cmd);
+                    }
                     self.pass(p, bindings)?;
+                    if let Some(c) = counters.as_deref_mut() {
+                        c.stop(self.cmd);
+                    }
                     if let Some(name) = &p.timestamp {
                         timestamps.mark(self.cmd, name);
                     }
+                    self.gpu.end_label(self.cmd);
                 }
             }
         }

@@ -154,7 +154,12 @@ impl Targets {
         // SAFETY: the views and the render pass are alive; the create info lives across the call.
         let fb = unsafe { self.gpu.device.create_framebuffer(&info, None) }.vk("vkCreateFramebuffer")?;
         let handle = fb;
-        self.framebuffers.insert(key, Owned::new(&self.gpu, fb));
+        let name = format!(
+            "{} framebuffer: {}",
+            pass.desc().name,
+            outputs.iter().map(|t| t.name()).collect::<Vec<_>>().join(", ")
+        );
+        self.framebuffers.insert(key, Owned::new(&self.gpu, fb, &name));
         Ok(handle)
     }
 
@@ -180,7 +185,8 @@ impl Targets {
         for &t in storage {
             descriptors.push(Descriptor::Storage(*self.image(t)?.view));
         }
-        let set = DescriptorSet::new(&self.gpu, layout, types, &descriptors)?;
+        let what: Vec<&str> = sampled.iter().chain(storage).map(|t| t.name()).collect();
+        let set = DescriptorSet::new(&self.gpu, &format!("{name}: {}", what.join(", ")), layout, types, &descriptors)?;
         let handle = set.set;
         self.sets.insert(key, set);
         Ok(handle)

@@ -4,7 +4,7 @@
 //! which Vulkan requires to be externally synchronised, are reached only
 //! through methods that hold their lock, so any thread may use a `Gpu`.
 
-use std::ffi::{c_void, CStr};
+use std::ffi::{c_void, CStr, CString};
 use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex, MutexGuard};
 
@@ -59,6 +59,10 @@ pub struct DeviceInfo {
     pub timestamp_valid_bits: u32,
     /// Dynamic uniform buffer offsets are multiples of this.
     pub min_uniform_offset: u64,
+    /// Pipeline-statistics queries (the passes' counters) are enabled.
+    pub pipeline_statistics: bool,
+    /// Objects have names and passes labels for capture tools (VK_EXT_debug_utils).
+    pub debug_names: bool,
 }
 
 type Messages = Mutex<Vec<String>>;
@@ -75,12 +79,16 @@ struct Messenger {
 struct Instance {
     entry: ash::Entry,
     instance: ash::Instance,
+    /// VK_EXT_debug_utils is enabled.
+    debug_utils: bool,
     messenger: Option<Messenger>,
     surface: Option<(khr::surface::Instance, vk::SurfaceKHR)>,
 }
 
 pub struct Gpu {
     pub device: ash::Device,
+    /// Names and labels, where VK_EXT_debug_utils is enabled.
+    debug_utils: Option<debug_utils::Device>,
     pub physical: vk::PhysicalDevice,
     pub queue_family: u32,
     pub info: DeviceInfo,
@@ -99,13 +107,46 @@ unsafe extern "system" fn on_message(
 ) -> vk::Bool32 {
     // SAFETY: the layer passes valid callback data for the duration of the call.
     let text = unsafe { (*data).message_as_c_str() }.map(|m| m.to_string_lossy().into_owned()).unwrap_or_default();
-    let line = format!("{severity:?}: {text}");
+    // SAFETY: as above: the arrays hold the counts they give.
+    let (objects, labels) = unsafe { named_objects_and_labels(&*data) };
+    let line = format!("{severity:?}: {text} [objects: {objects}] [labels: {labels}]");
     eprintln!("vulkan validation: {line}");
     // SAFETY: `user` is the address of `Messenger::messages`, which outlives the messenger.
     if let Ok(mut list) = unsafe { &*(user as *const Messages) }.lock() {
         list.push(line);
     }
     vk::FALSE
+}
+
+/// The names of the objects a message is about, and the command-buffer
+/// labels open when it was made.
+///
+/// # Safety
+/// `data` is what the layer passed to the callback.
+unsafe fn named_objects_and_labels(data: &vk::DebugUtilsMessengerCallbackDataEXT) -> (String, String) {
+    fn slice<'a, T>(p: *const T, n: u32) -> &'a [T] {
+        if p.is_null() || n == 0 {
+            &[]
+        } else {
+            // SAFETY: the caller's `data` holds `n` items at `p` for the callback's duration.
+            unsafe { std::slice::from_raw_parts(p, n as usize) }
+        }
+    }
+    let objects: &[vk::DebugUtilsObjectNameInfoEXT] = slice(data.p_objects, data.object_count);
+    let names: Vec<String> = objects
+        .iter()
+        // SAFETY: the names are NUL-terminated strings the layer gives, or null.
+        .filter_map(|o| unsafe { o.object_name_as_c_str() })
+        .map(|n| n.to_string_lossy().into_owned())
+        .collect();
+    let labels: &[vk::DebugUtilsLabelEXT] = slice(data.p_cmd_buf_labels, data.cmd_buf_label_count);
+    let labels: Vec<String> = labels
+        .iter()
+        // SAFETY: as above.
+        .filter_map(|l| unsafe { l.label_name_as_c_str() })
+        .map(|n| n.to_string_lossy().into_owned())
+        .collect();
+    (names.join(", "), labels.join(" > "))
 }
 
 impl Instance {
@@ -117,6 +158,7 @@ impl Instance {
             )
         })?;
         let (layers, extensions) = instance_layers_and_extensions(&entry, options)?;
+        let debug_utils = extensions.contains(&debug_utils::NAME.as_ptr());
         let app = vk::ApplicationInfo::default().application_name(c"fiberpencil").api_version(vk::API_VERSION_1_2);
         let info = vk::InstanceCreateInfo::default()
             .application_info(&app)
@@ -130,7 +172,7 @@ impl Instance {
             result => Error::Vulkan { call: "vkCreateInstance", result },
         })?;
         // From here on, dropping `made` destroys what was made so far.
-        let mut made = Instance { entry, instance, messenger: None, surface: None };
+        let mut made = Instance { entry, instance, debug_utils, messenger: None, surface: None };
         if options.validation {
             made.messenger = Some(made.messenger()?);
         }
@@ -198,15 +240,18 @@ fn instance_layers_and_extensions(
             ));
         }
         layers.push(VALIDATION_LAYER.as_ptr());
+    }
+    // Names and labels for capture tools, wherever the loader offers them.
+    // SAFETY: a query with no pointers of ours.
+    let available =
+        unsafe { entry.enumerate_instance_extension_properties(None) }.vk("vkEnumerateInstanceExtensionProperties")?;
+    if options.validation || available.iter().any(|a| a.extension_name_as_c_str() == Ok(debug_utils::NAME)) {
         extensions.push(debug_utils::NAME.as_ptr());
     }
     if let Some(w) = &options.window {
         let needed = ash_window::enumerate_required_extensions(w.display).map_err(|_| {
             Error::NoDevice("Vulkan cannot draw to windows on this display (no surface extension for it)".into())
         })?;
-        // SAFETY: a query with no pointers of ours.
-        let available = unsafe { entry.enumerate_instance_extension_properties(None) }
-            .vk("vkEnumerateInstanceExtensionProperties")?;
         for &ext in needed {
             // SAFETY: ash-window's names are static NUL-terminated strings.
             let name = unsafe { CStr::from_ptr(ext) };
@@ -277,6 +322,8 @@ fn device_info(
     physical: vk::PhysicalDevice,
     props: &vk::PhysicalDeviceProperties,
     family: u32,
+    pipeline_statistics: bool,
+    debug_names: bool,
 ) -> DeviceInfo {
     let mut driver = vk::PhysicalDeviceDriverProperties::default();
     let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
@@ -296,23 +343,34 @@ fn device_info(
         timestamp_period_ns: timestamps.then_some(props.limits.timestamp_period as f64),
         timestamp_valid_bits: family.timestamp_valid_bits,
         min_uniform_offset: props.limits.min_uniform_buffer_offset_alignment.max(1),
+        pipeline_statistics,
+        debug_names,
     }
 }
 
-/// The device with one queue of `family`, and the swapchain extension
-/// where it draws to a window.
+/// The device with one queue of `family`, the swapchain extension where it
+/// draws to a window, and pipeline-statistics queries where it has them
+/// (whether it does is returned).
 fn create_device(
     instance: &ash::Instance,
     physical: vk::PhysicalDevice,
     family: u32,
     window: bool,
-) -> Result<ash::Device> {
+) -> Result<(ash::Device, bool)> {
     let priorities = [1.0];
     let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&priorities)];
     let extensions = if window { vec![khr::swapchain::NAME.as_ptr()] } else { Vec::new() };
-    let info = vk::DeviceCreateInfo::default().queue_create_infos(&queues).enabled_extension_names(&extensions);
+    // SAFETY: a query on a device of this instance.
+    let supported = unsafe { instance.get_physical_device_features(physical) };
+    let statistics = supported.pipeline_statistics_query == vk::TRUE;
+    let features = vk::PhysicalDeviceFeatures::default().pipeline_statistics_query(statistics);
+    let info = vk::DeviceCreateInfo::default()
+        .queue_create_infos(&queues)
+        .enabled_extension_names(&extensions)
+        .enabled_features(&features);
     // SAFETY: the create info and what it points to live across the call.
-    unsafe { instance.create_device(physical, &info, None) }.vk("vkCreateDevice")
+    let device = unsafe { instance.create_device(physical, &info, None) }.vk("vkCreateDevice")?;
+    Ok((device, statistics))
 }
 
 /// The allocator and the one-shot command pool of a new device.
@@ -344,7 +402,8 @@ impl Gpu {
         let instance = Instance::new(options)?;
         let (physical, queue_family, props) =
             pick_device(&instance.instance, options.device.as_deref(), instance.surface.as_ref())?;
-        let device = create_device(&instance.instance, physical, queue_family, instance.surface.is_some())?;
+        let (device, statistics) =
+            create_device(&instance.instance, physical, queue_family, instance.surface.is_some())?;
         let (allocator, pool) = match device_objects(&instance.instance, &device, physical, queue_family) {
             Ok(objects) => objects,
             Err(e) => {
@@ -355,8 +414,11 @@ impl Gpu {
         };
         // SAFETY: the device was made with one queue of this family.
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
-        Ok(Arc::new(Gpu {
-            info: device_info(&instance.instance, physical, &props, queue_family),
+        let debug_utils = instance.debug_utils.then(|| debug_utils::Device::new(&instance.instance, &device));
+        let info = device_info(&instance.instance, physical, &props, queue_family, statistics, debug_utils.is_some());
+        let gpu = Arc::new(Gpu {
+            info,
+            debug_utils,
             device,
             physical,
             queue_family,
@@ -364,7 +426,34 @@ impl Gpu {
             one_shot_pool: Mutex::new(pool),
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             instance,
-        }))
+        });
+        gpu.with_queue(|queue| gpu.name(queue, "queue"));
+        Ok(gpu)
+    }
+
+    /// Names `handle` for capture tools and validation messages (nothing
+    /// without VK_EXT_debug_utils).
+    pub fn name<H: vk::Handle>(&self, handle: H, name: &str) {
+        let (Some(d), Ok(name)) = (&self.debug_utils, CString::new(name)) else { return };
+        let info = vk::DebugUtilsObjectNameInfoEXT::default().object_handle(handle).object_name(&name);
+        // SAFETY: the handle was made on this device and is alive; a failure only loses the name.
+        let _ = unsafe { d.set_debug_utils_object_name(&info) };
+    }
+
+    /// Opens a label in `cmd` (a pass, a step) for capture tools.
+    pub fn begin_label(&self, cmd: vk::CommandBuffer, name: &str) {
+        let (Some(d), Ok(name)) = (&self.debug_utils, CString::new(name)) else { return };
+        let label = vk::DebugUtilsLabelEXT::default().label_name(&name);
+        // SAFETY: `cmd` is recording; labels are balanced by `end_label`.
+        unsafe { d.cmd_begin_debug_utils_label(cmd, &label) };
+    }
+
+    /// Closes the label `begin_label` opened last in `cmd`.
+    pub fn end_label(&self, cmd: vk::CommandBuffer) {
+        if let Some(d) = &self.debug_utils {
+            // SAFETY: `cmd` is recording and has a label open.
+            unsafe { d.cmd_end_debug_utils_label(cmd) };
+        }
     }
 
     pub fn entry(&self) -> &ash::Entry {

@@ -66,7 +66,7 @@ impl Buffer {
     ) -> Result<Buffer> {
         let info = vk::BufferCreateInfo::default().size(size.max(4)).usage(usage);
         // SAFETY: a plain create on a live device.
-        let buffer = Owned::new(gpu, unsafe { gpu.device.create_buffer(&info, None) }.vk("vkCreateBuffer")?);
+        let buffer = Owned::new(gpu, unsafe { gpu.device.create_buffer(&info, None) }.vk("vkCreateBuffer")?, name);
         // SAFETY: the buffer is alive.
         let requirements = unsafe { gpu.device.get_buffer_memory_requirements(*buffer) };
         let memory = Memory::new(gpu, name, requirements, location, true)?;
@@ -161,7 +161,7 @@ impl Image {
             .usage(usage)
             .initial_layout(vk::ImageLayout::UNDEFINED);
         // SAFETY: a plain create on a live device.
-        let image = Owned::new(gpu, unsafe { gpu.device.create_image(&info, None) }.vk("vkCreateImage")?);
+        let image = Owned::new(gpu, unsafe { gpu.device.create_image(&info, None) }.vk("vkCreateImage")?, name);
         // SAFETY: the image is alive.
         let requirements = unsafe { gpu.device.get_image_memory_requirements(*image) };
         let memory = Memory::new(gpu, name, requirements, MemoryLocation::GpuOnly, false)?;
@@ -174,7 +174,8 @@ impl Image {
             .format(format)
             .subresource_range(subresource(format));
         // SAFETY: the image is alive and bound to memory.
-        let view = Owned::new(gpu, unsafe { gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?);
+        let view =
+            Owned::new(gpu, unsafe { gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?, name);
         Ok(Image { view, image, memory, format, extent })
     }
 

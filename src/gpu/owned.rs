@@ -17,7 +17,7 @@ use ash::vk;
 use super::Gpu;
 
 /// A Vulkan handle that a device can destroy.
-pub trait Destroy: Copy {
+pub trait Destroy: Copy + vk::Handle {
     /// # Safety
     /// The handle was made on `device`, no work the GPU still runs uses it,
     /// and it is destroyed only this once.
@@ -60,8 +60,10 @@ pub struct Owned<T: Destroy> {
 }
 
 impl<T: Destroy> Owned<T> {
-    /// Takes `raw`, just made on `gpu`'s device and held nowhere else.
-    pub fn new(gpu: &Arc<Gpu>, raw: T) -> Self {
+    /// Takes `raw`, just made on `gpu`'s device and held nowhere else, and
+    /// gives it `name` for capture tools and validation messages.
+    pub fn new(gpu: &Arc<Gpu>, raw: T, name: &str) -> Self {
+        gpu.name(raw, name);
         Owned { gpu: gpu.clone(), raw }
     }
 }

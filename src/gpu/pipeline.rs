@@ -17,6 +17,7 @@ use crate::error::{Error, Result, VkContext};
 /// the frame's recorder places the barriers that bring it there.
 pub fn render_pass(
     gpu: &Arc<Gpu>,
+    name: &str,
     attachments: &[(vk::Format, vk::AttachmentLoadOp)],
 ) -> Result<Owned<vk::RenderPass>> {
     let mut descriptions = Vec::new();
@@ -55,7 +56,7 @@ pub fn render_pass(
     let subpasses = [subpass];
     let info = vk::RenderPassCreateInfo::default().attachments(&descriptions).subpasses(&subpasses);
     // SAFETY: the create info and what it points to live across the call.
-    Ok(Owned::new(gpu, unsafe { gpu.device.create_render_pass(&info, None) }.vk("vkCreateRenderPass")?))
+    Ok(Owned::new(gpu, unsafe { gpu.device.create_render_pass(&info, None) }.vk("vkCreateRenderPass")?, name))
 }
 
 pub fn shader_module(gpu: &Arc<Gpu>, name: &str, spirv: &[u8]) -> Result<Owned<vk::ShaderModule>> {
@@ -63,12 +64,12 @@ pub fn shader_module(gpu: &Arc<Gpu>, name: &str, spirv: &[u8]) -> Result<Owned<v
         .map_err(|e| Error::Shader(format!("{name} is not SPIR-V ({e})")))?;
     let info = vk::ShaderModuleCreateInfo::default().code(&words);
     // SAFETY: the words are SPIR-V from shaderc; the create info lives across the call.
-    Ok(Owned::new(gpu, unsafe { gpu.device.create_shader_module(&info, None) }.vk("vkCreateShaderModule")?))
+    Ok(Owned::new(gpu, unsafe { gpu.device.create_shader_module(&info, None) }.vk("vkCreateShaderModule")?, name))
 }
 
 /// A set layout with one descriptor of each type, in binding order, seen
 /// by every stage this program uses.
-pub fn set_layout(gpu: &Arc<Gpu>, types: &[vk::DescriptorType]) -> Result<Owned<vk::DescriptorSetLayout>> {
+pub fn set_layout(gpu: &Arc<Gpu>, name: &str, types: &[vk::DescriptorType]) -> Result<Owned<vk::DescriptorSetLayout>> {
     let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT | vk::ShaderStageFlags::COMPUTE;
     let bindings: Vec<_> = types
         .iter()
@@ -84,12 +85,13 @@ pub fn set_layout(gpu: &Arc<Gpu>, types: &[vk::DescriptorType]) -> Result<Owned<
     let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
     // SAFETY: the create info and what it points to live across the call.
     let layout = unsafe { gpu.device.create_descriptor_set_layout(&info, None) }.vk("vkCreateDescriptorSetLayout")?;
-    Ok(Owned::new(gpu, layout))
+    Ok(Owned::new(gpu, layout, name))
 }
 
 /// A layout of one set and `push_bytes` of push constants seen by `stages`.
 pub fn pipeline_layout(
     gpu: &Arc<Gpu>,
+    name: &str,
     set: vk::DescriptorSetLayout,
     push_bytes: u32,
     stages: vk::ShaderStageFlags,
@@ -99,11 +101,12 @@ pub fn pipeline_layout(
     let ranges: &[_] = if push_bytes > 0 { &ranges } else { &[] };
     let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&sets).push_constant_ranges(ranges);
     // SAFETY: the create info and what it points to live across the call.
-    Ok(Owned::new(gpu, unsafe { gpu.device.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")?))
+    Ok(Owned::new(gpu, unsafe { gpu.device.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")?, name))
 }
 
 /// What differs between this program's graphics pipelines.
 pub struct GraphicsDesc<'a> {
+    pub name: &'a str,
     pub vertex: &'a Owned<vk::ShaderModule>,
     pub fragment: &'a Owned<vk::ShaderModule>,
     pub layout: vk::PipelineLayout,
@@ -180,11 +183,12 @@ pub fn graphics_pipeline(gpu: &Arc<Gpu>, desc: &GraphicsDesc) -> Result<Owned<vk
     let pipelines = unsafe { gpu.device.create_graphics_pipelines(vk::PipelineCache::null(), &info, None) }
         .map_err(|(_, r)| r)
         .vk("vkCreateGraphicsPipelines")?;
-    Ok(Owned::new(gpu, pipelines[0]))
+    Ok(Owned::new(gpu, pipelines[0], desc.name))
 }
 
 pub fn compute_pipeline(
     gpu: &Arc<Gpu>,
+    name: &str,
     shader: &Owned<vk::ShaderModule>,
     layout: vk::PipelineLayout,
 ) -> Result<Owned<vk::Pipeline>> {
@@ -197,7 +201,7 @@ pub fn compute_pipeline(
     let pipelines = unsafe { gpu.device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) }
         .map_err(|(_, r)| r)
         .vk("vkCreateComputePipelines")?;
-    Ok(Owned::new(gpu, pipelines[0]))
+    Ok(Owned::new(gpu, pipelines[0], name))
 }
 
 /// One descriptor set in a pool of its own, sized for it, freed together.
@@ -221,6 +225,7 @@ impl DescriptorSet {
     /// A set of `layout`, whose bindings have `types`, filled with `descriptors` in binding order.
     pub fn new(
         gpu: &Arc<Gpu>,
+        name: &str,
         layout: vk::DescriptorSetLayout,
         types: &[vk::DescriptorType],
         descriptors: &[Descriptor],
@@ -228,12 +233,16 @@ impl DescriptorSet {
         let sizes: Vec<_> = types.iter().map(|&ty| vk::DescriptorPoolSize { ty, descriptor_count: 1 }).collect();
         let info = vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes);
         // SAFETY: the create info and what it points to live across the call.
-        let pool =
-            Owned::new(gpu, unsafe { gpu.device.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")?);
+        let pool = Owned::new(
+            gpu,
+            unsafe { gpu.device.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")?,
+            name,
+        );
         let layouts = [layout];
         let info = vk::DescriptorSetAllocateInfo::default().descriptor_pool(*pool).set_layouts(&layouts);
         // SAFETY: the pool was sized for exactly this layout.
         let set = unsafe { gpu.device.allocate_descriptor_sets(&info) }.vk("vkAllocateDescriptorSets")?[0];
+        gpu.name(set, name);
         let set = DescriptorSet { gpu: gpu.clone(), set, _pool: pool };
         set.write(types, descriptors);
         Ok(set)
@@ -281,7 +290,7 @@ impl DescriptorSet {
 }
 
 /// Nearest filtering: the passes read whole texels, as the CPU reference does.
-pub fn nearest_sampler(gpu: &Arc<Gpu>, address: vk::SamplerAddressMode) -> Result<Owned<vk::Sampler>> {
+pub fn nearest_sampler(gpu: &Arc<Gpu>, name: &str, address: vk::SamplerAddressMode) -> Result<Owned<vk::Sampler>> {
     let info = vk::SamplerCreateInfo::default()
         .mag_filter(vk::Filter::NEAREST)
         .min_filter(vk::Filter::NEAREST)
@@ -291,5 +300,5 @@ pub fn nearest_sampler(gpu: &Arc<Gpu>, address: vk::SamplerAddressMode) -> Resul
         .address_mode_w(address)
         .max_lod(0.0);
     // SAFETY: a plain create on a live device.
-    Ok(Owned::new(gpu, unsafe { gpu.device.create_sampler(&info, None) }.vk("vkCreateSampler")?))
+    Ok(Owned::new(gpu, unsafe { gpu.device.create_sampler(&info, None) }.vk("vkCreateSampler")?, name))
 }

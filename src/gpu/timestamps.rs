@@ -8,11 +8,13 @@ use ash::vk;
 use super::{Gpu, Owned};
 use crate::error::{Result, VkContext};
 
-/// GPU time of one named span of a frame.
+/// GPU time of one named span of a frame, and what it counted.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PassTime {
     pub name: String,
     pub ms: f64,
+    /// With `Renderer::set_counters`, on a device that has them.
+    pub counters: Option<super::Counters>,
 }
 
 pub struct Timestamps {
@@ -45,7 +47,7 @@ impl Timestamps {
             self.pool = None;
             // SAFETY: a plain create on a live device; the old pool's frame has completed.
             let pool = unsafe { self.gpu.device.create_query_pool(&info, None) }.vk("vkCreateQueryPool")?;
-            self.pool = Some(Owned::new(&self.gpu, pool));
+            self.pool = Some(Owned::new(&self.gpu, pool, "timestamps"));
             self.capacity = needed;
         }
         let pool = **self.pool.as_ref().expect("made above");
@@ -91,8 +93,12 @@ impl Timestamps {
             (1u64 << self.gpu.info.timestamp_valid_bits) - 1
         };
         let ms = |from: usize, to: usize| (ticks[to].wrapping_sub(ticks[from]) & mask) as f64 * period * 1e-6;
-        let spans =
-            self.names.iter().enumerate().map(|(i, name)| PassTime { name: name.clone(), ms: ms(i, i + 1) }).collect();
+        let spans = self
+            .names
+            .iter()
+            .enumerate()
+            .map(|(i, name)| PassTime { name: name.clone(), ms: ms(i, i + 1), counters: None })
+            .collect();
         Ok((spans, Some(ms(0, self.names.len()))))
     }
 }

@@ -181,14 +181,14 @@ pub struct Layout {
 impl Layout {
     fn new(gpu: &Arc<Gpu>, interface: &Interface, compute: bool) -> Result<Layout> {
         let types: Vec<_> = interface.bindings().into_iter().map(|(_, _, kind)| descriptor_type(kind)).collect();
-        let set = pipeline::set_layout(gpu, &types)?;
+        let set = pipeline::set_layout(gpu, interface.name, &types)?;
         let push_stages = if compute {
             vk::ShaderStageFlags::COMPUTE
         } else {
             vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT
         };
         let push_bytes = interface.push.map_or(0, |b| b.size as u32);
-        let pipeline = pipeline::pipeline_layout(gpu, *set, push_bytes, push_stages)?;
+        let pipeline = pipeline::pipeline_layout(gpu, interface.name, *set, push_bytes, push_stages)?;
         Ok(Layout { pipeline, set, types, push_stages })
     }
 }
@@ -246,11 +246,11 @@ impl Passes {
         let module = |name| pipeline::shader_module(gpu, name, shaders.get(name));
         let mut render_passes = BTreeMap::new();
         let pipeline = match desc.program {
-            Program::Compute { shader } => pipeline::compute_pipeline(gpu, &module(shader)?, layout)?,
+            Program::Compute { shader } => pipeline::compute_pipeline(gpu, desc.name, &module(shader)?, layout)?,
             program => {
                 let loads = vec![vk::AttachmentLoadOp::CLEAR; formats.len()];
                 let attachments: Vec<_> = formats.iter().map(|&f| (f, vk::AttachmentLoadOp::CLEAR)).collect();
-                let render_pass = pipeline::render_pass(gpu, &attachments)?;
+                let render_pass = pipeline::render_pass(gpu, &format!("{} render pass", desc.name), &attachments)?;
                 let (vertex, fragment, attributes, depth) = match program {
                     Program::Tubes { vertex, fragment, attributes } => (vertex, fragment, attributes, true),
                     Program::FullScreen { fragment, depth } => ("fullscreen.vert", fragment, &[][..], depth),
@@ -260,6 +260,7 @@ impl Passes {
                 let pipeline = pipeline::graphics_pipeline(
                     gpu,
                     &GraphicsDesc {
+                        name: desc.name,
                         vertex: &module(vertex)?,
                         fragment: &module(fragment)?,
                         layout,
@@ -292,7 +293,8 @@ impl Passes {
             return Ok(**rp);
         }
         let attachments: Vec<_> = pass.formats.iter().copied().zip(loads.iter().copied()).collect();
-        let rp = pipeline::render_pass(&self.gpu, &attachments)?;
+        let name = format!("{} render pass {loads:?}", pass.desc.name);
+        let rp = pipeline::render_pass(&self.gpu, &name, &attachments)?;
         let handle = *rp;
         pass.render_passes.insert(loads.to_vec(), rp);
         Ok(handle)

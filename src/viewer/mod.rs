@@ -260,7 +260,8 @@ impl Panel {
         let ctx = egui::Context::default();
         let scale = Some(window.scale_factor() as f32);
         let winit = egui_winit::State::new(ctx.clone(), egui::ViewportId::ROOT, window, scale, None, None);
-        Ok(Panel { renderer, upload_pool: Owned::new(gpu, pool), ctx, winit, textures_to_free: Vec::new() })
+        let upload_pool = Owned::new(gpu, pool, "panel uploads");
+        Ok(Panel { renderer, upload_pool, ctx, winit, textures_to_free: Vec::new() })
     }
 }
 
@@ -282,7 +283,7 @@ impl Viewer {
             // SAFETY: a plain create on a live device.
             let semaphore = unsafe { gpu.device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
                 .vk("vkCreateSemaphore")?;
-            acquired.push(Owned::new(&gpu, semaphore));
+            acquired.push(Owned::new(&gpu, semaphore, &format!("frame slot {} acquired", acquired.len())));
         }
         let panel = Panel::new(&gpu, &window, *swapchain.render_pass)?;
         let state = panel::State::new(&scene, model_name, options, &gpu.info.name, swapchain.present_mode);

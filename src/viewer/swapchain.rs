@@ -152,7 +152,8 @@ impl Swapchain {
                 .subresource_range(color_range());
             // SAFETY: the image belongs to the live swapchain.
             let view = unsafe { self.gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
-            let view = Owned::new(&self.gpu, view);
+            let view = Owned::new(&self.gpu, view, &format!("swapchain image {}", self.views.len()));
+            self.gpu.name(image, &format!("swapchain image {}", self.views.len()));
             let views = [*view];
             self.views.push(view);
             let fb_info = vk::FramebufferCreateInfo::default()
@@ -163,11 +164,15 @@ impl Swapchain {
                 .layers(1);
             // SAFETY: the view and render pass are alive; the create info lives across the call.
             let fb = unsafe { self.gpu.device.create_framebuffer(&fb_info, None) }.vk("vkCreateFramebuffer")?;
-            self.framebuffers.push(Owned::new(&self.gpu, fb));
+            self.framebuffers.push(Owned::new(
+                &self.gpu,
+                fb,
+                &format!("panel framebuffer {}", self.framebuffers.len()),
+            ));
             // SAFETY: a plain create on a live device.
             let semaphore = unsafe { self.gpu.device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
                 .vk("vkCreateSemaphore")?;
-            self.drawn.push(Owned::new(&self.gpu, semaphore));
+            self.drawn.push(Owned::new(&self.gpu, semaphore, &format!("swapchain image {} drawn", self.drawn.len())));
         }
         Ok(())
     }
@@ -248,7 +253,7 @@ fn panel_render_pass(gpu: &Arc<Gpu>, format: vk::Format) -> Result<Owned<vk::Ren
         vk::RenderPassCreateInfo::default().attachments(&attachments).subpasses(&subpasses).dependencies(&dependencies);
     // SAFETY: the create info and what it points to live across the call.
     let render_pass = unsafe { gpu.device.create_render_pass(&info, None) }.vk("vkCreateRenderPass")?;
-    Ok(Owned::new(gpu, render_pass))
+    Ok(Owned::new(gpu, render_pass, "panel render pass"))
 }
 
 pub fn color_range() -> vk::ImageSubresourceRange {
