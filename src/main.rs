@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use fiberpencil::bench::{self, Grid, Ssao, Workload};
+use fiberpencil::bench::{self, Frames, Grid, Ssao, Workload};
 use fiberpencil::camera::Camera;
 use fiberpencil::fibers::budget;
 use fiberpencil::fibers::levels::MAX_LEVELS;
@@ -53,6 +53,8 @@ enum Command {
     /// Open a window with the model, DTITool's mouse controls and the plugin's panel.
     #[command(after_help = fiberpencil::viewer::panel::help())]
     View(ViewArgs),
+    /// Compare two bench --json reports: per cell and pass, B/A with a 95 % interval.
+    BenchCompare(CompareArgs),
     /// Print what a fiber file holds and the uncertainty it gives.
     Info {
         /// A fiber file (.vtk, .vtp, .trk, .trk.gz, .tck, .trx or a TRX folder); none: the embedded scene.
@@ -288,6 +290,12 @@ struct RenderArgs {
     /// Write the picture even where it would be blank (every level hidden, no fiber in view).
     #[arg(long)]
     allow_empty: bool,
+    /// Count each pass's work (pipeline statistics) and print it beside its time.
+    #[arg(long)]
+    counters: bool,
+    /// Capture the frame in RenderDoc, when fiberpencil runs under it (docs/PROFILING.md).
+    #[arg(long)]
+    capture: bool,
 }
 
 #[derive(Args)]
@@ -310,6 +318,21 @@ struct ViewArgs {
     /// Where "reload shaders" compiles from.
     #[arg(long, default_value_os_t = fiberpencil::shaders::source_dir())]
     shaders: PathBuf,
+}
+
+#[derive(Args)]
+struct CompareArgs {
+    /// The report to compare against.
+    a: PathBuf,
+    /// The report compared.
+    b: PathBuf,
+    /// A difference is real when the interval lies beyond 1 by this many percent: the interval covers the
+    /// noise within each run, the margin the shift between runs of the same build (a few percent on a shared machine).
+    #[arg(long, default_value_t = 5.0, value_parser = non_negative)]
+    margin: f32,
+    /// Exit with 1 when a cell or pass of B is really slower by more than this many percent.
+    #[arg(long, value_parser = non_negative)]
+    fail_above: Option<f32>,
 }
 
 #[derive(Args)]
@@ -342,9 +365,9 @@ struct BenchArgs {
     /// Resolutions to time, WIDTHxHEIGHT.
     #[arg(long, value_delimiter = ',', default_value = "500x500,1380x900", value_parser = parse_size)]
     sizes: Vec<(u32, u32)>,
-    /// Frames timed per cell, 1 to 1,000,000.
-    #[arg(long, default_value_t = Grid::default().frames, value_parser = parse_frames)]
-    frames: usize,
+    /// Frames timed per cell, 1 to 1,000,000, or auto (until the median's 95 % interval is within ±2 % of it).
+    #[arg(long, default_value = "5", value_parser = parse_frames)]
+    frames: Frames,
     /// Frames rendered and not timed before each cell, up to 1,000,000.
     #[arg(long, default_value_t = Grid::default().warmup, value_parser = parse_warmup)]
     warmup: usize,
@@ -363,13 +386,20 @@ struct BenchArgs {
     /// Replace the JSON and markdown files if they exist.
     #[arg(long)]
     overwrite: bool,
+    /// Count each pass's work (pipeline statistics) and its overdraw, into the reports.
+    #[arg(long)]
+    counters: bool,
+    /// Refuse to run where the figures would not be benchmarks: a debug build, the validation layer on.
+    #[arg(long)]
+    check: bool,
 }
 
-/// A frame count, 1 to 1,000,000.
-fn parse_frames(s: &str) -> std::result::Result<usize, String> {
+/// A frame count, 1 to 1,000,000, or auto.
+fn parse_frames(s: &str) -> std::result::Result<Frames, String> {
     match s.parse::<usize>() {
-        Ok(n) if (1..=1_000_000).contains(&n) => Ok(n),
-        _ => Err("a frame count is a whole number from 1 to 1000000".into()),
+        _ if s == "auto" => Ok(Frames::Auto),
+        Ok(n) if (1..=bench::MAX_FRAMES).contains(&n) => Ok(Frames::Count(n)),
+        _ => Err("a frame count is a whole number from 1 to 1000000, or auto".into()),
     }
 }
 
@@ -378,7 +408,10 @@ fn parse_warmup(s: &str) -> std::result::Result<usize, String> {
     if s == "0" {
         return Ok(0);
     }
-    parse_frames(s).map_err(|_| "a warm-up is a whole number of frames from 0 to 1000000".into())
+    match parse_frames(s) {
+        Ok(Frames::Count(n)) => Ok(n),
+        _ => Err("a warm-up is a whole number of frames from 0 to 1000000".into()),
+    }
 }
 
 fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
@@ -535,7 +568,15 @@ fn render(args: &RenderArgs) -> Result<()> {
     let mut renderer = Renderer::with_gbuffer(&gpu, args.frame.gbuffer)?;
     renderer.set_scene(&scene, args.input.seed)?;
     renderer.resize(w, h)?;
+    if args.counters && !renderer.set_counters(true) {
+        eprintln!("fiberpencil: note: {} has no pipeline-statistics queries: no counters", gpu.info.name);
+    }
+    let mut capture = args.capture.then(start_capture).flatten();
     let report = renderer.render(&scene, &camera, &settings)?;
+    if let Some(rd) = capture.as_mut() {
+        rd.end_frame_capture(std::ptr::null(), std::ptr::null());
+        say!("RenderDoc captured the frame");
+    }
     let pixels = renderer.read_color()?;
     if !args.allow_empty && !scene.drawn().is_empty() && is_blank(&pixels, settings.background) {
         return Err(Error::Usage(format!(
@@ -552,7 +593,19 @@ fn render(args: &RenderArgs) -> Result<()> {
     match report.gpu_ms {
         Some(total) => {
             for p in &report.passes {
-                say!("  {:<24} {:>9.3} ms", p.name, p.ms);
+                match &p.counters {
+                    Some(c) => say!(
+                        "  {:<24} {:>9.3} ms  primitives {:>9}  clipped out {:>9}  vertices {:>9}  fragments {:>10}  compute {:>9}",
+                        p.name,
+                        p.ms,
+                        c.input_assembly_primitives,
+                        c.clipping_primitives,
+                        c.vertex_shader_invocations,
+                        c.fragment_shader_invocations,
+                        c.compute_shader_invocations
+                    ),
+                    None => say!("  {:<24} {:>9.3} ms", p.name, p.ms),
+                }
             }
             say!("  {:<24} {:>9.3} ms", "frame (GPU)", total);
         }
@@ -562,6 +615,23 @@ fn render(args: &RenderArgs) -> Result<()> {
     say!("wrote {}", args.output.display());
     drop(renderer);
     gpu.check_validation()
+}
+
+/// RenderDoc's in-application API, capturing from now on, where its
+/// library is loaded in this process; else a note saying how to get it.
+fn start_capture() -> Option<renderdoc::RenderDoc<renderdoc::V110>> {
+    match renderdoc::RenderDoc::<renderdoc::V110>::new() {
+        Ok(mut rd) => {
+            rd.start_frame_capture(std::ptr::null(), std::ptr::null());
+            Some(rd)
+        }
+        Err(_) => {
+            eprintln!(
+                "fiberpencil: note: RenderDoc is not loaded, so nothing is captured: launch fiberpencil from RenderDoc or with renderdoccmd capture (docs/PROFILING.md)"
+            );
+            None
+        }
+    }
 }
 
 /// Whether every pixel is the background colour.
@@ -607,8 +677,16 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
     for path in args.json.iter().chain(&args.markdown) {
         check_output(path, args.overwrite)?;
     }
-    if args.frames == 0 {
-        return Err(Error::Usage("--frames must be at least 1".into()));
+    let validation = args.input.validation || GpuOptions::from_env().validation;
+    if args.check && cfg!(debug_assertions) {
+        return Err(Error::Usage(
+            "bench --check: this is a debug build, whose figures are not benchmarks (build with --release)".into(),
+        ));
+    }
+    if args.check && validation {
+        return Err(Error::Usage(
+            "bench --check: the validation layer is on, and its figures are not benchmarks".into(),
+        ));
     }
     // Check the pass parameters and colours once before any work.
     for &kernel in &args.kernels {
@@ -660,14 +738,24 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
         finished_cell: &mut |report| files.write(report),
         stop: &STOP,
     };
-    let report = bench::run(&gpu, workload, &options, args.input.seed, &grid, &settings, hooks);
+    let options = bench::Options {
+        scene: options,
+        seed: args.input.seed,
+        settings,
+        counters: args.counters,
+        environment: bench::Environment::here(validation),
+    };
+    if args.counters && !gpu.info.pipeline_statistics {
+        eprintln!("fiberpencil: note: {} has no pipeline-statistics queries: no counters", gpu.info.name);
+    }
+    let report = bench::run(&gpu, workload, &grid, &options, hooks);
     let report = report.map_err(|e| match (&args.json, &args.markdown) {
         (None, None) => e,
         _ => Error::Usage(format!("{e}; the cells finished before are in {}", files.names())),
     })?;
     // The files hold every finished cell already; write them once more for the last word.
     files.write(&report)?;
-    say!("{}", bench::markdown(&report));
+    say!("{}", bench::report::markdown(&report));
     for path in args.json.iter().chain(&args.markdown) {
         say!("wrote {}", path.display());
     }
@@ -701,7 +789,7 @@ impl ReportFiles {
             fiberpencil::output::write_text(path, self.overwrite, &json)?;
         }
         if let Some(path) = &self.markdown {
-            fiberpencil::output::write_text(path, self.overwrite, &bench::markdown(report))?;
+            fiberpencil::output::write_text(path, self.overwrite, &bench::report::markdown(report))?;
         }
         self.overwrite = true;
         Ok(())
@@ -711,6 +799,29 @@ impl ReportFiles {
         let names: Vec<String> = self.json.iter().chain(&self.markdown).map(|p| p.display().to_string()).collect();
         names.join(" and ")
     }
+}
+
+fn bench_compare(args: &CompareArgs) -> Result<()> {
+    let read = |path: &Path| -> Result<serde_json::Value> {
+        let bytes = fibers::read_regular_file(path)?;
+        serde_json::from_slice(&bytes)
+            .map_err(|e| Error::Usage(format!("{} is not a bench --json report ({e})", path.display())))
+    };
+    let (a, b) = (read(&args.a)?, read(&args.b)?);
+    let comparison = bench::compare::compare(&a, &b, args.margin as f64 / 100.0).map_err(Error::Usage)?;
+    say!("{}", comparison.markdown());
+    if let Some(percent) = args.fail_above {
+        let slower = comparison.regressions(percent as f64);
+        if let Some(first) = slower.first() {
+            return Err(Error::Usage(format!(
+                "{} cells or passes of B are slower by more than {percent} %, the first {} ({:.3}x)",
+                slower.len(),
+                first.what,
+                first.ratio
+            )));
+        }
+    }
+    Ok(())
 }
 
 fn info(file: Option<&Path>, scalar: Option<&str>, tsf: Option<&Path>) -> Result<()> {
@@ -784,6 +895,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render(args),
         Command::Bench(args) => run_bench(args),
         Command::View(args) => view(args),
+        Command::BenchCompare(args) => bench_compare(args),
         Command::Info { file, scalar, tsf } => info(file.as_deref(), scalar.as_deref(), tsf.as_deref()),
     };
     match result {

@@ -48,7 +48,7 @@ pub enum Post {
 
 /// Every pass parameter; the defaults make pictures like the thesis's
 /// figures on a brain-sized model.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Settings {
     /// Half the neighbourhood: 2 for 5x5, 3 for 7x7.
     pub kernel_size: i32,

@@ -93,3 +93,138 @@ fn a_bench_run_writes_json_with_every_field() {
     assert!(markdown.contains("| 2 |") && markdown.contains("110.38"), "{markdown}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn bench(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
+        .arg("bench")
+        .arg(common::data("ukf_seeds_tc.vtk"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
+    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-counters-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (path, md) = (dir.join("counters.json"), dir.join("counters.md"));
+    let out = bench(&[
+        "--levels",
+        "1",
+        "--kernels",
+        "7",
+        "--sizes",
+        "64x64",
+        "--frames",
+        "3",
+        "--warmup",
+        "0",
+        "--radius",
+        "1",
+        "--counters",
+        "--json",
+        path.to_str().unwrap(),
+        "--markdown",
+        md.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r = json(&path);
+    assert_eq!(r["counters"], true);
+    for field in ["build", "cpu", "os", "presentation"] {
+        assert!(r["environment"][field].as_str().is_some_and(|s| !s.is_empty()), "environment.{field}");
+    }
+    assert!(r["environment"]["command_line"].as_array().unwrap().iter().any(|a| a == "--counters"));
+    assert!(r["environment"]["cpu_cores"].as_u64() > Some(0));
+    assert_eq!(r["settings"]["kernel_size"], 3);
+    let cell = &r["cells"][0];
+    assert_eq!(cell["frame_ms"].as_array().unwrap().len(), 3);
+    let (lo, hi) = (cell["median_interval_ms"][0].as_f64().unwrap(), cell["median_interval_ms"][1].as_f64().unwrap());
+    assert!(lo <= cell["gpu_ms"]["median"].as_f64().unwrap() && hi >= lo);
+    let pass = |name: &str| cell["passes"].as_array().unwrap().iter().find(|p| p["name"] == name).unwrap().clone();
+    let (geometry, neighbourhood, sweep) =
+        (pass("level1/geometry"), pass("level1/neighbourhood"), pass("level1/sweep"));
+    assert_eq!(geometry["samples_ms"].as_array().unwrap().len(), 3);
+    assert_eq!(geometry["counters"]["input_assembly_primitives"], r["dataset"]["triangles"]);
+    // Overdraw: thick tubes seen whole, several fragments per covered pixel.
+    assert!(geometry["fragments_per_covered_pixel"].as_f64() > Some(1.0), "{geometry}");
+    // 7x7: pass 2 reads 2 G-buffers at 49 taps and the centre; pass 3 the centre and 7 taps.
+    assert_eq!(neighbourhood["taps_per_pixel"], 100.0);
+    assert_eq!(neighbourhood["bytes_per_pixel"], 1600.0);
+    assert_eq!(sweep["taps_per_pixel"], 9.0);
+    assert!(neighbourhood["counters"]["fragment_shader_invocations"].as_u64() >= Some(64 * 64));
+    assert!(std::fs::read_to_string(&md).unwrap().contains("What each pass did"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn two_runs_of_the_same_build_differ_in_no_cell() {
+    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-same-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let runs: Vec<_> = (0..2).map(|i| dir.join(format!("run{i}.json"))).collect();
+    for run in &runs {
+        let out = bench(&[
+            "--levels",
+            "1",
+            "--kernels",
+            "7",
+            "--sizes",
+            "96x96",
+            "--frames",
+            "20",
+            "--warmup",
+            "2",
+            "--json",
+            run.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    // Lavapipe on a shared 2-core machine shifts by up to ~8 % between runs of
+    // the same build (more than the frames of one run show): a 10 % margin.
+    let out = Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
+        .args(["bench-compare", runs[0].to_str().unwrap(), runs[1].to_str().unwrap()])
+        .args(["--margin", "10", "--fail-above", "5"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    eprintln!("{text}");
+    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(!text.contains("**slower**") && !text.contains("**faster**"), "{text}");
+    assert_eq!(text.matches("| same |").count(), 4, "the cell and its 3 passes: {text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn frames_auto_samples_until_the_median_is_known_and_check_refuses_a_debug_build() {
+    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-auto-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("auto.json");
+    let out = bench(&[
+        "--levels",
+        "1",
+        "--kernels",
+        "5",
+        "--sizes",
+        "32x32",
+        "--frames",
+        "auto",
+        "--json",
+        path.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let cell = json(&path)["cells"][0].clone();
+    let frames = cell["frames"].as_u64().unwrap();
+    let median = cell["gpu_ms"]["median"].as_f64().unwrap();
+    let (lo, hi) = (cell["median_interval_ms"][0].as_f64().unwrap(), cell["median_interval_ms"][1].as_f64().unwrap());
+    eprintln!("auto: {frames} frames, median {median:.3} ms, interval {lo:.3}-{hi:.3}");
+    assert!(frames >= 10 && frames.is_multiple_of(5), "{frames}");
+    assert!((hi - lo) / 2.0 <= 0.02 * median, "stopped before the interval was within 2 %");
+    std::fs::remove_dir_all(&dir).unwrap();
+
+    let out = bench(&["--check"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("this is a debug build"));
+}

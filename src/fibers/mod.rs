@@ -139,7 +139,7 @@ pub fn load(path: &Path) -> Result<Fibers> {
 
 /// The bytes of `path` if it is a regular file within the budget; a
 /// sentence for anything else (a folder, a FIFO, a device).
-pub(crate) fn read_regular_file(path: &Path) -> Result<Vec<u8>> {
+pub fn read_regular_file(path: &Path) -> Result<Vec<u8>> {
     let io = |source| Error::Io { path: path.to_path_buf(), action: "read", source };
     let meta = std::fs::metadata(path).map_err(io)?;
     if meta.is_dir() {

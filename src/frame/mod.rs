@@ -271,16 +271,23 @@ impl Renderer {
     /// Renders one frame offscreen and waits for it.
     pub fn render(&mut self, scene: &Scene, camera: &Camera, settings: &Settings) -> Result<FrameReport> {
         let plan = self.plan(scene, camera, settings);
-        self.submit(scene, camera, settings, &plan)
+        self.render_plan(scene, camera, settings, &plan)
     }
 
     /// Draws only the shown levels' tubes, with a trivial shader into the
     /// final image: what the geometry alone costs.
     pub fn render_floor(&mut self, scene: &Scene, camera: &Camera, settings: &Settings) -> Result<FrameReport> {
-        self.submit(scene, camera, settings, &Plan::floor(&scene.drawn()))
+        self.render_plan(scene, camera, settings, &Plan::floor(&scene.drawn()))
     }
 
-    fn submit(&mut self, scene: &Scene, camera: &Camera, settings: &Settings, plan: &Plan) -> Result<FrameReport> {
+    /// Renders `plan` (a frame's, or part of one) offscreen and waits for it.
+    pub fn render_plan(
+        &mut self,
+        scene: &Scene,
+        camera: &Camera,
+        settings: &Settings,
+        plan: &Plan,
+    ) -> Result<FrameReport> {
         let slot = self.next_slot();
         self.record_and_submit(scene, camera, settings, plan, |_, _| Ok(()), FrameSync::default())?;
         Ok(self.finish(slot)?.expect("a frame was just submitted"))

@@ -210,9 +210,6 @@ impl Plan {
             }
             written.extend(p.outputs.iter().map(|o| o.target));
         }
-        if !written.contains(&Target::Color) {
-            return Err("the plan never writes the final image".into());
-        }
         Ok(())
     }
 }
@@ -348,6 +345,11 @@ mod tests {
                     panic!("{e}\n{settings:?}, levels {levels:?}:\n{plan}");
                 }
             }
+            let writes_color = plan.steps.iter().any(|s| match s {
+                Step::Clear { target, .. } => *target == Target::Color,
+                Step::Pass(p) => p.outputs.iter().any(|o| o.target == Target::Color),
+            });
+            assert!(writes_color, "the plan never writes the final image");
             let names: Vec<&str> = plan.timestamps().collect();
             let expected = match (levels.len(), settings.mode) {
                 (0, _) => vec![],

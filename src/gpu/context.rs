@@ -31,16 +31,22 @@ pub struct GpuOptions {
     pub device: Option<String>,
     /// Create a surface for this window and a device that presents to it.
     pub window: Option<WindowHandles>,
+    /// Name objects and label passes for capture tools where the loader has
+    /// VK_EXT_debug_utils (always with validation).
+    pub debug_names: bool,
 }
 
 impl GpuOptions {
     /// Options from the environment: FIBERPENCIL_VALIDATION=1 turns on the
-    /// validation layer, FIBERPENCIL_DEVICE picks a device by name.
+    /// validation layer, FIBERPENCIL_DEVICE picks a device by name,
+    /// FIBERPENCIL_DEBUG_NAMES=0 leaves objects unnamed (to measure what
+    /// names and labels cost).
     pub fn from_env() -> Self {
         GpuOptions {
             validation: std::env::var("FIBERPENCIL_VALIDATION").is_ok_and(|v| v == "1"),
             device: std::env::var("FIBERPENCIL_DEVICE").ok(),
             window: None,
+            debug_names: std::env::var("FIBERPENCIL_DEBUG_NAMES").map_or(true, |v| v != "0"),
         }
     }
 }
@@ -245,7 +251,8 @@ fn instance_layers_and_extensions(
     // SAFETY: a query with no pointers of ours.
     let available =
         unsafe { entry.enumerate_instance_extension_properties(None) }.vk("vkEnumerateInstanceExtensionProperties")?;
-    if options.validation || available.iter().any(|a| a.extension_name_as_c_str() == Ok(debug_utils::NAME)) {
+    let offered = available.iter().any(|a| a.extension_name_as_c_str() == Ok(debug_utils::NAME));
+    if options.validation || (options.debug_names && offered) {
         extensions.push(debug_utils::NAME.as_ptr());
     }
     if let Some(w) = &options.window {

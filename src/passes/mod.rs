@@ -129,6 +129,34 @@ impl PassId {
     }
 }
 
+/// What a full-screen or compute pass reads per pixel it shades fully, as
+/// its shader's loops fetch: (texture fetches, bytes), for G-buffers of
+/// `gbuffer_bytes` a texel. Pass 3 returns after 2 fetches on background;
+/// pass 2 as compute loads its 16x16 tile with a 3-pixel apron once.
+pub fn reads_per_pixel(pass: PassId, settings: &crate::settings::Settings, gbuffer_bytes: usize) -> Option<(f64, f64)> {
+    let taps = (2 * settings.kernel_size + 1) as f64;
+    let g = gbuffer_bytes as f64;
+    // The G-buffers a tap of pass 2 reads: depth and direction, and the occluders with --ssao global.
+    let per_tap = 2.0 + settings.global_occluders() as u8 as f64;
+    let tile = ((16 + 2 * 3) * (16 + 2 * 3)) as f64 / 256.0;
+    let output = 16.0; // pass 2's output, RGBA32F
+    let (fetches, bytes) = match pass {
+        PassId::Geometry | PassId::Floor => return None,
+        PassId::Neighbourhood => (2.0 + taps * taps * per_tap, (2.0 + taps * taps * per_tap) * g),
+        PassId::NeighbourhoodFused => (2.0 + taps * taps * 2.0, (2.0 + taps * taps * 2.0) * g),
+        PassId::NeighbourhoodCompute => (tile * per_tap, tile * per_tap * g),
+        PassId::NeighbourhoodFusedCompute => (tile * 2.0, tile * 2.0 * g),
+        // Centre: G-buffer 0 and pass 2's output; each tap: G-buffer 0.
+        PassId::Sweep => (2.0 + taps, (1.0 + taps) * g + output),
+        // Centre: also G-buffer 1's level; each tap: G-buffer 0 and 1.
+        PassId::SweepFused => (3.0 + 2.0 * taps, (2.0 + 2.0 * taps) * g + output),
+        // As the fragment passes, and the pass's own depth (4 bytes).
+        PassId::SweepCompute => (3.0 + taps, (1.0 + taps) * g + output + 4.0),
+        PassId::SweepFusedCompute => (4.0 + 2.0 * taps, (2.0 + 2.0 * taps) * g + output + 4.0),
+    };
+    Some((fetches, bytes))
+}
+
 /// A pass's push constants, typed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Push {
