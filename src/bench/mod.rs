@@ -482,6 +482,8 @@ impl Device {
             vulkan_api: info.api_version.clone(),
             timestamps: info.timestamp_period_ns.is_some(),
             timestamp_period_ns: info.timestamp_period_ns,
+            pipeline_statistics: info.pipeline_statistics,
+            debug_names: info.debug_names,
         }
     }
 }

@@ -90,6 +90,11 @@ pub struct Device {
     pub vulkan_api: String,
     pub timestamps: bool,
     pub timestamp_period_ns: Option<f64>,
+    /// Pipeline-statistics queries are available (`--counters`).
+    pub pipeline_statistics: bool,
+    /// Objects were named and steps labelled (VK_EXT_debug_utils; off with
+    /// FIBERPENCIL_DEBUG_NAMES=0).
+    pub debug_names: bool,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -193,9 +198,10 @@ pub fn markdown(r: &Report) -> String {
     );
     let e = &r.environment;
     md += &format!(
-        "A {} build, validation {}; {}, {} cores, {}; frames {}. Command: `{}`.\n\n",
+        "A {} build, validation {}, objects {}; {}, {} cores, {}; frames {}. Command: `{}`.\n\n",
         e.build,
         if e.validation { "on (not a benchmark)" } else { "off" },
+        if r.device.debug_names { "named for capture tools" } else { "unnamed" },
         e.cpu,
         e.cpu_cores,
         e.os,
