@@ -2,10 +2,10 @@
 // The benchmark's floor: the tubes drawn with nothing but a transform.
 
 #include "tubes.glsl"
-
-layout(location = 0) in vec3 vertexPosition;
+#include "tube.glsl"
 
 void main(void)
 {
+    vec3 vertexPosition = tubeVertex(gl_InstanceIndex, gl_VertexIndex, tubeRadius).position;
     gl_Position = modelViewProjection * vec4(vertexPosition, 1.0);
 }

@@ -1,18 +1,20 @@
 #version 450
 // Pass 1 (thesis 5.8, "Direcciones Paso 1 + Texturado"): vertex shader.
-// gl_Vertex is vertexPosition, gl_MultiTexCoord0 the segment direction;
-// the fixed-function matrices come from the Camera uniform buffer.
+// gl_Vertex is vertexPosition, gl_MultiTexCoord0 the segment direction,
+// both pulled from the fiber's points (tube.glsl); the fixed-function
+// matrices come from the Camera uniform buffer.
 
 #include "tubes.glsl"
-
-layout(location = 0) in vec3 vertexPosition;
-layout(location = 1) in vec3 vertexDirection;
+#include "tube.glsl"
 
 layout(location = 0) out vec4 texCoord;
 layout(location = 1) out vec2 direction;
 
 void main(void)
 {
+    TubeVertex tube = tubeVertex(gl_InstanceIndex, gl_VertexIndex, tubeRadius);
+    vec3 vertexPosition = tube.position;
+    vec3 vertexDirection = tube.direction;
     //Calculamos la profundidad lineal.
     vec4 auxVertex = modelView * vec4(vertexPosition, 1.0);
     texCoord.w = (-auxVertex.z - zNear)

@@ -137,6 +137,9 @@ impl Camera {
             z_near,
             z_far,
             direction_scale: [1.0, 1.0],
+            // The scene's (the renderer sets it).
+            tube_radius: 0.0,
+            _pad: [0.0; 3],
         }
     }
 }

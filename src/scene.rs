@@ -1,8 +1,9 @@
 //! A loaded model ready to draw: the fibers, their uncertainty, and the
 //! levels the thresholds split them into, each with its style (colour,
-//! random texture, shown or not) and its tube mesh. The scene is the one
-//! source of the level count: everything per level is kept here, indexed
-//! like `levels`.
+//! random texture, shown or not). The scene is the one source of the level
+//! count: everything per level is kept here, indexed like `levels`. The
+//! tubes are built on the GPU from the fibers' points (src/fibers/tubes.rs),
+//! so new thresholds move fibers between levels without a new upload.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
@@ -11,7 +12,7 @@ use glam::Vec3;
 
 use crate::error::{Error, Result};
 use crate::fibers::levels::{self, Thresholds};
-use crate::fibers::tubes::TubeMesh;
+use crate::fibers::tubes;
 use crate::fibers::uncertainty::{self, Source};
 use crate::fibers::Fibers;
 use crate::texture::{self, TextureParams};
@@ -50,12 +51,15 @@ pub struct Level {
     pub texture: TextureParams,
     pub shown: bool,
     pub fibers: usize,
-    pub mesh: TubeMesh,
+    /// Of its fibers' tubes.
+    pub triangles: usize,
 }
 
 pub struct Scene {
-    /// Shared, so that meshes can be rebuilt on another thread.
+    /// Shared with the viewer's loading thread.
     pub fibers: Arc<Fibers>,
+    /// Each fiber's distinct points, the tube's (0: too few for a tube).
+    pub tube_points: Vec<u32>,
     pub uncertainty: Arc<Vec<f32>>,
     pub source: Source,
     pub thresholds: Thresholds,
@@ -63,8 +67,11 @@ pub struct Scene {
     pub levels: Vec<Level>,
     pub aabb: (Vec3, Vec3),
     pub radius: f32,
-    /// Changes whenever the meshes or textures do, so that a renderer
-    /// knows its upload is stale.
+    /// Identifies the fibers and radius, so that a renderer knows when its
+    /// points are stale.
+    model: u64,
+    /// Changes whenever the levels or their textures do, so that a
+    /// renderer knows its draws are stale.
     revision: u64,
 }
 
@@ -81,52 +88,50 @@ impl Scene {
             (None, None, Source::Groups(names)) => Thresholds::groups(names.len())?,
             (None, n, _) => Thresholds::quantiles(&uncertainty, n.unwrap_or(2))?,
         };
+        let tube_points = (0..fibers.len()).map(|i| tubes::tube_points(fibers.fiber(i))).collect();
         let mut scene = Scene {
             aabb: fibers.bounds(),
+            tube_points,
             fibers: Arc::new(fibers),
             uncertainty: Arc::new(uncertainty),
             source,
             thresholds: Thresholds::default(),
             levels: Vec::new(),
             radius: options.radius,
+            model: next_revision(),
             revision: 0,
         };
         scene.set_levels(thresholds);
         Ok(scene)
     }
 
-    /// Splits the fibers at `thresholds` and builds their tubes (thesis 5.3).
+    /// Splits the fibers at `thresholds`. The levels keep their style
+    /// where their number stays; else they get the default one for the
+    /// new number.
     pub fn set_levels(&mut self, thresholds: Thresholds) {
-        let meshes = build_meshes(&self.fibers, &self.uncertainty, &thresholds, self.radius);
-        self.set_meshes(thresholds, meshes);
-    }
-
-    /// Takes `meshes` built for `thresholds` (by `build_meshes`, perhaps on
-    /// another thread). The levels keep their style where their number
-    /// stays; else they get the default one for the new number.
-    pub fn set_meshes(&mut self, thresholds: Thresholds, meshes: Vec<TubeMesh>) {
         let count = thresholds.levels();
-        assert_eq!(meshes.len(), count, "one mesh per level");
-        let sizes = thresholds.sizes(&self.uncertainty);
         if self.levels.len() != count {
             let colors = levels::default_colors(count);
             let textures = texture::level_textures(count);
             self.levels = (0..count)
-                .map(|i| Level {
-                    color: colors[i],
-                    texture: textures[i],
-                    shown: true,
-                    fibers: 0,
-                    mesh: TubeMesh::default(),
-                })
+                .map(|i| Level { color: colors[i], texture: textures[i], shown: true, fibers: 0, triangles: 0 })
                 .collect();
         }
-        for ((level, mesh), fibers) in self.levels.iter_mut().zip(meshes).zip(sizes) {
-            level.mesh = mesh;
-            level.fibers = fibers;
+        for level in &mut self.levels {
+            (level.fibers, level.triangles) = (0, 0);
+        }
+        for (&u, &points) in self.uncertainty.iter().zip(&self.tube_points) {
+            let level = &mut self.levels[thresholds.level_of(u)];
+            level.fibers += 1;
+            level.triangles += tubes::triangles(points);
         }
         self.thresholds = thresholds;
         self.revision = next_revision();
+    }
+
+    /// The level fiber `i` is in.
+    pub fn level_of(&self, i: usize) -> usize {
+        self.thresholds.level_of(self.uncertainty[i])
     }
 
     /// Gives the levels `colors` (one per level, if any are given) and
@@ -155,30 +160,25 @@ impl Scene {
         self.levels
             .iter()
             .enumerate()
-            .filter(|(_, l)| l.shown && l.mesh.triangles() > 0)
+            .filter(|(_, l)| l.shown && l.triangles > 0)
             .map(|(index, l)| Drawn { index, color: l.color })
             .collect()
     }
 
     /// The levels without triangles (no fibers, or only degenerate ones), 0-based.
     pub fn empty_levels(&self) -> Vec<usize> {
-        (0..self.levels.len()).filter(|&i| self.levels[i].mesh.triangles() == 0).collect()
+        (0..self.levels.len()).filter(|&i| self.levels[i].triangles == 0).collect()
     }
 
     pub fn triangles(&self) -> usize {
-        self.levels.iter().map(|l| l.mesh.triangles()).sum()
+        self.levels.iter().map(|l| l.triangles).sum()
     }
 
     pub fn revision(&self) -> u64 {
         self.revision
     }
-}
 
-/// One tube mesh per level: fiber `i` goes to the level of `uncertainty[i]`.
-pub fn build_meshes(fibers: &Fibers, uncertainty: &[f32], thresholds: &Thresholds, radius: f32) -> Vec<TubeMesh> {
-    let mut meshes = vec![TubeMesh::default(); thresholds.levels()];
-    for (i, &u) in uncertainty.iter().enumerate() {
-        meshes[thresholds.level_of(u)].add_fiber(fibers.fiber(i), radius);
+    pub fn model(&self) -> u64 {
+        self.model
     }
-    meshes
 }

@@ -4,11 +4,21 @@
 mod common;
 
 use std::process::Command;
+use std::sync::Mutex;
 
 use fiberpencil::settings::Settings;
 
+/// The tests of this file take turns: the comparison of two runs measures
+/// noise, which the other tests' GPU work would add to.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
 #[test]
 fn pass_times_are_positive_and_add_up_to_at_most_the_frame() {
+    let _turn = one_at_a_time();
     let gpu = common::gpu();
     let mut scene = common::thick_scene(common::ukf(), 4);
     let mut r = common::renderer(&gpu, &scene, 64, 64, 1);
@@ -36,6 +46,7 @@ fn pass_times_are_positive_and_add_up_to_at_most_the_frame() {
 
 #[test]
 fn a_bench_run_writes_json_with_every_field() {
+    let _turn = one_at_a_time();
     let dir = std::env::temp_dir().join(format!("fiberpencil-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (json, md) = (dir.join("bench.json"), dir.join("bench.md"));
@@ -109,6 +120,7 @@ fn json(path: &std::path::Path) -> serde_json::Value {
 
 #[test]
 fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
+    let _turn = one_at_a_time();
     let dir = std::env::temp_dir().join(format!("fiberpencil-bench-counters-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (path, md) = (dir.join("counters.json"), dir.join("counters.md"));
@@ -165,9 +177,12 @@ fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
 
 #[test]
 fn two_runs_of_the_same_build_differ_in_no_cell() {
+    let _turn = one_at_a_time();
     let dir = std::env::temp_dir().join(format!("fiberpencil-bench-same-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let runs: Vec<_> = (0..2).map(|i| dir.join(format!("run{i}.json"))).collect();
+    // A first run warms what a run after a build pays once (the driver's
+    // shader cache, the binary's pages); the next two are compared.
+    let runs: Vec<_> = (0..3).map(|i| dir.join(format!("run{i}.json"))).collect();
     for run in &runs {
         let out = bench(&[
             "--levels",
@@ -188,7 +203,7 @@ fn two_runs_of_the_same_build_differ_in_no_cell() {
     // Lavapipe on a shared 2-core machine shifts by up to ~8 % between runs of
     // the same build (more than the frames of one run show): a 10 % margin.
     let out = Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
-        .args(["bench-compare", runs[0].to_str().unwrap(), runs[1].to_str().unwrap()])
+        .args(["bench-compare", runs[1].to_str().unwrap(), runs[2].to_str().unwrap()])
         .args(["--margin", "10", "--fail-above", "5"])
         .output()
         .unwrap();
@@ -202,6 +217,7 @@ fn two_runs_of_the_same_build_differ_in_no_cell() {
 
 #[test]
 fn frames_auto_samples_until_the_median_is_known_and_check_refuses_a_debug_build() {
+    let _turn = one_at_a_time();
     let dir = std::env::temp_dir().join(format!("fiberpencil-bench-auto-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("auto.json");

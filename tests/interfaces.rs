@@ -19,6 +19,7 @@ fn every_built_in_shader_agrees_with_its_pass_interface() {
         }
     }
     assert_eq!(checked, 16, "every pass's shaders were checked");
+    reflect::check("tube_probe.comp", shaders.get("tube_probe.comp"), &interface::TUBE_PROBE).unwrap();
     // The generated GLSL is the thesis's declarations, bound in order.
     let glsl = NEIGHBOURHOOD.glsl();
     for line in [
@@ -69,6 +70,33 @@ fn a_push_constant_changed_on_the_rust_side_only_is_caught() {
     let renamed = Interface { sampled: &[("depthTex", ""), ("directionTex", ""), ("occluders", "")], ..NEIGHBOURHOOD };
     let err = reflect::check("neighbourhood.frag", spirv, &renamed).unwrap_err();
     assert!(err.contains("binding 2 is occluderTex, the neighbourhood interface calls it occluders"), "{err}");
+}
+
+/// The members of TubePoint with the normal as a float.
+fn normal_as_float(base: usize) -> Vec<Member> {
+    let mut members = (interface::TUBES.buffers[0].element.members)(base);
+    members[1].glsl_type = "float";
+    members
+}
+
+#[test]
+fn a_storage_buffer_element_changed_on_the_rust_side_only_is_caught() {
+    let shaders = Shaders::builtin();
+    let tubes = interface::TUBES;
+    let mut buffers = tubes.buffers.to_vec();
+    buffers[0].element = BlockRef { members: normal_as_float, ..buffers[0].element };
+    let changed = Interface { buffers: Box::leak(buffers.into_boxed_slice()), ..tubes };
+    let err = reflect::check("geometry.vert", shaders.get("geometry.vert"), &changed).unwrap_err();
+    assert!(err.contains("Points element normal is uint, TubePoint.normal is float"), "{err}");
+    // The generated GLSL declares the element and the buffer, bound after the texture.
+    let glsl = tubes.glsl();
+    for line in [
+        "const uint TUBE_END_CAP = 0x7ffffff0u;",
+        "struct TubePoint {\n    vec3 position;\n    uint normal;\n};",
+        "layout(std430, set = 0, binding = 2) readonly buffer Points {\n    TubePoint points[];\n};",
+    ] {
+        assert!(glsl.contains(line), "{line:?} not in\n{glsl}");
+    }
 }
 
 #[test]

@@ -23,10 +23,11 @@ fn counters_agree_with_the_scene() {
         eprintln!("{:?}: {counted:#?}", settings.post);
         let [geometry, neighbourhood, sweep] = [counted[0].1, counted[1].1, counted[2].1];
         // Pass 1 takes every triangle of the level before any is clipped or culled.
-        assert_eq!(geometry.input_assembly_primitives as usize, scene.levels[0].mesh.triangles());
-        // Every vertex at most once per triangle corner (a device may reuse shaded vertices).
-        let triangles = scene.levels[0].mesh.triangles() as u64;
-        assert!((1..=3 * triangles).contains(&geometry.vertex_shader_invocations));
+        assert_eq!(geometry.input_assembly_primitives as usize, scene.levels[0].triangles);
+        // Rings are shared between segments, 4 vertices per point against 8 triangles per
+        // segment: with a post-transform cache, fewer vertices are shaded than triangles drawn.
+        let triangles = scene.levels[0].triangles as u64;
+        assert!((1..triangles).contains(&geometry.vertex_shader_invocations), "{geometry:?}");
         assert!(geometry.fragment_shader_invocations > 0);
         match settings.post {
             // Passes 2 and 3 shade every pixel: one triangle over the viewport.

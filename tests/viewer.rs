@@ -258,10 +258,11 @@ fn a_long_session_keeps_its_allocations_and_the_validation_layer_silent() {
     // Back at the starting thresholds: exactly the allocations of the start.
     assert_eq!(end["gpu_allocations"], start["gpu_allocations"]);
     assert!(end["swapchain"]["created"].as_u64().unwrap() >= 100);
-    // Above the data, level 2 holds nothing and has nothing on the GPU (its tubes and texture).
+    // Above the data, level 2 holds nothing and has nothing on the GPU: no texture (the
+    // points are the model's, uploaded once, and new thresholds only rewrite the draws).
     assert_eq!(empty["thresholds"][0], 1e9);
     assert_eq!(counts(&empty)[1], 0);
-    assert_eq!(empty["gpu_allocations"].as_u64().unwrap() + 3, start["gpu_allocations"].as_u64().unwrap());
+    assert_eq!(empty["gpu_allocations"].as_u64().unwrap() + 1, start["gpu_allocations"].as_u64().unwrap());
     assert_eq!(end["validation_messages"].as_array().unwrap().len(), 0, "{}", end["validation_messages"]);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -73,17 +73,14 @@ pub fn thesis_synthetic(seed: u64) -> Fibers {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fibers::tubes::TubeMesh;
+    use crate::fibers::tubes;
 
     #[test]
     fn thesis_sized_and_deterministic() {
         let f = thesis_synthetic(1);
         assert_eq!(f.len(), FIBERS);
-        let mut mesh = TubeMesh::default();
-        for i in 0..f.len() {
-            mesh.add_fiber(f.fiber(i), 0.35);
-        }
-        let t = mesh.triangles() as f64;
+        let t: usize = (0..f.len()).map(|i| tubes::triangles(tubes::tube_points(f.fiber(i)))).sum();
+        let t = t as f64;
         assert!((t / TRIANGLES as f64 - 1.0).abs() < 0.01, "{t} triangles");
         assert_eq!(f, thesis_synthetic(1));
         assert_ne!(f, thesis_synthetic(2));

@@ -7,6 +7,7 @@
 pub mod plan;
 mod record;
 pub mod targets;
+mod tubes;
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -18,7 +19,6 @@ use crate::camera::Camera;
 use crate::error::{Error, Result, VkContext};
 use crate::gpu::pipeline::{nearest_sampler, Descriptor, DescriptorSet};
 use crate::gpu::{Buffer, Gpu, Image, Owned, PassTime, Statistics, Timestamps};
-use crate::passes::geometry::Mesh;
 use crate::passes::{Passes, FLOAT4_FORMAT};
 use crate::scene::Scene;
 use crate::settings::{GBuffer, Settings};
@@ -28,6 +28,7 @@ use crate::texture::{self, TEXTURE_SIZE};
 use plan::Plan;
 use record::{Bindings, Recorder};
 use targets::{Target, Targets};
+use tubes::GpuTubes;
 
 pub const FRAMES_IN_FLIGHT: usize = 2;
 
@@ -46,18 +47,22 @@ pub struct FrameReport {
     pub triangles: usize,
 }
 
-/// A level of the scene on the GPU.
+/// A level of the scene on the GPU: its texture, and a set per batch of
+/// points binding both.
 pub(crate) struct GpuLevel {
-    set: DescriptorSet,
-    mesh: Mesh,
+    sets: Vec<DescriptorSet>,
+    triangles: usize,
     _texture: Image,
 }
 
-/// The uploaded scene: per level, its tubes and texture, or nothing for a
-/// level without triangles.
+/// The uploaded scene: its points, and per level its texture and sets, or
+/// nothing for a level without triangles.
 struct GpuScene {
     revision: u64,
+    radius: f32,
+    // Before `tubes`: the sets bind its buffers.
     levels: Vec<Option<GpuLevel>>,
+    tubes: GpuTubes,
 }
 
 struct FrameSlot {
@@ -194,41 +199,63 @@ impl Renderer {
         Ok(())
     }
 
-    /// Uploads the scene's level meshes and makes each level's random
+    /// Uploads the scene's points (unless they are there already, from a
+    /// scene of the same model), its levels' draws, and each level's random
     /// texture (from `seed`), replacing what was there. Levels without
-    /// triangles get nothing: no buffers, no passes.
+    /// triangles get nothing: no sets, no passes.
     pub fn set_scene(&mut self, scene: &Scene, seed: u64) -> Result<()> {
         self.wait_frames()?;
-        self.scene = None;
+        let old = self.scene.take();
+        let tubes = match old {
+            Some(GpuScene { tubes: mut kept, levels, .. }) if kept.model == scene.model() => {
+                drop(levels);
+                kept.set_levels(scene);
+                kept
+            }
+            old => {
+                drop(old);
+                GpuTubes::new(&self.gpu, scene)?
+            }
+        };
         let layout = self.passes.layout(&TUBES);
         let (set_layout, types) = (*layout.set, layout.types.clone());
         let mut levels = Vec::new();
         for (i, level) in scene.levels.iter().enumerate() {
-            if level.mesh.triangles() == 0 {
+            if level.triangles == 0 {
                 levels.push(None);
                 continue;
             }
-            use vk::BufferUsageFlags as B;
             let gpu = &self.gpu;
-            let (vertex_name, index_name) = (format!("level{} vertices", i + 1), format!("level{} indices", i + 1));
-            let vertices =
-                Buffer::with_data(gpu, &vertex_name, bytemuck::cast_slice(&level.mesh.vertices), B::VERTEX_BUFFER)?;
-            let indices =
-                Buffer::with_data(gpu, &index_name, bytemuck::cast_slice(&level.mesh.indices), B::INDEX_BUFFER)?;
             let texels = texture::random_texture(&level.texture, seed.wrapping_add(i as u64));
             let extent = vk::Extent2D { width: TEXTURE_SIZE, height: TEXTURE_SIZE };
             let name = format!("level{} random texture", i + 1);
             let texture = Image::with_data(gpu, &name, FLOAT4_FORMAT, extent, bytemuck::cast_slice(&texels))?;
-            let descriptors = [
-                Descriptor::Uniform(*self.camera.buffer, std::mem::size_of::<CameraUniform>() as u64),
-                Descriptor::Sampled(*texture.view, *self.texture_sampler),
-            ];
-            let set = DescriptorSet::new(gpu, &format!("level{} tubes", i + 1), set_layout, &types, &descriptors)?;
-            let index_count = level.mesh.indices.len() as u32;
-            levels.push(Some(GpuLevel { set, mesh: Mesh { vertices, indices, index_count }, _texture: texture }));
+            let mut sets = Vec::with_capacity(tubes.batches.len());
+            for (b, batch) in tubes.batches.iter().enumerate() {
+                let descriptors = [
+                    Descriptor::Uniform(*self.camera.buffer, std::mem::size_of::<CameraUniform>() as u64),
+                    Descriptor::Sampled(*texture.view, *self.texture_sampler),
+                    Descriptor::Buffer(*batch.points.buffer),
+                    Descriptor::Buffer(*batch.spans.buffer),
+                ];
+                let name = format!("level{} batch{b} tubes", i + 1);
+                sets.push(DescriptorSet::new(gpu, &name, set_layout, &types, &descriptors)?);
+            }
+            levels.push(Some(GpuLevel { sets, triangles: level.triangles, _texture: texture }));
         }
-        self.scene = Some(GpuScene { revision: scene.revision(), levels });
+        self.scene = Some(GpuScene { revision: scene.revision(), radius: scene.radius, levels, tubes });
         Ok(())
+    }
+
+    /// What the tube passes' vertex shader makes of each fiber of the
+    /// uploaded scene (`scene`), as a compute shader with the same code
+    /// writes it: (the fiber's index, 4 vertices per point, then the end
+    /// cap's 4), for the tests to compare with src/fibers/tubes.rs.
+    pub fn probe_tubes(&self, scene: &Scene) -> Result<Vec<(u32, Vec<crate::shaders::interface::ProbeVertex>)>> {
+        match &self.scene {
+            Some(s) if s.tubes.model == scene.model() => tubes::probe(&self.gpu, &s.tubes, scene),
+            _ => Err(Error::Usage("the scene is not the one uploaded: call set_scene first".into())),
+        }
     }
 
     /// (Re)creates the render targets at `width` x `height`.
@@ -394,9 +421,11 @@ impl Renderer {
         if settings.aligned_directions {
             uniform.direction_scale = [extent.width as f32 * 0.5, extent.height as f32 * 0.5];
         }
+        let scene = self.scene.as_ref().expect("checked by the caller");
+        uniform.tube_radius = scene.radius;
         let offset = slot as u64 * self.camera_stride;
         self.camera.write(offset as usize, bytemuck::bytes_of(&uniform));
-        let levels = &self.scene.as_ref().expect("checked by the caller").levels;
+        let levels = &scene.levels;
         let frame = &mut self.frames[slot];
         frame.timestamps.begin(frame.cmd, plan.timestamps().count())?;
         let counters = if self.counters {
@@ -405,7 +434,8 @@ impl Renderer {
         } else {
             None
         };
-        let bindings = Bindings { levels, camera_offset: offset as u32, sampler: *self.gbuffer_sampler };
+        let bindings =
+            Bindings { levels, tubes: &scene.tubes, camera_offset: offset as u32, sampler: *self.gbuffer_sampler };
         let recorder = Recorder::new(&self.gpu, frame.cmd, &mut self.passes, targets);
         recorder.run(plan, &bindings, &mut frame.timestamps, counters)?;
         let mut drawn: Vec<usize> = plan
@@ -419,11 +449,7 @@ impl Renderer {
             .collect();
         drawn.sort_unstable();
         drawn.dedup();
-        let triangles = drawn
-            .iter()
-            .filter_map(|&i| levels.get(i).and_then(Option::as_ref))
-            .map(|l| l.mesh.index_count as usize / 3)
-            .sum();
+        let triangles = drawn.iter().filter_map(|&i| levels.get(i).and_then(Option::as_ref)).map(|l| l.triangles).sum();
         Ok(triangles)
     }
 }

@@ -84,6 +84,7 @@ impl Use {
 /// What a plan's steps bind besides the targets.
 pub(super) struct Bindings<'a> {
     pub levels: &'a [Option<GpuLevel>],
+    pub tubes: &'a super::tubes::GpuTubes,
     pub camera_offset: u32,
     /// For the targets the passes sample.
     pub sampler: vk::Sampler,
@@ -229,22 +230,27 @@ impl<'a> Recorder<'a> {
         self.targets.set(interface.name, set_layout, &types, &step.inputs, storage, sampler)
     }
 
-    /// Each level's tubes, with its own set and its index pushed.
+    /// Each level's tubes, batch by batch, with the level's set for the
+    /// batch and its index pushed.
     fn draw_tubes(&mut self, step: &PassStep, bindings: &Bindings) -> Result<()> {
         let (pipeline, layout, stages) = self.pipeline(step);
         self.begin_render_pass(step, pipeline)?;
         let (d, cmd) = (&self.gpu.device, self.cmd);
+        bindings.tubes.bind(self.gpu, cmd);
         for &index in &step.levels {
             let Some(level) = bindings.levels.get(index).and_then(Option::as_ref) else { continue };
             let push = LevelParams { level: index as i32 };
             let offsets = [bindings.camera_offset];
-            // SAFETY: `cmd` is inside the pass's render pass with its pipeline bound; the level's set
-            // and mesh live until the frame's fence (the renderer waits before replacing them).
-            unsafe {
-                d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[level.set.set], &offsets);
-                d.cmd_push_constants(cmd, layout, stages, 0, bytemuck::bytes_of(&push));
+            for (batch, set) in level.sets.iter().enumerate() {
+                // SAFETY: `cmd` is inside the pass's render pass with its pipeline bound; the level's
+                // sets and the buffers they bind live until the frame's fence (the renderer waits
+                // before replacing them).
+                unsafe {
+                    d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[set.set], &offsets);
+                    d.cmd_push_constants(cmd, layout, stages, 0, bytemuck::bytes_of(&push));
+                }
+                bindings.tubes.draw(self.gpu, cmd, batch, index);
             }
-            level.mesh.draw(self.gpu, cmd);
         }
         // SAFETY: the render pass begun above.
         unsafe { d.cmd_end_render_pass(cmd) };

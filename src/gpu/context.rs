@@ -65,6 +65,8 @@ pub struct DeviceInfo {
     pub timestamp_valid_bits: u32,
     /// Dynamic uniform buffer offsets are multiples of this.
     pub min_uniform_offset: u64,
+    /// The largest range a storage buffer binding may have.
+    pub max_storage_buffer_range: u64,
     /// Pipeline-statistics queries (the passes' counters) are enabled.
     pub pipeline_statistics: bool,
     /// Objects have names and passes labels for capture tools (VK_EXT_debug_utils).
@@ -350,6 +352,7 @@ fn device_info(
         timestamp_period_ns: timestamps.then_some(props.limits.timestamp_period as f64),
         timestamp_valid_bits: family.timestamp_valid_bits,
         min_uniform_offset: props.limits.min_uniform_buffer_offset_alignment.max(1),
+        max_storage_buffer_range: props.limits.max_storage_buffer_range as u64,
         pipeline_statistics,
         debug_names,
     }
@@ -370,7 +373,20 @@ fn create_device(
     // SAFETY: a query on a device of this instance.
     let supported = unsafe { instance.get_physical_device_features(physical) };
     let statistics = supported.pipeline_statistics_query == vk::TRUE;
-    let features = vk::PhysicalDeviceFeatures::default().pipeline_statistics_query(statistics);
+    // The tube passes draw every fiber with one indirect draw, its table
+    // entry at its firstInstance.
+    for (has, feature) in [
+        (supported.multi_draw_indirect, "multiDrawIndirect"),
+        (supported.draw_indirect_first_instance, "drawIndirectFirstInstance"),
+    ] {
+        if has != vk::TRUE {
+            return Err(Error::NoDevice(format!("the Vulkan device lacks {feature}, which the tube passes need")));
+        }
+    }
+    let features = vk::PhysicalDeviceFeatures::default()
+        .pipeline_statistics_query(statistics)
+        .multi_draw_indirect(true)
+        .draw_indirect_first_instance(true);
     let info = vk::DeviceCreateInfo::default()
         .queue_create_infos(&queues)
         .enabled_extension_names(&extensions)

@@ -54,6 +54,7 @@ impl Drop for Memory {
 pub struct Buffer {
     pub buffer: Owned<vk::Buffer>,
     memory: Memory,
+    size: u64,
 }
 
 impl Buffer {
@@ -73,25 +74,30 @@ impl Buffer {
         // SAFETY: the memory fits the requirements and is bound once, before any use.
         unsafe { gpu.device.bind_buffer_memory(*buffer, memory.get().memory(), memory.get().offset()) }
             .vk("vkBindBufferMemory")?;
-        Ok(Buffer { buffer, memory })
+        Ok(Buffer { buffer, memory, size: size.max(4) })
     }
 
-    /// A device-local buffer filled with `data` through a staging buffer.
+    /// A device-local buffer filled with `data`.
     pub fn with_data(gpu: &Arc<Gpu>, name: &str, data: &[u8], usage: vk::BufferUsageFlags) -> Result<Buffer> {
-        let size = data.len() as u64;
+        let mut upload = Buffer::upload(gpu, name, data.len() as u64, usage)?;
+        upload.push(data)?;
+        upload.finish()
+    }
+
+    /// A device-local buffer of `size` bytes, filled by the caller through
+    /// [`Upload::push`] in one pass, staged in chunks of at most
+    /// `STAGING_BYTES` (so that an upload never holds a second copy).
+    pub fn upload(gpu: &Arc<Gpu>, name: &str, size: u64, usage: vk::BufferUsageFlags) -> Result<Upload> {
         let buffer = Buffer::new(gpu, name, size, usage | vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuOnly)?;
-        if data.is_empty() {
-            return Ok(buffer);
-        }
-        let mut staging =
-            Buffer::new(gpu, "staging", size, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
-        staging.write(0, data);
-        gpu.one_shot(|cmd| {
-            let region = [vk::BufferCopy::default().size(size)];
-            // SAFETY: both buffers are alive until one_shot has waited for the copy.
-            unsafe { gpu.device.cmd_copy_buffer(cmd, *staging.buffer, *buffer.buffer, &region) };
-        })?;
-        Ok(buffer)
+        let staging_size = size.clamp(4, STAGING_BYTES);
+        let staging =
+            Buffer::new(gpu, "staging", staging_size, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
+        Ok(Upload { gpu: gpu.clone(), buffer, staging, used: 0, written: 0 })
+    }
+
+    /// Bytes, as created (at least 4).
+    pub fn size(&self) -> u64 {
+        self.size
     }
 
     /// Writes into a host-visible buffer.
@@ -255,5 +261,58 @@ impl Image {
             };
         })?;
         Ok(buffer.read()[..size].to_vec())
+    }
+}
+
+/// The most an upload stages at once.
+pub const STAGING_BYTES: u64 = 64 << 20;
+
+/// A buffer being filled through a bounded staging buffer (`Buffer::upload`).
+pub struct Upload {
+    gpu: Arc<Gpu>,
+    buffer: Buffer,
+    staging: Buffer,
+    /// Bytes in the staging buffer not yet copied.
+    used: u64,
+    /// Bytes copied into `buffer`.
+    written: u64,
+}
+
+impl Upload {
+    /// Appends `bytes`, copying the staging buffer over whenever it fills.
+    pub fn push(&mut self, mut bytes: &[u8]) -> Result<()> {
+        let capacity = self.staging.size();
+        while !bytes.is_empty() {
+            let n = (capacity - self.used).min(bytes.len() as u64) as usize;
+            self.staging.write(self.used as usize, &bytes[..n]);
+            self.used += n as u64;
+            bytes = &bytes[n..];
+            if self.used == capacity {
+                self.flush()?;
+            }
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        if self.used == 0 {
+            return Ok(());
+        }
+        let (src, dst) = (*self.staging.buffer, *self.buffer.buffer);
+        let region = [vk::BufferCopy::default().dst_offset(self.written).size(self.used)];
+        let gpu = &self.gpu;
+        gpu.one_shot(|cmd| {
+            // SAFETY: both buffers are alive until one_shot has waited for the copy.
+            unsafe { gpu.device.cmd_copy_buffer(cmd, src, dst, &region) };
+        })?;
+        self.written += self.used;
+        self.used = 0;
+        Ok(())
+    }
+
+    /// The filled buffer; everything pushed has been copied.
+    pub fn finish(mut self) -> Result<Buffer> {
+        self.flush()?;
+        Ok(self.buffer)
     }
 }

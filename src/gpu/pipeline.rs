@@ -112,12 +112,10 @@ pub struct GraphicsDesc<'a> {
     pub layout: vk::PipelineLayout,
     pub render_pass: vk::RenderPass,
     pub color_targets: u32,
-    /// Vertex attributes as (location, byte offset), all vec3, from one
-    /// binding of `vertex_stride` bytes; none: no vertex input.
-    pub vertex_attributes: &'a [(u32, u32)],
-    pub vertex_stride: u32,
     /// Depth test LESS with writes, else no depth at all.
     pub depth: bool,
+    /// Back faces (clockwise in the framebuffer) are culled.
+    pub cull_back: bool,
 }
 
 pub fn graphics_pipeline(gpu: &Arc<Gpu>, desc: &GraphicsDesc) -> Result<Owned<vk::Pipeline>> {
@@ -131,29 +129,14 @@ pub fn graphics_pipeline(gpu: &Arc<Gpu>, desc: &GraphicsDesc) -> Result<Owned<vk
             .module(**desc.fragment)
             .name(c"main"),
     ];
-    let bindings = [vk::VertexInputBindingDescription::default().binding(0).stride(desc.vertex_stride)];
-    let attributes: Vec<_> = desc
-        .vertex_attributes
-        .iter()
-        .map(|&(location, offset)| {
-            vk::VertexInputAttributeDescription::default()
-                .location(location)
-                .format(vk::Format::R32G32B32_SFLOAT)
-                .offset(offset)
-        })
-        .collect();
-    let vertex_input = if attributes.is_empty() {
-        vk::PipelineVertexInputStateCreateInfo::default()
-    } else {
-        vk::PipelineVertexInputStateCreateInfo::default()
-            .vertex_binding_descriptions(&bindings)
-            .vertex_attribute_descriptions(&attributes)
-    };
+    // The shaders pull what they need (no vertex buffers).
+    let vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
     let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
     let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
     let raster = vk::PipelineRasterizationStateCreateInfo::default()
         .polygon_mode(vk::PolygonMode::FILL)
-        .cull_mode(vk::CullModeFlags::NONE)
+        .cull_mode(if desc.cull_back { vk::CullModeFlags::BACK } else { vk::CullModeFlags::NONE })
+        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
         .line_width(1.0);
     let multisample =
         vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
@@ -219,6 +202,8 @@ pub enum Descriptor {
     Storage(vk::ImageView),
     /// A dynamic uniform buffer range.
     Uniform(vk::Buffer, u64),
+    /// A whole storage buffer.
+    Buffer(vk::Buffer),
 }
 
 impl DescriptorSet {
@@ -263,6 +248,9 @@ impl DescriptorSet {
                     Descriptor::Uniform(buffer, range) => {
                         (vk::ImageView::null(), vk::Sampler::null(), vk::ImageLayout::UNDEFINED, buffer, range)
                     }
+                    Descriptor::Buffer(buffer) => {
+                        (vk::ImageView::null(), vk::Sampler::null(), vk::ImageLayout::UNDEFINED, buffer, vk::WHOLE_SIZE)
+                    }
                 };
                 (
                     [vk::DescriptorImageInfo { sampler, image_view, image_layout }],
@@ -277,7 +265,7 @@ impl DescriptorSet {
             .map(|(binding, (&ty, (image, buffer)))| {
                 let write =
                     vk::WriteDescriptorSet::default().dst_set(self.set).dst_binding(binding as u32).descriptor_type(ty);
-                if ty == vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC {
+                if matches!(ty, vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC | vk::DescriptorType::STORAGE_BUFFER) {
                     write.buffer_info(buffer)
                 } else {
                     write.image_info(image)

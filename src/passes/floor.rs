@@ -8,6 +8,6 @@ use crate::shaders::interface::TUBES;
 pub const FLOOR: PassDesc = PassDesc {
     name: "floor",
     interface: &TUBES,
-    program: Program::Tubes { vertex: "floor.vert", fragment: "floor.frag", attributes: &[(0, 0)] },
+    program: Program::Tubes { vertex: "floor.vert", fragment: "floor.frag" },
     attachments: &[Format::Fixed(FINAL_FORMAT), Format::Fixed(DEPTH_FORMAT)],
 };

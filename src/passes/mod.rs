@@ -37,10 +37,9 @@ pub const FINAL_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 /// The shaders a pass runs and how.
 #[derive(Clone, Copy, Debug)]
 pub enum Program {
-    /// The tube meshes, with depth test and writes; `attributes` are the
-    /// vertex attributes the vertex shader reads, as (location, offset)
-    /// into `fibers::tubes::Vertex`.
-    Tubes { vertex: &'static str, fragment: &'static str, attributes: &'static [(u32, u32)] },
+    /// The levels' tubes, pulled from their points by the vertex shader
+    /// (shaders-glsl/tube.glsl), back faces culled, with depth test and writes.
+    Tubes { vertex: &'static str, fragment: &'static str },
     /// One triangle over the viewport (fullscreen.vert); with `depth`, the
     /// fragment shader writes depth, tested LESS.
     FullScreen { fragment: &'static str, depth: bool },
@@ -51,7 +50,7 @@ pub enum Program {
 impl Program {
     pub fn shaders(&self) -> Vec<&'static str> {
         match *self {
-            Program::Tubes { vertex, fragment, .. } => vec![vertex, fragment],
+            Program::Tubes { vertex, fragment } => vec![vertex, fragment],
             Program::FullScreen { fragment, .. } => vec!["fullscreen.vert", fragment],
             Program::Compute { shader } => vec![shader],
         }
@@ -194,6 +193,7 @@ pub fn descriptor_type(kind: BindingKind) -> vk::DescriptorType {
         BindingKind::Uniform => vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
         BindingKind::Sampled => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
         BindingKind::Storage { .. } => vk::DescriptorType::STORAGE_IMAGE,
+        BindingKind::Buffer => vk::DescriptorType::STORAGE_BUFFER,
     }
 }
 
@@ -207,7 +207,7 @@ pub struct Layout {
 }
 
 impl Layout {
-    fn new(gpu: &Arc<Gpu>, interface: &Interface, compute: bool) -> Result<Layout> {
+    pub fn new(gpu: &Arc<Gpu>, interface: &Interface, compute: bool) -> Result<Layout> {
         let types: Vec<_> = interface.bindings().into_iter().map(|(_, _, kind)| descriptor_type(kind)).collect();
         let set = pipeline::set_layout(gpu, interface.name, &types)?;
         let push_stages = if compute {
@@ -279,9 +279,9 @@ impl Passes {
                 let loads = vec![vk::AttachmentLoadOp::CLEAR; formats.len()];
                 let attachments: Vec<_> = formats.iter().map(|&f| (f, vk::AttachmentLoadOp::CLEAR)).collect();
                 let render_pass = pipeline::render_pass(gpu, &format!("{} render pass", desc.name), &attachments)?;
-                let (vertex, fragment, attributes, depth) = match program {
-                    Program::Tubes { vertex, fragment, attributes } => (vertex, fragment, attributes, true),
-                    Program::FullScreen { fragment, depth } => ("fullscreen.vert", fragment, &[][..], depth),
+                let (vertex, fragment, depth, cull_back) = match program {
+                    Program::Tubes { vertex, fragment } => (vertex, fragment, true, true),
+                    Program::FullScreen { fragment, depth } => ("fullscreen.vert", fragment, depth, false),
                     Program::Compute { .. } => unreachable!("handled above"),
                 };
                 let color_targets = formats.iter().filter(|&&f| !crate::gpu::memory::is_depth(f)).count() as u32;
@@ -294,9 +294,8 @@ impl Passes {
                         layout,
                         render_pass: *render_pass,
                         color_targets,
-                        vertex_attributes: attributes,
-                        vertex_stride: std::mem::size_of::<crate::fibers::tubes::Vertex>() as u32,
                         depth,
+                        cull_back,
                     },
                 )?;
                 render_passes.insert(loads, render_pass);

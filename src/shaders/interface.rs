@@ -23,7 +23,7 @@ pub struct Member {
     pub rust_name: String,
     /// The GLSL member: the field's name in camelCase.
     pub glsl_name: String,
-    /// `float`, `int`, `vec2`, `vec4` or `mat4`.
+    /// `float`, `int`, `uint`, `vec2`, `vec3`, `vec4` or `mat4`.
     pub glsl_type: &'static str,
     /// Elements, for an array member (`vec4 levelColors[4]`).
     pub array: Option<usize>,
@@ -41,8 +41,9 @@ impl Member {
     /// for the types a block here may use.
     pub fn glsl_align_size(&self) -> (usize, usize) {
         let (align, size) = match self.glsl_type {
-            "float" | "int" => (4, 4),
+            "float" | "int" | "uint" => (4, 4),
             "vec2" => (8, 8),
+            "vec3" => (16, 12),
             "vec4" => (16, 16),
             "mat4" => (16, 64),
             other => panic!("{}: GLSL type {other} is not one a block here may use", self.rust_name),
@@ -109,8 +110,9 @@ macro_rules! member {
 }
 
 /// Declares a `#[repr(C)]` Pod struct and its GLSL block. Each field says
-/// its GLSL type after `=>`: `float`, `int`, `vec2`, `vec4`, `mat4`,
-/// `vec4[N]`, or `embed` to splice in another block's members.
+/// its GLSL type after `=>`: `float`, `int`, `uint`, `vec2`, `vec3`,
+/// `vec4`, `mat4`, `vec4[N]`, or `embed` to splice in another block's
+/// members.
 macro_rules! block {
     ($(#[$meta:meta])* pub struct $name:ident as $glsl_name:literal {
         $($(#[$fmeta:meta])* pub $field:ident: $ty:ty => $glsl:ident $([$n:literal])?),* $(,)?
@@ -154,8 +156,55 @@ block! {
         /// Multiplies the NDC direction: (1, 1) keeps NDC (the thesis), half
         /// the viewport gives pixels (--direction aligned).
         pub direction_scale: [f32; 2] => vec2,
+        /// The tubes' radius in millimetres.
+        pub tube_radius: f32 => float,
+        pub _pad: [f32; 3] => float,
     }
 }
+
+block! {
+    /// A fiber's point as the tube passes pull it (std430, 16 bytes): its
+    /// position, and the normal of the tube's ring frame there, carried
+    /// along the fiber by parallel transport, octahedral-encoded in two
+    /// snorm16 (GLSL's packSnorm2x16). src/fibers/tubes.rs makes them.
+    pub struct TubePoint as "TubePoint" {
+        pub position: [f32; 3] => vec3,
+        pub normal: u32 => uint,
+    }
+}
+
+block! {
+    /// A fiber's points in its batch's point buffer: `first` and `count`;
+    /// a fiber's draw reads it at its `firstInstance`.
+    pub struct FiberSpan as "FiberSpan" {
+        pub first: u32 => uint,
+        pub count: u32 => uint,
+    }
+}
+
+block! {
+    /// A tube vertex as the probe writes it (tube_probe.comp, for tests):
+    /// position and direction, w unused.
+    pub struct ProbeVertex as "ProbeVertex" {
+        pub position: [f32; 4] => vec4,
+        pub direction: [f32; 4] => vec4,
+    }
+}
+
+block! {
+    /// The probe's push constants: the radius, the fibers and the vertices
+    /// it writes per fiber (4 per point, then the end cap's 4).
+    pub struct ProbeParams as "Probe" {
+        pub tube_radius: f32 => float,
+        pub fiber_count: u32 => uint,
+        pub stride: u32 => uint,
+    }
+}
+
+/// A tube's vertex indices: `4 * ring + corner` for the rings along the
+/// fiber, and `TUBE_END_CAP + corner` for the last ring seen from the end
+/// cap (so that one index pattern serves fibers of every length).
+pub const TUBE_END_CAP: u32 = 0x7fff_fff0;
 
 block! {
     /// The tube passes' push constants: the level drawn, which the geometry
@@ -258,6 +307,24 @@ impl BlockRef {
         Ok(())
     }
 
+    /// Also fails where an array of this struct would have another stride
+    /// in GLSL (std430: its size rounded up to its largest alignment) than
+    /// the Rust struct's size.
+    pub fn check_array_layout(&self) -> Result<(), String> {
+        self.check_layout()?;
+        let members = (self.members)(0);
+        let align = members.iter().map(|m| m.glsl_align_size().0).max().unwrap_or(4);
+        let end = members.last().map_or(0, |m| m.offset + m.glsl_align_size().1);
+        let stride = end.next_multiple_of(align);
+        if stride != self.size {
+            return Err(format!(
+                "{}: an array of it has a stride of {stride} bytes in GLSL, {} in Rust",
+                self.rust_name, self.size
+            ));
+        }
+        Ok(())
+    }
+
     fn glsl_body(&self) -> String {
         (self.members)(0).iter().map(|m| format!("    {}\n", m.declaration())).collect()
     }
@@ -273,6 +340,17 @@ pub struct Storage {
     pub about: &'static str,
 }
 
+/// A storage buffer: a GLSL block `block` holding one runtime array
+/// `array` of `element`s (std430).
+#[derive(Clone, Copy, Debug)]
+pub struct StorageBuffer {
+    pub block: &'static str,
+    pub array: &'static str,
+    pub element: BlockRef,
+    pub read_only: bool,
+    pub about: &'static str,
+}
+
 /// The bindings (all in set 0) and push constants of a family of shaders.
 #[derive(Clone, Copy, Debug)]
 pub struct Interface {
@@ -285,7 +363,11 @@ pub struct Interface {
     pub sampled: &'static [(&'static str, &'static str)],
     /// Storage images, in binding order after the sampled ones.
     pub storage: &'static [Storage],
+    /// Storage buffers, in binding order after the storage images.
+    pub buffers: &'static [StorageBuffer],
     pub push: Option<BlockRef>,
+    /// `const uint` values the shaders share with Rust.
+    pub constants: &'static [(&'static str, u32)],
 }
 
 /// What sits at one binding.
@@ -294,6 +376,7 @@ pub enum BindingKind {
     Uniform,
     Sampled,
     Storage { format: &'static str },
+    Buffer,
 }
 
 impl Interface {
@@ -302,13 +385,23 @@ impl Interface {
         let uniform = self.uniform.iter().map(|b| (b.glsl_name, BindingKind::Uniform));
         let sampled = self.sampled.iter().map(|(name, _)| (*name, BindingKind::Sampled));
         let storage = self.storage.iter().map(|s| (s.name, BindingKind::Storage { format: s.format }));
-        uniform.chain(sampled).chain(storage).enumerate().map(|(i, (name, kind))| (i as u32, name, kind)).collect()
+        let buffers = self.buffers.iter().map(|b| (b.block, BindingKind::Buffer));
+        uniform
+            .chain(sampled)
+            .chain(storage)
+            .chain(buffers)
+            .enumerate()
+            .map(|(i, (name, kind))| (i as u32, name, kind))
+            .collect()
     }
 
     /// The GLSL declarations the shaders include.
     pub fn glsl(&self) -> String {
         let mut s =
             format!("// The {} interface, generated from src/shaders/interface.rs: change it there.\n", self.name);
+        for (name, value) in self.constants {
+            s += &format!("const uint {name} = {value:#x}u;\n");
+        }
         let mut binding = 0;
         if let Some(b) = &self.uniform {
             s += &format!("layout(set = 0, binding = 0) uniform {} {{\n{}}};\n", b.glsl_name, b.glsl_body());
@@ -326,6 +419,19 @@ impl Interface {
             );
             binding += 1;
         }
+        let mut declared: Vec<&str> = Vec::new();
+        for b in self.buffers {
+            if !declared.contains(&b.element.glsl_name) {
+                s += &format!("struct {} {{\n{}}};\n", b.element.glsl_name, b.element.glsl_body());
+                declared.push(b.element.glsl_name);
+            }
+            let access = if b.read_only { "readonly " } else { "" };
+            s += &format!(
+                "// {}\nlayout(std430, set = 0, binding = {binding}) {access}buffer {} {{\n    {} {}[];\n}};\n",
+                b.about, b.block, b.element.glsl_name, b.array
+            );
+            binding += 1;
+        }
         if let Some(b) = &self.push {
             s += &format!("layout(push_constant) uniform {} {{\n{}}};\n", b.glsl_name, b.glsl_body());
         }
@@ -338,13 +444,55 @@ impl Interface {
     }
 }
 
+const TUBE_BUFFERS: &[StorageBuffer] = &[
+    StorageBuffer {
+        block: "Points",
+        array: "points",
+        element: block::<TubePoint>(),
+        read_only: true,
+        about: "the points of a batch of fibers, each fiber's in a row",
+    },
+    StorageBuffer {
+        block: "Fibers",
+        array: "fibers",
+        element: block::<FiberSpan>(),
+        read_only: true,
+        about: "where each fiber of the batch starts in points, and its length",
+    },
+];
+
 /// The tube passes: geometry (pass 1), the occluder pre-pass, the floor.
+/// Their vertex shaders pull the tubes from the points (shaders-glsl/tube.glsl).
 pub const TUBES: Interface = Interface {
     name: "tubes",
     uniform: Some(block::<CameraUniform>()),
     sampled: &[("rndTexture", "the level's compressed random 3D texture (thesis 5.4)")],
     storage: &[],
+    buffers: TUBE_BUFFERS,
     push: Some(block::<LevelParams>()),
+    constants: &[("TUBE_END_CAP", TUBE_END_CAP)],
+};
+
+/// The tube probe (tube_probe.comp): the vertices the tube passes make,
+/// written out for the tests to compare with the CPU's.
+pub const TUBE_PROBE: Interface = Interface {
+    name: "tube_probe",
+    uniform: None,
+    sampled: &[],
+    storage: &[],
+    buffers: &[
+        TUBE_BUFFERS[0],
+        TUBE_BUFFERS[1],
+        StorageBuffer {
+            block: "Probe",
+            array: "probe",
+            element: block::<ProbeVertex>(),
+            read_only: false,
+            about: "each fiber's vertices, `stride` per fiber",
+        },
+    ],
+    push: Some(block::<ProbeParams>()),
+    constants: &[("TUBE_END_CAP", TUBE_END_CAP)],
 };
 
 const NEIGHBOURHOOD_INPUTS: &[(&str, &str)] = &[
@@ -359,7 +507,9 @@ pub const NEIGHBOURHOOD: Interface = Interface {
     uniform: None,
     sampled: NEIGHBOURHOOD_INPUTS,
     storage: &[],
+    buffers: &[],
     push: Some(block::<NeighbourhoodParams>()),
+    constants: &[],
 };
 
 /// Pass 2 as a compute shader (--post compute).
@@ -386,8 +536,15 @@ const SWEEP_STORAGE: &[Storage] = &[
 ];
 
 /// Pass 3 as a fragment shader, per level.
-pub const SWEEP: Interface =
-    Interface { name: "sweep", uniform: None, sampled: SWEEP_INPUTS, storage: &[], push: Some(block::<SweepParams>()) };
+pub const SWEEP: Interface = Interface {
+    name: "sweep",
+    uniform: None,
+    sampled: SWEEP_INPUTS,
+    storage: &[],
+    buffers: &[],
+    push: Some(block::<SweepParams>()),
+    constants: &[],
+};
 
 /// Pass 3 as a fragment shader, fused mode.
 pub const SWEEP_FUSED: Interface = Interface { name: "sweep_fused", push: Some(block::<FusedSweepParams>()), ..SWEEP };
@@ -399,8 +556,16 @@ pub const SWEEP_COMPUTE: Interface = Interface { name: "sweep_compute", storage:
 pub const SWEEP_FUSED_COMPUTE: Interface =
     Interface { name: "sweep_fused_compute", storage: SWEEP_STORAGE, ..SWEEP_FUSED };
 
-pub const INTERFACES: [&Interface; 7] =
-    [&TUBES, &NEIGHBOURHOOD, &NEIGHBOURHOOD_COMPUTE, &SWEEP, &SWEEP_FUSED, &SWEEP_COMPUTE, &SWEEP_FUSED_COMPUTE];
+pub const INTERFACES: [&Interface; 8] = [
+    &TUBES,
+    &TUBE_PROBE,
+    &NEIGHBOURHOOD,
+    &NEIGHBOURHOOD_COMPUTE,
+    &SWEEP,
+    &SWEEP_FUSED,
+    &SWEEP_COMPUTE,
+    &SWEEP_FUSED_COMPUTE,
+];
 
 /// Every interface's GLSL as (include name, text); fails where a block's
 /// Rust layout is not the one GLSL gives it.
@@ -409,6 +574,9 @@ pub fn headers() -> Result<Vec<(String, String)>, String> {
     for i in INTERFACES {
         for b in i.uniform.iter().chain(&i.push) {
             b.check_layout()?;
+        }
+        for b in i.buffers {
+            b.element.check_array_layout()?;
         }
         headers.push((i.include_name(), i.glsl()));
     }

@@ -29,6 +29,7 @@ const BUILTIN: &[(&str, &[u8])] = builtin!(
     "sweep.frag",
     "sweep_fused.comp",
     "sweep_fused.frag",
+    "tube_probe.comp",
 );
 
 /// SPIR-V by shader file name.

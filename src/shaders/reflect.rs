@@ -1,13 +1,14 @@
 //! Checks a compiled shader against the interface it belongs to: every
 //! descriptor it declares sits at the binding, with the name and kind, that
-//! src/shaders/interface.rs gives it, and its push-constant block has
-//! exactly the Rust struct's members, names, types and offsets. The shaders
+//! src/shaders/interface.rs gives it, and its push-constant block and the
+//! elements of its storage buffers have exactly the Rust structs' members,
+//! names, types and offsets. The shaders
 //! include the interface's generated GLSL, so they agree unless a shader
 //! declares something of its own; this catches that, for the built-in
 //! shaders (a test) and for shaders recompiled at run time (every pass runs
 //! it before making its pipeline).
 
-use spirq::ty::{ScalarType, Type};
+use spirq::ty::{DescriptorType, ScalarType, Type};
 use spirq::var::Variable;
 use spirq::ReflectConfig;
 
@@ -26,14 +27,14 @@ pub fn check(name: &str, spirv: &[u8], interface: &Interface) -> Result<(), Stri
     let bindings = interface.bindings();
     for var in entries.iter().flat_map(|e| &e.vars) {
         match var {
-            Variable::Descriptor { name: var_name, desc_bind, ty, .. } => {
+            Variable::Descriptor { name: var_name, desc_bind, desc_ty, ty, .. } => {
                 let (set, binding) = (desc_bind.set(), desc_bind.bind());
                 let found = bindings.iter().find(|(b, _, _)| set == 0 && *b == binding);
                 let declared = var_name.as_deref().or(match ty {
                     Type::Struct(s) => s.name(),
                     _ => None,
                 });
-                let kind = descriptor_kind(ty);
+                let kind = descriptor_kind(desc_ty, ty);
                 match found {
                     None => problems.push(format!(
                         "{name}: {} at set {set}, binding {binding} is not in the {} interface",
@@ -54,11 +55,25 @@ pub fn check(name: &str, spirv: &[u8], interface: &Interface) -> Result<(), Stri
                                 interface.name
                             ));
                         }
+                        if let Some(b) = interface.buffers.iter().find(|b| b.block == *want_name) {
+                            match buffer_element(ty) {
+                                Some(element) => problems.extend(compare_block(
+                                    name,
+                                    &format!("{} element", b.block),
+                                    &b.element,
+                                    element,
+                                )),
+                                None => problems.push(format!(
+                                    "{name}: {want_name} is not one runtime array of {}",
+                                    b.element.glsl_name
+                                )),
+                            }
+                        }
                     }
                 }
             }
             Variable::PushConstant { ty, .. } => match &interface.push {
-                Some(block) => problems.extend(compare_block(name, block, ty)),
+                Some(block) => problems.extend(compare_block(name, "push constant", block, ty)),
                 None => problems.push(format!("{name}: it has push constants, the {} interface none", interface.name)),
             },
             _ => {}
@@ -71,8 +86,9 @@ pub fn check(name: &str, spirv: &[u8], interface: &Interface) -> Result<(), Stri
     }
 }
 
-fn descriptor_kind(ty: &Type) -> Option<BindingKind> {
+fn descriptor_kind(desc_ty: &DescriptorType, ty: &Type) -> Option<BindingKind> {
     match ty {
+        Type::Struct(_) if matches!(desc_ty, DescriptorType::StorageBuffer(_)) => Some(BindingKind::Buffer),
         Type::Struct(_) => Some(BindingKind::Uniform),
         Type::CombinedImageSampler(_) => Some(BindingKind::Sampled),
         Type::StorageImage(image) => {
@@ -88,11 +104,25 @@ fn descriptor_kind(ty: &Type) -> Option<BindingKind> {
     }
 }
 
+/// The element struct of a storage buffer block holding one runtime array.
+fn buffer_element(ty: &Type) -> Option<&Type> {
+    let Type::Struct(s) = ty else { return None };
+    match &s.members[..] {
+        [m] => match &m.ty {
+            Type::Array(a) if a.nelement.is_none() && matches!(*a.element_ty, Type::Struct(_)) => Some(&*a.element_ty),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
 /// A member type as the interface writes it: (`vec4`, Some(4)) for `vec4 x[4]`.
 fn glsl_type(ty: &Type) -> Option<(&'static str, Option<usize>)> {
     Some(match ty {
         Type::Scalar(ScalarType::Float { bits: 32 }) => ("float", None),
         Type::Scalar(ScalarType::Integer { bits: 32, is_signed: true }) => ("int", None),
+        Type::Scalar(ScalarType::Integer { bits: 32, is_signed: false }) => ("uint", None),
+        Type::Vector(v) if v.scalar_ty == (ScalarType::Float { bits: 32 }) && v.nscalar == 3 => ("vec3", None),
         Type::Vector(v) if v.scalar_ty == (ScalarType::Float { bits: 32 }) && v.nscalar == 2 => ("vec2", None),
         Type::Vector(v) if v.scalar_ty == (ScalarType::Float { bits: 32 }) && v.nscalar == 4 => ("vec4", None),
         Type::Matrix(m) if m.nvector == 4 && m.vector_ty.nscalar == 4 => ("mat4", None),
@@ -104,22 +134,23 @@ fn glsl_type(ty: &Type) -> Option<(&'static str, Option<usize>)> {
     })
 }
 
-fn compare_block(shader: &str, block: &BlockRef, ty: &Type) -> Vec<String> {
+/// `what` names a member in messages: "push constant", "Points element".
+fn compare_block(shader: &str, what: &str, block: &BlockRef, ty: &Type) -> Vec<String> {
     let Type::Struct(s) = ty else {
-        return vec![format!("{shader}: its push constants are not a block")];
+        return vec![format!("{shader}: its {what}s are not a block")];
     };
     let rust: Vec<Member> = (block.members)(0);
     let mut problems = Vec::new();
     for (i, m) in s.members.iter().enumerate() {
         let glsl_name = m.name.as_deref().unwrap_or("?");
         let Some(r) = rust.iter().find(|r| r.glsl_name == glsl_name) else {
-            problems.push(format!("{shader}: push constant {glsl_name} is not a field of {}", block.rust_name));
+            problems.push(format!("{shader}: {what} {glsl_name} is not a field of {}", block.rust_name));
             continue;
         };
         let ty = glsl_type(&m.ty);
         if ty != Some((r.glsl_type, r.array)) {
             problems.push(format!(
-                "{shader}: push constant {glsl_name} is {}, {}.{} is {}{}",
+                "{shader}: {what} {glsl_name} is {}, {}.{} is {}{}",
                 ty.map_or("a type Rust cannot hold".to_string(), |(t, n)| match n {
                     Some(n) => format!("{t}[{n}]"),
                     None => t.to_string(),
@@ -132,7 +163,7 @@ fn compare_block(shader: &str, block: &BlockRef, ty: &Type) -> Vec<String> {
         }
         if m.offset != Some(r.offset) {
             problems.push(format!(
-                "{shader}: push constant {glsl_name} is at byte {}, {}.{} at byte {}",
+                "{shader}: {what} {glsl_name} is at byte {}, {}.{} at byte {}",
                 m.offset.map_or("?".into(), |o| o.to_string()),
                 block.rust_name,
                 r.rust_name,
@@ -140,16 +171,12 @@ fn compare_block(shader: &str, block: &BlockRef, ty: &Type) -> Vec<String> {
             ));
         }
         if rust.iter().position(|x| x.glsl_name == glsl_name) != Some(i) {
-            problems
-                .push(format!("{shader}: push constant {glsl_name} is member {i}, out of {}'s order", block.rust_name));
+            problems.push(format!("{shader}: {what} {glsl_name} is member {i}, out of {}'s order", block.rust_name));
         }
     }
     for r in &rust {
         if !s.members.iter().any(|m| m.name.as_deref() == Some(r.glsl_name.as_str())) {
-            problems.push(format!(
-                "{shader}: its push constants lack {} ({}.{})",
-                r.glsl_name, block.rust_name, r.rust_name
-            ));
+            problems.push(format!("{shader}: its {what}s lack {} ({}.{})", r.glsl_name, block.rust_name, r.rust_name));
         }
     }
     problems

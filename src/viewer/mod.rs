@@ -189,8 +189,6 @@ struct Viewer {
     window: Window,
 
     scene: Scene,
-    /// Counts the models loaded, so that tubes built for an earlier one are dropped.
-    generation: u64,
     scene_options: SceneOptions,
     seed: u64,
     gbuffer: GBuffer,
@@ -201,9 +199,6 @@ struct Viewer {
     jobs_tx: mpsc::Sender<Job>,
     jobs_rx: mpsc::Receiver<Job>,
     loading: bool,
-    rebuilding: bool,
-    /// Thresholds asked for while a rebuild ran: built next.
-    rebuild_next: Option<fibers::levels::Thresholds>,
 
     cursor: Vec2,
     modifiers: ModifiersState,
@@ -297,7 +292,6 @@ impl Viewer {
             window,
             camera: home(&scene),
             scene,
-            generation: 0,
             scene_options: options.scene.clone(),
             seed: options.seed,
             gbuffer: options.gbuffer,
@@ -306,8 +300,6 @@ impl Viewer {
             jobs_tx,
             jobs_rx,
             loading: false,
-            rebuilding: false,
-            rebuild_next: None,
             cursor: Vec2::ZERO,
             modifiers: ModifiersState::empty(),
             drag: None,
@@ -325,7 +317,7 @@ impl Viewer {
     }
 
     fn busy(&self) -> bool {
-        self.loading || self.rebuilding
+        self.loading
     }
 
     /// Between events: background work, the script, redraws. False to quit.

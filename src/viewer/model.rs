@@ -1,32 +1,24 @@
 //! What changes the model: loading a file, moving thresholds or changing
-//! the number of levels, reloading the shaders. The slow parts (loading,
-//! building tubes) run on worker threads; their results come back as jobs,
-//! and the current model stays until a new one is ready.
+//! the number of levels, reloading the shaders. Loading runs on a worker
+//! thread; its result comes back as a job, and the current model stays
+//! until a new one is ready. New thresholds only rewrite the draws (the
+//! tubes are built on the GPU from points uploaded once), so they apply
+//! at once.
 
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use super::panel::{Action, Histogram};
 use super::{free_screenshot_name, home, load_model, Viewer};
 use crate::error::Result;
 use crate::fibers::levels::Thresholds;
-use crate::fibers::tubes::TubeMesh;
-use crate::fibers::Fibers;
 use crate::frame::Renderer;
-use crate::scene::{self, Scene};
+use crate::scene::Scene;
 use crate::shaders::Shaders;
 
 /// Work done on another thread so that the window keeps drawing.
 pub(super) enum Job {
     Loaded(Result<(Scene, String)>),
-    /// Tubes for `thresholds` of the model loaded `generation`-th.
-    Rebuilt {
-        generation: u64,
-        thresholds: Thresholds,
-        meshes: Vec<TubeMesh>,
-        built: Duration,
-    },
 }
 
 impl Viewer {
@@ -38,13 +30,13 @@ impl Viewer {
             Action::ReloadShaders => self.reload_shaders()?,
             Action::LevelCount(n) if n != self.state.thresholds.levels() => {
                 match Thresholds::quantiles(&self.scene.uncertainty, n) {
-                    Ok(thresholds) => self.set_thresholds(thresholds),
+                    Ok(thresholds) => self.set_thresholds(thresholds)?,
                     Err(e) => self.state.error = Some(e.to_string()),
                 }
             }
             Action::LevelCount(_) => {}
             Action::Thresholds(t) => match Thresholds::from_values(t) {
-                Ok(thresholds) => self.set_thresholds(thresholds),
+                Ok(thresholds) => self.set_thresholds(thresholds)?,
                 Err(e) => self.state.error = Some(e.to_string()),
             },
             Action::Screenshot => {
@@ -85,27 +77,18 @@ impl Viewer {
         });
     }
 
-    /// Shows the new level sizes at once and rebuilds the tubes on another thread.
-    fn set_thresholds(&mut self, thresholds: Thresholds) {
-        self.state.level_counts = thresholds.sizes(&self.scene.uncertainty);
-        self.state.thresholds = thresholds.clone();
-        self.state.error = None;
-        if self.rebuilding {
-            self.rebuild_next = Some(thresholds);
-            return;
-        }
-        self.rebuilding = true;
-        self.state.busy = Some("rebuilding the tubes".into());
-        let (fibers, uncertainty): (Arc<Fibers>, Arc<Vec<f32>>) =
-            (self.scene.fibers.clone(), self.scene.uncertainty.clone());
-        let radius = self.scene.radius;
-        let tx = self.jobs_tx.clone();
-        let generation = self.generation;
-        std::thread::spawn(move || {
-            let started = Instant::now();
-            let meshes = scene::build_meshes(&fibers, &uncertainty, &thresholds, radius);
-            let _ = tx.send(Job::Rebuilt { generation, thresholds, meshes, built: started.elapsed() });
-        });
+    /// Splits the fibers at `thresholds` and rewrites the draws.
+    fn set_thresholds(&mut self, thresholds: Thresholds) -> Result<()> {
+        let started = Instant::now();
+        self.scene.set_levels(thresholds);
+        self.renderer.set_scene(&self.scene, self.seed)?;
+        let s = &mut self.state;
+        s.level_counts = self.scene.levels.iter().map(|l| l.fibers).collect();
+        s.thresholds = self.scene.thresholds.clone();
+        s.triangles = self.scene.triangles();
+        s.error = None;
+        s.note = format!("levels rebuilt in {:.0} ms", started.elapsed().as_secs_f64() * 1e3);
+        Ok(())
     }
 
     /// Compiles the shaders again and swaps in a renderer made with them;
@@ -148,23 +131,6 @@ impl Viewer {
                     self.loading = false;
                     self.state.error = Some(format!("{e}; the current model stays"));
                 }
-                Job::Rebuilt { generation, thresholds, meshes, built } => {
-                    self.rebuilding = false;
-                    if generation == self.generation {
-                        let started = Instant::now();
-                        self.scene.set_meshes(thresholds, meshes);
-                        self.renderer.set_scene(&self.scene, self.seed)?;
-                        self.state.triangles = self.scene.triangles();
-                        self.state.note = format!(
-                            "tubes rebuilt in {:.0} ms on a worker thread, uploaded in {:.0} ms",
-                            built.as_secs_f64() * 1e3,
-                            started.elapsed().as_secs_f64() * 1e3
-                        );
-                    }
-                    if let Some(next) = self.rebuild_next.take() {
-                        self.set_thresholds(next);
-                    }
-                }
             }
             if !self.busy() {
                 self.state.busy = None;
@@ -179,7 +145,7 @@ impl Viewer {
         self.renderer.set_scene(&scene, self.seed)?;
         self.camera = home(&scene);
         let s = &mut self.state;
-        s.level_counts = scene.thresholds.sizes(&scene.uncertainty);
+        s.level_counts = scene.levels.iter().map(|l| l.fibers).collect();
         s.thresholds = scene.thresholds.clone();
         s.histogram = Histogram::new(&scene.uncertainty);
         s.fibers = scene.fibers.len();
@@ -189,8 +155,6 @@ impl Viewer {
         s.error = None;
         self.window.set_title(&format!("fiberpencil: {}", s.model));
         self.scene = scene;
-        self.generation += 1;
-        self.rebuild_next = None;
         Ok(())
     }
 }

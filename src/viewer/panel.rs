@@ -91,7 +91,7 @@ pub struct State {
     pub error: Option<String>,
     /// A line about the last thing done (screenshot written, shaders reloaded).
     pub note: String,
-    /// Work running in the background (loading, rebuilding the tubes).
+    /// Work running in the background (loading a model).
     pub busy: Option<String>,
     pub device: String,
     pub present_mode: String,

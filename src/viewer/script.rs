@@ -1,7 +1,7 @@
 //! `view --script FILE`: a session of input events, panel actions and
 //! waits, one command per line (`#` starts a comment). The viewer runs
 //! them in order between frames, and only while no background work
-//! (loading, rebuilding tubes) is running:
+//! (loading a model) is running:
 //!
 //! ```text
 //! wait N [MS]                 draw N frames; fail if they take over MS milliseconds (60000)

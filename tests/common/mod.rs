@@ -18,6 +18,16 @@ pub fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("data").join(name)
 }
 
+/// Fibers made of these polylines, in world millimetres.
+pub fn polylines(lines: &[Vec<glam::Vec3>]) -> Fibers {
+    let mut f = Fibers { offsets: vec![0], ..Default::default() };
+    for line in lines {
+        f.points.extend_from_slice(line);
+        f.offsets.push(f.points.len());
+    }
+    f
+}
+
 pub fn ukf() -> Fibers {
     fibers::load(&data("ukf_seeds_tc.vtk")).unwrap()
 }

@@ -1,0 +1,218 @@
+//! The scene's fibers on the GPU, for the tube passes to pull their
+//! vertices from (shaders-glsl/tube.glsl): each fiber's points once, 16
+//! bytes a point, in batches that each fit one storage-buffer binding; per
+//! batch a table of where each fiber starts and one indexed indirect draw
+//! per fiber, grouped by level. One index pattern serves every fiber. New
+//! thresholds rewrite the draws only, never the points.
+
+use std::ops::Range;
+use std::sync::Arc;
+
+use ash::vk;
+use bytemuck::{Pod, Zeroable};
+use gpu_allocator::MemoryLocation;
+
+use crate::error::{Error, Result};
+use crate::fibers::tubes::{self, FiberSpan, TubePoint};
+use crate::gpu::pipeline::{self, Descriptor, DescriptorSet};
+use crate::gpu::{Buffer, Gpu};
+use crate::passes::Layout;
+use crate::scene::Scene;
+use crate::shaders::interface::{ProbeParams, ProbeVertex, TUBE_PROBE};
+use crate::shaders::{reflect, Shaders};
+
+/// VkDrawIndexedIndirectCommand.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+struct DrawCommand {
+    index_count: u32,
+    instance_count: u32,
+    first_index: u32,
+    vertex_offset: i32,
+    first_instance: u32,
+}
+
+/// The most bytes of points one batch holds, whatever the device allows.
+const MAX_BATCH_BYTES: u64 = 1 << 30;
+
+/// Fibers whose points share one storage buffer.
+pub(crate) struct Batch {
+    pub points: Buffer,
+    pub spans: Buffer,
+    /// The scene's index of the fiber of each span.
+    fibers: Vec<u32>,
+    /// One draw per fiber, each level's together.
+    draws: Buffer,
+    /// Each level's range of `draws`.
+    levels: Vec<Range<u32>>,
+}
+
+pub(crate) struct GpuTubes {
+    /// The scene model uploaded.
+    pub model: u64,
+    pub batches: Vec<Batch>,
+    pattern: Buffer,
+}
+
+impl GpuTubes {
+    /// Uploads the scene's points, staged in bounded chunks, and its
+    /// levels' draws.
+    pub fn new(gpu: &Arc<Gpu>, scene: &Scene) -> Result<GpuTubes> {
+        let size = std::mem::size_of::<TubePoint>() as u64;
+        let per_batch = (gpu.info.max_storage_buffer_range.min(MAX_BATCH_BYTES) / size) as u32;
+        let fibers = &scene.fibers;
+        let mut groups: Vec<Vec<u32>> = Vec::new();
+        let mut in_batch = u32::MAX;
+        let mut longest = 2;
+        for (i, &n) in scene.tube_points.iter().enumerate() {
+            if n == 0 {
+                continue;
+            }
+            if n > per_batch {
+                return Err(Error::NoDevice(format!(
+                    "fiber {i} has {n} points, more than the {per_batch} one storage buffer holds on this device"
+                )));
+            }
+            if groups.is_empty() || in_batch + n > per_batch {
+                groups.push(Vec::new());
+                in_batch = 0;
+            }
+            groups.last_mut().expect("pushed above").push(i as u32);
+            in_batch += n;
+            longest = longest.max(n);
+        }
+        use vk::BufferUsageFlags as B;
+        let mut batches = Vec::with_capacity(groups.len());
+        let mut scratch: Vec<TubePoint> = Vec::new();
+        for (b, group) in groups.into_iter().enumerate() {
+            let mut spans = Vec::with_capacity(group.len());
+            let mut first = 0;
+            for &f in &group {
+                let count = scene.tube_points[f as usize];
+                spans.push(FiberSpan { first, count });
+                first += count;
+            }
+            let name = |what: &str| format!("batch{b} {what}");
+            let mut upload = Buffer::upload(gpu, &name("points"), first as u64 * size, B::STORAGE_BUFFER)?;
+            for &f in &group {
+                scratch.clear();
+                tubes::push_points(fibers.fiber(f as usize), &mut scratch);
+                upload.push(bytemuck::cast_slice(&scratch))?;
+            }
+            let points = upload.finish()?;
+            let spans = Buffer::with_data(gpu, &name("fiber spans"), bytemuck::cast_slice(&spans), B::STORAGE_BUFFER)?;
+            let bytes = (group.len() * std::mem::size_of::<DrawCommand>()) as u64;
+            let draws = Buffer::new(gpu, &name("draws"), bytes, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu)?;
+            batches.push(Batch { points, spans, fibers: group, draws, levels: Vec::new() });
+        }
+        let pattern = tubes::index_pattern(longest);
+        let pattern = Buffer::with_data(gpu, "tube index pattern", bytemuck::cast_slice(&pattern), B::INDEX_BUFFER)?;
+        let mut gpu_tubes = GpuTubes { model: scene.model(), batches, pattern };
+        gpu_tubes.set_levels(scene);
+        Ok(gpu_tubes)
+    }
+
+    /// Rewrites the draws for the scene's levels. No frame may be using them.
+    pub fn set_levels(&mut self, scene: &Scene) {
+        let levels = scene.levels.len();
+        for batch in &mut self.batches {
+            let level: Vec<usize> = batch.fibers.iter().map(|&f| scene.level_of(f as usize)).collect();
+            let mut starts = vec![0u32; levels + 1];
+            for &l in &level {
+                starts[l + 1] += 1;
+            }
+            for l in 0..levels {
+                starts[l + 1] += starts[l];
+            }
+            batch.levels = (0..levels).map(|l| starts[l]..starts[l + 1]).collect();
+            let mut draws = vec![DrawCommand::zeroed(); batch.fibers.len()];
+            for (slot, (&f, &l)) in batch.fibers.iter().zip(&level).enumerate() {
+                draws[starts[l] as usize] = DrawCommand {
+                    index_count: tubes::index_count(scene.tube_points[f as usize]),
+                    instance_count: 1,
+                    first_index: 0,
+                    vertex_offset: 0,
+                    first_instance: slot as u32,
+                };
+                starts[l] += 1;
+            }
+            batch.draws.write(0, bytemuck::cast_slice(&draws));
+        }
+    }
+
+    /// Binds the index pattern; for every tube draw of a render pass.
+    pub fn bind(&self, gpu: &Gpu, cmd: vk::CommandBuffer) {
+        // SAFETY: `cmd` is recording; the pattern lives until the frame's fence.
+        unsafe { gpu.device.cmd_bind_index_buffer(cmd, *self.pattern.buffer, 0, vk::IndexType::UINT32) };
+    }
+
+    /// Draws the level's fibers of one batch; the pipeline, the batch's set
+    /// for the level and the index pattern are bound.
+    pub fn draw(&self, gpu: &Gpu, cmd: vk::CommandBuffer, batch: usize, level: usize) {
+        let batch = &self.batches[batch];
+        let Some(range) = batch.levels.get(level).filter(|r| !r.is_empty()) else { return };
+        let stride = std::mem::size_of::<DrawCommand>() as u32;
+        // SAFETY: `cmd` is inside a tube pass's render pass; the draws are within the buffer, which
+        // lives until the frame's fence (the renderer waits before rewriting or dropping it).
+        unsafe {
+            gpu.device.cmd_draw_indexed_indirect(
+                cmd,
+                *batch.draws.buffer,
+                (range.start * stride) as u64,
+                range.end - range.start,
+                stride,
+            )
+        };
+    }
+}
+
+/// What the tube passes' vertex shader makes of every fiber with a tube,
+/// in the scene's order: (the fiber's index, its vertices: 4 per point,
+/// then the end cap's 4), as tube_probe.comp (the same code, as a compute
+/// shader) writes them. For the tests, which compare them with the CPU's.
+pub(crate) fn probe(gpu: &Arc<Gpu>, tubes: &GpuTubes, scene: &Scene) -> Result<Vec<(u32, Vec<ProbeVertex>)>> {
+    let shaders = Shaders::builtin();
+    let spirv = shaders.get("tube_probe.comp");
+    reflect::check("tube_probe.comp", spirv, &TUBE_PROBE).map_err(Error::Shader)?;
+    let layout = Layout::new(gpu, &TUBE_PROBE, true)?;
+    let module = pipeline::shader_module(gpu, "tube_probe.comp", spirv)?;
+    let compute = pipeline::compute_pipeline(gpu, "tube probe", &module, *layout.pipeline)?;
+    let mut out = Vec::new();
+    for (b, batch) in tubes.batches.iter().enumerate() {
+        let counts: Vec<u32> = batch.fibers.iter().map(|&f| scene.tube_points[f as usize]).collect();
+        let stride = 4 * counts.iter().copied().max().unwrap_or(0) + 4;
+        let slots = batch.fibers.len() as u32 * stride;
+        let bytes = slots as u64 * std::mem::size_of::<ProbeVertex>() as u64;
+        let written = Buffer::new(
+            gpu,
+            &format!("batch{b} probe"),
+            bytes,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            MemoryLocation::GpuToCpu,
+        )?;
+        let descriptors = [
+            Descriptor::Buffer(*batch.points.buffer),
+            Descriptor::Buffer(*batch.spans.buffer),
+            Descriptor::Buffer(*written.buffer),
+        ];
+        let set = DescriptorSet::new(gpu, &format!("batch{b} probe"), *layout.set, &layout.types, &descriptors)?;
+        let push = ProbeParams { tube_radius: scene.radius, fiber_count: batch.fibers.len() as u32, stride };
+        gpu.one_shot(|cmd| {
+            let bind = vk::PipelineBindPoint::COMPUTE;
+            // SAFETY: the pipeline, set and buffers live until one_shot has waited; the push
+            // constants are the interface's block.
+            unsafe {
+                gpu.device.cmd_bind_pipeline(cmd, bind, *compute);
+                gpu.device.cmd_bind_descriptor_sets(cmd, bind, *layout.pipeline, 0, &[set.set], &[]);
+                gpu.device.cmd_push_constants(cmd, *layout.pipeline, layout.push_stages, 0, bytemuck::bytes_of(&push));
+                gpu.device.cmd_dispatch(cmd, slots.div_ceil(64), 1, 1);
+            }
+        })?;
+        let vertices: &[ProbeVertex] = bytemuck::cast_slice(&written.read()[..bytes as usize]);
+        for (slot, (&f, &n)) in batch.fibers.iter().zip(&counts).enumerate() {
+            let first = slot * stride as usize;
+            out.push((f, vertices[first..first + 4 * n as usize + 4].to_vec()));
+        }
+    }
+    Ok(out)
+}
