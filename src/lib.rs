@@ -15,6 +15,7 @@ pub mod gpu;
 pub mod image;
 pub mod output;
 pub mod passes;
+pub mod progress;
 pub mod scene;
 pub mod settings;
 pub mod shaders;

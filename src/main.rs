@@ -64,6 +64,12 @@ enum Command {
         /// MRtrix .tsf per-point scalars for a .tck FILE.
         #[arg(long, value_name = "TSF")]
         tsf: Option<PathBuf>,
+        /// A generated model instead of a file: thesis-synthetic, or synthetic:N[xP] (N whole-brain-shaped fibers of P points, 50 by default).
+        #[arg(long, conflicts_with = "file")]
+        model: Option<synthetic::Model>,
+        /// Seed of a generated model.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
     },
 }
 
@@ -110,13 +116,6 @@ enum SsaoScope {
     Level,
     /// Every level's, from a depth pre-pass.
     Global,
-}
-
-/// A generated model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum Model {
-    /// 4,493 bundle-shaped fibers, 1.5 M triangles: the size of the thesis's test model.
-    ThesisSynthetic,
 }
 
 /// A number of GiB, as bytes.
@@ -171,6 +170,9 @@ struct InputArgs {
     /// MRtrix .tsf per-point scalars for a .tck FILE.
     #[arg(long, value_name = "TSF")]
     tsf: Option<PathBuf>,
+    /// A generated model instead of a file: thesis-synthetic (the thesis's size, 4,493 fibers, 1.5 M triangles), or synthetic:N[xP] (N whole-brain-shaped fibers of P points, 50 by default), from --seed.
+    #[arg(long, conflicts_with = "file")]
+    model: Option<synthetic::Model>,
     /// Turn on the Vulkan validation layer (also FIBERPENCIL_VALIDATION=1).
     #[arg(long)]
     validation: bool,
@@ -341,9 +343,6 @@ struct BenchArgs {
     input: InputArgs,
     #[command(flatten)]
     style: StyleArgs,
-    /// A generated model instead of a file.
-    #[arg(long, value_enum, conflicts_with = "file")]
-    model: Option<Model>,
     /// Level counts to time.
     #[arg(long, value_delimiter = ',', default_value = "1,2,3,4", value_parser = parse_levels)]
     levels: Vec<usize>,
@@ -470,9 +469,14 @@ impl InputArgs {
         Gpu::new(&options)
     }
 
-    /// The scene of the file (or the embedded scene) and its name.
+    /// The fibers of the file (or the model, or the embedded scene) and their name.
+    fn fibers(&self) -> Result<(fibers::Fibers, String)> {
+        load(self.file.as_deref(), self.tsf.as_deref(), self.model.map(|m| (m, self.seed)))
+    }
+
+    /// The scene of the file (or the model, or the embedded scene) and its name.
     fn scene(&self, options: &SceneOptions, style: &LevelStyle) -> Result<(Scene, String)> {
-        let (fibers, name) = load(self.file.as_deref(), self.tsf.as_deref())?;
+        let (fibers, name) = self.fibers()?;
         let mut scene = Scene::new(fibers, options)?;
         scene.style(&style.colors, &style.hidden)?;
         Ok((scene, name))
@@ -514,8 +518,19 @@ impl StyleArgs {
 
 /// The file's fibers (the embedded scene without one) and a name to show;
 /// what the loader worked around is printed as warnings.
-fn load(file: Option<&Path>, tsf: Option<&Path>) -> Result<(fibers::Fibers, String)> {
-    let (fibers, name) = fibers::load_named(file, tsf)?;
+fn load(
+    file: Option<&Path>,
+    tsf: Option<&Path>,
+    model: Option<(synthetic::Model, u64)>,
+) -> Result<(fibers::Fibers, String)> {
+    let what = match (file, model) {
+        (Some(path), _) => format!("loading {}", path.display()),
+        (None, Some((model, _))) => format!("making {model}"),
+        (None, None) => "loading the embedded scene".into(),
+    };
+    let step = fiberpencil::progress::Step::start(&what, None);
+    let (fibers, name) = fibers::load_named(file, tsf, model)?;
+    step.finish();
     for w in &fibers.warnings {
         eprintln!("fiberpencil: warning: {w}");
     }
@@ -645,6 +660,7 @@ fn view(args: &ViewArgs) -> Result<()> {
     fiberpencil::viewer::run(fiberpencil::viewer::Options {
         file: args.input.file.clone(),
         tsf: args.input.tsf.clone(),
+        model: args.input.model.map(|m| (m, args.input.seed)),
         scene,
         colors: style.colors,
         hidden: style.hidden,
@@ -696,21 +712,13 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
     if let Some(&n) = args.levels.iter().find(|&&n| !style.colors.is_empty() && style.colors.len() != n) {
         return Err(Error::Usage(format!("{} --color given for {n} levels: give one per level", style.colors.len())));
     }
-    let workload = match args.model {
-        Some(Model::ThesisSynthetic) => Workload {
-            name: format!("{} (seed {})", synthetic::NAME, args.input.seed),
-            fibers: synthetic::thesis_synthetic(args.input.seed),
-            bytes: None,
-        },
-        None => {
-            let (fibers, name) = load(args.input.file.as_deref(), args.input.tsf.as_deref())?;
-            let bytes = match &args.input.file {
-                Some(path) => std::fs::metadata(path).ok().map(|m| m.len()),
-                None => Some(fibers::DEFAULT_SCENE.len() as u64),
-            };
-            Workload { name, fibers, bytes }
-        }
+    let (fibers, name) = args.input.fibers()?;
+    let bytes = match (&args.input.file, args.input.model) {
+        (Some(path), _) => std::fs::metadata(path).ok().map(|m| m.len()),
+        (None, Some(_)) => None,
+        (None, None) => Some(fibers::DEFAULT_SCENE.len() as u64),
     };
+    let workload = Workload { name, fibers, bytes };
     let grid = Grid {
         levels: args.levels.clone(),
         kernels: args.kernels.iter().map(|k| k.size()).collect(),
@@ -824,8 +832,13 @@ fn bench_compare(args: &CompareArgs) -> Result<()> {
     Ok(())
 }
 
-fn info(file: Option<&Path>, scalar: Option<&str>, tsf: Option<&Path>) -> Result<()> {
-    let (fibers, name) = load(file, tsf)?;
+fn info(
+    file: Option<&Path>,
+    scalar: Option<&str>,
+    tsf: Option<&Path>,
+    model: Option<(synthetic::Model, u64)>,
+) -> Result<()> {
+    let (fibers, name) = load(file, tsf, model)?;
     let (lo, hi) = fibers.bounds();
     say!("{name}");
     say!("  fibers: {}", fibers.len());
@@ -896,7 +909,9 @@ fn main() -> ExitCode {
         Command::Bench(args) => run_bench(args),
         Command::View(args) => view(args),
         Command::BenchCompare(args) => bench_compare(args),
-        Command::Info { file, scalar, tsf } => info(file.as_deref(), scalar.as_deref(), tsf.as_deref()),
+        Command::Info { file, scalar, tsf, model, seed } => {
+            info(file.as_deref(), scalar.as_deref(), tsf.as_deref(), model.map(|m| (m, *seed)))
+        }
     };
     match result {
         Ok(()) | Err(Error::ClosedOutput) => ExitCode::SUCCESS,

@@ -161,3 +161,23 @@ fn bundle_distance_is_small_inside_a_tight_bundle() {
         assert!((v - want).abs() < 1e-4, "fiber {i}: {v} vs {want}");
     }
 }
+
+/// TRX float32 positions are read in place from the mapped file: a folder's
+/// positions file, and a zip's entry where it is stored uncompressed and
+/// 4-byte aligned (data/afq_arcuate.trx is); the points are the same as
+/// when decoded.
+#[test]
+fn trx_positions_are_memory_mapped() {
+    let formats = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/formats");
+    let folder = fibers::load(&formats.join("fibers_trx")).unwrap();
+    assert!(folder.points.is_mapped());
+    let zip = fibers::load(&formats.join("fibers.trx")).unwrap();
+    assert_eq!(*zip.points, *folder.points);
+    let afq = fibers::load(&common::data("afq_arcuate.trx")).unwrap();
+    assert!(afq.points.is_mapped());
+    // The same zip from memory (no mapping) decodes the same points.
+    let bytes = std::fs::read(common::data("afq_arcuate.trx")).unwrap();
+    let decoded = fibers::load_bytes(&common::data("afq_arcuate.trx"), &bytes).unwrap();
+    assert!(!decoded.points.is_mapped());
+    assert_eq!(decoded, afq);
+}

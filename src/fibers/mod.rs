@@ -25,10 +25,96 @@ pub struct Scalar {
     pub values: Vec<f32>,
 }
 
+/// The points of every fiber, one after the other: held in memory, or
+/// read in place from a memory-mapped file (TRX float32 positions).
+#[derive(Clone)]
+pub enum Points {
+    Owned(Vec<Vec3>),
+    /// `len` points from byte `offset` of the mapping (4-byte aligned).
+    Mapped {
+        map: std::sync::Arc<memmap2::Mmap>,
+        offset: usize,
+        len: usize,
+    },
+}
+
+impl Default for Points {
+    fn default() -> Self {
+        Points::Owned(Vec::new())
+    }
+}
+
+impl std::ops::Deref for Points {
+    type Target = [Vec3];
+    fn deref(&self) -> &[Vec3] {
+        match self {
+            Points::Owned(v) => v,
+            Points::Mapped { map, offset, len } => bytemuck::cast_slice(&map[*offset..*offset + len * 12]),
+        }
+    }
+}
+
+impl PartialEq for Points {
+    fn eq(&self, other: &Self) -> bool {
+        **self == **other
+    }
+}
+
+impl std::fmt::Debug for Points {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let how = if matches!(self, Points::Mapped { .. }) { "mapped" } else { "owned" };
+        write!(f, "{} points ({how})", self.len())
+    }
+}
+
+impl<'a> IntoIterator for &'a Points {
+    type Item = &'a Vec3;
+    type IntoIter = std::slice::Iter<'a, Vec3>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+impl From<Vec<Vec3>> for Points {
+    fn from(v: Vec<Vec3>) -> Self {
+        Points::Owned(v)
+    }
+}
+
+impl Points {
+    pub fn with_capacity(n: usize) -> Self {
+        Points::Owned(Vec::with_capacity(n))
+    }
+
+    /// The points as a vector, copying mapped ones out first.
+    pub fn to_mut(&mut self) -> &mut Vec<Vec3> {
+        if let Points::Mapped { .. } = self {
+            *self = Points::Owned(self.to_vec());
+        }
+        match self {
+            Points::Owned(v) => v,
+            Points::Mapped { .. } => unreachable!("made owned above"),
+        }
+    }
+
+    pub fn push(&mut self, p: Vec3) {
+        self.to_mut().push(p);
+    }
+
+    pub fn extend_from_slice(&mut self, points: &[Vec3]) {
+        self.to_mut().extend_from_slice(points);
+    }
+
+    /// Whether they are read in place from a mapped file.
+    pub fn is_mapped(&self) -> bool {
+        matches!(self, Points::Mapped { .. })
+    }
+}
+
 /// Polylines in world millimetres with the scalars their file carried.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Fibers {
-    pub points: Vec<Vec3>,
+    pub points: Points,
     /// `offsets[i]..offsets[i + 1]` are the points of fiber `i`.
     pub offsets: Vec<usize>,
     pub fiber_scalars: Vec<Scalar>,
@@ -134,7 +220,28 @@ pub fn load(path: &Path) -> Result<Fibers> {
         fibers.validate(path)?;
         return Ok(fibers);
     }
+    if meta.is_file() && is_zip(&read_head(path)?) {
+        budget::check("the file", meta.len())
+            .map_err(|problem| Error::TooLarge { path: path.to_path_buf(), problem })?;
+        // Mapped, so that its uncompressed arrays are read in place.
+        let fibers = trx::parse_zip_file(path)?;
+        fibers.validate(path)?;
+        return Ok(fibers);
+    }
     load_bytes(path, &read_regular_file(path)?)
+}
+
+/// The first bytes of a file, enough to recognise its format.
+fn read_head(path: &Path) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let io = |source| Error::Io { path: path.to_path_buf(), action: "read", source };
+    let mut head = Vec::with_capacity(8);
+    std::fs::File::open(path).map_err(io)?.take(8).read_to_end(&mut head).map_err(io)?;
+    Ok(head)
+}
+
+fn is_zip(bytes: &[u8]) -> bool {
+    bytes.starts_with(b"PK\x03\x04") || bytes.starts_with(b"PK\x05\x06")
 }
 
 /// The bytes of `path` if it is a regular file within the budget; a
@@ -186,7 +293,7 @@ fn parse_plain(path: &Path, bytes: &[u8]) -> Result<Fibers> {
         vtk::parse_xml(path, bytes)?
     } else if bytes.starts_with(b"mrtrix tracks") {
         tck::parse(path, bytes)?
-    } else if bytes.starts_with(b"PK\x03\x04") || bytes.starts_with(b"PK\x05\x06") {
+    } else if is_zip(bytes) {
         trx::parse_zip(path, bytes)?
     } else {
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
@@ -211,12 +318,23 @@ pub fn load_default_scene() -> Result<Fibers> {
     load_bytes(Path::new(DEFAULT_SCENE_NAME), DEFAULT_SCENE)
 }
 
-/// `path`'s fibers (the embedded scene without one) with a name to show,
-/// and per-point scalars from an MRtrix .tsf file where given.
-pub fn load_named(path: Option<&Path>, tsf: Option<&Path>) -> Result<(Fibers, String)> {
-    let (mut fibers, name) = match path {
-        Some(path) => (load(path)?, path.display().to_string()),
-        None => (load_default_scene()?, format!("{DEFAULT_SCENE_NAME} (embedded)")),
+/// `path`'s fibers (the embedded scene without one, or the generated
+/// `model` with its seed) with a name to show, and per-point scalars from
+/// an MRtrix .tsf file where given.
+pub fn load_named(
+    path: Option<&Path>,
+    tsf: Option<&Path>,
+    model: Option<(synthetic::Model, u64)>,
+) -> Result<(Fibers, String)> {
+    let (mut fibers, name) = match (path, model) {
+        (Some(path), _) => (load(path)?, path.display().to_string()),
+        (None, Some((model, seed))) => {
+            let bytes = model.points() as u64 * std::mem::size_of::<Vec3>() as u64;
+            budget::check("its points", bytes)
+                .map_err(|problem| Error::TooLarge { path: model.to_string().into(), problem })?;
+            (model.generate(seed), format!("{model} (seed {seed})"))
+        }
+        (None, None) => (load_default_scene()?, format!("{DEFAULT_SCENE_NAME} (embedded)")),
     };
     if let Some(tsf) = tsf {
         tck::add_tsf(&mut fibers, tsf)?;

@@ -1,7 +1,8 @@
-//! A deterministic model the size of the thesis's (5.9): exactly 4,493
-//! fibers and 1.5 million triangles as tubes, shaped like fiber bundles:
-//! smooth curves through a brain-sized box, grouped around bundle
-//! centrelines, generated with rand from a seed.
+//! Generated models, deterministic from a seed: the size of the thesis's
+//! (5.9: exactly 4,493 fibers and 1.5 million triangles as tubes), and
+//! whole-brain-shaped ones of any size for the benchmark at scale. Both are
+//! fiber bundles: smooth curves through a brain-sized box, grouped around
+//! bundle centrelines.
 
 use glam::Vec3;
 use rand::rngs::StdRng;
@@ -10,6 +11,64 @@ use rand::{RngExt, SeedableRng};
 use super::{Fibers, Scalar};
 
 pub const NAME: &str = "thesis-synthetic";
+
+/// A generated model, as `--model` names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Model {
+    /// `thesis-synthetic`: the thesis's size, with an "uncertainty" scalar.
+    Thesis,
+    /// `synthetic:N[xP]`: N whole-brain-shaped fibers of P points (50 by
+    /// default), without scalars (so their uncertainty is computed).
+    Brain { fibers: usize, points: usize },
+}
+
+/// The most fibers and points a generated model may have.
+const MOST_FIBERS: usize = 100_000_000;
+const MOST_POINTS: usize = 10_000;
+
+impl std::str::FromStr for Model {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Model, String> {
+        let usage = || format!("{s:?} is not a model: give thesis-synthetic or synthetic:N[xP] (N fibers of P points)");
+        if s == NAME {
+            return Ok(Model::Thesis);
+        }
+        let spec = s.strip_prefix("synthetic:").ok_or_else(usage)?;
+        let (n, p) = spec.split_once('x').unwrap_or((spec, "50"));
+        let parse = |v: &str| v.replace('_', "").parse::<usize>().map_err(|_| usage());
+        let (fibers, points) = (parse(n)?, parse(p)?);
+        if !(1..=MOST_FIBERS).contains(&fibers) || !(2..=MOST_POINTS).contains(&points) {
+            return Err(format!("{s}: a synthetic model has 1 to {MOST_FIBERS} fibers of 2 to {MOST_POINTS} points"));
+        }
+        Ok(Model::Brain { fibers, points })
+    }
+}
+
+impl std::fmt::Display for Model {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Model::Thesis => write!(f, "{NAME}"),
+            Model::Brain { fibers, points } => write!(f, "synthetic:{fibers}x{points}"),
+        }
+    }
+}
+
+impl Model {
+    pub fn generate(&self, seed: u64) -> Fibers {
+        match *self {
+            Model::Thesis => thesis_synthetic(seed),
+            Model::Brain { fibers, points } => brain(fibers, points, seed),
+        }
+    }
+
+    /// The points it will have, before it is made (for the loading budget).
+    pub fn points(&self) -> usize {
+        match *self {
+            Model::Thesis => (TRIANGLES + 4 * FIBERS) / 8,
+            Model::Brain { fibers, points } => fibers * points,
+        }
+    }
+}
 pub const FIBERS: usize = 4_493;
 pub const TRIANGLES: usize = 1_500_000;
 const BUNDLES: usize = 24;
@@ -70,6 +129,46 @@ pub fn thesis_synthetic(seed: u64) -> Fibers {
     fibers
 }
 
+/// `fibers` whole-brain-shaped fibers of `points` points each: bundles
+/// (one per 200 fibers, at least 20) along curves through the brain's box,
+/// each fiber a random offset from its bundle's curve within its radius,
+/// wiggling, over most of its length. Points only: no scalars.
+pub fn brain(fibers: usize, points: usize, seed: u64) -> Fibers {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let in_box = |rng: &mut StdRng, shrink: f32| {
+        Vec3::new(rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32))
+            * HALF_BOX
+            * shrink
+    };
+    let bundles: Vec<([Vec3; 4], f32)> = (0..(fibers / 200).max(20))
+        .map(|_| {
+            let ends = [in_box(&mut rng, 0.9), in_box(&mut rng, 0.9)];
+            ([ends[0], in_box(&mut rng, 0.6), in_box(&mut rng, 0.6), ends[1]], rng.random_range(2.0..6.0f32))
+        })
+        .collect();
+    let mut out = Fibers {
+        offsets: Vec::with_capacity(fibers + 1),
+        points: super::Points::with_capacity(fibers * points),
+        ..Default::default()
+    };
+    out.offsets.push(0);
+    for _ in 0..fibers {
+        let (controls, radius) = &bundles[rng.random_range(0..bundles.len())];
+        let offset =
+            Vec3::new(rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32))
+                * *radius;
+        let (start, end) = (rng.random_range(0.0..0.2f32), rng.random_range(0.8..1.0f32));
+        let (wiggle, phase) = (rng.random_range(0.2..1.2f32), rng.random_range(0.0..std::f32::consts::TAU));
+        for k in 0..points {
+            let t = start + (end - start) * k as f32 / (points - 1) as f32;
+            let w = (t * 11.0 + phase).sin() * wiggle;
+            out.points.push(bezier(controls, t) + offset + Vec3::new(w, w * 0.5, -w));
+        }
+        out.offsets.push(out.points.len());
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -86,5 +185,23 @@ mod tests {
         assert_ne!(f, thesis_synthetic(2));
         let (lo, hi) = f.bounds();
         assert!((hi - lo).max_element() < 300.0 && (hi - lo).min_element() > 50.0, "{lo} {hi}");
+    }
+
+    #[test]
+    fn brain_models_are_named_sized_and_deterministic() {
+        assert_eq!("synthetic:1000x20".parse(), Ok(Model::Brain { fibers: 1000, points: 20 }));
+        assert_eq!("synthetic:100_000".parse(), Ok(Model::Brain { fibers: 100_000, points: 50 }));
+        assert_eq!("thesis-synthetic".parse(), Ok(Model::Thesis));
+        for bad in ["synthetic:", "synthetic:0", "synthetic:10x1", "synthetic:ax5", "brain:10", "synthetic:1e9"] {
+            assert!(bad.parse::<Model>().is_err(), "{bad}");
+        }
+        let f = brain(300, 7, 3);
+        assert_eq!((f.len(), f.points.len()), (300, 2100));
+        assert!(f.fiber_scalars.is_empty() && f.point_scalars.is_empty());
+        assert_eq!(f, brain(300, 7, 3));
+        assert_ne!(f, brain(300, 7, 4));
+        let (lo, hi) = f.bounds();
+        assert!((hi - lo).max_element() < 250.0 && (hi - lo).min_element() > 40.0, "{lo} {hi}");
+        assert_eq!(Model::Brain { fibers: 300, points: 7 }.to_string(), "synthetic:300x7");
     }
 }

@@ -2,17 +2,51 @@
 //! header. positions.3.<float16|float32|float64> are world millimetres
 //! (RAS+); offsets.<uint32|uint64> start each fiber; dps/ holds per-fiber
 //! data, dpv/ per-point data and groups/ the fibers of each group.
+//!
+//! Files are memory-mapped: the arrays of a folder, and those stored
+//! uncompressed in a zip, are read in place, and float32 positions become
+//! the fibers' points without a copy (`Points::Mapped`).
 
 use std::collections::BTreeMap;
+use std::ops::Range;
 use std::path::Path;
+use std::sync::Arc;
 
 use glam::Vec3;
+use memmap2::Mmap;
 
-use super::{budget, Fibers, Scalar};
+use super::{budget, Fibers, Points, Scalar};
 use crate::error::{Error, Result};
 
+/// An entry's bytes: inflated into memory, or a range of a mapped file.
+enum Data {
+    Owned(Vec<u8>),
+    Mapped(Arc<Mmap>, Range<usize>),
+}
+
+impl std::ops::Deref for Data {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        match self {
+            Data::Owned(v) => v,
+            Data::Mapped(map, range) => &map[range.clone()],
+        }
+    }
+}
+
 /// The files of the archive or folder that TRX defines, by their path inside it.
-type Entries = BTreeMap<String, Vec<u8>>;
+type Entries = BTreeMap<String, Data>;
+
+/// `path` mapped into memory, read-only.
+pub fn map_file(path: &Path) -> Result<Arc<Mmap>> {
+    let io = |source| Error::Io { path: path.to_path_buf(), action: "read", source };
+    let file = std::fs::File::open(path).map_err(io)?;
+    // SAFETY: the mapping is read-only and private to this process. Another program that
+    // truncates the file while it is mapped makes reading it fail (SIGBUS), as for every
+    // program that maps its input; docs/RELIABILITY.md says so.
+    let map = unsafe { memmap2::MmapOptions::new().map(&file) }.map_err(io)?;
+    Ok(Arc::new(map))
+}
 
 /// Whether `name` (a path inside the archive or folder) is one TRX defines:
 /// the header, the positions and offsets, and the arrays of dps/, dpv/
@@ -25,7 +59,10 @@ fn is_trx_entry(name: &str) -> bool {
     }
 }
 
-fn zip_entries(path: &Path, bytes: &[u8]) -> Result<Entries> {
+/// The TRX entries of a zip archive held in `bytes`, which is all of `map`
+/// where the archive is a mapped file: entries stored uncompressed are then
+/// ranges of it, read in place.
+fn zip_entries(path: &Path, bytes: &[u8], map: Option<&Arc<Mmap>>) -> Result<Entries> {
     let bad = |e: zip::result::ZipError| Error::format(path, format!("its zip archive is broken ({e})"));
     let mut archive = zip::ZipArchive::new(std::io::Cursor::new(bytes)).map_err(bad)?;
     // All the entries together inflate within the budget, each to the size it declares.
@@ -38,6 +75,14 @@ fn zip_entries(path: &Path, bytes: &[u8]) -> Result<Entries> {
             continue;
         }
         let (name, declared) = (file.name().trim_start_matches("./").to_string(), file.size());
+        if let (Some(map), zip::CompressionMethod::Stored) = (map, file.compression()) {
+            let start = file.data_start();
+            let range = start as usize..start.saturating_add(declared) as usize;
+            if file.compressed_size() == declared && range.end <= map.len() {
+                entries.insert(name, Data::Mapped(map.clone(), range));
+                continue;
+            }
+        }
         let too_large = || Error::TooLarge {
             path: path.to_path_buf(),
             problem: budget::inflated_too_much("its zip entries together", limit, bytes.len() as u64),
@@ -53,7 +98,7 @@ fn zip_entries(path: &Path, bytes: &[u8]) -> Result<Entries> {
                 format!("zip entry {name} holds {} of the {declared} bytes it declares", data.len()),
             ));
         }
-        entries.insert(name, data);
+        entries.insert(name, Data::Owned(data));
     }
     Ok(entries)
 }
@@ -97,13 +142,16 @@ fn folder_entries(root: &Path) -> Result<Entries> {
         .map_err(|problem| Error::TooLarge { path: root.to_path_buf(), problem })?;
     let mut entries = Entries::new();
     for (name, p) in files {
-        entries.insert(name, std::fs::read(&p).map_err(|e| io(&p, e))?);
+        let map = map_file(&p)?;
+        let range = 0..map.len();
+        entries.insert(name, Data::Mapped(map, range));
     }
     Ok(entries)
 }
 
-/// An array file's values as f64, from its dtype extension.
-fn decode(path: &Path, name: &str, data: &[u8]) -> Result<Vec<f64>> {
+/// An array file's values, from its dtype extension, each as f64 made
+/// into a `T` by `convert`.
+fn decode<T>(path: &Path, name: &str, data: &[u8], convert: impl Fn(f64) -> T) -> Result<Vec<T>> {
     let dtype = name.rsplit('.').next().unwrap_or("");
     let size = match dtype {
         "float16" | "int16" | "uint16" => 2,
@@ -117,24 +165,42 @@ fn decode(path: &Path, name: &str, data: &[u8]) -> Result<Vec<f64>> {
     }
     Ok(data
         .chunks_exact(size)
-        .map(|c| match dtype {
-            "float16" => half::f16::from_le_bytes([c[0], c[1]]).to_f64(),
-            "float32" => f32::from_le_bytes(c.try_into().unwrap()) as f64,
-            "float64" => f64::from_le_bytes(c.try_into().unwrap()),
-            "int16" => i16::from_le_bytes([c[0], c[1]]) as f64,
-            "uint16" => u16::from_le_bytes([c[0], c[1]]) as f64,
-            "int32" => i32::from_le_bytes(c.try_into().unwrap()) as f64,
-            "uint32" => u32::from_le_bytes(c.try_into().unwrap()) as f64,
-            "int64" => i64::from_le_bytes(c.try_into().unwrap()) as f64,
-            "uint64" => u64::from_le_bytes(c.try_into().unwrap()) as f64,
-            "int8" => c[0] as i8 as f64,
-            _ => c[0] as f64,
+        .map(|c| {
+            convert(match dtype {
+                "float16" => half::f16::from_le_bytes([c[0], c[1]]).to_f64(),
+                "float32" => f32::from_le_bytes(c.try_into().unwrap()) as f64,
+                "float64" => f64::from_le_bytes(c.try_into().unwrap()),
+                "int16" => i16::from_le_bytes([c[0], c[1]]) as f64,
+                "uint16" => u16::from_le_bytes([c[0], c[1]]) as f64,
+                "int32" => i32::from_le_bytes(c.try_into().unwrap()) as f64,
+                "uint32" => u32::from_le_bytes(c.try_into().unwrap()) as f64,
+                "int64" => i64::from_le_bytes(c.try_into().unwrap()) as f64,
+                "uint64" => u64::from_le_bytes(c.try_into().unwrap()) as f64,
+                "int8" => c[0] as i8 as f64,
+                _ => c[0] as f64,
+            })
         })
         .collect())
 }
 
+/// The positions as points: read in place where they are float32 in a
+/// mapped file (on a little-endian machine, 4-byte aligned), else decoded.
+fn points(path: &Path, name: &str, data: &Data, n_points: usize) -> Result<Points> {
+    if let Data::Mapped(map, range) = data {
+        let aligned = range.start.is_multiple_of(4) && cfg!(target_endian = "little");
+        if name.ends_with(".float32") && aligned && range.len() == 12 * n_points {
+            return Ok(Points::Mapped { map: map.clone(), offset: range.start, len: n_points });
+        }
+    }
+    let coords = decode(path, name, data, |v| v as f32)?;
+    if coords.len() != 3 * n_points {
+        return Err(Error::format(path, format!("{name} holds {} values for {n_points} points", coords.len())));
+    }
+    Ok(Points::Owned(coords.chunks_exact(3).map(Vec3::from_slice).collect()))
+}
+
 /// The single entry whose name is `stem` followed by a dtype.
-fn find<'a>(entries: &'a Entries, stem: &str) -> Option<(&'a String, &'a Vec<u8>)> {
+fn find<'a>(entries: &'a Entries, stem: &str) -> Option<(&'a String, &'a Data)> {
     entries
         .iter()
         .find(|(name, _)| name.strip_prefix(stem).is_some_and(|rest| !rest.contains('/') && !rest.contains('.')))
@@ -151,17 +217,24 @@ fn arrays(path: &Path, entries: &Entries, folder: &str, expected: usize) -> Resu
         if !one {
             continue;
         }
-        let values = decode(path, name, data)?;
+        let values = decode(path, name, data, |v| v as f32)?;
         if values.len() != expected {
             return Err(Error::format(path, format!("{name} has {} values, expected {expected}", values.len())));
         }
-        out.push(Scalar { name: parts[0].to_string(), values: values.into_iter().map(|v| v as f32).collect() });
+        out.push(Scalar { name: parts[0].to_string(), values });
     }
     Ok(out)
 }
 
+/// A TRX zip held in memory.
 pub fn parse_zip(path: &Path, bytes: &[u8]) -> Result<Fibers> {
-    parse_entries(path, &zip_entries(path, bytes)?)
+    parse_entries(path, &zip_entries(path, bytes, None)?)
+}
+
+/// A TRX zip file, mapped.
+pub fn parse_zip_file(path: &Path) -> Result<Fibers> {
+    let map = map_file(path)?;
+    parse_entries(path, &zip_entries(path, &map, Some(&map))?)
 }
 
 pub fn parse_folder(path: &Path) -> Result<Fibers> {
@@ -186,13 +259,9 @@ fn parse_entries(path: &Path, entries: &Entries) -> Result<Fibers> {
     if n_points > size {
         return Err(Error::format(path, format!("header.json declares {n_points} points but {name} holds fewer")));
     }
-    let coords = decode(path, name, data)?;
-    if coords.len() != 3 * n_points {
-        return Err(Error::format(path, format!("{name} holds {} values for {n_points} points", coords.len())));
-    }
-    let points: Vec<Vec3> = coords.chunks_exact(3).map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32)).collect();
+    let points = points(path, name, data, n_points)?;
     let (name, data) = find(entries, "offsets.").ok_or_else(|| Error::format(path, "it has no offsets.<dtype>"))?;
-    let mut offsets: Vec<usize> = decode(path, name, data)?.into_iter().map(|v| v as usize).collect();
+    let mut offsets: Vec<usize> = decode(path, name, data, |v| v as usize)?;
     // Older files end with the total; newer ones hold just the starts.
     if offsets.len() == n_fibers {
         offsets.push(n_points);
@@ -211,7 +280,7 @@ fn parse_entries(path: &Path, entries: &Entries) -> Result<Fibers> {
         ..Default::default()
     };
     for (name, data) in entries.iter().filter(|(n, _)| n.starts_with("groups/")) {
-        let members = decode(path, name, data)?;
+        let members = decode(path, name, data, |v| v)?;
         if let Some(&bad) = members.iter().find(|&&m| m as usize >= n_fibers) {
             return Err(Error::format(path, format!("{name} names fiber {bad} of {n_fibers}")));
         }

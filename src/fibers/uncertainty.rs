@@ -2,7 +2,9 @@
 //! as DTITool does, as the distance of each fiber to the mean fiber of its
 //! bundle, with bundles found by QuickBundles-style clustering.
 
-use glam::Vec3;
+use std::collections::HashMap;
+
+use glam::{DVec3, Vec3};
 
 use super::{Fibers, Scalar};
 use crate::error::{Error, Result};
@@ -79,7 +81,12 @@ pub fn uncertainty(fibers: &Fibers, name: Option<&str>) -> Result<(Vec<f32>, Sou
             (values, Source::Groups(names))
         }
         None => {
-            let (values, bundles) = bundle_distance(fibers);
+            let step = crate::progress::Step::start(
+                &format!("computing the uncertainty (QuickBundles on {} fibers)", fibers.len()),
+                Some(fibers.len() as u64),
+            );
+            let (values, bundles) = bundle_distance_with(fibers, &mut |done| step.set(done as u64));
+            step.finish();
             (values, Source::BundleDistance { bundles })
         }
     };
@@ -89,92 +96,247 @@ pub fn uncertainty(fibers: &Fibers, name: Option<&str>) -> Result<(Vec<f32>, Sou
     Ok((values, source))
 }
 
-/// Resamples a polyline to `n` points equally spaced along its length.
-pub fn resample(fiber: &[Vec3], n: usize) -> Vec<Vec3> {
-    let mut cumulative = Vec::with_capacity(fiber.len());
-    let mut total = 0.0f32;
-    for (i, p) in fiber.iter().enumerate() {
-        if i > 0 {
-            total += p.distance(fiber[i - 1]);
+/// A fiber resampled to `RESAMPLE_POINTS` points: what QuickBundles compares.
+pub type Track = [Vec3; RESAMPLE_POINTS];
+
+/// Resamples a polyline to `N` points equally spaced along its length, as
+/// dipy's `set_number_of_points` does for float32 streamlines (arc lengths
+/// in float64, each point interpolated in float64 and stored in float32),
+/// so that the clustering below sees the points dipy's sees.
+pub fn resample<const N: usize>(fiber: impl DoubleEndedIterator<Item = Vec3> + Clone) -> [Vec3; N] {
+    let points: Vec<Vec3> = fiber.collect();
+    let mut out = [points.first().copied().unwrap_or_default(); N];
+    if points.len() < 2 {
+        return out;
+    }
+    let mut arc = Vec::with_capacity(points.len());
+    arc.push(0.0f64);
+    for w in points.windows(2) {
+        let d = w[1] - w[0];
+        let squared = (d.x as f64) * (d.x as f64) + (d.y as f64) * (d.y as f64) + (d.z as f64) * (d.z as f64);
+        arc.push(arc[arc.len() - 1] + squared.sqrt());
+    }
+    let total = arc[arc.len() - 1];
+    let step = total / (N - 1) as f64;
+    let (mut next, mut i, mut j) = (0.0f64, 0usize, 0usize);
+    while next < total && i < N - 1 {
+        if next == arc[j] {
+            out[i] = points[j];
+            next += step;
+            i += 1;
+            j += 1;
+        } else if next < arc[j] {
+            let ratio = 1.0 - (arc[j] - next) / (arc[j] - arc[j - 1]);
+            let (a, b) = (points[j - 1], points[j]);
+            let lerp = |a: f32, b: f32| (a as f64 + ratio * (b - a) as f64) as f32;
+            out[i] = Vec3::new(lerp(a.x, b.x), lerp(a.y, b.y), lerp(a.z, b.z));
+            next += step;
+            i += 1;
+        } else {
+            j += 1;
         }
-        cumulative.push(total);
     }
-    if total == 0.0 {
-        return vec![fiber.first().copied().unwrap_or_default(); n];
-    }
-    let mut out = Vec::with_capacity(n);
-    let mut seg = 0;
-    for k in 0..n {
-        let s = total * k as f32 / (n - 1) as f32;
-        while seg + 2 < fiber.len() && cumulative[seg + 1] < s {
-            seg += 1;
-        }
-        let len = cumulative[seg + 1] - cumulative[seg];
-        let t = if len > 0.0 { ((s - cumulative[seg]) / len).clamp(0.0, 1.0) } else { 0.0 };
-        out.push(fiber[seg].lerp(fiber[seg + 1], t));
-    }
+    out[N - 1] = points[points.len() - 1];
     out
 }
 
-/// Mean of closest points distance between two resampled fibers, trying
-/// both orientations; stops early once both exceed `bound`. Returns the
-/// distance and whether `b` had to be flipped.
-fn mdf(a: &[Vec3], b: &[Vec3], bound: f32) -> (f32, bool) {
-    let n = a.len();
-    let limit = bound * n as f32;
-    let (mut direct, mut flipped) = (0.0f32, 0.0f32);
-    for i in 0..n {
-        direct += a[i].distance(b[i]);
-        flipped += a[i].distance(b[n - 1 - i]);
-        if direct > limit && flipped > limit {
-            return (f32::INFINITY, false);
+/// The fiber's track, and its track when it is walked backwards (dipy
+/// resamples the reversed streamline, which may round differently).
+fn tracks(fiber: &[Vec3]) -> (Track, Track) {
+    (resample(fiber.iter().copied()), resample(fiber.iter().rev().copied()))
+}
+
+/// dipy's AveragePointwiseEuclideanMetric: the mean distance between
+/// corresponding points, each difference taken in float32 and the rest in
+/// float64. Gives up (infinity) once the mean would pass `bound`.
+fn mean_distance(centroid: &Track, track: &Track, bound: f64) -> f64 {
+    let n = RESAMPLE_POINTS as f64;
+    let mut sum = 0.0f64;
+    for (c, t) in centroid.iter().zip(track) {
+        let d = *c - *t;
+        sum += ((d.x as f64) * (d.x as f64) + (d.y as f64) * (d.y as f64) + (d.z as f64) * (d.z as f64)).sqrt();
+        if sum / n > bound {
+            return f64::INFINITY;
         }
     }
-    if direct <= flipped {
-        (direct / n as f32, false)
-    } else {
-        (flipped / n as f32, true)
+    sum / n
+}
+
+/// The means of a track's first and second halves.
+fn half_means(track: &Track) -> [DVec3; 2] {
+    let (first, second) = track.split_at(RESAMPLE_POINTS / 2);
+    let mean = |half: &[Vec3]| half.iter().map(|p| p.as_dvec3()).sum::<DVec3>() / half.len() as f64;
+    [mean(first), mean(second)]
+}
+
+/// A lower bound of `mean_distance` from the tracks' half means: by the
+/// triangle inequality, the mean distance over a half is at least the
+/// distance between the halves' means.
+fn half_bound(a: &[DVec3; 2], b: &[DVec3; 2]) -> f64 {
+    0.5 * (a[0].distance(b[0]) + a[1].distance(b[1]))
+}
+
+/// The clusters found so far, with two grids over their centroids' half
+/// means (cells a little over the threshold wide). A centroid within the
+/// threshold of a track has a half mean within the threshold of the
+/// track's (`half_bound`), so only the centroids in the 27 cells around
+/// the track's half means, in either grid, need be compared; and of them,
+/// only those `half_bound` leaves within reach.
+struct Clusters {
+    centroids: Vec<Track>,
+    sizes: Vec<u32>,
+    halves: Vec<[DVec3; 2]>,
+    cells: Vec<[[i64; 3]; 2]>,
+    grids: [HashMap<[i64; 3], Vec<u32>>; 2],
+    cell: f64,
+}
+
+impl Clusters {
+    fn new(threshold: f64) -> Self {
+        // Wider than the threshold by more than rounding can move a mean.
+        let cell = threshold * (1.0 + 1e-6) + 1e-3;
+        Clusters {
+            centroids: Vec::new(),
+            sizes: Vec::new(),
+            halves: Vec::new(),
+            cells: Vec::new(),
+            grids: Default::default(),
+            cell,
+        }
+    }
+
+    fn cell(&self, p: DVec3) -> [i64; 3] {
+        (p / self.cell).floor().as_i64vec3().to_array()
+    }
+
+    /// Adds `track` to cluster `c` (a new one if `c` is the count): its
+    /// centroid becomes the running mean, in float32 as dipy computes it.
+    fn add(&mut self, c: usize, track: &Track) {
+        if c == self.centroids.len() {
+            self.centroids.push([Vec3::ZERO; RESAMPLE_POINTS]);
+            self.sizes.push(0);
+            self.halves.push([DVec3::ZERO; 2]);
+            self.cells.push([[i64::MIN; 3]; 2]);
+        }
+        let n = self.sizes[c] as f32;
+        for (m, t) in self.centroids[c].iter_mut().zip(track) {
+            *m = (*m * n + *t) / (n + 1.0);
+        }
+        self.sizes[c] += 1;
+        self.halves[c] = half_means(&self.centroids[c]);
+        for h in 0..2 {
+            let cell = self.cell(self.halves[c][h]);
+            if cell != self.cells[c][h] {
+                if let Some(ids) = self.grids[h].get_mut(&self.cells[c][h]) {
+                    ids.retain(|&i| i as usize != c);
+                }
+                self.grids[h].entry(cell).or_default().push(c as u32);
+                self.cells[c][h] = cell;
+            }
+        }
+    }
+
+    /// The cluster nearest to `track` within `threshold`, with its
+    /// distance: the first such on ties, as dipy's scan finds it.
+    fn nearest(&self, track: &Track, threshold: f64) -> Option<(f64, usize)> {
+        let halves = half_means(track);
+        let reach = self.cell * self.cell;
+        let mut best = (threshold, usize::MAX);
+        for (h, grid) in self.grids.iter().enumerate() {
+            let [x, y, z] = self.cell(halves[h]);
+            for k in 0..27 {
+                let Some(ids) = grid.get(&[x + k % 3 - 1, y + k / 3 % 3 - 1, z + k / 9 - 1]) else { continue };
+                for &c in ids {
+                    let c = c as usize;
+                    // Beyond the threshold by this half, it is within it by the
+                    // other or not at all: the other grid has it then.
+                    if self.halves[c][h].distance_squared(halves[h]) >= reach {
+                        continue;
+                    }
+                    // Rounding in the bound is far below this margin.
+                    if half_bound(&self.halves[c], &halves) - 1e-6 > best.0 {
+                        continue;
+                    }
+                    let d = mean_distance(&self.centroids[c], track, best.0);
+                    let tie = best.1 != usize::MAX && d == best.0 && c < best.1;
+                    if d < best.0 || tie {
+                        best = (d, c);
+                    }
+                }
+            }
+        }
+        (best.1 != usize::MAX).then_some(best)
     }
 }
 
-/// QuickBundles: each fiber joins the nearest bundle whose centroid is
-/// within the threshold, else starts a bundle. Returns each fiber's MDF
-/// distance to its bundle's final centroid, and the number of bundles.
-pub fn bundle_distance(fibers: &Fibers) -> (Vec<f32>, usize) {
-    let n = RESAMPLE_POINTS;
-    let tracks: Vec<Vec<Vec3>> = (0..fibers.len()).map(|i| resample(fibers.fiber(i), n)).collect();
-    let mut sums: Vec<Vec<Vec3>> = Vec::new();
-    let mut counts: Vec<u32> = Vec::new();
-    let mut centroids: Vec<Vec<Vec3>> = Vec::new();
-    let mut member = Vec::with_capacity(tracks.len());
-    for t in &tracks {
-        let mut best = (BUNDLE_THRESHOLD_MM, usize::MAX, false);
-        for (c, centroid) in centroids.iter().enumerate() {
-            let (d, flip) = mdf(centroid, t, best.0);
-            if d < best.0 {
-                best = (d, c, flip);
-            }
+/// What QuickBundles found: each fiber's cluster, and the clusters'
+/// centroids (tracks).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bundles {
+    pub member: Vec<u32>,
+    pub centroids: Vec<Track>,
+}
+
+/// Fibers are clustered this many at a time: their tracks are resampled in
+/// parallel, then assigned in order.
+const CHUNK: usize = 1 << 14;
+
+/// QuickBundles (Garyfallidis et al. 2012) as dipy's QuickBundles with its
+/// default metric ("MDF_12points") runs it: in order, each fiber joins the
+/// cluster whose centroid is nearest to it (walked either way; the first
+/// such cluster on ties, the forward walk on ties between walks) if that
+/// is nearer than `threshold` millimetres, else starts a cluster; the
+/// centroid is the running mean of its members' tracks, each walked the
+/// way it matched. dipy compares every fiber with every centroid; here only
+/// the centroids a bound allows (`Clusters`) are compared, which finds the
+/// same clusters, with the tracks resampled on every core.
+pub fn quickbundles(fibers: &Fibers, threshold: f64, progress: &mut dyn FnMut(usize)) -> Bundles {
+    use rayon::prelude::*;
+    let mut clusters = Clusters::new(threshold);
+    let mut member = Vec::with_capacity(fibers.len());
+    for start in (0..fibers.len()).step_by(CHUNK) {
+        let end = (start + CHUNK).min(fibers.len());
+        let chunk: Vec<(Track, Track)> = (start..end).into_par_iter().map(|i| tracks(fibers.fiber(i))).collect();
+        for (forward, backward) in &chunk {
+            let f = clusters.nearest(forward, threshold);
+            let b = clusters.nearest(backward, threshold);
+            let (c, track) = match (f, b) {
+                (None, None) => (clusters.centroids.len(), forward),
+                (Some(f), Some(b)) if f.0 <= b.0 => (f.1, forward),
+                (Some(f), None) => (f.1, forward),
+                (_, Some(b)) => (b.1, backward),
+            };
+            clusters.add(c, track);
+            member.push(c as u32);
         }
-        let (_, c, flip) = best;
-        if c == usize::MAX {
-            sums.push(t.clone());
-            counts.push(1);
-            centroids.push(t.clone());
-            member.push(centroids.len() - 1);
-            continue;
-        }
-        for i in 0..n {
-            sums[c][i] += if flip { t[n - 1 - i] } else { t[i] };
-        }
-        counts[c] += 1;
-        let k = counts[c] as f32;
-        for i in 0..n {
-            centroids[c][i] = sums[c][i] / k;
-        }
-        member.push(c);
+        progress(end);
     }
-    let values = tracks.iter().zip(&member).map(|(t, &c)| mdf(&centroids[c], t, f32::INFINITY).0).collect();
-    (values, centroids.len())
+    Bundles { member, centroids: clusters.centroids }
+}
+
+/// Each fiber's distance to the mean fiber of its bundle (QuickBundles at
+/// `BUNDLE_THRESHOLD_MM` on `RESAMPLE_POINTS` points): the mean distance
+/// between its track, walked the nearer way, and its bundle's centroid.
+/// Returns the distances and the number of bundles.
+pub fn bundle_distance(fibers: &Fibers) -> (Vec<f32>, usize) {
+    bundle_distance_with(fibers, &mut |_| {})
+}
+
+/// `bundle_distance`, calling `progress` with the fibers clustered so far.
+pub fn bundle_distance_with(fibers: &Fibers, progress: &mut dyn FnMut(usize)) -> (Vec<f32>, usize) {
+    use rayon::prelude::*;
+    let bundles = quickbundles(fibers, BUNDLE_THRESHOLD_MM as f64, progress);
+    let values = (0..fibers.len())
+        .into_par_iter()
+        .map(|i| {
+            let (forward, backward) = tracks(fibers.fiber(i));
+            let centroid = &bundles.centroids[bundles.member[i] as usize];
+            let d =
+                mean_distance(centroid, &forward, f64::INFINITY).min(mean_distance(centroid, &backward, f64::INFINITY));
+            d as f32
+        })
+        .collect();
+    (values, bundles.centroids.len())
 }
 
 /// A text histogram of `values` with `bins` rows.

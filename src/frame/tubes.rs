@@ -17,6 +17,7 @@ use crate::fibers::tubes::{self, FiberSpan, TubePoint};
 use crate::gpu::pipeline::{self, Descriptor, DescriptorSet};
 use crate::gpu::{Buffer, Gpu};
 use crate::passes::Layout;
+use crate::progress::Step;
 use crate::scene::Scene;
 use crate::shaders::interface::{ProbeParams, ProbeVertex, TUBE_PROBE};
 use crate::shaders::{reflect, Shaders};
@@ -84,6 +85,9 @@ impl GpuTubes {
         use vk::BufferUsageFlags as B;
         let mut batches = Vec::with_capacity(groups.len());
         let mut scratch: Vec<TubePoint> = Vec::new();
+        let total: u64 = scene.tube_points.iter().map(|&n| n as u64).sum();
+        let step = Step::start(&format!("uploading {total} points"), Some(total));
+        let mut uploaded = 0u64;
         for (b, group) in groups.into_iter().enumerate() {
             let mut spans = Vec::with_capacity(group.len());
             let mut first = 0;
@@ -96,8 +100,11 @@ impl GpuTubes {
             let mut upload = Buffer::upload(gpu, &name("points"), first as u64 * size, B::STORAGE_BUFFER)?;
             for &f in &group {
                 scratch.clear();
-                tubes::push_points(fibers.fiber(f as usize), &mut scratch);
+                uploaded += tubes::push_points(fibers.fiber(f as usize), &mut scratch) as u64;
                 upload.push(bytemuck::cast_slice(&scratch))?;
+                if f % 4096 == 0 {
+                    step.set(uploaded);
+                }
             }
             let points = upload.finish()?;
             let spans = Buffer::with_data(gpu, &name("fiber spans"), bytemuck::cast_slice(&spans), B::STORAGE_BUFFER)?;
@@ -105,6 +112,7 @@ impl GpuTubes {
             let draws = Buffer::new(gpu, &name("draws"), bytes, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu)?;
             batches.push(Batch { points, spans, fibers: group, draws, levels: Vec::new() });
         }
+        step.finish();
         let pattern = tubes::index_pattern(longest);
         let pattern = Buffer::with_data(gpu, "tube index pattern", bytemuck::cast_slice(&pattern), B::INDEX_BUFFER)?;
         let mut gpu_tubes = GpuTubes { model: scene.model(), batches, pattern };

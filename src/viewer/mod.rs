@@ -50,6 +50,8 @@ use swapchain::Swapchain;
 pub struct Options {
     pub file: Option<PathBuf>,
     pub tsf: Option<PathBuf>,
+    /// A generated model (and its seed) instead of a file.
+    pub model: Option<(fibers::synthetic::Model, u64)>,
     pub scene: SceneOptions,
     /// The starting model's level colours (one per level, or none) and
     /// hidden levels (1-based).
@@ -81,7 +83,7 @@ pub fn run(options: Options) -> Result<()> {
     }
     let event_loop = EventLoop::new()
         .map_err(|_| Error::NoDevice(format!("no display to open a window on: {display} could not be opened")))?;
-    let (mut scene, name) = load_model(options.file.as_deref(), options.tsf.as_deref(), &options.scene)?;
+    let (mut scene, name) = load_model(options.file.as_deref(), options.tsf.as_deref(), options.model, &options.scene)?;
     scene.style(&options.colors, &options.hidden)?;
     let mut app = App { options, model: Some((scene, name)), script, viewer: None, error: None };
     event_loop.run_app(&mut app).map_err(|e| Error::NoDevice(format!("the window system failed: {e}")))?;
@@ -91,8 +93,13 @@ pub fn run(options: Options) -> Result<()> {
     }
 }
 
-fn load_model(file: Option<&Path>, tsf: Option<&Path>, options: &SceneOptions) -> Result<(Scene, String)> {
-    let (fibers, name) = fibers::load_named(file, tsf)?;
+fn load_model(
+    file: Option<&Path>,
+    tsf: Option<&Path>,
+    model: Option<(fibers::synthetic::Model, u64)>,
+    options: &SceneOptions,
+) -> Result<(Scene, String)> {
+    let (fibers, name) = fibers::load_named(file, tsf, model)?;
     Ok((Scene::new(fibers, options)?, name))
 }
 

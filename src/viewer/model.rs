@@ -73,7 +73,7 @@ impl Viewer {
         options.thresholds = None;
         let tx = self.jobs_tx.clone();
         std::thread::spawn(move || {
-            let _ = tx.send(Job::Loaded(load_model(Some(&path), None, &options)));
+            let _ = tx.send(Job::Loaded(load_model(Some(&path), None, None, &options)));
         });
     }
 

@@ -12,6 +12,7 @@ use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::{Scene, SceneOptions};
 use fiberpencil::settings::{GBuffer, Settings};
 
+pub mod process;
 pub mod reference;
 
 pub fn data(name: &str) -> PathBuf {
