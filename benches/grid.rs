@@ -11,10 +11,12 @@ use fiberpencil::settings::Settings;
 fn main() {
     let options = GpuOptions::from_env();
     let gpu = Gpu::new(&options).expect("a Vulkan device");
+    let started = std::time::Instant::now();
     let workload = Workload {
         name: fibers::DEFAULT_SCENE_NAME.into(),
         fibers: fibers::load_default_scene().unwrap(),
         bytes: Some(fibers::DEFAULT_SCENE.len() as u64),
+        load_s: started.elapsed().as_secs_f64(),
     };
     let grid = Grid {
         levels: vec![1, 4],

@@ -115,6 +115,15 @@ impl Camera {
         fit / self.zoom.max(1e-3)
     }
 
+    /// Millimetres a pixel of a `width` x `height` view spans at the
+    /// nearest the model can be (the front of its bounding sphere): what
+    /// level of detail may move the fibers by to stay within a pixel.
+    pub fn pixel_mm(&self, width: u32, height: u32) -> f32 {
+        let aspect = width as f32 / height.max(1) as f32;
+        let depth = (self.distance(aspect) - self.radius()).max(self.radius() * 0.01);
+        2.0 * depth * (self.fov_y.to_radians() * 0.5).tan() / height.max(1) as f32
+    }
+
     pub fn eye(&self, aspect: f32) -> Vec3 {
         self.center() + self.toward_eye() * self.distance(aspect)
     }

@@ -298,6 +298,9 @@ struct RenderArgs {
     /// Capture the frame in RenderDoc, when fiberpencil runs under it (docs/PROFILING.md).
     #[arg(long)]
     capture: bool,
+    /// Level of detail: drop the points whose dropping moves a fiber by less than this many pixels (off by default).
+    #[arg(long, value_name = "PIXELS", value_parser = positive)]
+    lod: Option<f32>,
 }
 
 #[derive(Args)]
@@ -552,12 +555,19 @@ fn render(args: &RenderArgs) -> Result<()> {
         check_output(&args.output, args.overwrite)?;
     }
     let (options, style, settings) = args.frame.resolve(&args.input, &args.style)?;
-    let (scene, name) = args.input.scene(&options, &style)?;
+    let (mut scene, name) = args.input.scene(&options, &style)?;
+    let (w, h) = args.size;
+    let camera = Camera::framing(scene.aabb.0, scene.aabb.1, args.azimuth, args.elevation, args.zoom);
+    if let Some(pixels) = args.lod {
+        let before: u64 = scene.tube_points.iter().map(|&n| n as u64).sum();
+        let tolerance = pixels * camera.pixel_mm(w, h);
+        scene.set_lod(tolerance);
+        let after: u64 = scene.tube_points.iter().map(|&n| n as u64).sum();
+        say!("level of detail: {after} of {before} points kept (within {tolerance:.3} mm, {pixels} px)");
+    }
     for note in empty_level_notes(&scene) {
         say!("{note}");
     }
-    let (w, h) = args.size;
-    let camera = Camera::framing(scene.aabb.0, scene.aabb.1, args.azimuth, args.elevation, args.zoom);
     if args.print_plan {
         let plan = Plan::frame(&settings, &scene.drawn(), ash::vk::Extent2D { width: w, height: h }, camera.zoom);
         let drawn: Vec<String> = scene.drawn().iter().map(|l| (l.index + 1).to_string()).collect();
@@ -712,13 +722,15 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
     if let Some(&n) = args.levels.iter().find(|&&n| !style.colors.is_empty() && style.colors.len() != n) {
         return Err(Error::Usage(format!("{} --color given for {n} levels: give one per level", style.colors.len())));
     }
+    let started = std::time::Instant::now();
     let (fibers, name) = args.input.fibers()?;
+    let load_s = started.elapsed().as_secs_f64();
     let bytes = match (&args.input.file, args.input.model) {
         (Some(path), _) => std::fs::metadata(path).ok().map(|m| m.len()),
         (None, Some(_)) => None,
         (None, None) => Some(fibers::DEFAULT_SCENE.len() as u64),
     };
-    let workload = Workload { name, fibers, bytes };
+    let workload = Workload { name, fibers, bytes, load_s };
     let grid = Grid {
         levels: args.levels.clone(),
         kernels: args.kernels.iter().map(|k| k.size()).collect(),

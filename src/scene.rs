@@ -58,8 +58,12 @@ pub struct Level {
 pub struct Scene {
     /// Shared with the viewer's loading thread.
     pub fibers: Arc<Fibers>,
-    /// Each fiber's distinct points, the tube's (0: too few for a tube).
+    /// Each fiber's tube's points (0: too few for a tube): its distinct
+    /// points, less those level of detail drops.
     pub tube_points: Vec<u32>,
+    /// Level of detail: points within this many millimetres of the
+    /// polyline without them are dropped (0: none; `set_lod`).
+    pub lod_mm: f32,
     pub uncertainty: Arc<Vec<f32>>,
     pub source: Source,
     pub thresholds: Thresholds,
@@ -88,10 +92,11 @@ impl Scene {
             (None, None, Source::Groups(names)) => Thresholds::groups(names.len())?,
             (None, n, _) => Thresholds::quantiles(&uncertainty, n.unwrap_or(2))?,
         };
-        let tube_points = (0..fibers.len()).map(|i| tubes::tube_points(fibers.fiber(i))).collect();
+        let tube_points = (0..fibers.len()).map(|i| tubes::tube_points(fibers.fiber(i), 0.0)).collect();
         let mut scene = Scene {
             aabb: fibers.bounds(),
             tube_points,
+            lod_mm: 0.0,
             fibers: Arc::new(fibers),
             uncertainty: Arc::new(uncertainty),
             source,
@@ -127,6 +132,19 @@ impl Scene {
         }
         self.thresholds = thresholds;
         self.revision = next_revision();
+    }
+
+    /// Drops the points within `tolerance` millimetres of the polyline
+    /// without them (0: none), for every fiber; its points are then
+    /// another model (uploaded again).
+    pub fn set_lod(&mut self, tolerance: f32) {
+        use rayon::prelude::*;
+        let fibers = &self.fibers;
+        self.tube_points =
+            (0..fibers.len()).into_par_iter().map(|i| tubes::tube_points(fibers.fiber(i), tolerance)).collect();
+        self.lod_mm = tolerance;
+        self.model = next_revision();
+        self.set_levels(self.thresholds.clone());
     }
 
     /// The level fiber `i` is in.

@@ -212,3 +212,31 @@ fn print_plan_shows_each_pass_without_a_gpu() {
     assert!(steps[6].contains("final colour (kept)"), "{text}");
     assert!(!out.exists());
 }
+
+/// `--lod 1` drops the points within a pixel of the fiber without them: on
+/// ukf (300 points a fiber, 0.5 mm apart) most go, the triangles with them.
+#[test]
+fn level_of_detail_drops_points_within_a_pixel() {
+    let ukf = common::data("ukf_seeds_tc.vtk");
+    let triangles = |text: &str| -> u64 {
+        let tail = text.split("fibers, ").nth(1).expect("a triangle count");
+        tail.split(' ').next().unwrap().parse().unwrap()
+    };
+    let mut drawn = Vec::new();
+    for lod in [None, Some("1")] {
+        let out = scratch(&format!("lod-{}.png", lod.unwrap_or("off")));
+        let mut args = vec!["render", ukf.to_str().unwrap(), "--size", "320x240", "--validation", "--overwrite"];
+        args.extend(["-o", out.to_str().unwrap()]);
+        if let Some(px) = lod {
+            args.extend(["--lod", px]);
+        }
+        let text = assert_rendered(&fiberpencil(&args, &[]));
+        if lod.is_some() {
+            let kept = text.split("level of detail: ").nth(1).expect("a level-of-detail line");
+            let numbers: Vec<u64> = kept.split(' ').filter_map(|w| w.parse().ok()).take(2).collect();
+            assert!(numbers[0] * 4 < numbers[1], "{kept}");
+        }
+        drawn.push(triangles(&text));
+    }
+    assert!(drawn[1] * 4 < drawn[0], "{drawn:?}");
+}

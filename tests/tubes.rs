@@ -50,7 +50,7 @@ fn the_gpu_builds_the_cpu_tubes() {
     let mut triangles = 0;
     for (fiber, vertices) in &probed {
         let mut points = Vec::new();
-        let n = tubes::push_points(scene.fibers.fiber(*fiber as usize), &mut points);
+        let n = tubes::push_points(scene.fibers.fiber(*fiber as usize), 0.0, &mut Vec::new(), &mut points);
         assert_eq!(vertices.len(), 4 * n as usize + 4);
         for (k, v) in vertices.iter().enumerate() {
             let index = if k < 4 * n as usize { k as u32 } else { tubes::TUBE_END_CAP + (k - 4 * n as usize) as u32 };

@@ -24,7 +24,7 @@ use crate::gpu::{Counters, Gpu};
 use crate::passes::PassId;
 use crate::scene::{Scene, SceneOptions};
 use crate::settings::{GBuffer, Mode, Post, Settings};
-pub use report::{Cell, Dataset, Device, Environment, PassMedian, Report, Timing};
+pub use report::{Cell, Dataset, Device, Environment, PassMedian, Report, Setup, Timing};
 use stats::Stats;
 
 /// Thesis Tables 5.3 (7x7) and 5.4 (5x5): frames per second on a GeForce
@@ -208,6 +208,8 @@ pub struct Workload {
     pub name: String,
     pub fibers: Fibers,
     pub bytes: Option<u64>,
+    /// Seconds it took to read or make.
+    pub load_s: f64,
 }
 
 /// How to run the grid.
@@ -234,11 +236,25 @@ pub struct Hooks<'a> {
     pub stop: &'a AtomicBool,
 }
 
+/// The process's peak resident memory so far (Linux's VmHWM), in bytes;
+/// 0 where /proc does not tell.
+fn host_peak_bytes() -> u64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let kib = status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok());
+    kib.unwrap_or(0) * 1024
+}
+
 /// Runs the grid. Returns the report, with the cells not measured listed,
 /// when stopped.
 pub fn run(gpu: &Arc<Gpu>, workload: Workload, grid: &Grid, options: &Options, hooks: Hooks) -> Result<Report> {
     let first = grid.levels.first().copied().unwrap_or(1);
+    let started = Instant::now();
     let mut scene = Scene::new(workload.fibers, &SceneOptions { levels: Some(first), ..options.scene.clone() })?;
+    let mut setup =
+        Setup { load_s: workload.load_s, uncertainty_s: started.elapsed().as_secs_f64(), ..Default::default() };
     let mut renderers = Vec::new();
     let mut counting = false;
     for &g in &grid.gbuffers {
@@ -250,6 +266,7 @@ pub fn run(gpu: &Arc<Gpu>, workload: Workload, grid: &Grid, options: &Options, h
         fiberpencil_version: env!("CARGO_PKG_VERSION"),
         commit: env!("FIBERPENCIL_COMMIT"),
         device: Device::of(&gpu.info),
+        setup: setup.clone(),
         dataset: Dataset {
             name: workload.name,
             fibers: scene.fibers.len(),
@@ -272,8 +289,13 @@ pub fn run(gpu: &Arc<Gpu>, workload: Workload, grid: &Grid, options: &Options, h
         scene.set_levels(Thresholds::quantiles(&scene.uncertainty, levels)?);
         (hooks.style)(&mut scene)?;
         for (_, r) in &mut renderers {
+            let started = Instant::now();
             r.set_scene(&scene, options.seed)?;
+            if setup.device_bytes == 0 {
+                (setup.upload_s, setup.device_bytes) = (started.elapsed().as_secs_f64(), r.scene_bytes());
+            }
         }
+        report.setup = Setup { host_peak_bytes: host_peak_bytes(), ..setup.clone() };
         for &(width, height) in &grid.sizes {
             for (_, r) in &mut renderers {
                 r.resize(width, height)?;
@@ -295,6 +317,7 @@ pub fn run(gpu: &Arc<Gpu>, workload: Workload, grid: &Grid, options: &Options, h
                 annotate_passes(&mut cell.passes, &plan, &s, variant.gbuffer, &coverage);
                 report.cells.push(cell);
                 report.missing_cells.remove(0);
+                report.setup.host_peak_bytes = host_peak_bytes();
                 (hooks.finished_cell)(&report)?;
             }
         }

@@ -109,12 +109,29 @@ pub struct Dataset {
     pub uncertainty: String,
 }
 
+/// What it took to get the dataset drawn, before any frame.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Setup {
+    /// Seconds to read the file (or make the model).
+    pub load_s: f64,
+    /// Seconds to compute the uncertainty and split the first levels.
+    pub uncertainty_s: f64,
+    /// Seconds of the first upload: the points, their table and the draws.
+    pub upload_s: f64,
+    /// Bytes on the device for the fibers: points, spans, draws and the
+    /// index pattern (not the targets).
+    pub device_bytes: u64,
+    /// The process's peak resident memory at the end of the run (VmHWM).
+    pub host_peak_bytes: u64,
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
     pub fiberpencil_version: &'static str,
     pub commit: &'static str,
     pub device: Device,
     pub dataset: Dataset,
+    pub setup: Setup,
     pub grid: Grid,
     pub tube_radius_mm: f32,
     pub seed: u64,
@@ -195,6 +212,17 @@ pub fn markdown(r: &Report) -> String {
         r.grid.frames,
         r.grid.warmup,
         r.grid.orbit_degrees,
+    );
+    let (s, points) = (&r.setup, r.dataset.points.max(1) as f64);
+    md += &format!(
+        "Setup: loaded in {:.2} s, uncertainty in {:.2} s, uploaded in {:.2} s; {:.1} MiB on the device for the fibers ({:.1} bytes a point); peak host memory {:.0} MiB ({:.1} bytes a point).\n\n",
+        s.load_s,
+        s.uncertainty_s,
+        s.upload_s,
+        s.device_bytes as f64 / 1048576.0,
+        s.device_bytes as f64 / points,
+        s.host_peak_bytes as f64 / 1048576.0,
+        s.host_peak_bytes as f64 / points,
     );
     let e = &r.environment;
     md += &format!(

@@ -39,14 +39,53 @@ pub fn distinct(fiber: &[Vec3]) -> impl Iterator<Item = Vec3> + '_ {
     })
 }
 
-/// The points the fiber's tube is built on: its distinct points, or 0 for
-/// a fiber with fewer than two (it has no tube).
-pub fn tube_points(fiber: &[Vec3]) -> u32 {
-    let n = distinct(fiber).count() as u32;
+/// Points a simplified segment may skip at most.
+const MOST_SKIPPED: usize = 64;
+
+/// The polyline the fiber's tube is built on, into `out` (cleared first):
+/// its distinct points, less, with a `tolerance` above 0 (millimetres),
+/// each point whose dropping moves the polyline by less than the
+/// tolerance: a segment replaces the points between its ends while it
+/// passes within the tolerance of each of them (of at most 64).
+pub fn polyline(fiber: &[Vec3], tolerance: f32, out: &mut Vec<Vec3>) {
+    out.clear();
+    out.extend(distinct(fiber));
+    if tolerance <= 0.0 || out.len() < 3 {
+        return;
+    }
+    let near = |a: Vec3, b: Vec3, p: Vec3| {
+        let ab = b - a;
+        let t = ((p - a).dot(ab) / ab.length_squared().max(1e-30)).clamp(0.0, 1.0);
+        (a + ab * t).distance_squared(p) < tolerance * tolerance
+    };
+    let (mut kept, mut anchor) = (1, 0);
+    for end in 2..out.len() {
+        let fits = end - anchor <= MOST_SKIPPED && (anchor + 1..end).all(|k| near(out[anchor], out[end], out[k]));
+        if !fits {
+            out[kept] = out[end - 1];
+            kept += 1;
+            anchor = end - 1;
+        }
+    }
+    let last = out[out.len() - 1];
+    out[kept] = last;
+    out.truncate(kept + 1);
+}
+
+/// The points of the fiber's tube (`polyline`), or 0 for a fiber with
+/// fewer than two (it has no tube).
+pub fn tube_points(fiber: &[Vec3], tolerance: f32) -> u32 {
+    let n = if tolerance <= 0.0 {
+        distinct(fiber).count()
+    } else {
+        let mut line = Vec::new();
+        polyline(fiber, tolerance, &mut line);
+        line.len()
+    };
     if n < 2 {
         0
     } else {
-        n
+        n as u32
     }
 }
 
@@ -95,30 +134,26 @@ fn transport(n: Vec3, from: Vec3, to: Vec3) -> Vec3 {
     (moved - to * moved.dot(to)).try_normalize().unwrap_or_else(|| to.any_orthonormal_vector())
 }
 
-/// Appends the points of the fiber's tube to `out`: its distinct points,
-/// each with the normal of the frame of the segment leaving it (the last
-/// point: of the segment arriving), carried along from an arbitrary first
-/// one. Appends nothing for a fiber without a tube; returns how many.
-pub fn push_points(fiber: &[Vec3], out: &mut Vec<TubePoint>) -> u32 {
-    let start = out.len();
-    let mut points = distinct(fiber);
-    let Some(mut q) = points.next() else { return 0 };
+/// Appends the points of the fiber's tube to `out`: those of its
+/// `polyline`, each with the normal of the frame of the segment leaving it
+/// (the last point: of the segment arriving), carried along from an
+/// arbitrary first one. Appends nothing for a fiber without a tube;
+/// returns how many. `line` is scratch space.
+pub fn push_points(fiber: &[Vec3], tolerance: f32, line: &mut Vec<Vec3>, out: &mut Vec<TubePoint>) -> u32 {
+    polyline(fiber, tolerance, line);
+    if line.len() < 2 {
+        return 0;
+    }
     let mut normal = Vec3::ZERO;
-    let mut arriving: Option<Vec3> = None;
-    for p in points {
-        let d = (p - q).normalize();
-        normal = match arriving {
-            None => d.any_orthonormal_vector(),
-            Some(a) => transport(normal, a, d),
-        };
-        out.push(TubePoint { position: q.to_array(), normal: encode_normal(normal) });
-        arriving = Some(d);
-        q = p;
-    }
-    if arriving.is_some() {
+    for (i, &q) in line.iter().enumerate() {
+        if let Some(&p) = line.get(i + 1) {
+            let d = (p - q).normalize();
+            normal =
+                if i == 0 { d.any_orthonormal_vector() } else { transport(normal, (q - line[i - 1]).normalize(), d) };
+        }
         out.push(TubePoint { position: q.to_array(), normal: encode_normal(normal) });
     }
-    (out.len() - start) as u32
+    line.len() as u32
 }
 
 /// A unit vector in 32 bits: octahedral, two snorm16 as GLSL's
@@ -188,7 +223,7 @@ mod tests {
 
     fn tube(fiber: &[Vec3]) -> Vec<TubePoint> {
         let mut points = Vec::new();
-        push_points(fiber, &mut points);
+        push_points(fiber, 0.0, &mut Vec::new(), &mut points);
         points
     }
 
@@ -197,15 +232,15 @@ mod tests {
         let fiber = [Vec3::ZERO, Vec3::X, Vec3::X, Vec3::new(1.0, 1.0, 0.0)];
         let points = tube(&fiber);
         assert_eq!(points.len(), 3);
-        assert_eq!(tube_points(&fiber), 3);
+        assert_eq!(tube_points(&fiber, 0.0), 3);
         // Two segments: 8 triangles each, plus two caps of 2.
         assert_eq!(triangles(3), 2 * 8 + 4);
         assert_eq!(triangles_of(&points, 0.5).len(), 20);
         assert_eq!(index_count(3) as usize, 3 * 20);
         for degenerate in [&[Vec3::ONE][..], &[Vec3::ONE, Vec3::ONE], &[]] {
-            assert_eq!(tube_points(degenerate), 0);
+            assert_eq!(tube_points(degenerate, 0.0), 0);
             let mut out = vec![TubePoint { position: [9.0; 3], normal: 0 }];
-            assert_eq!(push_points(degenerate, &mut out), 0);
+            assert_eq!(push_points(degenerate, 0.0, &mut Vec::new(), &mut out), 0);
             assert_eq!(out.len(), 1, "nothing appended, nothing removed");
         }
     }
@@ -301,5 +336,33 @@ mod tests {
             };
             assert!(normal.dot(outward) > 0.0, "triangle {i} faces inward");
         }
+    }
+
+    /// Simplifying drops only points the tolerance allows: every dropped
+    /// point is within it of the simplified polyline, the ends stay.
+    #[test]
+    fn simplification_stays_within_its_tolerance() {
+        let fiber: Vec<Vec3> = (0..200)
+            .map(|i| Vec3::new(i as f32 * 0.5, (i as f32 * 0.05).sin() * 8.0, (i as f32 * 0.013).cos()))
+            .collect();
+        let distance_to = |line: &[Vec3], p: Vec3| {
+            line.windows(2)
+                .map(|s| {
+                    let ab = s[1] - s[0];
+                    let t = ((p - s[0]).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+                    (s[0] + ab * t).distance(p)
+                })
+                .fold(f32::INFINITY, f32::min)
+        };
+        let mut line = Vec::new();
+        for tolerance in [0.01, 0.1, 0.5, 2.0] {
+            polyline(&fiber, tolerance, &mut line);
+            assert_eq!((line[0], *line.last().unwrap()), (fiber[0], fiber[199]));
+            assert!(line.len() < fiber.len() && line.len() as u32 == tube_points(&fiber, tolerance));
+            let worst = fiber.iter().map(|&p| distance_to(&line, p)).fold(0.0, f32::max);
+            assert!(worst < tolerance, "{worst} mm off at a tolerance of {tolerance}");
+        }
+        polyline(&fiber, 0.0, &mut line);
+        assert_eq!(line, fiber);
     }
 }

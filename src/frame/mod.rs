@@ -209,7 +209,7 @@ impl Renderer {
         let tubes = match old {
             Some(GpuScene { tubes: mut kept, levels, .. }) if kept.model == scene.model() => {
                 drop(levels);
-                kept.set_levels(scene);
+                kept.set_levels(&self.gpu, scene)?;
                 kept
             }
             old => {
@@ -256,6 +256,12 @@ impl Renderer {
             Some(s) if s.tubes.model == scene.model() => tubes::probe(&self.gpu, &s.tubes, scene),
             _ => Err(Error::Usage("the scene is not the one uploaded: call set_scene first".into())),
         }
+    }
+
+    /// Bytes on the device for the uploaded scene's fibers (points, spans,
+    /// draws, index pattern), not counting the targets and textures.
+    pub fn scene_bytes(&self) -> u64 {
+        self.scene.as_ref().map_or(0, |s| s.tubes.bytes())
     }
 
     /// (Re)creates the render targets at `width` x `height`.

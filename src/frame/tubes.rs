@@ -1,9 +1,13 @@
 //! The scene's fibers on the GPU, for the tube passes to pull their
 //! vertices from (shaders-glsl/tube.glsl): each fiber's points once, 16
 //! bytes a point, in batches that each fit one storage-buffer binding; per
-//! batch a table of where each fiber starts and one indexed indirect draw
-//! per fiber, grouped by level. One index pattern serves every fiber. New
-//! thresholds rewrite the draws only, never the points.
+//! batch a table of where each fiber starts (its spans), sorted by level
+//! and then by length, so that the fibers of one level and one length are
+//! one instanced draw (an instance a fiber) of one index pattern that
+//! serves every fiber. A draw per fiber would cost lavapipe about 3 KB of
+//! host memory each until the frame ends (3 GB for a million fibers); this
+//! makes a few hundred draws a level. New thresholds rewrite the spans and
+//! the draws, never the points.
 
 use std::ops::Range;
 use std::sync::Arc;
@@ -33,16 +37,34 @@ struct DrawCommand {
     first_instance: u32,
 }
 
+/// The runs of equal level and length in sorted `order`: (start, length).
+fn runs(order: &[(u32, u32, u32, u32)]) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let mut start = 0;
+    std::iter::from_fn(move || {
+        if start == order.len() {
+            return None;
+        }
+        let key = (order[start].0, order[start].1);
+        let len = order[start..].iter().take_while(|o| (o.0, o.1) == key).count();
+        let run = (start, len);
+        start += len;
+        Some(run)
+    })
+}
+
 /// The most bytes of points one batch holds, whatever the device allows.
 const MAX_BATCH_BYTES: u64 = 1 << 30;
 
 /// Fibers whose points share one storage buffer.
 pub(crate) struct Batch {
     pub points: Buffer,
+    /// Each fiber's points in `points`, by level and length (`slots`).
     pub spans: Buffer,
-    /// The scene's index of the fiber of each span.
+    /// The scene's index of each fiber in `points`, in order.
     fibers: Vec<u32>,
-    /// One draw per fiber, each level's together.
+    /// The scene's index of the fiber of each span.
+    slots: Vec<u32>,
+    /// One instanced draw per level and length, each level's together.
     draws: Buffer,
     /// Each level's range of `draws`.
     levels: Vec<Range<u32>>,
@@ -84,68 +106,89 @@ impl GpuTubes {
         }
         use vk::BufferUsageFlags as B;
         let mut batches = Vec::with_capacity(groups.len());
-        let mut scratch: Vec<TubePoint> = Vec::new();
+        let (mut scratch, mut line): (Vec<TubePoint>, Vec<glam::Vec3>) = (Vec::new(), Vec::new());
         let total: u64 = scene.tube_points.iter().map(|&n| n as u64).sum();
         let step = Step::start(&format!("uploading {total} points"), Some(total));
         let mut uploaded = 0u64;
         for (b, group) in groups.into_iter().enumerate() {
-            let mut spans = Vec::with_capacity(group.len());
-            let mut first = 0;
-            for &f in &group {
-                let count = scene.tube_points[f as usize];
-                spans.push(FiberSpan { first, count });
-                first += count;
-            }
             let name = |what: &str| format!("batch{b} {what}");
-            let mut upload = Buffer::upload(gpu, &name("points"), first as u64 * size, B::STORAGE_BUFFER)?;
+            let points: u64 = group.iter().map(|&f| scene.tube_points[f as usize] as u64).sum();
+            let mut upload = Buffer::upload(gpu, &name("points"), points * size, B::STORAGE_BUFFER)?;
             for &f in &group {
                 scratch.clear();
-                uploaded += tubes::push_points(fibers.fiber(f as usize), &mut scratch) as u64;
+                uploaded += tubes::push_points(fibers.fiber(f as usize), scene.lod_mm, &mut line, &mut scratch) as u64;
                 upload.push(bytemuck::cast_slice(&scratch))?;
                 if f % 4096 == 0 {
                     step.set(uploaded);
                 }
             }
             let points = upload.finish()?;
-            let spans = Buffer::with_data(gpu, &name("fiber spans"), bytemuck::cast_slice(&spans), B::STORAGE_BUFFER)?;
-            let bytes = (group.len() * std::mem::size_of::<DrawCommand>()) as u64;
-            let draws = Buffer::new(gpu, &name("draws"), bytes, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu)?;
-            batches.push(Batch { points, spans, fibers: group, draws, levels: Vec::new() });
+            let bytes = (group.len() * std::mem::size_of::<FiberSpan>()) as u64;
+            let spans = Buffer::new(
+                gpu,
+                &name("fiber spans"),
+                bytes,
+                B::STORAGE_BUFFER | B::TRANSFER_DST,
+                MemoryLocation::GpuOnly,
+            )?;
+            let draws = Buffer::new(gpu, &name("draws"), 4, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu)?;
+            batches.push(Batch { points, spans, fibers: group, slots: Vec::new(), draws, levels: Vec::new() });
         }
         step.finish();
         let pattern = tubes::index_pattern(longest);
         let pattern = Buffer::with_data(gpu, "tube index pattern", bytemuck::cast_slice(&pattern), B::INDEX_BUFFER)?;
         let mut gpu_tubes = GpuTubes { model: scene.model(), batches, pattern };
-        gpu_tubes.set_levels(scene);
+        gpu_tubes.set_levels(gpu, scene)?;
         Ok(gpu_tubes)
     }
 
-    /// Rewrites the draws for the scene's levels. No frame may be using them.
-    pub fn set_levels(&mut self, scene: &Scene) {
-        let levels = scene.levels.len();
-        for batch in &mut self.batches {
-            let level: Vec<usize> = batch.fibers.iter().map(|&f| scene.level_of(f as usize)).collect();
-            let mut starts = vec![0u32; levels + 1];
-            for &l in &level {
-                starts[l + 1] += 1;
+    /// Bytes of every buffer here.
+    pub fn bytes(&self) -> u64 {
+        let batches: u64 = self.batches.iter().map(|b| b.points.size() + b.spans.size() + b.draws.size()).sum();
+        batches + self.pattern.size()
+    }
+
+    /// Rewrites the spans and draws for the scene's levels. No frame may
+    /// be using them.
+    pub fn set_levels(&mut self, gpu: &Arc<Gpu>, scene: &Scene) -> Result<()> {
+        use vk::BufferUsageFlags as B;
+        for (b, batch) in self.batches.iter_mut().enumerate() {
+            // (level, points, first point, fiber), sorted: each run of one level
+            // and one length is one draw.
+            let mut first = 0;
+            let mut order: Vec<(u32, u32, u32, u32)> = Vec::with_capacity(batch.fibers.len());
+            for &f in &batch.fibers {
+                let count = scene.tube_points[f as usize];
+                order.push((scene.level_of(f as usize) as u32, count, first, f));
+                first += count;
             }
-            for l in 0..levels {
-                starts[l + 1] += starts[l];
-            }
-            batch.levels = (0..levels).map(|l| starts[l]..starts[l + 1]).collect();
-            let mut draws = vec![DrawCommand::zeroed(); batch.fibers.len()];
-            for (slot, (&f, &l)) in batch.fibers.iter().zip(&level).enumerate() {
-                draws[starts[l] as usize] = DrawCommand {
-                    index_count: tubes::index_count(scene.tube_points[f as usize]),
-                    instance_count: 1,
+            order.sort_unstable();
+            let spans: Vec<FiberSpan> = order.iter().map(|&(_, count, first, _)| FiberSpan { first, count }).collect();
+            batch.spans.write_staged(gpu, bytemuck::cast_slice(&spans))?;
+            batch.slots = order.iter().map(|&(.., f)| f).collect();
+            let mut draws: Vec<DrawCommand> = Vec::new();
+            batch.levels = vec![0..0; scene.levels.len()];
+            for (start, run) in runs(&order) {
+                let (level, count, ..) = order[start];
+                let commands = &mut batch.levels[level as usize];
+                if commands.start == commands.end {
+                    *commands = draws.len() as u32..draws.len() as u32;
+                }
+                draws.push(DrawCommand {
+                    index_count: tubes::index_count(count),
+                    instance_count: run as u32,
                     first_index: 0,
                     vertex_offset: 0,
-                    first_instance: slot as u32,
-                };
-                starts[l] += 1;
+                    first_instance: start as u32,
+                });
+                commands.end += 1;
             }
+            let bytes = (draws.len() * std::mem::size_of::<DrawCommand>()) as u64;
+            batch.draws =
+                Buffer::new(gpu, &format!("batch{b} draws"), bytes, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu)?;
             batch.draws.write(0, bytemuck::cast_slice(&draws));
         }
+        Ok(())
     }
 
     /// Binds the index pattern; for every tube draw of a render pass.
@@ -187,9 +230,9 @@ pub(crate) fn probe(gpu: &Arc<Gpu>, tubes: &GpuTubes, scene: &Scene) -> Result<V
     let compute = pipeline::compute_pipeline(gpu, "tube probe", &module, *layout.pipeline)?;
     let mut out = Vec::new();
     for (b, batch) in tubes.batches.iter().enumerate() {
-        let counts: Vec<u32> = batch.fibers.iter().map(|&f| scene.tube_points[f as usize]).collect();
+        let counts: Vec<u32> = batch.slots.iter().map(|&f| scene.tube_points[f as usize]).collect();
         let stride = 4 * counts.iter().copied().max().unwrap_or(0) + 4;
-        let slots = batch.fibers.len() as u32 * stride;
+        let slots = batch.slots.len() as u32 * stride;
         let bytes = slots as u64 * std::mem::size_of::<ProbeVertex>() as u64;
         let written = Buffer::new(
             gpu,
@@ -204,7 +247,7 @@ pub(crate) fn probe(gpu: &Arc<Gpu>, tubes: &GpuTubes, scene: &Scene) -> Result<V
             Descriptor::Buffer(*written.buffer),
         ];
         let set = DescriptorSet::new(gpu, &format!("batch{b} probe"), *layout.set, &layout.types, &descriptors)?;
-        let push = ProbeParams { tube_radius: scene.radius, fiber_count: batch.fibers.len() as u32, stride };
+        let push = ProbeParams { tube_radius: scene.radius, fiber_count: batch.slots.len() as u32, stride };
         gpu.one_shot(|cmd| {
             let bind = vk::PipelineBindPoint::COMPUTE;
             // SAFETY: the pipeline, set and buffers live until one_shot has waited; the push
@@ -217,7 +260,7 @@ pub(crate) fn probe(gpu: &Arc<Gpu>, tubes: &GpuTubes, scene: &Scene) -> Result<V
             }
         })?;
         let vertices: &[ProbeVertex] = bytemuck::cast_slice(&written.read()[..bytes as usize]);
-        for (slot, (&f, &n)) in batch.fibers.iter().zip(&counts).enumerate() {
+        for (slot, (&f, &n)) in batch.slots.iter().zip(&counts).enumerate() {
             let first = slot * stride as usize;
             out.push((f, vertices[first..first + 4 * n as usize + 4].to_vec()));
         }

@@ -89,10 +89,20 @@ impl Buffer {
     /// `STAGING_BYTES` (so that an upload never holds a second copy).
     pub fn upload(gpu: &Arc<Gpu>, name: &str, size: u64, usage: vk::BufferUsageFlags) -> Result<Upload> {
         let buffer = Buffer::new(gpu, name, size, usage | vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuOnly)?;
-        let staging_size = size.clamp(4, STAGING_BYTES);
-        let staging =
-            Buffer::new(gpu, "staging", staging_size, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
-        Ok(Upload { gpu: gpu.clone(), buffer, staging, used: 0, written: 0 })
+        Upload::into(gpu, buffer)
+    }
+
+    /// Writes `data` at the start of this device-local buffer (made with
+    /// TRANSFER_DST, not in use by the GPU), staged in bounded chunks.
+    pub fn write_staged(&self, gpu: &Arc<Gpu>, data: &[u8]) -> Result<()> {
+        let chunk = (data.len() as u64).clamp(4, STAGING_BYTES);
+        let mut staging =
+            Buffer::new(gpu, "staging", chunk, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
+        for (k, part) in data.chunks(chunk as usize).enumerate() {
+            staging.write(0, part);
+            copy(gpu, &staging, self, k as u64 * chunk, part.len() as u64)?;
+        }
+        Ok(())
     }
 
     /// Bytes, as created (at least 4).
@@ -264,6 +274,15 @@ impl Image {
     }
 }
 
+/// Copies `size` bytes from the start of `src` to `dst` at `offset`, and waits.
+fn copy(gpu: &Gpu, src: &Buffer, dst: &Buffer, offset: u64, size: u64) -> Result<()> {
+    let region = [vk::BufferCopy::default().dst_offset(offset).size(size)];
+    gpu.one_shot(|cmd| {
+        // SAFETY: both buffers are alive until one_shot has waited for the copy.
+        unsafe { gpu.device.cmd_copy_buffer(cmd, *src.buffer, *dst.buffer, &region) };
+    })
+}
+
 /// The most an upload stages at once.
 pub const STAGING_BYTES: u64 = 64 << 20;
 
@@ -279,6 +298,14 @@ pub struct Upload {
 }
 
 impl Upload {
+    /// Fills `buffer` (made with TRANSFER_DST) from its start.
+    fn into(gpu: &Arc<Gpu>, buffer: Buffer) -> Result<Upload> {
+        let staging_size = buffer.size().clamp(4, STAGING_BYTES);
+        let staging =
+            Buffer::new(gpu, "staging", staging_size, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
+        Ok(Upload { gpu: gpu.clone(), buffer, staging, used: 0, written: 0 })
+    }
+
     /// Appends `bytes`, copying the staging buffer over whenever it fills.
     pub fn push(&mut self, mut bytes: &[u8]) -> Result<()> {
         let capacity = self.staging.size();
@@ -298,13 +325,7 @@ impl Upload {
         if self.used == 0 {
             return Ok(());
         }
-        let (src, dst) = (*self.staging.buffer, *self.buffer.buffer);
-        let region = [vk::BufferCopy::default().dst_offset(self.written).size(self.used)];
-        let gpu = &self.gpu;
-        gpu.one_shot(|cmd| {
-            // SAFETY: both buffers are alive until one_shot has waited for the copy.
-            unsafe { gpu.device.cmd_copy_buffer(cmd, src, dst, &region) };
-        })?;
+        copy(&self.gpu, &self.staging, &self.buffer, self.written, self.used)?;
         self.written += self.used;
         self.used = 0;
         Ok(())
