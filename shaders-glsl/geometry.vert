@@ -21,7 +21,7 @@ void main(void)
         /(zFar - zNear);
     //Calculamos la coordenada de textura.
     texCoord.xyz = (vertexPosition - aabbMin.xyz)
-        /(aabbMax.xyz - aabbMin.xyz);
+        /(aabbMax.xyz - aabbMin.xyz) * textureScale;
     //Calculamos la direccion.
     vec4 position1 = modelViewProjection *
         vec4(vertexPosition, 1.0);

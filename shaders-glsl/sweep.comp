@@ -34,6 +34,8 @@ void main(void)
     }
     if (color.r < 1.0)
         color = color * 0.5 + 0.5 * vec4(uncertainColor.rgb, 1.0);
+    else
+        color = mix(color, vec4(uncertainColor.rgb, 1.0), wash);
 
     vec4 outColor;
     float depth;

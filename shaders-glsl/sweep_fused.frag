@@ -39,6 +39,8 @@ void main(void)
     vec3 uncertainColor = levelColors[int(level)].rgb;
     if(color.r < 1.0)
         color = color*0.5 + 0.5*vec4(uncertainColor, 1.0);
+    else
+        color = mix(color, vec4(uncertainColor, 1.0), wash);
     if(ssaoEnabled == 1)
         fragColor = vec4(color.rgb*currentDir.w, 1.0);
     else

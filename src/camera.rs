@@ -124,6 +124,12 @@ impl Camera {
         2.0 * depth * (self.fov_y.to_radians() * 0.5).tan() / height.max(1) as f32
     }
 
+    /// Millimetres a pixel spans at the model's centre.
+    pub fn centre_pixel_mm(&self, width: u32, height: u32) -> f32 {
+        let aspect = width as f32 / height.max(1) as f32;
+        2.0 * self.distance(aspect) * (self.fov_y.to_radians() * 0.5).tan() / height.max(1) as f32
+    }
+
     pub fn eye(&self, aspect: f32) -> Vec3 {
         self.center() + self.toward_eye() * self.distance(aspect)
     }
@@ -148,7 +154,8 @@ impl Camera {
             direction_scale: [1.0, 1.0],
             // The scene's (the renderer sets it).
             tube_radius: 0.0,
-            _pad: [0.0; 3],
+            texture_scale: 1.0,
+            _pad: [0.0; 2],
         }
     }
 }

@@ -10,13 +10,14 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use fiberpencil::bench::{self, Frames, Grid, Ssao, Workload};
 use fiberpencil::camera::Camera;
 use fiberpencil::fibers::budget;
-use fiberpencil::fibers::levels::MAX_LEVELS;
+use fiberpencil::fibers::levels::{Palette, MAX_LEVELS};
 use fiberpencil::fibers::{self, synthetic, uncertainty};
 use fiberpencil::frame::plan::Plan;
+use fiberpencil::frame::targets::Target;
 use fiberpencil::frame::Renderer;
 use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::{Scene, SceneOptions};
-use fiberpencil::settings::{GBuffer, Mode, Post, Settings};
+use fiberpencil::settings::{GBuffer, Mode, Post, Settings, Style};
 use fiberpencil::{Error, Result};
 
 /// Prints to standard output; once it is closed (a pipe whose reader
@@ -91,12 +92,30 @@ impl Kernel {
     }
 }
 
+/// Where the passes' scales come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum StyleName {
+    /// Scales in tube diameters and pixels: strokes, silhouettes and tones for any model and zoom.
+    Pencil,
+    /// The thesis's literal values (the benchmark's tables).
+    Thesis,
+}
+
 /// Screen directions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum Direction {
-    /// In NDC, summed as they are (the thesis).
-    Thesis,
-    /// In pixels, neighbours flipped to agree in sign before averaging.
+    /// In NDC (the thesis): skewed at non-square sizes.
+    Ndc,
+    /// In pixels.
+    Pixels,
+}
+
+/// How pass 2 sums its neighbours' directions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Signs {
+    /// As they are (the thesis): d and -d cancel.
+    Summed,
+    /// Flipped to agree with the centre's first.
     Aligned,
 }
 
@@ -136,6 +155,11 @@ fn non_negative(s: &str) -> std::result::Result<f32, String> {
     finite(s).and_then(|v| if v >= 0.0 { Ok(v) } else { Err("must be 0 or more".into()) })
 }
 
+/// A finite number from 0 to 1.
+fn unit(s: &str) -> std::result::Result<f32, String> {
+    finite(s).and_then(|v| if (0.0..=1.0).contains(&v) { Ok(v) } else { Err("must be 0 to 1".into()) })
+}
+
 /// A finite number above 0.
 fn positive(s: &str) -> std::result::Result<f32, String> {
     finite(s).and_then(|v| if v > 0.0 { Ok(v) } else { Err("must be above 0".into()) })
@@ -162,8 +186,9 @@ struct InputArgs {
     #[arg(long)]
     scalar: Option<String>,
     /// Tube radius in millimetres.
-    #[arg(long, default_value_t = 0.35, value_parser = positive, allow_hyphen_values = true)]
-    radius: f32,
+    /// [default: render and view: an eighth of the fibers' mean spacing, at least 0.35 (0.35 with --style thesis); bench: 0.35]
+    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    radius: Option<f32>,
     /// Seed of the random textures.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -180,45 +205,75 @@ struct InputArgs {
 
 #[derive(Args)]
 struct StyleArgs {
+    /// pencil: scales in tube diameters and pixels; thesis: the thesis's literal values.
+    #[arg(long, value_enum, default_value_t = StyleName::Pencil)]
+    style: StyleName,
     /// Turn screen-space ambient occlusion off.
     #[arg(long)]
     no_ssao: bool,
-    /// Screen directions.
-    #[arg(long, value_enum, default_value_t = Direction::Thesis)]
-    direction: Direction,
+    /// Screen directions (default: pixels; ndc with --style thesis).
+    #[arg(long, value_enum)]
+    direction: Option<Direction>,
+    /// How pass 2 sums directions (default: aligned; summed with --style thesis).
+    #[arg(long, value_enum)]
+    signs: Option<Signs>,
     /// Passes 2 and 3 as fragment shaders (the thesis) or compute shaders.
     #[arg(long, value_enum, default_value_t = Post::Fragment)]
     post: Post,
-    /// Stroke length.
-    #[arg(long, value_enum, default_value_t = Strokes::Pixels)]
-    strokes: Strokes,
+    /// Stroke length with --style thesis (the pencil style scales strokes with its dots).
+    #[arg(long, value_enum)]
+    strokes: Option<Strokes>,
     /// Where SSAO finds occluders in thesis mode.
     #[arg(long, value_enum, default_value_t = SsaoScope::Level)]
     ssao: SsaoScope,
     /// Do not draw level I (1-based); repeatable.
     #[arg(long = "disable-level", value_name = "I")]
     disable_level: Vec<usize>,
-    /// Linear-depth difference within which neighbours count as the same surface.
-    #[arg(long, default_value_t = 0.01, value_parser = non_negative, allow_hyphen_values = true)]
-    depth_threshold: f32,
+    /// Pencil: depth difference, in tube diameters, within which neighbours are the same surface.
+    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    surface_diameters: Option<f32>,
+    /// Pencil: depth jump, in tube diameters, that makes a silhouette.
+    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    outline_diameters: Option<f32>,
+    /// Pencil: the size of a texture dot on screen, in pixels.
+    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    dot_pixels: Option<f32>,
+    /// Pencil: pixels per sweep step.
+    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    sweep_pixels: Option<f32>,
+    /// Pencil: a stroke's length in pixels.
+    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    stroke_pixels: Option<f32>,
+    /// Pencil: how much of the level's colour tints a tube where no stroke falls, 0 to 1.
+    #[arg(long, value_parser = unit, allow_hyphen_values = true)]
+    wash: Option<f32>,
+    /// Thesis: linear-depth difference within which neighbours count as the same surface [default: 0.01].
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    depth_threshold: Option<f32>,
     /// Outline radius in pixels (at most the kernel's half size).
     #[arg(long, default_value_t = 1)]
     outline_size: i32,
-    /// Linear-depth difference that makes an outline.
-    #[arg(long, default_value_t = 0.01, value_parser = non_negative, allow_hyphen_values = true)]
-    outline_depth_threshold: f32,
-    /// SSAO: depth difference below which a neighbour does not occlude.
-    #[arg(long, default_value_t = 0.0005, value_parser = non_negative, allow_hyphen_values = true)]
-    ssao_depth_threshold: f32,
-    /// SSAO: depth difference of the strongest occlusion.
-    #[arg(long, default_value_t = 0.01, value_parser = positive, allow_hyphen_values = true)]
-    ssao_min_distance: f32,
-    /// SSAO: depth range over which occlusion fades out again.
-    #[arg(long, default_value_t = 0.05, value_parser = positive, allow_hyphen_values = true)]
-    ssao_max_distance: f32,
+    /// Thesis: linear-depth difference that makes an outline [default: 0.01].
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    outline_depth_threshold: Option<f32>,
+    /// Thesis: SSAO's depth difference below which a neighbour does not occlude [default: 0.0005].
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    ssao_depth_threshold: Option<f32>,
+    /// Thesis: SSAO's depth difference of the strongest occlusion [default: 0.01].
+    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    ssao_min_distance: Option<f32>,
+    /// Thesis: SSAO's depth range over which occlusion fades out again [default: 0.05].
+    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    ssao_max_distance: Option<f32>,
     /// Background colour as R,G,B in 0..1.
     #[arg(long, default_value = "1,1,1", value_parser = parse_rgb)]
     background: Rgb,
+    /// The share of the random textures' columns that hold dots, 0 to 1 [default: 0.2; 0.35 with --style thesis].
+    #[arg(long, value_parser = unit, allow_hyphen_values = true)]
+    texture_density: Option<f32>,
+    /// The levels' default colours and grey ranges (default: distinct; thesis with --style thesis).
+    #[arg(long, value_enum)]
+    palette: Option<Palette>,
     /// Level colours as R,G,B in 0..1, one --color per level, least uncertain first.
     #[arg(long = "color", value_name = "R,G,B", value_parser = parse_rgb)]
     colors: Vec<Rgb>,
@@ -256,7 +311,15 @@ impl FrameArgs {
     fn resolve(&self, input: &InputArgs, style: &StyleArgs) -> Result<(SceneOptions, LevelStyle, Settings)> {
         let mut settings = style.settings(self.kernel)?;
         settings.mode = self.mode;
-        Ok((input.scene_options(self.levels, self.thresholds.clone()), style.level_style(), settings))
+        let mut options = input.scene_options(self.levels, self.thresholds.clone());
+        if style.style == StyleName::Pencil {
+            let pencil = SceneOptions::pencil();
+            (options.radius, options.texture_density, options.palette) =
+                (input.radius.or(pencil.radius), pencil.texture_density, pencil.palette);
+        }
+        options.texture_density = style.texture_density.unwrap_or(options.texture_density);
+        options.palette = style.palette.unwrap_or(options.palette);
+        Ok((options, style.level_style(), settings))
     }
 }
 
@@ -301,6 +364,9 @@ struct RenderArgs {
     /// Level of detail: drop the points whose dropping moves a fiber by less than this many pixels (off by default).
     #[arg(long, value_name = "PIXELS", value_parser = positive)]
     lod: Option<f32>,
+    /// Measure the picture (strokes along the fibers, outline share, isolated dark pixels, level colour distances, stroke sizes) into this JSON file.
+    #[arg(long, value_name = "FILE.json")]
+    stats: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -463,7 +529,13 @@ fn parse_rgb(s: &str) -> std::result::Result<Rgb, String> {
 
 impl InputArgs {
     fn scene_options(&self, levels: Option<usize>, thresholds: Option<Vec<f32>>) -> SceneOptions {
-        SceneOptions { scalar: self.scalar.clone(), levels, thresholds, radius: self.radius }
+        SceneOptions {
+            scalar: self.scalar.clone(),
+            levels,
+            thresholds,
+            radius: Some(self.radius.unwrap_or(0.35)),
+            ..Default::default()
+        }
     }
 
     fn gpu(&self) -> Result<std::sync::Arc<Gpu>> {
@@ -489,15 +561,81 @@ impl InputArgs {
 impl StyleArgs {
     /// The pass parameters for a kernel of `kernel`.
     fn settings(&self, kernel: Kernel) -> Result<Settings> {
-        let mut s = Settings::default();
+        let only = |given: bool, flag: &str, style: &str, instead: &str| {
+            if given {
+                Err(Error::Usage(format!("{flag} is a --style {style} setting; {instead}")))
+            } else {
+                Ok(())
+            }
+        };
+        let mut s = match self.style {
+            StyleName::Pencil => {
+                let pencil_only =
+                    "the pencil style takes its depths in tube diameters (--surface-diameters, --outline-diameters)";
+                only(self.depth_threshold.is_some(), "--depth-threshold", "thesis", pencil_only)?;
+                only(self.outline_depth_threshold.is_some(), "--outline-depth-threshold", "thesis", pencil_only)?;
+                let ssao = self.ssao_depth_threshold.or(self.ssao_min_distance).or(self.ssao_max_distance);
+                only(
+                    ssao.is_some(),
+                    "--ssao-depth-threshold, --ssao-min-distance and --ssao-max-distance",
+                    "thesis",
+                    "the pencil style scales SSAO with --surface-diameters",
+                )?;
+                only(
+                    self.strokes.is_some(),
+                    "--strokes",
+                    "thesis",
+                    "the pencil style's strokes follow its dots (--dot-pixels)",
+                )?;
+                let mut s = Settings::pencil();
+                let Style::Pencil(p) = &mut s.style else { unreachable!() };
+                p.surface_diameters = self.surface_diameters.unwrap_or(p.surface_diameters);
+                p.outline_diameters = self.outline_diameters.unwrap_or(p.outline_diameters);
+                p.dot_pixels = self.dot_pixels.unwrap_or(p.dot_pixels);
+                p.sweep_pixels = self.sweep_pixels.unwrap_or(p.sweep_pixels);
+                p.stroke_pixels = self.stroke_pixels.unwrap_or(p.stroke_pixels);
+                p.wash = self.wash.unwrap_or(p.wash);
+                s
+            }
+            StyleName::Thesis => {
+                let thesis_only = "--style thesis takes the thesis's fractions of the depth range";
+                only(self.surface_diameters.is_some(), "--surface-diameters", "pencil", thesis_only)?;
+                only(self.outline_diameters.is_some(), "--outline-diameters", "pencil", thesis_only)?;
+                only(
+                    self.dot_pixels.is_some(),
+                    "--dot-pixels",
+                    "pencil",
+                    "the thesis's texture spans the bounding box",
+                )?;
+                let sweep = self.sweep_pixels.or(self.stroke_pixels);
+                only(
+                    sweep.is_some(),
+                    "--sweep-pixels and --stroke-pixels",
+                    "pencil",
+                    "the thesis's sweep takes the kernel's 2k + 1 steps of a pixel (--strokes model: of the zoom)",
+                )?;
+                only(self.wash.is_some(), "--wash", "pencil", "the thesis leaves the tubes white")?;
+                let mut s = Settings::default();
+                s.depth_threshold = self.depth_threshold.unwrap_or(s.depth_threshold);
+                s.outline_depth_threshold = self.outline_depth_threshold.unwrap_or(s.outline_depth_threshold);
+                s.ssao_depth_threshold = self.ssao_depth_threshold.unwrap_or(s.ssao_depth_threshold);
+                s.ssao_min_depth_distance = self.ssao_min_distance.unwrap_or(s.ssao_min_depth_distance);
+                s.ssao_max_depth_distance = self.ssao_max_distance.unwrap_or(s.ssao_max_depth_distance);
+                s.strokes_model = self.strokes == Some(Strokes::Model);
+                s
+            }
+        };
+        if let Some(d) = self.direction {
+            s.pixel_directions = d == Direction::Pixels;
+        }
+        if let Some(signs) = self.signs {
+            s.aligned_directions = signs == Signs::Aligned;
+        }
         let kernel = kernel.size();
         s.kernel_size = (kernel / 2) as i32;
         s.ssao = !self.no_ssao;
         s.ssao_global = self.ssao == SsaoScope::Global;
-        s.aligned_directions = self.direction == Direction::Aligned;
-        s.strokes_model = self.strokes == Strokes::Model;
         s.post = self.post;
-        s.depth_threshold = self.depth_threshold;
         s.outline_size = self.outline_size;
         if !(0..=s.kernel_size).contains(&self.outline_size) {
             return Err(Error::Usage(format!(
@@ -505,10 +643,6 @@ impl StyleArgs {
                 s.kernel_size
             )));
         }
-        s.outline_depth_threshold = self.outline_depth_threshold;
-        s.ssao_depth_threshold = self.ssao_depth_threshold;
-        s.ssao_min_depth_distance = self.ssao_min_distance;
-        s.ssao_max_depth_distance = self.ssao_max_distance;
         s.background = self.background.0;
         Ok(s)
     }
@@ -540,6 +674,35 @@ fn load(
     Ok((fibers, name))
 }
 
+/// The stats of the final image `rgba` just rendered: the G-buffer of the
+/// front-most fibers comes from one more frame in fused mode (thesis mode's
+/// G-buffer holds the last level only).
+fn picture_stats(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    camera: &Camera,
+    settings: &Settings,
+    rgba: &[u8],
+) -> Result<fiberpencil::stats::Stats> {
+    if settings.mode != Mode::Fused {
+        renderer.render(scene, camera, &Settings { mode: Mode::Fused, ..settings.clone() })?;
+    }
+    let (g0, g1) = (renderer.read_f32(Target::GBuffer0)?, renderer.read_f32(Target::GBuffer1)?);
+    let extent = renderer.extent().expect("resized before rendering");
+    let direction_to_pixels =
+        if settings.pixel_directions { [1.0, 1.0] } else { [extent.width as f32 * 0.5, extent.height as f32 * 0.5] };
+    let colors: Vec<[f32; 3]> = scene.levels.iter().map(|l| l.color).collect();
+    Ok(fiberpencil::stats::picture(&fiberpencil::stats::Picture {
+        width: extent.width as usize,
+        height: extent.height as usize,
+        rgba,
+        gbuffer0: &g0,
+        gbuffer1: &g1,
+        direction_to_pixels,
+        level_colors: &colors,
+    }))
+}
+
 /// A note for each level the frame cannot draw.
 fn empty_level_notes(scene: &Scene) -> Vec<String> {
     let mut notes = Vec::new();
@@ -553,6 +716,9 @@ fn empty_level_notes(scene: &Scene) -> Vec<String> {
 fn render(args: &RenderArgs) -> Result<()> {
     if !args.print_plan {
         check_output(&args.output, args.overwrite)?;
+        if let Some(stats) = &args.stats {
+            check_output(stats, args.overwrite)?;
+        }
     }
     let (options, style, settings) = args.frame.resolve(&args.input, &args.style)?;
     let (mut scene, name) = args.input.scene(&options, &style)?;
@@ -569,7 +735,8 @@ fn render(args: &RenderArgs) -> Result<()> {
         say!("{note}");
     }
     if args.print_plan {
-        let plan = Plan::frame(&settings, &scene.drawn(), ash::vk::Extent2D { width: w, height: h }, camera.zoom);
+        let extent = ash::vk::Extent2D { width: w, height: h };
+        let plan = Plan::frame(&settings.for_view(&camera, extent, scene.radius), &scene.drawn(), extent, camera.zoom);
         let drawn: Vec<String> = scene.drawn().iter().map(|l| (l.index + 1).to_string()).collect();
         let (mode, post) = (format!("{:?}", settings.mode), format!("{:?}", settings.post));
         say!(
@@ -610,9 +777,31 @@ fn render(args: &RenderArgs) -> Result<()> {
         )));
     }
     fiberpencil::image::write_png(&args.output, args.overwrite, w, h, &pixels)?;
+    if let Some(path) = &args.stats {
+        let stats = picture_stats(&mut renderer, &scene, &camera, &settings, &pixels)?;
+        let text = serde_json::to_string_pretty(&stats).expect("stats serialise") + "\n";
+        fiberpencil::output::write_text(path, args.overwrite, &text)?;
+        say!(
+            "stats: {:.1} % of {} stroke pixels along their fiber, outline {:.1} % of {} drawn pixels, {} isolated dark pixels, level colour distance {}, stroke width {:.1} px and length {:.1} px (medians); wrote {}",
+            100.0 * stats.orientation_agreement,
+            stats.stroke_pixels,
+            100.0 * stats.outline_share,
+            stats.drawn_pixels,
+            stats.isolated_dark_pixels,
+            stats.min_level_distance.map_or("-".into(), |d| format!("{d:.1}")),
+            stats.stroke_width.median,
+            stats.stroke_length.median,
+            path.display()
+        );
+    }
 
     let levels = scene.levels.len();
-    say!("{name}: {} fibers, {} triangles drawn, {levels} levels", scene.fibers.len(), report.triangles);
+    say!(
+        "{name}: {} fibers, {} triangles drawn, {levels} levels, tubes of radius {:.2} mm",
+        scene.fibers.len(),
+        report.triangles,
+        scene.radius
+    );
     say!("device: {}", gpu.info.name);
     say!("driver: {} {}", gpu.info.driver_name, gpu.info.driver_info);
     match report.gpu_ms {

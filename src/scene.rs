@@ -11,7 +11,7 @@ use std::sync::Arc;
 use glam::Vec3;
 
 use crate::error::{Error, Result};
-use crate::fibers::levels::{self, Thresholds};
+use crate::fibers::levels::{Palette, Thresholds};
 use crate::fibers::tubes;
 use crate::fibers::uncertainty::{self, Source};
 use crate::fibers::Fibers;
@@ -26,13 +26,33 @@ pub struct SceneOptions {
     pub levels: Option<usize>,
     /// Explicit thresholds between levels; else quantiles.
     pub thresholds: Option<Vec<f32>>,
-    /// Tube radius in millimetres.
-    pub radius: f32,
+    /// Tube radius in millimetres; None: from the fibers' density
+    /// (`Fibers::density_radius`).
+    pub radius: Option<f32>,
+    /// The share of the random texture's columns that hold dots.
+    pub texture_density: f32,
+    /// The levels' default colours and grey ranges.
+    pub palette: Palette,
+}
+
+impl SceneOptions {
+    /// The pencil style's: tubes as wide as the fibers' density asks,
+    /// sparser dots, distinct colours and grey ranges.
+    pub fn pencil() -> Self {
+        SceneOptions { radius: None, texture_density: 0.2, palette: Palette::Distinct, ..Default::default() }
+    }
 }
 
 impl Default for SceneOptions {
     fn default() -> Self {
-        SceneOptions { scalar: None, levels: None, thresholds: None, radius: 0.35 }
+        SceneOptions {
+            scalar: None,
+            levels: None,
+            thresholds: None,
+            radius: Some(0.35),
+            texture_density: 0.35,
+            palette: Palette::Thesis,
+        }
     }
 }
 
@@ -71,6 +91,10 @@ pub struct Scene {
     pub levels: Vec<Level>,
     pub aabb: (Vec3, Vec3),
     pub radius: f32,
+    /// Where the levels' default colours and grey ranges come from.
+    pub palette: Palette,
+    /// The share of the random textures' columns that hold dots.
+    pub texture_density: f32,
     /// Identifies the fibers and radius, so that a renderer knows when its
     /// points are stale.
     model: u64,
@@ -93,6 +117,7 @@ impl Scene {
             (None, n, _) => Thresholds::quantiles(&uncertainty, n.unwrap_or(2))?,
         };
         let tube_points = (0..fibers.len()).map(|i| tubes::tube_points(fibers.fiber(i), 0.0)).collect();
+        let radius = options.radius.unwrap_or_else(|| fibers.density_radius());
         let mut scene = Scene {
             aabb: fibers.bounds(),
             tube_points,
@@ -102,7 +127,9 @@ impl Scene {
             source,
             thresholds: Thresholds::default(),
             levels: Vec::new(),
-            radius: options.radius,
+            radius,
+            palette: options.palette,
+            texture_density: options.texture_density,
             model: next_revision(),
             revision: 0,
         };
@@ -116,8 +143,8 @@ impl Scene {
     pub fn set_levels(&mut self, thresholds: Thresholds) {
         let count = thresholds.levels();
         if self.levels.len() != count {
-            let colors = levels::default_colors(count);
-            let textures = texture::level_textures(count);
+            let colors = self.palette.colors(count);
+            let textures = texture::level_textures(self.palette, self.texture_density, count);
             self.levels = (0..count)
                 .map(|i| Level { color: colors[i], texture: textures[i], shown: true, fibers: 0, triangles: 0 })
                 .collect();

@@ -4,7 +4,9 @@
 
 use ash::vk;
 
+use crate::camera::Camera;
 use crate::passes::GBUFFER_FORMAT;
+use crate::texture::TEXTURE_SIZE;
 
 /// How a frame runs the passes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, clap::ValueEnum)]
@@ -46,10 +48,57 @@ pub enum Post {
     Compute,
 }
 
-/// Every pass parameter; the defaults make pictures like the thesis's
-/// figures on a brain-sized model.
+/// The scales of the pencil style, in tube diameters and pixels, from
+/// which `Settings::for_view` derives the thesis's parameters for a view.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Pencil {
+    /// Depth difference, in tube diameters, within which neighbours are the
+    /// same surface (mean direction, sweep, and SSAO's scales).
+    pub surface_diameters: f32,
+    /// Depth jump, in tube diameters, that makes a silhouette: the model's
+    /// and the bundles' contours and crossings, not every fiber.
+    pub outline_diameters: f32,
+    /// The size a texture dot (a texel across the fiber) aims at on
+    /// screen; the texture's scale on the model moves in powers of two, so
+    /// dots stay put on the model while zooming within an octave.
+    pub dot_pixels: f32,
+    /// Pixels per sweep step.
+    pub sweep_pixels: f32,
+    /// A stroke's length in pixels (the sweep's reach both ways).
+    pub stroke_pixels: f32,
+    /// How much of the level's colour tints a tube where no stroke falls.
+    pub wash: f32,
+}
+
+impl Default for Pencil {
+    fn default() -> Self {
+        Pencil {
+            surface_diameters: 3.0,
+            outline_diameters: 30.0,
+            dot_pixels: 1.5,
+            sweep_pixels: 1.0,
+            stroke_pixels: 13.0,
+            wash: 0.3,
+        }
+    }
+}
+
+/// Where the passes' scales come from.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Style {
+    /// The thesis's literal values: depth thresholds in fractions of the
+    /// depth range, texture over the bounding box, one-pixel sweep steps.
+    Thesis,
+    /// Scales in tube diameters and pixels, for every model and zoom.
+    Pencil(Pencil),
+}
+
+/// Every pass parameter; the defaults are the thesis's literal values
+/// (`Settings::pencil` gives the pencil style).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Settings {
+    pub style: Style,
     /// Half the neighbourhood: 2 for 5x5, 3 for 7x7.
     pub kernel_size: i32,
     /// Linear-depth difference under which neighbours count as the same fiber.
@@ -65,13 +114,24 @@ pub struct Settings {
     pub ssao_global: bool,
     pub mode: Mode,
     pub post: Post,
-    /// Directions in pixels, and neighbours flipped to agree in sign with
-    /// the centre before averaging (the thesis: NDC, summed as they are).
+    /// Screen directions in pixels (the thesis: in NDC, which skews them
+    /// at non-square sizes).
+    pub pixel_directions: bool,
+    /// Neighbours' directions flipped to agree in sign with the centre
+    /// before averaging (the thesis: summed as they are, so d and -d cancel).
     pub aligned_directions: bool,
     /// Sweep length scaled by the zoom, so strokes keep their length on
     /// the model (the thesis: a fixed number of pixels). The dots of the
     /// random texture already live on the model.
     pub strokes_model: bool,
+    /// Pixels per sweep step at zoom 1.
+    pub sweep_pixels: f32,
+    /// The sweep's half length in steps; None: the kernel's half size.
+    pub sweep_size: Option<i32>,
+    /// How much of the level's colour tints a tube where no stroke falls.
+    pub wash: f32,
+    /// How many times the random texture repeats over the bounding box.
+    pub texture_scale: f32,
     pub ssao_depth_threshold: f32,
     pub ssao_min_depth_distance: f32,
     pub ssao_max_depth_distance: f32,
@@ -81,6 +141,7 @@ pub struct Settings {
 impl Default for Settings {
     fn default() -> Self {
         Settings {
+            style: Style::Thesis,
             kernel_size: 3,
             depth_threshold: 0.01,
             outline_size: 1,
@@ -89,8 +150,13 @@ impl Default for Settings {
             ssao_global: false,
             mode: Mode::Thesis,
             post: Post::Fragment,
+            pixel_directions: false,
             aligned_directions: false,
             strokes_model: false,
+            sweep_pixels: 1.0,
+            sweep_size: None,
+            wash: 0.0,
+            texture_scale: 1.0,
             ssao_depth_threshold: 0.0005,
             ssao_min_depth_distance: 0.01,
             ssao_max_depth_distance: 0.05,
@@ -100,17 +166,90 @@ impl Default for Settings {
 }
 
 impl Settings {
+    /// The pencil style: its scales, pixel directions with aligned signs.
+    pub fn pencil() -> Settings {
+        Settings {
+            style: Style::Pencil(Pencil::default()),
+            pixel_directions: true,
+            aligned_directions: true,
+            ..Settings::default()
+        }
+    }
+
+    /// The parameters for a view of `camera` on an `extent` target of tubes
+    /// of `tube_radius` mm: the thesis's as they are; the pencil style's
+    /// depth thresholds from tube diameters over the view's depth range,
+    /// the texture's scale and the sweep step from the dot size in pixels.
+    pub fn for_view(&self, camera: &Camera, extent: vk::Extent2D, tube_radius: f32) -> Settings {
+        let Style::Pencil(p) = self.style else { return self.clone() };
+        let aspect = extent.width as f32 / extent.height.max(1) as f32;
+        let u = camera.uniform(aspect);
+        let diameter = 2.0 * tube_radius / (u.z_far - u.z_near);
+        let surface = p.surface_diameters * diameter;
+        // A texel of the unscaled texture in pixels, at the model's centre.
+        let centre_mm = camera.centre_pixel_mm(extent.width, extent.height);
+        let extent_mm = camera.aabb_max - camera.aabb_min;
+        let texel_px = 0.5 * (extent_mm.x + extent_mm.z) / TEXTURE_SIZE as f32 / centre_mm;
+        let texture_scale = (texel_px / p.dot_pixels).log2().round().clamp(-4.0, 12.0).exp2();
+        Settings {
+            depth_threshold: surface,
+            outline_depth_threshold: p.outline_diameters * diameter,
+            // The thesis's ratios of SSAO's scales to its depth threshold.
+            ssao_depth_threshold: 0.05 * surface,
+            ssao_min_depth_distance: surface,
+            ssao_max_depth_distance: 5.0 * surface,
+            texture_scale,
+            sweep_pixels: p.sweep_pixels,
+            sweep_size: Some(((p.stroke_pixels / p.sweep_pixels - 1.0) * 0.5).round().max(0.0) as i32),
+            wash: p.wash,
+            strokes_model: false,
+            ..self.clone()
+        }
+    }
+
     /// Pixels per sweep step for a camera at `zoom`.
     pub fn sweep_step(&self, zoom: f32) -> f32 {
         if self.strokes_model {
-            zoom
+            self.sweep_pixels * zoom
         } else {
-            1.0
+            self.sweep_pixels
         }
     }
 
     /// Whether thesis-mode pass 2 reads its occluders from the pre-pass.
     pub fn global_occluders(&self) -> bool {
         self.ssao && self.ssao_global && self.mode == Mode::Thesis
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    fn view(zoom: f32, radius: f32) -> Settings {
+        let camera = Camera::framing(Vec3::splat(-60.0), Vec3::splat(60.0), 0.0, 0.0, zoom);
+        Settings::pencil().for_view(&camera, vk::Extent2D { width: 1380, height: 900 }, radius)
+    }
+
+    #[test]
+    fn the_pencil_style_scales_with_the_tubes_and_the_zoom() {
+        // The thesis's values stay as they are.
+        let camera = Camera::framing(Vec3::splat(-60.0), Vec3::splat(60.0), 0.0, 0.0, 3.0);
+        let extent = vk::Extent2D { width: 1380, height: 900 };
+        assert_eq!(Settings::default().for_view(&camera, extent, 0.35), Settings::default());
+        // Depth thresholds in tube diameters: twice the radius, twice the threshold.
+        let (a, b) = (view(1.0, 0.35), view(1.0, 0.7));
+        assert!((b.outline_depth_threshold / a.outline_depth_threshold - 2.0).abs() < 1e-4);
+        assert!((b.depth_threshold / a.depth_threshold - 2.0).abs() < 1e-4);
+        assert!((a.outline_depth_threshold / a.depth_threshold - 10.0).abs() < 1e-4, "30 / 3 diameters");
+        // The texture's scale moves in octaves: the same within one, doubled with the zoom.
+        let scales: Vec<f32> = [1.0, 1.1, 2.0, 4.0].map(|z| view(z, 0.35).texture_scale).to_vec();
+        assert_eq!(scales[0], scales[1]);
+        assert_eq!(scales[2], 2.0 * scales[0]);
+        assert_eq!(scales[3], 4.0 * scales[0]);
+        assert!(scales.iter().all(|s| s.log2().fract() == 0.0), "{scales:?}");
+        // Strokes of 13 pixels at one pixel a step: 6 steps each way.
+        assert_eq!((a.sweep_size, a.sweep_step(1.0), a.sweep_step(4.0)), (Some(6), 1.0, 1.0));
     }
 }

@@ -4,6 +4,7 @@
 //! b = spacing between dots and g = size of a dot, both in units of the
 //! model's bounding box along y.
 
+use crate::fibers::levels::Palette;
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 
@@ -27,9 +28,10 @@ impl TextureParams {
     }
 }
 
-/// The default texture of each of `levels` levels, with its grey range.
-pub fn level_textures(levels: usize) -> Vec<TextureParams> {
-    (0..levels).map(|i| TextureParams::for_grey(crate::fibers::levels::grey_range(i, levels))).collect()
+/// The texture of each of `levels` levels: its grey range from `palette`,
+/// dots in `density` of the columns.
+pub fn level_textures(palette: Palette, density: f32, levels: usize) -> Vec<TextureParams> {
+    (0..levels).map(|i| TextureParams { density, ..TextureParams::for_grey(palette.grey_range(i, levels)) }).collect()
 }
 
 /// `TEXTURE_SIZE`² RGBA texels, the same for the same seed.

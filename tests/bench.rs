@@ -200,11 +200,12 @@ fn two_runs_of_the_same_build_differ_in_no_cell() {
         ]);
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     }
-    // Lavapipe on a shared 2-core machine shifts by up to ~8 % between runs of
-    // the same build (more than the frames of one run show): a 10 % margin.
+    // Lavapipe on a shared 2-core machine drifts between runs of the same
+    // build by more than the frames of one run show (up to ~20 % seen, when
+    // other work shares the cores): a 25 % margin.
     let out = Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
         .args(["bench-compare", runs[1].to_str().unwrap(), runs[2].to_str().unwrap()])
-        .args(["--margin", "10", "--fail-above", "5"])
+        .args(["--margin", "25", "--fail-above", "5"])
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);

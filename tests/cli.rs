@@ -240,3 +240,44 @@ fn level_of_detail_drops_points_within_a_pixel() {
     }
     assert!(drawn[1] * 4 < drawn[0], "{drawn:?}");
 }
+
+#[test]
+fn each_style_takes_its_own_flags_and_stats_are_written() {
+    let ukf = common::data("ukf_seeds_tc.vtk");
+    let ukf = ukf.to_str().unwrap();
+    let out = scratch("style.png");
+    let out = out.to_str().unwrap();
+    assert_one_sentence(
+        &fiberpencil(&["render", ukf, "--outline-depth-threshold", "0.02", "-o", out], &[]),
+        "--outline-depth-threshold is a --style thesis setting",
+    );
+    assert_one_sentence(
+        &fiberpencil(&["render", ukf, "--style", "thesis", "--wash", "0.5", "-o", out], &[]),
+        "--wash is a --style pencil setting",
+    );
+    assert_one_sentence(&fiberpencil(&["render", ukf, "--wash", "2", "-o", out], &[]), "must be 0 to 1");
+
+    // --stats: the JSON has every measure, and the sentence repeats them.
+    let stats = scratch("stats.json");
+    let run = fiberpencil(
+        &["render", ukf, "--size", "300x200", "-o", out, "--stats", stats.to_str().unwrap(), "--overwrite"],
+        &[],
+    );
+    let text = assert_rendered(&run);
+    assert!(text.contains("tubes of radius 1.07 mm"), "the pencil style's radius from ukf's density: {text}");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+    for key in ["orientation_agreement", "outline_share", "isolated_dark_pixels", "min_level_distance", "stroke_width"]
+    {
+        assert!(!json[key].is_null(), "{key} missing: {json}");
+    }
+    assert_eq!(json["levels"].as_array().unwrap().len(), 2);
+    assert!(json["drawn_pixels"].as_u64().unwrap() > 1000, "{json}");
+    // An existing stats file is kept like any output.
+    let other = scratch("style-other.png");
+    let again = fiberpencil(
+        &["render", ukf, "--size", "300x200", "-o", other.to_str().unwrap(), "--stats", stats.to_str().unwrap()],
+        &[],
+    );
+    assert_one_sentence(&again, "stats.json already exists");
+    assert!(!other.exists(), "nothing is written when an output would be replaced");
+}

@@ -96,7 +96,7 @@ fn crossing_layers() -> Scene {
         }
     }
     f.fiber_scalars.push(Scalar { name: "u".into(), values: u });
-    Scene::new(f, &SceneOptions { levels: Some(2), radius: 0.8, ..Default::default() }).unwrap()
+    Scene::new(f, &SceneOptions { levels: Some(2), radius: Some(0.8), ..Default::default() }).unwrap()
 }
 
 #[test]
@@ -145,7 +145,7 @@ fn lines(segments: &[(glam::Vec3, glam::Vec3)], radius: f32) -> Scene {
         f.offsets.push(f.points.len());
     }
     f.fiber_scalars.push(Scalar { name: "u".into(), values: vec![0.0; segments.len()] });
-    Scene::new(f, &SceneOptions { levels: Some(1), radius, ..Default::default() }).unwrap()
+    Scene::new(f, &SceneOptions { levels: Some(1), radius: Some(radius), ..Default::default() }).unwrap()
 }
 
 /// On the fiber pixels that are not outline: (the pixel's own direction,
@@ -186,6 +186,7 @@ fn aligned_directions_survive_antiparallel_neighbours_and_keep_screen_angles() {
     let camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 0.0, 1.0);
     let thesis = Settings::default();
     let mut aligned = thesis.clone();
+    aligned.pixel_directions = true;
     aligned.aligned_directions = true;
     // Wrong: zero, or pointing against the pixel's own fiber.
     let bad = |dirs: &[([f32; 2], [f32; 2])]| dirs.iter().filter(|(o, m)| o[0] * m[0] + o[1] * m[1] <= 0.0).count();

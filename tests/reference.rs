@@ -22,30 +22,38 @@ fn passes_2_and_3_match_the_cpu_reference() {
     let scene = common::thick_scene(common::ukf(), 1);
     let mut camera = common::camera(&scene);
     camera.zoom = 2.0;
-    let cases = [(2, true, false), (3, true, false), (3, false, false), (3, true, true)];
+    // (kernel half size, SSAO, variant): 0 the thesis's values, 1 aligned
+    // pixel directions and model strokes, 2 the pencil style.
+    let cases = [(2, true, 0), (3, true, 0), (3, false, 0), (3, true, 1), (3, true, 2)];
     let cases = cases.into_iter().flat_map(|c| [(c, Post::Fragment), (c, Post::Compute)]);
     // Every case on RGBA32F G-buffers; one fragment and one compute case on RGBA16F.
-    let runs = cases.map(|c| (c, GBuffer::Rgba32f)).chain([
-        (((3, true, false), Post::Fragment), GBuffer::Rgba16f),
-        (((3, true, false), Post::Compute), GBuffer::Rgba16f),
-    ]);
+    let runs = cases
+        .map(|c| (c, GBuffer::Rgba32f))
+        .chain([(((3, true, 0), Post::Fragment), GBuffer::Rgba16f), (((3, true, 0), Post::Compute), GBuffer::Rgba16f)]);
     let mut renderers = std::collections::HashMap::new();
-    for (((kernel, ssao, aligned), post), gbuffer) in runs {
+    for (((kernel, ssao, variant), post), gbuffer) in runs {
         let r = renderers
             .entry(gbuffer)
             .or_insert_with(|| common::renderer_with(&gpu, &scene, W as u32, H as u32, 3, gbuffer));
-        let strokes_model = aligned; // covers the scaled sweep too (zoom 2: 2 pixels a step)
+        let aligned = variant == 1; // covers the scaled sweep too (zoom 2: 2 pixels a step)
+        let base = if variant == 2 { Settings::pencil() } else { Settings::default() };
         let settings = Settings {
             kernel_size: kernel,
             ssao,
-            aligned_directions: aligned,
-            strokes_model,
+            pixel_directions: aligned || base.pixel_directions,
+            aligned_directions: aligned || base.aligned_directions,
+            strokes_model: aligned,
             post,
             background: [0.2, 0.3, 0.4],
-            ..Default::default()
+            ..base
         };
         let (color, _) = common::draw(r, &scene, &camera, &settings);
         let extent = r.targets().extent;
+        // The values the passes ran with: the pencil style's for this view.
+        let settings = settings.for_view(&camera, extent, scene.radius);
+        if variant == 2 {
+            assert!(settings.wash > 0.0 && settings.sweep_size != Some(kernel), "{settings:?}");
+        }
         let g0 = r.read_f32(Target::GBuffer0).unwrap();
         let g1 = r.read_f32(Target::GBuffer1).unwrap();
         let gpu_n = r.read_f32(Target::Neighbourhood).unwrap();
@@ -83,7 +91,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
                 (0..3).any(|k| (want[k] - g[k] as f32).abs() > 2.0)
             })
             .count();
-        eprintln!("{gbuffer:?} {post:?} kernel {kernel} ssao {ssao} aligned {aligned}: {fibers} fiber pixels, {outlines} outline; pass 2 off {off2}, pass 3 off {off3}");
+        eprintln!("{gbuffer:?} {post:?} kernel {kernel} ssao {ssao} variant {variant}: {fibers} fiber pixels, {outlines} outline; pass 2 off {off2}, pass 3 off {off3}");
         assert!(off3 * 200 <= W * H, "pass 3: {off3} of {} pixels differ (kernel {kernel}, ssao {ssao})", W * H);
     }
     drop(renderers);

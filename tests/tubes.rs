@@ -23,7 +23,7 @@ fn zigzag_and_helix() -> Vec<Vec<Vec3>> {
 }
 
 fn one_level(lines: &[Vec<Vec3>], radius: f32) -> Scene {
-    let options = SceneOptions { levels: Some(1), radius, ..Default::default() };
+    let options = SceneOptions { levels: Some(1), radius: Some(radius), ..Default::default() };
     Scene::new(common::polylines(lines), &options).unwrap()
 }
 
@@ -40,7 +40,7 @@ fn the_gpu_builds_the_cpu_tubes() {
     // A fiber with a repeated point and one without a tube.
     fibers.points.extend_from_slice(&[Vec3::ZERO, Vec3::X, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::ONE]);
     fibers.offsets.extend([fibers.points.len() - 1, fibers.points.len()]);
-    let scene = Scene::new(fibers, &SceneOptions { levels: Some(2), radius: 0.5, ..Default::default() }).unwrap();
+    let scene = Scene::new(fibers, &SceneOptions { levels: Some(2), radius: Some(0.5), ..Default::default() }).unwrap();
     let r = common::renderer(&gpu, &scene, 8, 8, 1);
     let probed = r.probe_tubes(&scene).unwrap();
     let with_tubes = scene.tube_points.iter().filter(|&&n| n > 0).count();

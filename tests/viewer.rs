@@ -7,7 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use fiberpencil::fibers::levels::{default_colors, Thresholds};
+use fiberpencil::fibers::levels::{Palette, Thresholds};
 use fiberpencil::fibers::uncertainty;
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -116,7 +116,7 @@ quit
     assert_eq!((w, h), (480, 500));
     let background = start.chunks_exact(4).filter(|p| p[..3] == [255, 255, 255]).count();
     assert!(background > start.len() / 4 / 2 && background < start.len() / 4, "{background} background pixels");
-    for c in default_colors(2) {
+    for c in Palette::Distinct.colors(2) {
         assert!(common::count_color(&start, c, 1) > 20, "level colour {c:?} missing");
     }
     // The window shows exactly that image left of the panel.

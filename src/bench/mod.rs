@@ -276,7 +276,7 @@ pub fn run(gpu: &Arc<Gpu>, workload: Workload, grid: &Grid, options: &Options, h
             uncertainty: scene.source.to_string(),
         },
         grid: grid.clone(),
-        tube_radius_mm: options.scene.radius,
+        tube_radius_mm: scene.radius,
         seed: options.seed,
         environment: options.environment.clone(),
         settings: options.settings.clone(),

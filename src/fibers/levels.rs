@@ -5,28 +5,65 @@ use crate::error::{Error, Result};
 
 pub const MAX_LEVELS: usize = 4;
 
-/// Colours after the thesis's figures, least uncertain level first:
-/// 2 levels orange and blue (blue = more uncertain), 3 levels green, red, blue.
-pub fn default_colors(levels: usize) -> Vec<[f32; 3]> {
-    const BLUE: [f32; 3] = [0.16, 0.36, 0.85];
-    const ORANGE: [f32; 3] = [0.95, 0.55, 0.10];
-    const GREEN: [f32; 3] = [0.15, 0.65, 0.25];
-    const RED: [f32; 3] = [0.85, 0.15, 0.15];
-    const PURPLE: [f32; 3] = [0.55, 0.25, 0.75];
-    match levels {
-        1 => vec![BLUE],
-        2 => vec![ORANGE, BLUE],
-        3 => vec![GREEN, RED, BLUE],
-        _ => vec![GREEN, ORANGE, RED, BLUE, PURPLE][..levels.min(5)].to_vec(),
-    }
+/// The levels' default colours and grey ranges.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Palette {
+    /// Colours after the thesis's figures; grey ranges that overlap from 3 levels on.
+    Thesis,
+    /// Colours apart in hue and lightness up to 4 levels, a grey range of its own per level.
+    #[default]
+    Distinct,
+    /// Okabe and Ito's colour-blind-safe colours, a grey range of its own per level.
+    OkabeIto,
 }
 
-/// Each level's range of greys for its random texture (Fig. 5.6): the more
-/// uncertain, the darker and so the more prominent its strokes.
-pub fn grey_range(level: usize, levels: usize) -> (f32, f32) {
-    let t = if levels > 1 { level as f32 / (levels - 1) as f32 } else { 1.0 };
-    let hi = 0.75 - 0.35 * t;
-    (hi - 0.35, hi)
+const BLUE: [f32; 3] = [0.16, 0.36, 0.85];
+const ORANGE: [f32; 3] = [0.95, 0.55, 0.10];
+const GREEN: [f32; 3] = [0.15, 0.65, 0.25];
+const RED: [f32; 3] = [0.85, 0.15, 0.15];
+
+impl Palette {
+    /// Least uncertain level first.
+    pub fn colors(self, levels: usize) -> Vec<[f32; 3]> {
+        let hex = |c: u32| [(c >> 16) as f32 / 255.0, ((c >> 8) & 255) as f32 / 255.0, (c & 255) as f32 / 255.0];
+        let pick: Vec<[f32; 3]> = match (self, levels) {
+            // 2 levels orange and blue (blue = more uncertain), 3 levels green, red, blue.
+            (Palette::Thesis, 1) => vec![BLUE],
+            (Palette::Thesis, 2) => vec![ORANGE, BLUE],
+            (Palette::Thesis, 3) => vec![GREEN, RED, BLUE],
+            (Palette::Thesis, _) => vec![GREEN, ORANGE, RED, BLUE],
+            (Palette::Distinct, 1) => vec![BLUE],
+            (Palette::Distinct, 2) => vec![ORANGE, BLUE],
+            (Palette::Distinct, 3) => vec![GREEN, RED, BLUE],
+            (Palette::Distinct, _) => vec![hex(0xf0c800), hex(0x1a9641), hex(0xe03010), hex(0x4030c0)],
+            // Okabe and Ito: orange, blue; bluish green, vermillion, blue; then yellow.
+            (Palette::OkabeIto, 1) => vec![hex(0x0072b2)],
+            (Palette::OkabeIto, 2) => vec![hex(0xe69f00), hex(0x0072b2)],
+            (Palette::OkabeIto, 3) => vec![hex(0x009e73), hex(0xd55e00), hex(0x0072b2)],
+            (Palette::OkabeIto, _) => vec![hex(0xf0e442), hex(0x009e73), hex(0xd55e00), hex(0x0072b2)],
+        };
+        pick.into_iter().cycle().take(levels).collect()
+    }
+
+    /// Each level's range of greys for its random texture (Fig. 5.6): the
+    /// more uncertain, the darker and so the more prominent its strokes.
+    pub fn grey_range(self, level: usize, levels: usize) -> (f32, f32) {
+        match self {
+            Palette::Thesis => {
+                let t = if levels > 1 { level as f32 / (levels - 1) as f32 } else { 1.0 };
+                let hi = 0.75 - 0.35 * t;
+                (hi - 0.35, hi)
+            }
+            _ if levels == 1 => (0.05, 0.4),
+            // [0.05, 0.75] in equal parts with a gap between them.
+            _ => {
+                let width = 0.7 / levels as f32;
+                let hi = 0.75 - width * level as f32;
+                (hi - width + 0.03, hi)
+            }
+        }
+    }
 }
 
 /// Thresholds `t` split values into levels: a value `v` is in level

@@ -152,6 +152,20 @@ impl Fibers {
         (lo, hi)
     }
 
+    /// A tube radius for the fibers' density: an eighth of the mean spacing
+    /// the fibers would have if they filled their bounding box side by
+    /// side (the square root of its volume over their length), at least
+    /// 0.35 mm, so that a sparse bundle gets wide tubes and a whole brain
+    /// the thesis's thin ones.
+    pub fn density_radius(&self) -> f32 {
+        let (lo, hi) = self.bounds();
+        let extent = (hi - lo).max(Vec3::splat(1.0));
+        let length: f64 =
+            (0..self.len()).map(|i| self.fiber(i).windows(2).map(|s| s[0].distance(s[1]) as f64).sum::<f64>()).sum();
+        let volume = extent.x as f64 * extent.y as f64 * extent.z as f64;
+        (0.125 * (volume / length.max(1e-3)).sqrt()).clamp(0.35, 5.0) as f32
+    }
+
     /// Checks what every loader must guarantee, so the rest of the program
     /// can rely on it: finite points, consistent offsets and scalars, and at
     /// least one fiber.

@@ -298,7 +298,8 @@ impl Renderer {
 
     /// The plan of a frame of `scene` seen by `camera` at the targets' size.
     pub fn plan(&self, scene: &Scene, camera: &Camera, settings: &Settings) -> Plan {
-        Plan::frame(settings, &scene.drawn(), self.targets().extent, camera.zoom)
+        let extent = self.targets().extent;
+        Plan::frame(&settings.for_view(camera, extent, scene.radius), &scene.drawn(), extent, camera.zoom)
     }
 
     /// Renders one frame offscreen and waits for it.
@@ -424,11 +425,13 @@ impl Renderer {
         let targets = self.targets.as_mut().expect("resize() before rendering");
         let extent = targets.extent;
         let mut uniform = camera.uniform(extent.width as f32 / extent.height as f32);
-        if settings.aligned_directions {
+        let scene = self.scene.as_ref().expect("checked by the caller");
+        let settings = settings.for_view(camera, extent, scene.radius);
+        if settings.pixel_directions {
             uniform.direction_scale = [extent.width as f32 * 0.5, extent.height as f32 * 0.5];
         }
-        let scene = self.scene.as_ref().expect("checked by the caller");
         uniform.tube_radius = scene.radius;
+        uniform.texture_scale = settings.texture_scale;
         let offset = slot as u64 * self.camera_stride;
         self.camera.write(offset as usize, bytemuck::bytes_of(&uniform));
         let levels = &scene.levels;

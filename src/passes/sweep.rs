@@ -42,11 +42,12 @@ fn common(s: &Settings, extent: vk::Extent2D, zoom: f32) -> SweepCommon {
     SweepCommon {
         screen_width: extent.width as f32,
         screen_height: extent.height as f32,
-        kernel_size: s.kernel_size,
+        kernel_size: s.sweep_size.unwrap_or(s.kernel_size),
         depth_threshold: s.depth_threshold,
         ssao_enabled: s.ssao as i32,
         sweep_step: s.sweep_step(zoom),
-        _pad: [0.0; 2],
+        wash: s.wash,
+        _pad: 0.0,
     }
 }
 

@@ -154,11 +154,13 @@ block! {
         pub z_near: f32 => float,
         pub z_far: f32 => float,
         /// Multiplies the NDC direction: (1, 1) keeps NDC (the thesis), half
-        /// the viewport gives pixels (--direction aligned).
+        /// the viewport gives pixels (--direction pixels).
         pub direction_scale: [f32; 2] => vec2,
         /// The tubes' radius in millimetres.
         pub tube_radius: f32 => float,
-        pub _pad: [f32; 3] => float,
+        /// How many times the random texture repeats over the bounding box.
+        pub texture_scale: f32 => float,
+        pub _pad: [f32; 2] => float,
     }
 }
 
@@ -241,13 +243,18 @@ block! {
     pub struct SweepCommon as "SweepCommon" {
         pub screen_width: f32 => float,
         pub screen_height: f32 => float,
+        /// The sweep's half length in steps: the kernel's half size (the
+        /// thesis), or the pencil style's own stroke length.
         pub kernel_size: i32 => int,
         pub depth_threshold: f32 => float,
         pub ssao_enabled: i32 => int,
         /// Pixels per sweep step: 1 (the thesis), or the zoom, so that
         /// strokes keep their length on the model (--strokes model).
         pub sweep_step: f32 => float,
-        pub _pad: [f32; 2] => float,
+        /// How much of the level's colour tints the tube where no stroke
+        /// falls: 0 leaves it white (the thesis).
+        pub wash: f32 => float,
+        pub _pad: f32 => float,
     }
 }
 
@@ -606,7 +613,8 @@ mod tests {
         let sweep = block::<FusedSweepParams>();
         let members = (sweep.members)(0);
         assert_eq!(members[5].rust_name, "common.sweep_step");
-        assert_eq!((members[6].glsl_name.as_str(), members[6].array, members[6].offset), ("levelColors", Some(4), 32));
+        assert_eq!((members[6].glsl_name.as_str(), members[6].offset), ("wash", 24));
+        assert_eq!((members[7].glsl_name.as_str(), members[7].array, members[7].offset), ("levelColors", Some(4), 32));
         assert_eq!(camel_case("ssao_min_depth_distance"), "ssaoMinDepthDistance");
     }
 }

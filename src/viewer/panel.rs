@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use egui::{Color32, RichText, Sense, Stroke, Ui};
 
-use crate::fibers::levels::{default_colors, Thresholds};
+use crate::fibers::levels::{Palette, Thresholds};
 use crate::gpu::PassTime;
 use crate::scene::{Level, Scene};
 use crate::settings::{Mode, Settings};
@@ -82,6 +82,8 @@ pub struct State {
     /// Fibers per level under `thresholds` (updated as soon as a threshold moves).
     pub level_counts: Vec<usize>,
     pub histogram: Histogram,
+    /// The scene's palette: the colours of a new number of levels.
+    pub palette: Palette,
     pub model: String,
     pub fibers: usize,
     /// Triangles of the meshes on the GPU.
@@ -123,6 +125,7 @@ impl State {
             level_counts: scene.thresholds.sizes(&scene.uncertainty),
             histogram: Histogram::new(&scene.uncertainty),
             thresholds: scene.thresholds.clone(),
+            palette: scene.palette,
             model,
             fibers: scene.fibers.len(),
             triangles: scene.triangles(),
@@ -152,7 +155,7 @@ impl State {
         if levels.len() == self.thresholds.levels() {
             levels.iter().map(|l| l.color).collect()
         } else {
-            default_colors(self.thresholds.levels())
+            self.palette.colors(self.thresholds.levels())
         }
     }
 }

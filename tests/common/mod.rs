@@ -50,7 +50,7 @@ pub fn scene(fibers: Fibers, levels: usize) -> Scene {
 
 /// Thicker tubes, for small test images where the default's are under a pixel.
 pub fn thick_scene(fibers: Fibers, levels: usize) -> Scene {
-    Scene::new(fibers, &SceneOptions { levels: Some(levels), radius: 1.2, ..Default::default() }).unwrap()
+    Scene::new(fibers, &SceneOptions { levels: Some(levels), radius: Some(1.2), ..Default::default() }).unwrap()
 }
 
 /// A renderer holding `scene` at `w` x `h`.

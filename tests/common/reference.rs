@@ -115,6 +115,8 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
             let c = params.uncertain_color;
             if color[0] < 1.0 {
                 color = [0, 1, 2, 3].map(|k| color[k] * 0.5 + 0.5 * if k < 3 { c[k] } else { 1.0 });
+            } else {
+                color = [0, 1, 2, 3].map(|k| color[k] + p.wash * (if k < 3 { c[k] } else { 1.0 } - color[k]));
             }
             out.push(Some(if current_dir[2] < 0.0 {
                 ([c[0], c[1], c[2], 1.0], -current_dir[2])

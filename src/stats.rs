@@ -1,0 +1,426 @@
+//! What a picture achieves of the thesis's aim (its 5.2), measured from the
+//! final image and the G-buffer of the front-most fibers: whether strokes
+//! follow the fibers, how much of the drawing is outline, whether SSAO left
+//! isolated dark pixels, how far apart the levels' tones are, and the
+//! strokes' width and length.
+
+/// The window of the structure tensor: a Gaussian of this many pixels.
+const TENSOR_SIGMA: f32 = 1.5;
+/// A stroke's orientation agrees with its fiber within this many degrees.
+pub const AGREEMENT_DEGREES: f32 = 20.0;
+/// A pixel's colour is a level's (an outline) within this much per channel.
+const OUTLINE_TOLERANCE: f32 = 1.5 / 255.0;
+/// A drawn pixel is a stroke where, fitted as a + b * (its level's colour),
+/// b exceeds this times a: strokes are 0.5 grey + 0.5 colour (b / a at
+/// least 1.3 for greys up to 0.75), the rest of a tube white, or washed
+/// with up to a third of the colour (b / a at most 0.5), times the occlusion.
+const STROKE_COLOUR_RATIO: f32 = 0.8;
+/// An isolated dark pixel is darker than each of its 8 neighbours by this.
+const ISOLATED_DARKER: f32 = 0.2;
+
+/// What `picture` reads: the final image and, for the same view, the
+/// G-buffer of the front-most fibers of every level (a fused geometry pass).
+pub struct Picture<'a> {
+    pub width: usize,
+    pub height: usize,
+    /// The final image, RGBA8 display values.
+    pub rgba: &'a [u8],
+    /// G-buffer 0: grey (rgb), linear depth (w, 1 where no fiber).
+    pub gbuffer0: &'a [[f32; 4]],
+    /// G-buffer 1: screen direction (xy), window depth (z), level (w).
+    pub gbuffer1: &'a [[f32; 4]],
+    /// What G-buffer 1's xy are multiplied by to be pixels: (w/2, h/2) for
+    /// the thesis's NDC directions, (1, 1) for pixel directions.
+    pub direction_to_pixels: [f32; 2],
+    /// Each level's colour, as the sweep draws it.
+    pub level_colors: &'a [[f32; 3]],
+}
+
+/// A distribution: median and the 10th and 90th percentiles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Spread {
+    pub p10: f32,
+    pub median: f32,
+    pub p90: f32,
+}
+
+impl Spread {
+    fn of(mut v: Vec<f32>) -> Spread {
+        if v.is_empty() {
+            return Spread::default();
+        }
+        v.sort_by(f32::total_cmp);
+        let at = |q: f32| v[((v.len() - 1) as f32 * q).round() as usize];
+        Spread { p10: at(0.1), median: at(0.5), p90: at(0.9) }
+    }
+}
+
+/// One level's share of the picture.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LevelStats {
+    /// Pixels where this level's fibers are in front.
+    pub pixels: usize,
+    /// Their mean colour in the final image, CIE L*a*b* (D65).
+    pub mean_lab: [f32; 3],
+}
+
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Stats {
+    pub width: usize,
+    pub height: usize,
+    /// Pixels of the final image that a fiber or an outline covers.
+    pub drawn_pixels: usize,
+    /// Drawn pixels in a level's flat colour.
+    pub outline_pixels: usize,
+    /// outline_pixels / drawn_pixels.
+    pub outline_share: f32,
+    /// Drawn, non-outline pixels of a stroke (grey blended with a colour).
+    pub stroke_pixels: usize,
+    /// Stroke pixels whose luminance orientation (structure tensor,
+    /// Gaussian window of `TENSOR_SIGMA` px) is within `AGREEMENT_DEGREES`
+    /// of their fiber's screen direction; a stroke pixel in a flat patch has
+    /// no orientation and does not agree.
+    pub orientation_agreement: f32,
+    /// Pixels darker by 0.2 than each of their 8 neighbours, all 9 on fibers.
+    pub isolated_dark_pixels: usize,
+    pub levels: Vec<LevelStats>,
+    /// The smallest CIEDE2000 distance between two levels' mean colours
+    /// (levels with pixels; none with fewer than two).
+    pub min_level_distance: Option<f32>,
+    /// Stroke pixels' run across their fiber's direction, in pixels.
+    pub stroke_width: Spread,
+    /// Stroke pixels' run along their fiber's direction, in pixels.
+    pub stroke_length: Spread,
+}
+
+fn luminance(p: &[u8]) -> f32 {
+    (0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32) / 255.0
+}
+
+fn rgb(p: &[u8]) -> [f32; 3] {
+    [p[0] as f32 / 255.0, p[1] as f32 / 255.0, p[2] as f32 / 255.0]
+}
+
+/// Measures `pic`.
+pub fn picture(pic: &Picture) -> Stats {
+    let (w, h) = (pic.width, pic.height);
+    let n = w * h;
+    assert!(pic.rgba.len() == n * 4 && pic.gbuffer0.len() == n && pic.gbuffer1.len() == n);
+    let covered: Vec<bool> = pic.gbuffer0.iter().map(|t| t[3] < 1.0).collect();
+    let outline: Vec<bool> = (0..n)
+        .map(|i| {
+            let c = rgb(&pic.rgba[i * 4..]);
+            pic.level_colors.iter().any(|l| (0..3).all(|k| (c[k] - l[k]).abs() <= OUTLINE_TOLERANCE))
+        })
+        .collect();
+    let stroke: Vec<bool> = (0..n)
+        .map(|i| {
+            let level = pic.gbuffer1[i][3].round() as usize;
+            match pic.level_colors.get(level) {
+                Some(&c) if covered[i] && !outline[i] => is_stroke(rgb(&pic.rgba[i * 4..]), c),
+                _ => false,
+            }
+        })
+        .collect();
+    let drawn = (0..n).filter(|&i| covered[i] || outline[i]).count();
+    let outlines = outline.iter().filter(|&&o| o).count();
+    let strokes = stroke.iter().filter(|&&s| s).count();
+
+    // The fiber's direction in pixels; None where it has none.
+    let direction = |i: usize| {
+        let d = pic.gbuffer1[i];
+        let (x, y) = (d[0] * pic.direction_to_pixels[0], d[1] * pic.direction_to_pixels[1]);
+        let len = (x * x + y * y).sqrt();
+        (len > 1e-6).then(|| (x / len, y / len))
+    };
+
+    let tensor = structure_tensor(pic.rgba, w, h);
+    let mut agree = 0;
+    let (mut widths, mut lengths) = (Vec::new(), Vec::new());
+    for i in (0..n).filter(|&i| stroke[i]) {
+        let Some((dx, dy)) = direction(i) else { continue };
+        let [jxx, jxy, jyy] = tensor[i];
+        let energy = jxx + jyy;
+        let lambda_gap = ((jxx - jyy).powi(2) + 4.0 * jxy * jxy).sqrt();
+        // Coherent enough to have an orientation: the gradient mostly one way.
+        if energy > 1e-4 && lambda_gap > 0.3 * energy {
+            // The gradient's orientation; the stroke runs across it.
+            let gradient = 0.5 * (2.0 * jxy).atan2(jxx - jyy);
+            let along = gradient + std::f32::consts::FRAC_PI_2;
+            let fiber = dy.atan2(dx);
+            let mut diff = (along - fiber).rem_euclid(std::f32::consts::PI);
+            diff = diff.min(std::f32::consts::PI - diff);
+            agree += (diff.to_degrees() <= AGREEMENT_DEGREES) as usize;
+        }
+        let (x, y) = ((i % w) as f32, (i / w) as f32);
+        lengths.push(run(&stroke, w, h, x, y, dx, dy));
+        widths.push(run(&stroke, w, h, x, y, -dy, dx));
+    }
+
+    let mut levels: Vec<LevelStats> =
+        pic.level_colors.iter().map(|_| LevelStats { pixels: 0, mean_lab: [0.0; 3] }).collect();
+    let mut sums = vec![[0.0f64; 3]; levels.len()];
+    for i in (0..n).filter(|&i| covered[i]) {
+        let level = pic.gbuffer1[i][3].round() as usize;
+        if let Some(l) = levels.get_mut(level) {
+            l.pixels += 1;
+            let lab = lab(rgb(&pic.rgba[i * 4..]));
+            for k in 0..3 {
+                sums[level][k] += lab[k] as f64;
+            }
+        }
+    }
+    for (l, s) in levels.iter_mut().zip(&sums) {
+        if l.pixels > 0 {
+            l.mean_lab = s.map(|v| (v / l.pixels as f64) as f32);
+        }
+    }
+    let shown: Vec<&LevelStats> = levels.iter().filter(|l| l.pixels > 0).collect();
+    let mut min_level_distance: Option<f32> = None;
+    for (a, la) in shown.iter().enumerate() {
+        for lb in &shown[a + 1..] {
+            let d = ciede2000(la.mean_lab, lb.mean_lab);
+            min_level_distance = Some(min_level_distance.map_or(d, |m| m.min(d)));
+        }
+    }
+
+    Stats {
+        width: w,
+        height: h,
+        drawn_pixels: drawn,
+        outline_pixels: outlines,
+        outline_share: if drawn > 0 { outlines as f32 / drawn as f32 } else { 0.0 },
+        stroke_pixels: strokes,
+        orientation_agreement: if strokes > 0 { agree as f32 / strokes as f32 } else { 0.0 },
+        isolated_dark_pixels: isolated_dark(pic.rgba, pic.gbuffer0, w, h),
+        levels,
+        min_level_distance,
+        stroke_width: Spread::of(widths),
+        stroke_length: Spread::of(lengths),
+    }
+}
+
+/// Whether `p` is a stroke of a level of colour `c`: the least-squares fit
+/// p = a + b c over the three channels has b above `STROKE_COLOUR_RATIO` a.
+fn is_stroke(p: [f32; 3], c: [f32; 3]) -> bool {
+    let mean = |v: [f32; 3]| (v[0] + v[1] + v[2]) / 3.0;
+    let (mp, mc) = (mean(p), mean(c));
+    let var: f32 = c.iter().map(|x| (x - mc).powi(2)).sum();
+    if var < 1e-3 {
+        return false;
+    }
+    let b = (0..3).map(|k| (p[k] - mp) * (c[k] - mc)).sum::<f32>() / var;
+    let a = mp - b * mc;
+    b > 0.0 && b > STROKE_COLOUR_RATIO * a
+}
+
+/// The length of the run of `mask` pixels through (x, y) along (dx, dy),
+/// both ways, in pixels (at most 64 each way).
+fn run(mask: &[bool], w: usize, h: usize, x: f32, y: f32, dx: f32, dy: f32) -> f32 {
+    let inside = |t: f32| {
+        let (px, py) = ((x + 0.5 + dx * t).floor(), (y + 0.5 + dy * t).floor());
+        px >= 0.0 && py >= 0.0 && (px as usize) < w && (py as usize) < h && mask[py as usize * w + px as usize]
+    };
+    let steps = |sign: f32| (1..=64).take_while(|&k| inside(sign * k as f32)).count() as f32;
+    1.0 + steps(1.0) + steps(-1.0)
+}
+
+/// Per pixel (Jxx, Jxy, Jyy) of the luminance's gradients (central
+/// differences), smoothed by a separable Gaussian of `TENSOR_SIGMA`.
+fn structure_tensor(rgba: &[u8], w: usize, h: usize) -> Vec<[f32; 3]> {
+    let lum: Vec<f32> = rgba.chunks_exact(4).map(luminance).collect();
+    let at = |x: isize, y: isize| lum[y.clamp(0, h as isize - 1) as usize * w + x.clamp(0, w as isize - 1) as usize];
+    let mut j = vec![[0.0f32; 3]; w * h];
+    for y in 0..h as isize {
+        for x in 0..w as isize {
+            let gx = 0.5 * (at(x + 1, y) - at(x - 1, y));
+            let gy = 0.5 * (at(x, y + 1) - at(x, y - 1));
+            j[y as usize * w + x as usize] = [gx * gx, gx * gy, gy * gy];
+        }
+    }
+    let radius = (3.0 * TENSOR_SIGMA).ceil() as isize;
+    let kernel: Vec<f32> =
+        (-radius..=radius).map(|k| (-(k * k) as f32 / (2.0 * TENSOR_SIGMA * TENSOR_SIGMA)).exp()).collect();
+    let total: f32 = kernel.iter().sum();
+    let blur = |src: &[[f32; 3]], horizontal: bool| {
+        let mut out = vec![[0.0f32; 3]; w * h];
+        for y in 0..h as isize {
+            for x in 0..w as isize {
+                let mut s = [0.0f32; 3];
+                for (k, weight) in (-radius..=radius).zip(&kernel) {
+                    let (sx, sy) = if horizontal { (x + k, y) } else { (x, y + k) };
+                    let (sx, sy) = (sx.clamp(0, w as isize - 1) as usize, sy.clamp(0, h as isize - 1) as usize);
+                    let v = src[sy * w + sx];
+                    for c in 0..3 {
+                        s[c] += weight * v[c];
+                    }
+                }
+                out[y as usize * w + x as usize] = s.map(|v| v / total);
+            }
+        }
+        out
+    };
+    blur(&blur(&j, true), false)
+}
+
+/// Pixels of the final image darker by `ISOLATED_DARKER` than each of their
+/// 8 neighbours, all 9 on fibers: what SSAO makes of cracks between
+/// segments.
+pub fn isolated_dark(rgba: &[u8], gbuffer0: &[[f32; 4]], w: usize, h: usize) -> usize {
+    let lum = |x: usize, y: usize| {
+        let p = &rgba[(y * w + x) * 4..];
+        (p[0] as f32 + p[1] as f32 + p[2] as f32) / 765.0
+    };
+    let mut n = 0;
+    for y in 1..h.saturating_sub(1) {
+        for x in 1..w.saturating_sub(1) {
+            let around = (0..9).map(|k| (x + k % 3 - 1, y + k / 3 - 1));
+            let inside = around.clone().all(|(a, b)| gbuffer0[b * w + a][3] < 1.0);
+            let darker = around.filter(|&p| p != (x, y)).all(|(a, b)| lum(a, b) > lum(x, y) + ISOLATED_DARKER);
+            n += (inside && darker) as usize;
+        }
+    }
+    n
+}
+
+/// sRGB display values in 0..1 to CIE L*a*b* (D65 white).
+pub fn lab(c: [f32; 3]) -> [f32; 3] {
+    let linear = c.map(|v| if v <= 0.04045 { v / 12.92 } else { ((v + 0.055) / 1.055).powf(2.4) });
+    let [r, g, b] = linear;
+    let x = (0.4124 * r + 0.3576 * g + 0.1805 * b) / 0.95047;
+    let y = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+    let z = (0.0193 * r + 0.1192 * g + 0.9505 * b) / 1.08883;
+    let f = |t: f32| if t > 216.0 / 24389.0 { t.cbrt() } else { (24389.0 / 27.0 * t + 16.0) / 116.0 };
+    let (fx, fy, fz) = (f(x), f(y), f(z));
+    [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
+}
+
+/// The CIEDE2000 colour difference (Sharma, Wu and Dalal's formulation).
+pub fn ciede2000(a: [f32; 3], b: [f32; 3]) -> f32 {
+    let (a, b) = (a.map(f64::from), b.map(f64::from));
+    let c1 = a[1].hypot(a[2]);
+    let c2 = b[1].hypot(b[2]);
+    let c_mean = 0.5 * (c1 + c2);
+    let g = 0.5 * (1.0 - (c_mean.powi(7) / (c_mean.powi(7) + 25f64.powi(7))).sqrt());
+    let (a1, a2) = (a[1] * (1.0 + g), b[1] * (1.0 + g));
+    let (c1, c2) = (a1.hypot(a[2]), a2.hypot(b[2]));
+    let hue = |x: f64, y: f64| if x == 0.0 && y == 0.0 { 0.0 } else { y.atan2(x).to_degrees().rem_euclid(360.0) };
+    let (h1, h2) = (hue(a1, a[2]), hue(a2, b[2]));
+    let dl = b[0] - a[0];
+    let dc = c2 - c1;
+    let dh = if c1 * c2 == 0.0 {
+        0.0
+    } else if (h2 - h1).abs() <= 180.0 {
+        h2 - h1
+    } else if h2 - h1 > 180.0 {
+        h2 - h1 - 360.0
+    } else {
+        h2 - h1 + 360.0
+    };
+    let dh_big = 2.0 * (c1 * c2).sqrt() * (dh.to_radians() / 2.0).sin();
+    let l_mean = 0.5 * (a[0] + b[0]);
+    let c_mean = 0.5 * (c1 + c2);
+    let h_mean = if c1 * c2 == 0.0 {
+        h1 + h2
+    } else if (h1 - h2).abs() <= 180.0 {
+        0.5 * (h1 + h2)
+    } else if h1 + h2 < 360.0 {
+        0.5 * (h1 + h2 + 360.0)
+    } else {
+        0.5 * (h1 + h2 - 360.0)
+    };
+    let t = 1.0 - 0.17 * (h_mean - 30.0).to_radians().cos()
+        + 0.24 * (2.0 * h_mean).to_radians().cos()
+        + 0.32 * (3.0 * h_mean + 6.0).to_radians().cos()
+        - 0.20 * (4.0 * h_mean - 63.0).to_radians().cos();
+    let d_theta = 30.0 * (-((h_mean - 275.0) / 25.0).powi(2)).exp();
+    let rc = 2.0 * (c_mean.powi(7) / (c_mean.powi(7) + 25f64.powi(7))).sqrt();
+    let sl = 1.0 + 0.015 * (l_mean - 50.0).powi(2) / (20.0 + (l_mean - 50.0).powi(2)).sqrt();
+    let sc = 1.0 + 0.045 * c_mean;
+    let sh = 1.0 + 0.015 * c_mean * t;
+    let rt = -(2.0 * d_theta).to_radians().sin() * rc;
+    let (l, c, hh) = (dl / sl, dc / sc, dh_big / sh);
+    (l * l + c * c + hh * hh + rt * c * hh).sqrt() as f32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sharma, Wu and Dalal's published test pairs (Table 1 of their
+    /// CIEDE2000 paper), to four decimals.
+    #[test]
+    fn ciede2000_matches_the_published_pairs() {
+        let pairs = [
+            ([50.0, 2.6772, -79.7751], [50.0, 0.0, -82.7485], 2.0425),
+            ([50.0, -1.0, 2.0], [50.0, 0.0, 0.0], 2.3669),
+            ([50.0, 2.5, 0.0], [73.0, 25.0, -18.0], 27.1492),
+            ([50.0, 2.5, 0.0], [50.0, 3.2592, 0.3350], 1.0),
+            ([60.2574, -34.0099, 36.2677], [60.4626, -34.1751, 39.4387], 1.2644),
+            ([22.7233, 20.0904, -46.6940], [23.0331, 14.9730, -42.5619], 2.0373),
+            ([2.0776, 0.0795, -1.1350], [0.9033, -0.0636, -0.5514], 0.9082),
+        ];
+        for (a, b, want) in pairs {
+            let got = ciede2000(a, b);
+            assert!((got - want).abs() < 1e-3, "{a:?} {b:?}: {got} against {want}");
+            assert!((ciede2000(b, a) - want).abs() < 1e-3);
+        }
+    }
+
+    #[test]
+    fn lab_of_white_black_and_red() {
+        let close = |a: [f32; 3], b: [f32; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 0.05);
+        assert!(close(lab([1.0; 3]), [100.0, 0.0, 0.0]), "{:?}", lab([1.0; 3]));
+        assert!(close(lab([0.0; 3]), [0.0, 0.0, 0.0]));
+        assert!(close(lab([1.0, 0.0, 0.0]), [53.24, 80.09, 67.20]), "{:?}", lab([1.0, 0.0, 0.0]));
+    }
+
+    /// A picture of stripes in one colour on white over one fiber running
+    /// at `fiber` degrees: the stripes run at `stripes` degrees.
+    fn stripes(stripes: f32, fiber: f32) -> Stats {
+        let (w, h) = (64, 64);
+        let colour = [0.2, 0.4, 0.9];
+        let (sx, sy) = (stripes.to_radians().cos(), stripes.to_radians().sin());
+        let mut rgba = vec![255u8; w * h * 4];
+        for y in 0..h {
+            for x in 0..w {
+                // Distance across the stripes; a 2-pixel stripe every 6.
+                let across = -(x as f32) * sy + y as f32 * sx;
+                if across.rem_euclid(6.0) < 2.0 {
+                    let p = &mut rgba[(y * w + x) * 4..];
+                    for k in 0..3 {
+                        p[k] = ((0.5 * 0.3 + 0.5 * colour[k]) * 255.0) as u8;
+                    }
+                }
+            }
+        }
+        let g0 = vec![[1.0, 1.0, 1.0, 0.5]; w * h];
+        let (fx, fy) = (fiber.to_radians().cos(), fiber.to_radians().sin());
+        let g1 = vec![[fx, fy, 0.5, 0.0]; w * h];
+        picture(&Picture {
+            width: w,
+            height: h,
+            rgba: &rgba,
+            gbuffer0: &g0,
+            gbuffer1: &g1,
+            direction_to_pixels: [1.0, 1.0],
+            level_colors: &[colour],
+        })
+    }
+
+    #[test]
+    fn strokes_along_the_fiber_agree_and_across_it_do_not() {
+        let along = stripes(30.0, 30.0);
+        assert!(along.stroke_pixels > 1000, "{along:?}");
+        assert!(along.orientation_agreement > 0.9, "{}", along.orientation_agreement);
+        // The same stripes read the other way round (orientation, not sign).
+        assert!(stripes(30.0, 210.0).orientation_agreement > 0.9);
+        assert!(stripes(30.0, 120.0).orientation_agreement < 0.1);
+        // Stripes 2 px wide: the run across them is about 2 px (more where
+        // the slanted raster joins them), the run along them long.
+        assert!((1.0..=3.5).contains(&along.stroke_width.median), "{:?}", along.stroke_width);
+        assert!(along.stroke_length.median > 20.0, "{:?}", along.stroke_length);
+        assert_eq!(along.outline_pixels, 0);
+        assert_eq!(along.isolated_dark_pixels, 0);
+    }
+}

@@ -1,0 +1,202 @@
+//! Pictures: small lavapipe renders compared with committed references
+//! (tests/data/pictures/), and the pencil style's goals measured by
+//! `fiberpencil::stats` on real data.
+//!
+//! A reference fails when more than `MAX_DIFFERING` of its pixels differ by
+//! more than `TOLERANCE` in a channel; the actual image and a difference
+//! image (the differing pixels red, on the reference dimmed) are then
+//! written to target/pictures/. `FIBERPENCIL_BLESS=1 cargo test --test
+//! pictures` writes the references instead (look at them before committing).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use fiberpencil::camera::Camera;
+use fiberpencil::frame::targets::Target;
+use fiberpencil::scene::{Scene, SceneOptions};
+use fiberpencil::settings::{Mode, Settings};
+use fiberpencil::stats::{self, Stats};
+
+/// A channel may differ by this much (in 1/255).
+const TOLERANCE: u8 = 2;
+/// The share of pixels that may differ by more.
+const MAX_DIFFERING: f64 = 0.005;
+
+/// A scene as `render` makes it in `style` (the pencil style's radius,
+/// texture density and palette, or the thesis's).
+fn scene(fibers: fiberpencil::fibers::Fibers, levels: usize, pencil: bool) -> Scene {
+    let options = if pencil { SceneOptions::pencil() } else { SceneOptions::default() };
+    Scene::new(fibers, &SceneOptions { levels: Some(levels), ..options }).unwrap()
+}
+
+fn embedded() -> fiberpencil::fibers::Fibers {
+    fiberpencil::fibers::load_named(None, None, None).unwrap().0
+}
+
+fn output_dir() -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("../pictures");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn read_png(path: &Path) -> Option<(u32, u32, Vec<u8>)> {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).ok()?));
+    let mut reader = decoder.read_info().ok()?;
+    let mut buf = vec![0; reader.output_buffer_size()?];
+    let info = reader.next_frame(&mut buf).ok()?;
+    buf.truncate(info.buffer_size());
+    Some((info.width, info.height, buf))
+}
+
+fn write_png(path: &Path, w: u32, h: u32, rgba: &[u8]) {
+    fiberpencil::image::write_png(path, true, w, h, rgba).unwrap();
+}
+
+/// Compares `rgba` with the reference `name`; the number of pixels that
+/// differ beyond the tolerance, after writing what a failure needs.
+fn compare(name: &str, w: u32, h: u32, rgba: &[u8]) -> usize {
+    let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/pictures").join(format!("{name}.png"));
+    if std::env::var_os("FIBERPENCIL_BLESS").is_some() {
+        write_png(&reference, w, h, rgba);
+        return 0;
+    }
+    let Some((rw, rh, want)) = read_png(&reference) else {
+        panic!("no reference {} (FIBERPENCIL_BLESS=1 writes it)", reference.display())
+    };
+    assert_eq!((rw, rh), (w, h), "{name}: size");
+    let differs: Vec<bool> = rgba
+        .chunks_exact(4)
+        .zip(want.chunks_exact(4))
+        .map(|(a, b)| a.iter().zip(b).any(|(x, y)| x.abs_diff(*y) > TOLERANCE))
+        .collect();
+    let n = differs.iter().filter(|&&d| d).count();
+    if n as f64 > MAX_DIFFERING * differs.len() as f64 {
+        let dir = output_dir();
+        write_png(&dir.join(format!("{name}-actual.png")), w, h, rgba);
+        let diff: Vec<u8> = want
+            .chunks_exact(4)
+            .zip(&differs)
+            .flat_map(
+                |(p, &d)| if d { [255, 0, 0, 255] } else { [p[0] / 3 + 170, p[1] / 3 + 170, p[2] / 3 + 170, 255] },
+            )
+            .collect();
+        write_png(&dir.join(format!("{name}-difference.png")), w, h, &diff);
+        eprintln!("{name}: {n} pixels differ; wrote {name}-actual.png and {name}-difference.png to {}", dir.display());
+    }
+    n
+}
+
+/// Renders `scene` at `w` x `h` and zoom `zoom` with `settings`; the image
+/// and its stats.
+fn picture(
+    gpu: &std::sync::Arc<fiberpencil::gpu::Gpu>,
+    scene: &Scene,
+    (w, h): (u32, u32),
+    zoom: f32,
+    settings: &Settings,
+) -> (Vec<u8>, Stats) {
+    let mut r = common::renderer(gpu, scene, w, h, 1);
+    let mut camera: Camera = common::camera(scene);
+    camera.zoom = zoom;
+    let (rgba, _) = common::draw(&mut r, scene, &camera, settings);
+    r.render(scene, &camera, &Settings { mode: Mode::Fused, ..settings.clone() }).unwrap();
+    let (g0, g1) = (r.read_f32(Target::GBuffer0).unwrap(), r.read_f32(Target::GBuffer1).unwrap());
+    let to_pixels = if settings.pixel_directions { [1.0, 1.0] } else { [w as f32 * 0.5, h as f32 * 0.5] };
+    let colors = common::colors(scene);
+    let stats = stats::picture(&stats::Picture {
+        width: w as usize,
+        height: h as usize,
+        rgba: &rgba,
+        gbuffer0: &g0,
+        gbuffer1: &g1,
+        direction_to_pixels: to_pixels,
+        level_colors: &colors,
+    });
+    (rgba, stats)
+}
+
+struct Case {
+    name: &'static str,
+    scene: Scene,
+    size: (u32, u32),
+    zoom: f32,
+    settings: Settings,
+}
+
+fn case(
+    name: &'static str,
+    fibers: fiberpencil::fibers::Fibers,
+    levels: usize,
+    size: (u32, u32),
+    zoom: f32,
+    pencil: bool,
+) -> Case {
+    let settings = if pencil { Settings::pencil() } else { Settings::default() };
+    Case { name, scene: scene(fibers, levels, pencil), size, zoom, settings }
+}
+
+#[test]
+fn reference_pictures() {
+    let gpu = common::gpu();
+    let cases = [
+        case("ukf-pencil", common::ukf(), 2, (200, 200), 1.0, true),
+        case("ukf-thesis", common::ukf(), 2, (200, 200), 1.0, false),
+        case("embedded-pencil-4-levels", embedded(), 4, (276, 180), 1.0, true),
+        case("embedded-pencil-zoom-4", embedded(), 3, (200, 200), 4.0, true),
+    ];
+    let mut failed = Vec::new();
+    for c in &cases {
+        let (rgba, _) = picture(&gpu, &c.scene, c.size, c.zoom, &c.settings);
+        let n = compare(c.name, c.size.0, c.size.1, &rgba);
+        if n as f64 > MAX_DIFFERING * (c.size.0 * c.size.1) as f64 {
+            failed.push(format!("{}: {n} pixels", c.name));
+        }
+    }
+    assert!(failed.is_empty(), "differ from their references by more than {TOLERANCE}/255: {failed:?}");
+    common::assert_no_validation_messages(&gpu);
+}
+
+/// The pencil style against the thesis's values on the same views: its
+/// strokes follow the fibers more often, far fewer pixels are outline, and
+/// the levels' tones lie further apart. At 690x450 and twice the zoom: the
+/// central quarter of 1380x900 at zoom 1 and 2, pixels of the same size on
+/// the model, at a quarter of lavapipe's time; the figures of whole
+/// 1380x900 pictures are in docs/PICTURES.md.
+#[test]
+fn the_pencil_style_reads_better_than_the_thesis_values() {
+    let gpu = common::gpu();
+    let size = (690, 450);
+    for (name, fibers, zoom) in [("embedded", embedded(), 2.0), ("ukf", common::ukf(), 4.0)] {
+        for levels in [2, 4] {
+            let thesis = case("thesis", fibers.clone(), levels, size, zoom, false);
+            let pencil = case("pencil", fibers.clone(), levels, size, zoom, true);
+            let (_, t) = picture(&gpu, &thesis.scene, size, zoom, &thesis.settings);
+            let (_, p) = picture(&gpu, &pencil.scene, size, zoom, &pencil.settings);
+            let line = |s: &Stats| {
+                format!(
+                    "along {:.1} %, outline {:.1} %, isolated {}, level distance {:.1}",
+                    100.0 * s.orientation_agreement,
+                    100.0 * s.outline_share,
+                    s.isolated_dark_pixels,
+                    s.min_level_distance.unwrap_or(0.0)
+                )
+            };
+            eprintln!("{name} zoom {zoom} {levels} levels: thesis {}; pencil {}", line(&t), line(&p));
+            assert!(p.stroke_pixels > p.drawn_pixels / 5, "{name}: too few strokes to judge: {p:?}");
+            assert!(
+                p.orientation_agreement > t.orientation_agreement + 0.03,
+                "{name} {levels}: {} {}",
+                line(&t),
+                line(&p)
+            );
+            assert!(p.orientation_agreement > 0.5, "{name} {levels}: {}", line(&p));
+            assert!(p.outline_share <= 0.2, "{name} {levels}: {}", line(&p));
+            assert!(p.outline_share < t.outline_share, "{name} {levels}: {} {}", line(&t), line(&p));
+            let (pd, td) = (p.min_level_distance.unwrap(), t.min_level_distance.unwrap());
+            assert!(pd > td, "{name} {levels}: {} {}", line(&t), line(&p));
+            assert!(pd >= if levels == 2 { 20.0 } else { 13.0 }, "{name} {levels}: {}", line(&p));
+        }
+    }
+    common::assert_no_validation_messages(&gpu);
+}
