@@ -46,8 +46,12 @@ void main(void)
     float ao = 0.0;
     int numSum = (kernelSize*2)+1;
     numSum = (numSum*numSum)-1;
-    for (int i = -kernelSize; i <= kernelSize; i++) {
-        for (int j = -kernelSize; j <= kernelSize; j++) {
+    // Beyond the thesis: a background pixel can only become outline (the
+    // sweep discards it otherwise and reads nothing else of it), so it
+    // looks at the outline's radius alone; its direction and AO are unused.
+    int reach = currentDepth >= 1.0 ? min(outlineSize, kernelSize) : kernelSize;
+    for (int i = -reach; i <= reach; i++) {
+        for (int j = -reach; j <= reach; j++) {
             int at = (local.y + j) * SIDE + local.x + i;
             float auxDepth = sharedDepth[at];
             vec2 direction2 = sharedDirection[at];

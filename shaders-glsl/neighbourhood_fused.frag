@@ -28,9 +28,13 @@ void main(void)
     int numSum = (kernelSize*2)+1;
     numSum = (numSum*numSum)-1;
 
-    for(int i = -kernelSize; i <= kernelSize; i++)
+    // Beyond the thesis: a background pixel can only become outline (the
+    // sweep discards it otherwise and reads nothing else of it), so it
+    // looks at the outline's radius alone; its direction and AO are unused.
+    int reach = currentDepth.w >= 1.0 ? min(outlineSize, kernelSize) : kernelSize;
+    for(int i = -reach; i <= reach; i++)
     {
-        for(int j = -kernelSize; j <= kernelSize; j++)
+        for(int j = -reach; j <= reach; j++)
         {
             vec2 auxCoord = vec2((gl_FragCoord.x+float(i))/screenWidth,
                 (gl_FragCoord.y+float(j))/screenHeight);

@@ -43,8 +43,10 @@ pub fn neighbourhood(depth_tex: &Texels, direction_tex: &Texels, p: &Neighbourho
             let mut outline_depth = 1.0f32;
             let mut ao = 0.0f32;
             let num_sum = ((2 * k + 1) * (2 * k + 1) - 1) as f32;
-            for i in -k..=k {
-                for j in -k..=k {
+            // A background pixel looks at the outline's radius alone.
+            let reach = if current_depth[3] >= 1.0 { p.outline_size.min(k) } else { k };
+            for i in -reach..=reach {
+                for j in -reach..=reach {
                     let (u, v) = ((fx + i as f32) / w, (fy + j as f32) / h);
                     let aux_depth = depth_tex.texture(u, v);
                     let direction2 = direction_tex.texture(u, v);
