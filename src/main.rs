@@ -229,22 +229,22 @@ struct StyleArgs {
     /// Do not draw level I (1-based); repeatable.
     #[arg(long = "disable-level", value_name = "I")]
     disable_level: Vec<usize>,
-    /// Pencil: depth difference, in tube diameters, within which neighbours are the same surface.
+    /// Pencil: depth difference, in tube diameters, within which neighbours are the same surface [default: 3].
     #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     surface_diameters: Option<f32>,
-    /// Pencil: depth jump, in tube diameters, that makes a silhouette.
+    /// Pencil: depth jump, in tube diameters, that makes a silhouette [default: 30].
     #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     outline_diameters: Option<f32>,
-    /// Pencil: the size of a texture dot on screen, in pixels.
+    /// Pencil: the size of a texture dot on screen, in pixels [default: 1.5].
     #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     dot_pixels: Option<f32>,
-    /// Pencil: pixels per sweep step.
+    /// Pencil: pixels per sweep step [default: 1].
     #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     sweep_pixels: Option<f32>,
-    /// Pencil: a stroke's length in pixels.
+    /// Pencil: a stroke's length in pixels [default: 13].
     #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     stroke_pixels: Option<f32>,
-    /// Pencil: how much of the level's colour tints a tube where no stroke falls, 0 to 1.
+    /// Pencil: how much of the level's colour tints a tube where no stroke falls, 0 to 1 [default: 0.3].
     #[arg(long, value_parser = unit, allow_hyphen_values = true)]
     wash: Option<f32>,
     /// Thesis: linear-depth difference within which neighbours count as the same surface [default: 0.01].
