@@ -1,5 +1,6 @@
 //! The GPU's pass 2 and pass 3 against the plain-Rust reference, on
-//! G-buffers of real fibers read back from the GPU.
+//! G-buffers of real fibers read back from the GPU; pass 1 against the
+//! CPU from its own G-buffer.
 //!
 //! Tolerances: pass 2 direction within 1e-4, depth within 1e-6, AO within
 //! 1e-3; pass 3 colour within 2/255 (the 8-bit target rounds). Pixels may
@@ -97,4 +98,138 @@ fn passes_2_and_3_match_the_cpu_reference() {
     drop(renderers);
     common::assert_no_validation_messages(&gpu);
     assert_eq!(gpu.live_allocations(), 0, "GPU memory leaked");
+}
+
+/// Pass 1 against the CPU, from the G-buffer alone: each fiber pixel's
+/// window depth (G-buffer 1 z) and position give back its point on the
+/// tube (inverse projection); from that point the CPU computes the linear
+/// depth, the texture coordinate, the decoded grey of the level's random
+/// texture (thesis 5.4) and the screen direction of its (straight) fiber,
+/// and the G-buffer must hold the same: in the thesis's style, and in the
+/// pencil style, whose texture repeats and whose directions are in pixels.
+///
+/// Tolerances: linear depth within 1e-4; direction within 1 degree; the
+/// grey exact, except where the point lies within 0.02 texel of a texel's
+/// or a dot's edge (the inverse projection's rounding), at most 1 % of the
+/// pixels (measured: 0 off; 2, 4 and 0 at an edge of about 2,030).
+#[test]
+fn pass_1_matches_the_cpu() {
+    use fiberpencil::camera::Camera;
+    use fiberpencil::fibers::Scalar;
+    use fiberpencil::scene::{Scene, SceneOptions};
+    use fiberpencil::texture::{random_texture, TEXTURE_SIZE};
+    use glam::{Mat4, Vec3, Vec4};
+
+    let gpu = common::gpu();
+    let (w, h) = (160u32, 120u32);
+    // Five straight fibers, apart, in different directions, seen from +x.
+    let v = Vec3::new;
+    let lines = [
+        (v(0.0, -40.0, -30.0), v(0.0, 40.0, -30.0)),
+        (v(0.0, -40.0, -10.0), v(0.0, 30.0, 20.0)),
+        (v(-20.0, -30.0, 30.0), v(20.0, 35.0, 35.0)),
+        (v(0.0, 20.0, -40.0), v(0.0, 20.0, 0.0)),
+        (v(10.0, -40.0, 10.0), v(-10.0, -10.0, 40.0)),
+    ];
+    let polylines: Vec<Vec<Vec3>> =
+        lines.iter().map(|&(a, b)| (0..=20).map(|t| a.lerp(b, t as f32 / 20.0)).collect()).collect();
+    let mut f = common::polylines(&polylines);
+    f.fiber_scalars.push(Scalar { name: "u".into(), values: vec![0.0; lines.len()] });
+    let scene = Scene::new(f, &SceneOptions { levels: Some(1), radius: Some(2.0), ..Default::default() }).unwrap();
+    let seed = 3;
+    let mut r = common::renderer(&gpu, &scene, w, h, seed);
+    let texels = random_texture(&scene.levels[0].texture, seed);
+    let n = TEXTURE_SIZE as f32;
+
+    // The pencil style at zoom 8 repeats the texture (scale above 1).
+    for (base, zoom) in [(Settings::default(), 1.0), (Settings::pencil(), 1.0), (Settings::pencil(), 8.0)] {
+        let camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 0.0, zoom);
+        let extent = ash::vk::Extent2D { width: w, height: h };
+        let settings = base.for_view(&camera, extent, scene.radius);
+        common::draw(&mut r, &scene, &camera, &base);
+        let (g0, g1) = (r.read_f32(Target::GBuffer0).unwrap(), r.read_f32(Target::GBuffer1).unwrap());
+        let u = camera.uniform(w as f32 / h as f32);
+        let mv = Mat4::from_cols_array_2d(&u.model_view);
+        let mvp = Mat4::from_cols_array_2d(&u.model_view_projection);
+        let inverse = mvp.inverse();
+        // The camera's box: the scene's, padded by a thousandth.
+        let (lo, hi) = (camera.aabb_min, camera.aabb_max);
+        let project = |p: Vec3| {
+            let c = mvp * p.extend(1.0);
+            glam::Vec2::new(c.x / c.w, c.y / c.w)
+        };
+        let (mut fiber_pixels, mut depth_off, mut direction_off, mut grey_off, mut edge) = (0, 0, 0, 0, 0);
+        for py in 0..h as usize {
+            for px in 0..w as usize {
+                let i = py * w as usize + px;
+                if g0[i][3] >= 1.0 {
+                    continue;
+                }
+                fiber_pixels += 1;
+                let ndc = Vec4::new(
+                    (px as f32 + 0.5) / w as f32 * 2.0 - 1.0,
+                    (py as f32 + 0.5) / h as f32 * 2.0 - 1.0,
+                    g1[i][2],
+                    1.0,
+                );
+                let world = inverse * ndc;
+                let p = world.truncate() / world.w;
+                // Linear depth.
+                let view = mv * p.extend(1.0);
+                let linear = (-view.z - u.z_near) / (u.z_far - u.z_near);
+                depth_off += ((linear - g0[i][3]).abs() > 1e-4) as usize;
+                // Direction: of the nearest fiber, projected and normalised.
+                let (a, b) = lines
+                    .iter()
+                    .min_by(|x, y| {
+                        let d = |&(a, b): &&(Vec3, Vec3)| {
+                            let t = ((p - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+                            (a + (b - a) * t).distance(p)
+                        };
+                        d(x).total_cmp(&d(y))
+                    })
+                    .unwrap();
+                let d = (*b - *a).normalize();
+                let mut screen = project(p + d) - project(p);
+                screen *= glam::Vec2::new(u.direction_scale[0], u.direction_scale[1]);
+                if settings.pixel_directions {
+                    screen *= glam::Vec2::new(w as f32 * 0.5, h as f32 * 0.5);
+                }
+                let got = glam::Vec2::new(g1[i][0], g1[i][1]).normalize();
+                direction_off += (got.angle_to(screen.normalize()).abs().to_degrees() > 1.0) as usize;
+                // Texture coordinate and the decoded grey (thesis 5.4).
+                let t = (p - lo) / (hi - lo) * settings.texture_scale;
+                let (tx, tz) = (t.x * n, t.z * n);
+                let texel = texels
+                    [(tz.floor().rem_euclid(n) as usize) * TEXTURE_SIZE as usize + tx.floor().rem_euclid(n) as usize];
+                let mut grey = 1.0;
+                let mut near_edge = [tx, tz].iter().any(|c| (c - c.round()).abs() < 0.02);
+                if texel[0] < 0.999 {
+                    let rest = (t.y / texel[2]).fract();
+                    near_edge |= (rest - texel[1] / texel[2]).abs() < 0.02 || !(0.02..=0.98).contains(&rest);
+                    if rest < texel[1] / texel[2] {
+                        grey = texel[0];
+                    }
+                }
+                if (grey - g0[i][0]).abs() > 1e-6 {
+                    if near_edge {
+                        edge += 1;
+                    } else {
+                        grey_off += 1;
+                    }
+                }
+            }
+        }
+        eprintln!(
+            "texture scale {}, pixel directions {}: {fiber_pixels} fiber pixels; depth off {depth_off}, direction off {direction_off}, grey off {grey_off} (+{edge} at an edge)",
+            settings.texture_scale, settings.pixel_directions
+        );
+        assert!(fiber_pixels > (w * h) as usize / 20, "too few fiber pixels to judge: {fiber_pixels}");
+        assert!(depth_off * 100 <= fiber_pixels, "linear depth: {depth_off} of {fiber_pixels}");
+        assert!(direction_off * 100 <= fiber_pixels, "direction: {direction_off} of {fiber_pixels}");
+        assert!((grey_off + edge) * 100 <= fiber_pixels, "grey: {grey_off} + {edge} at an edge of {fiber_pixels}");
+        assert_eq!(grey_off, 0, "grey away from an edge");
+    }
+    drop(r);
+    common::assert_no_validation_messages(&gpu);
 }
