@@ -22,5 +22,6 @@ pub mod shaders;
 pub mod stats;
 pub mod texture;
 pub mod viewer;
+pub mod volume;
 
 pub use error::{Error, Result};

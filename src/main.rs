@@ -1033,12 +1033,35 @@ fn bench_compare(args: &CompareArgs) -> Result<()> {
     Ok(())
 }
 
+/// What `info` says of a NIfTI volume.
+fn volume_info(path: &Path) -> Result<()> {
+    let v = fiberpencil::volume::load(path)?;
+    say!("{}", path.display());
+    say!("  NIfTI-{} volume, {}", v.version, v.datatype);
+    let dims: Vec<String> = v.dims.iter().map(|d| d.to_string()).collect();
+    say!("  voxels: {}", dims.join(" x "));
+    let m = v.affine;
+    let size = [m.x_axis, m.y_axis, m.z_axis].map(|c| c.truncate().length());
+    say!("  voxel size: {:.4} x {:.4} x {:.4} mm", size[0], size[1], size[2]);
+    say!("  voxel to world (RAS+ mm), from the {:?}:", v.affine_source);
+    for r in 0..3 {
+        let row = m.row(r);
+        say!("    {:>10.4} {:>10.4} {:>10.4} {:>10.4}", row.x, row.y, row.z, row.w);
+    }
+    let (lo, hi) = (v.percentile(0.0), v.percentile(1.0));
+    say!("  values: {lo} to {hi}; 2nd and 98th percentiles {} and {}", v.percentile(0.02), v.percentile(0.98));
+    Ok(())
+}
+
 fn info(
     file: Option<&Path>,
     scalar: Option<&str>,
     tsf: Option<&Path>,
     model: Option<(synthetic::Model, u64)>,
 ) -> Result<()> {
+    if let Some(path) = file.filter(|p| fiberpencil::volume::sniff(p)) {
+        return volume_info(path);
+    }
     let (fibers, name) = load(file, tsf, model)?;
     let (lo, hi) = fibers.bounds();
     say!("{name}");

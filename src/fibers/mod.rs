@@ -275,7 +275,7 @@ pub fn read_regular_file(path: &Path) -> Result<Vec<u8>> {
 }
 
 /// The data of a gzip file, inflated within the budget.
-fn gunzip(path: &Path, bytes: &[u8]) -> Result<Vec<u8>> {
+pub fn gunzip(path: &Path, bytes: &[u8]) -> Result<Vec<u8>> {
     let limit = budget::inflated_limit(bytes.len() as u64);
     match budget::read_to_end_within(flate2::read::MultiGzDecoder::new(bytes), limit) {
         Ok(Ok(plain)) => Ok(plain),

@@ -1,0 +1,339 @@
+//! NIfTI-1 and NIfTI-2 volumes (.nii, .nii.gz): the voxels as f32 after the
+//! header's scaling, and the voxel-to-world affine (RAS+ millimetres)
+//! chosen as nibabel chooses it: the sform when its code is set, else the
+//! qform, else the base affine from the voxel sizes. Read within the same
+//! loading budget as fiber files.
+
+use std::path::Path;
+
+use glam::{DMat3, DMat4, DVec3, DVec4};
+
+use crate::error::{Error, Result};
+use crate::fibers::{self, budget};
+
+/// Where a volume's affine came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AffineSource {
+    Sform(i32),
+    Qform(i32),
+    /// Neither code set: voxel sizes about the centre, x flipped (nibabel's base affine).
+    Base,
+}
+
+#[derive(Clone, Debug)]
+pub struct Volume {
+    /// NIfTI-1 or NIfTI-2.
+    pub version: u8,
+    /// Voxels along i, j, k (and the sizes of further dimensions, if any).
+    pub dims: Vec<usize>,
+    /// Voxel to world (RAS+ mm).
+    pub affine: DMat4,
+    pub affine_source: AffineSource,
+    /// The NIfTI data type's name (int16, float32, ...).
+    pub datatype: &'static str,
+    /// Every voxel, i fastest, after scl_slope and scl_inter.
+    pub data: Vec<f32>,
+}
+
+/// Whether `bytes` (inflated) start with a NIfTI-1 or NIfTI-2 header.
+pub fn is_nifti(bytes: &[u8]) -> bool {
+    let magic1 = bytes.get(344..347);
+    let magic2 = bytes.get(4..7);
+    (size(bytes, 348) && matches!(magic1, Some(b"n+1") | Some(b"ni1")))
+        || (size(bytes, 540) && matches!(magic2, Some(b"n+2") | Some(b"ni2")))
+}
+
+/// Whether the header's first int32 is `n` in either byte order.
+fn size(bytes: &[u8], n: i32) -> bool {
+    bytes.get(..4).is_some_and(|b| {
+        let b = [b[0], b[1], b[2], b[3]];
+        i32::from_le_bytes(b) == n || i32::from_be_bytes(b) == n
+    })
+}
+
+/// Whether the regular file at `path` holds a NIfTI header (inflating a
+/// gzip stream's first bytes only); false where it cannot be read.
+pub fn sniff(path: &Path) -> bool {
+    use std::io::Read;
+    let head = |reader: &mut dyn Read| {
+        let mut head = Vec::with_capacity(540);
+        reader.take(540).read_to_end(&mut head).map(|_| head).unwrap_or_default()
+    };
+    // Only a regular file: opening a FIFO would wait for a writer.
+    if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+        return false;
+    }
+    let open = || std::fs::File::open(path).ok();
+    let Some(mut file) = open() else { return false };
+    let start = head(&mut file);
+    if start.starts_with(&[0x1f, 0x8b]) {
+        let Some(file) = open() else { return false };
+        return is_nifti(&head(&mut flate2::read::MultiGzDecoder::new(file)));
+    }
+    is_nifti(&start)
+}
+
+/// Reads the volume at `path` (gzipped or not).
+pub fn load(path: &Path) -> Result<Volume> {
+    let bytes = fibers::read_regular_file(path)?;
+    let plain;
+    let bytes = if bytes.starts_with(&[0x1f, 0x8b]) {
+        plain = fibers::gunzip(path, &bytes)?;
+        &plain[..]
+    } else {
+        &bytes[..]
+    };
+    parse(bytes).map_err(|problem| Error::format(path, problem))
+}
+
+/// A header field reader in the file's byte order.
+struct Header<'a> {
+    bytes: &'a [u8],
+    big: bool,
+}
+
+impl Header<'_> {
+    fn raw<const N: usize>(&self, at: usize) -> [u8; N] {
+        let mut b: [u8; N] = self.bytes[at..at + N].try_into().expect("within the header");
+        if self.big {
+            b.reverse();
+        }
+        b
+    }
+    fn i16(&self, at: usize) -> i64 {
+        i16::from_le_bytes(self.raw(at)) as i64
+    }
+    fn i32(&self, at: usize) -> i64 {
+        i32::from_le_bytes(self.raw(at)) as i64
+    }
+    fn i64(&self, at: usize) -> i64 {
+        i64::from_le_bytes(self.raw(at))
+    }
+    fn f32(&self, at: usize) -> f64 {
+        f32::from_le_bytes(self.raw(at)) as f64
+    }
+    fn f64(&self, at: usize) -> f64 {
+        f64::from_le_bytes(self.raw(at))
+    }
+}
+
+/// The fields both versions share, read at each version's offsets.
+struct Fields {
+    version: u8,
+    datatype: i64,
+    dim: [i64; 8],
+    pixdim: [f64; 8],
+    vox_offset: f64,
+    scl_slope: f64,
+    scl_inter: f64,
+    qform_code: i64,
+    sform_code: i64,
+    quatern: [f64; 3],
+    qoffset: [f64; 3],
+    srow: [[f64; 4]; 3],
+}
+
+fn fields(bytes: &[u8]) -> std::result::Result<Fields, String> {
+    if bytes.len() >= 348 && size(bytes, 348) && matches!(bytes.get(344..347), Some(b"n+1") | Some(b"ni1")) {
+        let h = Header { bytes, big: i32::from_le_bytes(bytes[..4].try_into().unwrap()) != 348 };
+        return Ok(Fields {
+            version: 1,
+            datatype: h.i16(70),
+            dim: std::array::from_fn(|k| h.i16(40 + 2 * k)),
+            pixdim: std::array::from_fn(|k| h.f32(76 + 4 * k)),
+            vox_offset: h.f32(108),
+            scl_slope: h.f32(112),
+            scl_inter: h.f32(116),
+            qform_code: h.i16(252),
+            sform_code: h.i16(254),
+            quatern: std::array::from_fn(|k| h.f32(256 + 4 * k)),
+            qoffset: std::array::from_fn(|k| h.f32(268 + 4 * k)),
+            srow: std::array::from_fn(|r| std::array::from_fn(|c| h.f32(280 + 16 * r + 4 * c))),
+        });
+    }
+    if bytes.len() >= 540 && size(bytes, 540) && matches!(bytes.get(4..7), Some(b"n+2") | Some(b"ni2")) {
+        let h = Header { bytes, big: i32::from_le_bytes(bytes[..4].try_into().unwrap()) != 540 };
+        return Ok(Fields {
+            version: 2,
+            datatype: h.i16(12),
+            dim: std::array::from_fn(|k| h.i64(16 + 8 * k)),
+            pixdim: std::array::from_fn(|k| h.f64(104 + 8 * k)),
+            vox_offset: h.i64(168) as f64,
+            scl_slope: h.f64(176),
+            scl_inter: h.f64(184),
+            qform_code: h.i32(344),
+            sform_code: h.i32(348),
+            quatern: std::array::from_fn(|k| h.f64(352 + 8 * k)),
+            qoffset: std::array::from_fn(|k| h.f64(376 + 8 * k)),
+            srow: std::array::from_fn(|r| std::array::from_fn(|c| h.f64(400 + 32 * r + 8 * c))),
+        });
+    }
+    Err(if bytes.len() < 348 {
+        format!("it is {} bytes long, shorter than a NIfTI header", bytes.len())
+    } else {
+        "it is not a NIfTI-1 or NIfTI-2 file (no n+1, ni1, n+2 or ni2 magic)".into()
+    })
+}
+
+/// Reads one value of a data type from its bytes, big-endian or not.
+type ReadValue = fn(&[u8], bool) -> f64;
+
+/// A NIfTI data type: its name, bytes a value, and the value as f64.
+fn datatype(code: i64) -> Option<(&'static str, usize, ReadValue)> {
+    fn get<const N: usize>(b: &[u8], big: bool) -> [u8; N] {
+        let mut a: [u8; N] = b[..N].try_into().unwrap();
+        if big {
+            a.reverse();
+        }
+        a
+    }
+    Some(match code {
+        2 => ("uint8", 1, |b, _| b[0] as f64),
+        256 => ("int8", 1, |b, _| b[0] as i8 as f64),
+        4 => ("int16", 2, |b, big| i16::from_le_bytes(get(b, big)) as f64),
+        512 => ("uint16", 2, |b, big| u16::from_le_bytes(get(b, big)) as f64),
+        8 => ("int32", 4, |b, big| i32::from_le_bytes(get(b, big)) as f64),
+        768 => ("uint32", 4, |b, big| u32::from_le_bytes(get(b, big)) as f64),
+        1024 => ("int64", 8, |b, big| i64::from_le_bytes(get(b, big)) as f64),
+        1280 => ("uint64", 8, |b, big| u64::from_le_bytes(get(b, big)) as f64),
+        16 => ("float32", 4, |b, big| f32::from_le_bytes(get(b, big)) as f64),
+        64 => ("float64", 8, |b, big| f64::from_le_bytes(get(b, big))),
+        _ => return None,
+    })
+}
+
+/// Parses an inflated NIfTI file; a sentence's problem on failure.
+pub fn parse(bytes: &[u8]) -> std::result::Result<Volume, String> {
+    let f = fields(bytes)?;
+    let big = match f.version {
+        1 => i32::from_le_bytes(bytes[..4].try_into().unwrap()) != 348,
+        _ => i32::from_le_bytes(bytes[..4].try_into().unwrap()) != 540,
+    };
+    let ndim = f.dim[0];
+    if !(1..=7).contains(&ndim) {
+        return Err(format!("its dim[0] is {ndim}: a NIfTI file has 1 to 7 dimensions"));
+    }
+    let dims: Vec<usize> = (1..=ndim as usize)
+        .map(|k| usize::try_from(f.dim[k]).ok().filter(|&d| d > 0))
+        .collect::<Option<_>>()
+        .ok_or_else(|| format!("its dimensions {:?} are not all positive", &f.dim[1..=ndim as usize]))?;
+    let (name, width, read) = datatype(f.datatype)
+        .ok_or_else(|| format!("its data type {} is not a scalar type fiberpencil reads", f.datatype))?;
+    let voxels = dims.iter().try_fold(1usize, |n, &d| n.checked_mul(d)).ok_or("its dimensions overflow")?;
+    let data_bytes = voxels.checked_mul(width).ok_or("its dimensions overflow")?;
+    budget::check("its voxels", (voxels as u64).saturating_mul(4))?;
+    let offset = f.vox_offset;
+    if !offset.is_finite() || offset < 0.0 || offset.fract() != 0.0 {
+        return Err(format!("its vox_offset {offset} is not a byte offset"));
+    }
+    let offset = offset as usize;
+    let start = offset.max(if f.version == 1 { 348 } else { 540 });
+    let end = start.checked_add(data_bytes).ok_or("its dimensions overflow")?;
+    if bytes.len() < end {
+        return Err(format!(
+            "it is truncated: {} voxels of {name} need {data_bytes} bytes from byte {start}, the file has {}",
+            voxels,
+            bytes.len().saturating_sub(start)
+        ));
+    }
+    // nibabel's rule: no scaling when the slope is 0 or not finite.
+    let (slope, inter) = if f.scl_slope == 0.0 || !f.scl_slope.is_finite() {
+        (1.0, 0.0)
+    } else if !f.scl_inter.is_finite() {
+        return Err(format!("its scl_inter {} is not a finite number", f.scl_inter));
+    } else {
+        (f.scl_slope, f.scl_inter)
+    };
+    let data = bytes[start..end].chunks_exact(width).map(|b| (read(b, big) * slope + inter) as f32).collect();
+    let (affine, affine_source) = affine(&f, &dims)?;
+    Ok(Volume { version: f.version, dims, affine, affine_source, datatype: name, data })
+}
+
+/// The affine as nibabel's `get_best_affine` makes it.
+fn affine(f: &Fields, dims: &[usize]) -> std::result::Result<(DMat4, AffineSource), String> {
+    let (m, source) = if f.sform_code != 0 {
+        let r = f.srow;
+        let m = DMat4::from_cols(
+            DVec4::new(r[0][0], r[1][0], r[2][0], 0.0),
+            DVec4::new(r[0][1], r[1][1], r[2][1], 0.0),
+            DVec4::new(r[0][2], r[1][2], r[2][2], 0.0),
+            DVec4::new(r[0][3], r[1][3], r[2][3], 1.0),
+        );
+        (m, AffineSource::Sform(f.sform_code as i32))
+    } else if f.qform_code != 0 {
+        let [b, c, d] = f.quatern;
+        // fillpositive: w from the unit norm, within float32 rounding.
+        let w2 = 1.0 - (b * b + c * c + d * d);
+        let w = if w2 >= 0.0 {
+            w2.sqrt()
+        } else if w2 > -3.0 * f32::EPSILON as f64 {
+            0.0
+        } else {
+            return Err(format!("its qform quaternion ({b}, {c}, {d}) has a norm above 1"));
+        };
+        let rotation = quaternion_matrix(w, b, c, d);
+        let mut zooms = DVec3::new(f.pixdim[1], f.pixdim[2], f.pixdim[3]);
+        if zooms.min_element() < 0.0 {
+            return Err(format!("its voxel sizes {zooms} are negative"));
+        }
+        // nibabel reads a qfac other than -1 as 1.
+        if f.pixdim[0] == -1.0 {
+            zooms.z = -zooms.z;
+        }
+        let m = rotation * DMat3::from_diagonal(zooms);
+        let mut out = DMat4::from_mat3(m);
+        out.w_axis = DVec4::new(f.qoffset[0], f.qoffset[1], f.qoffset[2], 1.0);
+        (out, AffineSource::Qform(f.qform_code as i32))
+    } else {
+        let shape = DVec3::from_array(std::array::from_fn(|k| dims.get(k).copied().unwrap_or(1) as f64));
+        let zooms = DVec3::from_array(std::array::from_fn(|k| if k < dims.len() { f.pixdim[k + 1] } else { 1.0 }))
+            * DVec3::new(-1.0, 1.0, 1.0);
+        let mut out = DMat4::from_mat3(DMat3::from_diagonal(zooms));
+        out.w_axis = (-(shape - 1.0) * 0.5 * zooms).extend(1.0);
+        (out, AffineSource::Base)
+    };
+    if !m.is_finite() {
+        return Err("its affine holds a number that is not finite".into());
+    }
+    if m.determinant().abs() < 1e-12 {
+        return Err("its affine is singular: the voxels have no extent in some direction".into());
+    }
+    Ok((m, source))
+}
+
+/// nibabel's quat2mat for the quaternion (w, x, y, z).
+fn quaternion_matrix(w: f64, x: f64, y: f64, z: f64) -> DMat3 {
+    let n = w * w + x * x + y * y + z * z;
+    if n < f64::EPSILON {
+        return DMat3::IDENTITY;
+    }
+    let s = 2.0 / n;
+    let (xs, ys, zs) = (x * s, y * s, z * s);
+    let (wx, wy, wz) = (w * xs, w * ys, w * zs);
+    let (xx, xy, xz) = (x * xs, x * ys, x * zs);
+    let (yy, yz, zz) = (y * ys, y * zs, z * zs);
+    // The columns of the matrix nibabel writes row by row.
+    DMat3::from_cols(
+        DVec3::new(1.0 - (yy + zz), xy + wz, xz - wy),
+        DVec3::new(xy - wz, 1.0 - (xx + zz), yz + wx),
+        DVec3::new(xz + wy, yz - wx, 1.0 - (xx + yy)),
+    )
+}
+
+impl Volume {
+    /// The voxel at (i, j, k) of the first 3-D volume.
+    pub fn at(&self, i: usize, j: usize, k: usize) -> f32 {
+        let (nx, ny) = (self.dims[0], self.dims.get(1).copied().unwrap_or(1));
+        self.data[(k * ny + j) * nx + i]
+    }
+
+    /// The `q` quantile (0..1) of the voxel values (a sort of a copy).
+    pub fn percentile(&self, q: f64) -> f32 {
+        let mut v: Vec<f32> = self.data.iter().copied().filter(|x| x.is_finite()).collect();
+        if v.is_empty() {
+            return f32::NAN;
+        }
+        let k = ((v.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
+        *v.select_nth_unstable_by(k, f32::total_cmp).1
+    }
+}
