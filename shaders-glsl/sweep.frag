@@ -42,7 +42,7 @@ void main(void)
     //Calculamos el color final.
     if(color.r <1.0)
         color = color*0.5+0.5*vec4(uncertainColor.rgb,1.0);
-    else
+    else // Beyond the thesis: the pencil style's wash (0 keeps the tube white).
         color = mix(color, vec4(uncertainColor.rgb,1.0), wash);
     if(currentDir.z <0.0){
         fragColor = vec4(uncertainColor.rgb,1.0);

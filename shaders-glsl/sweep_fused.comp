@@ -44,7 +44,7 @@ void main(void)
     }
     if (color.r < 1.0)
         color = color * 0.5 + 0.5 * vec4(levelColors[int(level)].rgb, 1.0);
-    else
+    else // Beyond the thesis: the pencil style's wash (0 keeps the tube white).
         color = mix(color, vec4(levelColors[int(level)].rgb, 1.0), wash);
 
     vec4 outColor = ssaoEnabled == 1 ? vec4(color.rgb * currentDir.w, 1.0) : color;

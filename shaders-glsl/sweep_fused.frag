@@ -39,7 +39,7 @@ void main(void)
     vec3 uncertainColor = levelColors[int(level)].rgb;
     if(color.r < 1.0)
         color = color*0.5 + 0.5*vec4(uncertainColor, 1.0);
-    else
+    else // Beyond the thesis: the pencil style's wash (0 keeps the tube white).
         color = mix(color, vec4(uncertainColor, 1.0), wash);
     if(ssaoEnabled == 1)
         fragColor = vec4(color.rgb*currentDir.w, 1.0);
