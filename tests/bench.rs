@@ -189,8 +189,10 @@ fn two_runs_of_the_same_build_differ_in_no_cell() {
             "1",
             "--kernels",
             "7",
+            // Big enough that no pass is a few tiles: at 96x96 the sweep took
+            // under a millisecond, and thread wake-ups moved it by half.
             "--sizes",
-            "96x96",
+            "500x500",
             "--frames",
             "20",
             "--warmup",
