@@ -13,7 +13,6 @@ use fiberpencil::fibers::budget;
 use fiberpencil::fibers::levels::{Palette, MAX_LEVELS};
 use fiberpencil::fibers::{self, synthetic, uncertainty};
 use fiberpencil::frame::plan::Plan;
-use fiberpencil::frame::targets::Target;
 use fiberpencil::frame::Renderer;
 use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::{Scene, SceneOptions};
@@ -674,35 +673,6 @@ fn load(
     Ok((fibers, name))
 }
 
-/// The stats of the final image `rgba` just rendered: the G-buffer of the
-/// front-most fibers comes from one more frame in fused mode (thesis mode's
-/// G-buffer holds the last level only).
-fn picture_stats(
-    renderer: &mut Renderer,
-    scene: &Scene,
-    camera: &Camera,
-    settings: &Settings,
-    rgba: &[u8],
-) -> Result<fiberpencil::stats::Stats> {
-    if settings.mode != Mode::Fused {
-        renderer.render(scene, camera, &Settings { mode: Mode::Fused, ..settings.clone() })?;
-    }
-    let (g0, g1) = (renderer.read_f32(Target::GBuffer0)?, renderer.read_f32(Target::GBuffer1)?);
-    let extent = renderer.extent().expect("resized before rendering");
-    let direction_to_pixels =
-        if settings.pixel_directions { [1.0, 1.0] } else { [extent.width as f32 * 0.5, extent.height as f32 * 0.5] };
-    let colors: Vec<[f32; 3]> = scene.levels.iter().map(|l| l.color).collect();
-    Ok(fiberpencil::stats::picture(&fiberpencil::stats::Picture {
-        width: extent.width as usize,
-        height: extent.height as usize,
-        rgba,
-        gbuffer0: &g0,
-        gbuffer1: &g1,
-        direction_to_pixels,
-        level_colors: &colors,
-    }))
-}
-
 /// A note for each level the frame cannot draw.
 fn empty_level_notes(scene: &Scene) -> Vec<String> {
     let mut notes = Vec::new();
@@ -778,7 +748,7 @@ fn render(args: &RenderArgs) -> Result<()> {
     }
     fiberpencil::image::write_png(&args.output, args.overwrite, w, h, &pixels)?;
     if let Some(path) = &args.stats {
-        let stats = picture_stats(&mut renderer, &scene, &camera, &settings, &pixels)?;
+        let stats = fiberpencil::stats::measure(&mut renderer, &scene, &camera, &settings, &pixels)?;
         let text = serde_json::to_string_pretty(&stats).expect("stats serialise") + "\n";
         fiberpencil::output::write_text(path, args.overwrite, &text)?;
         say!(

@@ -93,6 +93,37 @@ pub struct Stats {
     pub stroke_length: Spread,
 }
 
+/// Measures the final image `rgba` that `renderer` just drew of `scene`:
+/// the G-buffer of the front-most fibers comes from one more frame in fused
+/// mode (thesis mode's G-buffer holds the last level only).
+pub fn measure(
+    renderer: &mut crate::frame::Renderer,
+    scene: &crate::scene::Scene,
+    camera: &crate::camera::Camera,
+    settings: &crate::settings::Settings,
+    rgba: &[u8],
+) -> crate::Result<Stats> {
+    use crate::frame::targets::Target;
+    use crate::settings::{Mode, Settings};
+    if settings.mode != Mode::Fused {
+        renderer.render(scene, camera, &Settings { mode: Mode::Fused, ..settings.clone() })?;
+    }
+    let (g0, g1) = (renderer.read_f32(Target::GBuffer0)?, renderer.read_f32(Target::GBuffer1)?);
+    let extent = renderer.extent().expect("resized before rendering");
+    let (w, h) = (extent.width as usize, extent.height as usize);
+    let direction_to_pixels = if settings.pixel_directions { [1.0, 1.0] } else { [w as f32 * 0.5, h as f32 * 0.5] };
+    let colors: Vec<[f32; 3]> = scene.levels.iter().map(|l| l.color).collect();
+    Ok(picture(&Picture {
+        width: w,
+        height: h,
+        rgba,
+        gbuffer0: &g0,
+        gbuffer1: &g1,
+        direction_to_pixels,
+        level_colors: &colors,
+    }))
+}
+
 fn luminance(p: &[u8]) -> f32 {
     (0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32) / 255.0
 }

@@ -13,9 +13,8 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use fiberpencil::camera::Camera;
-use fiberpencil::frame::targets::Target;
 use fiberpencil::scene::{Scene, SceneOptions};
-use fiberpencil::settings::{Mode, Settings};
+use fiberpencil::settings::Settings;
 use fiberpencil::stats::{self, Stats};
 
 /// A channel may differ by this much (in 1/255).
@@ -100,19 +99,7 @@ fn picture(
     let mut camera: Camera = common::camera(scene);
     camera.zoom = zoom;
     let (rgba, _) = common::draw(&mut r, scene, &camera, settings);
-    r.render(scene, &camera, &Settings { mode: Mode::Fused, ..settings.clone() }).unwrap();
-    let (g0, g1) = (r.read_f32(Target::GBuffer0).unwrap(), r.read_f32(Target::GBuffer1).unwrap());
-    let to_pixels = if settings.pixel_directions { [1.0, 1.0] } else { [w as f32 * 0.5, h as f32 * 0.5] };
-    let colors = common::colors(scene);
-    let stats = stats::picture(&stats::Picture {
-        width: w as usize,
-        height: h as usize,
-        rgba: &rgba,
-        gbuffer0: &g0,
-        gbuffer1: &g1,
-        direction_to_pixels: to_pixels,
-        level_colors: &colors,
-    });
+    let stats = stats::measure(&mut r, scene, &camera, settings, &rgba).unwrap();
     (rgba, stats)
 }
 

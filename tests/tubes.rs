@@ -89,26 +89,6 @@ fn back_faces_are_culled_and_the_near_side_is_drawn() {
     common::assert_no_validation_messages(&gpu);
 }
 
-/// Pixels of the final image darker by 0.2 than each of their 8
-/// neighbours, all 9 inside the tubes: what SSAO made of the cracks of
-/// unshared rings.
-fn isolated_dark(rgba: &[u8], g0: &[[f32; 4]], w: usize, h: usize) -> usize {
-    let lum = |x: usize, y: usize| {
-        let p = &rgba[(y * w + x) * 4..];
-        (p[0] as f32 + p[1] as f32 + p[2] as f32) / 765.0
-    };
-    let mut n = 0;
-    for y in 1..h - 1 {
-        for x in 1..w - 1 {
-            let around = (0..9).map(|k| (x + k % 3 - 1, y + k / 3 - 1));
-            let inside = around.clone().all(|(a, b)| g0[b * w + a][3] < 1.0);
-            let darker = around.filter(|&p| p != (x, y)).all(|(a, b)| lum(a, b) > lum(x, y) + 0.2);
-            n += (inside && darker) as usize;
-        }
-    }
-    n
-}
-
 /// With unshared rings, the back of the tube showed through the joints and
 /// SSAO made single dark pixels of it (66 in a 500x500 ukf image at zoom
 /// 3). The tube is closed (src/fibers/tubes.rs tests that) and the GPU's is
@@ -126,7 +106,7 @@ fn a_zigzag_with_ssao_has_no_isolated_dark_pixel() {
     let (rgba, _) = common::draw(&mut r, &scene, &camera, &settings);
     let g0 = r.read_f32(Target::GBuffer0).unwrap();
     assert!(g0.iter().filter(|t| t[3] < 1.0).count() > w * h / 20, "the tubes cover the picture");
-    assert_eq!(isolated_dark(&rgba, &g0, w, h), 0);
+    assert_eq!(fiberpencil::stats::isolated_dark(&rgba, &g0, w, h), 0);
     drop(r);
     common::assert_no_validation_messages(&gpu);
 }
