@@ -1018,8 +1018,8 @@ fn volume_info(path: &Path) -> Result<()> {
         let row = m.row(r);
         say!("    {:>10.4} {:>10.4} {:>10.4} {:>10.4}", row.x, row.y, row.z, row.w);
     }
-    let (lo, hi) = (v.percentile(0.0), v.percentile(1.0));
-    say!("  values: {lo} to {hi}; 2nd and 98th percentiles {} and {}", v.percentile(0.02), v.percentile(0.98));
+    let p = v.percentiles(&[0.0, 1.0, 0.02, 0.98]);
+    say!("  values: {} to {}; 2nd and 98th percentiles {} and {}", p[0], p[1], p[2], p[3]);
     Ok(())
 }
 

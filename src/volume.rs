@@ -37,18 +37,22 @@ pub struct Volume {
 
 /// Whether `bytes` (inflated) start with a NIfTI-1 or NIfTI-2 header.
 pub fn is_nifti(bytes: &[u8]) -> bool {
-    let magic1 = bytes.get(344..347);
-    let magic2 = bytes.get(4..7);
-    (size(bytes, 348) && matches!(magic1, Some(b"n+1") | Some(b"ni1")))
-        || (size(bytes, 540) && matches!(magic2, Some(b"n+2") | Some(b"ni2")))
+    header(bytes).is_some()
 }
 
-/// Whether the header's first int32 is `n` in either byte order.
-fn size(bytes: &[u8], n: i32) -> bool {
-    bytes.get(..4).is_some_and(|b| {
-        let b = [b[0], b[1], b[2], b[3]];
-        i32::from_le_bytes(b) == n || i32::from_be_bytes(b) == n
-    })
+/// The NIfTI version of the header `bytes` start with, and whether it is
+/// big-endian: its first int32 is its size (348 or 540) in either byte
+/// order, and its magic is that version's.
+fn header(bytes: &[u8]) -> Option<(u8, bool)> {
+    let first: [u8; 4] = bytes.get(..4)?.try_into().ok()?;
+    let magic = |at: usize, names: [&[u8]; 2]| bytes.get(at..at + 3).is_some_and(|m| names.contains(&m));
+    [(1, 348, 344, [&b"n+1"[..], b"ni1"]), (2, 540, 4, [&b"n+2"[..], b"ni2"])].into_iter().find_map(
+        |(version, size, at, names)| {
+            let big = i32::from_be_bytes(first) == size;
+            let sized = i32::from_le_bytes(first) == size || big;
+            (sized && bytes.len() >= size as usize && magic(at, names)).then_some((version, big))
+        },
+    )
 }
 
 /// Whether the regular file at `path` holds a NIfTI header (inflating a
@@ -120,6 +124,7 @@ impl Header<'_> {
 /// The fields both versions share, read at each version's offsets.
 struct Fields {
     version: u8,
+    big: bool,
     datatype: i64,
     dim: [i64; 8],
     pixdim: [f64; 8],
@@ -134,10 +139,18 @@ struct Fields {
 }
 
 fn fields(bytes: &[u8]) -> std::result::Result<Fields, String> {
-    if bytes.len() >= 348 && size(bytes, 348) && matches!(bytes.get(344..347), Some(b"n+1") | Some(b"ni1")) {
-        let h = Header { bytes, big: i32::from_le_bytes(bytes[..4].try_into().unwrap()) != 348 };
-        return Ok(Fields {
-            version: 1,
+    let Some((version, big)) = header(bytes) else {
+        return Err(if bytes.len() < 348 {
+            format!("it is {} bytes long, shorter than a NIfTI header", bytes.len())
+        } else {
+            "it is not a NIfTI-1 or NIfTI-2 file (no n+1, ni1, n+2 or ni2 magic)".into()
+        });
+    };
+    let h = Header { bytes, big };
+    Ok(if version == 1 {
+        Fields {
+            version,
+            big,
             datatype: h.i16(70),
             dim: std::array::from_fn(|k| h.i16(40 + 2 * k)),
             pixdim: std::array::from_fn(|k| h.f32(76 + 4 * k)),
@@ -149,12 +162,11 @@ fn fields(bytes: &[u8]) -> std::result::Result<Fields, String> {
             quatern: std::array::from_fn(|k| h.f32(256 + 4 * k)),
             qoffset: std::array::from_fn(|k| h.f32(268 + 4 * k)),
             srow: std::array::from_fn(|r| std::array::from_fn(|c| h.f32(280 + 16 * r + 4 * c))),
-        });
-    }
-    if bytes.len() >= 540 && size(bytes, 540) && matches!(bytes.get(4..7), Some(b"n+2") | Some(b"ni2")) {
-        let h = Header { bytes, big: i32::from_le_bytes(bytes[..4].try_into().unwrap()) != 540 };
-        return Ok(Fields {
-            version: 2,
+        }
+    } else {
+        Fields {
+            version,
+            big,
             datatype: h.i16(12),
             dim: std::array::from_fn(|k| h.i64(16 + 8 * k)),
             pixdim: std::array::from_fn(|k| h.f64(104 + 8 * k)),
@@ -166,12 +178,7 @@ fn fields(bytes: &[u8]) -> std::result::Result<Fields, String> {
             quatern: std::array::from_fn(|k| h.f64(352 + 8 * k)),
             qoffset: std::array::from_fn(|k| h.f64(376 + 8 * k)),
             srow: std::array::from_fn(|r| std::array::from_fn(|c| h.f64(400 + 32 * r + 8 * c))),
-        });
-    }
-    Err(if bytes.len() < 348 {
-        format!("it is {} bytes long, shorter than a NIfTI header", bytes.len())
-    } else {
-        "it is not a NIfTI-1 or NIfTI-2 file (no n+1, ni1, n+2 or ni2 magic)".into()
+        }
     })
 }
 
@@ -205,10 +212,6 @@ fn datatype(code: i64) -> Option<(&'static str, usize, ReadValue)> {
 /// Parses an inflated NIfTI file; a sentence's problem on failure.
 pub fn parse(bytes: &[u8]) -> std::result::Result<Volume, String> {
     let f = fields(bytes)?;
-    let big = match f.version {
-        1 => i32::from_le_bytes(bytes[..4].try_into().unwrap()) != 348,
-        _ => i32::from_le_bytes(bytes[..4].try_into().unwrap()) != 540,
-    };
     let ndim = f.dim[0];
     if !(1..=7).contains(&ndim) {
         return Err(format!("its dim[0] is {ndim}: a NIfTI file has 1 to 7 dimensions"));
@@ -244,7 +247,7 @@ pub fn parse(bytes: &[u8]) -> std::result::Result<Volume, String> {
     } else {
         (f.scl_slope, f.scl_inter)
     };
-    let data = bytes[start..end].chunks_exact(width).map(|b| (read(b, big) * slope + inter) as f32).collect();
+    let data = bytes[start..end].chunks_exact(width).map(|b| (read(b, f.big) * slope + inter) as f32).collect();
     let (affine, affine_source) = affine(&f, &dims)?;
     Ok(Volume { version: f.version, dims, affine, affine_source, datatype: name, data })
 }
@@ -327,13 +330,12 @@ impl Volume {
         self.data[(k * ny + j) * nx + i]
     }
 
-    /// The `q` quantile (0..1) of the voxel values (a sort of a copy).
-    pub fn percentile(&self, q: f64) -> f32 {
+    /// The quantiles `qs` (each 0..1) of the finite voxel values, from one
+    /// sorted copy; NaN for a volume without any.
+    pub fn percentiles(&self, qs: &[f64]) -> Vec<f32> {
         let mut v: Vec<f32> = self.data.iter().copied().filter(|x| x.is_finite()).collect();
-        if v.is_empty() {
-            return f32::NAN;
-        }
-        let k = ((v.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
-        *v.select_nth_unstable_by(k, f32::total_cmp).1
+        v.sort_unstable_by(f32::total_cmp);
+        let at = |q: f64| ((v.len().max(1) - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
+        qs.iter().map(|&q| v.get(at(q)).copied().unwrap_or(f32::NAN)).collect()
     }
 }
