@@ -16,6 +16,7 @@ shared vec2 sharedDirection[SIDE * SIDE];
 shared float sharedDepth[SIDE * SIDE];      // G-buffer 0 .w, linear depth
 shared float sharedWindowDepth[SIDE * SIDE]; // G-buffer 1 .z
 shared float sharedOccluder[SIDE * SIDE];
+shared bool sharedSlice[SIDE * SIDE];
 
 void main(void)
 {
@@ -27,8 +28,12 @@ void main(void)
         vec4 d = texelFetch(directionTex, p, 0);
         sharedDirection[i] = d.xy;
         sharedWindowDepth[i] = d.z;
-        sharedDepth[i] = texelFetch(depthTex, p, 0).w;
-        sharedOccluder[i] = globalOccluders == 1 ? texelFetch(occluderTex, p, 0).w : sharedDepth[i];
+        sharedSlice[i] = d.w == SLICE_LEVEL;
+        vec4 g0 = texelFetch(depthTex, p, 0);
+        sharedDepth[i] = g0.w;
+        vec4 occluder = globalOccluders == 1 ? texelFetch(occluderTex, p, 0) : g0;
+        // Beyond the thesis: a slice occludes nothing (a slanted plane would darken itself).
+        sharedOccluder[i] = occluder.r >= SLICE_GREY ? 1.0 : occluder.w;
     }
     barrier();
 
@@ -57,7 +62,8 @@ void main(void)
             if (abs(currentDepth - auxDepth) < depthThreshold)
                 auxDirection += alignDirections == 1 && dot(direction2, currentDirection) < 0.0
                     ? -direction2 : direction2;
-            if (length(vec2(i, j)) <= float(outlineSize))
+            // Beyond the thesis: a slice makes no outline of its own.
+            if (length(vec2(i, j)) <= float(outlineSize) && !sharedSlice[at])
                 if ((currentDepth - auxDepth) > outlineDepthThreshold)
                     outlineDepth = min(outlineDepth, sharedWindowDepth[at]);
             if (i != 0 || j != 0) {

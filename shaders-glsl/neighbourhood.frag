@@ -45,7 +45,9 @@ void main(void)
             vec4 auxDepth = texture(depthTex, auxCoord);
             vec4 direction2 = texture(directionTex
                 ,auxCoord);
-            float occluderDepth = globalOccluders == 1 ? texture(occluderTex, auxCoord).w : auxDepth.w;
+            vec4 occluder = globalOccluders == 1 ? texture(occluderTex, auxCoord) : auxDepth;
+            // Beyond the thesis: a slice occludes nothing (a slanted plane would darken itself).
+            float occluderDepth = occluder.r >= SLICE_GREY ? 1.0 : occluder.w;
 
             //Calculamos la direccion media.
             if(abs(currentDepth.w - auxDepth.w)
@@ -54,7 +56,8 @@ void main(void)
                     ? -direction2.xy : direction2.xy;
 
             //Calculamos la silueta.
-            if(length(vec2(i,j))<=float(outlineSize))
+            // Beyond the thesis: a slice makes no outline of its own.
+            if(length(vec2(i,j))<=float(outlineSize) && direction2.w != SLICE_LEVEL)
                 if((currentDepth.w - auxDepth.w)
                     >outlineDepthThreshold)
                     outlineDepth = min(outlineDepth

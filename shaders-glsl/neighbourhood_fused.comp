@@ -60,14 +60,16 @@ void main(void)
                     ? -direction2 : direction2;
             float jump = currentDepth - auxDepth;
             bool otherLevel = sharedLevel[at] != currentLevel;
-            if (length(vec2(i, j)) <= float(outlineSize)
+            // A slice makes no outline of its own.
+            if (length(vec2(i, j)) <= float(outlineSize) && sharedLevel[at] != SLICE_LEVEL
                 && (jump > outlineDepthThreshold || (otherLevel && jump > 0.0))
                 && sharedWindowDepth[at] < outlineDepth) {
                 outlineDepth = sharedWindowDepth[at];
                 outlineLevel = sharedLevel[at];
             }
             if (i != 0 || j != 0) {
-                float diff = max(currentDepth - auxDepth, 0.0);
+                // A slice occludes nothing (a slanted plane would darken itself).
+                float diff = sharedLevel[at] == SLICE_LEVEL ? 0.0 : max(currentDepth - auxDepth, 0.0);
                 diff = diff - ssaoDepthThreshold;
                 if (diff >= 0.0) {
                     if (diff <= ssaoMinDepthDistance)

@@ -48,7 +48,8 @@ void main(void)
 
             float jump = currentDepth.w - auxDepth.w;
             bool otherLevel = direction2.w != currentDirection.w;
-            if(length(vec2(i,j)) <= float(outlineSize)
+            // A slice makes no outline of its own.
+            if(length(vec2(i,j)) <= float(outlineSize) && direction2.w != SLICE_LEVEL
                 && (jump > outlineDepthThreshold || (otherLevel && jump > 0.0))
                 && direction2.z < outlineDepth)
             {
@@ -58,7 +59,8 @@ void main(void)
 
             if(i != 0 || j != 0)
             {
-                float diff = max(currentDepth.w - auxDepth.w, 0.0);
+                // A slice occludes nothing (a slanted plane would darken itself).
+                float diff = auxDepth.r >= SLICE_GREY ? 0.0 : max(currentDepth.w - auxDepth.w, 0.0);
                 diff = diff - ssaoDepthThreshold;
                 if(diff >= 0.0){
                     if(diff <= ssaoMinDepthDistance)

@@ -22,6 +22,17 @@ void main(void)
     if (currentDir.z >= 0.0 && currentTexel.w >= 1.0)
         return;
 
+    // A slice (src/passes/slices.rs) that is not outline: its colour,
+    // darkened by its ambient occlusion.
+    if (currentTexel.r >= SLICE_GREY && currentDir.z >= 0.0) {
+        vec3 slice = currentTexel.rgb - SLICE_GREY;
+        if (currentDir.z < imageLoad(finalDepth, pixel).r) {
+            imageStore(finalColor, pixel, vec4(ssaoEnabled == 1 ? slice * currentDir.w : slice, 1.0));
+            imageStore(finalDepth, pixel, vec4(currentDir.z));
+        }
+        return;
+    }
+
     vec4 color = vec4(currentTexel.rgb, 1.0);
     for (int i = -kernelSize; i <= kernelSize; i++) {
         float auxI = float(i) * sweepStep;

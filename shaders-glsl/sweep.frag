@@ -21,6 +21,15 @@ void main(void)
     if(currentDir.z >= 0.0 && currentTexel.w >= 1.0)
         discard;
 
+    // A slice (src/passes/slices.rs) that is not outline: its colour,
+    // darkened by its ambient occlusion.
+    if(currentTexel.r >= SLICE_GREY && currentDir.z >= 0.0){
+        vec3 slice = currentTexel.rgb - SLICE_GREY;
+        fragColor = vec4(ssaoEnabled == 1 ? slice*currentDir.w : slice, 1.0);
+        gl_FragDepth = currentDir.z;
+        return;
+    }
+
     vec4 color = vec4(currentTexel.rgb,1.0);
 
     //Recorremos los pixels en la direccion calculada

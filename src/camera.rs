@@ -24,6 +24,9 @@ pub struct Camera {
     /// Shift of the model in the view plane, in half view heights at the
     /// centre's depth: the viewer's pan.
     pub pan: Vec2,
+    /// The radius about the centre that the depth range holds: the
+    /// bounding box's, or more where slices reach beyond it (`holding`).
+    pub reach: f32,
 }
 
 impl Camera {
@@ -40,7 +43,16 @@ impl Camera {
             aabb_max: aabb_max + pad,
             spin: Quat::IDENTITY,
             pan: Vec2::ZERO,
+            reach: 0.0,
         }
+    }
+
+    /// The camera with a depth range that also holds `points` (the slices'
+    /// corners), framed as before.
+    pub fn holding(&self, points: &[Vec3]) -> Camera {
+        let c = self.center();
+        let reach = points.iter().map(|p| (*p - c).length()).fold(self.reach, f32::max);
+        Camera { reach, ..*self }
     }
 
     pub fn center(&self) -> Vec3 {
@@ -135,7 +147,7 @@ impl Camera {
     }
 
     pub fn uniform(&self, aspect: f32) -> CameraUniform {
-        let radius = self.radius();
+        let radius = self.radius().max(self.reach);
         let distance = self.distance(aspect);
         let z_near = (distance - radius).max(radius * 0.01);
         let z_far = distance + radius;

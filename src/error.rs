@@ -12,6 +12,8 @@ pub enum Error {
     Io { path: PathBuf, action: &'static str, source: std::io::Error },
     /// A fiber file whose content is not what its format requires.
     Format { path: PathBuf, problem: String },
+    /// A volume that is not a NIfTI file, or not one that can be sliced.
+    Volume { path: PathBuf, problem: String },
     /// A file that parsed but holds no fibers.
     NoFibers { path: PathBuf },
     /// A file whose data would pass the loading budget (fibers::budget).
@@ -36,6 +38,10 @@ impl Error {
     pub fn format(path: &Path, problem: impl Into<String>) -> Self {
         Error::Format { path: path.to_path_buf(), problem: problem.into() }
     }
+
+    pub fn volume(path: &Path, problem: impl Into<String>) -> Self {
+        Error::Volume { path: path.to_path_buf(), problem: problem.into() }
+    }
 }
 
 impl fmt::Display for Error {
@@ -44,6 +50,9 @@ impl fmt::Display for Error {
             Error::Io { path, action, source } => write!(f, "could not {action} {}: {source}", path.display()),
             Error::Format { path, problem } => {
                 write!(f, "{} is not a valid fiber file: {problem}", path.display())
+            }
+            Error::Volume { path, problem } => {
+                write!(f, "{} is not a volume that can be drawn: {problem}", path.display())
             }
             Error::NoFibers { path } => write!(f, "{} holds no fibers", path.display()),
             Error::TooLarge { path, problem } => write!(f, "{} is too large to load: {problem}", path.display()),

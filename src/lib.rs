@@ -19,6 +19,7 @@ pub mod progress;
 pub mod scene;
 pub mod settings;
 pub mod shaders;
+pub mod slices;
 pub mod stats;
 pub mod texture;
 pub mod viewer;

@@ -17,6 +17,7 @@ use fiberpencil::frame::Renderer;
 use fiberpencil::gpu::{Gpu, GpuOptions};
 use fiberpencil::scene::{Scene, SceneOptions};
 use fiberpencil::settings::{GBuffer, Mode, Post, Settings, Style};
+use fiberpencil::slices::{parse_window, Anatomy, Colormap, Slice, SliceList, SliceStyle};
 use fiberpencil::{Error, Result};
 
 /// Prints to standard output; once it is closed (a pipe whose reader
@@ -322,6 +323,42 @@ impl FrameArgs {
     }
 }
 
+/// Anatomy behind the fibers (src/slices.rs).
+#[derive(Args)]
+struct SliceArgs {
+    /// A NIfTI volume (.nii, .nii.gz) whose slices are drawn with the fibers, where its affine puts them.
+    #[arg(long, value_name = "FILE")]
+    volume: Option<PathBuf>,
+    /// The slices, comma-separated: any of axial:Z, coronal:Y and sagittal:X, in world millimetres [default: all three through the volume's centre].
+    #[arg(long, value_name = "PLANE:MM,...", requires = "volume", allow_hyphen_values = true)]
+    slices: Option<SliceList>,
+    /// The values drawn at the colour map's ends [default: the 2nd and 98th percentiles of the voxels that hold data].
+    #[arg(long, value_name = "LOW:HIGH", value_parser = parse_window, requires = "volume", allow_hyphen_values = true)]
+    slice_window: Option<(f32, f32)>,
+    /// The slices' colour map.
+    #[arg(long, value_enum, default_value = "grey", requires = "volume")]
+    slice_colormap: Colormap,
+    /// 1: the colour map's colours; less: mixed toward the background (the slices still hide what is behind them).
+    #[arg(long, default_value_t = 1.0, value_parser = unit, requires = "volume")]
+    slice_opacity: f32,
+}
+
+impl SliceArgs {
+    fn style(&self) -> SliceStyle {
+        SliceStyle { window: self.slice_window, colormap: self.slice_colormap, opacity: self.slice_opacity }
+    }
+
+    /// The slices to draw over `background`; none without --volume.
+    fn slices(&self, background: [f32; 3]) -> Result<Vec<Slice>> {
+        let Some(path) = &self.volume else { return Ok(Vec::new()) };
+        let anatomy = Anatomy::load(path)?;
+        let list = self.slices.as_ref().map_or_else(|| anatomy.centre_slices(), |l| l.0.clone());
+        anatomy
+            .slices(&list, &self.style(), background)
+            .map_err(|why| Error::Usage(format!("{}: {why}", path.display())))
+    }
+}
+
 #[derive(Args)]
 struct RenderArgs {
     #[command(flatten)]
@@ -330,6 +367,8 @@ struct RenderArgs {
     style: StyleArgs,
     #[command(flatten)]
     frame: FrameArgs,
+    #[command(flatten)]
+    anatomy: SliceArgs,
     /// Degrees about the superior axis; 0 looks from the right.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = finite)]
     azimuth: f32,
@@ -376,6 +415,8 @@ struct ViewArgs {
     style: StyleArgs,
     #[command(flatten)]
     frame: FrameArgs,
+    #[command(flatten)]
+    anatomy: SliceArgs,
     /// Window size as WIDTHxHEIGHT (the panel takes 320 of the width).
     #[arg(long, default_value = "1380x900", value_parser = parse_size)]
     size: (u32, u32),
@@ -692,6 +733,7 @@ fn render(args: &RenderArgs) -> Result<()> {
     }
     let (options, style, settings) = args.frame.resolve(&args.input, &args.style)?;
     let (mut scene, name) = args.input.scene(&options, &style)?;
+    let slices = args.anatomy.slices(settings.background)?;
     let (w, h) = args.size;
     let camera = Camera::framing(scene.aabb.0, scene.aabb.1, args.azimuth, args.elevation, args.zoom);
     if let Some(pixels) = args.lod {
@@ -706,7 +748,10 @@ fn render(args: &RenderArgs) -> Result<()> {
     }
     if args.print_plan {
         let extent = ash::vk::Extent2D { width: w, height: h };
-        let plan = Plan::frame(&settings.for_view(&camera, extent, scene.radius), &scene.drawn(), extent, camera.zoom);
+        let corners: Vec<_> = slices.iter().flat_map(|s| s.corners()).collect();
+        let camera = camera.holding(&corners);
+        let settings = settings.for_view(&camera, extent, scene.radius);
+        let plan = Plan::frame(&settings, &scene.drawn(), extent, camera.zoom, !slices.is_empty());
         let drawn: Vec<String> = scene.drawn().iter().map(|l| (l.index + 1).to_string()).collect();
         let (mode, post) = (format!("{:?}", settings.mode), format!("{:?}", settings.post));
         say!(
@@ -729,6 +774,7 @@ fn render(args: &RenderArgs) -> Result<()> {
     let gpu = args.input.gpu()?;
     let mut renderer = Renderer::with_gbuffer(&gpu, args.frame.gbuffer)?;
     renderer.set_scene(&scene, args.input.seed)?;
+    renderer.set_slices(&slices)?;
     renderer.resize(w, h)?;
     if args.counters && !renderer.set_counters(true) {
         eprintln!("fiberpencil: note: {} has no pipeline-statistics queries: no counters", gpu.info.name);
@@ -841,6 +887,9 @@ fn view(args: &ViewArgs) -> Result<()> {
         script: args.script.clone(),
         validation: args.input.validation || GpuOptions::from_env().validation,
         shaders: args.shaders.clone(),
+        volume: args.anatomy.volume.clone(),
+        slices: args.anatomy.slices.as_ref().map(|l| l.0.clone()).unwrap_or_default(),
+        slice_style: args.anatomy.style(),
     })
 }
 

@@ -79,15 +79,22 @@ pub fn sniff(path: &Path) -> bool {
 
 /// Reads the volume at `path` (gzipped or not).
 pub fn load(path: &Path) -> Result<Volume> {
-    let bytes = fibers::read_regular_file(path)?;
+    // The fiber loaders' file checks, said of a volume.
+    let as_volume = |e: Error| match e {
+        Error::Format { path, problem } => {
+            Error::Volume { path, problem: problem.replace("not a fiber file or a TRX folder", "not a NIfTI file") }
+        }
+        e => e,
+    };
+    let bytes = fibers::read_regular_file(path).map_err(as_volume)?;
     let plain;
     let bytes = if bytes.starts_with(&[0x1f, 0x8b]) {
-        plain = fibers::gunzip(path, &bytes)?;
+        plain = fibers::gunzip(path, &bytes).map_err(as_volume)?;
         &plain[..]
     } else {
         &bytes[..]
     };
-    parse(bytes).map_err(|problem| Error::format(path, problem))
+    parse(bytes).map_err(|problem| Error::volume(path, problem))
 }
 
 /// A header field reader in the file's byte order.

@@ -266,3 +266,48 @@ fn a_long_session_keeps_its_allocations_and_the_validation_layer_silent() {
     assert_eq!(end["validation_messages"].as_array().unwrap().len(), 0, "{}", end["validation_messages"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The anatomy controls: a volume loaded from the panel shows its three
+/// centre slices; a slice hidden and others moved change the picture as
+/// the same slices rendered headless do (the viewer and `render` draw the
+/// same frame), and a volume that cannot be sliced is an error on the
+/// panel while the loaded one stays.
+#[test]
+fn a_volume_loaded_in_the_viewer_shows_the_slices_its_controls_ask_for() {
+    let dir = temp_dir("volume");
+    let d = dir.display();
+    let template = common::data("MNI152_2009_template.nii.gz");
+    let four_d = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/nifti/four-d.nii.gz");
+    let ukf = common::data("ukf_seeds_tc.vtk");
+    let script = format!(
+        "wait 1\nscreenshot {d}/none.png\nvolume {}\nwait 1\nreport {d}/centre.json\n\
+         slice sagittal off\nslice axial 10\nslice coronal -20\nslice-window 200 1000\nwait 1\n\
+         screenshot {d}/moved.png\nvolume {}\nwait 1\nreport {d}/after.json\nquit\n",
+        template.display(),
+        four_d.display()
+    );
+    let out = view(&dir, &script, &[ukf.to_str().unwrap(), "--size", "600x400"]);
+    assert_success(&out);
+    let centre = report(&dir.join("centre.json"));
+    let planes: Vec<&str> = centre["slices"].as_array().unwrap().iter().map(|s| s["plane"].as_str().unwrap()).collect();
+    assert_eq!(planes, ["axial", "coronal", "sagittal"]);
+    let after = report(&dir.join("after.json"));
+    assert!(after["error"].as_str().unwrap().contains("slices need a 3-D volume"), "{after}");
+    assert_eq!(after["volume"], "MNI152_2009_template.nii.gz");
+    assert_eq!(after["slices"].as_array().unwrap().len(), 2);
+    let (w, h, none) = png(&dir.join("none.png"));
+    let (_, _, moved) = png(&dir.join("moved.png"));
+    assert!(differing(&none, &moved) > (w * h / 20) as usize, "the slices did not show");
+    // The same view headless.
+    let headless = dir.join("headless.png");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
+        .args(["render", ukf.to_str().unwrap(), "--volume", template.to_str().unwrap()])
+        .args(["--slices", "axial:10,coronal:-20", "--slice-window", "200:1000", "--elevation", "15"])
+        .args(["--size", &format!("{w}x{h}"), "-o", headless.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_success(&out);
+    let (_, _, rendered) = png(&headless);
+    assert!(differing(&moved, &rendered) < (w * h / 500) as usize, "the viewer and render disagree");
+    let _ = std::fs::remove_dir_all(&dir);
+}

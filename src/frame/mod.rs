@@ -17,13 +17,14 @@ use gpu_allocator::MemoryLocation;
 
 use crate::camera::Camera;
 use crate::error::{Error, Result, VkContext};
-use crate::gpu::pipeline::{nearest_sampler, Descriptor, DescriptorSet};
+use crate::gpu::pipeline::{sampler, Descriptor, DescriptorSet};
 use crate::gpu::{Buffer, Gpu, Image, Owned, PassTime, Statistics, Timestamps};
 use crate::passes::{Passes, FLOAT4_FORMAT};
 use crate::scene::Scene;
 use crate::settings::{GBuffer, Settings};
-use crate::shaders::interface::{CameraUniform, TUBES};
+use crate::shaders::interface::{CameraUniform, SliceParams, SLICES, TUBES};
 use crate::shaders::Shaders;
+use crate::slices::Slice;
 use crate::texture::{self, TEXTURE_SIZE};
 use plan::Plan;
 use record::{Bindings, Recorder};
@@ -52,6 +53,14 @@ pub struct FrameReport {
 pub(crate) struct GpuLevel {
     sets: Vec<DescriptorSet>,
     triangles: usize,
+    _texture: Image,
+}
+
+/// A slice on the GPU: its image, the set binding it, its rectangle.
+pub(crate) struct GpuSlice {
+    set: DescriptorSet,
+    rectangle: SliceParams,
+    corners: [glam::Vec3; 4],
     _texture: Image,
 }
 
@@ -96,6 +105,8 @@ pub struct Renderer {
     pub gpu: Arc<Gpu>,
     // Field order is drop order (after `Drop::drop` waited for the GPU).
     scene: Option<GpuScene>,
+    /// The slices drawn behind the fibers (`set_slices`).
+    slices: Vec<GpuSlice>,
     targets: Option<Targets>,
     frames: Vec<FrameSlot>,
     /// Frames' command buffers; used by this renderer's thread only.
@@ -104,6 +115,7 @@ pub struct Renderer {
     gbuffer: GBuffer,
     gbuffer_sampler: Owned<vk::Sampler>,
     texture_sampler: Owned<vk::Sampler>,
+    slice_sampler: Owned<vk::Sampler>,
     camera: Buffer,
     camera_stride: u64,
     frame: usize,
@@ -163,6 +175,7 @@ impl Renderer {
                 pending: None,
             });
         }
+        let (nearest, clamp) = (vk::Filter::NEAREST, vk::SamplerAddressMode::CLAMP_TO_EDGE);
         Ok(Renderer {
             gpu: gpu.clone(),
             scene: None,
@@ -171,12 +184,15 @@ impl Renderer {
             _command_pool: command_pool,
             passes,
             gbuffer,
-            gbuffer_sampler: nearest_sampler(gpu, "targets (nearest, clamped)", vk::SamplerAddressMode::CLAMP_TO_EDGE)?,
-            texture_sampler: nearest_sampler(
+            gbuffer_sampler: sampler(gpu, "targets (nearest, clamped)", nearest, clamp)?,
+            texture_sampler: sampler(
                 gpu,
                 "random textures (nearest, repeated)",
+                nearest,
                 vk::SamplerAddressMode::REPEAT,
             )?,
+            slice_sampler: sampler(gpu, "slices (linear, clamped)", vk::Filter::LINEAR, clamp)?,
+            slices: Vec::new(),
             camera,
             camera_stride,
             frame: 0,
@@ -264,6 +280,37 @@ impl Renderer {
         self.scene.as_ref().map_or(0, |s| s.tubes.bytes())
     }
 
+    /// Uploads `slices` to draw behind the fibers in every frame from now
+    /// on, replacing those there (none: no slice pass).
+    pub fn set_slices(&mut self, slices: &[Slice]) -> Result<()> {
+        self.wait_frames()?;
+        self.slices.clear();
+        let layout = self.passes.layout(&SLICES);
+        let (set_layout, types) = (*layout.set, layout.types.clone());
+        for slice in slices {
+            let gpu = &self.gpu;
+            let name = format!("{} slice", slice.at.axis.name());
+            let extent = vk::Extent2D { width: slice.width, height: slice.height };
+            let texels = bytemuck::cast_slice(&slice.texels);
+            let texture = Image::with_data(gpu, &name, vk::Format::R8G8B8A8_UNORM, extent, texels)?;
+            let descriptors = [
+                Descriptor::Uniform(*self.camera.buffer, std::mem::size_of::<CameraUniform>() as u64),
+                Descriptor::Sampled(*texture.view, *self.slice_sampler),
+            ];
+            let set = DescriptorSet::new(gpu, &name, set_layout, &types, &descriptors)?;
+            let w = |v: glam::Vec3| v.extend(0.0).to_array();
+            let rectangle = SliceParams { origin: w(slice.origin), u: w(slice.u), v: w(slice.v) };
+            self.slices.push(GpuSlice { set, rectangle, corners: slice.corners(), _texture: texture });
+        }
+        Ok(())
+    }
+
+    /// `camera` with a depth range that holds the slices too.
+    fn view_camera(&self, camera: &Camera) -> Camera {
+        let corners: Vec<glam::Vec3> = self.slices.iter().flat_map(|s| s.corners).collect();
+        camera.holding(&corners)
+    }
+
     /// (Re)creates the render targets at `width` x `height`.
     pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
         self.wait_frames()?;
@@ -299,7 +346,9 @@ impl Renderer {
     /// The plan of a frame of `scene` seen by `camera` at the targets' size.
     pub fn plan(&self, scene: &Scene, camera: &Camera, settings: &Settings) -> Plan {
         let extent = self.targets().extent;
-        Plan::frame(&settings.for_view(camera, extent, scene.radius), &scene.drawn(), extent, camera.zoom)
+        let camera = self.view_camera(camera);
+        let settings = settings.for_view(&camera, extent, scene.radius);
+        Plan::frame(&settings, &scene.drawn(), extent, camera.zoom, !self.slices.is_empty())
     }
 
     /// Renders one frame offscreen and waits for it.
@@ -422,6 +471,7 @@ impl Renderer {
 
     /// Records `plan` into the slot's command buffer; the triangles it draws.
     fn record(&mut self, slot: usize, plan: &Plan, camera: &Camera, settings: &Settings) -> Result<usize> {
+        let camera = &self.view_camera(camera);
         let targets = self.targets.as_mut().expect("resize() before rendering");
         let extent = targets.extent;
         let mut uniform = camera.uniform(extent.width as f32 / extent.height as f32);
@@ -443,8 +493,13 @@ impl Renderer {
         } else {
             None
         };
-        let bindings =
-            Bindings { levels, tubes: &scene.tubes, camera_offset: offset as u32, sampler: *self.gbuffer_sampler };
+        let bindings = Bindings {
+            levels,
+            slices: &self.slices,
+            tubes: &scene.tubes,
+            camera_offset: offset as u32,
+            sampler: *self.gbuffer_sampler,
+        };
         let recorder = Recorder::new(&self.gpu, frame.cmd, &mut self.passes, targets);
         recorder.run(plan, &bindings, &mut frame.timestamps, counters)?;
         let mut drawn: Vec<usize> = plan

@@ -72,8 +72,10 @@ impl Plan {
     /// The frame of `settings` drawing `levels` on a target of `extent`,
     /// the camera at `zoom`: the thesis's three passes per level, or the
     /// fused mode's three for all; fragment or compute passes 2 and 3; the
-    /// occluder pre-pass of `--ssao global`. No level: a cleared image.
-    pub fn frame(settings: &Settings, levels: &[Drawn], extent: vk::Extent2D, zoom: f32) -> Plan {
+    /// occluder pre-pass of `--ssao global`; with `slices`, the slice pass
+    /// before every geometry pass, into the same targets. No level: a
+    /// cleared image.
+    pub fn frame(settings: &Settings, levels: &[Drawn], extent: vk::Extent2D, zoom: f32, slices: bool) -> Plan {
         let [r, g, b] = settings.background;
         let background = [r, g, b, 1.0];
         let mut steps = Vec::new();
@@ -95,7 +97,7 @@ impl Plan {
                     colors[l.index] = l.color;
                 }
                 let sweep = Push::FusedSweep(sweep::fused_params(settings, extent, zoom, &colors));
-                steps.push(geometry(all, Target::GBuffer0, "fused/geometry".into()));
+                steps.extend(geometry(all, Target::GBuffer0, "fused", slices));
                 let (n, s) = if compute {
                     (PassId::NeighbourhoodFusedCompute, PassId::SweepFusedCompute)
                 } else {
@@ -109,7 +111,7 @@ impl Plan {
                     // Every level's geometry: G-buffer 0 into the occluders; G-buffer 1 and the
                     // depth serve as scratch, cleared again by each level's pass.
                     let all = levels.iter().map(|l| l.index).collect();
-                    steps.push(geometry(all, Target::Occluders, "occluders/geometry".into()));
+                    steps.extend(geometry(all, Target::Occluders, "occluders", slices));
                     Target::Occluders
                 } else {
                     Target::GBuffer0
@@ -122,7 +124,12 @@ impl Plan {
                 for (i, level) in levels.iter().enumerate() {
                     let name = |pass: &str| format!("level{}/{pass}", level.index + 1);
                     let sweep = Push::Sweep(sweep::params(settings, extent, zoom, level.color));
-                    steps.push(geometry(vec![level.index], Target::GBuffer0, name("geometry")));
+                    steps.extend(geometry(
+                        vec![level.index],
+                        Target::GBuffer0,
+                        &format!("level{}", level.index + 1),
+                        slices,
+                    ));
                     steps.push(neighbourhood_step(n, occluders, neighbourhood, name("neighbourhood")));
                     steps.push(sweep_step(s, background, i == 0, sweep, name("sweep")));
                 }
@@ -168,8 +175,10 @@ impl Plan {
             let desc = p.pass.desc();
             let at = |what: String| format!("step {} ({}): {what}", n + 1, desc.name);
             let tubes = matches!(desc.program, Program::Tubes { .. });
-            // The tube passes' sampled binding is each level's texture, not a target.
-            let sampled = if tubes { 0 } else { desc.interface.sampled.len() };
+            // The tube and slice passes' sampled binding is each level's or
+            // slice's texture, not a target.
+            let own_texture = tubes || matches!(desc.program, Program::Slices { .. });
+            let sampled = if own_texture { 0 } else { desc.interface.sampled.len() };
             if p.inputs.len() != sampled {
                 return Err(at(format!("{} inputs for {sampled} sampled bindings", p.inputs.len())));
             }
@@ -214,20 +223,38 @@ impl Plan {
     }
 }
 
-/// Pass 1 for `levels`, G-buffer 0 into `gbuffer0`.
-fn geometry(levels: Vec<usize>, gbuffer0: Target, timestamp: String) -> Step {
-    Step::Pass(PassStep {
+/// Pass 1 for `levels`, G-buffer 0 into `gbuffer0`, timed as
+/// `<prefix>/geometry`; with `slices`, after the slice pass into the same
+/// targets (`<prefix>/slices`).
+fn geometry(levels: Vec<usize>, gbuffer0: Target, prefix: &str, slices: bool) -> Vec<Step> {
+    let outputs = |load: [Load; 3]| {
+        vec![
+            Output { target: gbuffer0, load: load[0] },
+            Output { target: Target::GBuffer1, load: load[1] },
+            Output { target: Target::GBufferDepth, load: load[2] },
+        ]
+    };
+    let cleared = [Load::Clear(CLEAR_GBUFFER0), Load::Clear(CLEAR_GBUFFER1), Load::Clear([1.0; 4])];
+    let mut steps = Vec::new();
+    if slices {
+        steps.push(Step::Pass(PassStep {
+            pass: PassId::Slices,
+            levels: vec![],
+            inputs: vec![],
+            outputs: outputs(cleared),
+            push: Push::Slices,
+            timestamp: Some(format!("{prefix}/slices")),
+        }));
+    }
+    steps.push(Step::Pass(PassStep {
         pass: PassId::Geometry,
         levels,
         inputs: vec![],
-        outputs: vec![
-            Output { target: gbuffer0, load: Load::Clear(CLEAR_GBUFFER0) },
-            Output { target: Target::GBuffer1, load: Load::Clear(CLEAR_GBUFFER1) },
-            Output { target: Target::GBufferDepth, load: Load::Clear([1.0; 4]) },
-        ],
+        outputs: outputs(if slices { [Load::Keep; 3] } else { cleared }),
         push: Push::Levels,
-        timestamp: Some(timestamp),
-    })
+        timestamp: Some(format!("{prefix}/geometry")),
+    }));
+    steps
 }
 
 /// Pass 2 reading the G-buffers and SSAO's `occluders`.
@@ -295,6 +322,9 @@ impl fmt::Display for Plan {
                         let s = if levels.len() > 1 { "s" } else { "" };
                         reads.push(format!("the tubes of level{s} {}", levels.join(", ")));
                     }
+                    if matches!(desc.program, Program::Slices { .. }) {
+                        reads.push("each slice's image".into());
+                    }
                     for (t, (name, _)) in p.inputs.iter().zip(desc.interface.sampled) {
                         reads.push(format!("{name} = {}", t.name()));
                     }
@@ -317,17 +347,20 @@ mod tests {
     use crate::settings::GBuffer;
 
     /// Every combination of the frame's choices, over every subset of 4 levels.
-    fn every_frame() -> Vec<(Settings, Vec<Drawn>)> {
+    fn every_frame() -> Vec<(Settings, Vec<Drawn>, bool)> {
         let mut frames = Vec::new();
         for mode in [Mode::Thesis, Mode::Fused] {
             for post in [Post::Fragment, Post::Compute] {
                 for (ssao, ssao_global) in [(true, false), (true, true), (false, true), (false, false)] {
                     for subset in 0..16usize {
-                        let levels = (0..4)
+                        let levels: Vec<Drawn> = (0..4)
                             .filter(|i| subset & (1 << i) != 0)
                             .map(|index| Drawn { index, color: [index as f32 / 4.0, 0.5, 0.5] })
                             .collect();
-                        frames.push((Settings { mode, post, ssao, ssao_global, ..Default::default() }, levels));
+                        for slices in [false, true] {
+                            let settings = Settings { mode, post, ssao, ssao_global, ..Default::default() };
+                            frames.push((settings, levels.clone(), slices));
+                        }
                     }
                 }
             }
@@ -338,8 +371,8 @@ mod tests {
     #[test]
     fn every_plan_binds_what_its_passes_take() {
         let extent = vk::Extent2D { width: 64, height: 48 };
-        for (settings, levels) in every_frame() {
-            let plan = Plan::frame(&settings, &levels, extent, 1.0);
+        for (settings, levels, slices) in every_frame() {
+            let plan = Plan::frame(&settings, &levels, extent, 1.0, slices);
             for gbuffer in [GBuffer::Rgba32f, GBuffer::Rgba16f] {
                 if let Err(e) = plan.check(gbuffer.format()) {
                     panic!("{e}\n{settings:?}, levels {levels:?}:\n{plan}");
@@ -351,17 +384,25 @@ mod tests {
             });
             assert!(writes_color, "the plan never writes the final image");
             let names: Vec<&str> = plan.timestamps().collect();
-            let expected = match (levels.len(), settings.mode) {
+            // Each geometry pass follows the slice pass where there are slices.
+            let geometry = |prefix: &str| {
+                let slices = slices.then(|| format!("{prefix}/slices"));
+                slices.into_iter().chain([format!("{prefix}/geometry")]).collect::<Vec<_>>()
+            };
+            let expected: Vec<String> = match (levels.len(), settings.mode) {
                 (0, _) => vec![],
                 (_, Mode::Fused) => {
-                    vec!["fused/geometry".to_string(), "fused/neighbourhood".into(), "fused/sweep".into()]
+                    geometry("fused").into_iter().chain(["fused/neighbourhood".into(), "fused/sweep".into()]).collect()
                 }
                 (_, Mode::Thesis) => {
                     let occluders = settings.ssao && settings.ssao_global;
-                    let pre = occluders.then(|| "occluders/geometry".to_string());
+                    let pre = if occluders { geometry("occluders") } else { vec![] };
                     pre.into_iter()
                         .chain(levels.iter().flat_map(|l| {
-                            ["geometry", "neighbourhood", "sweep"].map(|p| format!("level{}/{p}", l.index + 1))
+                            let level = format!("level{}", l.index + 1);
+                            geometry(&level)
+                                .into_iter()
+                                .chain(["neighbourhood", "sweep"].map(|p| format!("{level}/{p}")))
                         }))
                         .collect()
                 }
@@ -376,7 +417,7 @@ mod tests {
         let levels = [Drawn { index: 0, color: [1.0, 0.5, 0.0] }];
         let extent = vk::Extent2D { width: 64, height: 48 };
         let format = GBuffer::Rgba32f.format();
-        let good = Plan::frame(&Settings::default(), &levels, extent, 1.0);
+        let good = Plan::frame(&Settings::default(), &levels, extent, 1.0, false);
         let mut wrong = good.clone();
         wrong.steps.swap(0, 1);
         assert_eq!(

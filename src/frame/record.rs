@@ -84,6 +84,7 @@ impl Use {
 /// What a plan's steps bind besides the targets.
 pub(super) struct Bindings<'a> {
     pub levels: &'a [Option<GpuLevel>],
+    pub slices: &'a [super::GpuSlice],
     pub tubes: &'a super::tubes::GpuTubes,
     pub camera_offset: u32,
     /// For the targets the passes sample.
@@ -211,6 +212,7 @@ impl<'a> Recorder<'a> {
         self.transition(&wanted)?;
         match program {
             Program::Tubes { .. } => self.draw_tubes(step, bindings),
+            Program::Slices { .. } => self.draw_slices(step, bindings),
             Program::FullScreen { .. } => self.draw_full_screen(step, bindings.sampler),
             Program::Compute { .. } => self.dispatch(step, bindings.sampler),
         }
@@ -250,6 +252,26 @@ impl<'a> Recorder<'a> {
                     d.cmd_push_constants(cmd, layout, stages, 0, bytemuck::bytes_of(&push));
                 }
                 bindings.tubes.draw(self.gpu, cmd, batch, index);
+            }
+        }
+        // SAFETY: the render pass begun above.
+        unsafe { d.cmd_end_render_pass(cmd) };
+        Ok(())
+    }
+
+    /// Each slice's rectangle with its set, its rectangle pushed.
+    fn draw_slices(&mut self, step: &PassStep, bindings: &Bindings) -> Result<()> {
+        let (pipeline, layout, stages) = self.pipeline(step);
+        self.begin_render_pass(step, pipeline)?;
+        let (d, cmd) = (&self.gpu.device, self.cmd);
+        for slice in bindings.slices {
+            // SAFETY: `cmd` is inside the pass's render pass with its pipeline bound; the slice's set and
+            // image live until the frame's fence (the renderer waits before replacing them).
+            unsafe {
+                let offsets = [bindings.camera_offset];
+                d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[slice.set.set], &offsets);
+                d.cmd_push_constants(cmd, layout, stages, 0, bytemuck::bytes_of(&slice.rectangle));
+                d.cmd_draw(cmd, 6, 1, 0, 0);
             }
         }
         // SAFETY: the render pass begun above.

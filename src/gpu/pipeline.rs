@@ -277,11 +277,17 @@ impl DescriptorSet {
     }
 }
 
-/// Nearest filtering: the passes read whole texels, as the CPU reference does.
-pub fn nearest_sampler(gpu: &Arc<Gpu>, name: &str, address: vk::SamplerAddressMode) -> Result<Owned<vk::Sampler>> {
+/// A sampler without mipmaps. The passes read whole texels (nearest), as
+/// the CPU reference does; the slices are filtered (linear).
+pub fn sampler(
+    gpu: &Arc<Gpu>,
+    name: &str,
+    filter: vk::Filter,
+    address: vk::SamplerAddressMode,
+) -> Result<Owned<vk::Sampler>> {
     let info = vk::SamplerCreateInfo::default()
-        .mag_filter(vk::Filter::NEAREST)
-        .min_filter(vk::Filter::NEAREST)
+        .mag_filter(filter)
+        .min_filter(filter)
         .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
         .address_mode_u(address)
         .address_mode_v(address)

@@ -13,6 +13,7 @@
 pub mod floor;
 pub mod geometry;
 pub mod neighbourhood;
+pub mod slices;
 pub mod sweep;
 
 use std::collections::BTreeMap;
@@ -40,6 +41,9 @@ pub enum Program {
     /// The levels' tubes, pulled from their points by the vertex shader
     /// (shaders-glsl/tube.glsl), back faces culled, with depth test and writes.
     Tubes { vertex: &'static str, fragment: &'static str },
+    /// Each slice as a rectangle of 6 vertices (gl_VertexIndex) with its
+    /// texture, both faces drawn, with depth test and writes.
+    Slices { vertex: &'static str, fragment: &'static str },
     /// One triangle over the viewport (fullscreen.vert); with `depth`, the
     /// fragment shader writes depth, tested LESS.
     FullScreen { fragment: &'static str, depth: bool },
@@ -50,7 +54,7 @@ pub enum Program {
 impl Program {
     pub fn shaders(&self) -> Vec<&'static str> {
         match *self {
-            Program::Tubes { vertex, fragment } => vec![vertex, fragment],
+            Program::Tubes { vertex, fragment } | Program::Slices { vertex, fragment } => vec![vertex, fragment],
             Program::FullScreen { fragment, .. } => vec!["fullscreen.vert", fragment],
             Program::Compute { shader } => vec![shader],
         }
@@ -87,6 +91,7 @@ pub struct PassDesc {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum PassId {
     Geometry,
+    Slices,
     Floor,
     Neighbourhood,
     NeighbourhoodFused,
@@ -99,8 +104,9 @@ pub enum PassId {
 }
 
 impl PassId {
-    pub const ALL: [PassId; 10] = [
+    pub const ALL: [PassId; 11] = [
         PassId::Geometry,
+        PassId::Slices,
         PassId::Floor,
         PassId::Neighbourhood,
         PassId::NeighbourhoodFused,
@@ -115,6 +121,7 @@ impl PassId {
     pub fn desc(self) -> &'static PassDesc {
         match self {
             PassId::Geometry => &geometry::GEOMETRY,
+            PassId::Slices => &slices::SLICE_PASS,
             PassId::Floor => &floor::FLOOR,
             PassId::Neighbourhood => &neighbourhood::NEIGHBOURHOOD,
             PassId::NeighbourhoodFused => &neighbourhood::NEIGHBOURHOOD_FUSED,
@@ -140,7 +147,7 @@ pub fn reads_per_pixel(pass: PassId, settings: &crate::settings::Settings, gbuff
     let tile = ((16 + 2 * 3) * (16 + 2 * 3)) as f64 / 256.0;
     let output = 16.0; // pass 2's output, RGBA32F
     let (fetches, bytes) = match pass {
-        PassId::Geometry | PassId::Floor => return None,
+        PassId::Geometry | PassId::Slices | PassId::Floor => return None,
         PassId::Neighbourhood => (2.0 + taps * taps * per_tap, (2.0 + taps * taps * per_tap) * g),
         PassId::NeighbourhoodFused => (2.0 + taps * taps * 2.0, (2.0 + taps * taps * 2.0) * g),
         PassId::NeighbourhoodCompute => (tile * per_tap, tile * per_tap * g),
@@ -161,6 +168,8 @@ pub fn reads_per_pixel(pass: PassId, settings: &crate::settings::Settings, gbuff
 pub enum Push {
     /// The tube passes push each level's index with its draw.
     Levels,
+    /// The slice pass pushes each slice's rectangle with its draw.
+    Slices,
     Neighbourhood(NeighbourhoodParams),
     Sweep(SweepParams),
     FusedSweep(FusedSweepParams),
@@ -172,6 +181,7 @@ impl Push {
         use interface::Block;
         match self {
             Push::Levels => interface::LevelParams::RUST_NAME,
+            Push::Slices => interface::SliceParams::RUST_NAME,
             Push::Neighbourhood(_) => NeighbourhoodParams::RUST_NAME,
             Push::Sweep(_) => SweepParams::RUST_NAME,
             Push::FusedSweep(_) => FusedSweepParams::RUST_NAME,
@@ -180,7 +190,7 @@ impl Push {
 
     pub fn bytes(&self) -> &[u8] {
         match self {
-            Push::Levels => &[],
+            Push::Levels | Push::Slices => &[],
             Push::Neighbourhood(p) => bytemuck::bytes_of(p),
             Push::Sweep(p) => bytemuck::bytes_of(p),
             Push::FusedSweep(p) => bytemuck::bytes_of(p),
@@ -281,6 +291,7 @@ impl Passes {
                 let render_pass = pipeline::render_pass(gpu, &format!("{} render pass", desc.name), &attachments)?;
                 let (vertex, fragment, depth, cull_back) = match program {
                     Program::Tubes { vertex, fragment } => (vertex, fragment, true, true),
+                    Program::Slices { vertex, fragment } => (vertex, fragment, true, false),
                     Program::FullScreen { fragment, depth } => ("fullscreen.vert", fragment, depth, false),
                     Program::Compute { .. } => unreachable!("handled above"),
                 };

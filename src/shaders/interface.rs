@@ -217,6 +217,28 @@ block! {
 }
 
 block! {
+    /// The slice pass's push constants: the slice's rectangle in world
+    /// millimetres, `origin + s * u + t * v` for s and t in 0..1 (w unused).
+    pub struct SliceParams as "Slice" {
+        pub origin: [f32; 4] => vec4,
+        pub u: [f32; 4] => vec4,
+        pub v: [f32; 4] => vec4,
+    }
+}
+
+/// What the slice pass adds to a slice's colour in G-buffer 0, so that no
+/// fiber's sweep takes it for a darker grey (greys are at most 1) and pass
+/// 3 tells a slice from a fiber by it.
+pub const SLICE_GREY: f32 = 2.0;
+/// The level the slice pass writes into G-buffer 1's w (background is -1,
+/// fibers their level).
+pub const SLICE_LEVEL: f32 = -2.0;
+
+/// The constants of the passes that read what the slice pass wrote.
+const SLICE_CONSTANTS: &[(&str, Constant)] =
+    &[("SLICE_GREY", Constant::Float(SLICE_GREY)), ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL))];
+
+block! {
     /// Pass 2's push constants, named as in the thesis.
     pub struct NeighbourhoodParams as "Params" {
         pub screen_width: f32 => float,
@@ -373,8 +395,15 @@ pub struct Interface {
     /// Storage buffers, in binding order after the storage images.
     pub buffers: &'static [StorageBuffer],
     pub push: Option<BlockRef>,
-    /// `const uint` values the shaders share with Rust.
-    pub constants: &'static [(&'static str, u32)],
+    /// Values the shaders share with Rust.
+    pub constants: &'static [(&'static str, Constant)],
+}
+
+/// A `const uint` or `const float` of an interface's GLSL.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Constant {
+    Uint(u32),
+    Float(f32),
 }
 
 /// What sits at one binding.
@@ -407,7 +436,10 @@ impl Interface {
         let mut s =
             format!("// The {} interface, generated from src/shaders/interface.rs: change it there.\n", self.name);
         for (name, value) in self.constants {
-            s += &format!("const uint {name} = {value:#x}u;\n");
+            s += &match value {
+                Constant::Uint(v) => format!("const uint {name} = {v:#x}u;\n"),
+                Constant::Float(v) => format!("const float {name} = {v:?};\n"),
+            };
         }
         let mut binding = 0;
         if let Some(b) = &self.uniform {
@@ -477,7 +509,7 @@ pub const TUBES: Interface = Interface {
     storage: &[],
     buffers: TUBE_BUFFERS,
     push: Some(block::<LevelParams>()),
-    constants: &[("TUBE_END_CAP", TUBE_END_CAP)],
+    constants: &[("TUBE_END_CAP", Constant::Uint(TUBE_END_CAP))],
 };
 
 /// The tube probe (tube_probe.comp): the vertices the tube passes make,
@@ -499,7 +531,19 @@ pub const TUBE_PROBE: Interface = Interface {
         },
     ],
     push: Some(block::<ProbeParams>()),
-    constants: &[("TUBE_END_CAP", TUBE_END_CAP)],
+    constants: &[("TUBE_END_CAP", Constant::Uint(TUBE_END_CAP))],
+};
+
+/// The slice pass: a slice of a volume as a textured rectangle into the
+/// G-buffers, before each geometry pass (src/passes/slices.rs).
+pub const SLICES: Interface = Interface {
+    name: "slices",
+    uniform: Some(block::<CameraUniform>()),
+    sampled: &[("sliceTexture", "the slice's image, colour premultiplied by alpha (0: no data)")],
+    storage: &[],
+    buffers: &[],
+    push: Some(block::<SliceParams>()),
+    constants: SLICE_CONSTANTS,
 };
 
 const NEIGHBOURHOOD_INPUTS: &[(&str, &str)] = &[
@@ -516,7 +560,7 @@ pub const NEIGHBOURHOOD: Interface = Interface {
     storage: &[],
     buffers: &[],
     push: Some(block::<NeighbourhoodParams>()),
-    constants: &[],
+    constants: SLICE_CONSTANTS,
 };
 
 /// Pass 2 as a compute shader (--post compute).
@@ -550,7 +594,7 @@ pub const SWEEP: Interface = Interface {
     storage: &[],
     buffers: &[],
     push: Some(block::<SweepParams>()),
-    constants: &[],
+    constants: SLICE_CONSTANTS,
 };
 
 /// Pass 3 as a fragment shader, fused mode.
@@ -563,9 +607,10 @@ pub const SWEEP_COMPUTE: Interface = Interface { name: "sweep_compute", storage:
 pub const SWEEP_FUSED_COMPUTE: Interface =
     Interface { name: "sweep_fused_compute", storage: SWEEP_STORAGE, ..SWEEP_FUSED };
 
-pub const INTERFACES: [&Interface; 8] = [
+pub const INTERFACES: [&Interface; 9] = [
     &TUBES,
     &TUBE_PROBE,
+    &SLICES,
     &NEIGHBOURHOOD,
     &NEIGHBOURHOOD_COMPUTE,
     &SWEEP,

@@ -67,6 +67,11 @@ pub struct Options {
     pub validation: bool,
     /// Where "reload shaders" compiles from.
     pub shaders: PathBuf,
+    /// A volume to draw slices of, the slices (none: the three through its
+    /// centre) and their style.
+    pub volume: Option<PathBuf>,
+    pub slices: Vec<crate::slices::SliceAt>,
+    pub slice_style: crate::slices::SliceStyle,
 }
 
 /// Opens the window and runs until it is closed (or the script quits).
@@ -223,6 +228,10 @@ struct Viewer {
 
     script: Option<VecDeque<Command>>,
     waiting: Option<session::Waiting>,
+
+    /// The loaded volume, and the slices and style the renderer holds.
+    anatomy: Option<crate::slices::Anatomy>,
+    slices_drawn: (Vec<crate::slices::SliceAt>, crate::slices::SliceStyle),
 }
 
 /// Opens the window the viewer draws into.
@@ -320,6 +329,14 @@ impl Viewer {
             redraw: true,
             script: script.map(VecDeque::from),
             waiting: None,
+            anatomy: None,
+            slices_drawn: (Vec::new(), Default::default()),
+        })
+        .and_then(|mut viewer| {
+            if let Some(path) = &options.volume {
+                viewer.load_volume(path, &options.slices, options.slice_style)?;
+            }
+            Ok(viewer)
         })
     }
 

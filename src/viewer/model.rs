@@ -5,7 +5,7 @@
 //! tubes are built on the GPU from points uploaded once), so they apply
 //! at once.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::panel::{Action, Histogram};
@@ -15,6 +15,7 @@ use crate::fibers::levels::Thresholds;
 use crate::frame::Renderer;
 use crate::scene::Scene;
 use crate::shaders::Shaders;
+use crate::slices::{Anatomy, SliceAt, SliceStyle};
 
 /// Work done on another thread so that the window keeps drawing.
 pub(super) enum Job {
@@ -27,6 +28,12 @@ impl Viewer {
         match action {
             Action::ResetView => self.camera = home(&self.scene),
             Action::Load(path) => self.load(path),
+            Action::LoadVolume(path) => {
+                let style = self.state.anatomy.style;
+                if let Err(e) = self.load_volume(&path, &[], SliceStyle { window: None, ..style }) {
+                    self.state.error = Some(format!("{e}; the current volume stays"));
+                }
+            }
             Action::ReloadShaders => self.reload_shaders()?,
             Action::LevelCount(n) if n != self.state.thresholds.levels() => {
                 match Thresholds::quantiles(&self.scene.uncertainty, n) {
@@ -77,6 +84,40 @@ impl Viewer {
         });
     }
 
+    /// Reads the volume at `path` and shows `list` of its slices (the three
+    /// through its centre where empty) in `style`.
+    pub(super) fn load_volume(&mut self, path: &Path, list: &[SliceAt], style: SliceStyle) -> Result<()> {
+        let anatomy = Anatomy::load(path)?;
+        let name = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+        self.state.anatomy.path = path.display().to_string();
+        self.state.anatomy.loaded(name.clone(), &anatomy, list, style);
+        self.anatomy = Some(anatomy);
+        self.state.note = format!("loaded {name}");
+        self.update_slices()
+    }
+
+    /// Gives the renderer the slices the panel asks for, where they changed.
+    pub(super) fn update_slices(&mut self) -> Result<()> {
+        let Some(anatomy) = &self.anatomy else { return Ok(()) };
+        let wanted = (self.state.anatomy.wanted(), self.state.anatomy.style);
+        if wanted == self.slices_drawn {
+            return Ok(());
+        }
+        match anatomy.slices(&wanted.0, &wanted.1, self.state.settings.background) {
+            Ok(slices) => {
+                self.renderer.set_slices(&slices)?;
+                self.slices_drawn = wanted;
+                self.redraw = true;
+            }
+            Err(e) => {
+                self.state.error = Some(e);
+                // Not asked again until the controls change.
+                self.slices_drawn = wanted;
+            }
+        }
+        Ok(())
+    }
+
     /// Splits the fibers at `thresholds` and rewrites the draws.
     fn set_thresholds(&mut self, thresholds: Thresholds) -> Result<()> {
         let started = Instant::now();
@@ -103,11 +144,19 @@ impl Viewer {
             }
         };
         let extent = self.renderer.targets().extent;
-        let built = Renderer::with_shaders(&self.gpu, self.gbuffer, &shaders).and_then(|mut r| {
-            r.set_scene(&self.scene, self.seed)?;
-            r.resize(extent.width, extent.height)?;
-            Ok(r)
-        });
+        let built = Renderer::with_shaders(&self.gpu, self.gbuffer, &shaders)
+            .and_then(|mut r| {
+                r.set_scene(&self.scene, self.seed)?;
+                r.resize(extent.width, extent.height)?;
+                Ok(r)
+            })
+            .and_then(|mut r| {
+                if let Some(anatomy) = &self.anatomy {
+                    let (list, style) = &self.slices_drawn;
+                    r.set_slices(&anatomy.slices(list, style, self.state.settings.background).unwrap_or_default())?;
+                }
+                Ok(r)
+            });
         match built {
             Ok(renderer) => {
                 self.gpu.wait_idle();

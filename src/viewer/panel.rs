@@ -10,6 +10,7 @@ use crate::fibers::levels::{Palette, Thresholds};
 use crate::gpu::PassTime;
 use crate::scene::{Level, Scene};
 use crate::settings::{Mode, Settings};
+use crate::slices::{Anatomy, Axis, Colormap, SliceAt, SliceStyle};
 
 /// The panel's width in points.
 pub const WIDTH: f32 = 320.0;
@@ -45,6 +46,7 @@ pub fn help() -> String {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Action {
     Load(PathBuf),
+    LoadVolume(PathBuf),
     ReloadShaders,
     LevelCount(usize),
     Thresholds(Vec<f32>),
@@ -111,6 +113,51 @@ pub struct State {
     /// Redraw all the time (for the FPS) or only when something changes.
     pub continuous: bool,
     pub visible: bool,
+    pub anatomy: AnatomyState,
+}
+
+/// A loaded volume as the panel shows it: its name, its world bounds and
+/// its values' range.
+pub type LoadedVolume = (String, (glam::Vec3, glam::Vec3), (f32, f32));
+
+/// The anatomy controls: the volume, a checkbox and a position per
+/// slice (in `Axis::ALL`'s order), the window, colour map and opacity.
+#[derive(Clone, Debug, Default)]
+pub struct AnatomyState {
+    pub path: String,
+    pub loaded: Option<LoadedVolume>,
+    pub shown: [bool; 3],
+    pub mm: [f32; 3],
+    pub style: SliceStyle,
+}
+
+impl AnatomyState {
+    /// The controls for a newly loaded `anatomy` named `name`: the slices
+    /// of `list` shown (the three through its centre where empty), the
+    /// style's window or the volume's default.
+    pub fn loaded(&mut self, name: String, anatomy: &Anatomy, list: &[SliceAt], style: SliceStyle) {
+        let values = anatomy.volume.data.iter().copied().filter(|v| v.is_finite());
+        let range = values.fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        let centre = anatomy.centre_slices();
+        let list = if list.is_empty() { &centre[..] } else { list };
+        for (i, axis) in Axis::ALL.iter().enumerate() {
+            let at = list.iter().find(|s| s.axis == *axis);
+            self.shown[i] = at.is_some();
+            self.mm[i] = at.map_or(centre[i].mm, |s| s.mm);
+        }
+        self.style = SliceStyle { window: Some(style.window.unwrap_or(anatomy.default_window)), ..style };
+        self.loaded = Some((name, anatomy.bounds, range));
+    }
+
+    /// The slices asked for.
+    pub fn wanted(&self) -> Vec<SliceAt> {
+        Axis::ALL
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| self.shown[*i])
+            .map(|(i, &axis)| SliceAt { axis, mm: self.mm[i] })
+            .collect()
+    }
 }
 
 impl State {
@@ -146,6 +193,10 @@ impl State {
             overwrite: false,
             continuous: true,
             visible: true,
+            anatomy: AnatomyState {
+                path: options.volume.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
+                ..Default::default()
+            },
         }
     }
 
@@ -181,6 +232,7 @@ pub fn show(ui: &mut Ui, state: &mut State, levels: &mut [Level]) -> Vec<Action>
         egui::ScrollArea::vertical().show(ui, |ui| {
             model_and_timings(ui, state, &mut actions);
             levels_and_passes(ui, state, levels, &mut actions);
+            anatomy(ui, &mut state.anatomy, &mut actions);
             screenshots(ui, state, &mut actions);
         });
     });
@@ -283,6 +335,44 @@ fn levels_and_passes(ui: &mut Ui, state: &mut State, levels: &mut [Level], actio
     if ui.button("Reset view (R)").clicked() {
         actions.push(Action::ResetView);
     }
+}
+
+fn anatomy(ui: &mut Ui, a: &mut AnatomyState, actions: &mut Vec<Action>) {
+    ui.separator();
+    ui.label("Anatomy behind the fibers");
+    ui.horizontal(|ui| {
+        ui.add(egui::TextEdit::singleline(&mut a.path).desired_width(WIDTH - 100.0).hint_text("NIfTI volume"));
+        if ui.button("Load").clicked() && !a.path.trim().is_empty() {
+            actions.push(Action::LoadVolume(PathBuf::from(a.path.trim())));
+        }
+    });
+    let Some((name, bounds, range)) = a.loaded.clone() else { return };
+    ui.small(name);
+    for (i, axis) in Axis::ALL.iter().enumerate() {
+        let k = axis.index();
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut a.shown[i], axis.name());
+            let slider = egui::Slider::new(&mut a.mm[i], bounds.0[k]..=bounds.1[k]).suffix(" mm").step_by(0.5);
+            ui.add_enabled(a.shown[i], slider);
+        });
+    }
+    let (lo, hi) = a.style.window.get_or_insert(range);
+    let speed = (range.1 - range.0).max(1e-6) / 200.0;
+    ui.horizontal(|ui| {
+        ui.label("window");
+        ui.add(egui::DragValue::new(lo).speed(speed).range(range.0..=*hi));
+        ui.add(egui::DragValue::new(hi).speed(speed).range(*lo..=range.1));
+    });
+    if *lo >= *hi {
+        *hi = *lo + speed;
+    }
+    ui.horizontal(|ui| {
+        ui.label("colours");
+        ui.radio_value(&mut a.style.colormap, Colormap::Grey, "grey");
+        ui.radio_value(&mut a.style.colormap, Colormap::Hot, "hot");
+        ui.radio_value(&mut a.style.colormap, Colormap::Viridis, "viridis");
+    });
+    ui.add(egui::Slider::new(&mut a.style.opacity, 0.0..=1.0).text("opacity"));
 }
 
 fn screenshots(ui: &mut Ui, state: &mut State, actions: &mut Vec<Action>) {

@@ -28,6 +28,7 @@ impl Viewer {
             return Ok(());
         }
         let mut panel = self.run_panel()?;
+        self.update_slices()?;
         let view = self.view_extent();
         if self.renderer.extent() != Some(view) {
             self.renderer.resize(view.width, view.height)?;

@@ -14,6 +14,9 @@
 //! levels N                    the number of levels
 //! threshold I VALUE           moves threshold I (1-based)
 //! load PATH                   loads a model
+//! volume PATH                 loads a volume and shows its three centre slices
+//! slice PLANE MM|off          shows the axial, coronal or sagittal slice at MM, or hides it
+//! slice-window LOW HIGH       the slices' window
 //! reload-shaders              compiles shaders-glsl/ again
 //! screenshot PATH [WxH]       the view as PNG; at WxH offscreen
 //! window-screenshot PATH      the whole window, panel included
@@ -58,6 +61,9 @@ pub enum Command {
     Levels(usize),
     Threshold(usize, f32),
     Load(PathBuf),
+    Volume(PathBuf),
+    Slice(crate::slices::Axis, Option<f32>),
+    SliceWindow(f32, f32),
     ReloadShaders,
     Screenshot(PathBuf, Option<(u32, u32)>),
     WindowScreenshot(PathBuf),
@@ -138,6 +144,27 @@ fn parse_line(line: &str) -> std::result::Result<Command, String> {
         "levels" => Command::Levels(number(rest(), "number of levels")?),
         "threshold" => Command::Threshold(number(rest(), "threshold index")?, number(rest(), "threshold value")?),
         "load" => Command::Load(path(rest())?),
+        "volume" => Command::Volume(path(rest())?),
+        "slice" => {
+            use crate::slices::Axis;
+            let axis = match rest() {
+                Some("axial") => Axis::Axial,
+                Some("coronal") => Axis::Coronal,
+                Some("sagittal") => Axis::Sagittal,
+                other => return Err(format!("{other:?}: a slice is axial, coronal or sagittal")),
+            };
+            match rest() {
+                Some("off") => Command::Slice(axis, None),
+                mm => Command::Slice(axis, Some(number(mm, "position in millimetres")?)),
+            }
+        }
+        "slice-window" => {
+            let (lo, hi): (f32, f32) = (number(rest(), "low value")?, number(rest(), "high value")?);
+            if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) {
+                return Err(format!("the window {lo} {hi} must be LOW below HIGH"));
+            }
+            Command::SliceWindow(lo, hi)
+        }
         "reload-shaders" => Command::ReloadShaders,
         "screenshot" => {
             let file = path(rest())?;

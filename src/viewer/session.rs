@@ -118,6 +118,20 @@ impl Viewer {
                 self.apply(Action::Thresholds(t))?;
             }
             Command::Load(path) => self.apply(Action::Load(path))?,
+            Command::Volume(path) => self.apply(Action::LoadVolume(path))?,
+            Command::Slice(axis, mm) => {
+                let i = crate::slices::Axis::ALL.iter().position(|a| *a == axis).expect("one of the three");
+                let a = &mut self.state.anatomy;
+                a.shown[i] = mm.is_some();
+                if let Some(mm) = mm {
+                    a.mm[i] = mm;
+                }
+                self.redraw = true;
+            }
+            Command::SliceWindow(lo, hi) => {
+                self.state.anatomy.style.window = Some((lo, hi));
+                self.redraw = true;
+            }
             Command::ReloadShaders => self.apply(Action::ReloadShaders)?,
             Command::Screenshot(path, size) => self.screenshot(&path, size)?,
             Command::WindowScreenshot(path) => {
@@ -151,6 +165,9 @@ impl Viewer {
             "kernel": s.settings.kernel_size * 2 + 1,
             "mode": s.settings.mode,
             "error": s.error,
+            "volume": s.anatomy.loaded.as_ref().map(|l| &l.0),
+            "slices": s.anatomy.wanted().iter().map(|a| serde_json::json!({ "plane": a.axis.name(), "mm": a.mm })).collect::<Vec<_>>(),
+            "slice_window": s.anatomy.style.window,
             "note": s.note,
             "frames_drawn": self.frames_drawn,
             "frames_skipped_minimized": self.frames_skipped,
