@@ -8,6 +8,7 @@
 
 pub mod bench;
 pub mod camera;
+pub mod cli;
 pub mod error;
 pub mod fibers;
 pub mod frame;
