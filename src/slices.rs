@@ -459,6 +459,53 @@ mod tests {
         assert_eq!(slice.texels[3 * 10 + 4][0], grey);
     }
 
+    /// An oblique volume (30 degrees about z, 1.5 mm voxels, shifted) whose
+    /// values are linear in the voxel indices, which trilinear sampling
+    /// keeps exactly: every texel of an axial slice holds the value at its
+    /// centre's voxel coordinates, worked out here by hand.
+    #[test]
+    fn an_oblique_volume_is_sliced_where_its_affine_puts_it() {
+        let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let h = 1.5;
+        let affine = DMat4::from_cols(
+            DVec4::new(h * c, h * s, 0.0, 0.0),
+            DVec4::new(-h * s, h * c, 0.0, 0.0),
+            DVec4::new(0.0, 0.0, h, 0.0),
+            DVec4::new(5.0, -3.0, 2.0, 1.0),
+        );
+        let f = |i: f64, j: f64, k: f64| 100.0 + 3.0 * i + 5.0 * j + 7.0 * k;
+        let v = volume([20, 16, 6], affine, |i, j, k| f(i as f64, j as f64, k as f64) as f32);
+        let anatomy = Anatomy::new(v).unwrap();
+        let style = SliceStyle { window: Some((0.0, 400.0)), ..Default::default() };
+        let z = 2.0 + h * 2.0;
+        let slice = anatomy.slice(SliceAt { axis: Axis::Axial, mm: z as f32 }, &style, [1.0; 3]).unwrap();
+        let (mut checked, mut inside) = (0, 0);
+        for t in 0..slice.height as usize {
+            for s_ in 0..slice.width as usize {
+                let texel = slice.texels[t * slice.width as usize + s_];
+                let p = slice.origin.as_dvec3()
+                    + slice.u.as_dvec3() * ((s_ as f64 + 0.5) / slice.width as f64)
+                    + slice.v.as_dvec3() * ((t as f64 + 0.5) / slice.height as f64);
+                // World to voxel by hand: undo the shift, the rotation, the size.
+                let (x, y) = (p.x - 5.0, p.y + 3.0);
+                let (i, j, k) = ((c * x + s * y) / h, (-s * x + c * y) / h, (p.z - 2.0) / h);
+                let held = [i, j, k].iter().zip([20.0, 16.0, 6.0]).all(|(v, n)| v.round() >= 0.0 && v.round() < n);
+                if !held {
+                    assert_eq!(texel[3], 0, "texel ({s_}, {t}) outside the volume holds data");
+                    continue;
+                }
+                inside += 1;
+                // Clamped at the edges as sampling does; inside, exact.
+                if [i, j].iter().zip([19.0, 15.0]).all(|(v, n)| *v >= 0.0 && *v <= n) {
+                    let grey = (f(i, j, k) / 400.0 * 255.0).round() as i32;
+                    assert!((texel[0] as i32 - grey).abs() <= 1, "texel ({s_}, {t}): {} for {grey}", texel[0]);
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 250 && inside >= checked, "{checked} of {inside} texels checked");
+    }
+
     #[test]
     fn volumes_that_cannot_be_sliced_say_why() {
         let v = volume([4, 4, 4], DMat4::IDENTITY, |_, _, _| 0.0);

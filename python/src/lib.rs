@@ -49,13 +49,6 @@ fn fibers(
     };
     let mut out: Vec<Vec3> = Vec::new();
     let mut starts = vec![0usize];
-    let rows = |a: &PyReadonlyArray2<'_, f32>, what: &str| -> PyResult<Vec<[f32; 3]>> {
-        if a.shape().len() != 2 || a.shape()[1] != 3 {
-            return Err(refuse(format!("{what} is an array of shape {:?}, not (N, 3)", a.shape())));
-        }
-        let view = a.as_array();
-        Ok(view.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
-    };
     match (points, offsets, lengths, pieces) {
         (Some(points), Some(offsets), Some(lengths), None) => {
             let all = points.as_array();
@@ -82,7 +75,10 @@ fn fibers(
         }
         (None, None, None, Some(pieces)) => {
             for (i, piece) in pieces.iter().enumerate() {
-                out.extend(rows(piece, &format!("streamline {i}"))?.into_iter().map(place));
+                if piece.shape()[1] != 3 {
+                    return Err(refuse(format!("streamline {i} is an array of shape {:?}, not (N, 3)", piece.shape())));
+                }
+                out.extend(piece.as_array().rows().into_iter().map(|r| place([r[0], r[1], r[2]])));
                 starts.push(out.len());
             }
         }

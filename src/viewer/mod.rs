@@ -229,9 +229,10 @@ struct Viewer {
     script: Option<VecDeque<Command>>,
     waiting: Option<session::Waiting>,
 
-    /// The loaded volume, and the slices and style the renderer holds.
+    /// The loaded volume, and the slices, style and background (which
+    /// opacity mixes toward) the renderer holds.
     anatomy: Option<crate::slices::Anatomy>,
-    slices_drawn: (Vec<crate::slices::SliceAt>, crate::slices::SliceStyle),
+    slices_drawn: (Vec<crate::slices::SliceAt>, crate::slices::SliceStyle, [f32; 3]),
 }
 
 /// Opens the window the viewer draws into.
@@ -330,7 +331,7 @@ impl Viewer {
             script: script.map(VecDeque::from),
             waiting: None,
             anatomy: None,
-            slices_drawn: (Vec::new(), Default::default()),
+            slices_drawn: (Vec::new(), Default::default(), [1.0; 3]),
         })
         .and_then(|mut viewer| {
             if let Some(path) = &options.volume {

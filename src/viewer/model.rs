@@ -99,11 +99,11 @@ impl Viewer {
     /// Gives the renderer the slices the panel asks for, where they changed.
     pub(super) fn update_slices(&mut self) -> Result<()> {
         let Some(anatomy) = &self.anatomy else { return Ok(()) };
-        let wanted = (self.state.anatomy.wanted(), self.state.anatomy.style);
+        let wanted = (self.state.anatomy.wanted(), self.state.anatomy.style, self.state.settings.background);
         if wanted == self.slices_drawn {
             return Ok(());
         }
-        match anatomy.slices(&wanted.0, &wanted.1, self.state.settings.background) {
+        match anatomy.slices(&wanted.0, &wanted.1, wanted.2) {
             Ok(slices) => {
                 self.renderer.set_slices(&slices)?;
                 self.slices_drawn = wanted;
@@ -152,8 +152,8 @@ impl Viewer {
             })
             .and_then(|mut r| {
                 if let Some(anatomy) = &self.anatomy {
-                    let (list, style) = &self.slices_drawn;
-                    r.set_slices(&anatomy.slices(list, style, self.state.settings.background).unwrap_or_default())?;
+                    let (list, style, background) = &self.slices_drawn;
+                    r.set_slices(&anatomy.slices(list, style, *background).unwrap_or_default())?;
                 }
                 Ok(r)
             });
