@@ -36,7 +36,7 @@ impl Palette {
             (Palette::Distinct, 1) => vec![BLUE],
             (Palette::Distinct, 2) => vec![ORANGE, BLUE],
             (Palette::Distinct, 3) => vec![GREEN, RED, BLUE],
-            (Palette::Distinct, _) => vec![hex(0xf0c800), hex(0x1a9641), hex(0xe03010), hex(0x4030c0)],
+            (Palette::Distinct, _) => vec![hex(0xf0c800), hex(0x00a087), hex(0xe03010), hex(0x4030c0)],
             // Okabe and Ito: orange, blue; bluish green, vermillion, blue; then yellow.
             (Palette::OkabeIto, 1) => vec![hex(0x0072b2)],
             (Palette::OkabeIto, 2) => vec![hex(0xe69f00), hex(0x0072b2)],
