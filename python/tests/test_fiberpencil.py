@@ -67,6 +67,8 @@ def test_every_kind_of_streamlines_gives_the_command_lines_picture(tmp_path, str
     in_voxels.to_corner()
     in_voxmm = load_tractogram(str(stroke), "same", bbox_valid_check=False)
     in_voxmm.to_voxmm()
+    from_corner = load_tractogram(str(stroke), "same", bbox_valid_check=False)
+    from_corner.to_corner()
     inputs = {
         "path": str(stroke),
         "pathlib.Path": stroke,
@@ -77,6 +79,7 @@ def test_every_kind_of_streamlines_gives_the_command_lines_picture(tmp_path, str
         "dipy StatefulTractogram": sft,
         "dipy, in voxels from the corner": in_voxels,
         "dipy, in voxel millimetres": in_voxmm,
+        "dipy, in RAS+ mm from the corner": from_corner,
     }
     for name, streamlines in inputs.items():
         got = fiberpencil.render(streamlines, size=SIZE)
