@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::plan::{Load, PassStep, Plan, Step};
+use super::plan::{Load, Output, PassStep, Plan, Step};
 use super::targets::Target;
 use super::GpuLevel;
 use crate::error::Result;
@@ -18,6 +18,10 @@ use crate::gpu::memory::subresource;
 use crate::gpu::{Gpu, Statistics, Timestamps};
 use crate::passes::{Passes, Program};
 use crate::shaders::interface::LevelParams;
+
+/// The most triangles a tube pass draws in one render pass on a CPU
+/// device (about 100 MB of lavapipe's binned triangles; see `draw_tubes`).
+const CPU_PASS_TRIANGLES: u64 = 1 << 19;
 
 /// How a target was last used, or is about to be.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -233,30 +237,56 @@ impl<'a> Recorder<'a> {
     }
 
     /// Each level's tubes, batch by batch, with the level's set for the
-    /// batch and its index pushed.
+    /// batch and its index pushed. On a CPU device the render pass ends and
+    /// begins again (keeping its attachments) every `CPU_PASS_TRIANGLES`
+    /// triangles: lavapipe bins a render pass's triangles in host memory
+    /// and lets them pile up while its rasteriser threads fall behind.
     fn draw_tubes(&mut self, step: &PassStep, bindings: &Bindings) -> Result<()> {
         let (pipeline, layout, stages) = self.pipeline(step);
         self.begin_render_pass(step, pipeline)?;
-        let (d, cmd) = (&self.gpu.device, self.cmd);
-        bindings.tubes.bind(self.gpu, cmd);
+        let most = if self.gpu.info.cpu { CPU_PASS_TRIANGLES } else { u64::MAX };
+        let mut in_pass = 0u64;
+        bindings.tubes.bind(self.gpu, self.cmd);
         for &index in &step.levels {
             let Some(level) = bindings.levels.get(index).and_then(Option::as_ref) else { continue };
             let push = LevelParams { level: index as i32 };
             let offsets = [bindings.camera_offset];
             for (batch, set) in level.sets.iter().enumerate() {
+                let (d, cmd) = (&self.gpu.device, self.cmd);
                 // SAFETY: `cmd` is inside the pass's render pass with its pipeline bound; the level's
                 // sets and the buffers they bind live until the frame's fence (the renderer waits
-                // before replacing them).
+                // before replacing them). Bound sets and push constants outlast a render pass.
                 unsafe {
                     d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[set.set], &offsets);
                     d.cmd_push_constants(cmd, layout, stages, 0, bytemuck::bytes_of(&push));
                 }
-                bindings.tubes.draw(self.gpu, cmd, batch, index);
+                for (range, triangles) in bindings.tubes.groups(batch, index, most) {
+                    if in_pass > 0 && in_pass + triangles > most {
+                        self.split_render_pass(step, pipeline)?;
+                        in_pass = 0;
+                    }
+                    bindings.tubes.draw(self.gpu, self.cmd, batch, range);
+                    in_pass += triangles;
+                }
             }
         }
-        // SAFETY: the render pass begun above.
-        unsafe { d.cmd_end_render_pass(cmd) };
+        // SAFETY: the render pass begun above (or by the last split).
+        unsafe { self.gpu.device.cmd_end_render_pass(self.cmd) };
         Ok(())
+    }
+
+    /// Ends the step's render pass and begins it again keeping what it drew
+    /// (after a barrier between the two passes' attachment writes).
+    fn split_render_pass(&mut self, step: &PassStep, pipeline: vk::Pipeline) -> Result<()> {
+        // SAFETY: `cmd` is inside the step's render pass.
+        unsafe { self.gpu.device.cmd_end_render_pass(self.cmd) };
+        let kept = PassStep {
+            outputs: step.outputs.iter().map(|o| Output { load: Load::Keep, ..*o }).collect(),
+            ..step.clone()
+        };
+        let wanted: Vec<_> = kept.outputs.iter().map(|o| (o.target, Use::attachment(o.target.is_depth()), false)).collect();
+        self.transition(&wanted)?;
+        self.begin_render_pass(&kept, pipeline)
     }
 
     /// Each slice's rectangle with its set, its rectangle pushed.

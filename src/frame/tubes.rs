@@ -55,6 +55,10 @@ fn runs(order: &[(u32, u32, u32, u32)]) -> impl Iterator<Item = (usize, usize)> 
 /// The most bytes of points one batch holds, whatever the device allows.
 const MAX_BATCH_BYTES: u64 = 1 << 30;
 
+/// The most triangles one draw holds, so that a CPU device's geometry
+/// pass can be split between draws (`CPU_PASS_TRIANGLES`).
+const MAX_DRAW_TRIANGLES: u64 = 1 << 19;
+
 /// Fibers whose points share one storage buffer.
 pub(crate) struct Batch {
     pub points: Buffer,
@@ -64,8 +68,11 @@ pub(crate) struct Batch {
     fibers: Vec<u32>,
     /// The scene's index of the fiber of each span.
     slots: Vec<u32>,
-    /// One instanced draw per level and length, each level's together.
+    /// One instanced draw per level and length (of at most
+    /// `MAX_DRAW_TRIANGLES`), each level's together.
     draws: Buffer,
+    /// The triangles of each draw.
+    triangles: Vec<u64>,
     /// Each level's range of `draws`.
     levels: Vec<Range<u32>>,
 }
@@ -132,7 +139,7 @@ impl GpuTubes {
                 MemoryLocation::GpuOnly,
             )?;
             let draws = Buffer::new(gpu, &name("draws"), 4, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu)?;
-            batches.push(Batch { points, spans, fibers: group, slots: Vec::new(), draws, levels: Vec::new() });
+            batches.push(Batch { points, spans, fibers: group, slots: Vec::new(), draws, triangles: Vec::new(), levels: Vec::new() });
         }
         step.finish();
         let pattern = tubes::index_pattern(longest);
@@ -167,6 +174,7 @@ impl GpuTubes {
             batch.spans.write_staged(gpu, bytemuck::cast_slice(&spans))?;
             batch.slots = order.iter().map(|&(.., f)| f).collect();
             let mut draws: Vec<DrawCommand> = Vec::new();
+            batch.triangles.clear();
             batch.levels = vec![0..0; scene.levels.len()];
             for (start, run) in runs(&order) {
                 let (level, count, ..) = order[start];
@@ -174,14 +182,21 @@ impl GpuTubes {
                 if commands.start == commands.end {
                     *commands = draws.len() as u32..draws.len() as u32;
                 }
-                draws.push(DrawCommand {
-                    index_count: tubes::index_count(count),
-                    instance_count: run as u32,
-                    first_index: 0,
-                    vertex_offset: 0,
-                    first_instance: start as u32,
-                });
-                commands.end += 1;
+                let index_count = tubes::index_count(count);
+                let per_fiber = (index_count / 3) as u64;
+                let most = (MAX_DRAW_TRIANGLES / per_fiber.max(1)).max(1) as usize;
+                for first in (start..start + run).step_by(most) {
+                    let instances = most.min(start + run - first);
+                    draws.push(DrawCommand {
+                        index_count,
+                        instance_count: instances as u32,
+                        first_index: 0,
+                        vertex_offset: 0,
+                        first_instance: first as u32,
+                    });
+                    batch.triangles.push(per_fiber * instances as u64);
+                    commands.end += 1;
+                }
             }
             let bytes = (draws.len() * std::mem::size_of::<DrawCommand>()) as u64;
             batch.draws =
@@ -197,11 +212,32 @@ impl GpuTubes {
         unsafe { gpu.device.cmd_bind_index_buffer(cmd, *self.pattern.buffer, 0, vk::IndexType::UINT32) };
     }
 
-    /// Draws the level's fibers of one batch; the pipeline, the batch's set
-    /// for the level and the index pattern are bound.
-    pub fn draw(&self, gpu: &Gpu, cmd: vk::CommandBuffer, batch: usize, level: usize) {
+    /// The level's draws of one batch in groups of at most `most` triangles
+    /// each (a draw larger than that alone), with their triangles.
+    pub fn groups(&self, batch: usize, level: usize, most: u64) -> Vec<(Range<u32>, u64)> {
         let batch = &self.batches[batch];
-        let Some(range) = batch.levels.get(level).filter(|r| !r.is_empty()) else { return };
+        let Some(range) = batch.levels.get(level).filter(|r| !r.is_empty()) else { return Vec::new() };
+        let mut groups: Vec<(Range<u32>, u64)> = Vec::new();
+        for d in range.clone() {
+            let t = batch.triangles[d as usize];
+            match groups.last_mut() {
+                Some((r, sum)) if *sum + t <= most => {
+                    r.end = d + 1;
+                    *sum += t;
+                }
+                _ => groups.push((d..d + 1, t)),
+            }
+        }
+        groups
+    }
+
+    /// Draws `range` of one batch's draws; the pipeline, the batch's set
+    /// for the level and the index pattern are bound.
+    pub fn draw(&self, gpu: &Gpu, cmd: vk::CommandBuffer, batch: usize, range: Range<u32>) {
+        let batch = &self.batches[batch];
+        if range.is_empty() {
+            return;
+        }
         let stride = std::mem::size_of::<DrawCommand>() as u32;
         // SAFETY: `cmd` is inside a tube pass's render pass; the draws are within the buffer, which
         // lives until the frame's fence (the renderer waits before rewriting or dropping it).

@@ -71,6 +71,9 @@ pub struct DeviceInfo {
     pub pipeline_statistics: bool,
     /// Objects have names and passes labels for capture tools (VK_EXT_debug_utils).
     pub debug_names: bool,
+    /// A CPU device (lavapipe): its rasteriser bins the triangles of a
+    /// render pass in host memory.
+    pub cpu: bool,
 }
 
 type Messages = Mutex<Vec<String>>;
@@ -355,6 +358,7 @@ fn device_info(
         max_storage_buffer_range: props.limits.max_storage_buffer_range as u64,
         pipeline_statistics,
         debug_names,
+        cpu: props.device_type == vk::PhysicalDeviceType::CPU,
     }
 }
 
