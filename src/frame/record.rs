@@ -284,7 +284,8 @@ impl<'a> Recorder<'a> {
             outputs: step.outputs.iter().map(|o| Output { load: Load::Keep, ..*o }).collect(),
             ..step.clone()
         };
-        let wanted: Vec<_> = kept.outputs.iter().map(|o| (o.target, Use::attachment(o.target.is_depth()), false)).collect();
+        let wanted: Vec<_> =
+            kept.outputs.iter().map(|o| (o.target, Use::attachment(o.target.is_depth()), false)).collect();
         self.transition(&wanted)?;
         self.begin_render_pass(&kept, pipeline)
     }

@@ -139,7 +139,15 @@ impl GpuTubes {
                 MemoryLocation::GpuOnly,
             )?;
             let draws = Buffer::new(gpu, &name("draws"), 4, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu)?;
-            batches.push(Batch { points, spans, fibers: group, slots: Vec::new(), draws, triangles: Vec::new(), levels: Vec::new() });
+            batches.push(Batch {
+                points,
+                spans,
+                fibers: group,
+                slots: Vec::new(),
+                draws,
+                triangles: Vec::new(),
+                levels: Vec::new(),
+            });
         }
         step.finish();
         let pattern = tubes::index_pattern(longest);
