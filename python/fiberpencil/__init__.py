@@ -106,7 +106,9 @@ def render(streamlines, uncertainty=None, *, levels=2, size=(1380, 900), volume=
     """The picture ``fiberpencil render`` draws, as an (H, W, 4) uint8 array.
 
     ``uncertainty``: one value per streamline (none: the command line's
-    choice, a scalar of the file or the QuickBundles distance); ``volume``:
+    choice, a scalar of the file or the QuickBundles distance); ``levels``:
+    1 to 4 at the uncertainty's quantiles (None: the command line's
+    default, one per TRX group, else 2); ``volume``:
     a NIfTI file whose slices are drawn behind (``slices="axial:-30"``,
     ``slice_window=(lo, hi)`` as ``"lo:hi"``); ``**style``: any other flag
     of ``fiberpencil render`` (``style="thesis"``, ``kernel=5``,
@@ -114,7 +116,9 @@ def render(streamlines, uncertainty=None, *, levels=2, size=(1380, 900), volume=
     """
     path, given = _streamlines(streamlines, uncertainty)
     args = [] if path is None else [path]
-    args += ["--levels", str(levels), "--size", f"{size[0]}x{size[1]}"]
+    if levels is not None:
+        args += ["--levels", str(levels)]
+    args += ["--size", f"{size[0]}x{size[1]}"]
     if volume is not None:
         args += ["--volume", os.fspath(volume)]
     if isinstance(style.get("slice_window"), (list, tuple)):

@@ -119,6 +119,12 @@ def test_style_flags_and_a_volume_behind_are_the_command_lines(tmp_path, stroke)
     assert not np.array_equal(got, fiberpencil.render(stroke, size=SIZE))
 
 
+def test_a_trx_files_groups_are_its_levels_as_on_the_command_line(tmp_path):
+    trx = ROOT / "data" / "afq_arcuate.trx"
+    assert np.array_equal(fiberpencil.render(trx, levels=None, size=SIZE), cli(tmp_path, trx))
+    assert not np.array_equal(fiberpencil.render(trx, levels=1, size=SIZE), cli(tmp_path, trx))
+
+
 def test_bad_input_raises_the_command_lines_sentence(stroke, trk):
     missing = ROOT / "no-such-file.trk"
     cases = [
