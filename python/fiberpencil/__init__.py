@@ -24,6 +24,7 @@ import numpy as np
 from ._fiberpencil import Error
 from ._fiberpencil import bench as _bench
 from ._fiberpencil import render as _render
+from ._fiberpencil import streamlines as _fibers
 
 __all__ = ["Error", "render", "bench"]
 
@@ -123,7 +124,7 @@ def render(streamlines, uncertainty=None, *, levels=2, size=(1380, 900), volume=
         args += ["--volume", os.fspath(volume)]
     if isinstance(style.get("slice_window"), (list, tuple)):
         style["slice_window"] = "{}:{}".format(*style["slice_window"])
-    return _render(args + _flags(style), **given)
+    return _render(args + _flags(style), _fibers(**given) if given else None)
 
 
 def bench(streamlines=None, uncertainty=None, **options):
@@ -135,6 +136,6 @@ def bench(streamlines=None, uncertainty=None, **options):
     with tempfile.TemporaryDirectory() as tmp:
         report = os.path.join(tmp, "bench.json")
         args = ([] if path is None else [path]) + _flags(options) + ["--json", report]
-        _bench(args, **given)
+        _bench(args, _fibers(**given) if given else None)
         with open(report) as f:
             return json.load(f)

@@ -22,17 +22,23 @@ fn refuse(sentence: String) -> PyErr {
     Error::new_err(sentence)
 }
 
+/// Fibers handed over to render or bench, which take them (once).
+#[pyclass]
+struct Streamlines(Option<Fibers>);
+
 /// The fibers of `points[offsets[i]..offsets[i] + lengths[i]]`, or of
 /// `pieces`, through `transform` (4x4, to RAS+ millimetres), with
 /// `uncertainty` per streamline.
-fn fibers(
+#[pyfunction]
+#[pyo3(signature = (points=None, offsets=None, lengths=None, pieces=None, uncertainty=None, transform=None))]
+fn streamlines(
     points: Option<PyReadonlyArray2<'_, f32>>,
     offsets: Option<PyReadonlyArray1<'_, i64>>,
     lengths: Option<PyReadonlyArray1<'_, i64>>,
     pieces: Option<Vec<PyReadonlyArray2<'_, f32>>>,
     uncertainty: Option<PyReadonlyArray1<'_, f32>>,
     transform: Option<PyReadonlyArray2<'_, f64>>,
-) -> PyResult<Fibers> {
+) -> PyResult<Streamlines> {
     let matrix = match &transform {
         Some(t) => {
             let t = t.as_array();
@@ -97,60 +103,49 @@ fn fibers(
         fibers.fiber_scalars.push(Scalar { name: "uncertainty".into(), values });
     }
     fibers.validate(std::path::Path::new("the streamlines")).map_err(error)?;
-    Ok(fibers)
+    Ok(Streamlines(Some(fibers)))
 }
 
-/// `fiberpencil render ARGS` as an (H, W, 4) uint8 array; the fibers, when
-/// given, stand for FILE.
+/// The handed-over fibers, named, for the command line's FILE.
+fn take(given: Option<PyRefMut<'_, Streamlines>>) -> PyResult<Option<(Fibers, String)>> {
+    match given {
+        None => Ok(None),
+        Some(mut s) => match s.0.take() {
+            Some(f) => Ok(Some((f, "streamlines".to_string()))),
+            None => Err(refuse("these streamlines were drawn already: make them again".into())),
+        },
+    }
+}
+
+/// `fiberpencil render ARGS` as an (H, W, 4) uint8 array; the
+/// streamlines, when given, stand for FILE.
 #[pyfunction(name = "render")]
-#[pyo3(signature = (args, points=None, offsets=None, lengths=None, pieces=None, uncertainty=None, transform=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (args, streamlines=None))]
 fn render_run<'py>(
     py: Python<'py>,
     args: Vec<String>,
-    points: Option<PyReadonlyArray2<'py, f32>>,
-    offsets: Option<PyReadonlyArray1<'py, i64>>,
-    lengths: Option<PyReadonlyArray1<'py, i64>>,
-    pieces: Option<Vec<PyReadonlyArray2<'py, f32>>>,
-    uncertainty: Option<PyReadonlyArray1<'py, f32>>,
-    transform: Option<PyReadonlyArray2<'py, f64>>,
+    streamlines: Option<PyRefMut<'py, Streamlines>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let given = if points.is_some() || pieces.is_some() {
-        Some((fibers(points, offsets, lengths, pieces, uncertainty, transform)?, "streamlines".to_string()))
-    } else {
-        None
-    };
+    let given = take(streamlines)?;
     let (w, h, pixels) = py.detach(|| fiberpencil::cli::render_image(&args, given)).map_err(error)?;
     let image = PyArray1::from_vec(py, pixels).reshape([h as usize, w as usize, 4])?;
     Ok(image.into_any())
 }
 
-/// `fiberpencil bench ARGS` (with --json FILE); the fibers, when given,
-/// stand for FILE.
+/// `fiberpencil bench ARGS` (with --json FILE); the streamlines, when
+/// given, stand for FILE.
 #[pyfunction(name = "bench")]
-#[pyo3(signature = (args, points=None, offsets=None, lengths=None, pieces=None, uncertainty=None, transform=None))]
-#[allow(clippy::too_many_arguments)]
-fn bench_run<'py>(
-    py: Python<'py>,
-    args: Vec<String>,
-    points: Option<PyReadonlyArray2<'py, f32>>,
-    offsets: Option<PyReadonlyArray1<'py, i64>>,
-    lengths: Option<PyReadonlyArray1<'py, i64>>,
-    pieces: Option<Vec<PyReadonlyArray2<'py, f32>>>,
-    uncertainty: Option<PyReadonlyArray1<'py, f32>>,
-    transform: Option<PyReadonlyArray2<'py, f64>>,
-) -> PyResult<()> {
-    let given = if points.is_some() || pieces.is_some() {
-        Some((fibers(points, offsets, lengths, pieces, uncertainty, transform)?, "streamlines".to_string()))
-    } else {
-        None
-    };
+#[pyo3(signature = (args, streamlines=None))]
+fn bench_run(py: Python<'_>, args: Vec<String>, streamlines: Option<PyRefMut<'_, Streamlines>>) -> PyResult<()> {
+    let given = take(streamlines)?;
     py.detach(|| fiberpencil::cli::bench(&args, given)).map_err(error)
 }
 
 #[pymodule]
 fn _fiberpencil(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("Error", m.py().get_type::<Error>())?;
+    m.add_class::<Streamlines>()?;
+    m.add_function(wrap_pyfunction!(streamlines, m)?)?;
     m.add_function(wrap_pyfunction!(render_run, m)?)?;
     m.add_function(wrap_pyfunction!(bench_run, m)?)?;
     Ok(())
