@@ -257,6 +257,9 @@ struct StyleArgs {
     /// Pencil: how much of the level's colour tints a tube where no stroke falls, 0 to 1 [default: 0.3].
     #[arg(long, value_parser = unit, allow_hyphen_values = true)]
     wash: Option<f32>,
+    /// Pencil: the least tube radius on screen, in pixels, 0 for none [default: 2.5; 0 with --radius].
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    tube_pixels: Option<f32>,
     /// Thesis: linear-depth difference within which neighbours count as the same surface [default: 0.01].
     #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
     depth_threshold: Option<f32>,
@@ -321,6 +324,10 @@ impl FrameArgs {
     fn resolve(&self, input: &InputArgs, style: &StyleArgs) -> Result<(SceneOptions, LevelStyle, Settings)> {
         let mut settings = style.settings(self.kernel)?;
         settings.mode = self.mode;
+        if let (Style::Pencil(p), Some(_), None) = (&mut settings.style, input.radius, style.tube_pixels) {
+            // A radius asked for is the one drawn.
+            p.tube_pixels = 0.0;
+        }
         let mut options = input.scene_options(self.levels, self.thresholds.clone());
         if style.style == StyleName::Pencil {
             let pencil = SceneOptions::pencil();
@@ -648,6 +655,7 @@ impl StyleArgs {
                 p.sweep_pixels = self.sweep_pixels.unwrap_or(p.sweep_pixels);
                 p.stroke_pixels = self.stroke_pixels.unwrap_or(p.stroke_pixels);
                 p.wash = self.wash.unwrap_or(p.wash);
+                p.tube_pixels = self.tube_pixels.unwrap_or(p.tube_pixels);
                 s
             }
             StyleName::Thesis => {
@@ -668,6 +676,7 @@ impl StyleArgs {
                     "the thesis's sweep takes the kernel's 2k + 1 steps of a pixel (--strokes model: of the zoom)",
                 )?;
                 only(self.wash.is_some(), "--wash", "pencil", "the thesis leaves the tubes white")?;
+                only(self.tube_pixels.is_some(), "--tube-pixels", "pencil", "the thesis's tubes are --radius wide")?;
                 let mut s = Settings::default();
                 s.depth_threshold = self.depth_threshold.unwrap_or(s.depth_threshold);
                 s.outline_depth_threshold = self.outline_depth_threshold.unwrap_or(s.outline_depth_threshold);
@@ -839,7 +848,7 @@ fn render(args: &RenderArgs, to_file: bool) -> Result<Vec<u8>> {
         "{name}: {} fibers, {} triangles drawn, {levels} levels, tubes of radius {:.2} mm",
         scene.fibers.len(),
         report.triangles,
-        scene.radius
+        settings.tube_radius(&camera, ash::vk::Extent2D { width: w, height: h }, scene.radius)
     );
     say!("device: {}", gpu.info.name);
     say!("driver: {} {}", gpu.info.driver_name, gpu.info.driver_info);

@@ -48,6 +48,9 @@ pub enum Post {
     Compute,
 }
 
+/// How many times its radius the pencil style widens a tube at most.
+pub const MAX_WIDENING: f32 = 4.0;
+
 /// The scales of the pencil style, in tube diameters and pixels, from
 /// which `Settings::for_view` derives the thesis's parameters for a view.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -68,6 +71,10 @@ pub struct Pencil {
     pub stroke_pixels: f32,
     /// How much of the level's colour tints a tube where no stroke falls.
     pub wash: f32,
+    /// The least tube radius on screen, in pixels at the model's centre: a
+    /// tube 5 px across holds a stroke of up to 3 px with a pixel of wash
+    /// or outline on each side. 0: the radius in millimetres as it is.
+    pub tube_pixels: f32,
 }
 
 impl Default for Pencil {
@@ -79,6 +86,7 @@ impl Default for Pencil {
             sweep_pixels: 1.0,
             stroke_pixels: 13.0,
             wash: 0.3,
+            tube_pixels: 2.5,
         }
     }
 }
@@ -182,6 +190,7 @@ impl Settings {
     /// the texture's scale and the sweep step from the dot size in pixels.
     pub fn for_view(&self, camera: &Camera, extent: vk::Extent2D, tube_radius: f32) -> Settings {
         let Style::Pencil(p) = self.style else { return self.clone() };
+        let tube_radius = self.tube_radius(camera, extent, tube_radius);
         let aspect = extent.width as f32 / extent.height.max(1) as f32;
         let u = camera.uniform(aspect);
         let diameter = 2.0 * tube_radius / (u.z_far - u.z_near);
@@ -204,6 +213,21 @@ impl Settings {
             wash: p.wash,
             strokes_model: false,
             ..self.clone()
+        }
+    }
+
+    /// The radius the tubes of a model of `radius` mm are drawn with in a
+    /// view of `camera` on an `extent` target: the pencil style widens them
+    /// to `tube_pixels` on screen where they would be thinner, up to
+    /// `MAX_WIDENING` times (a view that would need more shows the model
+    /// too small to draw).
+    pub fn tube_radius(&self, camera: &Camera, extent: vk::Extent2D, radius: f32) -> f32 {
+        match self.style {
+            Style::Thesis => radius,
+            Style::Pencil(p) => {
+                let wide = p.tube_pixels * camera.centre_pixel_mm(extent.width, extent.height);
+                wide.min(MAX_WIDENING * radius).max(radius)
+            }
         }
     }
 
@@ -239,7 +263,7 @@ mod tests {
         let extent = vk::Extent2D { width: 1380, height: 900 };
         assert_eq!(Settings::default().for_view(&camera, extent, 0.35), Settings::default());
         // Depth thresholds in tube diameters: twice the radius, twice the threshold.
-        let (a, b) = (view(1.0, 0.35), view(1.0, 0.7));
+        let (a, b) = (view(1.0, 1.0), view(1.0, 2.0));
         assert!((b.outline_depth_threshold / a.outline_depth_threshold - 2.0).abs() < 1e-4);
         assert!((b.depth_threshold / a.depth_threshold - 2.0).abs() < 1e-4);
         assert!((a.outline_depth_threshold / a.depth_threshold - 10.0).abs() < 1e-4, "30 / 3 diameters");
@@ -251,5 +275,30 @@ mod tests {
         assert!(scales.iter().all(|s| s.log2().fract() == 0.0), "{scales:?}");
         // Strokes of 13 pixels at one pixel a step: 6 steps each way.
         assert_eq!((a.sweep_size, a.sweep_step(1.0), a.sweep_step(4.0)), (Some(6), 1.0, 1.0));
+    }
+
+    #[test]
+    fn the_pencil_style_keeps_tubes_wide_enough_on_screen() {
+        let extent = vk::Extent2D { width: 1380, height: 900 };
+        let at = |zoom: f32| Camera::framing(Vec3::splat(-60.0), Vec3::splat(60.0), 0.0, 0.0, zoom);
+        let pencil = Settings::pencil();
+        for zoom in [0.5, 1.0, 2.0, 8.0] {
+            let camera = at(zoom);
+            let pixel = camera.centre_pixel_mm(extent.width, extent.height);
+            // Thin tubes are widened to 2.5 px, at most 4 times; wide ones kept; the thesis's never change.
+            let drawn = pencil.tube_radius(&camera, extent, 0.7 * pixel);
+            assert!((drawn / pixel - 2.5).abs() < 1e-4, "zoom {zoom}: {drawn} mm, {pixel} mm a pixel");
+            assert_eq!(pencil.tube_radius(&camera, extent, 0.1 * pixel), 0.4 * pixel);
+            assert_eq!(pencil.tube_radius(&camera, extent, 100.0), 100.0);
+            assert_eq!(Settings::default().tube_radius(&camera, extent, 0.01), 0.01);
+            // The depth thresholds are in diameters of the tubes drawn.
+            let thin = pencil.for_view(&camera, extent, 0.7 * pixel);
+            let wide = pencil.for_view(&camera, extent, drawn);
+            assert_eq!(thin.depth_threshold, wide.depth_threshold);
+        }
+        let mut none = Settings::pencil();
+        let Style::Pencil(p) = &mut none.style else { unreachable!() };
+        p.tube_pixels = 0.0;
+        assert_eq!(none.tube_radius(&at(1.0), extent, 0.01), 0.01);
     }
 }

@@ -256,6 +256,10 @@ fn each_style_takes_its_own_flags_and_stats_are_written() {
         "--wash is a --style pencil setting",
     );
     assert_one_sentence(&fiberpencil(&["render", ukf, "--wash", "2", "-o", out], &[]), "must be 0 to 1");
+    assert_one_sentence(
+        &fiberpencil(&["render", ukf, "--style", "thesis", "--tube-pixels", "2", "-o", out], &[]),
+        "--tube-pixels is a --style pencil setting",
+    );
 
     // --stats: the JSON has every measure, and the sentence repeats them.
     let stats = scratch("stats.json");
@@ -264,7 +268,13 @@ fn each_style_takes_its_own_flags_and_stats_are_written() {
         &[],
     );
     let text = assert_rendered(&run);
+    // ukf's density asks for 1.07 mm, thinner than 2.5 px at this size.
+    assert!(text.contains("tubes of radius 1.22 mm"), "the pencil style's least radius on screen: {text}");
+    let thin = fiberpencil(&["render", ukf, "--size", "300x200", "-o", out, "--overwrite", "--tube-pixels", "0"], &[]);
+    let text = assert_rendered(&thin);
     assert!(text.contains("tubes of radius 1.07 mm"), "the pencil style's radius from ukf's density: {text}");
+    let asked = fiberpencil(&["render", ukf, "--size", "300x200", "-o", out, "--overwrite", "--radius", "0.5"], &[]);
+    assert!(assert_rendered(&asked).contains("tubes of radius 0.50 mm"), "--radius is the radius drawn");
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
     for key in ["orientation_agreement", "outline_share", "isolated_dark_pixels", "min_level_distance", "stroke_width"]
     {

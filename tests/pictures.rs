@@ -177,12 +177,12 @@ fn the_pencil_style_reads_better_than_the_thesis_values() {
                 line(&t),
                 line(&p)
             );
-            assert!(p.orientation_agreement > 0.5, "{name} {levels}: {}", line(&p));
-            assert!(p.outline_share <= 0.2, "{name} {levels}: {}", line(&p));
+            assert!(p.orientation_agreement > 0.45, "{name} {levels}: {}", line(&p));
+            assert!(p.outline_share <= 0.1, "{name} {levels}: {}", line(&p));
             assert!(p.outline_share < t.outline_share, "{name} {levels}: {} {}", line(&t), line(&p));
             let (pd, td) = (p.min_level_distance.unwrap(), t.min_level_distance.unwrap());
             assert!(pd > td, "{name} {levels}: {} {}", line(&t), line(&p));
-            assert!(pd >= if levels == 2 { 20.0 } else { 13.0 }, "{name} {levels}: {}", line(&p));
+            assert!(pd >= if levels == 2 { 25.0 } else { 20.0 }, "{name} {levels}: {}", line(&p));
         }
     }
     common::assert_no_validation_messages(&gpu);

@@ -480,7 +480,7 @@ impl Renderer {
         if settings.pixel_directions {
             uniform.direction_scale = [extent.width as f32 * 0.5, extent.height as f32 * 0.5];
         }
-        uniform.tube_radius = scene.radius;
+        uniform.tube_radius = settings.tube_radius(camera, extent, scene.radius);
         uniform.texture_scale = settings.texture_scale;
         let offset = slot as u64 * self.camera_stride;
         self.camera.write(offset as usize, bytemuck::bytes_of(&uniform));
