@@ -215,9 +215,9 @@ struct InputArgs {
 
 #[derive(Args)]
 struct StyleArgs {
-    /// pencil: scales in tube diameters and pixels; thesis: the thesis's literal values.
-    #[arg(long, value_enum, default_value_t = StyleName::Pencil)]
-    style: StyleName,
+    /// pencil: scales in tube diameters and pixels; thesis: the thesis's literal values [default: pencil; bench: thesis].
+    #[arg(long, value_enum)]
+    style: Option<StyleName>,
     /// Turn screen-space ambient occlusion off.
     #[arg(long)]
     no_ssao: bool,
@@ -322,20 +322,9 @@ struct LevelStyle {
 impl FrameArgs {
     /// The scene options, the levels' style and the pass settings.
     fn resolve(&self, input: &InputArgs, style: &StyleArgs) -> Result<(SceneOptions, LevelStyle, Settings)> {
-        let mut settings = style.settings(self.kernel)?;
+        let options = input.scene_options(self.levels, self.thresholds.clone());
+        let (options, mut settings) = style.resolve(StyleName::Pencil, self.kernel, input, options)?;
         settings.mode = self.mode;
-        if let (Style::Pencil(p), Some(_), None) = (&mut settings.style, input.radius, style.tube_pixels) {
-            // A radius asked for is the one drawn.
-            p.tube_pixels = 0.0;
-        }
-        let mut options = input.scene_options(self.levels, self.thresholds.clone());
-        if style.style == StyleName::Pencil {
-            let pencil = SceneOptions::pencil();
-            (options.radius, options.texture_density, options.palette) =
-                (input.radius.or(pencil.radius), pencil.texture_density, pencil.palette);
-        }
-        options.texture_density = style.texture_density.unwrap_or(options.texture_density);
-        options.palette = style.palette.unwrap_or(options.palette);
         Ok((options, style.level_style(), settings))
     }
 }
@@ -619,8 +608,33 @@ impl InputArgs {
 }
 
 impl StyleArgs {
-    /// The pass parameters for a kernel of `kernel`.
-    fn settings(&self, kernel: Kernel) -> Result<Settings> {
+    /// The scene options and pass settings of the style given, else of
+    /// `default` (the command's), for a kernel of `kernel`.
+    fn resolve(
+        &self,
+        default: StyleName,
+        kernel: Kernel,
+        input: &InputArgs,
+        mut options: SceneOptions,
+    ) -> Result<(SceneOptions, Settings)> {
+        let name = self.style.unwrap_or(default);
+        let mut settings = self.settings(name, kernel)?;
+        if let (Style::Pencil(p), Some(_), None) = (&mut settings.style, input.radius, self.tube_pixels) {
+            // A radius asked for is the one drawn.
+            p.tube_pixels = 0.0;
+        }
+        if name == StyleName::Pencil {
+            let pencil = SceneOptions::pencil();
+            (options.radius, options.texture_density, options.palette) =
+                (input.radius.or(pencil.radius), pencil.texture_density, pencil.palette);
+        }
+        options.texture_density = self.texture_density.unwrap_or(options.texture_density);
+        options.palette = self.palette.unwrap_or(options.palette);
+        Ok((options, settings))
+    }
+
+    /// The pass parameters of style `name` for a kernel of `kernel`.
+    fn settings(&self, name: StyleName, kernel: Kernel) -> Result<Settings> {
         let only = |given: bool, flag: &str, style: &str, instead: &str| {
             if given {
                 Err(Error::Usage(format!("{flag} is a --style {style} setting; {instead}")))
@@ -628,7 +642,7 @@ impl StyleArgs {
                 Ok(())
             }
         };
-        let mut s = match self.style {
+        let mut s = match name {
             StyleName::Pencil => {
                 let pencil_only =
                     "the pencil style takes its depths in tube diameters (--surface-diameters, --outline-diameters)";
@@ -1006,7 +1020,7 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
     }
     // Check the pass parameters and colours once before any work.
     for &kernel in &args.kernels {
-        args.style.settings(kernel)?;
+        args.style.resolve(StyleName::Thesis, kernel, &args.input, SceneOptions::default())?;
     }
     let style = args.style.level_style();
     if let Some(&n) = args.levels.iter().find(|&&n| !style.colors.is_empty() && style.colors.len() != n) {
@@ -1035,8 +1049,8 @@ fn run_bench(args: &BenchArgs) -> Result<()> {
         gbuffers: args.gbuffers.clone(),
     };
     let options = args.input.scene_options(None, None);
+    let (options, settings) = args.style.resolve(StyleName::Thesis, Kernel::Seven, &args.input, options)?;
     let gpu = args.input.gpu()?;
-    let settings = args.style.settings(Kernel::Seven)?;
     let restyle = |scene: &mut Scene| scene.style(&style.colors, &style.hidden);
     // Ctrl-C stops after the frame being drawn; what is finished is written.
     static STOP: AtomicBool = AtomicBool::new(false);

@@ -155,6 +155,9 @@ fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
     assert!(r["environment"]["command_line"].as_array().unwrap().iter().any(|a| a == "--counters"));
     assert!(r["environment"]["cpu_cores"].as_u64() > Some(0));
     assert_eq!(r["settings"]["kernel_size"], 3);
+    // The thesis's values, so that the tables compare with the thesis's.
+    assert_eq!(r["settings"]["style"], "thesis", "{}", r["settings"]);
+    assert_eq!(r["settings"]["pixel_directions"], false);
     let cell = &r["cells"][0];
     assert_eq!(cell["frame_ms"].as_array().unwrap().len(), 3);
     let (lo, hi) = (cell["median_interval_ms"][0].as_f64().unwrap(), cell["median_interval_ms"][1].as_f64().unwrap());
