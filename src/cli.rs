@@ -254,7 +254,7 @@ struct StyleArgs {
     /// Pencil: a stroke's length in pixels [default: 13].
     #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     stroke_pixels: Option<f32>,
-    /// Pencil: how much of the level's colour tints a tube where no stroke falls, 0 to 1 [default: 0.3].
+    /// Pencil: how much of the level's colour tints a tube where no stroke falls, 0 to 1 [default: 0.4].
     #[arg(long, value_parser = unit, allow_hyphen_values = true)]
     wash: Option<f32>,
     /// Pencil: the least tube radius on screen, in pixels, 0 for none [default: 2.5; 0 with --radius].
@@ -281,7 +281,7 @@ struct StyleArgs {
     /// Background colour as R,G,B in 0..1.
     #[arg(long, default_value = "1,1,1", value_parser = parse_rgb)]
     background: Rgb,
-    /// The share of the random textures' columns that hold dots, 0 to 1 [default: 0.2; 0.35 with --style thesis].
+    /// The share of the random textures' columns that hold dots, 0 to 1 [default: 0.1; 0.35 with --style thesis].
     #[arg(long, value_parser = unit, allow_hyphen_values = true)]
     texture_density: Option<f32>,
     /// The levels' default colours and grey ranges (default: distinct; thesis with --style thesis).

@@ -39,7 +39,7 @@ impl SceneOptions {
     /// The pencil style's: tubes as wide as the fibers' density asks,
     /// sparser dots, distinct colours and grey ranges.
     pub fn pencil() -> Self {
-        SceneOptions { radius: None, texture_density: 0.2, palette: Palette::Distinct, ..Default::default() }
+        SceneOptions { radius: None, texture_density: 0.1, palette: Palette::Distinct, ..Default::default() }
     }
 }
 

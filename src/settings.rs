@@ -85,7 +85,7 @@ impl Default for Pencil {
             dot_pixels: 1.5,
             sweep_pixels: 1.0,
             stroke_pixels: 13.0,
-            wash: 0.3,
+            wash: 0.4,
             tube_pixels: 2.5,
         }
     }

@@ -13,7 +13,8 @@ const OUTLINE_TOLERANCE: f32 = 1.5 / 255.0;
 /// A drawn pixel is a stroke where, fitted as a + b * (its level's colour),
 /// b exceeds this times a: strokes are 0.5 grey + 0.5 colour (b / a at
 /// least 1.3 for greys up to 0.75), the rest of a tube white, or washed
-/// with up to a third of the colour (b / a at most 0.5), times the occlusion.
+/// with the pencil style's 40 % of the colour (b / a 0.67; a wash above
+/// 44 % would count as strokes), times the occlusion.
 const STROKE_COLOUR_RATIO: f32 = 0.8;
 /// An isolated dark pixel is darker than each of its 8 neighbours by this.
 const ISOLATED_DARKER: f32 = 0.2;
