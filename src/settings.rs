@@ -186,7 +186,8 @@ impl Settings {
 
     /// The parameters for a view of `camera` on an `extent` target of tubes
     /// of `tube_radius` mm: the thesis's as they are; the pencil style's
-    /// depth thresholds from tube diameters over the view's depth range,
+    /// depth thresholds from the diameters of the tubes drawn
+    /// (`Settings::tube_radius`) over the view's depth range,
     /// the texture's scale and the sweep step from the dot size in pixels.
     pub fn for_view(&self, camera: &Camera, extent: vk::Extent2D, tube_radius: f32) -> Settings {
         let Style::Pencil(p) = self.style else { return self.clone() };
