@@ -6,6 +6,7 @@
 // colorTex (G-buffer 0), directionTex (pass 2's output) and the push
 // constants, named as in the thesis.
 #include "sweep.glsl"
+#include "slice_sweep.glsl"
 
 layout(location = 0) out vec4 fragColor;
 
@@ -21,11 +22,8 @@ void main(void)
     if(currentDir.z >= 0.0 && currentTexel.w >= 1.0)
         discard;
 
-    // A slice (src/passes/slices.rs) that is not outline: its colour,
-    // darkened by its ambient occlusion.
-    if(currentTexel.r >= SLICE_GREY && currentDir.z >= 0.0){
-        vec3 slice = currentTexel.rgb - SLICE_GREY;
-        fragColor = vec4(ssaoEnabled == 1 ? slice*currentDir.w : slice, 1.0);
+    if(isSlice(currentTexel, currentDir)){
+        fragColor = vec4(sliceColor(currentTexel, currentDir), 1.0);
         gl_FragDepth = currentDir.z;
         return;
     }

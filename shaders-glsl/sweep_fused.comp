@@ -10,6 +10,7 @@ layout(local_size_x = 16, local_size_y = 16) in;
 
 // colorTex, directionTex, levelTex, finalColor, finalDepth and the push constants.
 #include "sweep_fused_compute.glsl"
+#include "slice_sweep.glsl"
 
 void main(void)
 {
@@ -23,12 +24,9 @@ void main(void)
     if (currentDir.z >= 0.0 && currentTexel.w >= 1.0)
         return;
 
-    // A slice (src/passes/slices.rs) that is not outline: its colour,
-    // darkened by its ambient occlusion.
-    if (currentTexel.r >= SLICE_GREY && currentDir.z >= 0.0) {
-        vec3 slice = currentTexel.rgb - SLICE_GREY;
+    if (isSlice(currentTexel, currentDir)) {
         if (currentDir.z < imageLoad(finalDepth, pixel).r) {
-            imageStore(finalColor, pixel, vec4(ssaoEnabled == 1 ? slice * currentDir.w : slice, 1.0));
+            imageStore(finalColor, pixel, vec4(sliceColor(currentTexel, currentDir), 1.0));
             imageStore(finalDepth, pixel, vec4(currentDir.z));
         }
         return;

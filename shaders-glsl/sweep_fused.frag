@@ -5,6 +5,7 @@
 // colorTex, directionTex, levelTex (G-buffer 1, level in w) and the push
 // constants with every level's colour.
 #include "sweep_fused.glsl"
+#include "slice_sweep.glsl"
 
 layout(location = 0) out vec4 fragColor;
 
@@ -18,11 +19,8 @@ void main(void)
     if(currentDir.z >= 0.0 && currentTexel.w >= 1.0)
         discard;
 
-    // A slice (src/passes/slices.rs) that is not outline: its colour,
-    // darkened by its ambient occlusion.
-    if(currentTexel.r >= SLICE_GREY && currentDir.z >= 0.0){
-        vec3 slice = currentTexel.rgb - SLICE_GREY;
-        fragColor = vec4(ssaoEnabled == 1 ? slice*currentDir.w : slice, 1.0);
+    if(isSlice(currentTexel, currentDir)){
+        fragColor = vec4(sliceColor(currentTexel, currentDir), 1.0);
         gl_FragDepth = currentDir.z;
         return;
     }
