@@ -844,12 +844,14 @@ fn render(args: &RenderArgs, to_file: bool) -> Result<Vec<u8>> {
         let text = serde_json::to_string_pretty(&stats).expect("stats serialise") + "\n";
         crate::output::write_text(path, args.overwrite, &text)?;
         say!(
-            "stats: {:.1} % of {} stroke pixels along their fiber, outline {:.1} % of {} drawn pixels, {} isolated dark pixels, level colour distance {}, stroke width {:.1} px and length {:.1} px (medians); wrote {}",
+            "stats: {:.1} % of {} stroke pixels along their fiber, outline {:.1} % of {} drawn pixels, {} isolated dark pixels ({} beside an outline, {} at a level boundary), level colour distance {}, stroke width {:.1} px and length {:.1} px (medians); wrote {}",
             100.0 * stats.orientation_agreement,
             stats.stroke_pixels,
             100.0 * stats.outline_share,
             stats.drawn_pixels,
             stats.isolated_dark_pixels,
+            stats.isolated_dark_kinds.beside_an_outline,
+            stats.isolated_dark_kinds.at_a_level_boundary,
             stats.min_level_distance.map_or("-".into(), |d| format!("{d:.1}")),
             stats.stroke_width.median,
             stats.stroke_length.median,

@@ -65,6 +65,16 @@ pub struct LevelStats {
     pub mean_lab: [f32; 3],
 }
 
+/// Isolated dark pixels by their 3x3: with an outline pixel in it, else
+/// with pixels of another level (in the G-buffer of the front-most fibers),
+/// else all of one level.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct IsolatedKinds {
+    pub beside_an_outline: usize,
+    pub at_a_level_boundary: usize,
+    pub within_one_level: usize,
+}
+
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Stats {
     pub width: usize,
@@ -84,6 +94,8 @@ pub struct Stats {
     pub orientation_agreement: f32,
     /// Pixels darker by 0.2 than each of their 8 neighbours, all 9 on fibers.
     pub isolated_dark_pixels: usize,
+    /// The same pixels sorted by what their 3x3 holds.
+    pub isolated_dark_kinds: IsolatedKinds,
     pub levels: Vec<LevelStats>,
     /// The smallest CIEDE2000 distance between two levels' mean colours
     /// (levels with pixels; none with fewer than two).
@@ -207,6 +219,19 @@ pub fn picture(pic: &Picture) -> Stats {
             l.mean_lab = s.map(|v| (v / l.pixels as f64) as f32);
         }
     }
+    let isolated = isolated_dark_at(pic.rgba, pic.gbuffer0, w, h);
+    let mut kinds = IsolatedKinds::default();
+    for &i in &isolated {
+        let around = || (0..9).map(move |k| i + k % 3 + (k / 3) * w - 1 - w);
+        let level = |j: usize| pic.gbuffer1[j][3];
+        if around().any(|j| outline[j]) {
+            kinds.beside_an_outline += 1;
+        } else if around().any(|j| level(j) != level(i)) {
+            kinds.at_a_level_boundary += 1;
+        } else {
+            kinds.within_one_level += 1;
+        }
+    }
     let shown: Vec<&LevelStats> = levels.iter().filter(|l| l.pixels > 0).collect();
     let mut min_level_distance: Option<f32> = None;
     for (a, la) in shown.iter().enumerate() {
@@ -224,7 +249,8 @@ pub fn picture(pic: &Picture) -> Stats {
         outline_share: if drawn > 0 { outlines as f32 / drawn as f32 } else { 0.0 },
         stroke_pixels: strokes,
         orientation_agreement: if strokes > 0 { agree as f32 / strokes as f32 } else { 0.0 },
-        isolated_dark_pixels: isolated_dark(pic.rgba, pic.gbuffer0, w, h),
+        isolated_dark_pixels: isolated.len(),
+        isolated_dark_kinds: kinds,
         levels,
         min_level_distance,
         stroke_width: Spread::of(widths),
@@ -299,20 +325,27 @@ fn structure_tensor(rgba: &[u8], w: usize, h: usize) -> Vec<[f32; 3]> {
 /// 8 neighbours, all 9 on fibers: what SSAO makes of cracks between
 /// segments.
 pub fn isolated_dark(rgba: &[u8], gbuffer0: &[[f32; 4]], w: usize, h: usize) -> usize {
+    isolated_dark_at(rgba, gbuffer0, w, h).len()
+}
+
+/// Where `isolated_dark`'s pixels are (indices, row by row).
+fn isolated_dark_at(rgba: &[u8], gbuffer0: &[[f32; 4]], w: usize, h: usize) -> Vec<usize> {
     let lum = |x: usize, y: usize| {
         let p = &rgba[(y * w + x) * 4..];
         (p[0] as f32 + p[1] as f32 + p[2] as f32) / 765.0
     };
-    let mut n = 0;
+    let mut at = Vec::new();
     for y in 1..h.saturating_sub(1) {
         for x in 1..w.saturating_sub(1) {
             let around = (0..9).map(|k| (x + k % 3 - 1, y + k / 3 - 1));
             let inside = around.clone().all(|(a, b)| gbuffer0[b * w + a][3] < 1.0);
             let darker = around.filter(|&p| p != (x, y)).all(|(a, b)| lum(a, b) > lum(x, y) + ISOLATED_DARKER);
-            n += (inside && darker) as usize;
+            if inside && darker {
+                at.push(y * w + x);
+            }
         }
     }
-    n
+    at
 }
 
 /// sRGB display values in 0..1 to CIE L*a*b* (D65 white).
@@ -438,6 +471,43 @@ mod tests {
             direction_to_pixels: [1.0, 1.0],
             level_colors: &[colour],
         })
+    }
+
+    #[test]
+    fn isolated_dark_pixels_are_sorted_by_what_is_around_them() {
+        // A light grey field of level 0 on fibers, with three dark pixels:
+        // one beside an outline pixel, one beside level 1's pixels, one alone.
+        let (w, h) = (24, 8);
+        let colours = [[0.2, 0.4, 0.9], [0.9, 0.3, 0.2]];
+        let mut rgba = vec![200u8; w * h * 4];
+        let mut g1 = vec![[1.0, 0.0, 0.5, 0.0]; w * h];
+        let set = |rgba: &mut Vec<u8>, x: usize, y: usize, c: [f32; 3]| {
+            let p = &mut rgba[(y * w + x) * 4..];
+            for k in 0..3 {
+                p[k] = (c[k] * 255.0).round() as u8;
+            }
+        };
+        for (x, y) in [(4, 4), (12, 4), (20, 4)] {
+            set(&mut rgba, x, y, [0.1, 0.1, 0.1]);
+        }
+        // The outline: level 0's flat colour, lighter than the dark pixel by more than 0.2.
+        set(&mut rgba, 5, 3, colours[0]);
+        for y in 3..6 {
+            g1[y * w + 13][3] = 1.0;
+        }
+        let g0 = vec![[1.0, 1.0, 1.0, 0.5]; w * h];
+        let stats = picture(&Picture {
+            width: w,
+            height: h,
+            rgba: &rgba,
+            gbuffer0: &g0,
+            gbuffer1: &g1,
+            direction_to_pixels: [1.0, 1.0],
+            level_colors: &colours,
+        });
+        assert_eq!(stats.isolated_dark_pixels, 3);
+        let kinds = IsolatedKinds { beside_an_outline: 1, at_a_level_boundary: 1, within_one_level: 1 };
+        assert_eq!(stats.isolated_dark_kinds, kinds);
     }
 
     #[test]

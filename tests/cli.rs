@@ -276,8 +276,14 @@ fn each_style_takes_its_own_flags_and_stats_are_written() {
     let asked = fiberpencil(&["render", ukf, "--size", "300x200", "-o", out, "--overwrite", "--radius", "0.5"], &[]);
     assert!(assert_rendered(&asked).contains("tubes of radius 0.50 mm"), "--radius is the radius drawn");
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
-    for key in ["orientation_agreement", "outline_share", "isolated_dark_pixels", "min_level_distance", "stroke_width"]
-    {
+    for key in [
+        "orientation_agreement",
+        "outline_share",
+        "isolated_dark_pixels",
+        "isolated_dark_kinds",
+        "min_level_distance",
+        "stroke_width",
+    ] {
         assert!(!json[key].is_null(), "{key} missing: {json}");
     }
     assert_eq!(json["levels"].as_array().unwrap().len(), 2);
