@@ -3,7 +3,6 @@
 
 mod common;
 
-use std::process::Command;
 use std::sync::Mutex;
 
 use fiberpencil::settings::Settings;
@@ -50,7 +49,7 @@ fn a_bench_run_writes_json_with_every_field() {
     let dir = std::env::temp_dir().join(format!("fiberpencil-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (json, md) = (dir.join("bench.json"), dir.join("bench.md"));
-    let out = Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
+    let out = common::fiberpencil()
         .args(["bench", common::data("ukf_seeds_tc.vtk").to_str().unwrap()])
         .args(["--levels", "2", "--kernels", "5", "--sizes", "500x500", "--frames", "2", "--warmup", "1"])
         .args(["--floor", "--validation", "--radius", "1"])
@@ -106,12 +105,7 @@ fn a_bench_run_writes_json_with_every_field() {
 }
 
 fn bench(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
-        .arg("bench")
-        .arg(common::data("ukf_seeds_tc.vtk"))
-        .args(args)
-        .output()
-        .unwrap()
+    common::fiberpencil().arg("bench").arg(common::data("ukf_seeds_tc.vtk")).args(args).output().unwrap()
 }
 
 fn json(path: &std::path::Path) -> serde_json::Value {
@@ -178,46 +172,65 @@ fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `bench-compare` on a real report: against itself every cell and pass
+/// is the same; against a copy with every time twice as long each is
+/// slower, and `--fail-above` makes that a failure in one sentence; the
+/// other way round, faster and no failure. (Two runs of one build are not
+/// compared: on a shared machine their difference is noise, and a test
+/// must not depend on how fast the machine is.)
 #[test]
-fn two_runs_of_the_same_build_differ_in_no_cell() {
+fn bench_compare_tells_a_slowdown_from_the_same_run() {
     let _turn = one_at_a_time();
-    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-same-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-compare-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    // A first run warms what a run after a build pays once (the driver's
-    // shader cache, the binary's pages); the next two are compared.
-    let runs: Vec<_> = (0..3).map(|i| dir.join(format!("run{i}.json"))).collect();
-    for run in &runs {
-        let out = bench(&[
-            "--levels",
-            "1",
-            "--kernels",
-            "7",
-            // Big enough that no pass is a few tiles: at 96x96 the sweep took
-            // under a millisecond, and thread wake-ups moved it by half.
-            "--sizes",
-            "500x500",
-            "--frames",
-            "20",
-            "--warmup",
-            "2",
-            "--json",
-            run.to_str().unwrap(),
-        ]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (a, b) = (dir.join("a.json"), dir.join("b.json"));
+    let out = bench(&[
+        "--levels",
+        "1",
+        "--kernels",
+        "7",
+        "--sizes",
+        "64x64",
+        "--frames",
+        "10",
+        "--json",
+        a.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let mut slower = json(&a);
+    let longer = |v: &mut serde_json::Value| *v = (v.as_f64().unwrap() * 2.0).into();
+    for cell in slower["cells"].as_array_mut().unwrap() {
+        longer(&mut cell["gpu_ms"]["median"]);
+        cell["frame_ms"].as_array_mut().unwrap().iter_mut().for_each(longer);
+        for pass in cell["passes"].as_array_mut().unwrap() {
+            longer(&mut pass["median_ms"]);
+            pass["samples_ms"].as_array_mut().unwrap().iter_mut().for_each(longer);
+        }
     }
-    // Lavapipe on a shared 2-core machine drifts between runs of the same
-    // build by more than the frames of one run show (up to ~20 % seen, when
-    // other work shares the cores): a 25 % margin.
-    let out = Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
-        .args(["bench-compare", runs[1].to_str().unwrap(), runs[2].to_str().unwrap()])
-        .args(["--margin", "25", "--fail-above", "5"])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
-    eprintln!("{text}");
-    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
-    assert!(!text.contains("**slower**") && !text.contains("**faster**"), "{text}");
-    assert_eq!(text.matches("| same |").count(), 4, "the cell and its 3 passes: {text}");
+    std::fs::write(&b, serde_json::to_string(&slower).unwrap()).unwrap();
+    let compare = |x: &std::path::Path, y: &std::path::Path| {
+        common::fiberpencil()
+            .args(["bench-compare", x.to_str().unwrap(), y.to_str().unwrap(), "--fail-above", "5"])
+            .output()
+            .unwrap()
+    };
+    // The cell and its 3 passes.
+    let rows = 4;
+    let same = compare(&a, &a);
+    let text = String::from_utf8_lossy(&same.stdout);
+    assert!(same.status.success(), "{text}{}", String::from_utf8_lossy(&same.stderr));
+    assert_eq!(text.matches("| same |").count(), rows, "{text}");
+    let regressed = compare(&a, &b);
+    let (text, err) = (String::from_utf8_lossy(&regressed.stdout), String::from_utf8_lossy(&regressed.stderr));
+    assert!(!regressed.status.success(), "{text}");
+    assert_eq!(text.matches("**slower**").count(), rows, "{text}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains(&format!("{rows} cells or passes of B are slower by more than 5 %")), "{err}");
+    assert!(err.contains("(2.000x)"), "{err}");
+    let improved = compare(&b, &a);
+    let text = String::from_utf8_lossy(&improved.stdout);
+    assert!(improved.status.success(), "{text}{}", String::from_utf8_lossy(&improved.stderr));
+    assert_eq!(text.matches("**faster**").count(), rows, "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -3,10 +3,10 @@
 mod common;
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn fiberpencil(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_fiberpencil"));
+    let mut cmd = common::fiberpencil();
     cmd.args(args);
     for (k, v) in env {
         cmd.env(k, v);
@@ -80,6 +80,14 @@ fn an_existing_output_is_not_overwritten() {
         "already exists",
     );
     assert_eq!(std::fs::read(&out).unwrap(), b"the user's file");
+    // bench's reports, each checked before the first cell runs.
+    for flag in ["--json", "--markdown"] {
+        let report = scratch(&format!("keep{flag}"));
+        std::fs::write(&report, b"the user's report").unwrap();
+        let args = ["bench", ukf.to_str().unwrap(), "--sizes", "32x32", flag, report.to_str().unwrap()];
+        assert_one_sentence(&fiberpencil(&args, &[]), "already exists");
+        assert_eq!(std::fs::read(&report).unwrap(), b"the user's report");
+    }
 }
 
 #[test]

@@ -7,7 +7,7 @@ mod common;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 use common::process::{run_with, Run};
@@ -252,7 +252,7 @@ fn an_interrupted_bench_keeps_the_cells_it_finished() {
     let json = scratch("interrupted.json");
     let markdown = scratch("interrupted.md");
     let ukf = common::data("ukf_seeds_tc.vtk");
-    let child = Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
+    let child = common::fiberpencil()
         .args(["bench", s(&ukf), "--levels", "1,2", "--kernels", "7,5", "--sizes", "48x48"])
         .args(["--frames", "60", "--warmup", "0", "--json", s(&json), "--markdown", s(&markdown)])
         .stdout(Stdio::null())

@@ -215,7 +215,7 @@ fn bad_volumes_and_slices_get_one_sentence() {
     ];
     for (args, want) in cases {
         let out_png = scratch.join("out.png");
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
+        let out = common::fiberpencil()
             .arg("render")
             .args(&args)
             .args(["--size", "64x48", "-o", out_png.to_str().unwrap()])

@@ -176,9 +176,8 @@ quit
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-#[test]
-fn a_shader_error_is_shown_and_the_running_shaders_stay() {
-    let dir = temp_dir("shaders");
+/// A copy of the shader sources in `dir`, with `edit` made to sweep.frag.
+fn shaders_with_sweep(dir: &Path, edit: impl Fn(&str) -> String) -> PathBuf {
     let shaders = dir.join("shaders-glsl");
     std::fs::create_dir_all(&shaders).unwrap();
     for entry in std::fs::read_dir(fiberpencil::shaders::source_dir()).unwrap() {
@@ -186,10 +185,19 @@ fn a_shader_error_is_shown_and_the_running_shaders_stay() {
         std::fs::copy(&path, shaders.join(path.file_name().unwrap())).unwrap();
     }
     let sweep = shaders.join("sweep.frag");
-    let broken = std::fs::read_to_string(&sweep)
-        .unwrap()
-        .replace("void main(void)", "void unused() { undefinedThing = 1; }\nvoid main(void)");
-    std::fs::write(&sweep, broken).unwrap();
+    let text = std::fs::read_to_string(&sweep).unwrap();
+    let edited = edit(&text);
+    assert_ne!(edited, text, "the edit changed nothing");
+    std::fs::write(&sweep, edited).unwrap();
+    shaders
+}
+
+#[test]
+fn a_shader_error_is_shown_and_the_running_shaders_stay() {
+    let dir = temp_dir("shaders");
+    let shaders = shaders_with_sweep(&dir, |s| {
+        s.replace("void main(void)", "void unused() { undefinedThing = 1; }\nvoid main(void)")
+    });
     let d = dir.display();
     let script = format!(
         "wait 1\nscreenshot {d}/before.png\nreload-shaders\nwait 1\nreport {d}/report.json\nscreenshot {d}/after.png\nquit\n"
@@ -207,9 +215,33 @@ fn a_shader_error_is_shown_and_the_running_shaders_stay() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// What every test that runs the binary relies on: a validation message
+/// fails the run. A reloaded sweep shader that compiles but uses 64-bit
+/// floats, a feature the device was not created with, makes the layer
+/// speak; the session goes on, and the viewer exits non-zero saying so.
+#[test]
+fn a_validation_message_fails_the_run() {
+    let dir = temp_dir("validation");
+    let shaders =
+        shaders_with_sweep(&dir, |s| s.replacen("{\n", "{\n    if (double(gl_FragCoord.x) < -1.0lf) discard;\n", 1));
+    let d = dir.display();
+    let script = format!("wait 1\nreload-shaders\nwait 1\nreport {d}/report.json\nquit\n");
+    let ukf = common::data("ukf_seeds_tc.vtk");
+    let out =
+        view(&dir, &script, &[ukf.to_str().unwrap(), "--size", "320x240", "--shaders", shaders.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "the viewer succeeded: {stderr}");
+    assert!(stderr.contains("the validation layer reported"), "{stderr}");
+    let r = report(&dir.join("report.json"));
+    assert!(r["error"].is_null(), "the shaders compiled: {}", r["error"]);
+    let messages = r["validation_messages"].as_array().unwrap();
+    assert!(messages.iter().any(|m| m.as_str().unwrap().contains("Float64")), "{messages:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn no_display_is_one_sentence_and_a_failure() {
-    let out = Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
+    let out = common::fiberpencil()
         .args(["view", common::data("ukf_seeds_tc.vtk").to_str().unwrap()])
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
@@ -300,7 +332,7 @@ fn a_volume_loaded_in_the_viewer_shows_the_slices_its_controls_ask_for() {
     assert!(differing(&none, &moved) > (w * h / 20) as usize, "the slices did not show");
     // The same view headless.
     let headless = dir.join("headless.png");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
+    let out = common::fiberpencil()
         .args(["render", ukf.to_str().unwrap(), "--volume", template.to_str().unwrap()])
         .args(["--slices", "axial:10,coronal:-20", "--slice-window", "200:1000", "--elevation", "15"])
         .args(["--size", &format!("{w}x{h}"), "-o", headless.to_str().unwrap()])

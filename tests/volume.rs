@@ -5,6 +5,8 @@
 //! expected.json (scripts/nifti-fixtures.py). Affines within 1e-5, voxel
 //! values within 1e-5 relative.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use fiberpencil::volume::{self, AffineSource};
@@ -88,10 +90,7 @@ fn broken_volumes_are_one_sentence() {
 /// `info` on a volume: its size, voxel size, affine and value range.
 #[test]
 fn info_describes_a_volume() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_fiberpencil"))
-        .args(["info", dir().join("lps-scaled.nii.gz").to_str().unwrap()])
-        .output()
-        .unwrap();
+    let out = common::fiberpencil().args(["info", dir().join("lps-scaled.nii.gz").to_str().unwrap()]).output().unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     for want in

@@ -508,6 +508,7 @@ impl Gpu {
     pub fn check_validation(&self) -> Result<()> {
         match self.validation_messages().len() {
             0 => Ok(()),
+            1 => Err(Error::Usage("the validation layer reported 1 message (printed above)".into())),
             n => Err(Error::Usage(format!("the validation layer reported {n} messages (printed above)"))),
         }
     }

@@ -33,6 +33,14 @@ pub fn ukf() -> Fibers {
     fibers::load(&data("ukf_seeds_tc.vtk")).unwrap()
 }
 
+/// The binary, with the validation layer on (FIBERPENCIL_VALIDATION=1):
+/// a message from it makes the run exit non-zero.
+pub fn fiberpencil() -> std::process::Command {
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_fiberpencil"));
+    command.env("FIBERPENCIL_VALIDATION", "1");
+    command
+}
+
 /// A GPU with the validation layer on; `assert_no_validation_messages`
 /// asserts it stayed silent.
 pub fn gpu() -> Arc<Gpu> {

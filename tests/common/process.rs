@@ -36,7 +36,8 @@ impl Run {
     }
 }
 
-/// Runs `program args`, killed after `timeout` (a hang fails the test);
+/// Runs `program args` with the validation layer on for the binary it
+/// starts (FIBERPENCIL_VALIDATION=1), killed after `timeout` (a hang fails the test);
 /// stdout closed at once when `close_stdout`. The peak counts the memory
 /// this process had when it spawned the child (Linux counts the parent's
 /// pages up to exec), so the tests keep this process small; a test that
@@ -44,6 +45,7 @@ impl Run {
 pub fn run_with(program: &str, args: &[&str], env: &[(&str, &str)], close_stdout: bool, timeout: Duration) -> Run {
     let mut command = Command::new(program);
     command.args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).stdin(Stdio::null());
+    command.env("FIBERPENCIL_VALIDATION", "1");
     for (k, v) in env {
         command.env(k, v);
     }
