@@ -193,7 +193,7 @@ struct InputArgs {
     #[arg(long)]
     scalar: Option<String>,
     /// Tube radius in millimetres.
-    /// [default: render and view: an eighth of the fibers' mean spacing, at least 0.35 (0.35 with --style thesis); bench: 0.35]
+    /// [default: render and view: an eighth of the fibers' mean spacing, at least 0.35 (0.35 with --style thesis); bench, whose style is thesis unless --style pencil: 0.35]
     #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     radius: Option<f32>,
     /// Seed of the random textures.
@@ -230,7 +230,7 @@ struct StyleArgs {
     /// Passes 2 and 3 as fragment shaders (the thesis) or compute shaders.
     #[arg(long, value_enum, default_value_t = Post::Fragment)]
     post: Post,
-    /// Stroke length with --style thesis (the pencil style scales strokes with its dots).
+    /// Stroke length with --style thesis (the pencil style's strokes are --stroke-pixels long).
     #[arg(long, value_enum)]
     strokes: Option<Strokes>,
     /// Where SSAO finds occluders in thesis mode.
@@ -659,7 +659,7 @@ impl StyleArgs {
                     self.strokes.is_some(),
                     "--strokes",
                     "thesis",
-                    "the pencil style's strokes follow its dots (--dot-pixels)",
+                    "the pencil style's strokes are --stroke-pixels long",
                 )?;
                 let mut s = Settings::pencil();
                 let Style::Pencil(p) = &mut s.style else { unreachable!() };

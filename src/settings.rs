@@ -109,7 +109,7 @@ pub struct Settings {
     pub style: Style,
     /// Half the neighbourhood: 2 for 5x5, 3 for 7x7.
     pub kernel_size: i32,
-    /// Linear-depth difference under which neighbours count as the same fiber.
+    /// Linear-depth difference under which neighbours count as the same surface.
     pub depth_threshold: f32,
     /// Radius in pixels within which a nearer neighbour makes an outline.
     pub outline_size: i32,
@@ -188,7 +188,7 @@ impl Settings {
     /// of `tube_radius` mm: the thesis's as they are; the pencil style's
     /// depth thresholds from the diameters of the tubes drawn
     /// (`Settings::tube_radius`) over the view's depth range,
-    /// the texture's scale and the sweep step from the dot size in pixels.
+    /// the texture's scale from the dot size in pixels.
     pub fn for_view(&self, camera: &Camera, extent: vk::Extent2D, tube_radius: f32) -> Settings {
         let Style::Pencil(p) = self.style else { return self.clone() };
         let tube_radius = self.tube_radius(camera, extent, tube_radius);
