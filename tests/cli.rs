@@ -125,9 +125,57 @@ fn render_writes_a_png_and_prints_pass_times() {
             assert!(text.contains(&format!("level{level}/{pass}")), "{text}");
         }
     }
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&out).unwrap()));
-    let info = decoder.read_info().unwrap().info().clone();
-    assert_eq!((info.width, info.height), (64, 48));
+    let (w, h, _) = common::png(&out);
+    assert_eq!((w, h), (64, 48));
+}
+
+/// Flags that change only what the picture looks like, each against the
+/// same render without it: the picture changes, and where the flag names
+/// colours, they are in it (thesis-style outlines, drawn in the level's
+/// colour, are on nearly every fiber).
+#[test]
+fn picture_flags_reach_the_picture() {
+    let ukf = common::data("ukf_seeds_tc.vtk");
+    let render = |name: &str, extra: &[&str]| {
+        let out = scratch(&format!("flag-{name}.png"));
+        let mut args = vec!["render", ukf.to_str().unwrap(), "--size", "96x72", "--levels", "3", "--overwrite"];
+        args.extend_from_slice(extra);
+        args.extend(["-o", out.to_str().unwrap()]);
+        assert_rendered(&fiberpencil(&args, &[]));
+        common::png(&out).2
+    };
+    let has = |rgba: &[u8], c: [f32; 3]| {
+        let c = c.map(|v| (v * 255.0).round() as i32);
+        rgba.chunks_exact(4).any(|p| (0..3).all(|k| (p[k] as i32 - c[k]).abs() <= 1))
+    };
+    let (pencil, thesis) = (render("pencil", &[]), render("thesis", &["--style", "thesis"]));
+    assert_eq!(render("again", &[]), pencil, "the same flags drew another picture");
+    for (name, style, base) in [
+        ("seed", "pencil", &pencil),
+        ("texture-density", "pencil", &pencil),
+        ("wash", "pencil", &pencil),
+        ("background", "pencil", &pencil),
+        ("palette", "thesis", &thesis),
+    ] {
+        let value = match name {
+            "seed" => "2",
+            "texture-density" => "0.3",
+            "wash" => "0",
+            "background" => "0,0,0",
+            _ => "okabe-ito",
+        };
+        let flag = format!("--{name}");
+        let picture = render(name, &["--style", style, &flag, value]);
+        assert_ne!(&picture, base, "{flag} {value} changed nothing");
+        if name == "background" {
+            assert_eq!((&picture[..4], &base[..4]), (&[0, 0, 0, 255][..], &[255, 255, 255, 255][..]), "the corner");
+        }
+        if name == "palette" {
+            for c in fiberpencil::fibers::levels::Palette::OkabeIto.colors(3) {
+                assert!(has(&picture, c) && !has(base, c), "{flag} {value}: {c:?}");
+            }
+        }
+    }
 }
 
 fn stdout(out: &Output) -> String {

@@ -39,15 +39,6 @@ fn output_dir() -> PathBuf {
     dir
 }
 
-fn read_png(path: &Path) -> Option<(u32, u32, Vec<u8>)> {
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).ok()?));
-    let mut reader = decoder.read_info().ok()?;
-    let mut buf = vec![0; reader.output_buffer_size()?];
-    let info = reader.next_frame(&mut buf).ok()?;
-    buf.truncate(info.buffer_size());
-    Some((info.width, info.height, buf))
-}
-
 fn write_png(path: &Path, w: u32, h: u32, rgba: &[u8]) {
     fiberpencil::image::write_png(path, true, w, h, rgba).unwrap();
 }
@@ -60,7 +51,7 @@ fn compare(name: &str, w: u32, h: u32, rgba: &[u8]) -> usize {
         write_png(&reference, w, h, rgba);
         return 0;
     }
-    let Some((rw, rh, want)) = read_png(&reference) else {
+    let Some((rw, rh, want)) = common::read_png(&reference) else {
         panic!("no reference {} (FIBERPENCIL_BLESS=1 writes it)", reference.display())
     };
     assert_eq!((rw, rh), (w, h), "{name}: size");

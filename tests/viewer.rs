@@ -34,15 +34,6 @@ fn view(dir: &Path, script: &str, args: &[&str]) -> Output {
         .expect("xvfb-run runs (scripts/setup-debian.sh installs xvfb, xauth and openbox)")
 }
 
-fn png(path: &Path) -> (u32, u32, Vec<u8>) {
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut pixels).unwrap();
-    assert_eq!(info.color_type, png::ColorType::Rgba);
-    (info.width, info.height, pixels)
-}
-
 fn report(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
@@ -112,7 +103,7 @@ quit
 
     // The model is drawn in the view, left of the 320-pixel panel: both
     // level colours, background (white) on most pixels.
-    let (w, h, start) = png(&dir.join("start.png"));
+    let (w, h, start) = common::png(&dir.join("start.png"));
     assert_eq!((w, h), (480, 500));
     let background = start.chunks_exact(4).filter(|p| p[..3] == [255, 255, 255]).count();
     assert!(background > start.len() / 4 / 2 && background < start.len() / 4, "{background} background pixels");
@@ -120,7 +111,7 @@ quit
         assert!(common::count_color(&start, c, 1) > 20, "level colour {c:?} missing");
     }
     // The window shows exactly that image left of the panel.
-    let (ww, wh, window) = png(&dir.join("window.png"));
+    let (ww, wh, window) = common::png(&dir.join("window.png"));
     assert_eq!((ww, wh), (800, 500));
     let left: Vec<u8> = window.chunks_exact(ww as usize * 4).flat_map(|row| row[..480 * 4].to_vec()).collect();
     assert_eq!(differing(&left, &start), 0, "the window's view differs from the screenshot");
@@ -128,9 +119,9 @@ quit
     assert!(common::mean_luminance(&panel) < 0.5, "no dark panel on the right");
 
     // Rotation changes the image; SSAO off brightens it.
-    let (_, _, rotated) = png(&dir.join("rotated.png"));
+    let (_, _, rotated) = common::png(&dir.join("rotated.png"));
     assert!(differing(&start, &rotated) > 2000, "{} pixels changed by rotating", differing(&start, &rotated));
-    let (_, _, no_ssao) = png(&dir.join("no-ssao.png"));
+    let (_, _, no_ssao) = common::png(&dir.join("no-ssao.png"));
     let (with, without) = (common::mean_luminance(&rotated), common::mean_luminance(&no_ssao));
     assert!(without > with + 0.002, "SSAO off {without:.4} vs on {with:.4}");
 
@@ -209,8 +200,8 @@ fn a_shader_error_is_shown_and_the_running_shaders_stay() {
     let r = report(&dir.join("report.json"));
     let error = r["error"].as_str().unwrap();
     assert!(error.contains("sweep.frag:") && error.contains("undefinedThing"), "{error}");
-    let (_, _, before) = png(&dir.join("before.png"));
-    let (_, _, after) = png(&dir.join("after.png"));
+    let (_, _, before) = common::png(&dir.join("before.png"));
+    let (_, _, after) = common::png(&dir.join("after.png"));
     assert_eq!(differing(&before, &after), 0, "the picture changed after a failed reload");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -327,8 +318,8 @@ fn a_volume_loaded_in_the_viewer_shows_the_slices_its_controls_ask_for() {
     assert!(after["error"].as_str().unwrap().contains("slices need a 3-D volume"), "{after}");
     assert_eq!(after["volume"], "MNI152_2009_template.nii.gz");
     assert_eq!(after["slices"].as_array().unwrap().len(), 2);
-    let (w, h, none) = png(&dir.join("none.png"));
-    let (_, _, moved) = png(&dir.join("moved.png"));
+    let (w, h, none) = common::png(&dir.join("none.png"));
+    let (_, _, moved) = common::png(&dir.join("moved.png"));
     assert!(differing(&none, &moved) > (w * h / 20) as usize, "the slices did not show");
     // The same view headless.
     let headless = dir.join("headless.png");
@@ -339,7 +330,7 @@ fn a_volume_loaded_in_the_viewer_shows_the_slices_its_controls_ask_for() {
         .output()
         .unwrap();
     assert_success(&out);
-    let (_, _, rendered) = png(&headless);
+    let (_, _, rendered) = common::png(&headless);
     assert!(differing(&moved, &rendered) < (w * h / 500) as usize, "the viewer and render disagree");
     let _ = std::fs::remove_dir_all(&dir);
 }
