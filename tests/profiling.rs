@@ -24,10 +24,18 @@ fn counters_agree_with_the_scene() {
         let [geometry, neighbourhood, sweep] = [counted[0].1, counted[1].1, counted[2].1];
         // Pass 1 takes every triangle of the level before any is clipped or culled.
         assert_eq!(geometry.input_assembly_primitives as usize, scene.levels[0].triangles);
-        // Rings are shared between segments, 4 vertices per point against 8 triangles per
-        // segment: with a post-transform cache, fewer vertices are shaded than triangles drawn.
+        // Rings are shared between segments: each tube has 4 vertices per point and its end
+        // cap's 4, each shaded at least once and at most once per index drawn (a device
+        // without a post-transform cache); lavapipe's cache shades fewer than there are
+        // triangles.
         let triangles = scene.levels[0].triangles as u64;
-        assert!((1..triangles).contains(&geometry.vertex_shader_invocations), "{geometry:?}");
+        let vertices: u64 = (0..scene.tube_points.len())
+            .filter(|&f| scene.level_of(f) == 0 && scene.tube_points[f] > 0)
+            .map(|f| 4 * scene.tube_points[f] as u64 + 4)
+            .sum();
+        let shaded = geometry.vertex_shader_invocations;
+        assert!((vertices..=3 * triangles).contains(&shaded), "{shaded} shaded, {vertices} vertices: {geometry:?}");
+        assert!(shaded < triangles, "{shaded} shaded for {triangles} triangles");
         assert!(geometry.fragment_shader_invocations > 0);
         match settings.post {
             // Passes 2 and 3 shade every pixel: one triangle over the viewport.
@@ -87,7 +95,8 @@ fn objects_have_names_and_frames_labels_for_capture_tools() {
     .unwrap();
     r.wait_next_slot().unwrap();
     let messages = gpu.validation_messages();
-    let probe = messages.iter().find(|m| m.contains("vkCmdSetLineWidth")).expect("the layer saw the mistake");
+    assert!(messages.iter().all(|m| m.contains("vkCmdSetLineWidth")), "messages beside the mistake's: {messages:#?}");
+    let probe = messages.first().expect("the layer saw the mistake");
     eprintln!("{probe}");
     assert!(probe.contains("[objects: frame slot 1]"), "the command buffer is named: {probe}");
     assert!(probe.contains("[labels: frame 2]"), "the frame's label is open: {probe}");

@@ -108,10 +108,11 @@ fn passes_2_and_3_match_the_cpu_reference() {
 /// and the G-buffer must hold the same: in the thesis's style, and in the
 /// pencil style, whose texture repeats and whose directions are in pixels.
 ///
-/// Tolerances: linear depth within 1e-4; direction within 1 degree; the
-/// grey exact, except where the point lies within 0.02 texel of a texel's
-/// or a dot's edge (the inverse projection's rounding), at most 1 % of the
-/// pixels (measured: 0 off; 2, 4 and 0 at an edge of about 2,030).
+/// Tolerances, at every fiber pixel: linear depth within 1e-4; direction
+/// within 1 degree; the grey exact, except where the point lies within
+/// 0.02 texel of a texel's or a dot's edge (the inverse projection's
+/// rounding), at most 1 % of the pixels (measured: 0 off; 2, 4 and 0 at
+/// an edge of about 2,030).
 #[test]
 fn pass_1_matches_the_cpu() {
     use fiberpencil::camera::Camera;
@@ -225,8 +226,8 @@ fn pass_1_matches_the_cpu() {
             settings.texture_scale, settings.pixel_directions
         );
         assert!(fiber_pixels > (w * h) as usize / 20, "too few fiber pixels to judge: {fiber_pixels}");
-        assert!(depth_off * 100 <= fiber_pixels, "linear depth: {depth_off} of {fiber_pixels}");
-        assert!(direction_off * 100 <= fiber_pixels, "direction: {direction_off} of {fiber_pixels}");
+        assert_eq!(depth_off, 0, "linear depth off at {depth_off} of {fiber_pixels} pixels");
+        assert_eq!(direction_off, 0, "direction off at {direction_off} of {fiber_pixels} pixels");
         assert!((grey_off + edge) * 100 <= fiber_pixels, "grey: {grey_off} + {edge} at an edge of {fiber_pixels}");
         assert_eq!(grey_off, 0, "grey away from an edge");
     }
