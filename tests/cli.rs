@@ -100,6 +100,20 @@ fn no_vulkan_driver_gives_one_sentence() {
     assert!(!out.exists());
 }
 
+/// FIBERPENCIL_DEVICE picks a device by a part of its name, in any case;
+/// a name that matches none is one sentence that lists the devices.
+#[test]
+fn a_device_is_picked_by_name() {
+    let out = scratch("device.png");
+    let ukf = common::data("ukf_seeds_tc.vtk");
+    let args = ["render", ukf.to_str().unwrap(), "--size", "32x24", "--overwrite", "-o", out.to_str().unwrap()];
+    let picked = assert_rendered(&fiberpencil(&args, &[("FIBERPENCIL_DEVICE", "LLVMPIPE")]));
+    assert!(picked.contains("device: llvmpipe"), "{picked}");
+    let none = fiberpencil(&args, &[("FIBERPENCIL_DEVICE", "no such gpu")]);
+    assert_one_sentence(&none, "whose name contains \"no such gpu\" was found");
+    assert!(String::from_utf8_lossy(&none.stderr).contains("the devices: \"llvmpipe"), "{none:?}");
+}
+
 #[test]
 fn render_writes_a_png_and_prints_pass_times() {
     let out = scratch("ukf.png");

@@ -290,12 +290,14 @@ fn pick_device(
     // SAFETY: queries on a live instance.
     let devices = unsafe { instance.enumerate_physical_devices() }.vk("vkEnumeratePhysicalDevices")?;
     let mut candidates = Vec::new();
+    let mut names = Vec::new();
     for pd in devices {
         // SAFETY: queries on a device of this instance.
         let (props, families) = unsafe {
             (instance.get_physical_device_properties(pd), instance.get_physical_device_queue_family_properties(pd))
         };
         let name = props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
+        names.push(format!("{name:?}"));
         let presents = |family: usize| match surface {
             // SAFETY: the surface belongs to this instance.
             Some((loader, surface)) => unsafe {
@@ -323,7 +325,10 @@ fn pick_device(
     candidates.into_iter().next().map(|(_, pd, f, p)| (pd, f, p)).ok_or_else(|| {
         Error::NoDevice(match wanted {
             _ if surface.is_some() => "no Vulkan device can present to this window's surface".into(),
-            Some(w) => format!("no Vulkan device with graphics and compute whose name contains {w:?} was found"),
+            Some(w) => format!(
+                "no Vulkan device with graphics and compute whose name contains {w:?} was found (FIBERPENCIL_DEVICE; the devices: {})",
+                if names.is_empty() { "none".into() } else { names.join(", ") }
+            ),
             None => "no Vulkan device with graphics and compute was found: install a Vulkan driver (on Debian: apt-get install mesa-vulkan-drivers)".into(),
         })
     })
