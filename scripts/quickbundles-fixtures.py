@@ -19,6 +19,8 @@ import dipy
 import nibabel as nib
 import numpy as np
 from dipy.segment.clustering import QuickBundles
+from dipy.tracking.distances import bundles_distances_mdf
+from dipy.tracking.streamline import set_number_of_points
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 OUT = os.path.join(HERE, "..", "tests", "data", "quickbundles")
@@ -56,3 +58,16 @@ for threshold in (5, 10, 20):
                 f"{len(clusters)} clusters of {len(lines)} streamlines\n")
         f.write("\n".join(str(v) for v in labels) + "\n")
     print(threshold, len(clusters))
+    if threshold == 10:
+        # fiberpencil's uncertainty (bundle_distance): each streamline's MDF
+        # distance, on 12 points, to its cluster's centroid.
+        resampled = set_number_of_points(lines, 12)
+        distance = np.empty(len(lines))
+        for c in clusters:
+            centroid = np.asarray(c.centroid, dtype=np.float32)
+            for i in c.indices:
+                distance[i] = bundles_distances_mdf([resampled[i]], [centroid])[0, 0]
+        with open(os.path.join(OUT, "distances-10mm.txt"), "w") as f:
+            f.write(f"# dipy {dipy.__version__}: each streamline's MDF distance (12 points) to its "
+                    f"cluster's centroid at 10 mm, in mm\n")
+            f.write("\n".join(f"{v:.6f}" for v in distance) + "\n")
