@@ -9,7 +9,9 @@ The streamlines are every eighth fiber of data/stroke.trk.gz (as nibabel
 reads it, in RAS+ millimetres) and 1,000 random-walk fibers from a fixed
 seed, written as legacy VTK (float32, gzipped) so that fiberpencil reads
 exactly the points dipy clustered. For each threshold, labels-<T>mm.txt
-holds each streamline's cluster, numbered as dipy numbers them.
+holds each streamline's cluster, numbered as dipy numbers them;
+distances-10mm.txt each streamline's MDF distance to its cluster's
+centroid at 10 mm (the uncertainty fiberpencil computes).
 """
 import gzip
 import os

@@ -173,11 +173,13 @@ fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
 }
 
 /// `bench-compare` on a real report: against itself every cell and pass
-/// is the same; against a copy with every time twice as long each is
+/// is the same; against a copy with every time ten times as long each is
 /// slower, and `--fail-above` makes that a failure in one sentence; the
-/// other way round, faster and no failure. (Two runs of one build are not
-/// compared: on a shared machine their difference is noise, and a test
-/// must not depend on how fast the machine is.)
+/// other way round, faster and no failure. Ten times, because the
+/// interval resamples each report's own frames, which at 64x64 can differ
+/// by half. (Two runs of one build are not compared: on a shared machine
+/// their difference is noise, and a test must not depend on how fast the
+/// machine is.)
 #[test]
 fn bench_compare_tells_a_slowdown_from_the_same_run() {
     let _turn = one_at_a_time();
@@ -198,7 +200,7 @@ fn bench_compare_tells_a_slowdown_from_the_same_run() {
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let mut slower = json(&a);
-    let longer = |v: &mut serde_json::Value| *v = (v.as_f64().unwrap() * 2.0).into();
+    let longer = |v: &mut serde_json::Value| *v = (v.as_f64().unwrap() * 10.0).into();
     for cell in slower["cells"].as_array_mut().unwrap() {
         longer(&mut cell["gpu_ms"]["median"]);
         cell["frame_ms"].as_array_mut().unwrap().iter_mut().for_each(longer);
@@ -226,7 +228,7 @@ fn bench_compare_tells_a_slowdown_from_the_same_run() {
     assert_eq!(text.matches("**slower**").count(), rows, "{text}");
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     assert!(err.contains(&format!("{rows} cells or passes of B are slower by more than 5 %")), "{err}");
-    assert!(err.contains("(2.000x)"), "{err}");
+    assert!(err.contains("(10.000x)"), "{err}");
     let improved = compare(&b, &a);
     let text = String::from_utf8_lossy(&improved.stdout);
     assert!(improved.status.success(), "{text}{}", String::from_utf8_lossy(&improved.stderr));

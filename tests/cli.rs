@@ -5,7 +5,8 @@ mod common;
 use std::path::PathBuf;
 use std::process::Output;
 
-fn fiberpencil(args: &[&str], env: &[(&str, &str)]) -> Output {
+/// Runs the binary (validation on) with `args` and `env`.
+fn run(args: &[&str], env: &[(&str, &str)]) -> Output {
     let mut cmd = common::fiberpencil();
     cmd.args(args);
     for (k, v) in env {
@@ -33,39 +34,36 @@ fn assert_one_sentence(out: &Output, want: &str) {
 #[test]
 fn bad_files_and_flags_give_one_sentence() {
     let missing = scratch("missing.vtk");
-    assert_one_sentence(&fiberpencil(&["info", missing.to_str().unwrap()], &[]), "could not read");
+    assert_one_sentence(&run(&["info", missing.to_str().unwrap()], &[]), "could not read");
     let bad = scratch("bad.vtk");
     std::fs::write(&bad, "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 2 float\n0 0 0 1 1 1\n")
         .unwrap();
-    assert_one_sentence(&fiberpencil(&["info", bad.to_str().unwrap()], &[]), "has no LINES");
+    assert_one_sentence(&run(&["info", bad.to_str().unwrap()], &[]), "has no LINES");
     let empty = scratch("empty.vtk");
     std::fs::write(&empty, "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 0 float\nLINES 0 0\n")
         .unwrap();
     let out = scratch("never.png");
     assert_one_sentence(
-        &fiberpencil(&["render", empty.to_str().unwrap(), "-o", out.to_str().unwrap()], &[]),
+        &run(&["render", empty.to_str().unwrap(), "-o", out.to_str().unwrap()], &[]),
         "holds no fibers",
     );
     let ukf = common::data("ukf_seeds_tc.vtk");
     assert_one_sentence(
-        &fiberpencil(&["render", ukf.to_str().unwrap(), "--scalar", "FA", "-o", out.to_str().unwrap()], &[]),
+        &run(&["render", ukf.to_str().unwrap(), "--scalar", "FA", "-o", out.to_str().unwrap()], &[]),
         "no scalar named \"FA\"",
     );
     assert_one_sentence(
-        &fiberpencil(&["render", ukf.to_str().unwrap(), "-o", "/nonexistent-folder/x.png"], &[]),
+        &run(&["render", ukf.to_str().unwrap(), "-o", "/nonexistent-folder/x.png"], &[]),
         "does not exist",
     );
+    assert_one_sentence(&run(&["render", "--levels", "5", "-o", out.to_str().unwrap()], &[]), "levels must be 1 to 4");
     assert_one_sentence(
-        &fiberpencil(&["render", "--levels", "5", "-o", out.to_str().unwrap()], &[]),
-        "levels must be 1 to 4",
-    );
-    assert_one_sentence(
-        &fiberpencil(&["render", "--disable-level", "3", "-o", out.to_str().unwrap()], &[]),
+        &run(&["render", "--disable-level", "3", "-o", out.to_str().unwrap()], &[]),
         "levels are 1 to 2",
     );
     assert!(!out.exists());
     // A wrong flag: clap's own message, and exit status 2.
-    let wrong = fiberpencil(&["render", "--no-such-flag"], &[]);
+    let wrong = run(&["render", "--no-such-flag"], &[]);
     assert_eq!(wrong.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&wrong.stderr).contains("--no-such-flag"));
 }
@@ -75,17 +73,14 @@ fn an_existing_output_is_not_overwritten() {
     let out = scratch("keep.png");
     std::fs::write(&out, b"the user's file").unwrap();
     let ukf = common::data("ukf_seeds_tc.vtk");
-    assert_one_sentence(
-        &fiberpencil(&["render", ukf.to_str().unwrap(), "-o", out.to_str().unwrap()], &[]),
-        "already exists",
-    );
+    assert_one_sentence(&run(&["render", ukf.to_str().unwrap(), "-o", out.to_str().unwrap()], &[]), "already exists");
     assert_eq!(std::fs::read(&out).unwrap(), b"the user's file");
     // bench's reports, each checked before the first cell runs.
     for flag in ["--json", "--markdown"] {
         let report = scratch(&format!("keep{flag}"));
         std::fs::write(&report, b"the user's report").unwrap();
         let args = ["bench", ukf.to_str().unwrap(), "--sizes", "32x32", flag, report.to_str().unwrap()];
-        assert_one_sentence(&fiberpencil(&args, &[]), "already exists");
+        assert_one_sentence(&run(&args, &[]), "already exists");
         assert_eq!(std::fs::read(&report).unwrap(), b"the user's report");
     }
 }
@@ -95,7 +90,7 @@ fn no_vulkan_driver_gives_one_sentence() {
     let out = scratch("nodriver.png");
     let ukf = common::data("ukf_seeds_tc.vtk");
     let none = [("VK_DRIVER_FILES", "/nonexistent/icd.json"), ("VK_ICD_FILENAMES", "/nonexistent/icd.json")];
-    let result = fiberpencil(&["render", ukf.to_str().unwrap(), "-o", out.to_str().unwrap()], &none);
+    let result = run(&["render", ukf.to_str().unwrap(), "-o", out.to_str().unwrap()], &none);
     assert_one_sentence(&result, "Vulkan");
     assert!(!out.exists());
 }
@@ -107,18 +102,22 @@ fn a_device_is_picked_by_name() {
     let out = scratch("device.png");
     let ukf = common::data("ukf_seeds_tc.vtk");
     let args = ["render", ukf.to_str().unwrap(), "--size", "32x24", "--overwrite", "-o", out.to_str().unwrap()];
-    let picked = assert_rendered(&fiberpencil(&args, &[("FIBERPENCIL_DEVICE", "LLVMPIPE")]));
-    assert!(picked.contains("device: llvmpipe"), "{picked}");
-    let none = fiberpencil(&args, &[("FIBERPENCIL_DEVICE", "no such gpu")]);
+    let device = |text: &str| text.lines().find_map(|l| l.strip_prefix("device: ")).map(str::to_owned);
+    let first = device(&assert_rendered(&run(&args, &[]))).expect("render names its device");
+    // The device's name up to its first space or bracket, upper-cased.
+    let part = first.split([' ', '(']).next().unwrap().to_uppercase();
+    let picked = device(&assert_rendered(&run(&args, &[("FIBERPENCIL_DEVICE", &part)])));
+    assert_eq!(picked.as_deref(), Some(first.as_str()), "FIBERPENCIL_DEVICE={part}");
+    let none = run(&args, &[("FIBERPENCIL_DEVICE", "no such gpu")]);
     assert_one_sentence(&none, "whose name contains \"no such gpu\" was found");
-    assert!(String::from_utf8_lossy(&none.stderr).contains("the devices: \"llvmpipe"), "{none:?}");
+    assert!(String::from_utf8_lossy(&none.stderr).contains(&format!("{first:?}")), "{none:?}");
 }
 
 #[test]
 fn render_writes_a_png_and_prints_pass_times() {
     let out = scratch("ukf.png");
     let ukf = common::data("ukf_seeds_tc.vtk");
-    let result = fiberpencil(
+    let result = run(
         &[
             "render",
             ukf.to_str().unwrap(),
@@ -155,29 +154,18 @@ fn picture_flags_reach_the_picture() {
         let mut args = vec!["render", ukf.to_str().unwrap(), "--size", "96x72", "--levels", "3", "--overwrite"];
         args.extend_from_slice(extra);
         args.extend(["-o", out.to_str().unwrap()]);
-        assert_rendered(&fiberpencil(&args, &[]));
+        assert_rendered(&run(&args, &[]));
         common::png(&out).2
-    };
-    let has = |rgba: &[u8], c: [f32; 3]| {
-        let c = c.map(|v| (v * 255.0).round() as i32);
-        rgba.chunks_exact(4).any(|p| (0..3).all(|k| (p[k] as i32 - c[k]).abs() <= 1))
     };
     let (pencil, thesis) = (render("pencil", &[]), render("thesis", &["--style", "thesis"]));
     assert_eq!(render("again", &[]), pencil, "the same flags drew another picture");
-    for (name, style, base) in [
-        ("seed", "pencil", &pencil),
-        ("texture-density", "pencil", &pencil),
-        ("wash", "pencil", &pencil),
-        ("background", "pencil", &pencil),
-        ("palette", "thesis", &thesis),
+    for (name, value, style, base) in [
+        ("seed", "2", "pencil", &pencil),
+        ("texture-density", "0.3", "pencil", &pencil),
+        ("wash", "0", "pencil", &pencil),
+        ("background", "0,0,0", "pencil", &pencil),
+        ("palette", "okabe-ito", "thesis", &thesis),
     ] {
-        let value = match name {
-            "seed" => "2",
-            "texture-density" => "0.3",
-            "wash" => "0",
-            "background" => "0,0,0",
-            _ => "okabe-ito",
-        };
         let flag = format!("--{name}");
         let picture = render(name, &["--style", style, &flag, value]);
         assert_ne!(&picture, base, "{flag} {value} changed nothing");
@@ -186,7 +174,8 @@ fn picture_flags_reach_the_picture() {
         }
         if name == "palette" {
             for c in fiberpencil::fibers::levels::Palette::OkabeIto.colors(3) {
-                assert!(has(&picture, c) && !has(base, c), "{flag} {value}: {c:?}");
+                let (with, without) = (common::count_color(&picture, c, 1), common::count_color(base, c, 1));
+                assert!(with > 0 && without == 0, "{flag} {value}: {c:?} at {with} pixels, {without} before");
             }
         }
     }
@@ -208,30 +197,28 @@ fn every_level_count_gives_a_picture_or_one_sentence() {
     let trx = trx.to_str().unwrap();
     // Two TRX groups, one level asked for: every fiber in it.
     let one = scratch("trx-one-level.png");
-    let out = fiberpencil(
-        &["render", trx, "--levels", "1", "--size", "64x64", "--validation", "-o", one.to_str().unwrap()],
-        &[],
-    );
+    let out =
+        run(&["render", trx, "--levels", "1", "--size", "64x64", "--validation", "-o", one.to_str().unwrap()], &[]);
     let text = assert_rendered(&out);
     assert!(text.contains("508 fibers") && text.contains("1 levels"), "{text}");
     assert!(text.contains("level1/sweep") && !text.contains("level2/"), "{text}");
     assert!(one.exists());
     // Two groups, three levels asked for.
     assert_one_sentence(
-        &fiberpencil(&["render", trx, "--levels", "3", "-o", scratch("trx-three.png").to_str().unwrap()], &[]),
+        &run(&["render", trx, "--levels", "3", "-o", scratch("trx-three.png").to_str().unwrap()], &[]),
         "too few for 3 levels",
     );
     // Six levels with six colours: the parser says what a level count is.
     let mut args = vec!["render", "--levels", "6"];
     args.extend(["--color", "1,0,0"].repeat(6));
-    let out = fiberpencil(&args, &[]);
+    let out = run(&args, &[]);
     assert_one_sentence(&out, "the number of levels must be 1 to 4");
     assert_eq!(out.status.code(), Some(2));
     // Colours for another number of levels than the scene has.
     let ukf = common::data("ukf_seeds_tc.vtk");
     let colors = ["--color", "1,0,0", "--color", "0,1,0"];
     let args: Vec<&str> = ["render", ukf.to_str().unwrap(), "--levels", "3"].into_iter().chain(colors).collect();
-    assert_one_sentence(&fiberpencil(&args, &[]), "2 --color given for 3 levels");
+    assert_one_sentence(&run(&args, &[]), "2 --color given for 3 levels");
 }
 
 #[test]
@@ -252,7 +239,7 @@ fn an_empty_level_is_skipped_in_every_mode() {
             let mut args = vec!["render", ukf, "--thresholds", threshold, "--size", "64x48", "--validation"];
             args.extend(mode.iter());
             args.extend(["--overwrite", "-o", out.to_str().unwrap()]);
-            let text = assert_rendered(&fiberpencil(&args, &[]));
+            let text = assert_rendered(&run(&args, &[]));
             assert!(text.contains(&format!("note: level {empty} holds no fibers: it is not drawn")), "{text}");
             if mode.is_empty() {
                 assert!(
@@ -270,10 +257,8 @@ fn print_plan_shows_each_pass_without_a_gpu() {
     let none = [("VK_DRIVER_FILES", "/nonexistent/icd.json"), ("VK_ICD_FILENAMES", "/nonexistent/icd.json")];
     let out = scratch("plan.png");
     let ukf = common::data("ukf_seeds_tc.vtk");
-    let plan = fiberpencil(
-        &["render", ukf.to_str().unwrap(), "--print-plan", "--ssao", "global", "-o", out.to_str().unwrap()],
-        &none,
-    );
+    let plan =
+        run(&["render", ukf.to_str().unwrap(), "--print-plan", "--ssao", "global", "-o", out.to_str().unwrap()], &none);
     let text = assert_rendered(&plan);
     let steps: Vec<&str> = text.lines().filter(|l| l.trim_start().starts_with(char::is_numeric)).collect();
     assert_eq!(steps.len(), 7, "{text}");
@@ -300,7 +285,7 @@ fn level_of_detail_drops_points_within_a_pixel() {
         if let Some(px) = lod {
             args.extend(["--lod", px]);
         }
-        let text = assert_rendered(&fiberpencil(&args, &[]));
+        let text = assert_rendered(&run(&args, &[]));
         if lod.is_some() {
             let kept = text.split("level of detail: ").nth(1).expect("a level-of-detail line");
             let numbers: Vec<u64> = kept.split(' ').filter_map(|w| w.parse().ok()).take(2).collect();
@@ -318,32 +303,30 @@ fn each_style_takes_its_own_flags_and_stats_are_written() {
     let out = scratch("style.png");
     let out = out.to_str().unwrap();
     assert_one_sentence(
-        &fiberpencil(&["render", ukf, "--outline-depth-threshold", "0.02", "-o", out], &[]),
+        &run(&["render", ukf, "--outline-depth-threshold", "0.02", "-o", out], &[]),
         "--outline-depth-threshold is a --style thesis setting",
     );
     assert_one_sentence(
-        &fiberpencil(&["render", ukf, "--style", "thesis", "--wash", "0.5", "-o", out], &[]),
+        &run(&["render", ukf, "--style", "thesis", "--wash", "0.5", "-o", out], &[]),
         "--wash is a --style pencil setting",
     );
-    assert_one_sentence(&fiberpencil(&["render", ukf, "--wash", "2", "-o", out], &[]), "must be 0 to 1");
+    assert_one_sentence(&run(&["render", ukf, "--wash", "2", "-o", out], &[]), "must be 0 to 1");
     assert_one_sentence(
-        &fiberpencil(&["render", ukf, "--style", "thesis", "--tube-pixels", "2", "-o", out], &[]),
+        &run(&["render", ukf, "--style", "thesis", "--tube-pixels", "2", "-o", out], &[]),
         "--tube-pixels is a --style pencil setting",
     );
 
     // --stats: the JSON has every measure, and the sentence repeats them.
     let stats = scratch("stats.json");
-    let run = fiberpencil(
-        &["render", ukf, "--size", "300x200", "-o", out, "--stats", stats.to_str().unwrap(), "--overwrite"],
-        &[],
-    );
-    let text = assert_rendered(&run);
+    let measured =
+        run(&["render", ukf, "--size", "300x200", "-o", out, "--stats", stats.to_str().unwrap(), "--overwrite"], &[]);
+    let text = assert_rendered(&measured);
     // ukf's density asks for 1.07 mm, thinner than 2.5 px at this size.
     assert!(text.contains("tubes of radius 1.22 mm"), "the pencil style's least radius on screen: {text}");
-    let thin = fiberpencil(&["render", ukf, "--size", "300x200", "-o", out, "--overwrite", "--tube-pixels", "0"], &[]);
+    let thin = run(&["render", ukf, "--size", "300x200", "-o", out, "--overwrite", "--tube-pixels", "0"], &[]);
     let text = assert_rendered(&thin);
     assert!(text.contains("tubes of radius 1.07 mm"), "the pencil style's radius from ukf's density: {text}");
-    let asked = fiberpencil(&["render", ukf, "--size", "300x200", "-o", out, "--overwrite", "--radius", "0.5"], &[]);
+    let asked = run(&["render", ukf, "--size", "300x200", "-o", out, "--overwrite", "--radius", "0.5"], &[]);
     assert!(assert_rendered(&asked).contains("tubes of radius 0.50 mm"), "--radius is the radius drawn");
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
     for key in [
@@ -360,7 +343,7 @@ fn each_style_takes_its_own_flags_and_stats_are_written() {
     assert!(json["drawn_pixels"].as_u64().unwrap() > 1000, "{json}");
     // An existing stats file is kept like any output.
     let other = scratch("style-other.png");
-    let again = fiberpencil(
+    let again = run(
         &["render", ukf, "--size", "300x200", "-o", other.to_str().unwrap(), "--stats", stats.to_str().unwrap()],
         &[],
     );

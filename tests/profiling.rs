@@ -26,8 +26,7 @@ fn counters_agree_with_the_scene() {
         assert_eq!(geometry.input_assembly_primitives as usize, scene.levels[0].triangles);
         // Rings are shared between segments: each tube has 4 vertices per point and its end
         // cap's 4, each shaded at least once and at most once per index drawn (a device
-        // without a post-transform cache); lavapipe's cache shades fewer than there are
-        // triangles.
+        // without a post-transform cache; lavapipe shades 53,793 for 52,172 here).
         let triangles = scene.levels[0].triangles as u64;
         let vertices: u64 = (0..scene.tube_points.len())
             .filter(|&f| scene.level_of(f) == 0 && scene.tube_points[f] > 0)
@@ -35,7 +34,6 @@ fn counters_agree_with_the_scene() {
             .sum();
         let shaded = geometry.vertex_shader_invocations;
         assert!((vertices..=3 * triangles).contains(&shaded), "{shaded} shaded, {vertices} vertices: {geometry:?}");
-        assert!(shaded < triangles, "{shaded} shaded for {triangles} triangles");
         assert!(geometry.fragment_shader_invocations > 0);
         match settings.post {
             // Passes 2 and 3 shade every pixel: one triangle over the viewport.

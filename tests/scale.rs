@@ -14,7 +14,8 @@ use common::process::run_with;
 /// thread, where binned triangles pile up most while rasterising lags).
 /// The tube passes end their render pass every 2^19 triangles on a CPU
 /// device (src/frame/record.rs); before they did, the same render peaked at
-/// 1.0 to 1.2 GB with two threads and 2.2 GB with one.
+/// 1.0 to 1.2 GB with two threads and 2.2 GB with one. The validation layer
+/// is on and counted (418 MiB measured, 397 MiB without it).
 #[test]
 fn a_render_of_100000_fibers_of_50_points_stays_within_its_memory_bound() {
     let out = std::env::temp_dir().join(format!("fiberpencil-scale-{}.png", std::process::id()));

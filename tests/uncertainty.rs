@@ -49,6 +49,7 @@ fn each_fibers_uncertainty_is_dipys_distance_to_its_bundle() {
     assert_eq!(uncertainty::BUNDLE_THRESHOLD_MM, 10.0);
     assert_eq!(bundles as u32, dipy_labels(10).iter().max().unwrap() + 1);
     assert_eq!(values.len(), want.len());
-    let worst = values.iter().zip(&want).map(|(&v, w)| (v as f64 - w).abs()).fold(0.0, f64::max);
-    assert!(worst <= 1e-5, "{worst} mm from dipy's distance");
+    for (i, (&v, w)) in values.iter().zip(&want).enumerate() {
+        assert!((v as f64 - w).abs() <= 1e-5, "fiber {i}: {v} mm, dipy {w} mm");
+    }
 }

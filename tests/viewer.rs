@@ -206,15 +206,17 @@ fn a_shader_error_is_shown_and_the_running_shaders_stay() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// What every test that runs the binary relies on: a validation message
-/// fails the run. A reloaded sweep shader that compiles but uses 64-bit
-/// floats, a feature the device was not created with, makes the layer
-/// speak; the session goes on, and the viewer exits non-zero saying so.
+/// A validation message fails the run (render and bench end with the same
+/// check, Gpu::check_validation). A reloaded sweep shader that compiles but
+/// uses 64-bit floats, a feature the device was not created with, makes
+/// the layer speak; the session goes on, and the viewer exits non-zero
+/// saying so.
 #[test]
 fn a_validation_message_fails_the_run() {
     let dir = temp_dir("validation");
-    let shaders =
-        shaders_with_sweep(&dir, |s| s.replacen("{\n", "{\n    if (double(gl_FragCoord.x) < -1.0lf) discard;\n", 1));
+    let shaders = shaders_with_sweep(&dir, |s| {
+        s.replace("void main(void)\n{\n", "void main(void)\n{\n    if (double(gl_FragCoord.x) < -1.0lf) discard;\n")
+    });
     let d = dir.display();
     let script = format!("wait 1\nreload-shaders\nwait 1\nreport {d}/report.json\nquit\n");
     let ukf = common::data("ukf_seeds_tc.vtk");

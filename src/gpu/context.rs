@@ -290,7 +290,8 @@ fn pick_device(
     // SAFETY: queries on a live instance.
     let devices = unsafe { instance.enumerate_physical_devices() }.vk("vkEnumeratePhysicalDevices")?;
     let mut candidates = Vec::new();
-    let mut names = Vec::new();
+    let (mut names, mut named) = (Vec::new(), false);
+    let matches = |name: &str| wanted.is_none_or(|w| name.to_lowercase().contains(&w.to_lowercase()));
     for pd in devices {
         // SAFETY: queries on a device of this instance.
         let (props, families) = unsafe {
@@ -298,6 +299,7 @@ fn pick_device(
         };
         let name = props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
         names.push(format!("{name:?}"));
+        named |= matches(&name);
         let presents = |family: usize| match surface {
             // SAFETY: the surface belongs to this instance.
             Some((loader, surface)) => unsafe {
@@ -310,7 +312,7 @@ fn pick_device(
         else {
             continue;
         };
-        if wanted.is_some_and(|w| !name.to_lowercase().contains(&w.to_lowercase())) {
+        if !matches(&name) {
             continue;
         }
         let rank = match props.device_type {
@@ -324,7 +326,9 @@ fn pick_device(
     candidates.sort_by_key(|c| c.0);
     candidates.into_iter().next().map(|(_, pd, f, p)| (pd, f, p)).ok_or_else(|| {
         Error::NoDevice(match wanted {
-            _ if surface.is_some() => "no Vulkan device can present to this window's surface".into(),
+            _ if named && surface.is_some() => {
+                "no Vulkan device can present to this window's surface".into()
+            }
             Some(w) => format!(
                 "no Vulkan device with graphics and compute whose name contains {w:?} was found (FIBERPENCIL_DEVICE; the devices: {})",
                 if names.is_empty() { "none".into() } else { names.join(", ") }

@@ -19,21 +19,23 @@ pub fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("data").join(name)
 }
 
-/// A PNG's size and pixels; None where it is missing or unreadable.
+/// An RGBA8 PNG's size and pixels (what fiberpencil writes); None where
+/// it is missing, unreadable or another format.
 pub fn read_png(path: &Path) -> Option<(u32, u32, Vec<u8>)> {
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).ok()?));
     let mut reader = decoder.read_info().ok()?;
     let mut buf = vec![0; reader.output_buffer_size()?];
     let info = reader.next_frame(&mut buf).ok()?;
+    if (info.color_type, info.bit_depth) != (png::ColorType::Rgba, png::BitDepth::Eight) {
+        return None;
+    }
     buf.truncate(info.buffer_size());
     Some((info.width, info.height, buf))
 }
 
-/// The size and RGBA8 pixels of a PNG that must be there.
+/// `read_png` of a picture that must be there.
 pub fn png(path: &Path) -> (u32, u32, Vec<u8>) {
-    let (w, h, rgba) = read_png(path).unwrap_or_else(|| panic!("{} is not a readable PNG", path.display()));
-    assert_eq!(rgba.len(), (w * h * 4) as usize, "{} is not RGBA8", path.display());
-    (w, h, rgba)
+    read_png(path).unwrap_or_else(|| panic!("{} is not a readable RGBA8 PNG", path.display()))
 }
 
 /// Fibers made of these polylines, in world millimetres.

@@ -1,5 +1,6 @@
-//! Running the binary as a user does, with its exit, its output and its
-//! peak resident memory (wait4).
+//! Running the binary as a user does, with the validation layer on as in
+//! every GPU test, with its exit, its output and its peak resident memory
+//! (wait4).
 
 use std::io::Read;
 use std::process::{Command, Stdio};
