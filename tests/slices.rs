@@ -156,13 +156,18 @@ fn fibers_in_front_hide_a_slice_and_fibers_behind_are_hidden() {
                 }
             }
         }
-        // Where the behind fiber was, the slice's own colour (its grey through the window).
+        // Where the behind fiber was, the slice's own colour (its grey through the window),
+        // within 12 of 255: measured 7.6, the pixel's centre up to half a pixel from the
+        // point, where the template's grey changes.
         let p = behind[10];
         let value = anatomy.sample(Vec3::new(6.0, p.y, p.z).as_dvec3()).unwrap();
         let (lo, hi) = anatomy.default_window;
         let expected = ((value - lo) / (hi - lo)).clamp(0.0, 1.0) * 255.0;
         let got = pixel(&with, w, project(&view, w, h, p))[0] as f32;
-        assert!((got - expected).abs() < 40.0, "{mode:?} {post:?}: slice grey {got} where the volume gives {expected}");
+        assert!(
+            (got - expected).abs() <= 12.0,
+            "{mode:?} {post:?}: slice grey {got} where the volume gives {expected}"
+        );
     }
     common::assert_no_validation_messages(&gpu);
 }
