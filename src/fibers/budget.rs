@@ -8,9 +8,9 @@
 //! - compressed data (a .trk.gz, a TRX zip, VTK XML zlib arrays) may
 //!   inflate to at most `RATIO` times its compressed size (at least
 //!   `FLOOR`), and never past the cap. Tractograms compress 1.0 to 1.2
-//!   times (float coordinates; the embedded scene 1.18), so this refuses only decompression bombs,
-//!   and keeps the peak memory of loading any file of under 100 MB under
-//!   1 GB.
+//!   times (float coordinates; the embedded scene 1.18), so this refuses
+//!   only decompression bombs, and keeps the peak memory of loading any
+//!   file of under 100 MB under 1 GB.
 
 use std::io::Read;
 use std::sync::atomic::{AtomicU64, Ordering};
