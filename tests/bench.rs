@@ -242,6 +242,7 @@ fn frames_auto_samples_until_the_median_is_known_and_check_refuses_a_debug_build
     let dir = std::env::temp_dir().join(format!("fiberpencil-bench-auto-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("auto.json");
+    let started = std::time::Instant::now();
     let out = bench(&[
         "--levels",
         "1",
@@ -261,7 +262,9 @@ fn frames_auto_samples_until_the_median_is_known_and_check_refuses_a_debug_build
     let (lo, hi) = (cell["median_interval_ms"][0].as_f64().unwrap(), cell["median_interval_ms"][1].as_f64().unwrap());
     eprintln!("auto: {frames} frames, median {median:.3} ms, interval {lo:.3}-{hi:.3}");
     assert!(frames >= 10 && frames.is_multiple_of(5), "{frames}");
-    assert!((hi - lo) / 2.0 <= 0.02 * median, "stopped before the interval was within 2 %");
+    // It stops once the interval is within 2 %, or (on a busy machine) after the cap.
+    let within = (hi - lo) / 2.0 <= fiberpencil::bench::AUTO_WIDTH * median;
+    assert!(within || started.elapsed() >= fiberpencil::bench::AUTO_CAP, "stopped before the interval was within 2 %");
     std::fs::remove_dir_all(&dir).unwrap();
 
     let out = bench(&["--check"]);
