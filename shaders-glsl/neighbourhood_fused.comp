@@ -62,7 +62,7 @@ void main(void)
             bool otherLevel = sharedLevel[at] != currentLevel;
             // A slice makes no outline of its own.
             if (length(vec2(i, j)) <= float(outlineSize) && sharedLevel[at] != SLICE_LEVEL
-                && (jump > outlineDepthThreshold || (otherLevel && jump > 0.0))
+                && (jump > outlineDepthThreshold || (levelOutlines == 1 && otherLevel && jump > 0.0))
                 && sharedWindowDepth[at] < outlineDepth) {
                 outlineDepth = sharedWindowDepth[at];
                 outlineLevel = sharedLevel[at];

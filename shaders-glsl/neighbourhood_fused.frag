@@ -2,11 +2,12 @@
 // Pass 2 of the fused mode: the thesis's neighbourhood pass over one
 // G-buffer holding every level (level in G-buffer 1's w, -1 for none).
 // Mean direction only over neighbours of the centre's level. Outline where
-// a neighbour of the same level is nearer by the threshold, or one of
-// another level is nearer at all (the thesis draws each level's outline
+// a neighbour is nearer by the threshold, or with levelOutlines where one
+// of another level is nearer at all (the thesis draws each level's outline
 // against the empty background of its own G-buffer, and its depth test
-// keeps it in front), in the colour of the nearest such neighbour's level
-// (stored in x, which outline pixels do not need). SSAO over every level.
+// keeps it in front; the pencil style outlines depth jumps only), in the
+// colour of the nearest such neighbour's level (stored in x, which outline
+// pixels do not need). SSAO over every level.
 
 // depthTex, directionTex and the push constants (occluderTex and
 // globalOccluders are not read: the fused G-buffer holds every level).
@@ -50,7 +51,7 @@ void main(void)
             bool otherLevel = direction2.w != currentDirection.w;
             // A slice makes no outline of its own.
             if(length(vec2(i,j)) <= float(outlineSize) && direction2.w != SLICE_LEVEL
-                && (jump > outlineDepthThreshold || (otherLevel && jump > 0.0))
+                && (jump > outlineDepthThreshold || (levelOutlines == 1 && otherLevel && jump > 0.0))
                 && direction2.z < outlineDepth)
             {
                 outlineDepth = direction2.z;

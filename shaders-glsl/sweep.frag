@@ -6,15 +6,21 @@
 // colorTex (G-buffer 0), directionTex (pass 2's output) and the push
 // constants, named as in the thesis.
 #include "sweep.glsl"
+#include "sweep_pencil.glsl"
 #include "slice_sweep.glsl"
 
 layout(location = 0) out vec4 fragColor;
 
 void main(void)
 {
+    // Beyond the thesis: a lone pixel is drawn as its front-most neighbour.
+    vec2 fragCoord = gl_FragCoord.xy;
+    if(texelFetch(directionTex, ivec2(fragCoord), 0).z >= 0.0)
+        fragCoord = vec2(drawnAs(ivec2(fragCoord), colorTex, colorTex, false)) + 0.5;
+
     //Obtenemos los valores del pixel.
-    vec2 coord = vec2(gl_FragCoord.x/screenWidth
-        ,gl_FragCoord.y/screenHeight);
+    vec2 coord = vec2(fragCoord.x/screenWidth
+        ,fragCoord.y/screenHeight);
     vec4 currentTexel = texture(colorTex,coord);
     vec4 currentDir = texture(directionTex,coord);
 
@@ -35,10 +41,12 @@ void main(void)
     for(int i = -kernelSize; i <= kernelSize; i++)
     {
         float auxI = float(i);
-        vec2 auxCoord = vec2((gl_FragCoord.x+(currentDir.x
-            *auxI*sweepStep))/screenWidth,(gl_FragCoord.y+
+        vec2 auxCoord = vec2((fragCoord.x+(currentDir.x
+            *auxI*sweepStep))/screenWidth,(fragCoord.y+
             (currentDir.y*auxI*sweepStep))/screenHeight);
         vec4 auxColor = texture(colorTex,auxCoord);
+        // Beyond the thesis: the pencil style's taper (0 keeps the grey).
+        auxColor.r = tapered(auxColor.r, i);
 
         if((abs(currentTexel.w - auxColor.w)
             <depthThreshold) && auxColor.r <color.r)
@@ -55,10 +63,8 @@ void main(void)
         fragColor = vec4(uncertainColor.rgb,1.0);
         gl_FragDepth = -currentDir.z;
     }else{
-        if(ssaoEnabled == 1)
-            fragColor = vec4(color.rgb*currentDir.w, 1.0);
-        else
-            fragColor = color;
+        // Beyond the thesis: SSAO's strength (1 in the thesis).
+        fragColor = vec4(color.rgb*occlusion(currentDir.w), 1.0);
         gl_FragDepth = currentDir.z;
     }
 }

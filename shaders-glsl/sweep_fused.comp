@@ -10,6 +10,7 @@ layout(local_size_x = 16, local_size_y = 16) in;
 
 // colorTex, directionTex, levelTex, finalColor, finalDepth and the push constants.
 #include "sweep_fused_compute.glsl"
+#include "sweep_pencil.glsl"
 #include "slice_sweep.glsl"
 
 void main(void)
@@ -18,9 +19,11 @@ void main(void)
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
     if (pixel.x >= size.x || pixel.y >= size.y)
         return;
-    vec2 fragCoord = vec2(pixel) + 0.5;
-    vec4 currentTexel = texelFetch(colorTex, pixel, 0);
-    vec4 currentDir = texelFetch(directionTex, pixel, 0);
+    // A lone pixel is drawn as its front-most neighbour (sweep_pencil.glsl).
+    ivec2 from = texelFetch(directionTex, pixel, 0).z >= 0.0 ? drawnAs(pixel, colorTex, levelTex, true) : pixel;
+    vec2 fragCoord = vec2(from) + 0.5;
+    vec4 currentTexel = texelFetch(colorTex, from, 0);
+    vec4 currentDir = texelFetch(directionTex, from, 0);
     if (currentDir.z >= 0.0 && currentTexel.w >= 1.0)
         return;
 
@@ -31,7 +34,7 @@ void main(void)
         }
         return;
     }
-    float level = texelFetch(levelTex, pixel, 0).w;
+    float level = texelFetch(levelTex, from, 0).w;
     if (currentDir.z < 0.0) {
         if (-currentDir.z < imageLoad(finalDepth, pixel).r) {
             imageStore(finalColor, pixel, vec4(levelColors[int(currentDir.x)].rgb, 1.0));
@@ -47,6 +50,7 @@ void main(void)
         vec2 at = (fragCoord + currentDir.xy * auxI) / vec2(screenWidth, screenHeight);
         ivec2 p = clamp(ivec2(floor(at * vec2(screenWidth, screenHeight))), ivec2(0), size - 1);
         vec4 auxColor = texelFetch(colorTex, p, 0);
+        auxColor.r = tapered(auxColor.r, i);
         if (texelFetch(levelTex, p, 0).w == level && (abs(currentTexel.w - auxColor.w) < depthThreshold)
             && auxColor.r < color.r)
             color = vec4(auxColor.r, auxColor.r, auxColor.r, 1.0);
@@ -56,7 +60,7 @@ void main(void)
     else // Beyond the thesis: the pencil style's wash (0 keeps the tube white).
         color = mix(color, vec4(levelColors[int(level)].rgb, 1.0), wash);
 
-    vec4 outColor = ssaoEnabled == 1 ? vec4(color.rgb * currentDir.w, 1.0) : color;
+    vec4 outColor = vec4(color.rgb * occlusion(currentDir.w), 1.0);
     float depth = currentDir.z;
     if (depth < imageLoad(finalDepth, pixel).r) {
         imageStore(finalColor, pixel, outColor);

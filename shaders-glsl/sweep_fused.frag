@@ -5,13 +5,18 @@
 // colorTex, directionTex, levelTex (G-buffer 1, level in w) and the push
 // constants with every level's colour.
 #include "sweep_fused.glsl"
+#include "sweep_pencil.glsl"
 #include "slice_sweep.glsl"
 
 layout(location = 0) out vec4 fragColor;
 
 void main(void)
 {
-    vec2 coord = vec2(gl_FragCoord.x/screenWidth, gl_FragCoord.y/screenHeight);
+    // A lone pixel is drawn as its front-most neighbour (sweep_pencil.glsl).
+    vec2 fragCoord = gl_FragCoord.xy;
+    if(texelFetch(directionTex, ivec2(fragCoord), 0).z >= 0.0)
+        fragCoord = vec2(drawnAs(ivec2(fragCoord), colorTex, levelTex, true)) + 0.5;
+    vec2 coord = vec2(fragCoord.x/screenWidth, fragCoord.y/screenHeight);
     vec4 currentTexel = texture(colorTex, coord);
     vec4 currentDir = texture(directionTex, coord);
     float level = texture(levelTex, coord).w;
@@ -34,9 +39,10 @@ void main(void)
     for(int i = -kernelSize; i <= kernelSize; i++)
     {
         float auxI = float(i);
-        vec2 auxCoord = vec2((gl_FragCoord.x+(currentDir.x*auxI*sweepStep))/screenWidth,
-            (gl_FragCoord.y+(currentDir.y*auxI*sweepStep))/screenHeight);
+        vec2 auxCoord = vec2((fragCoord.x+(currentDir.x*auxI*sweepStep))/screenWidth,
+            (fragCoord.y+(currentDir.y*auxI*sweepStep))/screenHeight);
         vec4 auxColor = texture(colorTex, auxCoord);
+        auxColor.r = tapered(auxColor.r, i);
         float auxLevel = texture(levelTex, auxCoord).w;
         if(auxLevel == level && abs(currentTexel.w - auxColor.w) < depthThreshold
             && auxColor.r < color.r)
@@ -48,9 +54,6 @@ void main(void)
         color = color*0.5 + 0.5*vec4(uncertainColor, 1.0);
     else // Beyond the thesis: the pencil style's wash (0 keeps the tube white).
         color = mix(color, vec4(uncertainColor, 1.0), wash);
-    if(ssaoEnabled == 1)
-        fragColor = vec4(color.rgb*currentDir.w, 1.0);
-    else
-        fragColor = color;
+    fragColor = vec4(color.rgb*occlusion(currentDir.w), 1.0);
     gl_FragDepth = currentDir.z;
 }

@@ -248,7 +248,7 @@ struct StyleArgs {
     /// Pencil: the size of a texture dot on screen, in pixels [default: 1.5].
     #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     dot_pixels: Option<f32>,
-    /// Pencil: pixels per sweep step [default: 1].
+    /// Pencil: pixels per sweep step [default: 0.5].
     #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     sweep_pixels: Option<f32>,
     /// Pencil: a stroke's length in pixels [default: 13].
@@ -257,6 +257,9 @@ struct StyleArgs {
     /// Pencil: how much of the level's colour tints a tube where no stroke falls, 0 to 1 [default: 0.4].
     #[arg(long, value_parser = unit, allow_hyphen_values = true)]
     wash: Option<f32>,
+    /// Pencil: how far a stroke lightens towards its ends, 0 (as dark to its end) to 1 (white a step past it) [default: 1].
+    #[arg(long, value_parser = unit, allow_hyphen_values = true)]
+    taper: Option<f32>,
     /// Pencil: the least tube radius on screen, in pixels, 0 for none [default: 2.5; 0 with --radius].
     #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
     tube_pixels: Option<f32>,
@@ -307,9 +310,9 @@ struct FrameArgs {
     /// Format of the two G-buffers.
     #[arg(long, value_enum, default_value_t = GBuffer::Rgba32f)]
     gbuffer: GBuffer,
-    /// thesis: the three passes per level; fused: one of each for all levels.
-    #[arg(long, value_enum, default_value_t = Mode::Thesis)]
-    mode: Mode,
+    /// thesis: the three passes per level; fused: one of each for all levels [default: fused; thesis with --style thesis].
+    #[arg(long, value_enum)]
+    mode: Option<Mode>,
 }
 
 /// How the command line styles the scene's levels, checked against the
@@ -324,7 +327,7 @@ impl FrameArgs {
     fn resolve(&self, input: &InputArgs, style: &StyleArgs) -> Result<(SceneOptions, LevelStyle, Settings)> {
         let options = input.scene_options(self.levels, self.thresholds.clone());
         let (options, mut settings) = style.resolve(StyleName::Pencil, self.kernel, input, options)?;
-        settings.mode = self.mode;
+        settings.mode = self.mode.unwrap_or(settings.mode);
         Ok((options, style.level_style(), settings))
     }
 }
@@ -669,6 +672,7 @@ impl StyleArgs {
                 p.sweep_pixels = self.sweep_pixels.unwrap_or(p.sweep_pixels);
                 p.stroke_pixels = self.stroke_pixels.unwrap_or(p.stroke_pixels);
                 p.wash = self.wash.unwrap_or(p.wash);
+                p.taper = self.taper.unwrap_or(p.taper);
                 p.tube_pixels = self.tube_pixels.unwrap_or(p.tube_pixels);
                 s
             }
@@ -690,6 +694,7 @@ impl StyleArgs {
                     "the thesis's sweep takes the kernel's 2k + 1 steps of a pixel (--strokes model: of the zoom)",
                 )?;
                 only(self.wash.is_some(), "--wash", "pencil", "the thesis leaves the tubes white")?;
+                only(self.taper.is_some(), "--taper", "pencil", "the thesis's strokes are as dark to their ends")?;
                 only(self.tube_pixels.is_some(), "--tube-pixels", "pencil", "the thesis's tubes are --radius wide")?;
                 let mut s = Settings::default();
                 s.depth_threshold = self.depth_threshold.unwrap_or(s.depth_threshold);

@@ -48,6 +48,9 @@ pub enum Post {
     Compute,
 }
 
+/// The share of SSAO's darkening the pencil style applies in fused mode.
+pub const FUSED_SSAO_STRENGTH: f32 = 0.6;
+
 /// How many times its radius the pencil style widens a tube at most.
 pub const MAX_WIDENING: f32 = 4.0;
 
@@ -71,6 +74,8 @@ pub struct Pencil {
     pub stroke_pixels: f32,
     /// How much of the level's colour tints a tube where no stroke falls.
     pub wash: f32,
+    /// How far a stroke lightens towards its ends (`Settings::taper`).
+    pub taper: f32,
     /// The least tube radius on screen, in pixels at the model's centre: a
     /// tube 5 px across holds a stroke of up to 3 px with a pixel of wash
     /// or outline on each side. 0: the radius in millimetres as it is.
@@ -83,9 +88,10 @@ impl Default for Pencil {
             surface_diameters: 3.0,
             outline_diameters: 30.0,
             dot_pixels: 1.5,
-            sweep_pixels: 1.0,
+            sweep_pixels: 0.5,
             stroke_pixels: 13.0,
             wash: 0.4,
+            taper: 1.0,
             tube_pixels: 2.5,
         }
     }
@@ -138,6 +144,20 @@ pub struct Settings {
     pub sweep_size: Option<i32>,
     /// How much of the level's colour tints a tube where no stroke falls.
     pub wash: f32,
+    /// How far the grey dragged i steps lightens towards white: by
+    /// taper * i / (steps + 1), so that strokes thin out at their ends
+    /// instead of stopping (the thesis: 0, a stroke is as dark to its end).
+    pub taper: f32,
+    /// A pixel with no neighbour of its level on its surface (a fragment
+    /// smaller than the pencil's tip, where tubes interpenetrate or a far
+    /// tube shows through a gap) is drawn as its front-most neighbour.
+    pub join_lone_pixels: bool,
+    /// Fused mode: a neighbour of another level nearer at all makes an
+    /// outline (as each level's own G-buffer does in thesis mode); false:
+    /// only a jump beyond `outline_depth_threshold` does.
+    pub level_outlines: bool,
+    /// How much of SSAO's darkening is applied, 0 to 1.
+    pub ssao_strength: f32,
     /// How many times the random texture repeats over the bounding box.
     pub texture_scale: f32,
     pub ssao_depth_threshold: f32,
@@ -164,6 +184,10 @@ impl Default for Settings {
             sweep_pixels: 1.0,
             sweep_size: None,
             wash: 0.0,
+            taper: 0.0,
+            join_lone_pixels: false,
+            level_outlines: true,
+            ssao_strength: 1.0,
             texture_scale: 1.0,
             ssao_depth_threshold: 0.0005,
             ssao_min_depth_distance: 0.01,
@@ -174,12 +198,19 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// The pencil style: its scales, pixel directions with aligned signs.
+    /// The pencil style: its scales, pixel directions with aligned signs,
+    /// in fused mode (the front-most fibers of every level in one
+    /// G-buffer, so that a stroke never shows through a gap in another
+    /// level's tubes), outlines at depth jumps only, lone pixels joined to
+    /// their neighbours.
     pub fn pencil() -> Settings {
         Settings {
             style: Style::Pencil(Pencil::default()),
+            mode: Mode::Fused,
             pixel_directions: true,
             aligned_directions: true,
+            join_lone_pixels: true,
+            level_outlines: false,
             ..Settings::default()
         }
     }
@@ -212,6 +243,11 @@ impl Settings {
             sweep_pixels: p.sweep_pixels,
             sweep_size: Some(((p.stroke_pixels / p.sweep_pixels - 1.0) * 0.5).round().max(0.0) as i32),
             wash: p.wash,
+            taper: p.taper,
+            // Fused mode's SSAO finds occluders in every level: 0.6 of its
+            // darkening is what the thesis's per-level SSAO darkens on
+            // average (17 %, measured on the embedded scene).
+            ssao_strength: if self.mode == Mode::Fused { FUSED_SSAO_STRENGTH } else { 1.0 },
             strokes_model: false,
             ..self.clone()
         }
@@ -274,8 +310,8 @@ mod tests {
         assert_eq!(scales[2], 2.0 * scales[0]);
         assert_eq!(scales[3], 4.0 * scales[0]);
         assert!(scales.iter().all(|s| s.log2().fract() == 0.0), "{scales:?}");
-        // Strokes of 13 pixels at one pixel a step: 6 steps each way.
-        assert_eq!((a.sweep_size, a.sweep_step(1.0), a.sweep_step(4.0)), (Some(6), 1.0, 1.0));
+        // Strokes of 13 pixels at half a pixel a step: 13 steps each way.
+        assert_eq!((a.sweep_size, a.sweep_step(1.0), a.sweep_step(4.0)), (Some(13), 0.5, 0.5));
     }
 
     #[test]

@@ -133,10 +133,9 @@ fn render_writes_a_png_and_prints_pass_times() {
     );
     let text = String::from_utf8_lossy(&result.stdout);
     assert!(result.status.success(), "{text}{}", String::from_utf8_lossy(&result.stderr));
-    for level in 1..=3 {
-        for pass in ["geometry", "neighbourhood", "sweep"] {
-            assert!(text.contains(&format!("level{level}/{pass}")), "{text}");
-        }
+    // The pencil style's fused mode: one pass of each for the three levels.
+    for pass in ["geometry", "neighbourhood", "sweep"] {
+        assert!(text.contains(&format!("fused/{pass}")), "{text}");
     }
     let (w, h, _) = common::png(&out);
     assert_eq!((w, h), (64, 48));
@@ -197,8 +196,22 @@ fn every_level_count_gives_a_picture_or_one_sentence() {
     let trx = trx.to_str().unwrap();
     // Two TRX groups, one level asked for: every fiber in it.
     let one = scratch("trx-one-level.png");
-    let out =
-        run(&["render", trx, "--levels", "1", "--size", "64x64", "--validation", "-o", one.to_str().unwrap()], &[]);
+    let out = run(
+        &[
+            "render",
+            trx,
+            "--levels",
+            "1",
+            "--mode",
+            "thesis",
+            "--size",
+            "64x64",
+            "--validation",
+            "-o",
+            one.to_str().unwrap(),
+        ],
+        &[],
+    );
     let text = assert_rendered(&out);
     assert!(text.contains("508 fibers") && text.contains("1 levels"), "{text}");
     assert!(text.contains("level1/sweep") && !text.contains("level2/"), "{text}");
@@ -226,8 +239,8 @@ fn an_empty_level_is_skipped_in_every_mode() {
     let ukf = common::data("ukf_seeds_tc.vtk");
     let ukf = ukf.to_str().unwrap();
     let modes: [&[&str]; 5] = [
+        &["--mode", "thesis"],
         &[],
-        &["--mode", "fused"],
         &["--post", "compute"],
         &["--ssao", "global"],
         &["--mode", "fused", "--post", "compute"],
@@ -241,7 +254,7 @@ fn an_empty_level_is_skipped_in_every_mode() {
             args.extend(["--overwrite", "-o", out.to_str().unwrap()]);
             let text = assert_rendered(&run(&args, &[]));
             assert!(text.contains(&format!("note: level {empty} holds no fibers: it is not drawn")), "{text}");
-            if mode.is_empty() {
+            if n == 0 {
                 assert!(
                     text.contains(&format!("level{drawn}/sweep")) && !text.contains(&format!("level{empty}/")),
                     "{text}"
@@ -257,8 +270,20 @@ fn print_plan_shows_each_pass_without_a_gpu() {
     let none = [("VK_DRIVER_FILES", "/nonexistent/icd.json"), ("VK_ICD_FILENAMES", "/nonexistent/icd.json")];
     let out = scratch("plan.png");
     let ukf = common::data("ukf_seeds_tc.vtk");
-    let plan =
-        run(&["render", ukf.to_str().unwrap(), "--print-plan", "--ssao", "global", "-o", out.to_str().unwrap()], &none);
+    let plan = run(
+        &[
+            "render",
+            ukf.to_str().unwrap(),
+            "--print-plan",
+            "--mode",
+            "thesis",
+            "--ssao",
+            "global",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &none,
+    );
     let text = assert_rendered(&plan);
     let steps: Vec<&str> = text.lines().filter(|l| l.trim_start().starts_with(char::is_numeric)).collect();
     assert_eq!(steps.len(), 7, "{text}");

@@ -17,37 +17,39 @@ fn fused_matches_thesis_where_the_neighbourhood_holds_one_level() {
     let (w, h) = (160usize, 160usize);
     let mut r = common::renderer(&gpu, &scene, w as u32, h as u32, 2);
     let camera = common::camera(&scene);
-    let settings = Settings::default();
-    let k = settings.kernel_size as i64;
-    let mut coverage = vec![vec![false; w * h]; 3];
-    for (level, cov) in coverage.iter_mut().enumerate() {
-        common::show(&mut scene, &(0..3).map(|i| i == level).collect::<Vec<_>>());
-        r.render(&scene, &camera, &settings).unwrap();
-        for (c, t) in cov.iter_mut().zip(r.read_f32(Target::GBuffer0).unwrap()) {
-            *c = t[3] < 1.0;
+    // The thesis's values with SSAO on and off; the pencil style (whose
+    // fused SSAO is weaker by design) without it, in thesis mode against
+    // its own fused mode: taper and lone pixels alike in both.
+    let pencil = Settings { mode: Mode::Thesis, ssao: false, ..Settings::pencil() };
+    let cases = [Settings::default(), Settings { ssao: false, ..Settings::default() }, pencil];
+    for settings in cases {
+        // How far a pixel's passes 2 and 3 read: the kernel, or the sweep where it reaches further.
+        let view = settings.for_view(&camera, r.targets().extent, scene.radius);
+        let sweep = view.sweep_size.map_or(0.0, |n| n as f32 * view.sweep_step(camera.zoom)).ceil() as i64;
+        let k = (settings.kernel_size as i64).max(sweep);
+        let mut coverage = vec![vec![false; w * h]; 3];
+        for (level, cov) in coverage.iter_mut().enumerate() {
+            common::show(&mut scene, &(0..3).map(|i| i == level).collect::<Vec<_>>());
+            r.render(&scene, &camera, &settings).unwrap();
+            for (c, t) in cov.iter_mut().zip(r.read_f32(Target::GBuffer0).unwrap()) {
+                *c = t[3] < 1.0;
+            }
         }
-    }
-    common::show(&mut scene, &[true; 3]);
-    let mut fused_settings = settings.clone();
-    fused_settings.mode = Mode::Fused;
-    let (_, report) = common::draw(&mut r, &scene, &camera, &fused_settings);
-    let names: Vec<&str> = report.passes.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["fused/geometry", "fused/neighbourhood", "fused/sweep"]);
-    for ssao in [true, false] {
-        let (mut thesis_settings, mut fused_settings) = (settings.clone(), fused_settings.clone());
-        thesis_settings.ssao = ssao;
-        fused_settings.ssao = ssao;
-        let (thesis, _) = common::draw(&mut r, &scene, &camera, &thesis_settings);
-        let (fused, _) = common::draw(&mut r, &scene, &camera, &fused_settings);
-        compare(&thesis, &fused, &coverage, w, h, k, ssao);
+        common::show(&mut scene, &[true; 3]);
+        let fused_settings = Settings { mode: Mode::Fused, ..settings.clone() };
+        let (thesis, _) = common::draw(&mut r, &scene, &camera, &settings);
+        let (fused, report) = common::draw(&mut r, &scene, &camera, &fused_settings);
+        let names: Vec<&str> = report.passes.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["fused/geometry", "fused/neighbourhood", "fused/sweep"]);
+        compare(&thesis, &fused, &coverage, w, h, k, &format!("{:?}, ssao {}", settings.style, settings.ssao));
     }
     drop(r);
     common::assert_no_validation_messages(&gpu);
 }
 
-/// Asserts the images agree where a pixel's neighbourhood holds at most one
-/// level's fibers, and reports how many pixels differ elsewhere.
-fn compare(thesis: &[u8], fused: &[u8], coverage: &[Vec<bool>], w: usize, h: usize, k: i64, ssao: bool) {
+/// Asserts the images agree where a pixel's neighbourhood (k pixels each
+/// way) holds at most one level's fibers, and reports how many pixels differ elsewhere.
+fn compare(thesis: &[u8], fused: &[u8], coverage: &[Vec<bool>], w: usize, h: usize, k: i64, case: &str) {
     let (mut single, mut differ_single, mut multi, mut differ_multi) = (0, 0, 0, 0);
     for y in 0..h as i64 {
         for x in 0..w as i64 {
@@ -72,9 +74,11 @@ fn compare(thesis: &[u8], fused: &[u8], coverage: &[Vec<bool>], w: usize, h: usi
             }
         }
     }
-    eprintln!("ssao {ssao}: single-level pixels {single} ({differ_single} differ); multi-level {multi} ({differ_multi} differ)");
+    eprintln!(
+        "{case}: single-level pixels {single} ({differ_single} differ); multi-level {multi} ({differ_multi} differ)"
+    );
     assert!(multi > 0 && single > w * h / 3, "the image should have both kinds of pixel");
-    assert_eq!(differ_single, 0, "fused differs from thesis where only one level is near (ssao {ssao})");
+    assert_eq!(differ_single, 0, "fused differs from thesis where only one level is near ({case})");
 }
 
 /// Level 1: fibers along x at z = 0; level 2: fibers along y 3 mm above,

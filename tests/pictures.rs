@@ -136,8 +136,8 @@ fn reference_pictures() {
 }
 
 /// The pencil style against the thesis's values on the same views: its
-/// strokes follow the fibers more often, far fewer pixels are outline, and
-/// the levels' tones lie further apart. At 690x450 and twice the zoom: the
+/// strokes follow the fibers more often, far fewer pixels are outline or
+/// isolated dark specks, and the levels' tones lie further apart. At 690x450 and twice the zoom: the
 /// central quarter of 1380x900 at zoom 1 and 2, pixels of the same size on
 /// the model, at a quarter of lavapipe's time; the figures of whole
 /// 1380x900 pictures are in docs/PICTURES.md.
@@ -168,7 +168,8 @@ fn the_pencil_style_reads_better_than_the_thesis_values() {
                 line(&t),
                 line(&p)
             );
-            assert!(p.orientation_agreement > 0.45, "{name} {levels}: {}", line(&p));
+            assert!(p.orientation_agreement > 0.5, "{name} {levels}: {}", line(&p));
+            assert!(p.isolated_dark_pixels <= t.isolated_dark_pixels / 2, "{name} {levels}: {} {}", line(&t), line(&p));
             assert!(p.outline_share <= 0.1, "{name} {levels}: {}", line(&p));
             assert!(p.outline_share < t.outline_share, "{name} {levels}: {} {}", line(&t), line(&p));
             let (pd, td) = (p.min_level_distance.unwrap(), t.min_level_distance.unwrap());

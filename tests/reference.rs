@@ -12,7 +12,7 @@ mod common;
 use common::reference::{self, Texels};
 use fiberpencil::frame::targets::Target;
 use fiberpencil::passes::{neighbourhood, sweep};
-use fiberpencil::settings::{GBuffer, Post, Settings};
+use fiberpencil::settings::{GBuffer, Mode, Post, Settings};
 
 const W: usize = 96;
 const H: usize = 96;
@@ -24,8 +24,9 @@ fn passes_2_and_3_match_the_cpu_reference() {
     let mut camera = common::camera(&scene);
     camera.zoom = 2.0;
     // (kernel half size, SSAO, variant): 0 the thesis's values, 1 aligned
-    // pixel directions and model strokes, 2 the pencil style.
-    let cases = [(2, true, 0), (3, true, 0), (3, false, 0), (3, true, 1), (3, true, 2)];
+    // pixel directions and model strokes, 2 the pencil style, 3 the
+    // thesis's values with half SSAO's darkening.
+    let cases = [(2, true, 0), (3, true, 0), (3, false, 0), (3, true, 1), (3, true, 2), (3, true, 3)];
     let cases = cases.into_iter().flat_map(|c| [(c, Post::Fragment), (c, Post::Compute)]);
     // Every case on RGBA32F G-buffers; one fragment and one compute case on RGBA16F.
     let runs = cases
@@ -37,7 +38,12 @@ fn passes_2_and_3_match_the_cpu_reference() {
             .entry(gbuffer)
             .or_insert_with(|| common::renderer_with(&gpu, &scene, W as u32, H as u32, 3, gbuffer));
         let aligned = variant == 1; // covers the scaled sweep too (zoom 2: 2 pixels a step)
-        let base = if variant == 2 { Settings::pencil() } else { Settings::default() };
+                                    // The pencil style in thesis mode, whose pass 3 the reference is.
+        let base = match variant {
+            2 => Settings { mode: Mode::Thesis, ..Settings::pencil() },
+            3 => Settings { ssao_strength: 0.5, ..Settings::default() },
+            _ => Settings::default(),
+        };
         let settings = Settings {
             kernel_size: kernel,
             ssao,
@@ -54,6 +60,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
         let settings = settings.for_view(&camera, extent, scene.radius);
         if variant == 2 {
             assert!(settings.wash > 0.0 && settings.sweep_size != Some(kernel), "{settings:?}");
+            assert!(settings.taper > 0.0 && settings.join_lone_pixels, "{settings:?}");
         }
         let g0 = r.read_f32(Target::GBuffer0).unwrap();
         let g1 = r.read_f32(Target::GBuffer1).unwrap();
@@ -92,7 +99,26 @@ fn passes_2_and_3_match_the_cpu_reference() {
                 (0..3).any(|k| (want[k] - g[k] as f32).abs() > 2.0)
             })
             .count();
-        eprintln!("{gbuffer:?} {post:?} kernel {kernel} ssao {ssao} variant {variant}: {fibers} fiber pixels, {outlines} outline; pass 2 off {off2}, pass 3 off {off3}");
+        // Lone pixels, drawn as a neighbour: every one as the reference draws it.
+        let lone: Vec<usize> = (0..W * H)
+            .filter(|&i| {
+                settings.join_lone_pixels
+                    && gpu_n[i][2] >= 0.0
+                    && reference::drawn_as(&target(&g0), (i % W, i / W), settings.depth_threshold) != (i % W, i / W)
+            })
+            .collect();
+        if settings.join_lone_pixels {
+            assert!(!lone.is_empty(), "no lone pixel: the test would not see them joined");
+        }
+        let lone_off = lone
+            .iter()
+            .filter(|&&i| {
+                let (c, g) = (cpu_3[i].expect("a lone pixel is drawn").0, &color[i * 4..i * 4 + 3]);
+                (0..3).any(|k| (c[k] * 255.0 - g[k] as f32).abs() > 2.0)
+            })
+            .count();
+        assert_eq!(lone_off, 0, "{lone_off} of {} lone pixels are drawn otherwise than the reference", lone.len());
+        eprintln!("{gbuffer:?} {post:?} kernel {kernel} ssao {ssao} variant {variant}: {fibers} fiber pixels, {outlines} outline, {} lone; pass 2 off {off2}, pass 3 off {off3}", lone.len());
         assert!(off3 * 200 <= W * H, "pass 3: {off3} of {} pixels differ (kernel {kernel}, ssao {ssao})", W * H);
     }
     drop(renderers);

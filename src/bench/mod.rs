@@ -314,7 +314,9 @@ pub fn run(gpu: &Arc<Gpu>, workload: Workload, grid: &Grid, options: &Options, h
                 let coverage = if counting { coverage(renderer, &scene, &timed.camera, &s)? } else { Vec::new() };
                 let mut cell = Cell::of(&timed.frames, &timed.floor, variant, levels, kernel, (width, height));
                 let plan = renderer.plan(&scene, &timed.camera, &s);
-                annotate_passes(&mut cell.passes, &plan, &s, variant.gbuffer, &coverage);
+                // What the passes ran with: the pencil style's values for this view.
+                let view = s.for_view(&timed.camera, ash::vk::Extent2D { width, height }, scene.radius);
+                annotate_passes(&mut cell.passes, &plan, &view, variant.gbuffer, &coverage);
                 report.cells.push(cell);
                 report.missing_cells.remove(0);
                 report.setup.host_peak_bytes = host_peak_bytes();

@@ -137,28 +137,37 @@ impl PassId {
 
 /// What a full-screen or compute pass reads per pixel it shades fully, as
 /// its shader's loops fetch: (texture fetches, bytes), for G-buffers of
-/// `gbuffer_bytes` a texel. Pass 3 returns after 2 fetches on background;
+/// `gbuffer_bytes` a texel, with `settings` as the view's
+/// (`Settings::for_view`). Pass 3 returns after 2 fetches on background;
 /// pass 2 as compute loads its 16x16 tile with a 3-pixel apron once.
 pub fn reads_per_pixel(pass: PassId, settings: &crate::settings::Settings, gbuffer_bytes: usize) -> Option<(f64, f64)> {
     let taps = (2 * settings.kernel_size + 1) as f64;
+    let sweep = (2 * settings.sweep_size.unwrap_or(settings.kernel_size) + 1) as f64;
     let g = gbuffer_bytes as f64;
+    let output = 16.0; // pass 2's output, RGBA32F
+                       // The lone-pixel check of pass 3: pass 2's output at the centre, G-buffer 0
+                       // (and in fused mode G-buffer 1) at the centre and its 8 neighbours.
+    let (lone, lone_fused) = if settings.join_lone_pixels { (1.0 + 9.0, 1.0 + 18.0) } else { (0.0, 0.0) };
+    let (lone_bytes, lone_fused_bytes) =
+        if settings.join_lone_pixels { (output + 9.0 * g, output + 18.0 * g) } else { (0.0, 0.0) };
     // The G-buffers a tap of pass 2 reads: depth and direction, and the occluders with --ssao global.
     let per_tap = 2.0 + settings.global_occluders() as u8 as f64;
     let tile = ((16 + 2 * 3) * (16 + 2 * 3)) as f64 / 256.0;
-    let output = 16.0; // pass 2's output, RGBA32F
     let (fetches, bytes) = match pass {
         PassId::Geometry | PassId::Slices | PassId::Floor => return None,
         PassId::Neighbourhood => (2.0 + taps * taps * per_tap, (2.0 + taps * taps * per_tap) * g),
         PassId::NeighbourhoodFused => (2.0 + taps * taps * 2.0, (2.0 + taps * taps * 2.0) * g),
         PassId::NeighbourhoodCompute => (tile * per_tap, tile * per_tap * g),
         PassId::NeighbourhoodFusedCompute => (tile * 2.0, tile * 2.0 * g),
-        // Centre: G-buffer 0 and pass 2's output; each tap: G-buffer 0.
-        PassId::Sweep => (2.0 + taps, (1.0 + taps) * g + output),
-        // Centre: also G-buffer 1's level; each tap: G-buffer 0 and 1.
-        PassId::SweepFused => (3.0 + 2.0 * taps, (2.0 + 2.0 * taps) * g + output),
+        // Centre: G-buffer 0 and pass 2's output; each step: G-buffer 0.
+        PassId::Sweep => (lone + 2.0 + sweep, lone_bytes + (1.0 + sweep) * g + output),
+        // Centre: also G-buffer 1's level; each step: G-buffer 0 and 1.
+        PassId::SweepFused => (lone_fused + 3.0 + 2.0 * sweep, lone_fused_bytes + (2.0 + 2.0 * sweep) * g + output),
         // As the fragment passes, and the pass's own depth (4 bytes).
-        PassId::SweepCompute => (3.0 + taps, (1.0 + taps) * g + output + 4.0),
-        PassId::SweepFusedCompute => (4.0 + 2.0 * taps, (2.0 + 2.0 * taps) * g + output + 4.0),
+        PassId::SweepCompute => (lone + 3.0 + sweep, lone_bytes + (1.0 + sweep) * g + output + 4.0),
+        PassId::SweepFusedCompute => {
+            (lone_fused + 4.0 + 2.0 * sweep, lone_fused_bytes + (2.0 + 2.0 * sweep) * g + output + 4.0)
+        }
     };
     Some((fetches, bytes))
 }
@@ -336,5 +345,22 @@ impl Passes {
         let handle = *rp;
         pass.render_passes.insert(loads.to_vec(), rp);
         Ok(handle)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::settings::Settings;
+
+    #[test]
+    fn pass_3_reads_its_sweep_and_the_lone_pixel_check() {
+        // The thesis: the centre, pass 2's output and 2k + 1 = 7 taps of G-buffer 0.
+        assert_eq!(reads_per_pixel(PassId::Sweep, &Settings::default(), 16), Some((9.0, 144.0)));
+        // The pencil style's 27 steps of G-buffers 0 and 1, and its 3x3 check (1 + 2 x 9 fetches).
+        let pencil = Settings { sweep_size: Some(13), ..Settings::pencil() };
+        let (fetches, bytes) = reads_per_pixel(PassId::SweepFused, &pencil, 16).unwrap();
+        assert_eq!(fetches, 19.0 + 3.0 + 2.0 * 27.0);
+        assert_eq!(bytes, (16.0 + 18.0 * 16.0) + (2.0 + 2.0 * 27.0) * 16.0 + 16.0);
     }
 }

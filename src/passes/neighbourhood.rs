@@ -50,5 +50,6 @@ pub fn params(s: &Settings, extent: vk::Extent2D) -> NeighbourhoodParams {
         ssao_max_depth_distance: s.ssao_max_depth_distance,
         align_directions: s.aligned_directions as i32,
         global_occluders: s.global_occluders() as i32,
+        level_outlines: s.level_outlines as i32,
     }
 }

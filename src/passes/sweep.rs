@@ -47,7 +47,10 @@ fn common(s: &Settings, extent: vk::Extent2D, zoom: f32) -> SweepCommon {
         ssao_enabled: s.ssao as i32,
         sweep_step: s.sweep_step(zoom),
         wash: s.wash,
-        _pad: 0.0,
+        taper: s.taper,
+        join_lone_pixels: s.join_lone_pixels as i32,
+        ssao_strength: s.ssao_strength,
+        _pad: [0.0; 2],
     }
 }
 

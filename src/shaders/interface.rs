@@ -257,6 +257,10 @@ block! {
         pub align_directions: i32 => int,
         /// 1: SSAO reads occluderTex (--ssao global); 0: G-buffer 0 itself.
         pub global_occluders: i32 => int,
+        /// Fused mode: 1, a neighbour of another level nearer at all makes
+        /// an outline, as each level's own G-buffer does in thesis mode; 0,
+        /// only a jump beyond the outline threshold does (the pencil style).
+        pub level_outlines: i32 => int,
     }
 }
 
@@ -276,7 +280,15 @@ block! {
         /// How much of the level's colour tints the tube where no stroke
         /// falls: 0 leaves it white (the thesis).
         pub wash: f32 => float,
-        pub _pad: f32 => float,
+        /// How far a dragged grey lightens towards white along the stroke:
+        /// 0 not at all (the thesis), 1 reaching white a step past its end.
+        pub taper: f32 => float,
+        /// 1: a pixel with no neighbour of its level on its surface is drawn
+        /// as its front-most neighbour; 0: as itself (the thesis).
+        pub join_lone_pixels: i32 => int,
+        /// How much of SSAO's darkening is applied: 1 all of it (the thesis).
+        pub ssao_strength: f32 => float,
+        pub _pad: [f32; 2] => float,
     }
 }
 
@@ -659,7 +671,8 @@ mod tests {
         let members = (sweep.members)(0);
         assert_eq!(members[5].rust_name, "common.sweep_step");
         assert_eq!((members[6].glsl_name.as_str(), members[6].offset), ("wash", 24));
-        assert_eq!((members[7].glsl_name.as_str(), members[7].array, members[7].offset), ("levelColors", Some(4), 32));
+        let colors = members.last().unwrap();
+        assert_eq!((colors.glsl_name.as_str(), colors.array, colors.offset), ("levelColors", Some(4), 48));
         assert_eq!(camel_case("ssao_min_depth_distance"), "ssaoMinDepthDistance");
     }
 }

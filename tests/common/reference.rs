@@ -88,6 +88,34 @@ pub fn neighbourhood(depth_tex: &Texels, direction_tex: &Texels, p: &Neighbourho
     out
 }
 
+/// sweep_pencil.glsl's drawnAs in thesis mode (one level a G-buffer): the
+/// pixel a lone pixel is drawn as.
+pub fn drawn_as(color_tex: &Texels, (px, py): (usize, usize), depth_threshold: f32) -> (usize, usize) {
+    let at = |x: usize, y: usize| color_tex.texels[y * color_tex.width + x];
+    let texel = at(px, py);
+    if texel[3] >= 1.0 {
+        return (px, py);
+    }
+    let (mut front, mut front_depth) = ((px, py), 1.0);
+    for j in -1i64..=1 {
+        for i in -1i64..=1 {
+            let qx = (px as i64 + i).clamp(0, color_tex.width as i64 - 1) as usize;
+            let qy = (py as i64 + j).clamp(0, color_tex.height as i64 - 1) as usize;
+            if (qx, qy) == (px, py) {
+                continue;
+            }
+            let t = at(qx, qy);
+            if (t[3] - texel[3]).abs() < depth_threshold {
+                return (px, py);
+            }
+            if t[3] < front_depth {
+                (front, front_depth) = ((qx, qy), t[3]);
+            }
+        }
+    }
+    front
+}
+
 /// Pass 3 for every pixel: the colour and depth written, or None where
 /// the shader discards.
 pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -> Vec<Option<([f32; 4], f32)>> {
@@ -96,6 +124,12 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
     let mut out = Vec::with_capacity(color_tex.texels.len());
     for py in 0..color_tex.height {
         for px in 0..color_tex.width {
+            let outline = direction_tex.texels[py * direction_tex.width + px][2] < 0.0;
+            let (px, py) = if p.join_lone_pixels == 1 && !outline {
+                drawn_as(color_tex, (px, py), p.depth_threshold)
+            } else {
+                (px, py)
+            };
             let (fx, fy) = (px as f32 + 0.5, py as f32 + 0.5);
             let current_texel = color_tex.texture(fx / w, fy / h);
             let current_dir = direction_tex.texture(fx / w, fy / h);
@@ -109,9 +143,10 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
                 let t = i as f32;
                 let step = t * p.sweep_step;
                 let aux = color_tex.texture((fx + current_dir[0] * step) / w, (fy + current_dir[1] * step) / h);
-                if (current_texel[3] - aux[3]).abs() < p.depth_threshold && aux[0] < grey {
-                    grey = aux[0];
-                    color = [aux[0], aux[0], aux[0], 1.0];
+                let dragged = aux[0] + (1.0 - aux[0]) * p.taper * i.abs() as f32 / (p.kernel_size + 1) as f32;
+                if (current_texel[3] - aux[3]).abs() < p.depth_threshold && dragged < grey {
+                    grey = dragged;
+                    color = [dragged, dragged, dragged, 1.0];
                 }
             }
             let c = params.uncertain_color;
@@ -123,7 +158,8 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
             out.push(Some(if current_dir[2] < 0.0 {
                 ([c[0], c[1], c[2], 1.0], -current_dir[2])
             } else if p.ssao_enabled == 1 {
-                ([color[0] * current_dir[3], color[1] * current_dir[3], color[2] * current_dir[3], 1.0], current_dir[2])
+                let o = 1.0 + p.ssao_strength * (current_dir[3] - 1.0);
+                ([color[0] * o, color[1] * o, color[2] * o, 1.0], current_dir[2])
             } else {
                 (color, current_dir[2])
             }));
