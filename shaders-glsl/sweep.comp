@@ -19,7 +19,7 @@ void main(void)
     if (pixel.x >= size.x || pixel.y >= size.y)
         return;
     // A lone pixel is drawn as its front-most neighbour (sweep_pencil.glsl).
-    ivec2 from = texelFetch(directionTex, pixel, 0).z >= 0.0 ? drawnAs(pixel, colorTex, colorTex, false) : pixel;
+    ivec2 from = joinLonePixels == 1 && texelFetch(directionTex, pixel, 0).z >= 0.0 ? drawnAs(pixel, colorTex, colorTex, false) : pixel;
     vec2 fragCoord = vec2(from) + 0.5;
     vec4 currentTexel = texelFetch(colorTex, from, 0);
     vec4 currentDir = texelFetch(directionTex, from, 0);

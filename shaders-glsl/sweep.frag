@@ -15,7 +15,7 @@ void main(void)
 {
     // Beyond the thesis: a lone pixel is drawn as its front-most neighbour.
     vec2 fragCoord = gl_FragCoord.xy;
-    if(texelFetch(directionTex, ivec2(fragCoord), 0).z >= 0.0)
+    if(joinLonePixels == 1 && texelFetch(directionTex, ivec2(fragCoord), 0).z >= 0.0)
         fragCoord = vec2(drawnAs(ivec2(fragCoord), colorTex, colorTex, false)) + 0.5;
 
     //Obtenemos los valores del pixel.

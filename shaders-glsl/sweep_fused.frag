@@ -14,7 +14,7 @@ void main(void)
 {
     // A lone pixel is drawn as its front-most neighbour (sweep_pencil.glsl).
     vec2 fragCoord = gl_FragCoord.xy;
-    if(texelFetch(directionTex, ivec2(fragCoord), 0).z >= 0.0)
+    if(joinLonePixels == 1 && texelFetch(directionTex, ivec2(fragCoord), 0).z >= 0.0)
         fragCoord = vec2(drawnAs(ivec2(fragCoord), colorTex, levelTex, true)) + 0.5;
     vec2 coord = vec2(fragCoord.x/screenWidth, fragCoord.y/screenHeight);
     vec4 currentTexel = texture(colorTex, coord);

@@ -9,15 +9,16 @@ float tapered(float grey, int i)
     return mix(grey, 1.0, taper*float(abs(i))/float(kernelSize + 1));
 }
 
-// The pixel to draw `pixel` as: itself, or where it is a lone pixel (no
-// 8-neighbour of its level within depthThreshold: a fragment smaller than
-// the pencil's tip, where tubes interpenetrate or a far tube shows through
-// a gap) its front-most neighbour. `levels` holds the level in w; byLevel
-// false where the G-buffer holds one level.
+// The pixel to draw `pixel` as (with joinLonePixels, on a pixel that is not
+// outline): itself, or where it is a lone pixel (no 8-neighbour of its
+// level within depthThreshold: a fragment smaller than the pencil's tip,
+// where tubes interpenetrate or a far tube shows through a gap) its
+// front-most neighbour. `levels` holds the level in w; byLevel false where
+// the G-buffer holds one level.
 ivec2 drawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel)
 {
     vec4 texel = texelFetch(colors, pixel, 0);
-    if(joinLonePixels == 0 || texel.w >= 1.0 || texel.r >= SLICE_GREY)
+    if(texel.w >= 1.0 || texel.r >= SLICE_GREY)
         return pixel;
     float level = texelFetch(levels, pixel, 0).w;
     ivec2 last = textureSize(colors, 0) - 1;

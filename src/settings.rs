@@ -200,9 +200,9 @@ impl Default for Settings {
 impl Settings {
     /// The pencil style: its scales, pixel directions with aligned signs,
     /// in fused mode (the front-most fibers of every level in one
-    /// G-buffer, so that a stroke never shows through a gap in another
-    /// level's tubes), outlines at depth jumps only, lone pixels joined to
-    /// their neighbours.
+    /// G-buffer, so that the sweep drags only dots in view, never one under
+    /// another level's tube), outlines at depth jumps only, lone pixels
+    /// joined to their neighbours.
     pub fn pencil() -> Settings {
         Settings {
             style: Style::Pencil(Pencil::default()),

@@ -48,7 +48,8 @@ fn fused_matches_thesis_where_the_neighbourhood_holds_one_level() {
 }
 
 /// Asserts the images agree where a pixel's neighbourhood (k pixels each
-/// way) holds at most one level's fibers, and reports how many pixels differ elsewhere.
+/// way) holds at most one level's fibers, and reports how many pixels
+/// differ elsewhere.
 fn compare(thesis: &[u8], fused: &[u8], coverage: &[Vec<bool>], w: usize, h: usize, k: i64, case: &str) {
     let (mut single, mut differ_single, mut multi, mut differ_multi) = (0, 0, 0, 0);
     for y in 0..h as i64 {

@@ -137,10 +137,10 @@ fn reference_pictures() {
 
 /// The pencil style against the thesis's values on the same views: its
 /// strokes follow the fibers more often, far fewer pixels are outline or
-/// isolated dark specks, and the levels' tones lie further apart. At 690x450 and twice the zoom: the
-/// central quarter of 1380x900 at zoom 1 and 2, pixels of the same size on
-/// the model, at a quarter of lavapipe's time; the figures of whole
-/// 1380x900 pictures are in docs/PICTURES.md.
+/// isolated dark specks, and the levels' tones lie further apart. At
+/// 690x450 and twice the zoom: the central quarter of 1380x900 at zoom 1
+/// and 2, pixels of the same size on the model, at a quarter of lavapipe's
+/// time; the figures of whole 1380x900 pictures are in docs/PICTURES.md.
 #[test]
 fn the_pencil_style_reads_better_than_the_thesis_values() {
     let gpu = common::gpu();
