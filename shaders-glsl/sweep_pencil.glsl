@@ -6,7 +6,7 @@
 // that a stroke thins out at its ends (taper 0: as dark to its end).
 float tapered(float grey, int i)
 {
-    return mix(grey, 1.0, taper*float(abs(i))/float(kernelSize + 1));
+    return mix(grey, 1.0, taperStep*float(abs(i)));
 }
 
 // The pixel to draw `pixel` as (with joinLonePixels, on a pixel that is not

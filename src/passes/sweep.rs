@@ -39,15 +39,16 @@ pub const SWEEP_FUSED_COMPUTE: PassDesc = PassDesc {
 };
 
 fn common(s: &Settings, extent: vk::Extent2D, zoom: f32) -> SweepCommon {
+    let kernel_size = s.sweep_size.unwrap_or(s.kernel_size);
     SweepCommon {
         screen_width: extent.width as f32,
         screen_height: extent.height as f32,
-        kernel_size: s.sweep_size.unwrap_or(s.kernel_size),
+        kernel_size,
         depth_threshold: s.depth_threshold,
         ssao_enabled: s.ssao as i32,
         sweep_step: s.sweep_step(zoom),
         wash: s.wash,
-        taper: s.taper,
+        taper_step: s.taper / (kernel_size + 1) as f32,
         join_lone_pixels: s.join_lone_pixels as i32,
         ssao_strength: s.ssao_strength,
         _pad: [0.0; 2],

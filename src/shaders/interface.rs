@@ -280,9 +280,10 @@ block! {
         /// How much of the level's colour tints the tube where no stroke
         /// falls: 0 leaves it white (the thesis).
         pub wash: f32 => float,
-        /// How far a dragged grey lightens towards white along the stroke:
-        /// 0 not at all (the thesis), 1 reaching white a step past its end.
-        pub taper: f32 => float,
+        /// How much a dragged grey lightens towards white per step along the
+        /// stroke: 0 not at all (the thesis); the pencil style's taper over
+        /// kernelSize + 1, so that it reaches white a step past the end.
+        pub taper_step: f32 => float,
         /// 1: a pixel with no neighbour of its level on its surface is drawn
         /// as its front-most neighbour; 0: as itself (the thesis).
         pub join_lone_pixels: i32 => int,

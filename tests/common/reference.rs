@@ -143,7 +143,7 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
                 let t = i as f32;
                 let step = t * p.sweep_step;
                 let aux = color_tex.texture((fx + current_dir[0] * step) / w, (fy + current_dir[1] * step) / h);
-                let dragged = aux[0] + (1.0 - aux[0]) * p.taper * i.abs() as f32 / (p.kernel_size + 1) as f32;
+                let dragged = aux[0] + (1.0 - aux[0]) * p.taper_step * i.abs() as f32;
                 if (current_texel[3] - aux[3]).abs() < p.depth_threshold && dragged < grey {
                     grey = dragged;
                     color = [dragged, dragged, dragged, 1.0];
