@@ -162,6 +162,8 @@ fn picture_flags_reach_the_picture() {
         ("seed", "2", "pencil", &pencil),
         ("texture-density", "0.3", "pencil", &pencil),
         ("wash", "0", "pencil", &pencil),
+        ("taper", "0", "pencil", &pencil),
+        ("mode", "thesis", "pencil", &pencil),
         ("background", "0,0,0", "pencil", &pencil),
         ("palette", "okabe-ito", "thesis", &thesis),
     ] {
@@ -336,6 +338,10 @@ fn each_style_takes_its_own_flags_and_stats_are_written() {
         "--wash is a --style pencil setting",
     );
     assert_one_sentence(&run(&["render", ukf, "--wash", "2", "-o", out], &[]), "must be 0 to 1");
+    assert_one_sentence(
+        &run(&["render", ukf, "--style", "thesis", "--taper", "0.5", "-o", out], &[]),
+        "--taper is a --style pencil setting",
+    );
     assert_one_sentence(
         &run(&["render", ukf, "--style", "thesis", "--tube-pixels", "2", "-o", out], &[]),
         "--tube-pixels is a --style pencil setting",
