@@ -19,7 +19,7 @@ void main(void)
     if (pixel.x >= size.x || pixel.y >= size.y)
         return;
     // A lone pixel is drawn as its front-most neighbour (sweep_pencil.glsl).
-    ivec2 from = joinLonePixels == 1 && texelFetch(directionTex, pixel, 0).z >= 0.0 ? drawnAs(pixel, colorTex, colorTex, false) : pixel;
+    ivec2 from = joinLonePixels == 1 ? drawnAs(pixel, colorTex, colorTex, false) : pixel;
     vec2 fragCoord = vec2(from) + 0.5;
     vec4 currentTexel = texelFetch(colorTex, from, 0);
     vec4 currentDir = texelFetch(directionTex, from, 0);
@@ -34,8 +34,13 @@ void main(void)
         return;
     }
 
-    vec4 color = vec4(currentTexel.rgb, 1.0);
-    for (int i = -kernelSize; i <= kernelSize; i++) {
+    // Only a run of the fiber's surface draws a stroke (sweep_pencil.glsl);
+    // an outline pixel's direction is no direction.
+    float ao = currentDir.w;
+    bool run = currentDir.z < 0.0
+        || fiberRun(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex, ao);
+    vec4 color = run ? vec4(currentTexel.rgb, 1.0) : vec4(1.0);
+    for (int i = -kernelSize; i <= kernelSize && run; i++) {
         float auxI = float(i) * sweepStep;
         // floor() of the position, as the fragment version's nearest sampler.
         vec2 at = (fragCoord + currentDir.xy * auxI) / vec2(screenWidth, screenHeight);
@@ -56,7 +61,7 @@ void main(void)
         outColor = vec4(uncertainColor.rgb, 1.0);
         depth = -currentDir.z;
     } else {
-        outColor = vec4(color.rgb * occlusion(currentDir.w), 1.0);
+        outColor = vec4(color.rgb * occlusion(ao), 1.0);
         depth = currentDir.z;
     }
     if (depth < imageLoad(finalDepth, pixel).r) {

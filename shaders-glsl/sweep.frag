@@ -15,7 +15,7 @@ void main(void)
 {
     // Beyond the thesis: a lone pixel is drawn as its front-most neighbour.
     vec2 fragCoord = gl_FragCoord.xy;
-    if(joinLonePixels == 1 && texelFetch(directionTex, ivec2(fragCoord), 0).z >= 0.0)
+    if(joinLonePixels == 1)
         fragCoord = vec2(drawnAs(ivec2(fragCoord), colorTex, colorTex, false)) + 0.5;
 
     //Obtenemos los valores del pixel.
@@ -34,11 +34,16 @@ void main(void)
         return;
     }
 
-    vec4 color = vec4(currentTexel.rgb,1.0);
+    // Beyond the thesis: only a run of the fiber's surface draws a stroke
+    // (sweep_pencil.glsl); an outline pixel's direction is no direction.
+    float ao = currentDir.w;
+    bool run = currentDir.z < 0.0
+        || fiberRun(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex, ao);
+    vec4 color = run ? vec4(currentTexel.rgb,1.0) : vec4(1.0);
 
     //Recorremos los pixels en la direccion calculada
     //en el paso anterior.
-    for(int i = -kernelSize; i <= kernelSize; i++)
+    for(int i = -kernelSize; i <= kernelSize && run; i++)
     {
         float auxI = float(i);
         vec2 auxCoord = vec2((fragCoord.x+(currentDir.x
@@ -64,7 +69,7 @@ void main(void)
         gl_FragDepth = -currentDir.z;
     }else{
         // Beyond the thesis: SSAO's strength (1 in the thesis).
-        fragColor = vec4(color.rgb*occlusion(currentDir.w), 1.0);
+        fragColor = vec4(color.rgb*occlusion(ao), 1.0);
         gl_FragDepth = currentDir.z;
     }
 }

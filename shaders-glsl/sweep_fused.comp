@@ -20,7 +20,7 @@ void main(void)
     if (pixel.x >= size.x || pixel.y >= size.y)
         return;
     // A lone pixel is drawn as its front-most neighbour (sweep_pencil.glsl).
-    ivec2 from = joinLonePixels == 1 && texelFetch(directionTex, pixel, 0).z >= 0.0 ? drawnAs(pixel, colorTex, levelTex, true) : pixel;
+    ivec2 from = joinLonePixels == 1 ? drawnAs(pixel, colorTex, levelTex, true) : pixel;
     vec2 fragCoord = vec2(from) + 0.5;
     vec4 currentTexel = texelFetch(colorTex, from, 0);
     vec4 currentDir = texelFetch(directionTex, from, 0);
@@ -43,8 +43,11 @@ void main(void)
         return;
     }
 
-    vec4 color = vec4(currentTexel.rgb, 1.0);
-    for (int i = -kernelSize; i <= kernelSize; i++) {
+    // Only a run of the fiber's surface draws a stroke (sweep_pencil.glsl).
+    float ao;
+    bool run = fiberRun(fragCoord, currentTexel, currentDir, level, colorTex, levelTex, true, directionTex, ao);
+    vec4 color = run ? vec4(currentTexel.rgb, 1.0) : vec4(1.0);
+    for (int i = -kernelSize; i <= kernelSize && run; i++) {
         float auxI = float(i) * sweepStep;
         // floor() of the position, as the fragment version's nearest sampler.
         vec2 at = (fragCoord + currentDir.xy * auxI) / vec2(screenWidth, screenHeight);
@@ -60,7 +63,7 @@ void main(void)
     else // Beyond the thesis: the pencil style's wash (0 keeps the tube white).
         color = mix(color, vec4(levelColors[int(level)].rgb, 1.0), wash);
 
-    vec4 outColor = vec4(color.rgb * occlusion(currentDir.w), 1.0);
+    vec4 outColor = vec4(color.rgb * occlusion(ao), 1.0);
     float depth = currentDir.z;
     if (depth < imageLoad(finalDepth, pixel).r) {
         imageStore(finalColor, pixel, outColor);

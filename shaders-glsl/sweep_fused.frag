@@ -14,7 +14,7 @@ void main(void)
 {
     // A lone pixel is drawn as its front-most neighbour (sweep_pencil.glsl).
     vec2 fragCoord = gl_FragCoord.xy;
-    if(joinLonePixels == 1 && texelFetch(directionTex, ivec2(fragCoord), 0).z >= 0.0)
+    if(joinLonePixels == 1)
         fragCoord = vec2(drawnAs(ivec2(fragCoord), colorTex, levelTex, true)) + 0.5;
     vec2 coord = vec2(fragCoord.x/screenWidth, fragCoord.y/screenHeight);
     vec4 currentTexel = texture(colorTex, coord);
@@ -35,8 +35,11 @@ void main(void)
         return;
     }
 
-    vec4 color = vec4(currentTexel.rgb, 1.0);
-    for(int i = -kernelSize; i <= kernelSize; i++)
+    // Only a run of the fiber's surface draws a stroke (sweep_pencil.glsl).
+    float ao;
+    bool run = fiberRun(fragCoord, currentTexel, currentDir, level, colorTex, levelTex, true, directionTex, ao);
+    vec4 color = run ? vec4(currentTexel.rgb, 1.0) : vec4(1.0);
+    for(int i = -kernelSize; i <= kernelSize && run; i++)
     {
         float auxI = float(i);
         vec2 auxCoord = vec2((fragCoord.x+(currentDir.x*auxI*sweepStep))/screenWidth,
@@ -54,6 +57,6 @@ void main(void)
         color = color*0.5 + 0.5*vec4(uncertainColor, 1.0);
     else // Beyond the thesis: the pencil style's wash (0 keeps the tube white).
         color = mix(color, vec4(uncertainColor, 1.0), wash);
-    fragColor = vec4(color.rgb*occlusion(currentDir.w), 1.0);
+    fragColor = vec4(color.rgb*occlusion(ao), 1.0);
     gl_FragDepth = currentDir.z;
 }

@@ -152,6 +152,13 @@ pub struct Settings {
     /// smaller than the pencil's tip, where tubes interpenetrate or a far
     /// tube shows through a gap) is drawn as its front-most neighbour.
     pub join_lone_pixels: bool,
+    /// Pass 3 looks along each pixel's fiber, 1 and 2 pixels either way,
+    /// on its surface: a pixel whose surface does not go on for a pixel on
+    /// either side (a dot seen through a gap, smaller than the pencil's
+    /// tip) draws no stroke, and SSAO's factor is averaged over the pixel
+    /// and those on its surface, so that it shades a stroke along its
+    /// length rather than single pixels.
+    pub fiber_runs: bool,
     /// Fused mode: a neighbour of another level nearer at all makes an
     /// outline (as each level's own G-buffer does in thesis mode); false:
     /// only a jump beyond `outline_depth_threshold` does.
@@ -186,6 +193,7 @@ impl Default for Settings {
             wash: 0.0,
             taper: 0.0,
             join_lone_pixels: false,
+            fiber_runs: false,
             level_outlines: true,
             ssao_strength: 1.0,
             texture_scale: 1.0,
@@ -202,7 +210,8 @@ impl Settings {
     /// in fused mode (the front-most fibers of every level in one
     /// G-buffer, so that the sweep drags only dots in view, never one under
     /// another level's tube), outlines at depth jumps only, lone pixels
-    /// joined to their neighbours.
+    /// joined to their neighbours, strokes only on runs of a fiber's surface
+    /// and SSAO averaged along them.
     pub fn pencil() -> Settings {
         Settings {
             style: Style::Pencil(Pencil::default()),
@@ -210,6 +219,7 @@ impl Settings {
             pixel_directions: true,
             aligned_directions: true,
             join_lone_pixels: true,
+            fiber_runs: true,
             level_outlines: false,
             ..Settings::default()
         }

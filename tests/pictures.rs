@@ -168,8 +168,15 @@ fn the_pencil_style_reads_better_than_the_thesis_values() {
                 line(&t),
                 line(&p)
             );
-            assert!(p.orientation_agreement > 0.5, "{name} {levels}: {}", line(&p));
-            assert!(p.isolated_dark_pixels <= t.isolated_dark_pixels / 2, "{name} {levels}: {} {}", line(&t), line(&p));
+            // Measured: embedded 61.7 / 62.3 % and 7 / 5 isolated (the thesis's
+            // values: 472 / 219); ukf 71.9 / 73.0 % and 0 / 2 (6 / 6).
+            assert!(p.orientation_agreement > 0.55, "{name} {levels}: {}", line(&p));
+            assert!(
+                p.isolated_dark_pixels <= (t.isolated_dark_pixels / 10).max(3),
+                "{name} {levels}: {} {}",
+                line(&t),
+                line(&p)
+            );
             assert!(p.outline_share <= 0.1, "{name} {levels}: {}", line(&p));
             assert!(p.outline_share < t.outline_share, "{name} {levels}: {} {}", line(&t), line(&p));
             let (pd, td) = (p.min_level_distance.unwrap(), t.min_level_distance.unwrap());

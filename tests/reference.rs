@@ -60,7 +60,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
         let settings = settings.for_view(&camera, extent, scene.radius);
         if variant == 2 {
             assert!(settings.wash > 0.0 && settings.sweep_size != Some(kernel), "{settings:?}");
-            assert!(settings.taper > 0.0 && settings.join_lone_pixels, "{settings:?}");
+            assert!(settings.taper > 0.0 && settings.join_lone_pixels && settings.fiber_runs, "{settings:?}");
         }
         let g0 = r.read_f32(Target::GBuffer0).unwrap();
         let g1 = r.read_f32(Target::GBuffer1).unwrap();
@@ -103,7 +103,6 @@ fn passes_2_and_3_match_the_cpu_reference() {
         let lone: Vec<usize> = (0..W * H)
             .filter(|&i| {
                 settings.join_lone_pixels
-                    && gpu_n[i][2] >= 0.0
                     && reference::drawn_as(&target(&g0), (i % W, i / W), settings.depth_threshold) != (i % W, i / W)
             })
             .collect();
@@ -118,7 +117,45 @@ fn passes_2_and_3_match_the_cpu_reference() {
             })
             .count();
         assert_eq!(lone_off, 0, "{lone_off} of {} lone pixels are drawn otherwise than the reference", lone.len());
-        eprintln!("{gbuffer:?} {post:?} kernel {kernel} ssao {ssao} variant {variant}: {fibers} fiber pixels, {outlines} outline, {} lone; pass 2 off {off2}, pass 3 off {off3}", lone.len());
+        // Pixels whose surface does not go on along their fiber draw no
+        // stroke: every one as the reference draws it.
+        let params_common = &params.common;
+        let no_run: Vec<usize> = (0..W * H)
+            .filter(|&i| {
+                let (x, y) = if settings.join_lone_pixels {
+                    reference::drawn_as(&target(&g0), (i % W, i / W), settings.depth_threshold)
+                } else {
+                    (i % W, i / W)
+                };
+                settings.fiber_runs
+                    && g0[y * W + x][3] < 1.0
+                    && gpu_n[y * W + x][2] >= 0.0
+                    && !reference::fiber_run(
+                        &target(&g0),
+                        &target(&gpu_n),
+                        (x as f32 + 0.5, y as f32 + 0.5),
+                        params_common,
+                    )
+                    .0
+            })
+            .collect();
+        if settings.fiber_runs {
+            assert!(!no_run.is_empty(), "no pixel off a run: the test would not see it");
+        }
+        let no_run_off = no_run
+            .iter()
+            .filter(|&&i| {
+                let (c, g) = (cpu_3[i].expect("a fiber pixel is drawn").0, &color[i * 4..i * 4 + 3]);
+                (0..3).any(|k| (c[k] * 255.0 - g[k] as f32).abs() > 2.0)
+            })
+            .count();
+        assert_eq!(
+            no_run_off,
+            0,
+            "{no_run_off} of {} pixels off a run are drawn otherwise than the reference",
+            no_run.len()
+        );
+        eprintln!("{gbuffer:?} {post:?} kernel {kernel} ssao {ssao} variant {variant}: {fibers} fiber pixels, {outlines} outline, {} lone, {} off a run; pass 2 off {off2}, pass 3 off {off3}", lone.len(), no_run.len());
         assert!(off3 * 200 <= W * H, "pass 3: {off3} of {} pixels differ (kernel {kernel}, ssao {ssao})", W * H);
     }
     drop(renderers);

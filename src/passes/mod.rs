@@ -144,12 +144,21 @@ pub fn reads_per_pixel(pass: PassId, settings: &crate::settings::Settings, gbuff
     let taps = (2 * settings.kernel_size + 1) as f64;
     let sweep = (2 * settings.sweep_size.unwrap_or(settings.kernel_size) + 1) as f64;
     let g = gbuffer_bytes as f64;
-    let output = 16.0; // pass 2's output, RGBA32F
-                       // The lone-pixel check of pass 3: pass 2's output at the centre, G-buffer 0
-                       // (and in fused mode G-buffer 1) at the centre and its 8 neighbours.
-    let (lone, lone_fused) = if settings.join_lone_pixels { (1.0 + 9.0, 1.0 + 18.0) } else { (0.0, 0.0) };
-    let (lone_bytes, lone_fused_bytes) =
+    // Pass 2's output, RGBA32F.
+    let output = 16.0;
+    // The pencil style's checks of pass 3: lone pixels read pass 2's output
+    // at the centre, G-buffer 0 (and in fused mode G-buffer 1) at the
+    // centre and its 8 neighbours.
+    let (mut checks, mut checks_fused) = if settings.join_lone_pixels { (1.0 + 9.0, 1.0 + 18.0) } else { (0.0, 0.0) };
+    let (mut checks_bytes, mut checks_fused_bytes) =
         if settings.join_lone_pixels { (output + 9.0 * g, output + 18.0 * g) } else { (0.0, 0.0) };
+    // The fiber runs of pass 3, at most: 4 pixels along the fiber, each
+    // G-buffer 0 (and in fused mode G-buffer 1) and pass 2's output.
+    if settings.fiber_runs {
+        (checks, checks_fused) = (checks + 8.0, checks_fused + 12.0);
+        (checks_bytes, checks_fused_bytes) =
+            (checks_bytes + 4.0 * (g + output), checks_fused_bytes + 4.0 * (2.0 * g + output));
+    }
     // The G-buffers a tap of pass 2 reads: depth and direction, and the occluders with --ssao global.
     let per_tap = 2.0 + settings.global_occluders() as u8 as f64;
     let tile = ((16 + 2 * 3) * (16 + 2 * 3)) as f64 / 256.0;
@@ -160,13 +169,13 @@ pub fn reads_per_pixel(pass: PassId, settings: &crate::settings::Settings, gbuff
         PassId::NeighbourhoodCompute => (tile * per_tap, tile * per_tap * g),
         PassId::NeighbourhoodFusedCompute => (tile * 2.0, tile * 2.0 * g),
         // Centre: G-buffer 0 and pass 2's output; each step: G-buffer 0.
-        PassId::Sweep => (lone + 2.0 + sweep, lone_bytes + (1.0 + sweep) * g + output),
+        PassId::Sweep => (checks + 2.0 + sweep, checks_bytes + (1.0 + sweep) * g + output),
         // Centre: also G-buffer 1's level; each step: G-buffer 0 and 1.
-        PassId::SweepFused => (lone_fused + 3.0 + 2.0 * sweep, lone_fused_bytes + (2.0 + 2.0 * sweep) * g + output),
+        PassId::SweepFused => (checks_fused + 3.0 + 2.0 * sweep, checks_fused_bytes + (2.0 + 2.0 * sweep) * g + output),
         // As the fragment passes, and the pass's own depth (4 bytes).
-        PassId::SweepCompute => (lone + 3.0 + sweep, lone_bytes + (1.0 + sweep) * g + output + 4.0),
+        PassId::SweepCompute => (checks + 3.0 + sweep, checks_bytes + (1.0 + sweep) * g + output + 4.0),
         PassId::SweepFusedCompute => {
-            (lone_fused + 4.0 + 2.0 * sweep, lone_fused_bytes + (2.0 + 2.0 * sweep) * g + output + 4.0)
+            (checks_fused + 4.0 + 2.0 * sweep, checks_fused_bytes + (2.0 + 2.0 * sweep) * g + output + 4.0)
         }
     };
     Some((fetches, bytes))
@@ -354,13 +363,20 @@ mod tests {
     use crate::settings::Settings;
 
     #[test]
-    fn pass_3_reads_its_sweep_and_the_lone_pixel_check() {
+    fn pass_3_reads_its_sweep_and_the_pencil_checks() {
         // The thesis: the centre, pass 2's output and 2k + 1 = 7 taps of G-buffer 0.
         assert_eq!(reads_per_pixel(PassId::Sweep, &Settings::default(), 16), Some((9.0, 144.0)));
-        // The pencil style's 27 steps of G-buffers 0 and 1, and its 3x3 check (1 + 2 x 9 fetches).
+        // The pencil style's 27 steps of G-buffers 0 and 1, its 3x3 check (1 + 2 x 9
+        // fetches) and its fiber run (4 pixels of G-buffers 0 and 1 and pass 2's output).
         let pencil = Settings { sweep_size: Some(13), ..Settings::pencil() };
         let (fetches, bytes) = reads_per_pixel(PassId::SweepFused, &pencil, 16).unwrap();
-        assert_eq!(fetches, 19.0 + 3.0 + 2.0 * 27.0);
-        assert_eq!(bytes, (16.0 + 18.0 * 16.0) + (2.0 + 2.0 * 27.0) * 16.0 + 16.0);
+        assert_eq!(fetches, 19.0 + 12.0 + 3.0 + 2.0 * 27.0);
+        assert_eq!(bytes, (16.0 + 18.0 * 16.0) + 4.0 * 48.0 + (2.0 + 2.0 * 27.0) * 16.0 + 16.0);
+        // Without the checks, as the thesis's pass 3 with its sweep's length.
+        let plain = Settings { join_lone_pixels: false, fiber_runs: false, ..pencil };
+        assert_eq!(
+            reads_per_pixel(PassId::SweepFused, &plain, 16),
+            Some((3.0 + 2.0 * 27.0, (2.0 + 2.0 * 27.0) * 16.0 + 16.0))
+        );
     }
 }

@@ -51,7 +51,8 @@ fn common(s: &Settings, extent: vk::Extent2D, zoom: f32) -> SweepCommon {
         taper_step: s.taper / (kernel_size + 1) as f32,
         join_lone_pixels: s.join_lone_pixels as i32,
         ssao_strength: s.ssao_strength,
-        _pad: [0.0; 2],
+        fiber_runs: s.fiber_runs as i32,
+        _pad: 0.0,
     }
 }
 

@@ -289,7 +289,12 @@ block! {
         pub join_lone_pixels: i32 => int,
         /// How much of SSAO's darkening is applied: 1 all of it (the thesis).
         pub ssao_strength: f32 => float,
-        pub _pad: [f32; 2] => float,
+        /// 1: a pixel whose surface does not go on for a pixel along its
+        /// fiber draws no stroke, and SSAO's factor is averaged along the
+        /// fiber over 2 pixels either way on the surface; 0: neither (the
+        /// thesis).
+        pub fiber_runs: i32 => int,
+        pub _pad: f32 => float,
     }
 }
 

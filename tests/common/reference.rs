@@ -2,7 +2,7 @@
 //! (sweep.frag), line for line, run on G-buffers read back from the GPU.
 
 use fiberpencil::passes::neighbourhood::NeighbourhoodParams;
-use fiberpencil::passes::sweep::SweepParams;
+use fiberpencil::passes::sweep::{SweepCommon, SweepParams};
 
 pub struct Texels<'a> {
     pub width: usize,
@@ -116,6 +116,30 @@ pub fn drawn_as(color_tex: &Texels, (px, py): (usize, usize), depth_threshold: f
     front
 }
 
+/// sweep_pencil.glsl's fiberRun in thesis mode: whether the surface of the
+/// pixel at `(fx, fy)` goes on for a pixel along its fiber on either side,
+/// and SSAO's factor averaged over it and the pixels of its surface 1 and 2
+/// pixels along the fiber either way.
+pub fn fiber_run(color_tex: &Texels, direction_tex: &Texels, (fx, fy): (f32, f32), p: &SweepCommon) -> (bool, f32) {
+    let at = |t: &Texels, x: f32, y: f32| {
+        let x = (x.floor() as i64).clamp(0, t.width as i64 - 1) as usize;
+        let y = (y.floor() as i64).clamp(0, t.height as i64 - 1) as usize;
+        t.texels[y * t.width + x]
+    };
+    let (texel, dir) = (at(color_tex, fx, fy), at(direction_tex, fx, fy));
+    let [sx, sy] = normalize_or_zero(dir[0] * p.sweep_step, dir[1] * p.sweep_step);
+    let (mut run, mut ao, mut count) = (false, dir[3], 1.0);
+    for s in [-2i32, -1, 1, 2] {
+        let (qx, qy) = (fx + s as f32 * sx, fy + s as f32 * sy);
+        if (at(color_tex, qx, qy)[3] - texel[3]).abs() < p.depth_threshold {
+            run |= s.abs() == 1;
+            ao += at(direction_tex, qx, qy)[3];
+            count += 1.0;
+        }
+    }
+    (run, ao / count)
+}
+
 /// Pass 3 for every pixel: the colour and depth written, or None where
 /// the shader discards.
 pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -> Vec<Option<([f32; 4], f32)>> {
@@ -124,12 +148,8 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
     let mut out = Vec::with_capacity(color_tex.texels.len());
     for py in 0..color_tex.height {
         for px in 0..color_tex.width {
-            let outline = direction_tex.texels[py * direction_tex.width + px][2] < 0.0;
-            let (px, py) = if p.join_lone_pixels == 1 && !outline {
-                drawn_as(color_tex, (px, py), p.depth_threshold)
-            } else {
-                (px, py)
-            };
+            let (px, py) =
+                if p.join_lone_pixels == 1 { drawn_as(color_tex, (px, py), p.depth_threshold) } else { (px, py) };
             let (fx, fy) = (px as f32 + 0.5, py as f32 + 0.5);
             let current_texel = color_tex.texture(fx / w, fy / h);
             let current_dir = direction_tex.texture(fx / w, fy / h);
@@ -137,9 +157,15 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
                 out.push(None);
                 continue;
             }
-            let mut grey = current_texel[0];
-            let mut color = [current_texel[0], current_texel[1], current_texel[2], 1.0];
-            for i in -p.kernel_size..=p.kernel_size {
+            let outline = current_dir[2] < 0.0;
+            let (run, ao) = if p.fiber_runs == 1 && !outline {
+                fiber_run(color_tex, direction_tex, (fx, fy), p)
+            } else {
+                (true, current_dir[3])
+            };
+            let mut grey = if run { current_texel[0] } else { 1.0 };
+            let mut color = if run { [current_texel[0], current_texel[1], current_texel[2], 1.0] } else { [1.0; 4] };
+            for i in (-p.kernel_size..=p.kernel_size).filter(|_| run) {
                 let t = i as f32;
                 let step = t * p.sweep_step;
                 let aux = color_tex.texture((fx + current_dir[0] * step) / w, (fy + current_dir[1] * step) / h);
@@ -155,10 +181,10 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
             } else {
                 color = [0, 1, 2, 3].map(|k| color[k] + p.wash * (if k < 3 { c[k] } else { 1.0 } - color[k]));
             }
-            out.push(Some(if current_dir[2] < 0.0 {
+            out.push(Some(if outline {
                 ([c[0], c[1], c[2], 1.0], -current_dir[2])
             } else if p.ssao_enabled == 1 {
-                let o = 1.0 + p.ssao_strength * (current_dir[3] - 1.0);
+                let o = 1.0 + p.ssao_strength * (ao - 1.0);
                 ([color[0] * o, color[1] * o, color[2] * o, 1.0], current_dir[2])
             } else {
                 (color, current_dir[2])
