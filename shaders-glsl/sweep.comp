@@ -18,8 +18,10 @@ void main(void)
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
     if (pixel.x >= size.x || pixel.y >= size.y)
         return;
-    // A lone pixel is drawn as its front-most neighbour (sweep_pencil.glsl).
-    ivec2 from = joinLonePixels == 1 ? drawnAs(pixel, colorTex, colorTex, false) : pixel;
+    // A lone pixel is drawn as its front-most neighbour, a lone outline pixel
+    // as its surface (sweep_pencil.glsl).
+    ivec2 from = joinLonePixels == 1
+        ? outlineDrawnAs(drawnAs(pixel, colorTex, colorTex, false), colorTex, colorTex, false, directionTex) : pixel;
     vec2 fragCoord = vec2(from) + 0.5;
     vec4 currentTexel = texelFetch(colorTex, from, 0);
     vec4 currentDir = texelFetch(directionTex, from, 0);
@@ -40,7 +42,11 @@ void main(void)
     bool run = currentDir.z < 0.0
         || fiberRun(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex, ao);
     vec4 color = run ? vec4(currentTexel.rgb, 1.0) : vec4(1.0);
-    for (int i = -kernelSize; i <= kernelSize && run; i++) {
+    float crossed = run && crossedPixels == 1 && currentDir.z >= 0.0
+        ? sweepCrossed(fragCoord, currentDir.xy, currentTexel, 0.0, colorTex, colorTex, false) : 1.0;
+    if (crossed < color.r)
+        color = vec4(crossed, crossed, crossed, 1.0);
+    for (int i = -kernelSize; i <= kernelSize && run && crossedPixels == 0; i++) {
         float auxI = float(i) * sweepStep;
         // floor() of the position, as the fragment version's nearest sampler.
         vec2 at = (fragCoord + currentDir.xy * auxI) / vec2(screenWidth, screenHeight);

@@ -13,10 +13,12 @@ layout(location = 0) out vec4 fragColor;
 
 void main(void)
 {
-    // Beyond the thesis: a lone pixel is drawn as its front-most neighbour.
+    // Beyond the thesis: a lone pixel is drawn as its front-most neighbour, a
+    // lone outline pixel as its surface (sweep_pencil.glsl).
     vec2 fragCoord = gl_FragCoord.xy;
     if(joinLonePixels == 1)
-        fragCoord = vec2(drawnAs(ivec2(fragCoord), colorTex, colorTex, false)) + 0.5;
+        fragCoord = vec2(outlineDrawnAs(drawnAs(ivec2(fragCoord), colorTex, colorTex, false),
+            colorTex, colorTex, false, directionTex)) + 0.5;
 
     //Obtenemos los valores del pixel.
     vec2 coord = vec2(fragCoord.x/screenWidth
@@ -40,10 +42,16 @@ void main(void)
     bool run = currentDir.z < 0.0
         || fiberRun(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex, ao);
     vec4 color = run ? vec4(currentTexel.rgb,1.0) : vec4(1.0);
+    // Beyond the thesis: the pencil style's sweep visits every pixel its
+    // line crosses (sweep_pencil.glsl).
+    float crossed = run && crossedPixels == 1 && currentDir.z >= 0.0
+        ? sweepCrossed(fragCoord, currentDir.xy, currentTexel, 0.0, colorTex, colorTex, false) : 1.0;
+    if(crossed < color.r)
+        color = vec4(crossed, crossed, crossed, 1.0);
 
     //Recorremos los pixels en la direccion calculada
     //en el paso anterior.
-    for(int i = -kernelSize; i <= kernelSize && run; i++)
+    for(int i = -kernelSize; i <= kernelSize && run && crossedPixels == 0; i++)
     {
         float auxI = float(i);
         vec2 auxCoord = vec2((fragCoord.x+(currentDir.x

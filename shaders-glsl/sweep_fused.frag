@@ -12,10 +12,12 @@ layout(location = 0) out vec4 fragColor;
 
 void main(void)
 {
-    // A lone pixel is drawn as its front-most neighbour (sweep_pencil.glsl).
+    // A lone pixel is drawn as its front-most neighbour, a lone outline pixel
+    // as its surface (sweep_pencil.glsl).
     vec2 fragCoord = gl_FragCoord.xy;
     if(joinLonePixels == 1)
-        fragCoord = vec2(drawnAs(ivec2(fragCoord), colorTex, levelTex, true)) + 0.5;
+        fragCoord = vec2(outlineDrawnAs(drawnAs(ivec2(fragCoord), colorTex, levelTex, true),
+            colorTex, levelTex, true, directionTex)) + 0.5;
     vec2 coord = vec2(fragCoord.x/screenWidth, fragCoord.y/screenHeight);
     vec4 currentTexel = texture(colorTex, coord);
     vec4 currentDir = texture(directionTex, coord);
@@ -39,7 +41,12 @@ void main(void)
     float ao;
     bool run = fiberRun(fragCoord, currentTexel, currentDir, level, colorTex, levelTex, true, directionTex, ao);
     vec4 color = run ? vec4(currentTexel.rgb, 1.0) : vec4(1.0);
-    for(int i = -kernelSize; i <= kernelSize && run; i++)
+    // The pencil style's sweep visits every pixel its line crosses (sweep_pencil.glsl).
+    float crossed = run && crossedPixels == 1
+        ? sweepCrossed(fragCoord, currentDir.xy, currentTexel, level, colorTex, levelTex, true) : 1.0;
+    if(crossed < color.r)
+        color = vec4(crossed, crossed, crossed, 1.0);
+    for(int i = -kernelSize; i <= kernelSize && run && crossedPixels == 0; i++)
     {
         float auxI = float(i);
         vec2 auxCoord = vec2((fragCoord.x+(currentDir.x*auxI*sweepStep))/screenWidth,

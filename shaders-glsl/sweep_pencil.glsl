@@ -42,6 +42,33 @@ ivec2 drawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel)
     return front;
 }
 
+// With joinLonePixels, where `pixel` is outline in pass 2's `directions`
+// but none of its 8 neighbours is (a silhouette one pixel long, where a
+// depth jump just passes the outline threshold): a neighbour on its
+// surface that is not outline, to draw it as; else the pixel.
+ivec2 outlineDrawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel, sampler2D directions)
+{
+    vec4 texel = texelFetch(colors, pixel, 0);
+    if(joinLonePixels == 0 || texelFetch(directions, pixel, 0).z >= 0.0 || texel.w >= 1.0)
+        return pixel;
+    float level = texelFetch(levels, pixel, 0).w;
+    ivec2 last = textureSize(colors, 0) - 1;
+    ivec2 surface = pixel;
+    for(int j = -1; j <= 1; j++)
+        for(int i = -1; i <= 1; i++)
+        {
+            ivec2 q = clamp(pixel + ivec2(i, j), ivec2(0), last);
+            if(q == pixel)
+                continue;
+            if(texelFetch(directions, q, 0).z < 0.0)
+                return pixel;
+            if(surface == pixel && (!byLevel || texelFetch(levels, q, 0).w == level)
+                && abs(texelFetch(colors, q, 0).w - texel.w) < depthThreshold)
+                surface = q;
+        }
+    return surface;
+}
+
 // With fiberRuns, the pixel at `fragCoord` (of `texel` in G-buffer 0, of
 // `level`, pass 2's `dir`) looks 1 and 2 pixels along its fiber either
 // way. Returns whether its surface goes on for a pixel on either side:
@@ -74,6 +101,59 @@ bool fiberRun(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D color
     }
     ao /= count;
     return run;
+}
+
+// With crossedPixels, pass 3's sweep: the darkest grey, tapered, of the
+// pixels on the surface of `texel` (and of `level`) that the sweep's line
+// through `fragCoord` along `dir` crosses within its reach either way
+// (kernelSize steps of sweepStep), each pixel once. Steps of a fixed
+// length miss the pixels the line crosses at a corner, which breaks a
+// stroke one dot wide into specks. A pixel first crossed t pixels along
+// the line is tapered as a step there would be.
+float sweepCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D colors, sampler2D levels,
+    bool byLevel)
+{
+    float grey = texel.r;
+    vec2 v = dir*sweepStep;
+    float stepLength = length(v);
+    if(stepLength == 0.0)
+        return grey;
+    float reach = float(kernelSize)*stepLength;
+    float taperPerPixel = taperStep/stepLength;
+    ivec2 size = textureSize(colors, 0);
+    // |x| + |y| of a unit vector is below 2: the most pixels a side crosses.
+    int most = int(ceil(2.0*reach)) + 2;
+    for(int side = -1; side <= 1; side += 2)
+    {
+        vec2 d = float(side)*v/stepLength;
+        ivec2 cell = ivec2(floor(fragCoord));
+        ivec2 move = ivec2(sign(d));
+        vec2 delta = vec2(d.x != 0.0 ? 1.0/abs(d.x) : 1e30, d.y != 0.0 ? 1.0/abs(d.y) : 1e30);
+        // How far along the line it leaves the cell in x and in y.
+        vec2 next = vec2(d.x > 0.0 ? float(cell.x) + 1.0 - fragCoord.x : fragCoord.x - float(cell.x),
+            d.y > 0.0 ? float(cell.y) + 1.0 - fragCoord.y : fragCoord.y - float(cell.y))*delta;
+        for(int n = 0; n < most; n++)
+        {
+            float t;
+            if(next.x < next.y){
+                t = next.x;
+                next.x += delta.x;
+                cell.x += move.x;
+            }else{
+                t = next.y;
+                next.y += delta.y;
+                cell.y += move.y;
+            }
+            if(t > reach || any(lessThan(cell, ivec2(0))) || any(greaterThanEqual(cell, size)))
+                break;
+            vec4 aux = texelFetch(colors, cell, 0);
+            float g = mix(aux.r, 1.0, taperPerPixel*t);
+            if((!byLevel || texelFetch(levels, cell, 0).w == level) && abs(texel.w - aux.w) < depthThreshold
+                && g < grey)
+                grey = g;
+        }
+    }
+    return grey;
 }
 
 // What SSAO's factor `ao` darkens by.

@@ -248,9 +248,6 @@ struct StyleArgs {
     /// Pencil: the size of a texture dot on screen, in pixels [default: 1.5].
     #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     dot_pixels: Option<f32>,
-    /// Pencil: pixels per sweep step [default: 0.5].
-    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
-    sweep_pixels: Option<f32>,
     /// Pencil: a stroke's length in pixels [default: 13].
     #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     stroke_pixels: Option<f32>,
@@ -669,7 +666,6 @@ impl StyleArgs {
                 p.surface_diameters = self.surface_diameters.unwrap_or(p.surface_diameters);
                 p.outline_diameters = self.outline_diameters.unwrap_or(p.outline_diameters);
                 p.dot_pixels = self.dot_pixels.unwrap_or(p.dot_pixels);
-                p.sweep_pixels = self.sweep_pixels.unwrap_or(p.sweep_pixels);
                 p.stroke_pixels = self.stroke_pixels.unwrap_or(p.stroke_pixels);
                 p.wash = self.wash.unwrap_or(p.wash);
                 p.taper = self.taper.unwrap_or(p.taper);
@@ -686,10 +682,9 @@ impl StyleArgs {
                     "pencil",
                     "the thesis's texture spans the bounding box",
                 )?;
-                let sweep = self.sweep_pixels.or(self.stroke_pixels);
                 only(
-                    sweep.is_some(),
-                    "--sweep-pixels and --stroke-pixels",
+                    self.stroke_pixels.is_some(),
+                    "--stroke-pixels",
                     "pencil",
                     "the thesis's sweep takes the kernel's 2k + 1 steps of a pixel (--strokes model: of the zoom)",
                 )?;

@@ -68,8 +68,6 @@ pub struct Pencil {
     /// screen; the texture's scale on the model moves in powers of two, so
     /// dots stay put on the model while zooming within an octave.
     pub dot_pixels: f32,
-    /// Pixels per sweep step.
-    pub sweep_pixels: f32,
     /// A stroke's length in pixels (the sweep's reach both ways).
     pub stroke_pixels: f32,
     /// How much of the level's colour tints a tube where no stroke falls.
@@ -88,7 +86,6 @@ impl Default for Pencil {
             surface_diameters: 3.0,
             outline_diameters: 30.0,
             dot_pixels: 1.5,
-            sweep_pixels: 0.5,
             stroke_pixels: 13.0,
             wash: 0.4,
             taper: 1.0,
@@ -159,6 +156,11 @@ pub struct Settings {
     /// and those on its surface, so that it shades a stroke along its
     /// length rather than single pixels.
     pub fiber_runs: bool,
+    /// The sweep reads every pixel its line crosses within its reach, once,
+    /// each tapered by its distance as a step there would be; false: the
+    /// pixel at each step (the thesis), which misses those the line
+    /// crosses at a corner.
+    pub crossed_pixels: bool,
     /// Fused mode: a neighbour of another level nearer at all makes an
     /// outline (as each level's own G-buffer does in thesis mode); false:
     /// only a jump beyond `outline_depth_threshold` does.
@@ -194,6 +196,7 @@ impl Default for Settings {
             taper: 0.0,
             join_lone_pixels: false,
             fiber_runs: false,
+            crossed_pixels: false,
             level_outlines: true,
             ssao_strength: 1.0,
             texture_scale: 1.0,
@@ -220,6 +223,7 @@ impl Settings {
             aligned_directions: true,
             join_lone_pixels: true,
             fiber_runs: true,
+            crossed_pixels: true,
             level_outlines: false,
             ..Settings::default()
         }
@@ -250,8 +254,10 @@ impl Settings {
             ssao_min_depth_distance: surface,
             ssao_max_depth_distance: 5.0 * surface,
             texture_scale,
-            sweep_pixels: p.sweep_pixels,
-            sweep_size: Some(((p.stroke_pixels / p.sweep_pixels - 1.0) * 0.5).round().max(0.0) as i32),
+            // The sweep reads every pixel its line crosses (crossed_pixels);
+            // its reach, half a stroke either way, is counted in half pixels.
+            sweep_pixels: 0.5,
+            sweep_size: Some(((p.stroke_pixels / 0.5 - 1.0) * 0.5).round().max(0.0) as i32),
             wash: p.wash,
             taper: p.taper,
             // Fused mode's SSAO finds occluders in every level: 0.6 of its

@@ -12,7 +12,7 @@ mod common;
 use common::reference::{self, Texels};
 use fiberpencil::frame::targets::Target;
 use fiberpencil::passes::{neighbourhood, sweep};
-use fiberpencil::settings::{GBuffer, Mode, Post, Settings};
+use fiberpencil::settings::{GBuffer, Mode, Pencil, Post, Settings, Style};
 
 const W: usize = 96;
 const H: usize = 96;
@@ -20,13 +20,19 @@ const H: usize = 96;
 #[test]
 fn passes_2_and_3_match_the_cpu_reference() {
     let gpu = common::gpu();
-    let scene = common::thick_scene(common::ukf(), 1);
-    let mut camera = common::camera(&scene);
-    camera.zoom = 2.0;
+    let bundle = common::thick_scene(common::ukf(), 1);
+    let mut bundle_camera = common::camera(&bundle);
+    bundle_camera.zoom = 2.0;
+    // The embedded whole brain at zoom 2, where tubes cross densely.
+    let brain = common::scene(fiberpencil::fibers::load_named(None, None, None).unwrap().0, 1);
+    let mut brain_camera = common::camera(&brain);
+    brain_camera.zoom = 2.0;
     // (kernel half size, SSAO, variant): 0 the thesis's values, 1 aligned
     // pixel directions and model strokes, 2 the pencil style, 3 the
-    // thesis's values with half SSAO's darkening.
-    let cases = [(2, true, 0), (3, true, 0), (3, false, 0), (3, true, 1), (3, true, 2), (3, true, 3)];
+    // thesis's values with half SSAO's darkening (on the ukf bundle); 4 the
+    // pencil style on the whole brain, with silhouettes at jumps of 10 tube
+    // diameters (some of them a pixel long).
+    let cases = [(2, true, 0), (3, true, 0), (3, false, 0), (3, true, 1), (3, true, 2), (3, true, 3), (3, true, 4)];
     let cases = cases.into_iter().flat_map(|c| [(c, Post::Fragment), (c, Post::Compute)]);
     // Every case on RGBA32F G-buffers; one fragment and one compute case on RGBA16F.
     let runs = cases
@@ -34,13 +40,16 @@ fn passes_2_and_3_match_the_cpu_reference() {
         .chain([(((3, true, 0), Post::Fragment), GBuffer::Rgba16f), (((3, true, 0), Post::Compute), GBuffer::Rgba16f)]);
     let mut renderers = std::collections::HashMap::new();
     for (((kernel, ssao, variant), post), gbuffer) in runs {
+        let (scene, camera) = if variant == 4 { (&brain, &brain_camera) } else { (&bundle, &bundle_camera) };
         let r = renderers
-            .entry(gbuffer)
-            .or_insert_with(|| common::renderer_with(&gpu, &scene, W as u32, H as u32, 3, gbuffer));
+            .entry((gbuffer, variant == 4))
+            .or_insert_with(|| common::renderer_with(&gpu, scene, W as u32, H as u32, 3, gbuffer));
         let aligned = variant == 1; // covers the scaled sweep too (zoom 2: 2 pixels a step)
                                     // The pencil style in thesis mode, whose pass 3 the reference is.
+        let pencil = Settings { mode: Mode::Thesis, ..Settings::pencil() };
         let base = match variant {
-            2 => Settings { mode: Mode::Thesis, ..Settings::pencil() },
+            2 => pencil,
+            4 => Settings { style: Style::Pencil(Pencil { outline_diameters: 10.0, ..Pencil::default() }), ..pencil },
             3 => Settings { ssao_strength: 0.5, ..Settings::default() },
             _ => Settings::default(),
         };
@@ -54,11 +63,11 @@ fn passes_2_and_3_match_the_cpu_reference() {
             background: [0.2, 0.3, 0.4],
             ..base
         };
-        let (color, _) = common::draw(r, &scene, &camera, &settings);
+        let (color, _) = common::draw(r, scene, camera, &settings);
         let extent = r.targets().extent;
         // The values the passes ran with: the pencil style's for this view.
-        let settings = settings.for_view(&camera, extent, scene.radius);
-        if variant == 2 {
+        let settings = settings.for_view(camera, extent, scene.radius);
+        if variant >= 2 && variant != 3 {
             assert!(settings.wash > 0.0 && settings.sweep_size != Some(kernel), "{settings:?}");
             assert!(settings.taper > 0.0 && settings.join_lone_pixels && settings.fiber_runs, "{settings:?}");
         }
@@ -99,15 +108,26 @@ fn passes_2_and_3_match_the_cpu_reference() {
                 (0..3).any(|k| (want[k] - g[k] as f32).abs() > 2.0)
             })
             .count();
-        // Lone pixels, drawn as a neighbour: every one as the reference draws it.
+        // Lone pixels and lone outline pixels, drawn as a neighbour: every one
+        // as the reference draws it.
+        let lone_outline = |i: usize| {
+            reference::outline_drawn_as(&target(&g0), &target(&gpu_n), (i % W, i / W), settings.depth_threshold)
+                != (i % W, i / W)
+        };
         let lone: Vec<usize> = (0..W * H)
             .filter(|&i| {
                 settings.join_lone_pixels
-                    && reference::drawn_as(&target(&g0), (i % W, i / W), settings.depth_threshold) != (i % W, i / W)
+                    && (reference::drawn_as(&target(&g0), (i % W, i / W), settings.depth_threshold) != (i % W, i / W)
+                        || lone_outline(i))
             })
             .collect();
         if settings.join_lone_pixels {
             assert!(!lone.is_empty(), "no lone pixel: the test would not see them joined");
+            let outlines_joined = lone.iter().filter(|&&i| lone_outline(i)).count();
+            assert!(
+                variant != 4 || outlines_joined > 0,
+                "no lone outline pixel of {outlines}: the test would not see it joined"
+            );
         }
         let lone_off = lone
             .iter()

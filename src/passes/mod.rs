@@ -142,7 +142,15 @@ impl PassId {
 /// pass 2 as compute loads its 16x16 tile with a 3-pixel apron once.
 pub fn reads_per_pixel(pass: PassId, settings: &crate::settings::Settings, gbuffer_bytes: usize) -> Option<(f64, f64)> {
     let taps = (2 * settings.kernel_size + 1) as f64;
-    let sweep = (2 * settings.sweep_size.unwrap_or(settings.kernel_size) + 1) as f64;
+    let steps = settings.sweep_size.unwrap_or(settings.kernel_size);
+    // The sweep's reads: a pixel a step, or with crossed pixels those its
+    // line crosses within its reach either way, 4 / pi of a pixel per pixel
+    // of length on average over directions.
+    let sweep = if settings.crossed_pixels {
+        1.0 + 2.0 * (steps as f64 * settings.sweep_pixels as f64) * 4.0 / std::f64::consts::PI
+    } else {
+        (2 * steps + 1) as f64
+    };
     let g = gbuffer_bytes as f64;
     // Pass 2's output, RGBA32F.
     let output = 16.0;
@@ -366,14 +374,17 @@ mod tests {
     fn pass_3_reads_its_sweep_and_the_pencil_checks() {
         // The thesis: the centre, pass 2's output and 2k + 1 = 7 taps of G-buffer 0.
         assert_eq!(reads_per_pixel(PassId::Sweep, &Settings::default(), 16), Some((9.0, 144.0)));
-        // The pencil style's 27 steps of G-buffers 0 and 1, its 3x3 check (1 + 2 x 9
-        // fetches) and its fiber run (4 pixels of G-buffers 0 and 1 and pass 2's output).
-        let pencil = Settings { sweep_size: Some(13), ..Settings::pencil() };
+        // The pencil style's pixels crossed by 6.5 px of line either way (on
+        // average 16.55 besides the centre) of G-buffers 0 and 1, its 3x3 check
+        // (1 + 2 x 9 fetches) and its fiber run (4 pixels of G-buffers 0 and 1
+        // and pass 2's output).
+        let pencil = Settings { sweep_size: Some(13), sweep_pixels: 0.5, ..Settings::pencil() };
         let (fetches, bytes) = reads_per_pixel(PassId::SweepFused, &pencil, 16).unwrap();
-        assert_eq!(fetches, 19.0 + 12.0 + 3.0 + 2.0 * 27.0);
-        assert_eq!(bytes, (16.0 + 18.0 * 16.0) + 4.0 * 48.0 + (2.0 + 2.0 * 27.0) * 16.0 + 16.0);
+        let crossed = 1.0 + 13.0 * 4.0 / std::f64::consts::PI;
+        assert!((fetches - (19.0 + 12.0 + 3.0 + 2.0 * crossed)).abs() < 1e-9, "{fetches}");
+        assert!((bytes - ((16.0 + 18.0 * 16.0) + 4.0 * 48.0 + (2.0 + 2.0 * crossed) * 16.0 + 16.0)).abs() < 1e-9);
         // Without the checks, as the thesis's pass 3 with its sweep's length.
-        let plain = Settings { join_lone_pixels: false, fiber_runs: false, ..pencil };
+        let plain = Settings { join_lone_pixels: false, fiber_runs: false, crossed_pixels: false, ..pencil };
         assert_eq!(
             reads_per_pixel(PassId::SweepFused, &plain, 16),
             Some((3.0 + 2.0 * 27.0, (2.0 + 2.0 * 27.0) * 16.0 + 16.0))

@@ -52,7 +52,7 @@ fn common(s: &Settings, extent: vk::Extent2D, zoom: f32) -> SweepCommon {
         join_lone_pixels: s.join_lone_pixels as i32,
         ssao_strength: s.ssao_strength,
         fiber_runs: s.fiber_runs as i32,
-        _pad: 0.0,
+        crossed_pixels: s.crossed_pixels as i32,
     }
 }
 

@@ -294,7 +294,10 @@ block! {
         /// fiber over 2 pixels either way on the surface; 0: neither (the
         /// thesis).
         pub fiber_runs: i32 => int,
-        pub _pad: f32 => float,
+        /// 1: the sweep reads every pixel its line crosses within
+        /// kernelSize steps of sweepStep, once; 0: the pixel at each step
+        /// (the thesis).
+        pub crossed_pixels: i32 => int,
     }
 }
 

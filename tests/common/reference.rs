@@ -116,6 +116,77 @@ pub fn drawn_as(color_tex: &Texels, (px, py): (usize, usize), depth_threshold: f
     front
 }
 
+/// sweep_pencil.glsl's outlineDrawnAs in thesis mode: the pixel an outline
+/// pixel with no outline neighbour is drawn as (a neighbour on its surface).
+pub fn outline_drawn_as(
+    color_tex: &Texels,
+    direction_tex: &Texels,
+    (px, py): (usize, usize),
+    depth_threshold: f32,
+) -> (usize, usize) {
+    let at = |t: &Texels, x: usize, y: usize| t.texels[y * t.width + x];
+    let texel = at(color_tex, px, py);
+    if at(direction_tex, px, py)[2] >= 0.0 || texel[3] >= 1.0 {
+        return (px, py);
+    }
+    let mut surface = (px, py);
+    for j in -1i64..=1 {
+        for i in -1i64..=1 {
+            let qx = (px as i64 + i).clamp(0, color_tex.width as i64 - 1) as usize;
+            let qy = (py as i64 + j).clamp(0, color_tex.height as i64 - 1) as usize;
+            if (qx, qy) == (px, py) {
+                continue;
+            }
+            if at(direction_tex, qx, qy)[2] < 0.0 {
+                return (px, py);
+            }
+            if surface == (px, py) && (at(color_tex, qx, qy)[3] - texel[3]).abs() < depth_threshold {
+                surface = (qx, qy);
+            }
+        }
+    }
+    surface
+}
+
+/// sweep_pencil.glsl's sweepCrossed in thesis mode: the darkest grey,
+/// tapered by its distance, of the pixels on the surface of the pixel at
+/// `(fx, fy)` that the sweep's line crosses within its reach, each once.
+fn sweep_crossed(color_tex: &Texels, (fx, fy): (f32, f32), dir: [f32; 4], p: &SweepCommon) -> f32 {
+    let (w, h) = (color_tex.width as i64, color_tex.height as i64);
+    let texel = color_tex.texels[fy as usize * color_tex.width + fx as usize];
+    let mut grey = texel[0];
+    let v = [dir[0] * p.sweep_step, dir[1] * p.sweep_step];
+    let step_length = (v[0] * v[0] + v[1] * v[1]).sqrt();
+    if step_length == 0.0 {
+        return grey;
+    }
+    let reach = p.kernel_size as f32 * step_length;
+    let taper_per_pixel = p.taper_step / step_length;
+    let most = (2.0 * reach).ceil() as i32 + 2;
+    for side in [-1.0f32, 1.0] {
+        let d = [side * v[0] / step_length, side * v[1] / step_length];
+        let mut cell = [fx.floor() as i64, fy.floor() as i64];
+        let delta = d.map(|c| if c != 0.0 { 1.0 / c.abs() } else { 1e30 });
+        let leave = |c: f32, f: f32, at: i64| if c > 0.0 { at as f32 + 1.0 - f } else { f - at as f32 };
+        let mut next = [leave(d[0], fx, cell[0]) * delta[0], leave(d[1], fy, cell[1]) * delta[1]];
+        for _ in 0..most {
+            let axis = if next[0] < next[1] { 0 } else { 1 };
+            let t = next[axis];
+            next[axis] += delta[axis];
+            cell[axis] += d[axis].signum() as i64 * (d[axis] != 0.0) as i64;
+            if t > reach || cell[0] < 0 || cell[1] < 0 || cell[0] >= w || cell[1] >= h {
+                break;
+            }
+            let aux = color_tex.texels[cell[1] as usize * color_tex.width + cell[0] as usize];
+            let g = aux[0] + (1.0 - aux[0]) * taper_per_pixel * t;
+            if (texel[3] - aux[3]).abs() < p.depth_threshold && g < grey {
+                grey = g;
+            }
+        }
+    }
+    grey
+}
+
 /// sweep_pencil.glsl's fiberRun in thesis mode: whether the surface of the
 /// pixel at `(fx, fy)` goes on for a pixel along its fiber on either side,
 /// and SSAO's factor averaged over it and the pixels of its surface 1 and 2
@@ -148,8 +219,12 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
     let mut out = Vec::with_capacity(color_tex.texels.len());
     for py in 0..color_tex.height {
         for px in 0..color_tex.width {
-            let (px, py) =
-                if p.join_lone_pixels == 1 { drawn_as(color_tex, (px, py), p.depth_threshold) } else { (px, py) };
+            let (px, py) = if p.join_lone_pixels == 1 {
+                let lone = drawn_as(color_tex, (px, py), p.depth_threshold);
+                outline_drawn_as(color_tex, direction_tex, lone, p.depth_threshold)
+            } else {
+                (px, py)
+            };
             let (fx, fy) = (px as f32 + 0.5, py as f32 + 0.5);
             let current_texel = color_tex.texture(fx / w, fy / h);
             let current_dir = direction_tex.texture(fx / w, fy / h);
@@ -165,7 +240,15 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
             };
             let mut grey = if run { current_texel[0] } else { 1.0 };
             let mut color = if run { [current_texel[0], current_texel[1], current_texel[2], 1.0] } else { [1.0; 4] };
-            for i in (-p.kernel_size..=p.kernel_size).filter(|_| run) {
+            let crossed = if run && p.crossed_pixels == 1 && !outline {
+                sweep_crossed(color_tex, (fx, fy), current_dir, p)
+            } else {
+                1.0
+            };
+            if crossed < color[0] {
+                (grey, color) = (crossed, [crossed, crossed, crossed, 1.0]);
+            }
+            for i in (-p.kernel_size..=p.kernel_size).filter(|_| run && p.crossed_pixels == 0) {
                 let t = i as f32;
                 let step = t * p.sweep_step;
                 let aux = color_tex.texture((fx + current_dir[0] * step) / w, (fy + current_dir[1] * step) / h);
