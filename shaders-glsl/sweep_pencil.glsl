@@ -10,10 +10,9 @@ float tapered(float grey, int i)
 }
 
 // The pixel to draw `pixel` as (with joinLonePixels): itself, or where it
-// is a lone pixel (no 8-neighbour of its
-// level within depthThreshold: a fragment smaller than the pencil's tip,
-// where tubes interpenetrate or a far tube shows through a gap) its
-// front-most neighbour. `levels` holds the level in w; byLevel false where
+// is a lone pixel (no 8-neighbour of its level within depthThreshold: a
+// fragment smaller than the pencil's tip, where tubes interpenetrate or a
+// far tube shows through a gap) its front-most neighbour. `levels` holds the level in w; byLevel false where
 // the G-buffer holds one level.
 ivec2 drawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel)
 {
@@ -71,9 +70,10 @@ ivec2 outlineDrawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLev
 
 // With fiberRuns, the pixel at `fragCoord` (of `texel` in G-buffer 0, of
 // `level`, pass 2's `dir`) looks 1 and 2 pixels along its fiber either
-// way. Returns whether its surface goes on for a pixel on either side:
-// where it does not, the pixel is a dot seen through a gap, smaller than
-// the pencil's tip, and draws no stroke. Sets `ao` to SSAO's factor
+// way. Returns whether its surface goes on in view (not outline) for a
+// pixel on either side: where it does not, the pixel is a dot seen through
+// a gap or beside a silhouette, smaller than the pencil's tip, and draws
+// no stroke. Sets `ao` to SSAO's factor
 // averaged over the pixel and those on its surface, so that SSAO shades a
 // stroke along its length rather than single pixels. Without fiberRuns:
 // true, and the pixel's own factor.
@@ -92,11 +92,12 @@ bool fiberRun(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D color
     for(int s = -2; s <= 2; s++)
     {
         ivec2 q = clamp(ivec2(floor(fragCoord + float(s)*step)), ivec2(0), last);
-        if(s == 0 || (byLevel && texelFetch(levels, q, 0).w != level)
+        vec4 at = texelFetch(directions, q, 0);
+        if(s == 0 || at.z < 0.0 || (byLevel && texelFetch(levels, q, 0).w != level)
             || abs(texelFetch(colors, q, 0).w - texel.w) >= depthThreshold)
             continue;
         run = run || abs(s) == 1;
-        ao += texelFetch(directions, q, 0).w;
+        ao += at.w;
         count += 1.0;
     }
     ao /= count;

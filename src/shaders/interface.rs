@@ -285,12 +285,14 @@ block! {
         /// kernelSize + 1, so that it reaches white a step past the end.
         pub taper_step: f32 => float,
         /// 1: a pixel with no neighbour of its level on its surface is drawn
-        /// as its front-most neighbour; 0: as itself (the thesis).
+        /// as its front-most neighbour, an outline pixel with no outline
+        /// neighbour as a neighbour on its surface; 0: as itself (the
+        /// thesis).
         pub join_lone_pixels: i32 => int,
         /// How much of SSAO's darkening is applied: 1 all of it (the thesis).
         pub ssao_strength: f32 => float,
-        /// 1: a pixel whose surface does not go on for a pixel along its
-        /// fiber draws no stroke, and SSAO's factor is averaged along the
+        /// 1: a pixel whose surface does not go on in view (not outline)
+        /// for a pixel along its fiber draws no stroke, and SSAO's factor is averaged along the
         /// fiber over 2 pixels either way on the surface; 0: neither (the
         /// thesis).
         pub fiber_runs: i32 => int,

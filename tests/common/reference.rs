@@ -188,9 +188,9 @@ fn sweep_crossed(color_tex: &Texels, (fx, fy): (f32, f32), dir: [f32; 4], p: &Sw
 }
 
 /// sweep_pencil.glsl's fiberRun in thesis mode: whether the surface of the
-/// pixel at `(fx, fy)` goes on for a pixel along its fiber on either side,
-/// and SSAO's factor averaged over it and the pixels of its surface 1 and 2
-/// pixels along the fiber either way.
+/// pixel at `(fx, fy)` goes on, not outline, for a pixel along its fiber on
+/// either side, and SSAO's factor averaged over it and the pixels of its
+/// surface 1 and 2 pixels along the fiber either way.
 pub fn fiber_run(color_tex: &Texels, direction_tex: &Texels, (fx, fy): (f32, f32), p: &SweepCommon) -> (bool, f32) {
     let at = |t: &Texels, x: f32, y: f32| {
         let x = (x.floor() as i64).clamp(0, t.width as i64 - 1) as usize;
@@ -202,9 +202,10 @@ pub fn fiber_run(color_tex: &Texels, direction_tex: &Texels, (fx, fy): (f32, f32
     let (mut run, mut ao, mut count) = (false, dir[3], 1.0);
     for s in [-2i32, -1, 1, 2] {
         let (qx, qy) = (fx + s as f32 * sx, fy + s as f32 * sy);
-        if (at(color_tex, qx, qy)[3] - texel[3]).abs() < p.depth_threshold {
+        let q = at(direction_tex, qx, qy);
+        if q[2] >= 0.0 && (at(color_tex, qx, qy)[3] - texel[3]).abs() < p.depth_threshold {
             run |= s.abs() == 1;
-            ao += at(direction_tex, qx, qy)[3];
+            ao += q[3];
             count += 1.0;
         }
     }
