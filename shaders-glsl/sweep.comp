@@ -36,17 +36,12 @@ void main(void)
         return;
     }
 
-    // Only a run of the fiber's surface draws a stroke (sweep_pencil.glsl);
-    // an outline pixel's direction is no direction.
-    float ao = currentDir.w;
-    bool run = currentDir.z < 0.0
-        || fiberRun(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex, ao);
-    vec4 color = run ? vec4(currentTexel.rgb, 1.0) : vec4(1.0);
-    float crossed = run && crossedPixels == 1 && currentDir.z >= 0.0
-        ? sweepCrossed(fragCoord, currentDir.xy, currentTexel, 0.0, colorTex, colorTex, false) : 1.0;
-    if (crossed < color.r)
-        color = vec4(crossed, crossed, crossed, 1.0);
-    for (int i = -kernelSize; i <= kernelSize && run && crossedPixels == 0; i++) {
+    // The pencil style's runs and crossed pixels (sweep_pencil.glsl).
+    vec4 color;
+    float ao;
+    bool steps = pencilSweep(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex,
+        color, ao);
+    for (int i = -kernelSize; i <= kernelSize && steps; i++) {
         float auxI = float(i) * sweepStep;
         // floor() of the position, as the fragment version's nearest sampler.
         vec2 at = (fragCoord + currentDir.xy * auxI) / vec2(screenWidth, screenHeight);

@@ -36,22 +36,17 @@ void main(void)
         return;
     }
 
-    // Beyond the thesis: only a run of the fiber's surface draws a stroke
-    // (sweep_pencil.glsl); an outline pixel's direction is no direction.
-    float ao = currentDir.w;
-    bool run = currentDir.z < 0.0
-        || fiberRun(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex, ao);
-    vec4 color = run ? vec4(currentTexel.rgb,1.0) : vec4(1.0);
-    // Beyond the thesis: the pencil style's sweep visits every pixel its
-    // line crosses (sweep_pencil.glsl).
-    float crossed = run && crossedPixels == 1 && currentDir.z >= 0.0
-        ? sweepCrossed(fragCoord, currentDir.xy, currentTexel, 0.0, colorTex, colorTex, false) : 1.0;
-    if(crossed < color.r)
-        color = vec4(crossed, crossed, crossed, 1.0);
+    // Beyond the thesis: the pencil style's runs and crossed pixels
+    // (sweep_pencil.glsl); with --style thesis, the thesis's
+    // vec4(currentTexel.rgb,1.0).
+    vec4 color;
+    float ao;
+    bool steps = pencilSweep(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex,
+        color, ao);
 
     //Recorremos los pixels en la direccion calculada
     //en el paso anterior.
-    for(int i = -kernelSize; i <= kernelSize && run && crossedPixels == 0; i++)
+    for(int i = -kernelSize; i <= kernelSize && steps; i++)
     {
         float auxI = float(i);
         vec2 auxCoord = vec2((fragCoord.x+(currentDir.x

@@ -45,15 +45,12 @@ void main(void)
         return;
     }
 
-    // Only a run of the fiber's surface draws a stroke (sweep_pencil.glsl).
+    // The pencil style's runs and crossed pixels (sweep_pencil.glsl).
+    vec4 color;
     float ao;
-    bool run = fiberRun(fragCoord, currentTexel, currentDir, level, colorTex, levelTex, true, directionTex, ao);
-    vec4 color = run ? vec4(currentTexel.rgb, 1.0) : vec4(1.0);
-    float crossed = run && crossedPixels == 1
-        ? sweepCrossed(fragCoord, currentDir.xy, currentTexel, level, colorTex, levelTex, true) : 1.0;
-    if (crossed < color.r)
-        color = vec4(crossed, crossed, crossed, 1.0);
-    for (int i = -kernelSize; i <= kernelSize && run && crossedPixels == 0; i++) {
+    bool steps = pencilSweep(fragCoord, currentTexel, currentDir, level, colorTex, levelTex, true, directionTex,
+        color, ao);
+    for (int i = -kernelSize; i <= kernelSize && steps; i++) {
         float auxI = float(i) * sweepStep;
         // floor() of the position, as the fragment version's nearest sampler.
         vec2 at = (fragCoord + currentDir.xy * auxI) / vec2(screenWidth, screenHeight);

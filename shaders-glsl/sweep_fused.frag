@@ -37,16 +37,12 @@ void main(void)
         return;
     }
 
-    // Only a run of the fiber's surface draws a stroke (sweep_pencil.glsl).
+    // The pencil style's runs and crossed pixels (sweep_pencil.glsl).
+    vec4 color;
     float ao;
-    bool run = fiberRun(fragCoord, currentTexel, currentDir, level, colorTex, levelTex, true, directionTex, ao);
-    vec4 color = run ? vec4(currentTexel.rgb, 1.0) : vec4(1.0);
-    // The pencil style's sweep visits every pixel its line crosses (sweep_pencil.glsl).
-    float crossed = run && crossedPixels == 1
-        ? sweepCrossed(fragCoord, currentDir.xy, currentTexel, level, colorTex, levelTex, true) : 1.0;
-    if(crossed < color.r)
-        color = vec4(crossed, crossed, crossed, 1.0);
-    for(int i = -kernelSize; i <= kernelSize && run && crossedPixels == 0; i++)
+    bool steps = pencilSweep(fragCoord, currentTexel, currentDir, level, colorTex, levelTex, true, directionTex,
+        color, ao);
+    for(int i = -kernelSize; i <= kernelSize && steps; i++)
     {
         float auxI = float(i);
         vec2 auxCoord = vec2((fragCoord.x+(currentDir.x*auxI*sweepStep))/screenWidth,

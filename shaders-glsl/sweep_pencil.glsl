@@ -157,6 +157,29 @@ float sweepCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D 
     return grey;
 }
 
+// Before the thesis's steps: the colour pass 3's sweep starts from and
+// SSAO's factor `ao` under the pencil style's rules (fiberRun, then with
+// crossedPixels sweepCrossed; an outline pixel, whose direction is none,
+// as in the thesis). Returns whether the thesis's steps are still to take.
+bool pencilSweep(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D colors, sampler2D levels,
+    bool byLevel, sampler2D directions, out vec4 color, out float ao)
+{
+    color = vec4(texel.rgb, 1.0);
+    ao = dir.w;
+    if(dir.z < 0.0)
+        return true;
+    if(!fiberRun(fragCoord, texel, dir, level, colors, levels, byLevel, directions, ao)){
+        color = vec4(1.0);
+        return false;
+    }
+    if(crossedPixels == 0)
+        return true;
+    float crossed = sweepCrossed(fragCoord, dir.xy, texel, level, colors, levels, byLevel);
+    if(crossed < color.r)
+        color = vec4(crossed, crossed, crossed, 1.0);
+    return false;
+}
+
 // What SSAO's factor `ao` darkens by.
 float occlusion(float ao)
 {

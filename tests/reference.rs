@@ -129,13 +129,17 @@ fn passes_2_and_3_match_the_cpu_reference() {
                 "no lone outline pixel of {outlines}: the test would not see it joined"
             );
         }
-        let lone_off = lone
-            .iter()
-            .filter(|&&i| {
-                let (c, g) = (cpu_3[i].expect("a lone pixel is drawn").0, &color[i * 4..i * 4 + 3]);
-                (0..3).any(|k| (c[k] * 255.0 - g[k] as f32).abs() > 2.0)
-            })
-            .count();
+        // How many of `pixels` (each on a fiber) the GPU draws otherwise than the reference.
+        let drawn_otherwise = |pixels: &[usize]| {
+            pixels
+                .iter()
+                .filter(|&&i| {
+                    let (c, g) = (cpu_3[i].expect("a fiber pixel is drawn").0, &color[i * 4..i * 4 + 3]);
+                    (0..3).any(|k| (c[k] * 255.0 - g[k] as f32).abs() > 2.0)
+                })
+                .count()
+        };
+        let lone_off = drawn_otherwise(&lone);
         assert_eq!(lone_off, 0, "{lone_off} of {} lone pixels are drawn otherwise than the reference", lone.len());
         // Pixels whose surface does not go on along their fiber draw no
         // stroke: every one as the reference draws it.
@@ -162,13 +166,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
         if settings.fiber_runs {
             assert!(!no_run.is_empty(), "no pixel off a run: the test would not see it");
         }
-        let no_run_off = no_run
-            .iter()
-            .filter(|&&i| {
-                let (c, g) = (cpu_3[i].expect("a fiber pixel is drawn").0, &color[i * 4..i * 4 + 3]);
-                (0..3).any(|k| (c[k] * 255.0 - g[k] as f32).abs() > 2.0)
-            })
-            .count();
+        let no_run_off = drawn_otherwise(&no_run);
         assert_eq!(
             no_run_off,
             0,

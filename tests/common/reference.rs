@@ -88,6 +88,19 @@ pub fn neighbourhood(depth_tex: &Texels, direction_tex: &Texels, p: &Neighbourho
     out
 }
 
+/// The 8 neighbours of `(px, py)`, clamped to the edge as texelFetch's
+/// clamp() in sweep_pencil.glsl (so an edge pixel meets itself).
+fn neighbours<'a>(t: &'a Texels, (px, py): (usize, usize)) -> impl Iterator<Item = (usize, usize)> + 'a {
+    (-1i64..=1)
+        .flat_map(|j| (-1i64..=1).map(move |i| (i, j)))
+        .map(move |(i, j)| {
+            let qx = (px as i64 + i).clamp(0, t.width as i64 - 1) as usize;
+            let qy = (py as i64 + j).clamp(0, t.height as i64 - 1) as usize;
+            (qx, qy)
+        })
+        .filter(move |&q| q != (px, py))
+}
+
 /// sweep_pencil.glsl's drawnAs in thesis mode (one level a G-buffer): the
 /// pixel a lone pixel is drawn as.
 pub fn drawn_as(color_tex: &Texels, (px, py): (usize, usize), depth_threshold: f32) -> (usize, usize) {
@@ -97,20 +110,13 @@ pub fn drawn_as(color_tex: &Texels, (px, py): (usize, usize), depth_threshold: f
         return (px, py);
     }
     let (mut front, mut front_depth) = ((px, py), 1.0);
-    for j in -1i64..=1 {
-        for i in -1i64..=1 {
-            let qx = (px as i64 + i).clamp(0, color_tex.width as i64 - 1) as usize;
-            let qy = (py as i64 + j).clamp(0, color_tex.height as i64 - 1) as usize;
-            if (qx, qy) == (px, py) {
-                continue;
-            }
-            let t = at(qx, qy);
-            if (t[3] - texel[3]).abs() < depth_threshold {
-                return (px, py);
-            }
-            if t[3] < front_depth {
-                (front, front_depth) = ((qx, qy), t[3]);
-            }
+    for (qx, qy) in neighbours(color_tex, (px, py)) {
+        let t = at(qx, qy);
+        if (t[3] - texel[3]).abs() < depth_threshold {
+            return (px, py);
+        }
+        if t[3] < front_depth {
+            (front, front_depth) = ((qx, qy), t[3]);
         }
     }
     front
@@ -130,19 +136,12 @@ pub fn outline_drawn_as(
         return (px, py);
     }
     let mut surface = (px, py);
-    for j in -1i64..=1 {
-        for i in -1i64..=1 {
-            let qx = (px as i64 + i).clamp(0, color_tex.width as i64 - 1) as usize;
-            let qy = (py as i64 + j).clamp(0, color_tex.height as i64 - 1) as usize;
-            if (qx, qy) == (px, py) {
-                continue;
-            }
-            if at(direction_tex, qx, qy)[2] < 0.0 {
-                return (px, py);
-            }
-            if surface == (px, py) && (at(color_tex, qx, qy)[3] - texel[3]).abs() < depth_threshold {
-                surface = (qx, qy);
-            }
+    for (qx, qy) in neighbours(color_tex, (px, py)) {
+        if at(direction_tex, qx, qy)[2] < 0.0 {
+            return (px, py);
+        }
+        if surface == (px, py) && (at(color_tex, qx, qy)[3] - texel[3]).abs() < depth_threshold {
+            surface = (qx, qy);
         }
     }
     surface
