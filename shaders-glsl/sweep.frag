@@ -16,7 +16,7 @@ void main(void)
     // Beyond the thesis: a lone pixel is drawn as its front-most neighbour, a
     // lone outline pixel as its surface (sweep_pencil.glsl).
     vec2 fragCoord = gl_FragCoord.xy;
-    if(joinLonePixels == 1)
+    if(pencilRules && joinLonePixels == 1)
         fragCoord = vec2(outlineDrawnAs(drawnAs(ivec2(fragCoord), colorTex, colorTex, false),
             colorTex, colorTex, false, directionTex)) + 0.5;
 

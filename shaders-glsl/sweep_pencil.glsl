@@ -2,6 +2,13 @@
 // thesis). Included after a sweep header, which declares the push
 // constants and SLICE_GREY.
 
+// Whether this pipeline has the rules' code at all: a specialisation
+// constant, true in the pipelines of the pencil style (src/passes), whose
+// push constants then choose among the rules. Behind push constants alone,
+// the thesis's pass 3 took about twice as long on lavapipe for code it
+// never ran (docs/BENCHMARKS.md).
+layout(constant_id = 0) const bool pencilRules = false;
+
 // The grey dragged i steps from where it lies, lightened towards white so
 // that a stroke thins out at its ends (taper 0: as dark to its end).
 float tapered(float grey, int i)
@@ -166,7 +173,7 @@ bool pencilSweep(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D co
 {
     color = vec4(texel.rgb, 1.0);
     ao = dir.w;
-    if(dir.z < 0.0)
+    if(!(pencilRules && dir.z >= 0.0))
         return true;
     if(!fiberRun(fragCoord, texel, dir, level, colors, levels, byLevel, directions, ao)){
         color = vec4(1.0);

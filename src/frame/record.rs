@@ -225,7 +225,7 @@ impl<'a> Recorder<'a> {
     /// The pass's pipeline, its layout and the stages its push constants reach.
     fn pipeline(&self, step: &PassStep) -> (vk::Pipeline, vk::PipelineLayout, vk::ShaderStageFlags) {
         let layout = self.passes.layout(step.pass.desc().interface);
-        (*self.passes.pass(step.pass).pipeline, *layout.pipeline, layout.push_stages)
+        (self.passes.pipeline(step.pass, &step.push), *layout.pipeline, layout.push_stages)
     }
 
     /// The set binding the step's inputs, then its storage images.

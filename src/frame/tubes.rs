@@ -271,7 +271,7 @@ pub(crate) fn probe(gpu: &Arc<Gpu>, tubes: &GpuTubes, scene: &Scene) -> Result<V
     reflect::check("tube_probe.comp", spirv, &TUBE_PROBE).map_err(Error::Shader)?;
     let layout = Layout::new(gpu, &TUBE_PROBE, true)?;
     let module = pipeline::shader_module(gpu, "tube_probe.comp", spirv)?;
-    let compute = pipeline::compute_pipeline(gpu, "tube probe", &module, *layout.pipeline)?;
+    let compute = pipeline::compute_pipeline(gpu, "tube probe", &module, *layout.pipeline, &[])?;
     let mut out = Vec::new();
     for (b, batch) in tubes.batches.iter().enumerate() {
         let counts: Vec<u32> = batch.slots.iter().map(|&f| scene.tube_points[f as usize]).collect();

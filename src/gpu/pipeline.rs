@@ -116,18 +116,30 @@ pub struct GraphicsDesc<'a> {
     pub depth: bool,
     /// Back faces (clockwise in the framebuffer) are culled.
     pub cull_back: bool,
+    /// Specialisation constants of both stages, constant i at constant_id i.
+    pub constants: &'a [u32],
+}
+
+/// The map of `constants`, each 32 bits at constant_id i.
+fn specialisation_entries(constants: &[u32]) -> Vec<vk::SpecializationMapEntry> {
+    (0..constants.len() as u32).map(|i| vk::SpecializationMapEntry { constant_id: i, offset: 4 * i, size: 4 }).collect()
 }
 
 pub fn graphics_pipeline(gpu: &Arc<Gpu>, desc: &GraphicsDesc) -> Result<Owned<vk::Pipeline>> {
+    let entries = specialisation_entries(desc.constants);
+    let specialisation =
+        vk::SpecializationInfo::default().map_entries(&entries).data(bytemuck::cast_slice(desc.constants));
     let stages = [
         vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::VERTEX)
             .module(**desc.vertex)
-            .name(c"main"),
+            .name(c"main")
+            .specialization_info(&specialisation),
         vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::FRAGMENT)
             .module(**desc.fragment)
-            .name(c"main"),
+            .name(c"main")
+            .specialization_info(&specialisation),
     ];
     // The shaders pull what they need (no vertex buffers).
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
@@ -174,11 +186,15 @@ pub fn compute_pipeline(
     name: &str,
     shader: &Owned<vk::ShaderModule>,
     layout: vk::PipelineLayout,
+    constants: &[u32],
 ) -> Result<Owned<vk::Pipeline>> {
+    let entries = specialisation_entries(constants);
+    let specialisation = vk::SpecializationInfo::default().map_entries(&entries).data(bytemuck::cast_slice(constants));
     let stage = vk::PipelineShaderStageCreateInfo::default()
         .stage(vk::ShaderStageFlags::COMPUTE)
         .module(**shader)
-        .name(c"main");
+        .name(c"main")
+        .specialization_info(&specialisation);
     let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)];
     // SAFETY: the create info, the module and the layout live across the call.
     let pipelines = unsafe { gpu.device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) }

@@ -10,4 +10,5 @@ pub const FLOOR: PassDesc = PassDesc {
     interface: &TUBES,
     program: Program::Tubes { vertex: "floor.vert", fragment: "floor.frag" },
     attachments: &[Format::Fixed(FINAL_FORMAT), Format::Fixed(DEPTH_FORMAT)],
+    pencil_rules: false,
 };

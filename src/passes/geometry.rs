@@ -9,6 +9,7 @@ pub const GEOMETRY: PassDesc = PassDesc {
     interface: &TUBES,
     program: Program::Tubes { vertex: "geometry.vert", fragment: "geometry.frag" },
     attachments: &[Format::GBuffer, Format::GBuffer, Format::Fixed(DEPTH_FORMAT)],
+    pencil_rules: false,
 };
 
 /// What pass 1 clears G-buffer 0 and 1 to: white with linear depth 1

@@ -2,7 +2,8 @@
 //! shaders, which interface (descriptor bindings and push constants, from
 //! src/shaders/interface.rs) and which attachments. `Passes::new` derives
 //! every Vulkan object from these declarations: one set layout and
-//! pipeline layout per interface, one pipeline per pass, and render passes
+//! pipeline layout per interface, one pipeline per pass (two for the sweep
+//! passes: without and with the pencil style's rules), and render passes
 //! per combination of load operations (made when first asked for). A frame
 //! (src/frame/plan.rs) says which targets feed each pass.
 //!
@@ -85,6 +86,10 @@ pub struct PassDesc {
     pub program: Program,
     /// Colour attachments, then the depth attachment; none for compute.
     pub attachments: &'static [Format],
+    /// Whether its shaders hold the pencil style's rules behind
+    /// specialisation constant 0 (shaders-glsl/sweep_pencil.glsl): the
+    /// pass has a pipeline without them and one with them.
+    pub pencil_rules: bool,
 }
 
 /// Every pass of the program.
@@ -214,6 +219,17 @@ impl Push {
         }
     }
 
+    /// Whether the push constants turn on any of the pencil style's rules
+    /// of pass 3.
+    pub fn pencil_rules(&self) -> bool {
+        let rules = |c: &interface::SweepCommon| c.join_lone_pixels | c.fiber_runs | c.crossed_pixels != 0;
+        match self {
+            Push::Sweep(p) => rules(&p.common),
+            Push::FusedSweep(p) => rules(&p.common),
+            _ => false,
+        }
+    }
+
     pub fn bytes(&self) -> &[u8] {
         match self {
             Push::Levels | Push::Slices => &[],
@@ -257,10 +273,11 @@ impl Layout {
     }
 }
 
-/// A pass's pipeline and the render passes it records with.
+/// A pass's pipelines and the render passes it records with.
 pub struct Pass {
     pub desc: &'static PassDesc,
-    pub pipeline: Owned<vk::Pipeline>,
+    /// Without the pencil style's rules, and (`PassDesc::pencil_rules`) with them.
+    pipelines: Vec<Owned<vk::Pipeline>>,
     /// By the attachments' load operations; all compatible with the pipeline.
     render_passes: BTreeMap<Vec<vk::AttachmentLoadOp>, Owned<vk::RenderPass>>,
     /// The attachments' formats.
@@ -309,41 +326,61 @@ impl Passes {
         let formats: Vec<_> = desc.attachments.iter().map(|f| f.resolve(gbuffer)).collect();
         let module = |name| pipeline::shader_module(gpu, name, shaders.get(name));
         let mut render_passes = BTreeMap::new();
-        let pipeline = match desc.program {
-            Program::Compute { shader } => pipeline::compute_pipeline(gpu, desc.name, &module(shader)?, layout)?,
-            program => {
-                let loads = vec![vk::AttachmentLoadOp::CLEAR; formats.len()];
-                let attachments: Vec<_> = formats.iter().map(|&f| (f, vk::AttachmentLoadOp::CLEAR)).collect();
-                let render_pass = pipeline::render_pass(gpu, &format!("{} render pass", desc.name), &attachments)?;
-                let (vertex, fragment, depth, cull_back) = match program {
-                    Program::Tubes { vertex, fragment } => (vertex, fragment, true, true),
-                    Program::Slices { vertex, fragment } => (vertex, fragment, true, false),
-                    Program::FullScreen { fragment, depth } => ("fullscreen.vert", fragment, depth, false),
-                    Program::Compute { .. } => unreachable!("handled above"),
-                };
-                let color_targets = formats.iter().filter(|&&f| !crate::gpu::memory::is_depth(f)).count() as u32;
-                let pipeline = pipeline::graphics_pipeline(
-                    gpu,
-                    &GraphicsDesc {
-                        name: desc.name,
-                        vertex: &module(vertex)?,
-                        fragment: &module(fragment)?,
-                        layout,
-                        render_pass: *render_pass,
-                        color_targets,
-                        depth,
-                        cull_back,
-                    },
-                )?;
-                render_passes.insert(loads, render_pass);
-                pipeline
-            }
-        };
-        Ok(Pass { desc, pipeline, render_passes, formats })
+        let variants: &[bool] = if desc.pencil_rules { &[false, true] } else { &[false] };
+        let mut pipelines = Vec::new();
+        for &rules in variants {
+            // Constant 0: whether the pipeline has the pencil style's rules.
+            let constants = [rules as u32];
+            let name = if rules { format!("{} (pencil)", desc.name) } else { desc.name.to_string() };
+            pipelines.push(match desc.program {
+                Program::Compute { shader } => {
+                    pipeline::compute_pipeline(gpu, &name, &module(shader)?, layout, &constants)?
+                }
+                program => {
+                    let loads = vec![vk::AttachmentLoadOp::CLEAR; formats.len()];
+                    if !render_passes.contains_key(&loads) {
+                        let attachments: Vec<_> = formats.iter().map(|&f| (f, vk::AttachmentLoadOp::CLEAR)).collect();
+                        let rp = pipeline::render_pass(gpu, &format!("{} render pass", desc.name), &attachments)?;
+                        render_passes.insert(loads.clone(), rp);
+                    }
+                    let (vertex, fragment, depth, cull_back) = match program {
+                        Program::Tubes { vertex, fragment } => (vertex, fragment, true, true),
+                        Program::Slices { vertex, fragment } => (vertex, fragment, true, false),
+                        Program::FullScreen { fragment, depth } => ("fullscreen.vert", fragment, depth, false),
+                        Program::Compute { .. } => unreachable!("handled above"),
+                    };
+                    let color_targets = formats.iter().filter(|&&f| !crate::gpu::memory::is_depth(f)).count() as u32;
+                    pipeline::graphics_pipeline(
+                        gpu,
+                        &GraphicsDesc {
+                            name: &name,
+                            vertex: &module(vertex)?,
+                            fragment: &module(fragment)?,
+                            layout,
+                            render_pass: *render_passes[&loads],
+                            color_targets,
+                            depth,
+                            cull_back,
+                            constants: &constants,
+                        },
+                    )?
+                }
+            });
+        }
+        Ok(Pass { desc, pipelines, render_passes, formats })
     }
 
     pub fn pass(&self, id: PassId) -> &Pass {
         &self.passes[&id]
+    }
+
+    /// The pass's pipeline for `push`: with the pencil style's rules where
+    /// its push constants turn any of them on.
+    pub fn pipeline(&self, id: PassId, push: &Push) -> vk::Pipeline {
+        let pass = &self.passes[&id];
+        let rules = push.pencil_rules();
+        assert!(!rules || pass.desc.pencil_rules, "{} has no pencil style's rules", pass.desc.name);
+        *pass.pipelines[rules as usize]
     }
 
     pub fn layout(&self, interface: &Interface) -> &Layout {

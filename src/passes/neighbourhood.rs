@@ -15,6 +15,7 @@ pub const NEIGHBOURHOOD: PassDesc = PassDesc {
     interface: &INTERFACE,
     program: Program::FullScreen { fragment: "neighbourhood.frag", depth: false },
     attachments: &[Format::Fixed(FLOAT4_FORMAT)],
+    pencil_rules: false,
 };
 
 pub const NEIGHBOURHOOD_FUSED: PassDesc = PassDesc {
@@ -28,6 +29,7 @@ pub const NEIGHBOURHOOD_COMPUTE: PassDesc = PassDesc {
     interface: &COMPUTE_INTERFACE,
     program: Program::Compute { shader: "neighbourhood.comp" },
     attachments: &[],
+    pencil_rules: false,
 };
 
 pub const NEIGHBOURHOOD_FUSED_COMPUTE: PassDesc = PassDesc {

@@ -17,4 +17,5 @@ pub const SLICE_PASS: PassDesc = PassDesc {
     interface: &SLICES,
     program: Program::Slices { vertex: "slice.vert", fragment: "slice.frag" },
     attachments: &[Format::GBuffer, Format::GBuffer, Format::Fixed(DEPTH_FORMAT)],
+    pencil_rules: false,
 };

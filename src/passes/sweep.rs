@@ -15,6 +15,7 @@ pub const SWEEP: PassDesc = PassDesc {
     interface: &i::SWEEP,
     program: Program::FullScreen { fragment: "sweep.frag", depth: true },
     attachments: &[Format::Fixed(FINAL_FORMAT), Format::Fixed(DEPTH_FORMAT)],
+    pencil_rules: true,
 };
 
 pub const SWEEP_FUSED: PassDesc = PassDesc {
@@ -29,13 +30,14 @@ pub const SWEEP_COMPUTE: PassDesc = PassDesc {
     interface: &i::SWEEP_COMPUTE,
     program: Program::Compute { shader: "sweep.comp" },
     attachments: &[],
+    ..SWEEP
 };
 
 pub const SWEEP_FUSED_COMPUTE: PassDesc = PassDesc {
     name: "sweep (fused, compute)",
     interface: &i::SWEEP_FUSED_COMPUTE,
     program: Program::Compute { shader: "sweep_fused.comp" },
-    attachments: &[],
+    ..SWEEP_COMPUTE
 };
 
 fn common(s: &Settings, extent: vk::Extent2D, zoom: f32) -> SweepCommon {
