@@ -9,6 +9,14 @@
 // never ran (docs/BENCHMARKS.md).
 layout(constant_id = 0) const bool pencilRules = false;
 
+// Whether the pixel q is on the surface of `texel` (G-buffer 0) and of
+// `level` (where the G-buffer holds several levels, byLevel): its depth is
+// within depthThreshold.
+bool onSurface(ivec2 q, vec4 texel, float level, sampler2D colors, sampler2D levels, bool byLevel)
+{
+    return (!byLevel || texelFetch(levels, q, 0).w == level) && abs(texelFetch(colors, q, 0).w - texel.w) < depthThreshold;
+}
+
 // The grey dragged i steps from where it lies, lightened towards white so
 // that a stroke thins out at its ends (taper 0: as dark to its end).
 float tapered(float grey, int i)
@@ -49,8 +57,9 @@ ivec2 drawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel)
 }
 
 // With joinLonePixels, where `pixel` is outline in pass 2's `directions`
-// but none of its 8 neighbours is (a silhouette one pixel long, where a
-// depth jump just passes the outline threshold): a neighbour on its
+// but none of its 8 neighbours is outline and drawn as itself (a
+// silhouette one pixel long, where a depth jump just passes the outline
+// threshold, or whose other pixels are lone, drawnAs): a neighbour on its
 // surface that is not outline, to draw it as; else the pixel.
 ivec2 outlineDrawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel, sampler2D directions)
 {
@@ -66,7 +75,7 @@ ivec2 outlineDrawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLev
             ivec2 q = clamp(pixel + ivec2(i, j), ivec2(0), last);
             if(q == pixel)
                 continue;
-            if(texelFetch(directions, q, 0).z < 0.0)
+            if(texelFetch(directions, q, 0).z < 0.0 && drawnAs(q, colors, levels, byLevel) == q)
                 return pixel;
             if(surface == pixel && (!byLevel || texelFetch(levels, q, 0).w == level)
                 && abs(texelFetch(colors, q, 0).w - texel.w) < depthThreshold)
@@ -100,8 +109,7 @@ bool fiberRun(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D color
     {
         ivec2 q = clamp(ivec2(floor(fragCoord + float(s)*step)), ivec2(0), last);
         vec4 at = texelFetch(directions, q, 0);
-        if(s == 0 || at.z < 0.0 || (byLevel && texelFetch(levels, q, 0).w != level)
-            || abs(texelFetch(colors, q, 0).w - texel.w) >= depthThreshold)
+        if(s == 0 || at.z < 0.0 || !onSurface(q, texel, level, colors, levels, byLevel))
             continue;
         run = run || abs(s) == 1;
         ao += at.w;
@@ -111,17 +119,29 @@ bool fiberRun(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D color
     return run;
 }
 
+// Whether the pixel `cell` (of `texel` in G-buffer 0, of `level`) has a
+// fiber run of its own: not outline, and fiberRun along its own direction.
+bool hasRun(ivec2 cell, vec4 texel, float level, sampler2D colors, sampler2D levels, bool byLevel,
+    sampler2D directions)
+{
+    vec4 dir = texelFetch(directions, cell, 0);
+    float ao;
+    return dir.z >= 0.0 && fiberRun(vec2(cell) + 0.5, texel, dir, level, colors, levels, byLevel, directions, ao);
+}
+
 // With crossedPixels, pass 3's sweep: the darkest grey, tapered, of the
 // pixels on the surface of `texel` (and of `level`) that the sweep's line
 // through `fragCoord` along `dir` crosses within its reach either way
-// (kernelSize steps of sweepStep), each pixel once. Steps of a fixed
-// length miss the pixels the line crosses at a corner, which breaks a
-// stroke one dot wide into specks. A pixel first crossed t pixels along
-// the line is tapered as a step there would be.
-float sweepCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D colors, sampler2D levels,
-    bool byLevel)
+// (kernelSize steps of sweepStep), each pixel once (with `runsOnly`, of
+// those with a fiber run, hasRun), and `from`, the pixel it lies on. Steps
+// of a fixed length miss the pixels the line crosses at a corner, which
+// breaks a stroke one dot wide into specks. A pixel first crossed t pixels
+// along the line is tapered as a step there would be.
+float walkCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D colors, sampler2D levels,
+    bool byLevel, sampler2D directions, bool runsOnly, out ivec2 from)
 {
     float grey = texel.r;
+    from = ivec2(floor(fragCoord));
     vec2 v = dir*sweepStep;
     float stepLength = length(v);
     if(stepLength == 0.0)
@@ -157,11 +177,71 @@ float sweepCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D 
             vec4 aux = texelFetch(colors, cell, 0);
             float g = mix(aux.r, 1.0, taperPerPixel*t);
             if((!byLevel || texelFetch(levels, cell, 0).w == level) && abs(texel.w - aux.w) < depthThreshold
-                && g < grey)
+                && g < grey && (!runsOnly || hasRun(cell, aux, level, colors, levels, byLevel, directions))){
                 grey = g;
+                from = cell;
+            }
         }
     }
     return grey;
+}
+
+// walkCrossed's grey, where the dot it drags lies on a pixel with a fiber
+// run (with fiberRuns a pixel without one draws no stroke, so neither is
+// its dot dragged: the walk is taken again over the pixels with one), and
+// where a neighbour on the surface draws that dot too. Lines through
+// neighbouring pixels cross different pixels, so that a dot off the line
+// of every neighbour would be dragged onto this pixel alone; a dot on an
+// 8-neighbour is drawn there itself.
+float sweepCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D colors, sampler2D levels,
+    bool byLevel, sampler2D directions)
+{
+    ivec2 pixel = ivec2(floor(fragCoord));
+    ivec2 from;
+    float grey = walkCrossed(fragCoord, dir, texel, level, colors, levels, byLevel, directions, false, from);
+    if(fiberRuns == 1 && from != pixel
+        && !hasRun(from, texelFetch(colors, from, 0), level, colors, levels, byLevel, directions))
+        grey = walkCrossed(fragCoord, dir, texel, level, colors, levels, byLevel, directions, true, from);
+    ivec2 apart = abs(from - pixel);
+    if(fiberRuns == 0 || max(apart.x, apart.y) <= 1)
+        return grey;
+    // A line through q along the same direction crosses `from` where the
+    // centres are apart across it by at most half the pixel's width there.
+    vec2 u = normalize(dir*sweepStep);
+    float halfWidth = 0.5*(abs(u.x) + abs(u.y));
+    ivec2 last = textureSize(colors, 0) - 1;
+    for(int j = -1; j <= 1; j++)
+        for(int i = -1; i <= 1; i++)
+        {
+            ivec2 q = clamp(pixel + ivec2(i, j), ivec2(0), last);
+            vec2 e = vec2(from - q);
+            if(q != pixel && abs(e.x*u.y - e.y*u.x) <= halfWidth
+                && onSurface(q, texel, level, colors, levels, byLevel))
+                return grey;
+        }
+    return texel.r;
+}
+
+// SSAO's factor of a pixel off a fiber run: the mean of its 8 neighbours'
+// on its surface and in view, so that a pixel a little behind the surface
+// around it (a crease) is not darkened alone; its own where none is.
+float surfaceAo(ivec2 pixel, vec4 texel, float ao, float level, sampler2D colors, sampler2D levels, bool byLevel,
+    sampler2D directions)
+{
+    ivec2 last = textureSize(colors, 0) - 1;
+    float sum = 0.0;
+    float count = 0.0;
+    for(int j = -1; j <= 1; j++)
+        for(int i = -1; i <= 1; i++)
+        {
+            ivec2 q = clamp(pixel + ivec2(i, j), ivec2(0), last);
+            vec4 at = texelFetch(directions, q, 0);
+            if(q != pixel && at.z >= 0.0 && onSurface(q, texel, level, colors, levels, byLevel)){
+                sum += at.w;
+                count += 1.0;
+            }
+        }
+    return count > 0.0 ? sum/count : ao;
 }
 
 // Before the thesis's steps: the colour pass 3's sweep starts from and
@@ -177,11 +257,12 @@ bool pencilSweep(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D co
         return true;
     if(!fiberRun(fragCoord, texel, dir, level, colors, levels, byLevel, directions, ao)){
         color = vec4(1.0);
+        ao = surfaceAo(ivec2(floor(fragCoord)), texel, ao, level, colors, levels, byLevel, directions);
         return false;
     }
     if(crossedPixels == 0)
         return true;
-    float crossed = sweepCrossed(fragCoord, dir.xy, texel, level, colors, levels, byLevel);
+    float crossed = sweepCrossed(fragCoord, dir.xy, texel, level, colors, levels, byLevel, directions);
     if(crossed < color.r)
         color = vec4(crossed, crossed, crossed, 1.0);
     return false;

@@ -148,16 +148,19 @@ pub struct Settings {
     /// A pixel with no neighbour of its level on its surface (a fragment
     /// smaller than the pencil's tip, where tubes interpenetrate or a far
     /// tube shows through a gap) is drawn as its front-most neighbour, and
-    /// an outline pixel with no outline neighbour (a silhouette a pixel
-    /// long) as a neighbour on its surface.
+    /// an outline pixel with no outline neighbour drawn as itself (a
+    /// silhouette a pixel long) as a neighbour on its surface.
     pub join_lone_pixels: bool,
     /// Pass 3 looks along each pixel's fiber, 1 and 2 pixels either way,
     /// on its surface: a pixel whose surface does not go on in view (not
     /// outline) for a pixel on either side (a dot seen through a gap or
     /// beside a silhouette, smaller than the pencil's tip) draws no stroke,
-    /// and SSAO's factor is averaged over the pixel and those on its
-    /// surface, so that it shades a stroke along its length rather than
-    /// single pixels.
+    /// and takes the mean SSAO factor of its neighbours on its surface;
+    /// elsewhere SSAO's factor is averaged over the pixel and those on its
+    /// surface along the fiber, so that it shades a stroke along its length
+    /// rather than single pixels. With `crossed_pixels`, the sweep drags no
+    /// dot from a pixel off a run either, nor a dot beyond the 8-neighbours
+    /// that no neighbour's line crosses (one it would draw alone).
     pub fiber_runs: bool,
     /// The sweep reads every pixel its line crosses within its reach, once,
     /// each tapered by its distance as a step there would be; false: the

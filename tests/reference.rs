@@ -23,10 +23,12 @@ fn passes_2_and_3_match_the_cpu_reference() {
     let bundle = common::thick_scene(common::ukf(), 1);
     let mut bundle_camera = common::camera(&bundle);
     bundle_camera.zoom = 2.0;
-    // The embedded whole brain at zoom 2, where tubes cross densely.
+    // The embedded whole brain at zoom 2, where tubes cross densely, panned
+    // to where an outline pixel's outline neighbours are all lone pixels.
     let brain = common::scene(fiberpencil::fibers::load_named(None, None, None).unwrap().0, 1);
     let mut brain_camera = common::camera(&brain);
     brain_camera.zoom = 2.0;
+    brain_camera.pan = glam::Vec2::new(-0.15, 0.0);
     // (kernel half size, SSAO, variant): 0 the thesis's values, 1 aligned
     // pixel directions and model strokes, 2 the pencil style, 3 the
     // thesis's values with half SSAO's darkening (on the ukf bundle); 4 the
@@ -128,6 +130,18 @@ fn passes_2_and_3_match_the_cpu_reference() {
                 variant != 4 || outlines_joined > 0,
                 "no lone outline pixel of {outlines}: the test would not see it joined"
             );
+            // Joined although beside outline pixels, each of them lone.
+            let beside_lone = lone
+                .iter()
+                .filter(|&&i| {
+                    lone_outline(i)
+                        && reference::neighbours(&target(&g0), (i % W, i / W)).any(|(x, y)| gpu_n[y * W + x][2] < 0.0)
+                })
+                .count();
+            assert!(
+                variant != 4 || beside_lone > 0,
+                "no outline pixel beside lone outline pixels only: the test would not see it joined"
+            );
         }
         // How many of `pixels` (each on a fiber) the GPU draws otherwise than the reference.
         let drawn_otherwise = |pixels: &[usize]| {
@@ -173,7 +187,34 @@ fn passes_2_and_3_match_the_cpu_reference() {
             "{no_run_off} of {} pixels off a run are drawn otherwise than the reference",
             no_run.len()
         );
-        eprintln!("{gbuffer:?} {post:?} kernel {kernel} ssao {ssao} variant {variant}: {fibers} fiber pixels, {outlines} outline, {} lone, {} off a run; pass 2 off {off2}, pass 3 off {off3}", lone.len(), no_run.len());
+        // Pixels where sweepCrossed's rules change the dot dragged: every
+        // one as the reference draws it.
+        let on_runs: Vec<usize> = (0..W * H)
+            .filter(|&i| {
+                settings.fiber_runs
+                    && settings.crossed_pixels
+                    && g0[i][3] < 1.0
+                    && gpu_n[i][2] >= 0.0
+                    && !no_run.contains(&i)
+                    && !lone.contains(&i)
+            })
+            .collect();
+        let rules: Vec<(usize, reference::Crossed)> = on_runs
+            .iter()
+            .map(|&i| (i, reference::crossed_rules(&target(&g0), &target(&gpu_n), (i % W, i / W), params_common)))
+            .collect();
+        let with = |chosen: fn(&reference::Crossed) -> bool| -> Vec<usize> {
+            rules.iter().filter(|(_, c)| chosen(c)).map(|&(i, _)| i).collect()
+        };
+        let (again, alone) = (with(|c| c.walked_again), with(|c| c.alone));
+        for (what, pixels) in [("with a dot off a run in reach", &again), ("with a dot no neighbour draws", &alone)] {
+            if settings.fiber_runs && settings.crossed_pixels {
+                assert!(!pixels.is_empty(), "no pixel {what}: the test would not see it");
+            }
+            let off = drawn_otherwise(pixels);
+            assert_eq!(off, 0, "{off} of {} pixels {what} are drawn otherwise than the reference", pixels.len());
+        }
+        eprintln!("{gbuffer:?} {post:?} kernel {kernel} ssao {ssao} variant {variant}: {fibers} fiber pixels, {outlines} outline, {} lone, {} off a run, {} with a dot off a run in reach, {} with a dot no neighbour draws; pass 2 off {off2}, pass 3 off {off3}", lone.len(), no_run.len(), again.len(), alone.len());
         assert!(off3 * 200 <= W * H, "pass 3: {off3} of {} pixels differ (kernel {kernel}, ssao {ssao})", W * H);
     }
     drop(renderers);

@@ -167,10 +167,21 @@ pub fn reads_per_pixel(pass: PassId, settings: &crate::settings::Settings, gbuff
         if settings.join_lone_pixels { (output + 9.0 * g, output + 18.0 * g) } else { (0.0, 0.0) };
     // The fiber runs of pass 3, at most: 4 pixels along the fiber, each
     // G-buffer 0 (and in fused mode G-buffer 1) and pass 2's output.
+    let (run, run_fused) = (8.0, 12.0);
+    let (run_bytes, run_fused_bytes) = (4.0 * (g + output), 4.0 * (2.0 * g + output));
     if settings.fiber_runs {
-        (checks, checks_fused) = (checks + 8.0, checks_fused + 12.0);
+        (checks, checks_fused) = (checks + run, checks_fused + run_fused);
+        (checks_bytes, checks_fused_bytes) = (checks_bytes + run_bytes, checks_fused_bytes + run_fused_bytes);
+    }
+    // With crossed pixels too: the run of the pixel the dot dragged lies on
+    // (its pass 2 output, then as above), and the 8 neighbours' G-buffer 0
+    // (and 1), whose lines may cross that pixel. Left out, as few pixels
+    // take them: the second walk where that pixel has no run, and the
+    // neighbours' SSAO factors of a pixel off a run.
+    if settings.fiber_runs && settings.crossed_pixels {
+        (checks, checks_fused) = (checks + 1.0 + run + 8.0, checks_fused + 1.0 + run_fused + 16.0);
         (checks_bytes, checks_fused_bytes) =
-            (checks_bytes + 4.0 * (g + output), checks_fused_bytes + 4.0 * (2.0 * g + output));
+            (checks_bytes + output + run_bytes + 8.0 * g, checks_fused_bytes + output + run_fused_bytes + 16.0 * g);
     }
     // The G-buffers a tap of pass 2 reads: depth and direction, and the occluders with --ssao global.
     let per_tap = 2.0 + settings.global_occluders() as u8 as f64;
@@ -413,13 +424,16 @@ mod tests {
         assert_eq!(reads_per_pixel(PassId::Sweep, &Settings::default(), 16), Some((9.0, 144.0)));
         // The pencil style's pixels crossed by 6.5 px of line either way (on
         // average 16.55 besides the centre) of G-buffers 0 and 1, its 3x3 check
-        // (1 + 2 x 9 fetches) and its fiber run (4 pixels of G-buffers 0 and 1
-        // and pass 2's output).
+        // (1 + 2 x 9 fetches), its fiber run (4 pixels of G-buffers 0 and 1
+        // and pass 2's output) and that of the dot's pixel (1 + 12 fetches),
+        // and the 8 neighbours' G-buffers 0 and 1.
         let pencil = Settings { sweep_size: Some(13), sweep_pixels: 0.5, ..Settings::pencil() };
         let (fetches, bytes) = reads_per_pixel(PassId::SweepFused, &pencil, 16).unwrap();
         let crossed = 1.0 + 13.0 * 4.0 / std::f64::consts::PI;
-        assert!((fetches - (19.0 + 12.0 + 3.0 + 2.0 * crossed)).abs() < 1e-9, "{fetches}");
-        assert!((bytes - ((16.0 + 18.0 * 16.0) + 4.0 * 48.0 + (2.0 + 2.0 * crossed) * 16.0 + 16.0)).abs() < 1e-9);
+        assert!((fetches - (19.0 + 12.0 + 13.0 + 16.0 + 3.0 + 2.0 * crossed)).abs() < 1e-9, "{fetches}");
+        let run = 4.0 * 48.0;
+        let checks = (16.0 + 18.0 * 16.0) + run + (16.0 + run) + 16.0 * 16.0;
+        assert!((bytes - (checks + (2.0 + 2.0 * crossed) * 16.0 + 16.0)).abs() < 1e-9);
         // Without the checks, as the thesis's pass 3 with its sweep's length.
         let plain = Settings { join_lone_pixels: false, fiber_runs: false, crossed_pixels: false, ..pencil };
         assert_eq!(

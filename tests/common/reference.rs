@@ -90,7 +90,7 @@ pub fn neighbourhood(depth_tex: &Texels, direction_tex: &Texels, p: &Neighbourho
 
 /// The 8 neighbours of `(px, py)`, clamped to the edge as texelFetch's
 /// clamp() in sweep_pencil.glsl (so an edge pixel meets itself).
-fn neighbours<'a>(t: &'a Texels, (px, py): (usize, usize)) -> impl Iterator<Item = (usize, usize)> + 'a {
+pub fn neighbours<'a>(t: &'a Texels, (px, py): (usize, usize)) -> impl Iterator<Item = (usize, usize)> + 'a {
     (-1i64..=1)
         .flat_map(|j| (-1i64..=1).map(move |i| (i, j)))
         .map(move |(i, j)| {
@@ -123,7 +123,8 @@ pub fn drawn_as(color_tex: &Texels, (px, py): (usize, usize), depth_threshold: f
 }
 
 /// sweep_pencil.glsl's outlineDrawnAs in thesis mode: the pixel an outline
-/// pixel with no outline neighbour is drawn as (a neighbour on its surface).
+/// pixel with no outline neighbour that is drawn as itself is drawn as (a
+/// neighbour on its surface).
 pub fn outline_drawn_as(
     color_tex: &Texels,
     direction_tex: &Texels,
@@ -137,7 +138,7 @@ pub fn outline_drawn_as(
     }
     let mut surface = (px, py);
     for (qx, qy) in neighbours(color_tex, (px, py)) {
-        if at(direction_tex, qx, qy)[2] < 0.0 {
+        if at(direction_tex, qx, qy)[2] < 0.0 && drawn_as(color_tex, (qx, qy), depth_threshold) == (qx, qy) {
             return (px, py);
         }
         if surface == (px, py) && (at(color_tex, qx, qy)[3] - texel[3]).abs() < depth_threshold {
@@ -147,17 +148,104 @@ pub fn outline_drawn_as(
     surface
 }
 
-/// sweep_pencil.glsl's sweepCrossed in thesis mode: the darkest grey,
+/// What sweepCrossed's rules did at a pixel.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Crossed {
+    /// The darkest dot in reach lies on another pixel off a fiber run, so
+    /// the walk was taken again over the pixels with one.
+    pub walked_again: bool,
+    /// The dot dragged lies beyond the 8-neighbours and on no line through
+    /// a neighbour on the surface, so the pixel keeps its own grey.
+    pub alone: bool,
+}
+
+/// sweep_pencil.glsl's sweepCrossed in thesis mode: walk_crossed's grey
+/// where the pixel it lies on has a fiber run, else the walk again over
+/// the pixels that have one; the pixel's own grey where that pixel is not
+/// an 8-neighbour and no 8-neighbour on the surface has a line along the
+/// same direction that crosses it.
+fn sweep_crossed(
+    color_tex: &Texels,
+    direction_tex: &Texels,
+    at: (f32, f32),
+    dir: [f32; 4],
+    p: &SweepCommon,
+) -> (f32, Crossed) {
+    let pixel = (at.0 as usize, at.1 as usize);
+    let mut rules = Crossed::default();
+    let (mut grey, mut from) = walk_crossed(color_tex, direction_tex, at, dir, p, false);
+    if p.fiber_runs == 1 && from != pixel && !has_run(color_tex, direction_tex, from, p) {
+        (grey, from) = walk_crossed(color_tex, direction_tex, at, dir, p, true);
+        rules.walked_again = true;
+    }
+    if p.fiber_runs == 0 || from.0.abs_diff(pixel.0).max(from.1.abs_diff(pixel.1)) <= 1 {
+        return (grey, rules);
+    }
+    let [ux, uy] = normalize_or_zero(dir[0] * p.sweep_step, dir[1] * p.sweep_step);
+    let half_width = 0.5 * (ux.abs() + uy.abs());
+    let depth = |(x, y): (usize, usize)| color_tex.texels[y * color_tex.width + x][3];
+    let shared = neighbours(color_tex, pixel).any(|q| {
+        let (ex, ey) = (from.0 as f32 - q.0 as f32, from.1 as f32 - q.1 as f32);
+        (ex * uy - ey * ux).abs() <= half_width && (depth(q) - depth(pixel)).abs() < p.depth_threshold
+    });
+    rules.alone = !shared;
+    (if shared { grey } else { color_tex.texels[pixel.1 * color_tex.width + pixel.0][0] }, rules)
+}
+
+/// Which of sweepCrossed's rules applied at the pixel `(x, y)`, a pixel on
+/// a fiber run and not outline.
+pub fn crossed_rules(color_tex: &Texels, direction_tex: &Texels, (x, y): (usize, usize), p: &SweepCommon) -> Crossed {
+    let dir = direction_tex.texels[y * direction_tex.width + x];
+    sweep_crossed(color_tex, direction_tex, (x as f32 + 0.5, y as f32 + 0.5), dir, p).1
+}
+
+/// sweep_pencil.glsl's surfaceAo in thesis mode: SSAO's factor of a pixel
+/// off a fiber run, the mean of its 8 neighbours' on its surface and not
+/// outline (`ao`, its own, where none is).
+fn surface_ao(color_tex: &Texels, direction_tex: &Texels, pixel: (usize, usize), ao: f32, p: &SweepCommon) -> f32 {
+    let depth = |(x, y): (usize, usize)| color_tex.texels[y * color_tex.width + x][3];
+    let (mut sum, mut count) = (0.0, 0.0);
+    for q in neighbours(color_tex, pixel) {
+        let d = direction_tex.texels[q.1 * direction_tex.width + q.0];
+        if d[2] >= 0.0 && (depth(q) - depth(pixel)).abs() < p.depth_threshold {
+            sum += d[3];
+            count += 1.0;
+        }
+    }
+    if count > 0.0 {
+        sum / count
+    } else {
+        ao
+    }
+}
+
+/// sweep_pencil.glsl's hasRun in thesis mode: whether the pixel `(x, y)`
+/// is not outline and has a fiber run along its own direction.
+fn has_run(color_tex: &Texels, direction_tex: &Texels, (x, y): (usize, usize), p: &SweepCommon) -> bool {
+    direction_tex.texels[y * direction_tex.width + x][2] >= 0.0
+        && fiber_run(color_tex, direction_tex, (x as f32 + 0.5, y as f32 + 0.5), p).0
+}
+
+/// sweep_pencil.glsl's walkCrossed in thesis mode: the darkest grey,
 /// tapered by its distance, of the pixels on the surface of the pixel at
-/// `(fx, fy)` that the sweep's line crosses within its reach, each once.
-fn sweep_crossed(color_tex: &Texels, (fx, fy): (f32, f32), dir: [f32; 4], p: &SweepCommon) -> f32 {
+/// `(fx, fy)` that the sweep's line crosses within its reach, each once
+/// (with `runs_only`, of those with a fiber run), and the pixel it lies on.
+fn walk_crossed(
+    color_tex: &Texels,
+    direction_tex: &Texels,
+    (fx, fy): (f32, f32),
+    dir: [f32; 4],
+    p: &SweepCommon,
+    runs_only: bool,
+) -> (f32, (usize, usize)) {
     let (w, h) = (color_tex.width as i64, color_tex.height as i64);
     let texel = color_tex.texels[fy as usize * color_tex.width + fx as usize];
     let mut grey = texel[0];
+    let mut from = (fx as usize, fy as usize);
     let v = [dir[0] * p.sweep_step, dir[1] * p.sweep_step];
     let step_length = (v[0] * v[0] + v[1] * v[1]).sqrt();
     if step_length == 0.0 {
-        return grey;
+        return (grey, from);
     }
     let reach = p.kernel_size as f32 * step_length;
     let taper_per_pixel = p.taper_step / step_length;
@@ -176,14 +264,18 @@ fn sweep_crossed(color_tex: &Texels, (fx, fy): (f32, f32), dir: [f32; 4], p: &Sw
             if t > reach || cell[0] < 0 || cell[1] < 0 || cell[0] >= w || cell[1] >= h {
                 break;
             }
-            let aux = color_tex.texels[cell[1] as usize * color_tex.width + cell[0] as usize];
+            let here = (cell[0] as usize, cell[1] as usize);
+            let aux = color_tex.texels[here.1 * color_tex.width + here.0];
             let g = aux[0] + (1.0 - aux[0]) * taper_per_pixel * t;
-            if (texel[3] - aux[3]).abs() < p.depth_threshold && g < grey {
-                grey = g;
+            if (texel[3] - aux[3]).abs() < p.depth_threshold
+                && g < grey
+                && (!runs_only || has_run(color_tex, direction_tex, here, p))
+            {
+                (grey, from) = (g, here);
             }
         }
     }
-    grey
+    (grey, from)
 }
 
 /// sweep_pencil.glsl's fiberRun in thesis mode: whether the surface of the
@@ -238,10 +330,11 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
             } else {
                 (true, current_dir[3])
             };
+            let ao = if run { ao } else { surface_ao(color_tex, direction_tex, (px, py), ao, p) };
             let mut grey = if run { current_texel[0] } else { 1.0 };
             let mut color = if run { [current_texel[0], current_texel[1], current_texel[2], 1.0] } else { [1.0; 4] };
             let crossed = if run && p.crossed_pixels == 1 && !outline {
-                sweep_crossed(color_tex, (fx, fy), current_dir, p)
+                sweep_crossed(color_tex, direction_tex, (fx, fy), current_dir, p).0
             } else {
                 1.0
             };
