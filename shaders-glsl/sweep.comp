@@ -20,8 +20,7 @@ void main(void)
         return;
     // A lone pixel is drawn as its front-most neighbour, a lone outline pixel
     // as its surface (sweep_pencil.glsl).
-    ivec2 from = pencilRules && joinLonePixels == 1
-        ? outlineDrawnAs(drawnAs(pixel, colorTex, colorTex, false), colorTex, colorTex, false, directionTex) : pixel;
+    ivec2 from = pencilDrawnAs(pixel, colorTex, colorTex, false, directionTex);
     vec2 fragCoord = vec2(from) + 0.5;
     vec4 currentTexel = texelFetch(colorTex, from, 0);
     vec4 currentDir = texelFetch(directionTex, from, 0);

@@ -15,10 +15,7 @@ void main(void)
 {
     // Beyond the thesis: a lone pixel is drawn as its front-most neighbour, a
     // lone outline pixel as its surface (sweep_pencil.glsl).
-    vec2 fragCoord = gl_FragCoord.xy;
-    if(pencilRules && joinLonePixels == 1)
-        fragCoord = vec2(outlineDrawnAs(drawnAs(ivec2(fragCoord), colorTex, colorTex, false),
-            colorTex, colorTex, false, directionTex)) + 0.5;
+    vec2 fragCoord = vec2(pencilDrawnAs(ivec2(gl_FragCoord.xy), colorTex, colorTex, false, directionTex)) + 0.5;
 
     //Obtenemos los valores del pixel.
     vec2 coord = vec2(fragCoord.x/screenWidth

@@ -14,10 +14,7 @@ void main(void)
 {
     // A lone pixel is drawn as its front-most neighbour, a lone outline pixel
     // as its surface (sweep_pencil.glsl).
-    vec2 fragCoord = gl_FragCoord.xy;
-    if(pencilRules && joinLonePixels == 1)
-        fragCoord = vec2(outlineDrawnAs(drawnAs(ivec2(fragCoord), colorTex, levelTex, true),
-            colorTex, levelTex, true, directionTex)) + 0.5;
+    vec2 fragCoord = vec2(pencilDrawnAs(ivec2(gl_FragCoord.xy), colorTex, levelTex, true, directionTex)) + 0.5;
     vec2 coord = vec2(fragCoord.x/screenWidth, fragCoord.y/screenHeight);
     vec4 currentTexel = texture(colorTex, coord);
     vec4 currentDir = texture(directionTex, coord);

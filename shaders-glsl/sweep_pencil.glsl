@@ -84,6 +84,16 @@ ivec2 outlineDrawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLev
     return surface;
 }
 
+// The pixel pass 3 draws `pixel` as: with joinLonePixels, a lone pixel as
+// its front-most neighbour (drawnAs), then a lone outline pixel as its
+// surface (outlineDrawnAs); else the pixel itself (the thesis).
+ivec2 pencilDrawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel, sampler2D directions)
+{
+    if(!(pencilRules && joinLonePixels == 1))
+        return pixel;
+    return outlineDrawnAs(drawnAs(pixel, colors, levels, byLevel), colors, levels, byLevel, directions);
+}
+
 // With fiberRuns, the pixel at `fragCoord` (of `texel` in G-buffer 0, of
 // `level`, pass 2's `dir`) looks 1 and 2 pixels along its fiber either
 // way. Returns whether its surface goes on in view (not outline) for a

@@ -381,10 +381,6 @@ impl Passes {
         Ok(Pass { desc, pipelines, render_passes, formats })
     }
 
-    pub fn pass(&self, id: PassId) -> &Pass {
-        &self.passes[&id]
-    }
-
     /// The pass's pipeline for `push`: with the pencil style's rules where
     /// its push constants turn any of them on.
     pub fn pipeline(&self, id: PassId, push: &Push) -> vk::Pipeline {

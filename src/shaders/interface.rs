@@ -292,9 +292,12 @@ block! {
         /// How much of SSAO's darkening is applied: 1 all of it (the thesis).
         pub ssao_strength: f32 => float,
         /// 1: a pixel whose surface does not go on in view (not outline)
-        /// for a pixel along its fiber draws no stroke, and SSAO's factor
-        /// is averaged along the fiber over 2 pixels either way on the
-        /// surface; 0: neither (the thesis).
+        /// for a pixel along its fiber draws no stroke and takes its
+        /// surface neighbours' mean SSAO factor, elsewhere SSAO's factor is
+        /// averaged along the fiber over 2 pixels either way on the
+        /// surface, and (with crossed_pixels) no dot is dragged from a
+        /// pixel off a run nor onto one pixel alone; 0: none of it (the
+        /// thesis).
         pub fiber_runs: i32 => int,
         /// 1: the sweep reads every pixel its line crosses within
         /// kernelSize steps of sweepStep, once; 0: the pixel at each step
