@@ -38,7 +38,7 @@ void main(void)
     // The pencil style's runs and crossed pixels (sweep_pencil.glsl).
     vec4 color;
     float ao;
-    bool steps = pencilSweep(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex,
+    bool steps = pencilSweep(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex, runTex,
         color, ao);
     for (int i = -kernelSize; i <= kernelSize && steps; i++) {
         float auxI = float(i) * sweepStep;

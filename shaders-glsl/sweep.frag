@@ -38,7 +38,7 @@ void main(void)
     // vec4(currentTexel.rgb,1.0).
     vec4 color;
     float ao;
-    bool steps = pencilSweep(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex,
+    bool steps = pencilSweep(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex, runTex,
         color, ao);
 
     //Recorremos los pixels en la direccion calculada

@@ -37,7 +37,7 @@ void main(void)
     // The pencil style's runs and crossed pixels (sweep_pencil.glsl).
     vec4 color;
     float ao;
-    bool steps = pencilSweep(fragCoord, currentTexel, currentDir, level, colorTex, levelTex, true, directionTex,
+    bool steps = pencilSweep(fragCoord, currentTexel, currentDir, level, colorTex, levelTex, true, directionTex, runTex,
         color, ao);
     for(int i = -kernelSize; i <= kernelSize && steps; i++)
     {

@@ -94,21 +94,18 @@ ivec2 pencilDrawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLeve
     return outlineDrawnAs(drawnAs(pixel, colors, levels, byLevel), colors, levels, byLevel, directions);
 }
 
-// With fiberRuns, the pixel at `fragCoord` (of `texel` in G-buffer 0, of
-// `level`, pass 2's `dir`) looks 1 and 2 pixels along its fiber either
-// way. Returns whether its surface goes on in view (not outline) for a
-// pixel on either side: where it does not, the pixel is a dot seen through
-// a gap or beside a silhouette, smaller than the pencil's tip, and draws
-// no stroke. Sets `ao` to SSAO's factor
-// averaged over the pixel and those on its surface, so that SSAO shades a
-// stroke along its length rather than single pixels. Without fiberRuns:
-// true, and the pixel's own factor.
+// The fiber runs pass's look at the pixel at `fragCoord` (of `texel` in
+// G-buffer 0, of `level`, pass 2's `dir`): 1 and 2 pixels along its fiber
+// either way. Returns whether its surface goes on in view (not outline)
+// for a pixel on either side: where it does not, the pixel is a dot seen
+// through a gap or beside a silhouette, smaller than the pencil's tip, and
+// draws no stroke. Sets `ao` to SSAO's factor averaged over the pixel and
+// those on its surface, so that SSAO shades a stroke along its length
+// rather than single pixels.
 bool fiberRun(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D colors, sampler2D levels,
     bool byLevel, sampler2D directions, out float ao)
 {
     ao = dir.w;
-    if(fiberRuns == 0)
-        return true;
     // A pixel along the sweep's line, whichever space its direction is in.
     vec2 step = dir.xy*sweepStep;
     step = dot(step, step) > 0.0 ? normalize(step) : vec2(0.0);
@@ -129,29 +126,81 @@ bool fiberRun(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D color
     return run;
 }
 
-// Whether the pixel `cell` (of `texel` in G-buffer 0, of `level`) has a
-// fiber run of its own: not outline, and fiberRun along its own direction.
-bool hasRun(ivec2 cell, vec4 texel, float level, sampler2D colors, sampler2D levels, bool byLevel,
-    sampler2D directions)
+// The fiber runs pass's output at `pixel` (runs.frag): whether it has a
+// fiber run of its own (in view, not outline, and fiberRun along its own
+// direction) in x, and SSAO's factor as pass 3 draws it (fiberRun's,
+// averaged along the run) in y. `levels` holds the level in w; byLevel
+// false where the G-buffer holds one level.
+vec2 pixelRun(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel, sampler2D directions)
 {
-    vec4 dir = texelFetch(directions, cell, 0);
+    vec4 texel = texelFetch(colors, pixel, 0);
+    vec4 dir = texelFetch(directions, pixel, 0);
+    if(dir.z < 0.0 || texel.w >= 1.0)
+        return vec2(0.0, dir.w);
+    float level = byLevel ? texelFetch(levels, pixel, 0).w : 0.0;
     float ao;
-    return dir.z >= 0.0 && fiberRun(vec2(cell) + 0.5, texel, dir, level, colors, levels, byLevel, directions, ao);
+    bool run = fiberRun(vec2(pixel) + 0.5, texel, dir, level, colors, levels, byLevel, directions, ao);
+    return vec2(run ? 1.0 : 0.0, ao);
+}
+
+// Whether the pixel `cell` has a fiber run of its own, as the fiber runs
+// pass wrote it into `runs` (pixelRun).
+bool hasRun(ivec2 cell, sampler2D runs)
+{
+    return texelFetch(runs, cell, 0).x > 0.5;
+}
+
+// Whether the dot at `from` is drawn beside `pixel` (of `texel`, of
+// `level`) too: on an 8-neighbour, or dragged by a neighbour q on the
+// surface. q's line, along its own direction, crosses `from` within its
+// reach where the centres are apart across the line by at most half the
+// pixel's width there; q drags the dot only where q has a fiber run and the
+// dot is on q's surface too. Lines through neighbouring pixels cross
+// different pixels, so that a dot off the line of every neighbour would be
+// dragged onto this pixel alone.
+bool dotShared(ivec2 pixel, ivec2 from, vec4 texel, float level, sampler2D colors, sampler2D levels, bool byLevel,
+    sampler2D directions, sampler2D runs)
+{
+    ivec2 apart = abs(from - pixel);
+    if(max(apart.x, apart.y) <= 1)
+        return true;
+    float fromDepth = texelFetch(colors, from, 0).w;
+    ivec2 last = textureSize(colors, 0) - 1;
+    for(int j = -1; j <= 1; j++)
+        for(int i = -1; i <= 1; i++)
+        {
+            ivec2 q = clamp(pixel + ivec2(i, j), ivec2(0), last);
+            vec4 along = texelFetch(directions, q, 0);
+            vec2 u = along.xy*sweepStep;
+            if(q == pixel || along.z < 0.0 || dot(u, u) == 0.0
+                || !onSurface(q, texel, level, colors, levels, byLevel))
+                continue;
+            float reach = float(kernelSize)*length(u);
+            u = normalize(u);
+            vec2 e = vec2(from - q);
+            vec4 at = texelFetch(colors, q, 0);
+            if(abs(e.x*u.y - e.y*u.x) <= 0.5*(abs(u.x) + abs(u.y)) && abs(dot(e, u)) <= reach
+                && abs(fromDepth - at.w) < depthThreshold
+                && hasRun(q, runs))
+                return true;
+        }
+    return false;
 }
 
 // With crossedPixels, pass 3's sweep: the darkest grey, tapered, of the
 // pixels on the surface of `texel` (and of `level`) that the sweep's line
 // through `fragCoord` along `dir` crosses within its reach either way
-// (kernelSize steps of sweepStep), each pixel once (with `runsOnly`, of
-// those with a fiber run, hasRun), and `from`, the pixel it lies on. Steps
-// of a fixed length miss the pixels the line crosses at a corner, which
-// breaks a stroke one dot wide into specks. A pixel first crossed t pixels
-// along the line is tapered as a step there would be.
+// (kernelSize steps of sweepStep), each pixel once, and `from`, the pixel it
+// lies on; `again`: of those with a fiber run (hasRun) whose dot is drawn
+// beside the pixel too (dotShared). Steps of a fixed length miss the pixels the line crosses at
+// a corner, which breaks a stroke one dot wide into specks. A pixel first
+// crossed t pixels along the line is tapered as a step there would be.
 float walkCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D colors, sampler2D levels,
-    bool byLevel, sampler2D directions, bool runsOnly, out ivec2 from)
+    bool byLevel, sampler2D directions, sampler2D runs, bool again, out ivec2 from)
 {
     float grey = texel.r;
-    from = ivec2(floor(fragCoord));
+    ivec2 pixel = ivec2(floor(fragCoord));
+    from = pixel;
     vec2 v = dir*sweepStep;
     float stepLength = length(v);
     if(stepLength == 0.0)
@@ -164,7 +213,7 @@ float walkCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D c
     for(int side = -1; side <= 1; side += 2)
     {
         vec2 d = float(side)*v/stepLength;
-        ivec2 cell = ivec2(floor(fragCoord));
+        ivec2 cell = pixel;
         ivec2 move = ivec2(sign(d));
         vec2 delta = vec2(d.x != 0.0 ? 1.0/abs(d.x) : 1e30, d.y != 0.0 ? 1.0/abs(d.y) : 1e30);
         // How far along the line it leaves the cell in x and in y.
@@ -187,7 +236,8 @@ float walkCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D c
             vec4 aux = texelFetch(colors, cell, 0);
             float g = mix(aux.r, 1.0, taperPerPixel*t);
             if((!byLevel || texelFetch(levels, cell, 0).w == level) && abs(texel.w - aux.w) < depthThreshold
-                && g < grey && (!runsOnly || hasRun(cell, aux, level, colors, levels, byLevel, directions))){
+                && g < grey && (!again || hasRun(cell, runs)
+                    && dotShared(pixel, cell, texel, level, colors, levels, byLevel, directions, runs))){
                 grey = g;
                 from = cell;
             }
@@ -198,81 +248,81 @@ float walkCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D c
 
 // walkCrossed's grey, where the dot it drags lies on a pixel with a fiber
 // run (with fiberRuns a pixel without one draws no stroke, so neither is
-// its dot dragged: the walk is taken again over the pixels with one), and
-// where a neighbour on the surface draws that dot too. Lines through
-// neighbouring pixels cross different pixels, so that a dot off the line
-// of every neighbour would be dragged onto this pixel alone; a dot on an
-// 8-neighbour is drawn there itself.
+// its dot dragged) and is drawn beside the pixel too (dotShared); where
+// either fails, the walk is taken again over the pixels where both hold.
 float sweepCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D colors, sampler2D levels,
-    bool byLevel, sampler2D directions)
+    bool byLevel, sampler2D directions, sampler2D runs)
 {
     ivec2 pixel = ivec2(floor(fragCoord));
     ivec2 from;
-    float grey = walkCrossed(fragCoord, dir, texel, level, colors, levels, byLevel, directions, false, from);
-    if(fiberRuns == 1 && from != pixel
-        && !hasRun(from, texelFetch(colors, from, 0), level, colors, levels, byLevel, directions))
-        grey = walkCrossed(fragCoord, dir, texel, level, colors, levels, byLevel, directions, true, from);
-    ivec2 apart = abs(from - pixel);
-    if(fiberRuns == 0 || max(apart.x, apart.y) <= 1)
+    float grey = walkCrossed(fragCoord, dir, texel, level, colors, levels, byLevel, directions, runs, false, from);
+    if(fiberRuns == 0 || from == pixel)
         return grey;
-    // A line through q along the same direction crosses `from` where the
-    // centres are apart across it by at most half the pixel's width there.
-    vec2 u = normalize(dir*sweepStep);
-    float halfWidth = 0.5*(abs(u.x) + abs(u.y));
-    ivec2 last = textureSize(colors, 0) - 1;
-    for(int j = -1; j <= 1; j++)
-        for(int i = -1; i <= 1; i++)
-        {
-            ivec2 q = clamp(pixel + ivec2(i, j), ivec2(0), last);
-            vec2 e = vec2(from - q);
-            if(q != pixel && abs(e.x*u.y - e.y*u.x) <= halfWidth
-                && onSurface(q, texel, level, colors, levels, byLevel))
-                return grey;
-        }
-    return texel.r;
+    if(hasRun(from, runs) && dotShared(pixel, from, texel, level, colors, levels, byLevel, directions, runs))
+        return grey;
+    return walkCrossed(fragCoord, dir, texel, level, colors, levels, byLevel, directions, runs, true, from);
 }
 
-// SSAO's factor of a pixel off a fiber run: the mean of its 8 neighbours'
-// on its surface and in view, so that a pixel a little behind the surface
-// around it (a crease) is not darkened alone; its own where none is.
-float surfaceAo(ivec2 pixel, vec4 texel, float ao, float level, sampler2D colors, sampler2D levels, bool byLevel,
-    sampler2D directions)
+// SSAO's factor, as each is drawn (the fiber runs pass's, `runs`), of the
+// 8 neighbours of `pixel` on its surface and in view: their mean and their
+// least; false where there is none.
+bool surfaceAo(ivec2 pixel, vec4 texel, float level, sampler2D colors, sampler2D levels, bool byLevel,
+    sampler2D directions, sampler2D runs, out float mean, out float least)
 {
     ivec2 last = textureSize(colors, 0) - 1;
     float sum = 0.0;
     float count = 0.0;
+    least = 1.0;
     for(int j = -1; j <= 1; j++)
         for(int i = -1; i <= 1; i++)
         {
             ivec2 q = clamp(pixel + ivec2(i, j), ivec2(0), last);
-            vec4 at = texelFetch(directions, q, 0);
-            if(q != pixel && at.z >= 0.0 && onSurface(q, texel, level, colors, levels, byLevel)){
-                sum += at.w;
+            if(q != pixel && texelFetch(directions, q, 0).z >= 0.0
+                && onSurface(q, texel, level, colors, levels, byLevel)){
+                float ao = texelFetch(runs, q, 0).y;
+                sum += ao;
                 count += 1.0;
+                least = min(least, ao);
             }
         }
-    return count > 0.0 ? sum/count : ao;
+    mean = count > 0.0 ? sum/count : 1.0;
+    return count > 0.0;
 }
 
 // Before the thesis's steps: the colour pass 3's sweep starts from and
-// SSAO's factor `ao` under the pencil style's rules (fiberRun, then with
-// crossedPixels sweepCrossed; an outline pixel, whose direction is none,
-// as in the thesis). Returns whether the thesis's steps are still to take.
+// SSAO's factor `ao` under the pencil style's rules (an outline pixel,
+// whose direction is none, as in the thesis). With fiberRuns, from the
+// fiber runs pass's output `runs`: a pixel off a run draws no stroke and
+// takes the mean SSAO factor its neighbours on its surface are drawn with,
+// so that a pixel a little behind the surface around it (a crease) is not
+// darkened alone; a pixel on a run is darkened by SSAO no more than the
+// least of them, so that SSAO shades areas rather than single pixels.
+// Then with crossedPixels sweepCrossed. Returns whether the thesis's steps
+// are still to take.
 bool pencilSweep(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D colors, sampler2D levels,
-    bool byLevel, sampler2D directions, out vec4 color, out float ao)
+    bool byLevel, sampler2D directions, sampler2D runs, out vec4 color, out float ao)
 {
     color = vec4(texel.rgb, 1.0);
     ao = dir.w;
     if(!(pencilRules && dir.z >= 0.0))
         return true;
-    if(!fiberRun(fragCoord, texel, dir, level, colors, levels, byLevel, directions, ao)){
-        color = vec4(1.0);
-        ao = surfaceAo(ivec2(floor(fragCoord)), texel, ao, level, colors, levels, byLevel, directions);
-        return false;
+    if(fiberRuns == 1){
+        ivec2 pixel = ivec2(floor(fragCoord));
+        vec2 run = texelFetch(runs, pixel, 0).xy;
+        float mean, least;
+        bool beside = surfaceAo(pixel, texel, level, colors, levels, byLevel, directions, runs, mean, least);
+        ao = run.y;
+        if(run.x < 0.5){
+            color = vec4(1.0);
+            ao = beside ? mean : ao;
+            return false;
+        }
+        if(beside)
+            ao = max(ao, least);
     }
     if(crossedPixels == 0)
         return true;
-    float crossed = sweepCrossed(fragCoord, dir.xy, texel, level, colors, levels, byLevel, directions);
+    float crossed = sweepCrossed(fragCoord, dir.xy, texel, level, colors, levels, byLevel, directions, runs);
     if(crossed < color.r)
         color = vec4(crossed, crossed, crossed, 1.0);
     return false;

@@ -151,16 +151,19 @@ pub struct Settings {
     /// an outline pixel with no outline neighbour drawn as itself (a
     /// silhouette a pixel long) as a neighbour on its surface.
     pub join_lone_pixels: bool,
-    /// Pass 3 looks along each pixel's fiber, 1 and 2 pixels either way,
-    /// on its surface: a pixel whose surface does not go on in view (not
-    /// outline) for a pixel on either side (a dot seen through a gap or
-    /// beside a silhouette, smaller than the pencil's tip) draws no stroke,
-    /// and takes the mean SSAO factor of its neighbours on its surface;
+    /// The fiber runs pass (between passes 2 and 3) looks along each
+    /// pixel's fiber, 1 and 2 pixels either way, on its surface: a pixel
+    /// whose surface does not go on in view (not outline) for a pixel on
+    /// either side (a dot seen through a gap or beside a silhouette,
+    /// smaller than the pencil's tip) draws no stroke in pass 3, and takes
+    /// the mean SSAO factor its neighbours on its surface are drawn with;
     /// elsewhere SSAO's factor is averaged over the pixel and those on its
     /// surface along the fiber, so that it shades a stroke along its length
-    /// rather than single pixels. With `crossed_pixels`, the sweep drags no
-    /// dot from a pixel off a run either, nor a dot beyond the 8-neighbours
-    /// that no neighbour's line crosses (one it would draw alone).
+    /// rather than single pixels, and darkens it no more than the least of
+    /// its neighbours'. With `crossed_pixels`, the sweep drags no dot from
+    /// a pixel off a run either, nor a dot beyond the 8-neighbours that no
+    /// neighbour with a run drags too (one it would draw alone): it takes
+    /// the darkest dot that has both instead.
     pub fiber_runs: bool,
     /// The sweep reads every pixel its line crosses within its reach, once,
     /// each tapered by its distance as a step there would be; false: the

@@ -288,10 +288,13 @@ fn print_plan_shows_each_pass_without_a_gpu() {
     );
     let text = assert_rendered(&plan);
     let steps: Vec<&str> = text.lines().filter(|l| l.trim_start().starts_with(char::is_numeric)).collect();
-    assert_eq!(steps.len(), 7, "{text}");
+    // The occluders, then per level geometry, neighbourhood, the pencil
+    // style's fiber runs and the sweep that reads them.
+    assert_eq!(steps.len(), 9, "{text}");
     assert!(steps[0].contains("writes occluders") && steps[0].ends_with("timed as occluders/geometry"), "{text}");
     assert!(steps[2].contains("occluderTex = occluders"), "{text}");
-    assert!(steps[6].contains("final colour (kept)"), "{text}");
+    assert!(steps[3].contains("writes runs (overwritten)") && steps[4].contains("runTex = runs"), "{text}");
+    assert!(steps[8].contains("final colour (kept)"), "{text}");
     assert!(!out.exists());
 }
 

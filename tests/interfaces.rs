@@ -18,7 +18,7 @@ fn every_built_in_shader_agrees_with_its_pass_interface() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 18, "every pass's shaders were checked");
+    assert_eq!(checked, 22, "every pass's shaders were checked");
     reflect::check("tube_probe.comp", shaders.get("tube_probe.comp"), &interface::TUBE_PROBE).unwrap();
     // The generated GLSL is the thesis's declarations, bound in order.
     let glsl = NEIGHBOURHOOD.glsl();
@@ -135,7 +135,7 @@ fn the_architecture_doc_shows_the_plans_the_renderer_makes() {
     let levels = [Drawn { index: 0, color: [0.0; 3] }, Drawn { index: 1, color: [0.0; 3] }];
     let size = Extent2D { width: 1380, height: 900 };
     let thesis = Plan::frame(&Settings::default(), &levels, size, 1.0, false);
-    let fused = Settings { mode: Mode::Fused, post: Post::Compute, ..Default::default() };
+    let fused = Settings { mode: Mode::Fused, post: Post::Compute, ..Settings::pencil() };
     let slices = Plan::frame(&Settings::default(), &levels[..1], size, 1.0, true);
     for plan in [thesis, Plan::frame(&fused, &levels, size, 1.0, false), slices] {
         assert!(doc.contains(&plan.to_string()), "docs/ARCHITECTURE.md lacks this plan:\n{plan}");

@@ -168,15 +168,10 @@ fn the_pencil_style_reads_better_than_the_thesis_values() {
                 line(&t),
                 line(&p)
             );
-            // Measured: embedded 62.4 / 62.9 % and 5 / 0 isolated (the thesis's
+            // Measured: embedded 62.6 / 63.0 % and 0 / 0 isolated (the thesis's
             // values: 472 / 219); ukf 74.7 / 75.7 % and 0 / 0 (6 / 6).
             assert!(p.orientation_agreement > 0.6, "{name} {levels}: {}", line(&p));
-            assert!(
-                p.isolated_dark_pixels <= (t.isolated_dark_pixels / 50).max(3),
-                "{name} {levels}: {} {}",
-                line(&t),
-                line(&p)
-            );
+            assert_eq!(p.isolated_dark_pixels, 0, "{name} {levels}: {} {}", line(&t), line(&p));
             assert!(p.outline_share <= 0.1, "{name} {levels}: {}", line(&p));
             assert!(p.outline_share < t.outline_share, "{name} {levels}: {} {}", line(&t), line(&p));
             let (pd, td) = (p.min_level_distance.unwrap(), t.min_level_distance.unwrap());

@@ -206,7 +206,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
         let with = |chosen: fn(&reference::Crossed) -> bool| -> Vec<usize> {
             rules.iter().filter(|(_, c)| chosen(c)).map(|&(i, _)| i).collect()
         };
-        let (again, alone) = (with(|c| c.walked_again), with(|c| c.alone));
+        let (again, alone) = (with(|c| c.off_run), with(|c| c.alone));
         for (what, pixels) in [("with a dot off a run in reach", &again), ("with a dot no neighbour draws", &alone)] {
             if settings.fiber_runs && settings.crossed_pixels {
                 assert!(!pixels.is_empty(), "no pixel {what}: the test would not see it");
@@ -214,7 +214,36 @@ fn passes_2_and_3_match_the_cpu_reference() {
             let off = drawn_otherwise(pixels);
             assert_eq!(off, 0, "{off} of {} pixels {what} are drawn otherwise than the reference", pixels.len());
         }
-        eprintln!("{gbuffer:?} {post:?} kernel {kernel} ssao {ssao} variant {variant}: {fibers} fiber pixels, {outlines} outline, {} lone, {} off a run, {} with a dot off a run in reach, {} with a dot no neighbour draws; pass 2 off {off2}, pass 3 off {off3}", lone.len(), no_run.len(), again.len(), alone.len());
+        // Pixels on a run that SSAO would darken more than every neighbour on
+        // their surface, lifted to the least of them: every one as the
+        // reference draws it.
+        let lifted: Vec<usize> = on_runs
+            .iter()
+            .copied()
+            .filter(|&i| {
+                let (x, y) = (i % W, i / W);
+                let ao = reference::fiber_run(
+                    &target(&g0),
+                    &target(&gpu_n),
+                    (x as f32 + 0.5, y as f32 + 0.5),
+                    params_common,
+                )
+                .1;
+                reference::surface_ao(&target(&g0), &target(&gpu_n), (x, y), params_common)
+                    .is_some_and(|(_, least)| least > ao)
+            })
+            .collect();
+        if settings.fiber_runs && settings.crossed_pixels && ssao {
+            assert!(!lifted.is_empty(), "no pixel whose SSAO is lifted: the test would not see it");
+        }
+        let lifted_off = drawn_otherwise(&lifted);
+        assert_eq!(
+            lifted_off,
+            0,
+            "{lifted_off} of {} pixels whose SSAO is lifted are drawn otherwise than the reference",
+            lifted.len()
+        );
+        eprintln!("{gbuffer:?} {post:?} kernel {kernel} ssao {ssao} variant {variant}: {fibers} fiber pixels, {outlines} outline, {} lone, {} off a run, {} with a dot off a run in reach, {} with a dot no neighbour draws, {} with SSAO lifted; pass 2 off {off2}, pass 3 off {off3}", lone.len(), no_run.len(), again.len(), alone.len(), lifted.len());
         assert!(off3 * 200 <= W * H, "pass 3: {off3} of {} pixels differ (kernel {kernel}, ssao {ssao})", W * H);
     }
     drop(renderers);

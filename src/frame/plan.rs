@@ -104,7 +104,8 @@ impl Plan {
                     (PassId::NeighbourhoodFused, PassId::SweepFused)
                 };
                 steps.push(neighbourhood_step(n, Target::GBuffer0, neighbourhood, "fused/neighbourhood".into()));
-                steps.push(sweep_step(s, background, true, sweep, "fused/sweep".into()));
+                steps.extend(runs_step(PassId::RunsFused, settings, extent, zoom, "fused/runs".into()));
+                steps.push(sweep_step(s, background, true, settings.fiber_runs, sweep, "fused/sweep".into()));
             }
             Mode::Thesis => {
                 let occluders = if settings.ssao && settings.ssao_global {
@@ -131,7 +132,8 @@ impl Plan {
                         slices,
                     ));
                     steps.push(neighbourhood_step(n, occluders, neighbourhood, name("neighbourhood")));
-                    steps.push(sweep_step(s, background, i == 0, sweep, name("sweep")));
+                    steps.extend(runs_step(PassId::Runs, settings, extent, zoom, name("runs")));
+                    steps.push(sweep_step(s, background, i == 0, settings.fiber_runs, sweep, name("sweep")));
                 }
             }
         }
@@ -269,9 +271,26 @@ fn neighbourhood_step(pass: PassId, occluders: Target, push: Push, timestamp: St
     })
 }
 
+/// With fiber runs (the pencil style's), the fiber runs pass, reading what
+/// pass 3 reads but its output.
+fn runs_step(pass: PassId, settings: &Settings, extent: vk::Extent2D, zoom: f32, timestamp: String) -> Option<Step> {
+    settings.fiber_runs.then(|| {
+        Step::Pass(PassStep {
+            pass,
+            levels: vec![],
+            inputs: vec![Target::GBuffer0, Target::Neighbourhood, Target::GBuffer1],
+            outputs: vec![Output { target: Target::Runs, load: Load::Discard }],
+            push: Push::Runs(sweep::common(settings, extent, zoom)),
+            timestamp: Some(timestamp),
+        })
+    })
+}
+
 /// Pass 3 into the final image; the fragment pass clears it to
-/// `background` first when `first`, the compute pass finds it cleared.
-fn sweep_step(pass: PassId, background: [f32; 4], first: bool, push: Push, timestamp: String) -> Step {
+/// `background` first when `first`, the compute pass finds it cleared. It
+/// reads the fiber runs pass's output where `runs`; elsewhere its shaders
+/// never read that binding, which takes pass 2's output instead.
+fn sweep_step(pass: PassId, background: [f32; 4], first: bool, runs: bool, push: Push, timestamp: String) -> Step {
     let outputs = if matches!(pass.desc().program, Program::Compute { .. }) {
         vec![
             Output { target: Target::Color, load: Load::Keep },
@@ -285,7 +304,12 @@ fn sweep_step(pass: PassId, background: [f32; 4], first: bool, push: Push, times
     Step::Pass(PassStep {
         pass,
         levels: vec![],
-        inputs: vec![Target::GBuffer0, Target::Neighbourhood, Target::GBuffer1],
+        inputs: vec![
+            Target::GBuffer0,
+            Target::Neighbourhood,
+            Target::GBuffer1,
+            if runs { Target::Runs } else { Target::Neighbourhood },
+        ],
         outputs,
         push,
         timestamp: Some(timestamp),

@@ -12,6 +12,7 @@ use crate::error::{Result, VkContext};
 use crate::gpu::memory::texel_size;
 use crate::gpu::pipeline::{Descriptor, DescriptorSet};
 use crate::gpu::{Gpu, Image, Owned};
+use crate::passes::runs::RUNS_FORMAT;
 use crate::passes::{PassId, DEPTH_FORMAT, FINAL_FORMAT, FLOAT4_FORMAT};
 
 /// A frame's images.
@@ -26,6 +27,8 @@ pub enum Target {
     Occluders,
     /// Pass 2's output: mean direction (xy), depth or -outline depth (z), AO (w).
     Neighbourhood,
+    /// The fiber runs pass's output: a fiber run (x), SSAO's factor along it (y).
+    Runs,
     /// The final image.
     Color,
     ColorDepth,
@@ -34,12 +37,13 @@ pub enum Target {
 }
 
 impl Target {
-    pub const ALL: [Target; 8] = [
+    pub const ALL: [Target; 9] = [
         Target::GBuffer0,
         Target::GBuffer1,
         Target::GBufferDepth,
         Target::Occluders,
         Target::Neighbourhood,
+        Target::Runs,
         Target::Color,
         Target::ColorDepth,
         Target::ComputeDepth,
@@ -52,6 +56,7 @@ impl Target {
             Target::GBufferDepth => "gbuffer depth",
             Target::Occluders => "occluders",
             Target::Neighbourhood => "neighbourhood",
+            Target::Runs => "runs",
             Target::Color => "final colour",
             Target::ColorDepth => "final depth",
             Target::ComputeDepth => "compute depth",
@@ -69,6 +74,7 @@ impl Target {
             Target::GBuffer0 | Target::GBuffer1 | Target::Occluders => gbuffer,
             Target::GBufferDepth | Target::ColorDepth => DEPTH_FORMAT,
             Target::Neighbourhood => FLOAT4_FORMAT,
+            Target::Runs => RUNS_FORMAT,
             Target::Color => FINAL_FORMAT,
             Target::ComputeDepth => vk::Format::R32_SFLOAT,
         }
@@ -79,7 +85,7 @@ impl Target {
         use vk::ImageUsageFlags as U;
         match self {
             Target::GBuffer0 | Target::GBuffer1 => U::COLOR_ATTACHMENT | U::SAMPLED | U::TRANSFER_SRC,
-            Target::Occluders => U::COLOR_ATTACHMENT | U::SAMPLED,
+            Target::Occluders | Target::Runs => U::COLOR_ATTACHMENT | U::SAMPLED,
             Target::GBufferDepth | Target::ColorDepth => U::DEPTH_STENCIL_ATTACHMENT,
             Target::Neighbourhood => U::COLOR_ATTACHMENT | U::SAMPLED | U::STORAGE | U::TRANSFER_SRC,
             Target::Color => U::COLOR_ATTACHMENT | U::STORAGE | U::TRANSFER_SRC | U::TRANSFER_DST,

@@ -14,6 +14,7 @@
 pub mod floor;
 pub mod geometry;
 pub mod neighbourhood;
+pub mod runs;
 pub mod slices;
 pub mod sweep;
 
@@ -25,7 +26,9 @@ use ash::vk;
 use crate::error::{Error, Result};
 use crate::gpu::pipeline::{self, GraphicsDesc};
 use crate::gpu::{Gpu, Owned};
-use crate::shaders::interface::{self, BindingKind, FusedSweepParams, Interface, NeighbourhoodParams, SweepParams};
+use crate::shaders::interface::{
+    self, BindingKind, FusedSweepParams, Interface, NeighbourhoodParams, SweepCommon, SweepParams,
+};
 use crate::shaders::{reflect, Shaders};
 
 /// Both G-buffers (Table 5.1) by default; `GBuffer::Rgba16f` halves them
@@ -102,6 +105,8 @@ pub enum PassId {
     NeighbourhoodFused,
     NeighbourhoodCompute,
     NeighbourhoodFusedCompute,
+    Runs,
+    RunsFused,
     Sweep,
     SweepFused,
     SweepCompute,
@@ -109,7 +114,7 @@ pub enum PassId {
 }
 
 impl PassId {
-    pub const ALL: [PassId; 11] = [
+    pub const ALL: [PassId; 13] = [
         PassId::Geometry,
         PassId::Slices,
         PassId::Floor,
@@ -117,6 +122,8 @@ impl PassId {
         PassId::NeighbourhoodFused,
         PassId::NeighbourhoodCompute,
         PassId::NeighbourhoodFusedCompute,
+        PassId::Runs,
+        PassId::RunsFused,
         PassId::Sweep,
         PassId::SweepFused,
         PassId::SweepCompute,
@@ -132,6 +139,8 @@ impl PassId {
             PassId::NeighbourhoodFused => &neighbourhood::NEIGHBOURHOOD_FUSED,
             PassId::NeighbourhoodCompute => &neighbourhood::NEIGHBOURHOOD_COMPUTE,
             PassId::NeighbourhoodFusedCompute => &neighbourhood::NEIGHBOURHOOD_FUSED_COMPUTE,
+            PassId::Runs => &runs::RUNS,
+            PassId::RunsFused => &runs::RUNS_FUSED,
             PassId::Sweep => &sweep::SWEEP,
             PassId::SweepFused => &sweep::SWEEP_FUSED,
             PassId::SweepCompute => &sweep::SWEEP_COMPUTE,
@@ -157,31 +166,35 @@ pub fn reads_per_pixel(pass: PassId, settings: &crate::settings::Settings, gbuff
         (2 * steps + 1) as f64
     };
     let g = gbuffer_bytes as f64;
-    // Pass 2's output, RGBA32F.
-    let output = 16.0;
+    // Pass 2's output, RGBA32F; the fiber runs pass's, RG32F.
+    let (output, runs) = (16.0, 8.0);
     // The pencil style's checks of pass 3: lone pixels read pass 2's output
     // at the centre, G-buffer 0 (and in fused mode G-buffer 1) at the
     // centre and its 8 neighbours.
     let (mut checks, mut checks_fused) = if settings.join_lone_pixels { (1.0 + 9.0, 1.0 + 18.0) } else { (0.0, 0.0) };
     let (mut checks_bytes, mut checks_fused_bytes) =
         if settings.join_lone_pixels { (output + 9.0 * g, output + 18.0 * g) } else { (0.0, 0.0) };
-    // The fiber runs of pass 3, at most: 4 pixels along the fiber, each
-    // G-buffer 0 (and in fused mode G-buffer 1) and pass 2's output.
-    let (run, run_fused) = (8.0, 12.0);
-    let (run_bytes, run_fused_bytes) = (4.0 * (g + output), 4.0 * (2.0 * g + output));
+    // The fiber runs pass: G-buffer 0 and pass 2's output (and in fused
+    // mode G-buffer 1) at the centre and at 4 pixels along the fiber.
+    let (run, run_fused) = (5.0 * 2.0, 5.0 * 3.0);
+    let (run_bytes, run_fused_bytes) = (5.0 * (g + output), 5.0 * (2.0 * g + output));
+    // Pass 3 with fiber runs: the centre's run, and the 8 neighbours' pass
+    // 2 output, G-buffer 0 (and 1) and run, for the SSAO factors they are
+    // drawn with.
     if settings.fiber_runs {
-        (checks, checks_fused) = (checks + run, checks_fused + run_fused);
-        (checks_bytes, checks_fused_bytes) = (checks_bytes + run_bytes, checks_fused_bytes + run_fused_bytes);
+        (checks, checks_fused) = (checks + 1.0 + 8.0 * 3.0, checks_fused + 1.0 + 8.0 * 4.0);
+        checks_bytes += runs + 8.0 * (output + g + runs);
+        checks_fused_bytes += runs + 8.0 * (output + 2.0 * g + runs);
     }
-    // With crossed pixels too: the run of the pixel the dot dragged lies on
-    // (its pass 2 output, then as above), and the 8 neighbours' G-buffer 0
-    // (and 1), whose lines may cross that pixel. Left out, as few pixels
-    // take them: the second walk where that pixel has no run, and the
-    // neighbours' SSAO factors of a pixel off a run.
+    // With crossed pixels too: the run and the depth of the pixel the dot
+    // dragged lies on, and the 8 neighbours' pass 2 output, G-buffer 0
+    // twice (and 1) and run, whose lines may cross that pixel. Left out, as
+    // fewer pixels take it: the walk again where that pixel has no run or
+    // its dot is drawn on this pixel alone.
     if settings.fiber_runs && settings.crossed_pixels {
-        (checks, checks_fused) = (checks + 1.0 + run + 8.0, checks_fused + 1.0 + run_fused + 16.0);
-        (checks_bytes, checks_fused_bytes) =
-            (checks_bytes + output + run_bytes + 8.0 * g, checks_fused_bytes + output + run_fused_bytes + 16.0 * g);
+        (checks, checks_fused) = (checks + 2.0 + 8.0 * 4.0, checks_fused + 2.0 + 8.0 * 5.0);
+        checks_bytes += runs + g + 8.0 * (output + 2.0 * g + runs);
+        checks_fused_bytes += runs + g + 8.0 * (output + 3.0 * g + runs);
     }
     // The G-buffers a tap of pass 2 reads: depth and direction, and the occluders with --ssao global.
     let per_tap = 2.0 + settings.global_occluders() as u8 as f64;
@@ -192,6 +205,8 @@ pub fn reads_per_pixel(pass: PassId, settings: &crate::settings::Settings, gbuff
         PassId::NeighbourhoodFused => (2.0 + taps * taps * 2.0, (2.0 + taps * taps * 2.0) * g),
         PassId::NeighbourhoodCompute => (tile * per_tap, tile * per_tap * g),
         PassId::NeighbourhoodFusedCompute => (tile * 2.0, tile * 2.0 * g),
+        PassId::Runs => (run, run_bytes),
+        PassId::RunsFused => (run_fused, run_fused_bytes),
         // Centre: G-buffer 0 and pass 2's output; each step: G-buffer 0.
         PassId::Sweep => (checks + 2.0 + sweep, checks_bytes + (1.0 + sweep) * g + output),
         // Centre: also G-buffer 1's level; each step: G-buffer 0 and 1.
@@ -213,6 +228,7 @@ pub enum Push {
     /// The slice pass pushes each slice's rectangle with its draw.
     Slices,
     Neighbourhood(NeighbourhoodParams),
+    Runs(SweepCommon),
     Sweep(SweepParams),
     FusedSweep(FusedSweepParams),
 }
@@ -225,6 +241,7 @@ impl Push {
             Push::Levels => interface::LevelParams::RUST_NAME,
             Push::Slices => interface::SliceParams::RUST_NAME,
             Push::Neighbourhood(_) => NeighbourhoodParams::RUST_NAME,
+            Push::Runs(_) => SweepCommon::RUST_NAME,
             Push::Sweep(_) => SweepParams::RUST_NAME,
             Push::FusedSweep(_) => FusedSweepParams::RUST_NAME,
         }
@@ -245,6 +262,7 @@ impl Push {
         match self {
             Push::Levels | Push::Slices => &[],
             Push::Neighbourhood(p) => bytemuck::bytes_of(p),
+            Push::Runs(p) => bytemuck::bytes_of(p),
             Push::Sweep(p) => bytemuck::bytes_of(p),
             Push::FusedSweep(p) => bytemuck::bytes_of(p),
         }
@@ -420,16 +438,18 @@ mod tests {
         assert_eq!(reads_per_pixel(PassId::Sweep, &Settings::default(), 16), Some((9.0, 144.0)));
         // The pencil style's pixels crossed by 6.5 px of line either way (on
         // average 16.55 besides the centre) of G-buffers 0 and 1, its 3x3 check
-        // (1 + 2 x 9 fetches), its fiber run (4 pixels of G-buffers 0 and 1
-        // and pass 2's output) and that of the dot's pixel (1 + 12 fetches),
-        // and the 8 neighbours' G-buffers 0 and 1.
+        // (1 + 2 x 9 fetches), its run and its 8 neighbours' (pass 2's output,
+        // G-buffers 0 and 1 and run each), the dot's pixel's run and depth,
+        // and the 8 neighbours' again (G-buffer 0 twice).
         let pencil = Settings { sweep_size: Some(13), sweep_pixels: 0.5, ..Settings::pencil() };
         let (fetches, bytes) = reads_per_pixel(PassId::SweepFused, &pencil, 16).unwrap();
         let crossed = 1.0 + 13.0 * 4.0 / std::f64::consts::PI;
-        assert!((fetches - (19.0 + 12.0 + 13.0 + 16.0 + 3.0 + 2.0 * crossed)).abs() < 1e-9, "{fetches}");
-        let run = 4.0 * 48.0;
-        let checks = (16.0 + 18.0 * 16.0) + run + (16.0 + run) + 16.0 * 16.0;
-        assert!((bytes - (checks + (2.0 + 2.0 * crossed) * 16.0 + 16.0)).abs() < 1e-9);
+        assert!((fetches - (19.0 + 33.0 + 42.0 + 3.0 + 2.0 * crossed)).abs() < 1e-9, "{fetches}");
+        let checks = (16.0 + 18.0 * 16.0) + (8.0 + 8.0 * 56.0) + (24.0 + 8.0 * 72.0);
+        assert!((bytes - (checks + (2.0 + 2.0 * crossed) * 16.0 + 16.0)).abs() < 1e-9, "{bytes}");
+        // The fiber runs pass: G-buffers 0 and 1 and pass 2's output at the
+        // centre and 4 pixels along the fiber.
+        assert_eq!(reads_per_pixel(PassId::RunsFused, &pencil, 16), Some((15.0, 5.0 * 48.0)));
         // Without the checks, as the thesis's pass 3 with its sweep's length.
         let plain = Settings { join_lone_pixels: false, fiber_runs: false, crossed_pixels: false, ..pencil };
         assert_eq!(

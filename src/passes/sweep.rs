@@ -40,7 +40,8 @@ pub const SWEEP_FUSED_COMPUTE: PassDesc = PassDesc {
     ..SWEEP_COMPUTE
 };
 
-fn common(s: &Settings, extent: vk::Extent2D, zoom: f32) -> SweepCommon {
+/// What both sweeps push first, and the fiber runs pass all it pushes.
+pub fn common(s: &Settings, extent: vk::Extent2D, zoom: f32) -> SweepCommon {
     let kernel_size = s.sweep_size.unwrap_or(s.kernel_size);
     SweepCommon {
         screen_width: extent.width as f32,

@@ -291,13 +291,14 @@ block! {
         pub join_lone_pixels: i32 => int,
         /// How much of SSAO's darkening is applied: 1 all of it (the thesis).
         pub ssao_strength: f32 => float,
-        /// 1: a pixel whose surface does not go on in view (not outline)
-        /// for a pixel along its fiber draws no stroke and takes its
-        /// surface neighbours' mean SSAO factor, elsewhere SSAO's factor is
-        /// averaged along the fiber over 2 pixels either way on the
-        /// surface, and (with crossed_pixels) no dot is dragged from a
-        /// pixel off a run nor onto one pixel alone; 0: none of it (the
-        /// thesis).
+        /// 1: pass 3 reads the fiber runs pass's output (runTex): a pixel
+        /// whose surface does not go on in view (not outline) for a pixel
+        /// along its fiber draws no stroke and takes the mean SSAO factor
+        /// its surface neighbours are drawn with, elsewhere SSAO's factor
+        /// is averaged along the fiber over 2 pixels either way on the
+        /// surface and lifted to the least of its neighbours', and (with
+        /// crossed_pixels) no dot is dragged from a pixel off a run nor
+        /// onto one pixel alone; 0: none of it (the thesis).
         pub fiber_runs: i32 => int,
         /// 1: the sweep reads every pixel its line crosses within
         /// kernelSize steps of sweepStep, once; 0: the pixel at each step
@@ -605,7 +606,20 @@ const SWEEP_INPUTS: &[(&str, &str)] = &[
     ("colorTex", "G-buffer 0: grey (rgb), linear depth (w)"),
     ("directionTex", "pass 2's output: mean direction (xy), depth or -outline depth (z), AO (w)"),
     ("levelTex", "G-buffer 1, whose w is the level (read in fused mode)"),
+    ("runTex", "the fiber runs pass's output: 1 where the pixel has a fiber run (x), SSAO's factor along it (y)"),
 ];
+
+/// The fiber runs pass (the pencil style's, between passes 2 and 3), per
+/// level or fused: it reads what pass 3 reads, less its own output.
+pub const RUNS: Interface = Interface {
+    name: "runs",
+    uniform: None,
+    sampled: SWEEP_INPUTS.split_at(3).0,
+    storage: &[],
+    buffers: &[],
+    push: Some(block::<SweepCommon>()),
+    constants: SLICE_CONSTANTS,
+};
 
 const SWEEP_STORAGE: &[Storage] = &[
     Storage { name: "finalColor", format: "rgba8", write_only: false, about: "the final image" },
@@ -633,12 +647,13 @@ pub const SWEEP_COMPUTE: Interface = Interface { name: "sweep_compute", storage:
 pub const SWEEP_FUSED_COMPUTE: Interface =
     Interface { name: "sweep_fused_compute", storage: SWEEP_STORAGE, ..SWEEP_FUSED };
 
-pub const INTERFACES: [&Interface; 9] = [
+pub const INTERFACES: [&Interface; 10] = [
     &TUBES,
     &TUBE_PROBE,
     &SLICES,
     &NEIGHBOURHOOD,
     &NEIGHBOURHOOD_COMPUTE,
+    &RUNS,
     &SWEEP,
     &SWEEP_FUSED,
     &SWEEP_COMPUTE,

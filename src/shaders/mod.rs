@@ -25,6 +25,8 @@ const BUILTIN: &[(&str, &[u8])] = builtin!(
     "neighbourhood.frag",
     "neighbourhood_fused.comp",
     "neighbourhood_fused.frag",
+    "runs.frag",
+    "runs_fused.frag",
     "slice.frag",
     "slice.vert",
     "sweep.comp",

@@ -148,22 +148,22 @@ pub fn outline_drawn_as(
     surface
 }
 
-/// What sweepCrossed's rules did at a pixel.
+/// What sweepCrossed's rules did at a pixel: where either holds, the walk
+/// was taken again over the pixels with a fiber run whose dot is drawn
+/// beside this pixel too.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Crossed {
-    /// The darkest dot in reach lies on another pixel off a fiber run, so
-    /// the walk was taken again over the pixels with one.
-    pub walked_again: bool,
-    /// The dot dragged lies beyond the 8-neighbours and on no line through
-    /// a neighbour on the surface, so the pixel keeps its own grey.
+    /// The darkest dot in reach lies on another pixel off a fiber run.
+    pub off_run: bool,
+    /// The darkest dot in reach lies on a pixel with a run, beyond the
+    /// 8-neighbours, and no neighbour drags it (dot_shared).
     pub alone: bool,
 }
 
 /// sweep_pencil.glsl's sweepCrossed in thesis mode: walk_crossed's grey
-/// where the pixel it lies on has a fiber run, else the walk again over
-/// the pixels that have one; the pixel's own grey where that pixel is not
-/// an 8-neighbour and no 8-neighbour on the surface has a line along the
-/// same direction that crosses it.
+/// where the pixel its dot lies on has a fiber run and the dot is drawn
+/// beside the pixel too (dot_shared); else the walk again over the pixels
+/// where both hold.
 fn sweep_crossed(
     color_tex: &Texels,
     direction_tex: &Texels,
@@ -173,23 +173,47 @@ fn sweep_crossed(
 ) -> (f32, Crossed) {
     let pixel = (at.0 as usize, at.1 as usize);
     let mut rules = Crossed::default();
-    let (mut grey, mut from) = walk_crossed(color_tex, direction_tex, at, dir, p, false);
-    if p.fiber_runs == 1 && from != pixel && !has_run(color_tex, direction_tex, from, p) {
-        (grey, from) = walk_crossed(color_tex, direction_tex, at, dir, p, true);
-        rules.walked_again = true;
-    }
-    if p.fiber_runs == 0 || from.0.abs_diff(pixel.0).max(from.1.abs_diff(pixel.1)) <= 1 {
+    let (grey, from) = walk_crossed(color_tex, direction_tex, at, dir, p, false);
+    if p.fiber_runs == 0 || from == pixel {
         return (grey, rules);
     }
-    let [ux, uy] = normalize_or_zero(dir[0] * p.sweep_step, dir[1] * p.sweep_step);
-    let half_width = 0.5 * (ux.abs() + uy.abs());
+    rules.off_run = !has_run(color_tex, direction_tex, from, p);
+    rules.alone = !rules.off_run && !dot_shared(color_tex, direction_tex, pixel, from, p);
+    if !rules.off_run && !rules.alone {
+        return (grey, rules);
+    }
+    (walk_crossed(color_tex, direction_tex, at, dir, p, true).0, rules)
+}
+
+/// sweep_pencil.glsl's dotShared in thesis mode: whether the dot at `from`
+/// is on an 8-neighbour of `pixel`, or a neighbour q on the surface, in
+/// view and with a fiber run, has a line along its own direction that
+/// crosses `from` within its reach, the dot on q's surface too.
+fn dot_shared(
+    color_tex: &Texels,
+    direction_tex: &Texels,
+    pixel: (usize, usize),
+    from: (usize, usize),
+    p: &SweepCommon,
+) -> bool {
+    if from.0.abs_diff(pixel.0).max(from.1.abs_diff(pixel.1)) <= 1 {
+        return true;
+    }
     let depth = |(x, y): (usize, usize)| color_tex.texels[y * color_tex.width + x][3];
-    let shared = neighbours(color_tex, pixel).any(|q| {
+    neighbours(color_tex, pixel).any(|q| {
+        let d = direction_tex.texels[q.1 * direction_tex.width + q.0];
+        let (ux, uy) = (d[0] * p.sweep_step, d[1] * p.sweep_step);
+        if d[2] < 0.0 || ux * ux + uy * uy == 0.0 || (depth(q) - depth(pixel)).abs() >= p.depth_threshold {
+            return false;
+        }
+        let reach = p.kernel_size as f32 * (ux * ux + uy * uy).sqrt();
+        let [ux, uy] = normalize_or_zero(ux, uy);
         let (ex, ey) = (from.0 as f32 - q.0 as f32, from.1 as f32 - q.1 as f32);
-        (ex * uy - ey * ux).abs() <= half_width && (depth(q) - depth(pixel)).abs() < p.depth_threshold
-    });
-    rules.alone = !shared;
-    (if shared { grey } else { color_tex.texels[pixel.1 * color_tex.width + pixel.0][0] }, rules)
+        (ex * uy - ey * ux).abs() <= 0.5 * (ux.abs() + uy.abs())
+            && (ex * ux + ey * uy).abs() <= reach
+            && (depth(from) - depth(q)).abs() < p.depth_threshold
+            && has_run(color_tex, direction_tex, q, p)
+    })
 }
 
 /// Which of sweepCrossed's rules applied at the pixel `(x, y)`, a pixel on
@@ -199,44 +223,58 @@ pub fn crossed_rules(color_tex: &Texels, direction_tex: &Texels, (x, y): (usize,
     sweep_crossed(color_tex, direction_tex, (x as f32 + 0.5, y as f32 + 0.5), dir, p).1
 }
 
-/// sweep_pencil.glsl's surfaceAo in thesis mode: SSAO's factor of a pixel
-/// off a fiber run, the mean of its 8 neighbours' on its surface and not
-/// outline (`ao`, its own, where none is).
-fn surface_ao(color_tex: &Texels, direction_tex: &Texels, pixel: (usize, usize), ao: f32, p: &SweepCommon) -> f32 {
+/// The fiber runs pass's output in thesis mode (sweep_pencil.glsl's
+/// pixelRun): whether the pixel `(x, y)` is in view, not outline and has a
+/// fiber run along its own direction, and SSAO's factor averaged along it
+/// (its own off view or outline).
+pub fn pixel_run(color_tex: &Texels, direction_tex: &Texels, (x, y): (usize, usize), p: &SweepCommon) -> (bool, f32) {
+    let dir = direction_tex.texels[y * direction_tex.width + x];
+    if dir[2] < 0.0 || color_tex.texels[y * color_tex.width + x][3] >= 1.0 {
+        return (false, dir[3]);
+    }
+    fiber_run(color_tex, direction_tex, (x as f32 + 0.5, y as f32 + 0.5), p)
+}
+
+/// sweep_pencil.glsl's surfaceAo in thesis mode: the mean and the least of
+/// the SSAO factors the 8 neighbours of `pixel` on its surface and not
+/// outline are drawn with (pixel_run's); None where there is none.
+pub fn surface_ao(
+    color_tex: &Texels,
+    direction_tex: &Texels,
+    pixel: (usize, usize),
+    p: &SweepCommon,
+) -> Option<(f32, f32)> {
     let depth = |(x, y): (usize, usize)| color_tex.texels[y * color_tex.width + x][3];
-    let (mut sum, mut count) = (0.0, 0.0);
+    let (mut sum, mut count, mut least) = (0.0, 0.0, 1.0f32);
     for q in neighbours(color_tex, pixel) {
         let d = direction_tex.texels[q.1 * direction_tex.width + q.0];
         if d[2] >= 0.0 && (depth(q) - depth(pixel)).abs() < p.depth_threshold {
-            sum += d[3];
+            let ao = pixel_run(color_tex, direction_tex, q, p).1;
+            sum += ao;
             count += 1.0;
+            least = least.min(ao);
         }
     }
-    if count > 0.0 {
-        sum / count
-    } else {
-        ao
-    }
+    (count > 0.0).then(|| (sum / count, least))
 }
 
-/// sweep_pencil.glsl's hasRun in thesis mode: whether the pixel `(x, y)`
-/// is not outline and has a fiber run along its own direction.
-fn has_run(color_tex: &Texels, direction_tex: &Texels, (x, y): (usize, usize), p: &SweepCommon) -> bool {
-    direction_tex.texels[y * direction_tex.width + x][2] >= 0.0
-        && fiber_run(color_tex, direction_tex, (x as f32 + 0.5, y as f32 + 0.5), p).0
+/// sweep_pencil.glsl's hasRun in thesis mode: pixel_run's first half.
+fn has_run(color_tex: &Texels, direction_tex: &Texels, q: (usize, usize), p: &SweepCommon) -> bool {
+    pixel_run(color_tex, direction_tex, q, p).0
 }
 
 /// sweep_pencil.glsl's walkCrossed in thesis mode: the darkest grey,
 /// tapered by its distance, of the pixels on the surface of the pixel at
 /// `(fx, fy)` that the sweep's line crosses within its reach, each once
-/// (with `runs_only`, of those with a fiber run), and the pixel it lies on.
+/// (`again`: of those with a fiber run whose dot is drawn beside the pixel
+/// too, dot_shared), and the pixel it lies on.
 fn walk_crossed(
     color_tex: &Texels,
     direction_tex: &Texels,
     (fx, fy): (f32, f32),
     dir: [f32; 4],
     p: &SweepCommon,
-    runs_only: bool,
+    again: bool,
 ) -> (f32, (usize, usize)) {
     let (w, h) = (color_tex.width as i64, color_tex.height as i64);
     let texel = color_tex.texels[fy as usize * color_tex.width + fx as usize];
@@ -269,7 +307,9 @@ fn walk_crossed(
             let g = aux[0] + (1.0 - aux[0]) * taper_per_pixel * t;
             if (texel[3] - aux[3]).abs() < p.depth_threshold
                 && g < grey
-                && (!runs_only || has_run(color_tex, direction_tex, here, p))
+                && (!again
+                    || has_run(color_tex, direction_tex, here, p)
+                        && dot_shared(color_tex, direction_tex, (fx as usize, fy as usize), here, p))
             {
                 (grey, from) = (g, here);
             }
@@ -326,11 +366,15 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
             }
             let outline = current_dir[2] < 0.0;
             let (run, ao) = if p.fiber_runs == 1 && !outline {
-                fiber_run(color_tex, direction_tex, (fx, fy), p)
+                let (run, ao) = fiber_run(color_tex, direction_tex, (fx, fy), p);
+                match surface_ao(color_tex, direction_tex, (px, py), p) {
+                    Some((mean, _)) if !run => (run, mean),
+                    Some((_, least)) => (run, ao.max(least)),
+                    None => (run, ao),
+                }
             } else {
                 (true, current_dir[3])
             };
-            let ao = if run { ao } else { surface_ao(color_tex, direction_tex, (px, py), ao, p) };
             let mut grey = if run { current_texel[0] } else { 1.0 };
             let mut color = if run { [current_texel[0], current_texel[1], current_texel[2], 1.0] } else { [1.0; 4] };
             let crossed = if run && p.crossed_pixels == 1 && !outline {
