@@ -172,16 +172,15 @@ bool dotShared(ivec2 pixel, ivec2 from, vec4 texel, float level, sampler2D color
             ivec2 q = clamp(pixel + ivec2(i, j), ivec2(0), last);
             vec4 along = texelFetch(directions, q, 0);
             vec2 u = along.xy*sweepStep;
-            if(q == pixel || along.z < 0.0 || dot(u, u) == 0.0
-                || !onSurface(q, texel, level, colors, levels, byLevel))
+            float depth = texelFetch(colors, q, 0).w;
+            if(q == pixel || along.z < 0.0 || dot(u, u) == 0.0 || abs(depth - texel.w) >= depthThreshold
+                || (byLevel && texelFetch(levels, q, 0).w != level))
                 continue;
             float reach = float(kernelSize)*length(u);
             u = normalize(u);
             vec2 e = vec2(from - q);
-            vec4 at = texelFetch(colors, q, 0);
             if(abs(e.x*u.y - e.y*u.x) <= 0.5*(abs(u.x) + abs(u.y)) && abs(dot(e, u)) <= reach
-                && abs(fromDepth - at.w) < depthThreshold
-                && hasRun(q, runs))
+                && abs(fromDepth - depth) < depthThreshold && hasRun(q, runs))
                 return true;
         }
     return false;
@@ -190,11 +189,12 @@ bool dotShared(ivec2 pixel, ivec2 from, vec4 texel, float level, sampler2D color
 // With crossedPixels, pass 3's sweep: the darkest grey, tapered, of the
 // pixels on the surface of `texel` (and of `level`) that the sweep's line
 // through `fragCoord` along `dir` crosses within its reach either way
-// (kernelSize steps of sweepStep), each pixel once, and `from`, the pixel it
-// lies on; `again`: of those with a fiber run (hasRun) whose dot is drawn
-// beside the pixel too (dotShared). Steps of a fixed length miss the pixels the line crosses at
-// a corner, which breaks a stroke one dot wide into specks. A pixel first
-// crossed t pixels along the line is tapered as a step there would be.
+// (kernelSize steps of sweepStep), each pixel once, and `from`, the pixel
+// it lies on; `again`: of those with a fiber run (hasRun) whose dot is
+// drawn beside the pixel too (dotShared). Steps of a fixed length miss the
+// pixels the line crosses at a corner, which breaks a stroke one dot wide
+// into specks. A pixel first crossed t pixels along the line is tapered as
+// a step there would be.
 float walkCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D colors, sampler2D levels,
     bool byLevel, sampler2D directions, sampler2D runs, bool again, out ivec2 from)
 {

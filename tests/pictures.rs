@@ -181,3 +181,44 @@ fn the_pencil_style_reads_better_than_the_thesis_values() {
     }
     common::assert_no_validation_messages(&gpu);
 }
+
+/// The goals for the pencil style's defaults, as render draws them
+/// (camera from the right, 1380x900), on the embedded scene and on
+/// ukf_seeds_tc.vtk at zoom 1, 2 and 4 with 2 to 4 levels: along at least
+/// 70 %, outline at most 15 %, no isolated dark pixel, level distance at
+/// least 25 (docs/PICTURES.md has the figures of these 18 views).
+#[test]
+fn the_goals_hold_in_the_18_views() {
+    let gpu = common::gpu();
+    let size = (1380, 900);
+    let mut failed = Vec::new();
+    for (name, fibers) in [("embedded", embedded()), ("ukf", common::ukf())] {
+        for levels in [2, 3, 4] {
+            let scene = scene(fibers.clone(), levels, true);
+            let mut r = common::renderer(&gpu, &scene, size.0, size.1, 1);
+            for zoom in [1.0, 2.0, 4.0] {
+                let camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 0.0, zoom);
+                let settings = Settings::pencil();
+                let (rgba, _) = common::draw(&mut r, &scene, &camera, &settings);
+                let s = stats::measure(&mut r, &scene, &camera, &settings, &rgba).unwrap();
+                let distance = s.min_level_distance.unwrap_or(0.0);
+                let line = format!(
+                    "{name} zoom {zoom} {levels} levels: along {:.1} %, outline {:.1} %, isolated {}, level distance {distance:.1}",
+                    100.0 * s.orientation_agreement,
+                    100.0 * s.outline_share,
+                    s.isolated_dark_pixels,
+                );
+                eprintln!("{line}");
+                let met = s.orientation_agreement >= 0.7
+                    && s.outline_share <= 0.15
+                    && s.isolated_dark_pixels == 0
+                    && distance >= 25.0;
+                if !met {
+                    failed.push(line);
+                }
+            }
+        }
+    }
+    assert!(failed.is_empty(), "goals not met: {failed:#?}");
+    common::assert_no_validation_messages(&gpu);
+}

@@ -188,13 +188,13 @@ pub fn reads_per_pixel(pass: PassId, settings: &crate::settings::Settings, gbuff
     }
     // With crossed pixels too: the run and the depth of the pixel the dot
     // dragged lies on, and the 8 neighbours' pass 2 output, G-buffer 0
-    // twice (and 1) and run, whose lines may cross that pixel. Left out, as
-    // fewer pixels take it: the walk again where that pixel has no run or
-    // its dot is drawn on this pixel alone.
+    // (and 1) and run, whose lines may cross that pixel. Left out, as fewer
+    // pixels take it: the walk again where that pixel has no run or its
+    // dot is drawn on this pixel alone.
     if settings.fiber_runs && settings.crossed_pixels {
-        (checks, checks_fused) = (checks + 2.0 + 8.0 * 4.0, checks_fused + 2.0 + 8.0 * 5.0);
-        checks_bytes += runs + g + 8.0 * (output + 2.0 * g + runs);
-        checks_fused_bytes += runs + g + 8.0 * (output + 3.0 * g + runs);
+        (checks, checks_fused) = (checks + 2.0 + 8.0 * 3.0, checks_fused + 2.0 + 8.0 * 4.0);
+        checks_bytes += runs + g + 8.0 * (output + g + runs);
+        checks_fused_bytes += runs + g + 8.0 * (output + 2.0 * g + runs);
     }
     // The G-buffers a tap of pass 2 reads: depth and direction, and the occluders with --ssao global.
     let per_tap = 2.0 + settings.global_occluders() as u8 as f64;
@@ -440,12 +440,12 @@ mod tests {
         // average 16.55 besides the centre) of G-buffers 0 and 1, its 3x3 check
         // (1 + 2 x 9 fetches), its run and its 8 neighbours' (pass 2's output,
         // G-buffers 0 and 1 and run each), the dot's pixel's run and depth,
-        // and the 8 neighbours' again (G-buffer 0 twice).
+        // and the 8 neighbours' again.
         let pencil = Settings { sweep_size: Some(13), sweep_pixels: 0.5, ..Settings::pencil() };
         let (fetches, bytes) = reads_per_pixel(PassId::SweepFused, &pencil, 16).unwrap();
         let crossed = 1.0 + 13.0 * 4.0 / std::f64::consts::PI;
-        assert!((fetches - (19.0 + 33.0 + 42.0 + 3.0 + 2.0 * crossed)).abs() < 1e-9, "{fetches}");
-        let checks = (16.0 + 18.0 * 16.0) + (8.0 + 8.0 * 56.0) + (24.0 + 8.0 * 72.0);
+        assert!((fetches - (19.0 + 33.0 + 34.0 + 3.0 + 2.0 * crossed)).abs() < 1e-9, "{fetches}");
+        let checks = (16.0 + 18.0 * 16.0) + (8.0 + 8.0 * 56.0) + (24.0 + 8.0 * 56.0);
         assert!((bytes - (checks + (2.0 + 2.0 * crossed) * 16.0 + 16.0)).abs() < 1e-9, "{bytes}");
         // The fiber runs pass: G-buffers 0 and 1 and pass 2's output at the
         // centre and 4 pixels along the fiber.
