@@ -2,7 +2,7 @@
 //! passes 2 and 3: full screen; whether each pixel has a fiber run and
 //! SSAO's factor averaged along it, per level or for every level at once
 //! (fused mode). Pass 3 reads them at each pixel and around it. A fragment
-//! pass with --post compute too: it reads 12 texels a pixel at most, none
+//! pass with --post compute too: it reads 15 texels a pixel at most, none
 //! that a tile would share much.
 
 use ash::vk;
