@@ -1,5 +1,6 @@
 // Pass 3's pencil-style rules, beyond the thesis (each off with --style
-// thesis). Included after a sweep header, which declares the push
+// thesis), and what the fiber runs pass writes for them (pixelRun).
+// Included after a sweep or runs header, which declares the sweep's push
 // constants and SLICE_GREY.
 
 // Whether this pipeline has the rules' code at all: a specialisation
