@@ -18,11 +18,14 @@ pub mod output;
 pub mod passes;
 pub mod progress;
 pub mod scene;
+pub mod session;
 pub mod settings;
 pub mod shaders;
 pub mod slices;
 pub mod stats;
+pub mod style;
 pub mod texture;
+pub mod values;
 pub mod viewer;
 pub mod volume;
 

@@ -2,15 +2,26 @@
 //! the uncertainty, the upload): a step that is still running after a
 //! second shows a bar (or a spinner, without a total) on stderr, and a line
 //! with its time when it ends. Nothing is drawn where stderr is not a
-//! terminal (pipes, files, CI) or for a step that ends within the second.
+//! terminal (pipes, files, CI), for a step that ends within the second, or
+//! where the program did not ask for them (`show_on_terminal`).
 
 use std::io::IsTerminal;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// How long a step runs before it shows.
 const QUIET: Duration = Duration::from_secs(1);
+
+/// Whether steps show on a terminal: only where the program asked
+/// (the command line does); the library alone draws nothing.
+static SHOWN: AtomicBool = AtomicBool::new(false);
+
+/// Shows the steps that run long on stderr, where it is a terminal.
+pub fn show_on_terminal() {
+    SHOWN.store(true, Ordering::Relaxed);
+}
 
 pub struct Step {
     bar: ProgressBar,
@@ -29,7 +40,7 @@ impl Step {
         .unwrap_or_else(|_| ProgressStyle::default_bar());
         let bar = ProgressBar::with_draw_target(total, ProgressDrawTarget::hidden()).with_style(style);
         bar.set_message(what.to_string());
-        if std::io::stderr().is_terminal() {
+        if SHOWN.load(Ordering::Relaxed) && std::io::stderr().is_terminal() {
             let shown = bar.clone();
             std::thread::spawn(move || {
                 std::thread::sleep(QUIET);

@@ -76,6 +76,12 @@ pub struct Level {
 }
 
 pub struct Scene {
+    /// What it is called: its file's path, or the model's name.
+    pub name: String,
+    /// The seed of its levels' random textures.
+    pub seed: u64,
+    /// A volume whose slices may be drawn with the fibers.
+    pub volume: Option<Arc<crate::slices::Anatomy>>,
     /// Shared with the viewer's loading thread.
     pub fibers: Arc<Fibers>,
     /// Each fiber's tube's points (0: too few for a tube): its distinct
@@ -119,6 +125,9 @@ impl Scene {
         let tube_points = (0..fibers.len()).map(|i| tubes::tube_points(fibers.fiber(i), 0.0)).collect();
         let radius = options.radius.unwrap_or_else(|| fibers.density_radius());
         let mut scene = Scene {
+            name: "the fibers".into(),
+            seed: 1,
+            volume: None,
             aabb: fibers.bounds(),
             tube_points,
             lod_mm: 0.0,

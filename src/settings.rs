@@ -5,7 +5,6 @@
 use ash::vk;
 
 use crate::camera::Camera;
-use crate::passes::GBUFFER_FORMAT;
 use crate::texture::TEXTURE_SIZE;
 
 /// How a frame runs the passes.
@@ -23,7 +22,7 @@ pub enum Mode {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum GBuffer {
-    /// 4 x 32-bit float (the default).
+    /// 4 x 32-bit float (Table 5.1; the default).
     Rgba32f,
     /// 4 x 16-bit float: half the bandwidth.
     Rgba16f,
@@ -32,7 +31,7 @@ pub enum GBuffer {
 impl GBuffer {
     pub fn format(self) -> vk::Format {
         match self {
-            GBuffer::Rgba32f => GBUFFER_FORMAT,
+            GBuffer::Rgba32f => vk::Format::R32G32B32A32_SFLOAT,
             GBuffer::Rgba16f => vk::Format::R16G16B16A16_SFLOAT,
         }
     }

@@ -192,6 +192,11 @@ impl Slice {
 
 /// A 3-D volume ready to be sliced.
 pub struct Anatomy {
+    /// What it is called in a sentence: its path, or "the volume".
+    pub name: String,
+    /// Different for every volume made in this process (a session knows
+    /// by it which one it has uploaded slices of).
+    pub id: u64,
     pub volume: Volume,
     /// World to voxel.
     inverse: DMat4,
@@ -240,7 +245,17 @@ impl Anatomy {
         let a = volume.affine;
         let spacing =
             [a.x_axis, a.y_axis, a.z_axis].iter().map(|c| c.truncate().length()).fold(f64::INFINITY, f64::min);
-        Ok(Anatomy { inverse: a.inverse(), bounds: (min.as_vec3(), max.as_vec3()), default_window, spacing, volume })
+        static IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+        let id = IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        Ok(Anatomy {
+            name: "the volume".into(),
+            id,
+            inverse: a.inverse(),
+            bounds: (min.as_vec3(), max.as_vec3()),
+            default_window,
+            spacing,
+            volume,
+        })
     }
 
     /// The value at world point `p` (mm): trilinear among the eight voxels
@@ -360,7 +375,8 @@ impl Anatomy {
 impl Anatomy {
     /// The volume at `path`, ready to slice; one sentence where it cannot be.
     pub fn load(path: &Path) -> FpResult<Anatomy> {
-        Anatomy::new(volume::load(path)?).map_err(|problem| Error::volume(path, problem))
+        let anatomy = Anatomy::new(volume::load(path)?).map_err(|problem| Error::volume(path, problem))?;
+        Ok(Anatomy { name: path.display().to_string(), ..anatomy })
     }
 
     /// The three slices through the centre of the volume's bounds.

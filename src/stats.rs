@@ -106,6 +106,25 @@ pub struct Stats {
     pub stroke_length: Spread,
 }
 
+impl Stats {
+    /// The figures in a line: "stats: 80.1 % of 1234 stroke pixels along ...".
+    pub fn summary(&self) -> String {
+        format!(
+            "stats: {:.1} % of {} stroke pixels along their fiber, outline {:.1} % of {} drawn pixels, {} isolated dark pixels ({} beside an outline, {} at a level boundary), level colour distance {}, stroke width {:.1} px and length {:.1} px (medians)",
+            100.0 * self.orientation_agreement,
+            self.stroke_pixels,
+            100.0 * self.outline_share,
+            self.drawn_pixels,
+            self.isolated_dark_pixels,
+            self.isolated_dark_kinds.beside_an_outline,
+            self.isolated_dark_kinds.at_a_level_boundary,
+            self.min_level_distance.map_or("-".into(), |d| format!("{d:.1}")),
+            self.stroke_width.median,
+            self.stroke_length.median,
+        )
+    }
+}
+
 /// Measures the final image `rgba` that `renderer` just drew of `scene`:
 /// the G-buffer of the front-most fibers comes from one more frame in fused
 /// mode (thesis mode's G-buffer holds the last level only).

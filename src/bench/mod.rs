@@ -5,6 +5,7 @@
 //! their intervals, compare.rs the comparison of two runs.
 
 pub mod compare;
+pub mod cost;
 pub mod report;
 pub mod stats;
 
@@ -423,7 +424,7 @@ fn annotate_passes(
     for step in &plan.steps {
         let Step::Pass(p) = step else { continue };
         let Some(pass) = passes.iter_mut().find(|m| Some(&m.name) == p.timestamp.as_ref()) else { continue };
-        if let Some((taps, bytes)) = crate::passes::reads_per_pixel(p.pass, settings, gbuffer_bytes) {
+        if let Some((taps, bytes)) = cost::reads_per_pixel(p.pass, settings, gbuffer_bytes) {
             (pass.taps_per_pixel, pass.bytes_per_pixel) = (Some(taps), Some(bytes));
         }
         let covered = coverage.iter().find(|(name, _)| Some(name) == p.timestamp.as_ref()).map(|c| c.1);

@@ -1,0 +1,361 @@
+//! The flags the commands share, and each command's.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+
+use crate::bench::{self, Frames, Grid, Ssao};
+use crate::fibers::synthetic;
+use crate::gpu::GpuOptions;
+use crate::scene::{Scene, SceneOptions};
+use crate::session::{Look, Source, View};
+use crate::settings::{GBuffer, Mode, Post, Settings};
+use crate::slices::{parse_window, Anatomy, Colormap, SliceList, SliceStyle};
+use crate::style::{Kernel, LevelStyle, Style, StyleName};
+use crate::values::{finite, non_negative, parse_levels, parse_size, positive, unit, zoom};
+use crate::{Error, Result};
+
+#[derive(Args)]
+pub struct InputArgs {
+    /// A fiber file (.vtk, .vtp, .trk, .trk.gz, .tck, .trx or a TRX folder); none: the embedded scene.
+    pub file: Option<PathBuf>,
+    /// Scalar that gives each fiber's uncertainty (per fiber, or per point averaged along the fiber).
+    #[arg(long)]
+    pub scalar: Option<String>,
+    /// Tube radius in millimetres.
+    /// [default: render and view: an eighth of the fibers' mean spacing, at least 0.35 (0.35 with --style thesis); bench, whose style is thesis unless --style pencil: 0.35]
+    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    pub radius: Option<f32>,
+    /// Seed of the random textures.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// MRtrix .tsf per-point scalars for a .tck FILE.
+    #[arg(long, value_name = "TSF")]
+    pub tsf: Option<PathBuf>,
+    /// A generated model instead of a file: thesis-synthetic (the thesis's size, 4,493 fibers, 1.5 M triangles), or synthetic:N[xP] (N whole-brain-shaped fibers of P points, 50 by default), from --seed.
+    #[arg(long, conflicts_with = "file")]
+    pub model: Option<synthetic::Model>,
+    /// Turn on the Vulkan validation layer (also FIBERPENCIL_VALIDATION=1).
+    #[arg(long)]
+    pub validation: bool,
+}
+
+/// What `render` and `view` draw: the levels and the passes.
+#[derive(Args)]
+pub struct FrameArgs {
+    /// Number of uncertainty levels, 1 to 4, at the quantiles (default: one per TRX group, else 2).
+    #[arg(long, value_parser = parse_levels)]
+    pub levels: Option<usize>,
+    /// Thresholds between levels, increasing (instead of quantiles; sets the number of levels).
+    #[arg(long, value_delimiter = ',', conflicts_with = "levels", allow_negative_numbers = true, value_parser = finite)]
+    pub thresholds: Option<Vec<f32>>,
+    /// Neighbourhood for mean direction, outline and SSAO.
+    #[arg(long, value_enum, default_value_t = Kernel::Seven)]
+    pub kernel: Kernel,
+    /// Format of the two G-buffers.
+    #[arg(long, value_enum, default_value_t = GBuffer::Rgba32f)]
+    pub gbuffer: GBuffer,
+    /// thesis: the three passes per level; fused: one of each for all levels [default: fused; thesis with --style thesis].
+    #[arg(long, value_enum)]
+    pub mode: Option<Mode>,
+}
+
+impl FrameArgs {
+    /// The scene options, the levels' style and the pass settings.
+    pub fn resolve(&self, input: &InputArgs, style: &Style) -> Result<(SceneOptions, LevelStyle, Settings)> {
+        let options = input.scene_options(self.levels, self.thresholds.clone());
+        let (options, mut settings) = style.resolve(StyleName::Pencil, self.kernel, input.radius, options)?;
+        settings.mode = self.mode.unwrap_or(settings.mode);
+        Ok((options, style.level_style(), settings))
+    }
+}
+
+/// Anatomy behind the fibers (src/slices.rs).
+#[derive(Args)]
+pub struct SliceArgs {
+    /// A NIfTI volume (.nii, .nii.gz) whose slices are drawn with the fibers, where its affine puts them.
+    #[arg(long, value_name = "FILE")]
+    pub volume: Option<PathBuf>,
+    /// The slices, comma-separated: any of axial:Z, coronal:Y and sagittal:X, in world millimetres [default: all three through the volume's centre].
+    #[arg(long, value_name = "PLANE:MM,...", allow_hyphen_values = true)]
+    pub slices: Option<SliceList>,
+    /// The values drawn at the colour map's ends [default: the 2nd and 98th percentiles of the voxels that hold data].
+    #[arg(long, value_name = "LOW:HIGH", value_parser = parse_window, allow_hyphen_values = true)]
+    pub slice_window: Option<(f32, f32)>,
+    /// The slices' colour map.
+    #[arg(long, value_enum, default_value = "grey")]
+    pub slice_colormap: Colormap,
+    /// 1: the colour map's colours; less: mixed toward the background (the slices still hide what is behind them).
+    #[arg(long, default_value_t = 1.0, value_parser = unit)]
+    pub slice_opacity: f32,
+}
+
+impl SliceArgs {
+    pub fn style(&self) -> SliceStyle {
+        SliceStyle { window: self.slice_window, colormap: self.slice_colormap, opacity: self.slice_opacity }
+    }
+
+    /// The volume of --volume, if any; a slice flag without one is refused.
+    pub fn anatomy(&self) -> Result<Option<Anatomy>> {
+        match &self.volume {
+            Some(path) => Anatomy::load(path).map(Some),
+            None if self.slices.is_some() || self.slice_window.is_some() => {
+                Err(Error::Usage("--slices and --slice-window draw a volume: give it with --volume FILE".into()))
+            }
+            None => Ok(None),
+        }
+    }
+}
+
+#[derive(Args)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub input: InputArgs,
+    #[command(flatten)]
+    pub style: Style,
+    #[command(flatten)]
+    pub frame: FrameArgs,
+    #[command(flatten)]
+    pub anatomy: SliceArgs,
+    /// Degrees about the superior axis; 0 looks from the right.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = finite)]
+    pub azimuth: f32,
+    /// Degrees above the axial plane.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = finite)]
+    pub elevation: f32,
+    /// Degrees about the viewing axis, counter-clockwise on screen.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = finite)]
+    pub roll: f32,
+    /// 1 fits the model's bounding box in the image; 2 is twice as close.
+    #[arg(long, default_value_t = 1.0, value_parser = zoom, allow_hyphen_values = true)]
+    pub zoom: f32,
+    /// Image size as WIDTHxHEIGHT.
+    #[arg(long, default_value = "1380x900", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Output PNG.
+    #[arg(short, long, default_value = "fiberpencil.png")]
+    pub output: PathBuf,
+    /// Replace the output file if it exists.
+    #[arg(long)]
+    pub overwrite: bool,
+    /// Print the frame's plan (each pass, what it reads and writes, its timestamp) and exit without rendering.
+    #[arg(long)]
+    pub print_plan: bool,
+    /// Write the picture even where it would be blank (every level hidden, no fiber in view).
+    #[arg(long)]
+    pub allow_empty: bool,
+    /// Count each pass's work (pipeline statistics) and print it beside its time.
+    #[arg(long)]
+    pub counters: bool,
+    /// Capture the frame in RenderDoc, when fiberpencil runs under it (docs/PROFILING.md).
+    #[arg(long)]
+    pub capture: bool,
+    /// Level of detail: drop the points whose dropping moves a fiber by less than this many pixels (off by default).
+    #[arg(long, value_name = "PIXELS", value_parser = positive)]
+    pub lod: Option<f32>,
+    /// Measure the picture (strokes along the fibers, outline share, isolated dark pixels, level colour distances, stroke sizes) into this JSON file.
+    #[arg(long, value_name = "FILE.json")]
+    pub stats: Option<PathBuf>,
+}
+
+impl RenderArgs {
+    /// The view the flags ask for.
+    pub fn view(&self) -> View {
+        View {
+            azimuth: self.azimuth,
+            elevation: self.elevation,
+            roll: self.roll,
+            zoom: self.zoom,
+            size: self.size,
+            ..View::default()
+        }
+    }
+
+    /// The look of `settings` with the flags' G-buffers and slices.
+    pub fn look(&self, settings: Settings) -> Look {
+        Look {
+            settings,
+            gbuffer: self.frame.gbuffer,
+            slices: self.anatomy.slices.as_ref().map(|l| l.0.clone()),
+            slice_style: self.anatomy.style(),
+        }
+    }
+}
+
+#[derive(Args)]
+pub struct ViewArgs {
+    #[command(flatten)]
+    pub input: InputArgs,
+    #[command(flatten)]
+    pub style: Style,
+    #[command(flatten)]
+    pub frame: FrameArgs,
+    #[command(flatten)]
+    pub anatomy: SliceArgs,
+    /// Window size as WIDTHxHEIGHT (the panel takes 320 of the width).
+    #[arg(long, default_value = "1380x900", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Present as fast as possible instead of at the display's rate (for measuring).
+    #[arg(long)]
+    pub no_vsync: bool,
+    /// Run a scripted session (input events, panel actions, waits, screenshots, reports); see src/viewer/script.rs.
+    #[arg(long)]
+    pub script: Option<PathBuf>,
+    /// Where "reload shaders" compiles from.
+    #[arg(long, default_value_os_t = crate::shaders::source_dir())]
+    pub shaders: PathBuf,
+}
+
+#[derive(Args)]
+pub struct CompareArgs {
+    /// The report to compare against.
+    pub a: PathBuf,
+    /// The report compared.
+    pub b: PathBuf,
+    /// A difference is real when the interval lies beyond 1 by this many percent: the interval covers the
+    /// noise within each run, the margin the shift between runs of the same build (a few percent on a shared machine).
+    #[arg(long, default_value_t = 5.0, value_parser = non_negative)]
+    pub margin: f32,
+    /// Exit with 1 when a cell or pass of B is really slower by more than this many percent.
+    #[arg(long, value_parser = non_negative)]
+    pub fail_above: Option<f32>,
+}
+
+#[derive(Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub input: InputArgs,
+    #[command(flatten)]
+    pub style: Style,
+    /// Level counts to time.
+    #[arg(long, value_delimiter = ',', default_value = "1,2,3,4", value_parser = parse_levels)]
+    pub levels: Vec<usize>,
+    /// Kernels to time.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "7,5")]
+    pub kernels: Vec<Kernel>,
+    /// Modes to time.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "thesis")]
+    pub modes: Vec<Mode>,
+    /// Post passes to time.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "fragment")]
+    pub posts: Vec<Post>,
+    /// SSAO variants to time: level (the thesis), global, off.
+    #[arg(long = "ssao-variants", value_enum, value_delimiter = ',', default_value = "level")]
+    pub ssao_variants: Vec<Ssao>,
+    /// G-buffer formats to time.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "rgba32f")]
+    pub gbuffers: Vec<GBuffer>,
+    /// Resolutions to time, WIDTHxHEIGHT.
+    #[arg(long, value_delimiter = ',', default_value = "500x500,1380x900", value_parser = parse_size)]
+    pub sizes: Vec<(u32, u32)>,
+    /// Frames timed per cell, 1 to 1,000,000, or auto (until the median's 95 % interval is within ±2 % of it).
+    #[arg(long, default_value = "5", value_parser = parse_frames)]
+    pub frames: Frames,
+    /// Frames rendered and not timed before each cell, up to 1,000,000.
+    #[arg(long, default_value_t = Grid::default().warmup, value_parser = parse_warmup)]
+    pub warmup: usize,
+    /// Degrees the camera turns per frame.
+    #[arg(long, default_value_t = Grid::default().orbit_degrees, allow_hyphen_values = true, value_parser = finite)]
+    pub orbit: f32,
+    /// Also time the tubes alone with a trivial shader (the floor) in every cell.
+    #[arg(long)]
+    pub floor: bool,
+    /// Write every figure as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write the tables as markdown here (they are printed either way).
+    #[arg(long)]
+    pub markdown: Option<PathBuf>,
+    /// Replace the JSON and markdown files if they exist.
+    #[arg(long)]
+    pub overwrite: bool,
+    /// Count each pass's work (pipeline statistics) and its overdraw, into the reports.
+    #[arg(long)]
+    pub counters: bool,
+    /// Refuse to run where the figures would not be benchmarks: a debug build, the validation layer on.
+    #[arg(long)]
+    pub check: bool,
+}
+
+/// A frame count, 1 to 1,000,000, or auto.
+pub fn parse_frames(s: &str) -> std::result::Result<Frames, String> {
+    match s.parse::<usize>() {
+        _ if s == "auto" => Ok(Frames::Auto),
+        Ok(n) if (1..=bench::MAX_FRAMES).contains(&n) => Ok(Frames::Count(n)),
+        _ => Err("a frame count is a whole number from 1 to 1000000, or auto".into()),
+    }
+}
+
+/// A warm-up frame count, 0 to 1,000,000.
+pub fn parse_warmup(s: &str) -> std::result::Result<usize, String> {
+    if s == "0" {
+        return Ok(0);
+    }
+    match parse_frames(s) {
+        Ok(Frames::Count(n)) => Ok(n),
+        _ => Err("a warm-up is a whole number of frames from 0 to 1000000".into()),
+    }
+}
+
+/// Refuses to replace an existing file, or to write into a missing folder,
+/// before any work is done.
+pub fn check_output(path: &Path, overwrite: bool) -> Result<()> {
+    if path.exists() && !overwrite {
+        return Err(Error::Usage(format!(
+            "{} already exists: pass --overwrite to replace it, or choose another path",
+            path.display()
+        )));
+    }
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !folder.is_dir() {
+        return Err(Error::Usage(format!(
+            "cannot write {}: the folder {} does not exist",
+            path.display(),
+            folder.display()
+        )));
+    }
+    Ok(())
+}
+
+impl InputArgs {
+    pub fn scene_options(&self, levels: Option<usize>, thresholds: Option<Vec<f32>>) -> SceneOptions {
+        SceneOptions {
+            scalar: self.scalar.clone(),
+            levels,
+            thresholds,
+            radius: Some(self.radius.unwrap_or(0.35)),
+            ..Default::default()
+        }
+    }
+
+    /// The device options of the environment and --validation.
+    pub fn gpu_options(&self) -> GpuOptions {
+        let mut options = GpuOptions::from_env();
+        options.validation |= self.validation;
+        options
+    }
+
+    /// Where the fibers come from: FILE, --model or the embedded scene.
+    pub fn source(&self) -> Result<Source> {
+        if self.file.is_none() && self.tsf.is_some() {
+            return Err(Error::Usage("--tsf gives the per-point scalars of a .tck FILE: give the FILE too".into()));
+        }
+        Ok(match (&self.file, self.model) {
+            (Some(path), _) => Source::File { path: path.clone(), tsf: self.tsf.clone() },
+            (None, Some(model)) => Source::Model { model, seed: self.seed },
+            (None, None) => Source::Embedded,
+        })
+    }
+
+    /// The scene of `source` with `options`, its levels styled by `style`
+    /// and its textures from --seed.
+    pub fn scene(&self, source: Source, options: &SceneOptions, style: &LevelStyle) -> Result<Scene> {
+        let mut scene = Scene::load(source, options)?;
+        scene.style(&style.colors, &style.hidden)?;
+        scene.seed = self.seed;
+        Ok(scene)
+    }
+}

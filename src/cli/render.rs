@@ -1,0 +1,194 @@
+//! `fiberpencil render`: one picture of a scene, to a PNG, with its times.
+
+use crate::scene::Scene;
+use crate::session::{Look, Picture, Session, View};
+use crate::settings::Settings;
+use crate::{Error, Result};
+
+use super::args::{check_output, InputArgs, RenderArgs};
+
+/// The scene of the flags (FILE, --model or the embedded scene) and its
+/// volume, loaded with a progress line on a terminal; what the loader
+/// worked around is printed as warnings.
+pub fn load(
+    input: &InputArgs,
+    options: &crate::scene::SceneOptions,
+    style: &crate::style::LevelStyle,
+) -> Result<Scene> {
+    let what = match (&input.file, input.model) {
+        (Some(path), _) => format!("loading {}", path.display()),
+        (None, Some(model)) => format!("making {model}"),
+        (None, None) => "loading the embedded scene".into(),
+    };
+    let step = crate::progress::Step::start(&what, None);
+    let scene = input.scene(input.source()?, options, style)?;
+    step.finish();
+    for w in &scene.fibers.warnings {
+        eprintln!("fiberpencil: warning: {w}");
+    }
+    Ok(scene)
+}
+
+/// A note for each level the frame cannot draw.
+pub fn empty_level_notes(scene: &Scene) -> Vec<String> {
+    let mut notes = Vec::new();
+    for i in scene.empty_levels() {
+        let what = if scene.levels[i].fibers == 0 { "no fibers" } else { "only fibers too short for a tube" };
+        notes.push(format!("note: level {} holds {what}: it is not drawn", i + 1));
+    }
+    notes
+}
+
+/// Refuses a picture that would be blank because nothing is drawn.
+pub fn refuse_nothing_drawn(scene: &Scene) -> Result<()> {
+    if !scene.drawn().is_empty() {
+        return Ok(());
+    }
+    let why = if scene.levels.iter().any(|l| l.shown) {
+        "no shown level has a tube to draw"
+    } else {
+        "every level is disabled (--disable-level)"
+    };
+    Err(Error::Usage(format!("the picture would be blank: {why}; pass --allow-empty to write it anyway")))
+}
+
+/// Refuses a picture of a scene with something to draw that came out blank.
+pub fn refuse_blank(picture: &Picture, settings: &Settings, zoom: f32) -> Result<()> {
+    if picture.is_blank(settings.background) {
+        return Err(Error::Usage(format!(
+            "the picture would be blank: no fiber is in view (at zoom {zoom} the model may be too small to see, or the camera inside it); pass --allow-empty to write it anyway"
+        )));
+    }
+    Ok(())
+}
+
+/// `render`: writes the PNG (and --stats) and prints the frame's times,
+/// or prints the plan (--print-plan).
+pub fn run(args: &RenderArgs) -> Result<()> {
+    if !args.print_plan {
+        check_output(&args.output, args.overwrite)?;
+        if let Some(stats) = &args.stats {
+            check_output(stats, args.overwrite)?;
+        }
+    }
+    let (options, style, settings) = args.frame.resolve(&args.input, &args.style)?;
+    let mut scene = load(&args.input, &options, &style)?;
+    scene.volume = args.anatomy.anatomy()?.map(std::sync::Arc::new);
+    let (view, look) = (args.view(), args.look(settings));
+    if let Some(pixels) = args.lod {
+        let before: u64 = scene.tube_points.iter().map(|&n| n as u64).sum();
+        let tolerance = pixels * view.camera(&scene).pixel_mm(view.size.0, view.size.1);
+        scene.set_lod(tolerance);
+        let after: u64 = scene.tube_points.iter().map(|&n| n as u64).sum();
+        say!("level of detail: {after} of {before} points kept (within {tolerance:.3} mm, {pixels} px)");
+    }
+    for note in empty_level_notes(&scene) {
+        say!("{note}");
+    }
+    if args.print_plan {
+        return print_plan(&scene, &view, &look);
+    }
+    if !args.allow_empty {
+        refuse_nothing_drawn(&scene)?;
+    }
+    draw(args, &scene, &view, &look)
+}
+
+fn print_plan(scene: &Scene, view: &View, look: &Look) -> Result<()> {
+    let plan = look.plan(scene, view)?;
+    let drawn: Vec<String> = scene.drawn().iter().map(|l| (l.index + 1).to_string()).collect();
+    let (mode, post) = (format!("{:?}", look.settings.mode), format!("{:?}", look.settings.post));
+    let (w, h) = view.size;
+    say!(
+        "{}: a {} frame ({} post passes) of level(s) {} at {w}x{h}:",
+        scene.name,
+        mode.to_lowercase(),
+        post.to_lowercase(),
+        drawn.join(", ")
+    );
+    say!("{plan}");
+    Ok(())
+}
+
+/// Draws the picture through a session, writes it and prints what was measured.
+fn draw(args: &RenderArgs, scene: &Scene, view: &View, look: &Look) -> Result<()> {
+    let mut session = Session::new(&args.input.gpu_options())?;
+    if args.counters && !session.set_counters(true) {
+        eprintln!("fiberpencil: note: {} has no pipeline-statistics queries: no counters", session.device().name);
+    }
+    let mut capture = args.capture.then(start_capture).flatten();
+    let picture = session.render(scene, view, look)?;
+    if let Some(rd) = capture.as_mut() {
+        rd.end_frame_capture(std::ptr::null(), std::ptr::null());
+        say!("RenderDoc captured the frame");
+    }
+    if !args.allow_empty && !scene.drawn().is_empty() {
+        refuse_blank(&picture, &look.settings, view.zoom)?;
+    }
+    picture.save_png(&args.output, args.overwrite)?;
+    if let Some(path) = &args.stats {
+        let stats = session.measure(scene, view, look, &picture)?;
+        let text = serde_json::to_string_pretty(&stats).expect("stats serialise") + "\n";
+        crate::output::write_text(path, args.overwrite, &text)?;
+        say!("{}; wrote {}", stats.summary(), path.display());
+    }
+    say!(
+        "{}: {} fibers, {} triangles drawn, {} levels, tubes of radius {:.2} mm",
+        scene.name,
+        scene.fibers.len(),
+        picture.report.triangles,
+        scene.levels.len(),
+        look.tube_radius(scene, view)
+    );
+    let device = session.device();
+    say!("device: {}", device.name);
+    say!("driver: {} {}", device.driver_name, device.driver_info);
+    print_times(&picture)?;
+    say!("wrote {}", args.output.display());
+    Ok(())
+}
+
+/// Each pass's GPU time (and counters), the frame's.
+fn print_times(picture: &Picture) -> Result<()> {
+    let report = &picture.report;
+    match report.gpu_ms {
+        Some(total) => {
+            for p in &report.passes {
+                match &p.counters {
+                    Some(c) => say!(
+                        "  {:<24} {:>9.3} ms  primitives {:>9}  clipped out {:>9}  vertices {:>9}  fragments {:>10}  compute {:>9}",
+                        p.name,
+                        p.ms,
+                        c.input_assembly_primitives,
+                        c.clipping_primitives,
+                        c.vertex_shader_invocations,
+                        c.fragment_shader_invocations,
+                        c.compute_shader_invocations
+                    ),
+                    None => say!("  {:<24} {:>9.3} ms", p.name, p.ms),
+                }
+            }
+            say!("  {:<24} {:>9.3} ms", "frame (GPU)", total);
+        }
+        None => say!("  this device takes no timestamps on its graphics queue: wall time only"),
+    }
+    say!("  {:<24} {:>9.3} ms", "frame (submit to fence)", report.wall_ms);
+    Ok(())
+}
+
+/// RenderDoc's in-application API, capturing from now on, where its
+/// library is loaded in this process; else a note saying how to get it.
+fn start_capture() -> Option<renderdoc::RenderDoc<renderdoc::V110>> {
+    match renderdoc::RenderDoc::<renderdoc::V110>::new() {
+        Ok(mut rd) => {
+            rd.start_frame_capture(std::ptr::null(), std::ptr::null());
+            Some(rd)
+        }
+        Err(_) => {
+            eprintln!(
+                "fiberpencil: note: RenderDoc is not loaded, so nothing is captured: launch fiberpencil from RenderDoc or with renderdoccmd capture (docs/PROFILING.md)"
+            );
+            None
+        }
+    }
+}

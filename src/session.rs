@@ -1,0 +1,287 @@
+//! The library's front door: a `Session` keeps one device and its
+//! pipelines and draws any number of pictures, of any number of scenes,
+//! each uploaded once while it is the one drawn. The command line, the
+//! viewer's model loading and the Python package all draw through it; it
+//! prints nothing.
+//!
+//! ```
+//! use fiberpencil::gpu::GpuOptions;
+//! use fiberpencil::scene::{Scene, SceneOptions};
+//! use fiberpencil::session::{Look, Session, Source, View};
+//!
+//! # fn main() -> fiberpencil::Result<()> {
+//! // The embedded scene, loaded once: its uncertainty, two levels.
+//! let scene = Scene::load(Source::Embedded, &SceneOptions::pencil())?;
+//! // Validation messages fail the picture that caused them.
+//! let mut session = Session::new(&GpuOptions { validation: true, ..GpuOptions::from_env() })?;
+//! let look = Look::default();
+//! for azimuth in [0.0, 90.0, 180.0] {
+//!     let view = View { azimuth, size: (96, 64), ..View::default() };
+//!     let picture = session.render(&scene, &view, &look)?;
+//!     assert_eq!(picture.rgba.len(), 96 * 64 * 4);
+//!     assert!(!picture.is_blank(look.settings.background));
+//! }
+//! # Ok(())
+//! # }
+//! ```
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use ash::vk;
+use glam::{Vec2, Vec3};
+
+use crate::camera::Camera;
+use crate::fibers::{self, synthetic, Fibers};
+use crate::frame::plan::Plan;
+use crate::frame::{FrameReport, Renderer};
+use crate::gpu::{DeviceInfo, Gpu, GpuOptions};
+use crate::scene::{Scene, SceneOptions};
+use crate::settings::{GBuffer, Settings};
+use crate::slices::{Slice, SliceAt, SliceStyle};
+use crate::stats::Stats;
+use crate::{Error, Result};
+
+/// Where a scene's fibers come from.
+pub enum Source {
+    /// The embedded scene (`data/stroke.trk.gz`).
+    Embedded,
+    /// A fiber file (any format `fibers::load` reads), with MRtrix .tsf
+    /// per-point scalars for a .tck.
+    File { path: PathBuf, tsf: Option<PathBuf> },
+    /// A generated model.
+    Model { model: synthetic::Model, seed: u64 },
+    /// Fibers made elsewhere (the Python package's), and a name to show.
+    Fibers { fibers: Fibers, name: String },
+}
+
+impl Scene {
+    /// The scene of `source` with `options`: the fibers loaded, their
+    /// uncertainty and levels. What the loader worked around is in
+    /// `fibers.warnings`; nothing is printed.
+    pub fn load(source: Source, options: &SceneOptions) -> Result<Scene> {
+        let (fibers, name) = match source {
+            Source::Embedded => fibers::load_named(None, None, None)?,
+            Source::File { path, tsf } => fibers::load_named(Some(&path), tsf.as_deref(), None)?,
+            Source::Model { model, seed } => fibers::load_named(None, None, Some((model, seed)))?,
+            Source::Fibers { fibers, name } => {
+                fibers.validate(std::path::Path::new(&name))?;
+                (fibers, name)
+            }
+        };
+        let mut scene = Scene::new(fibers, options)?;
+        scene.name = name;
+        Ok(scene)
+    }
+}
+
+/// Where the camera looks from, how close, and the picture's size.
+#[derive(Clone, Debug, PartialEq)]
+pub struct View {
+    /// Degrees about the superior axis; 0 looks from the right.
+    pub azimuth: f32,
+    /// Degrees above the axial plane.
+    pub elevation: f32,
+    /// Degrees about the viewing axis, counter-clockwise on screen.
+    pub roll: f32,
+    /// 1 fits the framed box in the picture; 2 is twice as close.
+    pub zoom: f32,
+    /// Shift of the model on screen, in half picture heights (x right, y up).
+    pub pan: [f32; 2],
+    /// Width and height in pixels.
+    pub size: (u32, u32),
+    /// The box framed, in world millimetres; none: the scene's bounding box.
+    pub frame: Option<(Vec3, Vec3)>,
+}
+
+impl Default for View {
+    fn default() -> Self {
+        View { azimuth: 0.0, elevation: 0.0, roll: 0.0, zoom: 1.0, pan: [0.0; 2], size: (1380, 900), frame: None }
+    }
+}
+
+impl View {
+    /// The camera of this view of `scene`.
+    pub fn camera(&self, scene: &Scene) -> Camera {
+        let (lo, hi) = self.frame.unwrap_or(scene.aabb);
+        let mut camera = Camera::framing(lo, hi, self.azimuth, self.elevation, self.zoom);
+        camera.roll(self.roll.to_radians());
+        camera.pan = Vec2::from(self.pan);
+        camera
+    }
+
+    fn extent(&self) -> vk::Extent2D {
+        vk::Extent2D { width: self.size.0, height: self.size.1 }
+    }
+}
+
+/// How a picture is drawn: the passes' settings, the G-buffers' format,
+/// and the scene's volume's slices, if it has one.
+#[derive(Clone, Debug)]
+pub struct Look {
+    pub settings: Settings,
+    pub gbuffer: GBuffer,
+    /// The slices drawn of the scene's volume; none: all three through its
+    /// centre. Nothing is drawn of a scene without a volume.
+    pub slices: Option<Vec<SliceAt>>,
+    pub slice_style: SliceStyle,
+}
+
+impl Default for Look {
+    /// The pencil style with its defaults.
+    fn default() -> Self {
+        Look {
+            settings: Settings::pencil(),
+            gbuffer: GBuffer::Rgba32f,
+            slices: None,
+            slice_style: SliceStyle::default(),
+        }
+    }
+}
+
+impl Look {
+    /// The slices of `scene`'s volume this look draws (none without one).
+    pub fn slices_of(&self, scene: &Scene) -> Result<Vec<Slice>> {
+        let Some(anatomy) = &scene.volume else { return Ok(Vec::new()) };
+        let list = self.slices.clone().unwrap_or_else(|| anatomy.centre_slices());
+        anatomy
+            .slices(&list, &self.slice_style, self.settings.background)
+            .map_err(|why| Error::Usage(format!("{}: {why}", anatomy.name)))
+    }
+
+    /// What a frame of `scene` in `view` does, pass by pass, without a GPU.
+    pub fn plan(&self, scene: &Scene, view: &View) -> Result<Plan> {
+        let slices = self.slices_of(scene)?;
+        let corners: Vec<Vec3> = slices.iter().flat_map(|s| s.corners()).collect();
+        let camera = view.camera(scene).holding(&corners);
+        let settings = self.settings.for_view(&camera, view.extent(), scene.radius);
+        Ok(Plan::frame(&settings, &scene.drawn(), view.extent(), camera.zoom, !slices.is_empty()))
+    }
+
+    /// The tubes' radius in millimetres as drawn in `view` of `scene`.
+    pub fn tube_radius(&self, scene: &Scene, view: &View) -> f32 {
+        self.settings.tube_radius(&view.camera(scene), view.extent(), scene.radius)
+    }
+}
+
+/// One picture: RGBA8 rows, top row first, and what the GPU measured.
+#[derive(Clone, Debug)]
+pub struct Picture {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+    pub report: FrameReport,
+    /// Which of its session's pictures this is (from 1).
+    pub number: u64,
+}
+
+impl Picture {
+    /// Whether every pixel is `background` (within 1 of 255).
+    pub fn is_blank(&self, background: [f32; 3]) -> bool {
+        let bg = background.map(|c| (c * 255.0).round() as i32);
+        self.rgba.chunks_exact(4).all(|p| (0..3).all(|k| (p[k] as i32 - bg[k]).abs() <= 1))
+    }
+
+    /// The picture as a PNG file at `path` (written to a temporary file and
+    /// renamed into place; an existing file only with `overwrite`).
+    pub fn save_png(&self, path: &std::path::Path, overwrite: bool) -> Result<()> {
+        crate::image::write_png(path, overwrite, self.width, self.height, &self.rgba)
+    }
+
+    /// The picture as PNG bytes.
+    pub fn png(&self) -> Result<Vec<u8>> {
+        crate::image::png_bytes(self.width, self.height, &self.rgba)
+    }
+}
+
+/// What a renderer holds now: the scene (its revision and texture seed)
+/// and the slices (the volume, the list and their colours).
+#[derive(PartialEq)]
+struct Uploaded {
+    scene: (u64, u64),
+    slices: Option<(u64, Vec<SliceAt>, String)>,
+}
+
+/// A device, its pipelines, and the scene and slices last drawn.
+pub struct Session {
+    gpu: Arc<Gpu>,
+    /// One renderer per G-buffer format asked for, made on first use; the
+    /// scene it holds.
+    renderers: Vec<(GBuffer, Renderer, Option<Uploaded>)>,
+    counters: bool,
+    pictures: u64,
+}
+
+impl Session {
+    /// A session on the device `options` pick (`FIBERPENCIL_DEVICE`,
+    /// `FIBERPENCIL_VALIDATION`: `GpuOptions::from_env`).
+    pub fn new(options: &GpuOptions) -> Result<Session> {
+        Ok(Session { gpu: Gpu::new(options)?, renderers: Vec::new(), counters: false, pictures: 0 })
+    }
+
+    pub fn device(&self) -> &DeviceInfo {
+        &self.gpu.info
+    }
+
+    /// Counts each pass's work (pipeline statistics) from the next picture
+    /// on; false where the device cannot.
+    pub fn set_counters(&mut self, on: bool) -> bool {
+        self.counters = on && self.gpu.info.pipeline_statistics;
+        self.counters == on
+    }
+
+    /// The renderer for `gbuffer`, with `scene` and its slices in `look`
+    /// uploaded, at the view's size.
+    fn renderer(&mut self, scene: &Scene, view: &View, look: &Look) -> Result<&mut Renderer> {
+        let at = match self.renderers.iter().position(|(g, ..)| *g == look.gbuffer) {
+            Some(at) => at,
+            None => {
+                self.renderers.push((look.gbuffer, Renderer::with_gbuffer(&self.gpu, look.gbuffer)?, None));
+                self.renderers.len() - 1
+            }
+        };
+        let (_, renderer, uploaded) = &mut self.renderers[at];
+        let slices_key = scene.volume.as_ref().map(|v| {
+            let list = look.slices.clone().unwrap_or_else(|| v.centre_slices());
+            let style = format!("{:?} {:?}", look.slice_style, look.settings.background);
+            (v.id, list, style)
+        });
+        let want = Uploaded { scene: (scene.revision(), scene.seed), slices: slices_key };
+        let current = uploaded.take();
+        if current.as_ref().map(|u| u.scene) != Some(want.scene) {
+            renderer.set_scene(scene, scene.seed)?;
+        }
+        if current.as_ref().map(|u| &u.slices) != Some(&want.slices) {
+            renderer.set_slices(&look.slices_of(scene)?)?;
+        }
+        *uploaded = Some(want);
+        if renderer.extent() != Some(view.extent()) {
+            renderer.resize(view.size.0, view.size.1)?;
+        }
+        renderer.set_counters(self.counters);
+        Ok(renderer)
+    }
+
+    /// Draws `scene` in `view` and `look`, and reads the picture back.
+    pub fn render(&mut self, scene: &Scene, view: &View, look: &Look) -> Result<Picture> {
+        let camera = view.camera(scene);
+        let renderer = self.renderer(scene, view, look)?;
+        let report = renderer.render(scene, &camera, &look.settings)?;
+        let rgba = renderer.read_color()?;
+        self.gpu.check_validation()?;
+        self.pictures += 1;
+        Ok(Picture { width: view.size.0, height: view.size.1, rgba, report, number: self.pictures })
+    }
+
+    /// What `picture`, the last this session drew, achieves (`stats.rs`).
+    pub fn measure(&mut self, scene: &Scene, view: &View, look: &Look, picture: &Picture) -> Result<Stats> {
+        if picture.number != self.pictures {
+            return Err(Error::Usage("only the last picture a session drew can be measured".into()));
+        }
+        let camera = view.camera(scene);
+        let renderer = self.renderer(scene, view, look)?;
+        let stats = crate::stats::measure(renderer, scene, &camera, &look.settings, &picture.rgba)?;
+        self.gpu.check_validation()?;
+        Ok(stats)
+    }
+}
