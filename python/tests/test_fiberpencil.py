@@ -4,56 +4,15 @@ bad input raises fiberpencil.Error with the CLI's sentence; bench returns
 the CLI's JSON report. Run by tests/python.rs (FIBERPENCIL_BIN is the
 command line it compares with)."""
 
-import gzip
 import os
-import pathlib
-import shutil
-import subprocess
 
 import nibabel as nib
 import numpy as np
 import pytest
-from PIL import Image
 
 import fiberpencil
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-TEMPLATE = ROOT / "data" / "MNI152_2009_template.nii.gz"
-BIN = os.environ.get("FIBERPENCIL_BIN", str(ROOT / "target" / "release" / "fiberpencil"))
-SIZE = (240, 160)
-
-
-def cli(tmp_path, *args):
-    """The command line's picture of `render ARGS`."""
-    out = tmp_path / "cli.png"
-    run = subprocess.run(
-        [BIN, "render", *map(str, args), "--size", f"{SIZE[0]}x{SIZE[1]}", "-o", str(out), "--overwrite"],
-        capture_output=True,
-        text=True,
-    )
-    assert run.returncode == 0, run.stderr
-    return np.asarray(Image.open(out).convert("RGBA"))
-
-
-def cli_error(*args):
-    """The command line's sentence for `render ARGS`."""
-    run = subprocess.run([BIN, "render", *map(str, args), "-o", os.devnull + ".png"], capture_output=True, text=True)
-    assert run.returncode != 0
-    return run.stderr.strip().removeprefix("fiberpencil: ")
-
-
-@pytest.fixture(scope="module")
-def stroke(tmp_path_factory):
-    """The embedded scene's file, unzipped (dipy reads .trk, not .trk.gz)."""
-    path = tmp_path_factory.mktemp("data") / "stroke.trk"
-    with gzip.open(ROOT / "data" / "stroke.trk.gz") as src, open(path, "wb") as dst:
-        shutil.copyfileobj(src, dst)
-    return path
-
-
-@pytest.fixture(scope="module")
-def trk(stroke):
-    return nib.streamlines.load(str(stroke))
+from conftest import BIN, ROOT, SIZE, TEMPLATE, cli, cli_error
 
 
 def test_every_kind_of_streamlines_gives_the_command_lines_picture(tmp_path, stroke, trk):
@@ -125,21 +84,37 @@ def test_a_trx_files_groups_are_its_levels_as_on_the_command_line(tmp_path):
     assert not np.array_equal(fiberpencil.render(trx, levels=1, size=SIZE), cli(tmp_path, trx))
 
 
-def test_bad_input_raises_the_command_lines_sentence(stroke, trk):
+def test_bad_input_raises_the_command_lines_sentence_in_keywords(stroke, trk):
     missing = ROOT / "no-such-file.trk"
-    cases = [
+    # Sentences that name no flag are the command line's, word for word.
+    for call, sentence in [
         (lambda: fiberpencil.render(missing), cli_error(missing)),
-        (lambda: fiberpencil.render(trk.streamlines, levels=9), cli_error(stroke, "--levels", 9)),
-        (lambda: fiberpencil.render(stroke, kernel=4), cli_error(stroke, "--kernel", 4)),
         (lambda: fiberpencil.render(stroke, volume=stroke), cli_error(stroke, "--volume", stroke)),
-    ]
-    for call, sentence in cases:
+    ]:
         with pytest.raises(fiberpencil.Error) as raised:
             call()
         assert str(raised.value) == sentence
         assert "\n" not in sentence
+    # Those that name one name the keyword instead.
+    assert "--levels" in cli_error(stroke, "--levels", 9)
+    cases = [
+        (lambda: fiberpencil.render(trk.streamlines, levels=9), "invalid value '9' for levels=: the number of levels must be 1 to 4"),
+        (lambda: fiberpencil.render(stroke, kernel=4), "invalid value '4' for kernel="),
+        (lambda: fiberpencil.render(stroke, taper=0.5, style="thesis"), "taper= is a style='pencil' setting"),
+        (lambda: fiberpencil.render(stroke, colors=[(1, 0, 0)]), "1 colors= given for 2 levels: give one per level"),
+        (lambda: fiberpencil.render(stroke, disabled_levels=[3]), "disabled_levels= 3: the levels are 1 to 2"),
+        (lambda: fiberpencil.render(stroke, size=(0, 10)), "invalid value '0x10' for size=: \"0x10\": width and height must be 1 to 16384"),
+        (lambda: fiberpencil.render(stroke, size=(1.5, 10)), "size= is two whole numbers (width, height)"),
+        (lambda: fiberpencil.render(stroke, slices="axial:0"), "slices= and slice_window= draw a volume: give it with volume="),
+    ]
+    for call, sentence in cases:
+        with pytest.raises(fiberpencil.Error) as raised:
+            call()
+        assert str(raised.value).startswith(sentence), str(raised.value)
+        assert "--" not in str(raised.value), str(raised.value)
     n = len(trk.streamlines)
-    with pytest.raises(fiberpencil.Error, match=f"the uncertainty has 3 values for {n} streamlines"):
+    points = len(trk.streamlines.get_data())
+    with pytest.raises(fiberpencil.Error, match=f"uncertainty= has 3 values for {n} streamlines of {points} points"):
         fiberpencil.render(trk.streamlines, np.zeros(3))
     with pytest.raises(fiberpencil.Error, match=r"streamline 1 is an array of shape \[4, 2\], not \(N, 3\)"):
         fiberpencil.render([np.zeros((5, 3)), np.zeros((4, 2))])
@@ -147,6 +122,14 @@ def test_bad_input_raises_the_command_lines_sentence(stroke, trk):
         fiberpencil.render([np.array([[0, 0, 0], [1, np.nan, 0]], dtype=np.float32)])
     with pytest.raises(fiberpencil.Error, match="not int"):
         fiberpencil.render(3)
+    with pytest.raises(fiberpencil.Error, match="no such data_per_streamline or data_per_point key"):
+        fiberpencil.render(trk.streamlines, "fa")
+    # Keywords the command line would take but a picture cannot use are no keywords at all.
+    for keyword in ("output", "stats_file", "counters", "print_plan", "help", "max_memory"):
+        with pytest.raises(TypeError, match=keyword):
+            fiberpencil.Session.render(None, None, **{keyword: True})
+    assert repr(fiberpencil.Error("x")) == "Error('x')" and fiberpencil.Error.__module__ == "fiberpencil"
+    assert fiberpencil.Error.__qualname__ == "Error"
 
 
 def test_bench_returns_the_command_lines_report():
