@@ -1,7 +1,7 @@
 """fiberpencil from Python: a tractogram loaded with nibabel, an
 uncertainty computed in Python, the MNI template's slices behind.
 
-    pip install ./python pillow     # from the repository, in a virtual environment
+    pip install ./python            # from the repository, in a virtual environment
     python docs/python-example.py   # writes docs/images/python-example.png
 
 The picture is below the code, as this script wrote it (lavapipe).
@@ -11,7 +11,6 @@ import pathlib
 
 import nibabel as nib
 import numpy as np
-from PIL import Image
 
 import fiberpencil
 
@@ -28,18 +27,15 @@ def winding(s):
 
 uncertainty = np.array([winding(s) for s in streamlines], dtype=np.float32)
 
-image = fiberpencil.render(
-    streamlines,            # taken as they are: ArraySequence's data and offsets
-    uncertainty,
-    levels=3,
-    size=(1380, 900),
-    volume=root / "data" / "MNI152_2009_template.nii.gz",
-    slices="axial:-30,sagittal:8",
-    azimuth=20,
-    elevation=20,
-    zoom=1.2,
-)
-print(image.shape, image.dtype)  # (900, 1380, 4) uint8
 out = root / "docs" / "images" / "python-example.png"
-Image.fromarray(image).save(out)
+with fiberpencil.Session() as session:
+    scene = session.load(
+        streamlines,        # taken as they are: ArraySequence's data and offsets
+        uncertainty,
+        levels=3,
+        volume=root / "data" / "MNI152_2009_template.nii.gz",
+    )
+    picture = session.render(scene, size=(1380, 900), slices="axial:-30,sagittal:8", azimuth=20, elevation=20, zoom=1.2)
+    print(picture.shape, np.asarray(picture).dtype)  # (900, 1380, 4) uint8
+    picture.save(out, overwrite=True)
 print("wrote", out)

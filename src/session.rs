@@ -151,11 +151,8 @@ impl Look {
 
     /// What a frame of `scene` in `view` does, pass by pass, without a GPU.
     pub fn plan(&self, scene: &Scene, view: &View) -> Result<Plan> {
-        let slices = self.slices_of(scene)?;
-        let corners: Vec<Vec3> = slices.iter().flat_map(|s| s.corners()).collect();
-        let camera = view.camera(scene).holding(&corners);
-        let settings = self.settings.for_view(&camera, view.extent(), scene.radius);
-        Ok(Plan::frame(&settings, &scene.drawn(), view.extent(), camera.zoom, !slices.is_empty()))
+        let corners: Vec<Vec3> = self.slices_of(scene)?.iter().flat_map(|s| s.corners()).collect();
+        Ok(Plan::resolve(&self.settings, &view.camera(scene), view.extent(), scene.radius, &scene.drawn(), &corners))
     }
 
     /// The tubes' radius in millimetres as drawn in `view` of `scene`.

@@ -189,6 +189,34 @@ pub fn picture(pic: &Picture) -> Stats {
     let outlines = outline.iter().filter(|&&o| o).count();
     let strokes = stroke.iter().filter(|&&s| s).count();
 
+    let (agree, widths, lengths) = along_their_fibers(pic, &stroke);
+
+    let levels = level_means(pic, &covered);
+    let isolated = isolated_dark_at(pic.rgba, pic.gbuffer0, w, h);
+    let kinds = isolated_kinds(pic, &outline, &isolated);
+    let min_level_distance = least_distance(&levels);
+
+    Stats {
+        width: w,
+        height: h,
+        drawn_pixels: drawn,
+        outline_pixels: outlines,
+        outline_share: if drawn > 0 { outlines as f32 / drawn as f32 } else { 0.0 },
+        stroke_pixels: strokes,
+        orientation_agreement: if strokes > 0 { agree as f32 / strokes as f32 } else { 0.0 },
+        isolated_dark_pixels: isolated.len(),
+        isolated_dark_kinds: kinds,
+        levels,
+        min_level_distance,
+        stroke_width: Spread::of(widths),
+        stroke_length: Spread::of(lengths),
+    }
+}
+
+/// Of the stroke pixels: how many run along their fiber (structure
+/// tensor), and each one's stroke width and length in pixels.
+fn along_their_fibers(pic: &Picture, stroke: &[bool]) -> (usize, Vec<f32>, Vec<f32>) {
+    let (w, h, n) = (pic.width, pic.height, pic.width * pic.height);
     // The fiber's direction in pixels; None where it has none.
     let direction = |i: usize| {
         let d = pic.gbuffer1[i];
@@ -216,10 +244,15 @@ pub fn picture(pic: &Picture) -> Stats {
             agree += (diff.to_degrees() <= AGREEMENT_DEGREES) as usize;
         }
         let (x, y) = ((i % w) as f32, (i / w) as f32);
-        lengths.push(run(&stroke, w, h, x, y, dx, dy));
-        widths.push(run(&stroke, w, h, x, y, -dy, dx));
+        lengths.push(run(stroke, w, h, x, y, dx, dy));
+        widths.push(run(stroke, w, h, x, y, -dy, dx));
     }
+    (agree, widths, lengths)
+}
 
+/// Each level's covered pixels and their mean CIELAB colour.
+fn level_means(pic: &Picture, covered: &[bool]) -> Vec<LevelStats> {
+    let n = pic.width * pic.height;
     let mut levels: Vec<LevelStats> =
         pic.level_colors.iter().map(|_| LevelStats { pixels: 0, mean_lab: [0.0; 3] }).collect();
     let mut sums = vec![[0.0f64; 3]; levels.len()];
@@ -238,9 +271,15 @@ pub fn picture(pic: &Picture) -> Stats {
             l.mean_lab = s.map(|v| (v / l.pixels as f64) as f32);
         }
     }
-    let isolated = isolated_dark_at(pic.rgba, pic.gbuffer0, w, h);
+    levels
+}
+
+/// Where the isolated dark pixels are: beside an outline, at a level
+/// boundary or within one level.
+fn isolated_kinds(pic: &Picture, outline: &[bool], isolated: &[usize]) -> IsolatedKinds {
+    let w = pic.width;
     let mut kinds = IsolatedKinds::default();
-    for &i in &isolated {
+    for &i in isolated {
         let around = || (0..9).map(move |k| i + k % 3 + (k / 3) * w - 1 - w);
         let level = |j: usize| pic.gbuffer1[j][3];
         if around().any(|j| outline[j]) {
@@ -251,6 +290,11 @@ pub fn picture(pic: &Picture) -> Stats {
             kinds.within_one_level += 1;
         }
     }
+    kinds
+}
+
+/// The least CIEDE2000 distance between two shown levels' mean colours.
+fn least_distance(levels: &[LevelStats]) -> Option<f32> {
     let shown: Vec<&LevelStats> = levels.iter().filter(|l| l.pixels > 0).collect();
     let mut min_level_distance: Option<f32> = None;
     for (a, la) in shown.iter().enumerate() {
@@ -259,22 +303,7 @@ pub fn picture(pic: &Picture) -> Stats {
             min_level_distance = Some(min_level_distance.map_or(d, |m| m.min(d)));
         }
     }
-
-    Stats {
-        width: w,
-        height: h,
-        drawn_pixels: drawn,
-        outline_pixels: outlines,
-        outline_share: if drawn > 0 { outlines as f32 / drawn as f32 } else { 0.0 },
-        stroke_pixels: strokes,
-        orientation_agreement: if strokes > 0 { agree as f32 / strokes as f32 } else { 0.0 },
-        isolated_dark_pixels: isolated.len(),
-        isolated_dark_kinds: kinds,
-        levels,
-        min_level_distance,
-        stroke_width: Spread::of(widths),
-        stroke_length: Spread::of(lengths),
-    }
+    min_level_distance
 }
 
 /// Whether `p` is a stroke of a level of colour `c`: the least-squares fit

@@ -191,71 +191,9 @@ impl Style {
 
     /// The pass parameters of style `name` for a kernel of `kernel`.
     pub fn settings(&self, name: StyleName, kernel: Kernel) -> Result<Settings> {
-        let only = |given: bool, flag: &str, style: &str, instead: &str| {
-            if given {
-                Err(Error::Usage(format!("{flag} is a --style {style} setting; {instead}")))
-            } else {
-                Ok(())
-            }
-        };
         let mut s = match name {
-            StyleName::Pencil => {
-                let pencil_only =
-                    "the pencil style takes its depths in tube diameters (--surface-diameters, --outline-diameters)";
-                only(self.depth_threshold.is_some(), "--depth-threshold", "thesis", pencil_only)?;
-                only(self.outline_depth_threshold.is_some(), "--outline-depth-threshold", "thesis", pencil_only)?;
-                let ssao = self.ssao_depth_threshold.or(self.ssao_min_distance).or(self.ssao_max_distance);
-                only(
-                    ssao.is_some(),
-                    "--ssao-depth-threshold, --ssao-min-distance and --ssao-max-distance",
-                    "thesis",
-                    "the pencil style scales SSAO with --surface-diameters",
-                )?;
-                only(
-                    self.strokes.is_some(),
-                    "--strokes",
-                    "thesis",
-                    "the pencil style's strokes are --stroke-pixels long",
-                )?;
-                let mut s = Settings::pencil();
-                let Scales::Pencil(p) = &mut s.style else { unreachable!() };
-                p.surface_diameters = self.surface_diameters.unwrap_or(p.surface_diameters);
-                p.outline_diameters = self.outline_diameters.unwrap_or(p.outline_diameters);
-                p.dot_pixels = self.dot_pixels.unwrap_or(p.dot_pixels);
-                p.stroke_pixels = self.stroke_pixels.unwrap_or(p.stroke_pixels);
-                p.wash = self.wash.unwrap_or(p.wash);
-                p.taper = self.taper.unwrap_or(p.taper);
-                p.tube_pixels = self.tube_pixels.unwrap_or(p.tube_pixels);
-                s
-            }
-            StyleName::Thesis => {
-                let thesis_only = "--style thesis takes the thesis's fractions of the depth range";
-                only(self.surface_diameters.is_some(), "--surface-diameters", "pencil", thesis_only)?;
-                only(self.outline_diameters.is_some(), "--outline-diameters", "pencil", thesis_only)?;
-                only(
-                    self.dot_pixels.is_some(),
-                    "--dot-pixels",
-                    "pencil",
-                    "the thesis's texture spans the bounding box",
-                )?;
-                only(
-                    self.stroke_pixels.is_some(),
-                    "--stroke-pixels",
-                    "pencil",
-                    "the thesis's sweep takes the kernel's 2k + 1 steps of a pixel (--strokes model: of the zoom)",
-                )?;
-                only(self.wash.is_some(), "--wash", "pencil", "the thesis leaves the tubes white")?;
-                only(self.taper.is_some(), "--taper", "pencil", "the thesis's strokes are as dark to their ends")?;
-                only(self.tube_pixels.is_some(), "--tube-pixels", "pencil", "the thesis's tubes are --radius wide")?;
-                let mut s = Settings::default();
-                s.depth_threshold = self.depth_threshold.unwrap_or(s.depth_threshold);
-                s.outline_depth_threshold = self.outline_depth_threshold.unwrap_or(s.outline_depth_threshold);
-                s.ssao_depth_threshold = self.ssao_depth_threshold.unwrap_or(s.ssao_depth_threshold);
-                s.ssao_min_depth_distance = self.ssao_min_distance.unwrap_or(s.ssao_min_depth_distance);
-                s.ssao_max_depth_distance = self.ssao_max_distance.unwrap_or(s.ssao_max_depth_distance);
-                s.strokes_model = self.strokes == Some(Strokes::Model);
-                s
-            }
+            StyleName::Pencil => self.pencil()?,
+            StyleName::Thesis => self.thesis()?,
         };
         if let Some(d) = self.direction {
             s.pixel_directions = d == Direction::Pixels;
@@ -282,5 +220,68 @@ impl Style {
     /// The --color and --disable-level flags.
     pub fn level_style(&self) -> LevelStyle {
         LevelStyle { colors: self.colors.iter().map(|c| c.0).collect(), hidden: self.disable_level.clone() }
+    }
+}
+
+/// Refuses a flag of the other style: `flag` (given) is a --style `style`
+/// setting; `instead` says what this style does.
+fn only(given: bool, flag: &str, style: &str, instead: &str) -> Result<()> {
+    if given {
+        Err(Error::Usage(format!("{flag} is a --style {style} setting; {instead}")))
+    } else {
+        Ok(())
+    }
+}
+
+impl Style {
+    /// The pencil style's settings with its flags; the thesis's refused.
+    fn pencil(&self) -> Result<Settings> {
+        let pencil_only =
+            "the pencil style takes its depths in tube diameters (--surface-diameters, --outline-diameters)";
+        only(self.depth_threshold.is_some(), "--depth-threshold", "thesis", pencil_only)?;
+        only(self.outline_depth_threshold.is_some(), "--outline-depth-threshold", "thesis", pencil_only)?;
+        let ssao = self.ssao_depth_threshold.or(self.ssao_min_distance).or(self.ssao_max_distance);
+        only(
+            ssao.is_some(),
+            "--ssao-depth-threshold, --ssao-min-distance and --ssao-max-distance",
+            "thesis",
+            "the pencil style scales SSAO with --surface-diameters",
+        )?;
+        only(self.strokes.is_some(), "--strokes", "thesis", "the pencil style's strokes are --stroke-pixels long")?;
+        let mut s = Settings::pencil();
+        let Scales::Pencil(p) = &mut s.style else { unreachable!("Settings::pencil is the pencil style") };
+        p.surface_diameters = self.surface_diameters.unwrap_or(p.surface_diameters);
+        p.outline_diameters = self.outline_diameters.unwrap_or(p.outline_diameters);
+        p.dot_pixels = self.dot_pixels.unwrap_or(p.dot_pixels);
+        p.stroke_pixels = self.stroke_pixels.unwrap_or(p.stroke_pixels);
+        p.wash = self.wash.unwrap_or(p.wash);
+        p.taper = self.taper.unwrap_or(p.taper);
+        p.tube_pixels = self.tube_pixels.unwrap_or(p.tube_pixels);
+        Ok(s)
+    }
+
+    /// The thesis's settings with its flags; the pencil style's refused.
+    fn thesis(&self) -> Result<Settings> {
+        let thesis_only = "--style thesis takes the thesis's fractions of the depth range";
+        only(self.surface_diameters.is_some(), "--surface-diameters", "pencil", thesis_only)?;
+        only(self.outline_diameters.is_some(), "--outline-diameters", "pencil", thesis_only)?;
+        only(self.dot_pixels.is_some(), "--dot-pixels", "pencil", "the thesis's texture spans the bounding box")?;
+        only(
+            self.stroke_pixels.is_some(),
+            "--stroke-pixels",
+            "pencil",
+            "the thesis's sweep takes the kernel's 2k + 1 steps of a pixel (--strokes model: of the zoom)",
+        )?;
+        only(self.wash.is_some(), "--wash", "pencil", "the thesis leaves the tubes white")?;
+        only(self.taper.is_some(), "--taper", "pencil", "the thesis's strokes are as dark to their ends")?;
+        only(self.tube_pixels.is_some(), "--tube-pixels", "pencil", "the thesis's tubes are --radius wide")?;
+        let mut s = Settings::default();
+        s.depth_threshold = self.depth_threshold.unwrap_or(s.depth_threshold);
+        s.outline_depth_threshold = self.outline_depth_threshold.unwrap_or(s.outline_depth_threshold);
+        s.ssao_depth_threshold = self.ssao_depth_threshold.unwrap_or(s.ssao_depth_threshold);
+        s.ssao_min_depth_distance = self.ssao_min_distance.unwrap_or(s.ssao_min_depth_distance);
+        s.ssao_max_depth_distance = self.ssao_max_distance.unwrap_or(s.ssao_max_depth_distance);
+        s.strokes_model = self.strokes == Some(Strokes::Model);
+        Ok(s)
     }
 }

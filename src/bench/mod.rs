@@ -316,8 +316,8 @@ pub fn run(gpu: &Arc<Gpu>, workload: Workload, grid: &Grid, options: &Options, h
                 let mut cell = Cell::of(&timed.frames, &timed.floor, variant, levels, kernel, (width, height));
                 let plan = renderer.plan(&scene, &timed.camera, &s);
                 // What the passes ran with: the pencil style's values for this view.
-                let view = s.for_view(&timed.camera, ash::vk::Extent2D { width, height }, scene.radius);
-                annotate_passes(&mut cell.passes, &plan, &view, variant.gbuffer, &coverage);
+                let view = &plan.view.as_ref().expect("a renderer's plan is resolved").settings;
+                annotate_passes(&mut cell.passes, &plan, view, variant.gbuffer, &coverage);
                 report.cells.push(cell);
                 report.missing_cells.remove(0);
                 report.setup.host_peak_bytes = host_peak_bytes();
@@ -403,7 +403,7 @@ fn coverage(
         if p.pass != PassId::Geometry {
             continue;
         }
-        renderer.render_plan(scene, camera, settings, &Plan { steps: plan.steps[..=k].to_vec() })?;
+        renderer.render_plan(scene, &Plan { steps: plan.steps[..=k].to_vec(), ..plan.clone() })?;
         let texels = renderer.read_f32(p.outputs[0].target)?;
         let n = texels.iter().filter(|t| t[3] < 1.0).count() as u64;
         covered.push((p.timestamp.clone().unwrap_or_default(), n));

@@ -195,6 +195,31 @@ fn fmt_stats(s: &Stats) -> String {
 /// The report as markdown: the FPS table laid out like Tables 5.3/5.4 with
 /// the thesis beside it, and where the time goes per pass.
 pub fn markdown(r: &Report) -> String {
+    let mut md = header(r);
+    for mode in r.grid.variants() {
+        if r.device.timestamps {
+            let title = "Frames per second from GPU timestamps, thesis Tables 5.3 (7x7) and 5.4 (5x5) beside";
+            md += &fps_table(r, mode, title, &|c: &Cell| c.timing.fps_gpu, true);
+        } else {
+            md += "This device takes no timestamps on its graphics queue: wall time only.\n\n";
+        }
+        md += &fps_table(
+            r,
+            mode,
+            "Frames per second from wall time (submit to fence)",
+            &|c: &Cell| Some(c.timing.fps_wall),
+            false,
+        );
+    }
+    md += &passes_table(r);
+    if r.counters {
+        md += &counters_table(r);
+    }
+    md
+}
+
+/// The report's opening paragraphs: the data, device, setup and run.
+fn header(r: &Report) -> String {
     let mut md = format!(
         "## {} on {}\n\n{} fibers, {} points, {} triangles as tubes; uncertainty: {}.\n\
          Driver {} ({}), Vulkan {}; fiberpencil {} at {}; {} timed frames per cell after {} warm-up, camera turning {}° a frame.\n\n",
@@ -245,55 +270,55 @@ pub fn markdown(r: &Report) -> String {
             r.missing_cells.join("; ")
         );
     }
+    md
+}
+
+/// A table of frames per second of `variant`, levels by kernel and size,
+/// with the thesis's figures beside where `with_thesis`.
+fn fps_table(
+    r: &Report,
+    variant: Variant,
+    title: &str,
+    value: &dyn Fn(&Cell) -> Option<Stats>,
+    with_thesis: bool,
+) -> String {
     let columns: Vec<(u32, (u32, u32))> =
         r.grid.kernels.iter().flat_map(|&k| r.grid.sizes.iter().map(move |&s| (k, s))).collect();
-    let table = |variant: Variant, title: &str, value: &dyn Fn(&Cell) -> Option<Stats>, with_thesis: bool| {
-        let cell = |levels: usize, (k, (w, h)): (u32, (u32, u32))| {
-            r.cells
-                .iter()
-                .find(|c| c.variant == variant && c.levels == levels && c.kernel == k && (c.width, c.height) == (w, h))
-        };
-        let with_thesis = with_thesis && variant.is_thesis();
-        let mut md = format!("### {title}: {variant}\n\nMedian (p5–p95).\n\n| levels |");
-        for &(k, (w, h)) in &columns {
-            md += &format!(" {k}x{k} {w}x{h} |");
-            if with_thesis {
-                md += " thesis | ours/thesis |";
-            }
-        }
-        md += "\n|---|";
-        md += &"---|".repeat(columns.len() * if with_thesis { 3 } else { 1 });
-        md += "\n";
-        for &levels in &r.grid.levels {
-            md += &format!("| {levels} |");
-            for &col in &columns {
-                let c = cell(levels, col);
-                md += &format!(" {} |", c.and_then(value).map_or("–".into(), |s| fmt_stats(&s)));
-                if with_thesis {
-                    let t = thesis_fps(levels, col.0, col.1);
-                    md += &format!(" {} |", t.map_or("–".into(), |t| format!("{t:.2}")));
-                    md +=
-                        &format!(" {} |", c.and_then(|c| c.ratio_to_thesis).map_or("–".into(), |x| format!("{x:.3}")));
-                }
-            }
-            md += "\n";
-        }
-        md + "\n"
+    let cell = |levels: usize, (k, (w, h)): (u32, (u32, u32))| {
+        r.cells
+            .iter()
+            .find(|c| c.variant == variant && c.levels == levels && c.kernel == k && (c.width, c.height) == (w, h))
     };
-    for mode in r.grid.variants() {
-        if r.device.timestamps {
-            let title = "Frames per second from GPU timestamps, thesis Tables 5.3 (7x7) and 5.4 (5x5) beside";
-            md += &table(mode, title, &|c: &Cell| c.timing.fps_gpu, true);
-        } else {
-            md += "This device takes no timestamps on its graphics queue: wall time only.\n\n";
+    let with_thesis = with_thesis && variant.is_thesis();
+    let mut md = format!("### {title}: {variant}\n\nMedian (p5–p95).\n\n| levels |");
+    for &(k, (w, h)) in &columns {
+        md += &format!(" {k}x{k} {w}x{h} |");
+        if with_thesis {
+            md += " thesis | ours/thesis |";
         }
-        md += &table(
-            mode,
-            "Frames per second from wall time (submit to fence)",
-            &|c: &Cell| Some(c.timing.fps_wall),
-            false,
-        );
     }
+    md += "\n|---|";
+    md += &"---|".repeat(columns.len() * if with_thesis { 3 } else { 1 });
+    md += "\n";
+    for &levels in &r.grid.levels {
+        md += &format!("| {levels} |");
+        for &col in &columns {
+            let c = cell(levels, col);
+            md += &format!(" {} |", c.and_then(value).map_or("–".into(), |s| fmt_stats(&s)));
+            if with_thesis {
+                let t = thesis_fps(levels, col.0, col.1);
+                md += &format!(" {} |", t.map_or("–".into(), |t| format!("{t:.2}")));
+                md += &format!(" {} |", c.and_then(|c| c.ratio_to_thesis).map_or("–".into(), |x| format!("{x:.3}")));
+            }
+        }
+        md += "\n";
+    }
+    md + "\n"
+}
+
+/// Where the time goes: each cell's passes summed over the levels.
+fn passes_table(r: &Report) -> String {
+    let mut md = String::new();
     if r.device.timestamps {
         md += "### Where the time goes: median GPU ms per frame, each pass summed over the levels\n\n\
                | mode | post | SSAO | G-buffers | levels | kernel | size | geometry | neighbourhood | sweep | frame | floor (tubes only) | frame / floor |\n\
@@ -319,9 +344,6 @@ pub fn markdown(r: &Report) -> String {
             );
         }
         md += "\n";
-    }
-    if r.counters {
-        md += &counters_table(r);
     }
     md
 }

@@ -83,6 +83,77 @@ impl<'a> Walk<'a> {
     }
 }
 
+impl Walk<'_> {
+    /// Walks the section `key` begins; `items` is the values per attribute
+    /// of the last POINT_DATA or CELL_DATA.
+    fn section(&mut self, key: &str, items: &mut usize) -> Result<(), String> {
+        match key {
+            "POINTS" => {
+                let n = self.count(key)?;
+                let size = self.type_name(key)?;
+                self.values(n.saturating_mul(3), size, key)
+            }
+            "LINES" | "VERTICES" | "POLYGONS" | "TRIANGLE_STRIPS" => {
+                let (n, size) = (self.count(key)?, self.count(key)?);
+                if self.peek() == Some("OFFSETS") {
+                    self.word();
+                    let bytes = self.type_name("OFFSETS")?;
+                    self.values(n, bytes, &format!("{key} OFFSETS"))?;
+                    if self.word() != Some("CONNECTIVITY") {
+                        return Err(format!("line {}: expected CONNECTIVITY in {key}", self.line(self.at)));
+                    }
+                    let bytes = self.type_name("CONNECTIVITY")?;
+                    self.values(size, bytes, &format!("{key} CONNECTIVITY"))
+                } else {
+                    self.values(size, 4, key)
+                }
+            }
+            "POINT_DATA" | "CELL_DATA" => {
+                *items = self.count(key)?;
+                Ok(())
+            }
+            "SCALARS" => {
+                self.word();
+                let size = self.type_name(key)?;
+                let comps = match self.peek().and_then(|p| p.parse::<usize>().ok()) {
+                    Some(c) => {
+                        self.word();
+                        c
+                    }
+                    None => 1,
+                };
+                if self.peek() == Some("LOOKUP_TABLE") {
+                    self.word();
+                    self.word();
+                }
+                self.values(items.saturating_mul(comps), size, key)
+            }
+            "VECTORS" | "NORMALS" | "TENSORS" => {
+                self.word();
+                let size = self.type_name(key)?;
+                self.values(items.saturating_mul(if key == "TENSORS" { 9 } else { 3 }), size, key)
+            }
+            "FIELD" => {
+                self.word();
+                for _ in 0..self.count(key)? {
+                    let name = self.word().unwrap_or("").to_string();
+                    let (comps, tuples) = (self.count(&name)?, self.count(&name)?);
+                    let size = self.type_name(&name)?;
+                    self.values(comps.saturating_mul(tuples), size, &format!("FIELD array {name:?}"))?;
+                }
+                Ok(())
+            }
+            "METADATA" => {
+                // Free-form until a blank line.
+                let rest = &self.b[self.at..];
+                self.at += rest.windows(2).position(|p| p == b"\n\n").map_or(rest.len(), |i| i + 2);
+                Ok(())
+            }
+            other => Err(format!("line {}: {other:?} is not a legacy VTK section", self.line(self.at))),
+        }
+    }
+}
+
 /// Where the file first departs from the legacy format, or None if the
 /// walk finds nothing wrong.
 pub fn locate(bytes: &[u8]) -> Option<String> {
@@ -108,74 +179,8 @@ pub fn locate(bytes: &[u8]) -> Option<String> {
         return Some(format!("line {}: expected DATASET POLYDATA", w.line(w.at)));
     }
     let mut items = 0usize; // values per attribute: points or cells
-    let step = |w: &mut Walk, key: &str, items: &mut usize| -> Result<(), String> {
-        match key {
-            "POINTS" => {
-                let n = w.count(key)?;
-                let size = w.type_name(key)?;
-                w.values(n.saturating_mul(3), size, key)
-            }
-            "LINES" | "VERTICES" | "POLYGONS" | "TRIANGLE_STRIPS" => {
-                let (n, size) = (w.count(key)?, w.count(key)?);
-                if w.peek() == Some("OFFSETS") {
-                    w.word();
-                    let bytes = w.type_name("OFFSETS")?;
-                    w.values(n, bytes, &format!("{key} OFFSETS"))?;
-                    if w.word() != Some("CONNECTIVITY") {
-                        return Err(format!("line {}: expected CONNECTIVITY in {key}", w.line(w.at)));
-                    }
-                    let bytes = w.type_name("CONNECTIVITY")?;
-                    w.values(size, bytes, &format!("{key} CONNECTIVITY"))
-                } else {
-                    w.values(size, 4, key)
-                }
-            }
-            "POINT_DATA" | "CELL_DATA" => {
-                *items = w.count(key)?;
-                Ok(())
-            }
-            "SCALARS" => {
-                w.word();
-                let size = w.type_name(key)?;
-                let comps = match w.peek().and_then(|p| p.parse::<usize>().ok()) {
-                    Some(c) => {
-                        w.word();
-                        c
-                    }
-                    None => 1,
-                };
-                if w.peek() == Some("LOOKUP_TABLE") {
-                    w.word();
-                    w.word();
-                }
-                w.values(items.saturating_mul(comps), size, key)
-            }
-            "VECTORS" | "NORMALS" | "TENSORS" => {
-                w.word();
-                let size = w.type_name(key)?;
-                w.values(items.saturating_mul(if key == "TENSORS" { 9 } else { 3 }), size, key)
-            }
-            "FIELD" => {
-                w.word();
-                for _ in 0..w.count(key)? {
-                    let name = w.word().unwrap_or("").to_string();
-                    let (comps, tuples) = (w.count(&name)?, w.count(&name)?);
-                    let size = w.type_name(&name)?;
-                    w.values(comps.saturating_mul(tuples), size, &format!("FIELD array {name:?}"))?;
-                }
-                Ok(())
-            }
-            "METADATA" => {
-                // Free-form until a blank line.
-                let rest = &w.b[w.at..];
-                w.at += rest.windows(2).position(|p| p == b"\n\n").map_or(rest.len(), |i| i + 2);
-                Ok(())
-            }
-            other => Err(format!("line {}: {other:?} is not a legacy VTK section", w.line(w.at))),
-        }
-    };
     while let Some(key) = w.word() {
-        if let Err(e) = step(&mut w, key, &mut items) {
+        if let Err(e) = w.section(key, &mut items) {
             return Some(e);
         }
     }

@@ -120,6 +120,10 @@ fn decode_base64_array(l: &Layout, text: &[u8], limit: usize) -> Result<Vec<u8>,
 
 /// The file in uncompressed base64 form with every binary array checked,
 /// or None when it has no binary or appended arrays.
+///
+/// One of the two functions over 80 lines: one walk over the XML that
+/// rewrites each array in turn, carrying the appended data's moved offsets
+/// and the inflation budget left; its steps share that state.
 pub fn normalize(bytes: &[u8]) -> Result<Option<Vec<u8>>, String> {
     let appended_at = bytes.windows(13).position(|w| w == b"<AppendedData");
     // The XML part: everything before the appended data (raw bytes may follow).

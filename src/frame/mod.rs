@@ -68,7 +68,6 @@ pub(crate) struct GpuSlice {
 /// nothing for a level without triangles.
 struct GpuScene {
     revision: u64,
-    radius: f32,
     // Before `tubes`: the sets bind its buffers.
     levels: Vec<Option<GpuLevel>>,
     tubes: GpuTubes,
@@ -259,7 +258,7 @@ impl Renderer {
             }
             levels.push(Some(GpuLevel { sets, triangles: level.triangles, _texture: texture }));
         }
-        self.scene = Some(GpuScene { revision: scene.revision(), radius: scene.radius, levels, tubes });
+        self.scene = Some(GpuScene { revision: scene.revision(), levels, tubes });
         Ok(())
     }
 
@@ -306,11 +305,6 @@ impl Renderer {
     }
 
     /// `camera` with a depth range that holds the slices too.
-    fn view_camera(&self, camera: &Camera) -> Camera {
-        let corners: Vec<glam::Vec3> = self.slices.iter().flat_map(|s| s.corners).collect();
-        camera.holding(&corners)
-    }
-
     /// (Re)creates the render targets at `width` x `height`.
     pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
         self.wait_frames()?;
@@ -343,36 +337,31 @@ impl Renderer {
         self.targets().read_f32(target)
     }
 
-    /// The plan of a frame of `scene` seen by `camera` at the targets' size.
+    /// The plan of a frame of `scene` seen by `camera` at the targets'
+    /// size, its view resolved once (`Plan::resolve`).
     pub fn plan(&self, scene: &Scene, camera: &Camera, settings: &Settings) -> Plan {
-        let extent = self.targets().extent;
-        let camera = self.view_camera(camera);
-        let settings = settings.for_view(&camera, extent, scene.radius);
-        Plan::frame(&settings, &scene.drawn(), extent, camera.zoom, !self.slices.is_empty())
+        let corners: Vec<glam::Vec3> = self.slices.iter().flat_map(|s| s.corners).collect();
+        Plan::resolve(settings, camera, self.targets().extent, scene.radius, &scene.drawn(), &corners)
     }
 
     /// Renders one frame offscreen and waits for it.
     pub fn render(&mut self, scene: &Scene, camera: &Camera, settings: &Settings) -> Result<FrameReport> {
         let plan = self.plan(scene, camera, settings);
-        self.render_plan(scene, camera, settings, &plan)
+        self.render_plan(scene, &plan)
     }
 
     /// Draws only the shown levels' tubes, with a trivial shader into the
     /// final image: what the geometry alone costs.
     pub fn render_floor(&mut self, scene: &Scene, camera: &Camera, settings: &Settings) -> Result<FrameReport> {
-        self.render_plan(scene, camera, settings, &Plan::floor(&scene.drawn()))
+        let view = self.plan(scene, camera, settings).view;
+        self.render_plan(scene, &Plan { view, ..Plan::floor(&scene.drawn()) })
     }
 
-    /// Renders `plan` (a frame's, or part of one) offscreen and waits for it.
-    pub fn render_plan(
-        &mut self,
-        scene: &Scene,
-        camera: &Camera,
-        settings: &Settings,
-        plan: &Plan,
-    ) -> Result<FrameReport> {
+    /// Renders `plan` (a frame's, or part of one, from `plan`) offscreen
+    /// and waits for it.
+    pub fn render_plan(&mut self, scene: &Scene, plan: &Plan) -> Result<FrameReport> {
         let slot = self.next_slot();
-        self.record_and_submit(scene, camera, settings, plan, |_, _| Ok(()), FrameSync::default())?;
+        self.record_and_submit(scene, plan, |_, _| Ok(()), FrameSync::default())?;
         Ok(self.finish(slot)?.expect("a frame was just submitted"))
     }
 
@@ -416,14 +405,12 @@ impl Renderer {
         sync: FrameSync,
     ) -> Result<()> {
         let plan = self.plan(scene, camera, settings);
-        self.record_and_submit(scene, camera, settings, &plan, after, sync)
+        self.record_and_submit(scene, &plan, after, sync)
     }
 
     fn record_and_submit(
         &mut self,
         scene: &Scene,
-        camera: &Camera,
-        settings: &Settings,
         plan: &Plan,
         after: impl FnOnce(vk::CommandBuffer, &Image) -> Result<()>,
         sync: FrameSync,
@@ -445,7 +432,7 @@ impl Renderer {
         }
         // One label over the whole frame, its steps' labels inside.
         self.gpu.begin_label(cmd, &format!("frame {}", self.frame));
-        let triangles = self.record(slot, plan, camera, settings)?;
+        let triangles = self.record(slot, plan)?;
         let targets = self.targets.as_mut().expect("resize() before rendering");
         after(cmd, targets.image(Target::Color)?)?;
         self.gpu.end_label(cmd);
@@ -470,20 +457,14 @@ impl Renderer {
     }
 
     /// Records `plan` into the slot's command buffer; the triangles it draws.
-    fn record(&mut self, slot: usize, plan: &Plan, camera: &Camera, settings: &Settings) -> Result<usize> {
-        let camera = &self.view_camera(camera);
+    fn record(&mut self, slot: usize, plan: &Plan) -> Result<usize> {
+        let Some(view) = &plan.view else {
+            return Err(Error::Usage("a plan of steps alone cannot be drawn: make it with Plan::resolve".into()));
+        };
         let targets = self.targets.as_mut().expect("resize() before rendering");
-        let extent = targets.extent;
-        let mut uniform = camera.uniform(extent.width as f32 / extent.height as f32);
         let scene = self.scene.as_ref().expect("checked by the caller");
-        let settings = settings.for_view(camera, extent, scene.radius);
-        if settings.pixel_directions {
-            uniform.direction_scale = [extent.width as f32 * 0.5, extent.height as f32 * 0.5];
-        }
-        uniform.tube_radius = settings.tube_radius(camera, extent, scene.radius);
-        uniform.texture_scale = settings.texture_scale;
         let offset = slot as u64 * self.camera_stride;
-        self.camera.write(offset as usize, bytemuck::bytes_of(&uniform));
+        self.camera.write(offset as usize, bytemuck::bytes_of(&view.uniform));
         let levels = &scene.levels;
         let frame = &mut self.frames[slot];
         frame.timestamps.begin(frame.cmd, plan.timestamps().count())?;

@@ -9,6 +9,7 @@ use std::fmt;
 use ash::vk;
 
 use super::targets::Target;
+use crate::camera::{Camera, CameraUniform};
 use crate::passes::geometry::{CLEAR_GBUFFER0, CLEAR_GBUFFER1};
 use crate::passes::{neighbourhood, sweep, PassId, Program, Push};
 use crate::scene::Drawn;
@@ -58,6 +59,21 @@ pub enum Step {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Plan {
     pub steps: Vec<Step>,
+    /// What the frame's view resolved to (`Plan::resolve`); none for a
+    /// plan of steps alone, which can be printed and checked, not drawn.
+    pub view: Option<Resolved>,
+}
+
+/// What a frame needs of its view besides its steps, resolved once.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Resolved {
+    /// The camera, with a depth range that holds the slices too.
+    pub camera: Camera,
+    /// The settings for this view (`Settings::for_view`): the pencil
+    /// style's scales turned into the thesis's parameters.
+    pub settings: Settings,
+    /// The tube passes' uniform block.
+    pub uniform: CameraUniform,
 }
 
 impl Plan {
@@ -67,6 +83,32 @@ impl Plan {
             Step::Pass(p) => p.timestamp.as_deref(),
             Step::Clear { .. } => None,
         })
+    }
+
+    /// Everything a frame of `levels` seen by `camera` at `extent` needs,
+    /// from `settings` and the tubes' `radius`, with slices whose corners
+    /// are `slice_corners`: the view's camera, settings and uniform block,
+    /// and the steps with their push constants. The renderer draws only
+    /// plans made here.
+    pub fn resolve(
+        settings: &Settings,
+        camera: &Camera,
+        extent: vk::Extent2D,
+        radius: f32,
+        levels: &[Drawn],
+        slice_corners: &[glam::Vec3],
+    ) -> Plan {
+        let camera = camera.holding(slice_corners);
+        let view = settings.for_view(&camera, extent, radius);
+        let (w, h) = (extent.width as f32, extent.height as f32);
+        let mut uniform = camera.uniform(w / h);
+        if view.pixel_directions {
+            uniform.direction_scale = [w * 0.5, h * 0.5];
+        }
+        uniform.tube_radius = view.tube_radius(&camera, extent, radius);
+        uniform.texture_scale = view.texture_scale;
+        let plan = Plan::frame(&view, levels, extent, camera.zoom, !slice_corners.is_empty());
+        Plan { view: Some(Resolved { camera, settings: view, uniform }), ..plan }
     }
 
     /// The frame of `settings` drawing `levels` on a target of `extent`,
@@ -81,7 +123,7 @@ impl Plan {
         let mut steps = Vec::new();
         if levels.is_empty() {
             steps.push(Step::Clear { target: Target::Color, value: background });
-            return Plan { steps };
+            return Plan { steps, view: None };
         }
         let compute = settings.post == Post::Compute;
         if compute {
@@ -137,14 +179,14 @@ impl Plan {
                 }
             }
         }
-        Plan { steps }
+        Plan { steps, view: None }
     }
 
     /// The benchmark's floor: `levels`' tubes alone, with a trivial shader
     /// into the final image.
     pub fn floor(levels: &[Drawn]) -> Plan {
         if levels.is_empty() {
-            return Plan { steps: vec![Step::Clear { target: Target::Color, value: [1.0; 4] }] };
+            return Plan { steps: vec![Step::Clear { target: Target::Color, value: [1.0; 4] }], view: None };
         }
         Plan {
             steps: vec![Step::Pass(PassStep {
@@ -158,6 +200,7 @@ impl Plan {
                 push: Push::Levels,
                 timestamp: Some("floor".into()),
             })],
+            view: None,
         }
     }
 

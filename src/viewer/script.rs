@@ -98,6 +98,8 @@ fn number<T: std::str::FromStr>(word: Option<&str>, what: &str) -> std::result::
     word.parse().map_err(|_| format!("{word:?} is not a valid {what}"))
 }
 
+/// One line of a script as its command. One of the two functions over 80
+/// lines: an arm per command, in the order the module's doc lists them.
 fn parse_line(line: &str) -> std::result::Result<Command, String> {
     let mut words = line.split_whitespace();
     let command = words.next().unwrap_or_default();
