@@ -108,7 +108,7 @@ fn main() {
     let bundle = root.join("data/ukf_seeds_tc.vtk");
     let device = Gpu::new(&GpuOptions::from_env()).expect("a device").info.name.clone();
     println!("Device: {device}; medians of {ROUNDS} runs, ms.\n");
-    println!("| workload | process start | device | pipelines | load | uncertainty | upload | frame | readback | PNG | one-shot CLI | one-shot Python | Nth session picture | its frame + readback | ratio |");
+    println!("| workload | process start | device | pipelines | load | uncertainty | upload | first frame | readback | PNG | one-shot CLI | one-shot Python | Nth session picture | its frame + readback | ratio |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, file, size) in
         [("embedded, 500x500", None, (500, 500)), ("ukf_seeds_tc.vtk, 256x256", Some(bundle.as_path()), (256, 256))]

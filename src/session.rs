@@ -207,13 +207,15 @@ pub struct Session {
     renderers: Vec<(GBuffer, Renderer, Option<Uploaded>)>,
     counters: bool,
     pictures: u64,
+    /// The validation layer's messages already reported.
+    reported: usize,
 }
 
 impl Session {
     /// A session on the device `options` pick (`FIBERPENCIL_DEVICE`,
     /// `FIBERPENCIL_VALIDATION`: `GpuOptions::from_env`).
     pub fn new(options: &GpuOptions) -> Result<Session> {
-        Ok(Session { gpu: Gpu::new(options)?, renderers: Vec::new(), counters: false, pictures: 0 })
+        Ok(Session { gpu: Gpu::new(options)?, renderers: Vec::new(), counters: false, pictures: 0, reported: 0 })
     }
 
     pub fn device(&self) -> &DeviceInfo {
@@ -259,13 +261,19 @@ impl Session {
         Ok(renderer)
     }
 
+    /// Fails, once, where the validation layer spoke since the last check.
+    fn check_validation(&mut self) -> Result<()> {
+        let seen = std::mem::replace(&mut self.reported, self.gpu.validation_messages().len());
+        self.gpu.check_validation_since(seen)
+    }
+
     /// Draws `scene` in `view` and `look`, and reads the picture back.
     pub fn render(&mut self, scene: &Scene, view: &View, look: &Look) -> Result<Picture> {
         let camera = view.camera(scene);
         let renderer = self.renderer(scene, view, look)?;
         let report = renderer.render(scene, &camera, &look.settings)?;
         let rgba = renderer.read_color()?;
-        self.gpu.check_validation()?;
+        self.check_validation()?;
         self.pictures += 1;
         Ok(Picture { width: view.size.0, height: view.size.1, rgba, report, number: self.pictures })
     }
@@ -278,7 +286,7 @@ impl Session {
         let camera = view.camera(scene);
         let renderer = self.renderer(scene, view, look)?;
         let stats = crate::stats::measure(renderer, scene, &camera, &look.settings, &picture.rgba)?;
-        self.gpu.check_validation()?;
+        self.check_validation()?;
         Ok(stats)
     }
 }

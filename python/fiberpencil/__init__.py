@@ -32,6 +32,7 @@ import inspect
 import json
 import os
 import threading
+import warnings
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -366,7 +367,10 @@ class Session:
         for level in disabled_levels:
             args += _flag("disable_level", level)
         volume_flags, volume_data = _volume(volume)
-        return Scene(_fiberpencil.load(args + volume_flags, native, **volume_data))
+        scene = Scene(_fiberpencil.load(args + volume_flags, native, **volume_data))
+        for warning in scene.warnings:
+            warnings.warn(warning, stacklevel=2)
+        return scene
 
     def render(
         self,

@@ -78,8 +78,13 @@ def test_sizes_lists_and_thresholds_are_taken_as_given(tmp_path, session):
     assert np.asarray(session.render(scene, size="160x120")).shape == (120, 160, 4)
     # (width, height), as the command line's WIDTHxHEIGHT; the array is numpy's (height, width).
     assert np.asarray(session.render(scene, size=(160, 120))).shape == (120, 160, 4)
-    three = session.load(BUNDLE, thresholds=[0.3, 0.6])
-    assert len(three.level_fibers) == 3 and three.thresholds == pytest.approx([0.3, 0.6])
+    cuts = [float(q) for q in np.quantile(scene.uncertainty, [0.3, 0.6])]
+    three = session.load(BUNDLE, thresholds=cuts)
+    assert len(three.level_fibers) == 3 and three.thresholds == pytest.approx(cuts)
+    assert all(n > 0 for n in three.level_fibers)
+    # A level that holds nothing is said, as the command line notes it.
+    with pytest.warns(UserWarning, match="level 3 holds no tube"):
+        session.load(BUNDLE, thresholds=[cuts[0], 1e9])
     colors = [(1, 0, 0), (0, 0.5, 1)]
     picture = fiberpencil.render(BUNDLE, colors=colors, disabled_levels=[1], size=(160, 120))
     expected = cli(tmp_path, BUNDLE, "--color", "1,0,0", "--color", "0,0.5,1", "--disable-level", 1, size=(160, 120))

@@ -121,7 +121,6 @@ unsafe extern "system" fn on_message(
     // SAFETY: as above: the arrays hold the counts they give.
     let (objects, labels) = unsafe { named_objects_and_labels(&*data) };
     let line = format!("{severity:?}: {text} [objects: {objects}] [labels: {labels}]");
-    eprintln!("vulkan validation: {line}");
     // SAFETY: `user` is the address of `Messenger::messages`, which outlives the messenger.
     if let Ok(mut list) = unsafe { &*(user as *const Messages) }.lock() {
         list.push(line);
@@ -515,10 +514,20 @@ impl Gpu {
 
     /// Fails if the validation layer said anything so far.
     pub fn check_validation(&self) -> Result<()> {
-        match self.validation_messages().len() {
-            0 => Ok(()),
-            1 => Err(Error::Usage("the validation layer reported 1 message (printed above)".into())),
-            n => Err(Error::Usage(format!("the validation layer reported {n} messages (printed above)"))),
+        self.check_validation_since(0)
+    }
+
+    /// Fails if the validation layer said anything after its first `seen`
+    /// messages, saying how much and the first of them.
+    pub fn check_validation_since(&self, seen: usize) -> Result<()> {
+        let messages = self.validation_messages();
+        match messages.get(seen..).unwrap_or_default() {
+            [] => Ok(()),
+            [only] => Err(Error::Usage(format!("the validation layer reported 1 message: {only}"))),
+            [first, rest @ ..] => Err(Error::Usage(format!(
+                "the validation layer reported {} messages, the first: {first}",
+                rest.len() + 1
+            ))),
         }
     }
 
