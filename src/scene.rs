@@ -119,7 +119,10 @@ impl Scene {
         let (uncertainty, source) = uncertainty::uncertainty(&fibers, options.scalar.as_deref())?;
         let thresholds = match (&options.thresholds, options.levels, &source) {
             (Some(t), _, _) => Thresholds::from_values(t.clone())?,
-            (None, None, Source::Groups(names)) => Thresholds::groups(names.len())?,
+            (None, None, Source::Groups(_)) => {
+                let groups = fibers.groups.len();
+                Thresholds::groups(groups, uncertainty.iter().filter(|&&v| v as usize == groups).count())?
+            }
             (None, n, _) => Thresholds::quantiles(&uncertainty, n.unwrap_or(2))?,
         };
         let tube_points = (0..fibers.len()).map(|i| tubes::tube_points(fibers.fiber(i), 0.0)).collect();

@@ -236,6 +236,13 @@ pub fn parse(bytes: &[u8]) -> std::result::Result<Volume, String> {
     if !offset.is_finite() || offset < 0.0 || offset.fract() != 0.0 {
         return Err(format!("its vox_offset {offset} is not a byte offset"));
     }
+    if offset > bytes.len() as f64 {
+        return Err(format!(
+            "its vox_offset {} is past the end of the file, which has {} bytes",
+            number(offset),
+            bytes.len()
+        ));
+    }
     let offset = offset as usize;
     let start = offset.max(if f.version == 1 { 348 } else { 540 });
     let end = start.checked_add(data_bytes).ok_or("its dimensions overflow")?;
@@ -254,9 +261,35 @@ pub fn parse(bytes: &[u8]) -> std::result::Result<Volume, String> {
     } else {
         (f.scl_slope, f.scl_inter)
     };
-    let data = bytes[start..end].chunks_exact(width).map(|b| (read(b, f.big) * slope + inter) as f32).collect();
+    let mut data = Vec::with_capacity(voxels);
+    for (i, b) in bytes[start..end].chunks_exact(width).enumerate() {
+        let raw = read(b, f.big);
+        let value = (raw * slope + inter) as f32;
+        // A NaN or infinite float voxel stays one; a finite one must stay finite.
+        if raw.is_finite() && !value.is_finite() {
+            let scaled = if (slope, inter) == (1.0, 0.0) {
+                String::new()
+            } else {
+                format!(" times scl_slope {} plus scl_inter {}", number(slope), number(inter))
+            };
+            return Err(format!("voxel {i}'s value {}{scaled} does not fit in 32-bit floats", number(raw)));
+        }
+        data.push(value);
+    }
     let (affine, affine_source) = affine(&f, &dims)?;
     Ok(Volume { version: f.version, dims, affine, affine_source, datatype: name, data })
+}
+
+/// A header number as a sentence shows it: as the float32 it was where it
+/// was one (NIfTI-1), and with an exponent where it is large.
+fn number(v: f64) -> String {
+    let narrow = v as f32;
+    match (v.abs() >= 1e15, narrow as f64 == v) {
+        (true, true) => format!("{narrow:e}"),
+        (true, false) => format!("{v:e}"),
+        (false, true) => narrow.to_string(),
+        (false, false) => v.to_string(),
+    }
 }
 
 /// The affine as nibabel's `get_best_affine` makes it.

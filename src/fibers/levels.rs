@@ -107,13 +107,18 @@ impl Thresholds {
     }
 
     /// One level per group, for values that are group indices.
-    pub fn groups(groups: usize) -> Result<Self> {
-        if !(1..=MAX_LEVELS).contains(&groups) {
+    pub fn groups(groups: usize, ungrouped: usize) -> Result<Self> {
+        let levels = groups + (ungrouped > 0) as usize;
+        if !(1..=MAX_LEVELS).contains(&levels) {
+            let none = match ungrouped {
+                0 => String::new(),
+                n => format!(" and {n} fibers in none (a level of their own)"),
+            };
             return Err(Error::Usage(format!(
-                "the file has {groups} groups but at most {MAX_LEVELS} levels are supported: pass --scalar or --thresholds"
+                "the file has {groups} groups{none}, but at most {MAX_LEVELS} levels are supported: pass --scalar or --thresholds"
             )));
         }
-        Ok(Thresholds { values: (1..groups).map(|g| g as f32 - 0.5).collect() })
+        Ok(Thresholds { values: (1..levels).map(|g| g as f32 - 0.5).collect() })
     }
 
     /// Thresholds at the quantiles of `values`, moved to the nearest value

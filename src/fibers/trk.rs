@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{DMat4, Mat4, Vec3, Vec4};
 
 use super::{Fibers, Scalar};
 use crate::error::{Error, Result};
@@ -46,20 +46,27 @@ impl Reader<'_> {
 
 /// The transform from the file's point coordinates (voxel millimetres,
 /// origin at the corner of the first voxel) to world RAS+ millimetres, and
-/// a sentence saying which it is.
-fn voxmm_to_ras(r: &Reader) -> (Mat4, String) {
+/// a sentence saying which it is; a problem where vox_to_ras is not
+/// finite or flattens the fibers (singular, as a NIfTI affine is refused).
+fn voxmm_to_ras(r: &Reader) -> std::result::Result<(Mat4, String), String> {
     let m: [f32; 16] = std::array::from_fn(|i| r.f32(440 + 4 * i));
     let vox_to_ras = Mat4::from_cols_array(&m).transpose();
     if m[15] == 0.0 {
         // Version 1 files, and version 2 files that left it empty.
-        return (Mat4::IDENTITY, "no vox_to_ras in the header: points taken as they are (voxel mm)".into());
+        return Ok((Mat4::IDENTITY, "no vox_to_ras in the header: points taken as they are (voxel mm)".into()));
+    }
+    if !vox_to_ras.is_finite() {
+        return Err("its vox_to_ras transform holds a number that is not finite".into());
+    }
+    if DMat4::from_cols_array(&m.map(f64::from)).determinant().abs() < 1e-12 {
+        return Err("its vox_to_ras transform is singular: the voxels have no extent in some direction".into());
     }
     let size = Vec3::new(r.f32(12), r.f32(16), r.f32(20));
     let size = Vec3::select(size.cmpgt(Vec3::ZERO), size, Vec3::ONE);
     let rows: Vec<String> = m.chunks(4).map(|row| format!("{row:?}")).collect();
     let note =
         format!("applied vox_to_ras {} after dividing by voxel size {size} and shifting half a voxel", rows.join(" "));
-    (vox_to_ras * Mat4::from_translation(Vec3::splat(-0.5)) * Mat4::from_scale(size.recip()), note)
+    Ok((vox_to_ras * Mat4::from_translation(Vec3::splat(-0.5)) * Mat4::from_scale(size.recip()), note))
 }
 
 pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
@@ -86,8 +93,11 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
         ));
     }
     let (n_scalars, n_props) = (n_scalars as usize, n_props as usize);
-    let declared = r.i32(988).max(0) as usize;
-    let (to_ras, transform) = voxmm_to_ras(&r);
+    let n_count = r.i32(988);
+    // 0 means the count is unknown.
+    let declared = usize::try_from(n_count)
+        .map_err(|_| Error::format(path, format!("its header's n_count is {n_count}, not a count of 0 or more")))?;
+    let (to_ras, transform) = voxmm_to_ras(&r).map_err(|problem| Error::format(path, problem))?;
 
     let mut fibers = Fibers {
         offsets: vec![0],
@@ -102,8 +112,13 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
             return Err(Error::format(path, format!("it ends inside a fiber's point count at byte {at}")));
         }
         let n = r.i32(at);
-        let record = (n as i64).max(0) as usize * (3 + n_scalars) * 4 + n_props * 4;
-        if n < 1 || record > bytes.len() - at - 4 {
+        // The record's bytes after the count; None where n is below 1.
+        let record = usize::try_from(n)
+            .ok()
+            .filter(|&n| n >= 1)
+            .and_then(|n| n.checked_mul((3 + n_scalars) * 4))
+            .and_then(|b| b.checked_add(n_props * 4));
+        if record.is_none_or(|record| record > bytes.len() - at - 4) {
             return Err(Error::format(
                 path,
                 if n < 1 {

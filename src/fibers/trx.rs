@@ -136,7 +136,7 @@ fn folder_entries(root: &Path) -> Result<Entries> {
         if !meta.is_file() {
             return Err(Error::format(root, format!("{name} is not a regular file")));
         }
-        total += meta.len();
+        total = total.saturating_add(meta.len());
     }
     budget::check("its files together", total)
         .map_err(|problem| Error::TooLarge { path: root.to_path_buf(), problem })?;
@@ -183,17 +183,52 @@ fn decode<T>(path: &Path, name: &str, data: &[u8], convert: impl Fn(f64) -> T) -
         .collect())
 }
 
+/// An array's values as f32: refused where a finite value does not fit
+/// in 32-bit floats (a float64 array), which would become infinite.
+fn decode_f32(path: &Path, name: &str, data: &[u8]) -> Result<Vec<f32>> {
+    let far = std::cell::Cell::new(None);
+    let values = decode(path, name, data, |v| {
+        let narrow = v as f32;
+        if v.is_finite() && !narrow.is_finite() && far.get().is_none() {
+            far.set(Some(v));
+        }
+        narrow
+    })?;
+    match far.get() {
+        Some(v) => Err(Error::format(path, format!("{name} holds {v:e}, which does not fit in 32-bit floats"))),
+        None => Ok(values),
+    }
+}
+
+/// An array of offsets or fiber indices (`what`): each value a whole
+/// number of 0 or more, else a sentence naming the array and the value.
+fn decode_whole(path: &Path, name: &str, data: &[u8], what: &str) -> Result<Vec<usize>> {
+    decode(path, name, data, |v| v)?
+        .into_iter()
+        .map(|v| {
+            if v < 0.0 {
+                Err(Error::format(path, format!("{name}: {what} {v} is negative")))
+            } else if v.fract() != 0.0 {
+                // Also NaN and infinity, whose fractional part is NaN.
+                Err(Error::format(path, format!("{name}: {what} {v} is not a whole number")))
+            } else {
+                Ok(v as usize)
+            }
+        })
+        .collect()
+}
+
 /// The positions as points: read in place where they are float32 in a
 /// mapped file (on a little-endian machine, 4-byte aligned), else decoded.
 fn points(path: &Path, name: &str, data: &Data, n_points: usize) -> Result<Points> {
     if let Data::Mapped(map, range) = data {
         let aligned = range.start.is_multiple_of(4) && cfg!(target_endian = "little");
-        if name.ends_with(".float32") && aligned && range.len() == 12 * n_points {
+        if name.ends_with(".float32") && aligned && Some(range.len()) == n_points.checked_mul(12) {
             return Ok(Points::Mapped { map: map.clone(), offset: range.start, len: n_points });
         }
     }
-    let coords = decode(path, name, data, |v| v as f32)?;
-    if coords.len() != 3 * n_points {
+    let coords = decode_f32(path, name, data)?;
+    if Some(coords.len()) != n_points.checked_mul(3) {
         return Err(Error::format(path, format!("{name} holds {} values for {n_points} points", coords.len())));
     }
     Ok(Points::Owned(coords.chunks_exact(3).map(Vec3::from_slice).collect()))
@@ -217,7 +252,7 @@ fn arrays(path: &Path, entries: &Entries, folder: &str, expected: usize) -> Resu
         if !one {
             continue;
         }
-        let values = decode(path, name, data, |v| v as f32)?;
+        let values = decode_f32(path, name, data)?;
         if values.len() != expected {
             return Err(Error::format(path, format!("{name} has {} values, expected {expected}", values.len())));
         }
@@ -249,7 +284,7 @@ fn parse_entries(path: &Path, entries: &Entries) -> Result<Fibers> {
         serde_json::Value::Null => Err(Error::format(path, format!("header.json has no {key}"))),
         v => v
             .as_u64()
-            .map(|v| v as usize)
+            .and_then(|v| usize::try_from(v).ok())
             .ok_or_else(|| Error::format(path, format!("header.json's {key} is {v}, not a count of 0 or more"))),
     };
     let (n_fibers, n_points) = (count("NB_STREAMLINES")?, count("NB_VERTICES")?);
@@ -261,13 +296,17 @@ fn parse_entries(path: &Path, entries: &Entries) -> Result<Fibers> {
     }
     let points = points(path, name, data, n_points)?;
     let (name, data) = find(entries, "offsets.").ok_or_else(|| Error::format(path, "it has no offsets.<dtype>"))?;
-    let mut offsets: Vec<usize> = decode(path, name, data, |v| v as usize)?;
+    let mut offsets = decode_whole(path, name, data, "offset")?;
     // Older files end with the total; newer ones hold just the starts.
-    if offsets.len() == n_fibers {
-        offsets.push(n_points);
+    let starts = offsets.len();
+    if starts != n_fibers && Some(starts) != n_fibers.checked_add(1) {
+        return Err(Error::format(
+            path,
+            format!("header.json's NB_STREAMLINES is {n_fibers} but {name} has {starts} entries (one per fiber, or one more)"),
+        ));
     }
-    if offsets.len() != n_fibers + 1 {
-        return Err(Error::format(path, format!("{name} has {} entries for {n_fibers} fibers", offsets.len())));
+    if starts == n_fibers {
+        offsets.push(n_points);
     }
     if offsets[0] != 0 || offsets[n_fibers] != n_points || offsets.windows(2).any(|w| w[0] > w[1]) {
         return Err(Error::format(path, format!("{name} is not increasing from 0 to {n_points}")));
@@ -280,12 +319,14 @@ fn parse_entries(path: &Path, entries: &Entries) -> Result<Fibers> {
         ..Default::default()
     };
     for (name, data) in entries.iter().filter(|(n, _)| n.starts_with("groups/")) {
-        let members = decode(path, name, data, |v| v)?;
-        if let Some(&bad) = members.iter().find(|&&m| m as usize >= n_fibers) {
-            return Err(Error::format(path, format!("{name} names fiber {bad} of {n_fibers}")));
-        }
+        let members = decode_whole(path, name, data, "streamline index")?;
+        let members = members
+            .into_iter()
+            .map(|m| u32::try_from(m).ok().filter(|_| m < n_fibers).ok_or(m))
+            .collect::<std::result::Result<Vec<u32>, usize>>()
+            .map_err(|bad| Error::format(path, format!("{name} names fiber {bad} of {n_fibers}")))?;
         let group = name["groups/".len()..].split('.').next().unwrap_or("").to_string();
-        fibers.groups.push((group, members.into_iter().map(|m| m as u32).collect()));
+        fibers.groups.push((group, members));
     }
     if let Some(m) = header["VOXEL_TO_RASMM"].as_array() {
         let m = serde_json::to_string(m).unwrap_or_default();

@@ -340,19 +340,21 @@ pub fn bundle_distance_with(fibers: &Fibers, progress: &mut dyn FnMut(usize)) ->
 }
 
 /// A text histogram of `values` with `bins` rows.
+/// The bins are computed in f64: the span of finite f32 values can
+/// exceed f32's range (from -3.4e38 to 3.4e38).
 pub fn histogram(values: &[f32], bins: usize) -> String {
-    let lo = values.iter().copied().fold(f32::INFINITY, f32::min);
-    let hi = values.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let lo = values.iter().map(|&v| v as f64).fold(f64::INFINITY, f64::min);
+    let hi = values.iter().map(|&v| v as f64).fold(f64::NEG_INFINITY, f64::max);
     let mut counts = vec![0usize; bins];
     for &v in values {
-        let b = if hi > lo { (((v - lo) / (hi - lo)) * bins as f32) as usize } else { 0 };
+        let b = if hi > lo { ((v as f64 - lo) / (hi - lo) * bins as f64) as usize } else { 0 };
         counts[b.min(bins - 1)] += 1;
     }
     let most = counts.iter().copied().max().unwrap_or(1).max(1);
     let mut out = String::new();
     for (b, &c) in counts.iter().enumerate() {
-        let from = lo + (hi - lo) * b as f32 / bins as f32;
-        let to = lo + (hi - lo) * (b + 1) as f32 / bins as f32;
+        let from = lo + (hi - lo) * b as f64 / bins as f64;
+        let to = lo + (hi - lo) * (b + 1) as f64 / bins as f64;
         let bar = "#".repeat((c * 40).div_ceil(most));
         out += &format!("  {from:>10.4} .. {to:<10.4} {c:>7} {bar}\n");
     }

@@ -75,8 +75,18 @@ impl<'a> Walk<'a> {
             let Some(w) = self.word() else {
                 return Err(format!("line {}: the file ends inside {section}, after {k} of {n} values", self.line(at)));
             };
-            if w.parse::<f64>().is_err() {
-                return Err(format!("line {}: {w:?} is not a number (value {k} of {section})", self.line(self.at)));
+            match w.parse::<f64>() {
+                Err(_) => {
+                    return Err(format!("line {}: {w:?} is not a number (value {k} of {section})", self.line(self.at)))
+                }
+                // nan and inf parse as f64, but the VTK parser refuses them.
+                Ok(v) if !v.is_finite() => {
+                    return Err(format!(
+                        "line {}: {w:?} is not a finite number (value {k} of {section})",
+                        self.line(self.at)
+                    ))
+                }
+                Ok(_) => {}
             }
         }
         Ok(())
