@@ -127,7 +127,7 @@ pub struct Style {
     #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
     pub depth_threshold: Option<f32>,
     /// Outline radius in pixels (at most the kernel's half size).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     pub outline_size: i32,
     /// Thesis: linear-depth difference that makes an outline [default: 0.01].
     #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
@@ -142,7 +142,7 @@ pub struct Style {
     #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     pub ssao_max_distance: Option<f32>,
     /// Background colour as R,G,B in 0..1.
-    #[arg(long, default_value = "1,1,1", value_parser = parse_rgb)]
+    #[arg(long, default_value = "1,1,1", value_parser = parse_rgb, allow_hyphen_values = true)]
     pub background: Rgb,
     /// The share of the random textures' columns that hold dots, 0 to 1 [default: 0.1; 0.35 with --style thesis].
     #[arg(long, value_parser = unit, allow_hyphen_values = true)]
@@ -151,7 +151,7 @@ pub struct Style {
     #[arg(long, value_enum)]
     pub palette: Option<Palette>,
     /// Level colours as R,G,B in 0..1, one --color per level, least uncertain first.
-    #[arg(long = "color", value_name = "R,G,B", value_parser = parse_rgb)]
+    #[arg(long = "color", value_name = "R,G,B", value_parser = parse_rgb, allow_hyphen_values = true)]
     pub colors: Vec<Rgb>,
 }
 

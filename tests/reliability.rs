@@ -221,7 +221,7 @@ fn decompression_bombs_stop_at_the_declared_size_and_the_budget() {
     // The cap itself: a file larger than --max-memory is refused before it is read.
     let ukf = common::data("ukf_seeds_tc.vtk");
     fiberpencil(&["info", s(&ukf), "--max-memory", "0.0001"]).failed_with(
-        "the file would take 719.3 KiB, more than the loading budget of 104.9 KiB (--max-memory GIB raises it)",
+        "the file would take 719.3 KiB, more than the memory budget of 104.9 KiB (--max-memory GIB raises it)",
     );
 }
 

@@ -85,6 +85,16 @@ fn cell_time(c: &Value) -> Option<(f64, Option<Vec<f64>>)> {
     Some((median, samples(&c["frame_ms"])))
 }
 
+/// Refuses medians no ratio can be taken of: 0, negative or not finite.
+fn comparable(what: &str, a: f64, b: f64) -> Result<(), String> {
+    for (which, ms) in [("A", a), ("B", b)] {
+        if !(ms.is_finite() && ms > 0.0) {
+            return Err(format!("{what} has a median of {ms} ms in report {which}: no ratio can be taken of it"));
+        }
+    }
+    Ok(())
+}
+
 /// Compares run `b` with run `a` (two `bench --json` reports).
 pub fn compare(a: &Value, b: &Value, margin: f64) -> Result<Comparison, String> {
     let cells = |r: &Value, which: &str| {
@@ -103,6 +113,7 @@ pub fn compare(a: &Value, b: &Value, margin: f64) -> Result<Comparison, String> 
             continue;
         };
         let (Some(ta), Some(tb)) = (cell_time(x), cell_time(y)) else { continue };
+        comparable(&name, ta.0, tb.0)?;
         rows.push(row(name.clone(), ta, tb, margin));
         for p in x["passes"].as_array().into_iter().flatten() {
             let pass = p["name"].as_str().unwrap_or("?");
@@ -110,6 +121,7 @@ pub fn compare(a: &Value, b: &Value, margin: f64) -> Result<Comparison, String> 
                 continue;
             };
             let (Some(ma), Some(mb)) = (p["median_ms"].as_f64(), q["median_ms"].as_f64()) else { continue };
+            comparable(&format!("{name} / {pass}"), ma, mb)?;
             rows.push(row(
                 format!("{name} / {pass}"),
                 (ma, samples(&p["samples_ms"])),

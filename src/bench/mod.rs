@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 use serde::Serialize;
 
 use crate::camera::Camera;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::fibers::levels::Thresholds;
 use crate::fibers::Fibers;
 use crate::frame::plan::{Plan, Step};
@@ -254,6 +254,11 @@ pub fn run(gpu: &Arc<Gpu>, workload: Workload, grid: &Grid, options: &Options, h
     let first = grid.levels.first().copied().unwrap_or(1);
     let started = Instant::now();
     let mut scene = Scene::new(workload.fibers, &SceneOptions { levels: Some(first), ..options.scene.clone() })?;
+    if scene.triangles() == 0 {
+        return Err(Error::Usage(
+            "the model has no tube to draw (each fiber is one point, or one repeated): there is nothing to time".into(),
+        ));
+    }
     let mut setup =
         Setup { load_s: workload.load_s, uncertainty_s: started.elapsed().as_secs_f64(), ..Default::default() };
     let mut renderers = Vec::new();

@@ -297,29 +297,6 @@ pub fn parse_warmup(s: &str) -> std::result::Result<usize, String> {
     }
 }
 
-/// Refuses to replace an existing file, or to write into a missing folder,
-/// before any work is done.
-pub fn check_output(path: &Path, overwrite: bool) -> Result<()> {
-    if path.exists() && !overwrite {
-        return Err(Error::Usage(format!(
-            "{} already exists: pass --overwrite to replace it, or choose another path",
-            path.display()
-        )));
-    }
-    let folder = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    if !folder.is_dir() {
-        return Err(Error::Usage(format!(
-            "cannot write {}: the folder {} does not exist",
-            path.display(),
-            folder.display()
-        )));
-    }
-    Ok(())
-}
-
 impl InputArgs {
     pub fn scene_options(&self, levels: Option<usize>, thresholds: Option<Vec<f32>>) -> SceneOptions {
         SceneOptions {
@@ -336,6 +313,11 @@ impl InputArgs {
         let mut options = GpuOptions::from_env();
         options.validation |= self.validation;
         options
+    }
+
+    /// The files the run reads.
+    pub fn files(&self) -> Vec<&Path> {
+        self.file.iter().chain(&self.tsf).map(PathBuf::as_path).collect()
     }
 
     /// Where the fibers come from: FILE, --model or the embedded scene.

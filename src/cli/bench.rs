@@ -11,7 +11,7 @@ use crate::scene::{Scene, SceneOptions};
 use crate::style::{Kernel, StyleName};
 use crate::{Error, Result};
 
-use super::args::{check_output, BenchArgs, CompareArgs};
+use super::args::{BenchArgs, CompareArgs};
 
 fn progress_bar(done: usize, total: usize, cell: &str) {
     let mut err = std::io::stderr();
@@ -30,9 +30,9 @@ fn progress_bar(done: usize, total: usize, cell: &str) {
 /// Refuses, before any work, a run whose figures would not be benchmarks
 /// (--check), outputs that exist, and flags that do not fit together.
 fn preflight(args: &BenchArgs) -> Result<()> {
-    for path in args.json.iter().chain(&args.markdown) {
-        check_output(path, args.overwrite)?;
-    }
+    let mut outputs: Vec<(&Path, &str)> = args.json.iter().map(|p| (p.as_path(), "--json")).collect();
+    outputs.extend(args.markdown.iter().map(|p| (p.as_path(), "--markdown")));
+    crate::output::check(&outputs, &args.input.files(), args.overwrite)?;
     if args.check && cfg!(debug_assertions) {
         return Err(Error::Usage(
             "bench --check: this is a debug build, whose figures are not benchmarks (build with --release)".into(),

@@ -147,6 +147,13 @@ pub fn main_from<T: Into<std::ffi::OsString> + Clone>(argv: impl IntoIterator<It
         budget::set_cap(bytes);
     }
     crate::progress::show_on_terminal();
+    if !matches!(cli.command, Command::Bench(_)) {
+        // Ctrl-C leaves no temporary behind (bench stops after its frame instead).
+        let _ = ctrlc::set_handler(|| {
+            crate::output::remove_temporaries();
+            std::process::exit(130);
+        });
+    }
     let result = match &cli.command {
         Command::Render(args) => render::run(args),
         Command::Bench(args) => bench::run(args, None),

@@ -5,7 +5,7 @@ use crate::session::{Look, Picture, Session, View};
 use crate::settings::Settings;
 use crate::{Error, Result};
 
-use super::args::{check_output, InputArgs, RenderArgs};
+use super::args::{InputArgs, RenderArgs};
 
 /// The scene of the flags (FILE, --model or the embedded scene) and its
 /// volume, loaded with a progress line on a terminal; what the loader
@@ -66,10 +66,11 @@ pub fn refuse_blank(picture: &Picture, settings: &Settings, zoom: f32) -> Result
 /// or prints the plan (--print-plan).
 pub fn run(args: &RenderArgs) -> Result<()> {
     if !args.print_plan {
-        check_output(&args.output, args.overwrite)?;
-        if let Some(stats) = &args.stats {
-            check_output(stats, args.overwrite)?;
-        }
+        let mut outputs = vec![(args.output.as_path(), "-o")];
+        outputs.extend(args.stats.as_deref().map(|s| (s, "--stats")));
+        let mut inputs = args.input.files();
+        inputs.extend(args.anatomy.volume.as_deref());
+        crate::output::check(&outputs, &inputs, args.overwrite)?;
     }
     let (options, style, settings) = args.frame.resolve(&args.input, &args.style)?;
     let mut scene = load(&args.input, &options, &style)?;
@@ -90,6 +91,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
     if !args.allow_empty {
         refuse_nothing_drawn(&scene)?;
+    } else if args.stats.is_some() && scene.drawn().is_empty() {
+        return Err(Error::Usage("--stats measures the fibers drawn, and no level is drawn".into()));
     }
     draw(args, &scene, &view, &look)
 }

@@ -4,7 +4,8 @@
 //! declares and at the budget:
 //!
 //! - a file (or a TRX folder's entries together) may hold at most `cap`
-//!   bytes (16 GiB unless `--max-memory` says otherwise);
+//!   bytes (16 GiB, or what the machine has available if less, unless
+//!   `--max-memory` says otherwise);
 //! - compressed data (a .trk.gz, a TRX zip, VTK XML zlib arrays) may
 //!   inflate to at most `RATIO` times its compressed size (at least
 //!   `FLOOR`), and never past the cap. Tractograms compress 1.0 to 1.2
@@ -22,7 +23,8 @@ pub const RATIO: u64 = 4;
 /// What compressed data may always inflate to, within the cap.
 pub const FLOOR: u64 = 64 << 20;
 
-static CAP: AtomicU64 = AtomicU64::new(DEFAULT_CAP);
+/// The cap `--max-memory` set; 0: none, the machine's (`machine_cap`).
+static CAP: AtomicU64 = AtomicU64::new(0);
 
 /// Sets the most bytes one file may hold (`--max-memory`).
 pub fn set_cap(bytes: u64) {
@@ -30,7 +32,30 @@ pub fn set_cap(bytes: u64) {
 }
 
 pub fn cap() -> u64 {
-    CAP.load(Ordering::Relaxed)
+    match CAP.load(Ordering::Relaxed) {
+        0 => machine_cap(),
+        set => set,
+    }
+}
+
+/// 16 GiB, or less where the machine has less to give this process: the
+/// memory available now (`MemAvailable`), a cgroup's limit
+/// (`memory.max`) and the address-space limit (`ulimit -v`), read once.
+pub fn machine_cap() -> u64 {
+    static MACHINE: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
+    *MACHINE.get_or_init(|| {
+        let read = |path: &str| std::fs::read_to_string(path).ok();
+        let available = read("/proc/meminfo").and_then(|m| {
+            let line = m.lines().find(|l| l.starts_with("MemAvailable:"))?.to_string();
+            line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib * 1024)
+        });
+        let cgroup = read("/sys/fs/cgroup/memory.max").and_then(|v| v.trim().parse::<u64>().ok());
+        let address_space = read("/proc/self/limits").and_then(|l| {
+            let line = l.lines().find(|l| l.starts_with("Max address space"))?.to_string();
+            line.split_whitespace().nth(3)?.parse::<u64>().ok()
+        });
+        [available, cgroup, address_space].into_iter().flatten().fold(DEFAULT_CAP, u64::min).max(1)
+    })
 }
 
 /// `bytes` in the largest binary unit that keeps it at 1 or more.
@@ -48,7 +73,7 @@ fn gib(bytes: u64) -> String {
 pub fn check(what: &str, bytes: u64) -> Result<(), String> {
     if bytes > cap() {
         return Err(format!(
-            "{what} would take {}, more than the loading budget of {} (--max-memory GIB raises it)",
+            "{what} would take {}, more than the memory budget of {} (--max-memory GIB raises it)",
             gib(bytes),
             gib(cap())
         ));
@@ -64,7 +89,7 @@ pub fn inflated_limit(compressed: u64) -> u64 {
 /// Why data stopped inflating: past `limit` bytes (`compressed` bytes in).
 pub fn inflated_too_much(what: &str, limit: u64, compressed: u64) -> String {
     if limit == cap() {
-        format!("{what} inflates past the loading budget of {} (--max-memory GIB raises it)", gib(cap()))
+        format!("{what} inflates past the memory budget of {} (--max-memory GIB raises it)", gib(cap()))
     } else {
         format!(
             "{what} would inflate past {} from {compressed} bytes, more than {RATIO} times: a decompression bomb or corrupt",

@@ -346,7 +346,9 @@ pub fn load_named(
             let bytes = model.points() as u64 * std::mem::size_of::<Vec3>() as u64;
             budget::check("its points", bytes)
                 .map_err(|problem| Error::TooLarge { path: model.to_string().into(), problem })?;
-            (model.generate(seed), format!("{model} (seed {seed})"))
+            let fibers =
+                model.generate(seed).map_err(|problem| Error::TooLarge { path: model.to_string().into(), problem })?;
+            (fibers, format!("{model} (seed {seed})"))
         }
         (None, None) => (load_default_scene()?, format!("{DEFAULT_SCENE_NAME} (embedded)")),
     };

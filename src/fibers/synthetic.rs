@@ -54,10 +54,19 @@ impl std::fmt::Display for Model {
 }
 
 impl Model {
-    pub fn generate(&self, seed: u64) -> Fibers {
+    /// The model's fibers; where its points cannot be allocated on this
+    /// machine, the reason.
+    pub fn generate(&self, seed: u64) -> Result<Fibers, String> {
         match *self {
-            Model::Thesis => thesis_synthetic(seed),
-            Model::Brain { fibers, points } => brain(fibers, points, seed),
+            Model::Thesis => Ok(thesis_synthetic(seed)),
+            Model::Brain { fibers, points } => {
+                let n = fibers.checked_mul(points).ok_or("its number of points overflows")?;
+                let mut reserved = Vec::new();
+                reserved.try_reserve_exact(n).map_err(|_| {
+                    format!("its {n} points ({} MB) cannot be allocated on this machine", n as u64 * 12 / 1_000_000)
+                })?;
+                Ok(brain_in(reserved, fibers, points, seed))
+            }
         }
     }
 
@@ -134,6 +143,11 @@ pub fn thesis_synthetic(seed: u64) -> Fibers {
 /// each fiber a random offset from its bundle's curve within its radius,
 /// wiggling, over most of its length. Points only: no scalars.
 pub fn brain(fibers: usize, points: usize, seed: u64) -> Fibers {
+    brain_in(Vec::with_capacity(fibers * points), fibers, points, seed)
+}
+
+/// `brain`, its points pushed into `reserved` (empty, with room for them).
+fn brain_in(reserved: Vec<Vec3>, fibers: usize, points: usize, seed: u64) -> Fibers {
     let mut rng = StdRng::seed_from_u64(seed);
     let in_box = |rng: &mut StdRng, shrink: f32| {
         Vec3::new(rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32), rng.random_range(-1.0..1.0f32))
@@ -148,7 +162,7 @@ pub fn brain(fibers: usize, points: usize, seed: u64) -> Fibers {
         .collect();
     let mut out = Fibers {
         offsets: Vec::with_capacity(fibers + 1),
-        points: super::Points::with_capacity(fibers * points),
+        points: super::Points::Owned(reserved),
         ..Default::default()
     };
     out.offsets.push(0);

@@ -306,7 +306,15 @@ impl Renderer {
 
     /// `camera` with a depth range that holds the slices too.
     /// (Re)creates the render targets at `width` x `height`.
+    /// The targets' bytes are checked against the memory budget
+    /// (`--max-memory`, else what the machine has) before any is made.
     pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
+        let extent = vk::Extent2D { width, height };
+        crate::fibers::budget::check(
+            &format!("a {width}x{height} picture's targets"),
+            Targets::bytes(extent, self.gbuffer.format()),
+        )
+        .map_err(Error::Usage)?;
         self.wait_frames()?;
         self.targets = None;
         self.targets = Some(Targets::new(&self.gpu, vk::Extent2D { width, height }, self.gbuffer.format()));

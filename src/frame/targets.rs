@@ -108,6 +108,14 @@ pub struct Targets {
 
 impl Targets {
     /// No image is made until a frame needs it.
+    /// The most bytes the targets of a frame of `extent` can take, every
+    /// one made, with a readback of the final image: what the memory
+    /// budget is checked against before any is made.
+    pub fn bytes(extent: vk::Extent2D, gbuffer: vk::Format) -> u64 {
+        let per_pixel: u64 = Target::ALL.iter().map(|t| texel_size(t.format(gbuffer)) as u64).sum::<u64>() + 4;
+        per_pixel * extent.width as u64 * extent.height as u64
+    }
+
     pub fn new(gpu: &Arc<Gpu>, extent: vk::Extent2D, gbuffer: vk::Format) -> Self {
         Targets {
             sets: HashMap::new(),

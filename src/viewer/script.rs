@@ -93,8 +93,14 @@ pub fn parse(text: &str) -> std::result::Result<Vec<Command>, (usize, String)> {
     Ok(commands)
 }
 
+/// The largest window a script may ask for, each way.
+const MAX_WINDOW: u32 = 8192;
+
 fn number<T: std::str::FromStr>(word: Option<&str>, what: &str) -> std::result::Result<T, String> {
     let word = word.ok_or_else(|| format!("{what} is missing"))?;
+    if word.parse::<f64>().is_ok_and(|v| !v.is_finite()) {
+        return Err(format!("{word:?} is not a finite {what}"));
+    }
     word.parse().map_err(|_| format!("{word:?} is not a valid {what}"))
 }
 
@@ -119,6 +125,9 @@ fn parse_line(line: &str) -> std::result::Result<Command, String> {
             let (w, h) = (number(rest(), "width")?, number(rest(), "height")?);
             if w == 0 || h == 0 {
                 return Err("a window is at least 1x1 (use minimize)".into());
+            }
+            if w > MAX_WINDOW || h > MAX_WINDOW {
+                return Err(format!("a window is at most {MAX_WINDOW}x{MAX_WINDOW}"));
             }
             Command::Resize(w, h)
         }
@@ -217,5 +226,8 @@ mod tests {
         assert!(parse("drag 1 2 3 4 alt").is_err());
         assert_eq!(parse("key F5").unwrap(), [Command::Key("f5".into())]);
         assert!(parse("key x").is_err());
+        assert_eq!(parse("scroll nan").unwrap_err().1, "\"nan\" is not a finite number of lines");
+        assert!(parse("drag 1 2 nan nan").unwrap_err().1.contains("is not a finite"));
+        assert!(parse("resize 16384 16384").unwrap_err().1.contains("at most 8192x8192"));
     }
 }

@@ -142,7 +142,8 @@ impl Viewer {
             }
             Command::Report(path) => {
                 let text = serde_json::to_string_pretty(&self.report()).expect("the report serialises");
-                crate::output::write_text(&path, true, &text)?;
+                super::check_new_file(&path, self.state.overwrite)?;
+                crate::output::write_text(&path, self.state.overwrite, &text)?;
             }
             Command::Quit => return Ok(false),
         }

@@ -1,0 +1,107 @@
+//! The memory budget knows the machine and covers the picture's targets;
+//! what cannot be measured or compared is an error, not NaN with exit 0;
+//! values a user types wrong get their own sentence (docs/RELIABILITY.md).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use common::process::{run_with, Run};
+
+fn fiberpencil(args: &[&str]) -> Run {
+    run_with(env!("CARGO_BIN_EXE_fiberpencil"), args, &[], false, Duration::from_secs(120))
+}
+
+/// `fiberpencil ARGS` in a shell that first runs `limit` (a ulimit).
+fn limited(limit: &str, args: &str) -> Run {
+    let script = format!("{limit}; exec {} {args}", env!("CARGO_BIN_EXE_fiberpencil"));
+    run_with("sh", &["-c", &script], &[], false, Duration::from_secs(120))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("fiberpencil-limits-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    let _ = std::fs::remove_file(&path);
+    path
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn bundle() -> String {
+    common::data("ukf_seeds_tc.vtk").display().to_string()
+}
+
+#[test]
+fn a_picture_past_the_budget_is_refused_before_any_allocation() {
+    let out = scratch("huge.png");
+    fiberpencil(&["render", &bundle(), "--size", "8192x8192", "--max-memory", "1", "-o", s(&out)])
+        .failed_with("a 8192x8192 picture's targets would take 5.50 GiB, more than the memory budget of 1.00 GiB")
+        .under_mib(300.0);
+    assert!(!out.exists());
+}
+
+#[test]
+fn the_budget_knows_the_memory_the_process_may_take() {
+    // 12 GB of points under a 4 GB address-space limit: the budget is the limit.
+    limited("ulimit -v 4000000", "info --model synthetic:100000000x10")
+        .failed_with("its points would take 11.18 GiB, more than the memory budget of 3.81 GiB")
+        .under_mib(100.0);
+    // Past it on purpose (--max-memory), the allocation fails in one sentence, not an abort.
+    limited("ulimit -v 4000000", "info --model synthetic:100000000x10 --max-memory 100")
+        .failed_with("cannot be allocated on this machine")
+        .under_mib(100.0);
+}
+
+#[test]
+fn what_cannot_be_measured_or_compared_is_an_error() {
+    // A model of fibers that are one point each: nothing to time.
+    let flat = scratch("points.vtk");
+    std::fs::write(
+        &flat,
+        "# vtk DataFile Version 3.0\nflat\nASCII\nDATASET POLYDATA\nPOINTS 2 float\n0 0 0 1 1 1\nLINES 2 4\n1 0\n1 1\n",
+    )
+    .unwrap();
+    fiberpencil(&["bench", s(&flat), "--sizes", "8x8", "--levels", "1", "--frames", "1"]).failed_with(
+        "the model has no tube to draw (each fiber is one point, or one repeated): there is nothing to time",
+    );
+    // A report whose medians are 0 cannot be compared, even under --fail-above.
+    let json = scratch("report.json");
+    fiberpencil(&["bench", &bundle(), "--sizes", "8x8", "--levels", "1", "--frames", "2", "--json", s(&json)])
+        .succeeded();
+    let text = std::fs::read_to_string(&json).unwrap();
+    let zeroed = scratch("zeroed.json");
+    let median = text.find("\"median\": ").expect("a median in the report");
+    let end = median + text[median..].find([',', '\n']).unwrap();
+    std::fs::write(&zeroed, format!("{}\"median\": 0.0{}", &text[..median], &text[end..])).unwrap();
+    fiberpencil(&["bench-compare", s(&json), s(&zeroed), "--fail-above", "5"])
+        .failed_with("has a median of 0 ms in report B: no ratio can be taken of it");
+    fiberpencil(&["bench-compare", s(&json), s(&json), "--fail-above", "5"]).succeeded();
+}
+
+#[test]
+fn values_typed_wrong_get_their_own_sentence() {
+    let out = scratch("never.png");
+    fiberpencil(&["render", &bundle(), "--color", "-1,0,0", "-o", s(&out)])
+        .failed_with("a colour is three numbers in 0..1 like 1,0.5,0");
+    fiberpencil(&["render", &bundle(), "--outline-size", "-5", "-o", s(&out)])
+        .failed_with("--outline-size must be 0 to 3 for a 7x7 kernel");
+    fiberpencil(&[
+        "render",
+        &bundle(),
+        "--disable-level",
+        "1",
+        "--disable-level",
+        "2",
+        "--allow-empty",
+        "--stats",
+        s(&scratch("s.json")),
+        "-o",
+        s(&out),
+    ])
+    .failed_with("--stats measures the fibers drawn, and no level is drawn");
+    assert!(!out.exists());
+}
