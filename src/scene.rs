@@ -109,13 +109,39 @@ pub struct Scene {
     revision: u64,
 }
 
+/// The span of a brain's fibers in millimetres, about: outside a tenth
+/// to ten times it, the file's units are likely not millimetres.
+const BRAIN_MM: f32 = 150.0;
+
+/// `radius`, at most a twentieth of the fibers' span, so that no tube is
+/// wider than the model allows (a file in metres would otherwise be tube
+/// interiors only); a warning where the span is not a brain's in
+/// millimetres, or where the radius had to shrink.
+fn scaled_radius(fibers: &mut Fibers, radius: f32) -> f32 {
+    let (lo, hi) = fibers.bounds();
+    let span = (hi - lo).length();
+    if !(BRAIN_MM / 10.0..=BRAIN_MM * 10.0).contains(&span) {
+        fibers.warnings.push(format!(
+            "the fibers span {span:.3} mm, where a brain's fibers span about {BRAIN_MM} mm: are they in millimetres? (a file in metres or centimetres needs converting)"
+        ));
+    }
+    let most = span / 20.0;
+    if radius > most && span > 0.0 {
+        fibers.warnings.push(format!(
+            "tubes of radius {radius} mm would be wider than the fibers' span of {span:.3} mm allows: drawn {most:.3} mm"
+        ));
+        return most;
+    }
+    radius
+}
+
 fn next_revision() -> u64 {
     static REVISION: AtomicU64 = AtomicU64::new(1);
     REVISION.fetch_add(1, Ordering::Relaxed)
 }
 
 impl Scene {
-    pub fn new(fibers: Fibers, options: &SceneOptions) -> Result<Scene> {
+    pub fn new(mut fibers: Fibers, options: &SceneOptions) -> Result<Scene> {
         let (uncertainty, source) = uncertainty::uncertainty(&fibers, options.scalar.as_deref())?;
         let thresholds = match (&options.thresholds, options.levels, &source) {
             (Some(t), _, _) => Thresholds::from_values(t.clone())?,
@@ -127,6 +153,7 @@ impl Scene {
         };
         let tube_points = (0..fibers.len()).map(|i| tubes::tube_points(fibers.fiber(i), 0.0)).collect();
         let radius = options.radius.unwrap_or_else(|| fibers.density_radius());
+        let radius = scaled_radius(&mut fibers, radius);
         let mut scene = Scene {
             name: "the fibers".into(),
             seed: 1,

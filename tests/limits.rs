@@ -105,3 +105,44 @@ fn values_typed_wrong_get_their_own_sentence() {
     .failed_with("--stats measures the fibers drawn, and no level is drawn");
     assert!(!out.exists());
 }
+
+/// The bundle as a legacy ASCII VTK with its points scaled by `scale`.
+fn bundle_scaled(scale: f32, name: &str) -> PathBuf {
+    let f = common::ukf();
+    let mut text =
+        format!("# vtk DataFile Version 3.0\nscaled\nASCII\nDATASET POLYDATA\nPOINTS {} float\n", f.points.len());
+    for p in f.points.iter() {
+        text += &format!("{} {} {}\n", p.x * scale, p.y * scale, p.z * scale);
+    }
+    let n = f.len();
+    text += &format!("LINES {n} {}\n", n + f.points.len());
+    for i in 0..n {
+        let ids: Vec<String> = (f.offsets[i]..f.offsets[i + 1]).map(|k| k.to_string()).collect();
+        text += &format!("{} {}\n", ids.len(), ids.join(" "));
+    }
+    let path = scratch(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// The share of a PNG's pixels that are not the white background.
+fn covered(path: &Path) -> f64 {
+    let (w, h, rgba) = common::png(path);
+    rgba.chunks_exact(4).filter(|p| p[..3] != [255, 255, 255]).count() as f64 / (w * h) as f64
+}
+
+#[test]
+fn a_tractogram_in_metres_is_warned_of_and_drawn_at_its_own_scale() {
+    let (mm, metres) = (bundle_scaled(1.0, "mm.vtk"), bundle_scaled(0.001, "m.vtk"));
+    for style in ["pencil", "thesis"] {
+        let (a, b) = (scratch("mm.png"), scratch("m.png"));
+        fiberpencil(&["render", s(&mm), "--style", style, "--size", "96x64", "-o", s(&a)]).succeeded();
+        let run = fiberpencil(&["render", s(&metres), "--style", style, "--size", "96x64", "-o", s(&b)]);
+        run.succeeded();
+        assert!(run.stderr.contains("are they in millimetres?"), "{}", run.stderr);
+        // Drawn as the bundle, not as tube interiors filling the frame (the
+        // thesis's 0.35 mm radius shrinks to a twentieth of the span).
+        let (ca, cb) = (covered(&a), covered(&b));
+        assert!(cb < 2.5 * ca && cb < 0.5, "{style}: {ca:.3} of the picture in mm, {cb:.3} in metres");
+    }
+}
