@@ -65,9 +65,14 @@ impl Camera {
 
     /// The view's right, up and toward-the-eye axes in model space.
     pub fn basis(&self) -> (Vec3, Vec3, Vec3) {
-        let (az, el) = (self.azimuth.to_radians(), self.elevation.clamp(-89.0, 89.0).to_radians());
+        let (az, el) = (self.azimuth.to_radians(), self.elevation.clamp(-90.0, 90.0).to_radians());
         let back = Vec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
-        let right = Vec3::Z.cross(back).normalize();
+        // Straight from above or below, right is where it is at any other
+        // elevation of this azimuth.
+        let right = match Vec3::Z.cross(back).try_normalize() {
+            Some(r) if el.cos() > 1e-3 => r,
+            _ => Vec3::new(-az.sin(), az.cos(), 0.0),
+        };
         let up = back.cross(right);
         // Spinning the model by q in view space turns the view axes by q⁻¹.
         let inverse = self.spin.normalize().inverse();

@@ -90,21 +90,71 @@ pub struct View {
     pub pan: [f32; 2],
     /// Width and height in pixels.
     pub size: (u32, u32),
-    /// The box framed, in world millimetres; none: the scene's bounding box.
-    pub frame: Option<(Vec3, Vec3)>,
+    /// What the camera frames.
+    pub frame: Framing,
+}
+
+/// What a view frames at zoom 1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Framing {
+    /// The scene's fibers' bounding box: each model fills its picture.
+    Model,
+    /// The bounds of the scene's volume (its fibers' without one).
+    Volume,
+    /// A box in world millimetres, the same for every scene: subjects in
+    /// one space are framed alike, and one shifted or in another space shows.
+    Box(Vec3, Vec3),
+}
+
+impl Framing {
+    /// The MNI152 2009 template's voxels' bounds (data/MNI152_2009_template.nii.gz).
+    pub const MNI: Framing = Framing::Box(Vec3::new(-96.5, -132.5, -78.5), Vec3::new(96.5, 96.5, 114.5));
+}
+
+/// The six views by the radiological names (RAS+): where the camera looks
+/// from, as (azimuth, elevation) in degrees. Seen from the right the nose
+/// points right; from above and below, anterior is up; from the front the
+/// patient's right is on the picture's left.
+pub fn named_view(name: &str) -> Option<(f32, f32)> {
+    Some(match name {
+        "right" => (0.0, 0.0),
+        "left" => (180.0, 0.0),
+        "anterior" => (90.0, 0.0),
+        "posterior" => (-90.0, 0.0),
+        "superior" => (-90.0, 90.0),
+        "inferior" => (90.0, -90.0),
+        _ => return None,
+    })
 }
 
 impl Default for View {
     fn default() -> Self {
-        View { azimuth: 0.0, elevation: 0.0, roll: 0.0, zoom: 1.0, pan: [0.0; 2], size: (1380, 900), frame: None }
+        View {
+            azimuth: 0.0,
+            elevation: 0.0,
+            roll: 0.0,
+            zoom: 1.0,
+            pan: [0.0; 2],
+            size: (1380, 900),
+            frame: Framing::Model,
+        }
     }
 }
 
 impl View {
     /// The camera of this view of `scene`.
     pub fn camera(&self, scene: &Scene) -> Camera {
-        let (lo, hi) = self.frame.unwrap_or(scene.aabb);
-        let mut camera = Camera::framing(lo, hi, self.azimuth, self.elevation, self.zoom);
+        let (lo, hi) = match self.frame {
+            Framing::Model => scene.aabb,
+            Framing::Volume => scene.volume.as_ref().map_or(scene.aabb, |v| v.bounds),
+            Framing::Box(lo, hi) => (lo, hi),
+        };
+        let (model_lo, model_hi) = scene.aabb;
+        let corners: Vec<Vec3> = (0..8)
+            .map(|c| Vec3::select(glam::BVec3::new(c & 1 != 0, c & 2 != 0, c & 4 != 0), model_hi, model_lo))
+            .collect();
+        // The depth range holds the fibers where the box framed does not.
+        let mut camera = Camera::framing(lo, hi, self.azimuth, self.elevation, self.zoom).holding(&corners);
         camera.roll(self.roll.to_radians());
         camera.pan = Vec2::from(self.pan);
         camera
@@ -173,7 +223,7 @@ pub struct Picture {
 }
 
 impl Picture {
-    /// Whether every pixel is `background` (within 1 of 255).
+    /// Whether every pixel is `background` (each channel within 1 of its 255 steps).
     pub fn is_blank(&self, background: [f32; 3]) -> bool {
         let bg = background.map(|c| (c * 255.0).round() as i32);
         self.rgba.chunks_exact(4).all(|p| (0..3).all(|k| (p[k] as i32 - bg[k]).abs() <= 1))

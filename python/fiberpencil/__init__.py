@@ -377,10 +377,12 @@ class Session:
         scene: Scene,
         *,
         size: Size = (1380, 900),
+        view: Optional[str] = None,
         azimuth: float = 0.0,
         elevation: float = 0.0,
         roll: float = 0.0,
         zoom: float = 1.0,
+        frame: Union[str, Tuple[Sequence[float], Sequence[float]]] = "model",
         kernel: int = 7,
         mode: Optional[str] = None,
         post: str = "fragment",
@@ -415,9 +417,14 @@ class Session:
         """Draws ``scene``, as ``fiberpencil render`` with the same flags would.
 
         The view: ``size`` as (width, height) or ``"WxH"`` (the picture's
-        array is (height, width, 4)); ``azimuth`` (degrees about the
-        superior axis, 0 looks from the right), ``elevation``, ``roll``
-        (about the viewing axis), ``zoom`` (1 fits the model).
+        array is (height, width, 4)); ``view``, one of ``"left"``,
+        ``"right"``, ``"superior"``, ``"inferior"``, ``"anterior"``,
+        ``"posterior"`` (RAS+), or ``azimuth`` (degrees about the superior
+        axis, 0 looks from the right) and ``elevation``; ``roll`` (about
+        the viewing axis); ``zoom`` (1 fits the frame); ``frame``, what
+        zoom 1 fits: ``"model"``, ``"volume"``, ``"mni"`` (the MNI152
+        template's bounds, the same for every subject) or a box
+        ``((x0, y0, z0), (x1, y1, z1))`` in millimetres.
         The passes: ``kernel`` 7 or 5; ``mode`` ``"fused"`` or
         ``"thesis"`` (default: the style's); ``post`` ``"fragment"`` or
         ``"compute"``; ``gbuffer`` ``"rgba32f"`` or ``"rgba16f"``;
@@ -442,8 +449,16 @@ class Session:
             raise Error(f"render() draws a Scene from Session.load, not {type(scene).__name__}")
         if slice_window is not None:
             slice_window = "{}:{}".format(*slice_window)
+        if not isinstance(frame, str):
+            try:
+                (x0, y0, z0), (x1, y1, z1) = frame
+            except (TypeError, ValueError):
+                raise Error(f"frame= is model, volume, mni or ((x0, y0, z0), (x1, y1, z1)), not {frame!r}") from None
+            frame = f"box:{x0},{y0},{z0},{x1},{y1},{z1}"
+        if view is not None and (azimuth != 0.0 or elevation != 0.0):
+            raise Error("give view= or azimuth= and elevation=, not both")
         given = dict(
-            azimuth=azimuth, elevation=elevation, roll=roll, zoom=zoom, kernel=kernel, mode=mode, post=post,
+            view=view, frame=frame, roll=roll, zoom=zoom, kernel=kernel, mode=mode, post=post,
             gbuffer=gbuffer, no_ssao=no_ssao, ssao=ssao_scope, background=background, outline_size=outline_size,
             direction=direction, signs=signs, surface_diameters=surface_diameters,
             outline_diameters=outline_diameters, dot_pixels=dot_pixels, stroke_pixels=stroke_pixels, wash=wash,
@@ -454,6 +469,8 @@ class Session:
             allow_empty=allow_empty,
         )
         args = ["--size", _size(size)]
+        if view is None:
+            args += ["--azimuth", str(azimuth), "--elevation", str(elevation)]
         for name, value in given.items():
             args += _flag(name, value)
         return Picture(*self._native.render(scene._native, args, stats))

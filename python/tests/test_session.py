@@ -35,7 +35,7 @@ def differing(a, b):
     return int(np.count_nonzero(np.any(a != b, axis=2)))
 
 
-def test_five_pictures_of_one_scene_are_the_command_lines(tmp_path, session, stroke):
+def test_six_pictures_of_one_scene_are_the_command_lines(tmp_path, session, stroke):
     scene = session.load(stroke, levels=3)
     assert scene.streamlines == 36763 and sum(scene.level_fibers) == 36763
     cases = [
@@ -44,6 +44,7 @@ def test_five_pictures_of_one_scene_are_the_command_lines(tmp_path, session, str
         ({"zoom": 2, "kernel": 5}, ["--zoom", 2, "--kernel", 5]),
         ({"no_ssao": True, "mode": "thesis"}, ["--no-ssao", "--mode", "thesis"]),
         ({"size": "200x120", "roll": 30, "taper": 0.5}, ["--roll", 30, "--taper", 0.5]),
+        ({"view": "superior", "frame": ((-96.5, -132.5, -78.5), (96.5, 96.5, 114.5))}, ["--view", "superior", "--frame", "mni"]),
     ]
     for keywords, flags in cases:
         size = (200, 120) if "size" in keywords else SIZE

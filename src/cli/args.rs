@@ -8,7 +8,7 @@ use crate::bench::{self, Frames, Grid, Ssao};
 use crate::fibers::synthetic;
 use crate::gpu::GpuOptions;
 use crate::scene::{Scene, SceneOptions};
-use crate::session::{Look, Source, View};
+use crate::session::{named_view, Framing, Look, Source, View};
 use crate::settings::{GBuffer, Mode, Post, Settings};
 use crate::slices::{parse_window, Anatomy, Colormap, SliceList, SliceStyle};
 use crate::style::{Kernel, LevelStyle, Style, StyleName};
@@ -117,6 +117,9 @@ pub struct RenderArgs {
     pub frame: FrameArgs,
     #[command(flatten)]
     pub anatomy: SliceArgs,
+    /// A view by its radiological name (RAS+), instead of --azimuth and --elevation.
+    #[arg(long, value_enum, conflicts_with_all = ["azimuth", "elevation"])]
+    pub view: Option<ViewName>,
     /// Degrees about the superior axis; 0 looks from the right.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = finite)]
     pub azimuth: f32,
@@ -129,6 +132,9 @@ pub struct RenderArgs {
     /// 1 fits the model's bounding box in the image; 2 is twice as close.
     #[arg(long, default_value_t = 1.0, value_parser = zoom, allow_hyphen_values = true)]
     pub zoom: f32,
+    /// What zoom 1 frames: model (its bounding box), volume (--volume's bounds), mni (the MNI152 2009 template's, for every subject alike) or box:X0,Y0,Z0,X1,Y1,Z1 in millimetres.
+    #[arg(long = "frame", value_name = "FRAMING", default_value = "model", value_parser = parse_framing, allow_hyphen_values = true)]
+    pub framing: Framing,
     /// Image size as WIDTHxHEIGHT.
     #[arg(long, default_value = "1380x900", value_parser = parse_size)]
     pub size: (u32, u32),
@@ -161,9 +167,14 @@ pub struct RenderArgs {
 impl RenderArgs {
     /// The view the flags ask for.
     pub fn view(&self) -> View {
+        let (azimuth, elevation) = match self.view {
+            Some(v) => named_view(v.name()).expect("every ViewName is named"),
+            None => (self.azimuth, self.elevation),
+        };
         View {
-            azimuth: self.azimuth,
-            elevation: self.elevation,
+            azimuth,
+            elevation,
+            frame: self.framing,
             roll: self.roll,
             zoom: self.zoom,
             size: self.size,
@@ -275,6 +286,55 @@ pub struct BenchArgs {
     /// Refuse to run where the figures would not be benchmarks: a debug build, the validation layer on.
     #[arg(long)]
     pub check: bool,
+}
+
+/// The six views by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ViewName {
+    Left,
+    Right,
+    Superior,
+    Inferior,
+    Anterior,
+    Posterior,
+}
+
+impl ViewName {
+    fn name(self) -> &'static str {
+        match self {
+            ViewName::Left => "left",
+            ViewName::Right => "right",
+            ViewName::Superior => "superior",
+            ViewName::Inferior => "inferior",
+            ViewName::Anterior => "anterior",
+            ViewName::Posterior => "posterior",
+        }
+    }
+}
+
+/// `model`, `volume`, `mni` or `box:X0,Y0,Z0,X1,Y1,Z1`.
+pub fn parse_framing(s: &str) -> std::result::Result<Framing, String> {
+    let bad = || format!("{s:?} is not model, volume, mni or box:X0,Y0,Z0,X1,Y1,Z1 (millimetres, X0 < X1 ...)");
+    match s {
+        "model" => Ok(Framing::Model),
+        "volume" => Ok(Framing::Volume),
+        "mni" => Ok(Framing::MNI),
+        _ => {
+            let values: Vec<f32> = s
+                .strip_prefix("box:")
+                .ok_or_else(bad)?
+                .split(',')
+                .map(|v| v.trim().parse::<f32>().ok().filter(|v| v.is_finite()).ok_or_else(bad))
+                .collect::<std::result::Result<_, _>>()?;
+            let [x0, y0, z0, x1, y1, z1] = values[..] else { return Err(bad()) };
+            let (lo, hi) = (glam::Vec3::new(x0, y0, z0), glam::Vec3::new(x1, y1, z1));
+            if lo.cmplt(hi).all() {
+                Ok(Framing::Box(lo, hi))
+            } else {
+                Err(bad())
+            }
+        }
+    }
 }
 
 /// A frame count, 1 to 1,000,000, or auto.

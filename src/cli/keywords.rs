@@ -68,7 +68,9 @@ pub fn request(args: &[String], scene: &Scene) -> Result<Request> {
     if scene.volume.is_none() && (a.anatomy.slices.is_some() || a.anatomy.slice_window.is_some()) {
         return Err(Error::Usage("--slices and --slice-window draw a volume: give it with --volume FILE".into()));
     }
-    Ok(Request { view: a.view(), look: a.look(settings), allow_empty: a.allow_empty, lod: a.lod })
+    let view = a.view();
+    super::render::refuse_volume_frame_without_volume(scene, &view)?;
+    Ok(Request { view, look: a.look(settings), allow_empty: a.allow_empty, lod: a.lod })
 }
 
 /// Refuses the picture, as `render` would, where it is blank.

@@ -29,6 +29,14 @@ pub fn load(
     Ok(scene)
 }
 
+/// Refuses `--frame volume` of a scene without a volume.
+pub fn refuse_volume_frame_without_volume(scene: &Scene, view: &View) -> Result<()> {
+    if view.frame == crate::session::Framing::Volume && scene.volume.is_none() {
+        return Err(Error::Usage("--frame volume frames the bounds of --volume: give it, or another --frame".into()));
+    }
+    Ok(())
+}
+
 /// A note for each level the frame cannot draw.
 pub fn empty_level_notes(scene: &Scene) -> Vec<String> {
     let mut notes = Vec::new();
@@ -76,6 +84,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let mut scene = load(&args.input, &options, &style)?;
     scene.volume = args.anatomy.anatomy()?.map(std::sync::Arc::new);
     let (view, look) = (args.view(), args.look(settings));
+    refuse_volume_frame_without_volume(&scene, &view)?;
     if let Some(pixels) = args.lod {
         let before: u64 = scene.tube_points.iter().map(|&n| n as u64).sum();
         let tolerance = pixels * view.camera(&scene).pixel_mm(view.size.0, view.size.1);

@@ -1,0 +1,128 @@
+//! Named views put a model where the radiological convention (RAS+) puts
+//! it, and `--frame` frames every subject alike, so that one shifted shows.
+//! The model: three arms from the origin, along +x (red), +y (green) and
+//! +z (blue), drawn in those colours, framed about the origin.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use common::process::{run_with, Run};
+
+fn fiberpencil(args: &[&str]) -> Run {
+    run_with(env!("CARGO_BIN_EXE_fiberpencil"), args, &[], false, Duration::from_secs(120))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("fiberpencil-views-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// The three arms, shifted by `shift` mm along x, as a legacy VTK file.
+fn arms(shift: f32, name: &str) -> PathBuf {
+    let mut points = Vec::new();
+    let mut lines = String::new();
+    for end in [[60.0, 0.0, 0.0], [0.0, 45.0, 0.0], [0.0, 0.0, 30.0]] {
+        let first = points.len();
+        for t in 0..=10 {
+            let f = t as f32 / 10.0;
+            points.push([end[0] * f + shift, end[1] * f, end[2] * f]);
+        }
+        lines += &format!("11 {}\n", (first..first + 11).map(|i| i.to_string()).collect::<Vec<_>>().join(" "));
+    }
+    let coords: Vec<String> = points.iter().map(|p| format!("{} {} {}", p[0], p[1], p[2])).collect();
+    let text = format!(
+        "# vtk DataFile Version 3.0\narms\nASCII\nDATASET POLYDATA\nPOINTS {} float\n{}\nLINES 3 36\n{lines}CELL_DATA 3\nSCALARS uncertainty float 1\nLOOKUP_TABLE default\n0 1 2\n",
+        points.len(),
+        coords.join("\n")
+    );
+    let path = scratch(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// `render FILE FLAGS` in the arms' colours, one level an arm: each arm's
+/// centroid on screen from the picture's centre (x right, y up), in pixels.
+fn centroids(file: &Path, flags: &[&str]) -> [Option<(f64, f64)>; 3] {
+    // A file per picture: the tests run at once.
+    static PICTURES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = PICTURES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let out = scratch(&format!("view-{n}.png"));
+    let mut args = vec!["render", file.to_str().unwrap(), "--style", "thesis", "--no-ssao", "--radius", "2"];
+    args.extend(["--thresholds", "0.5,1.5", "--color", "1,0,0", "--color", "0,1,0", "--color", "0,0,1"]);
+    args.extend(["--size", "160x160", "--overwrite", "-o", out.to_str().unwrap()]);
+    args.extend(flags);
+    fiberpencil(&args).succeeded();
+    let (w, h, rgba) = common::png(&out);
+    let mut sums = [(0.0, 0.0, 0usize); 3];
+    for (i, p) in rgba.chunks_exact(4).enumerate() {
+        let [r, g, b] = [p[0] as i32, p[1] as i32, p[2] as i32];
+        let arm = if r > g + 60 && r > b + 60 {
+            0
+        } else if g > r + 60 && g > b + 60 {
+            1
+        } else if b > r + 60 && b > g + 60 {
+            2
+        } else {
+            continue;
+        };
+        let (x, y) = ((i as u32 % w) as f64 - w as f64 / 2.0, h as f64 / 2.0 - (i as u32 / w) as f64);
+        sums[arm] = (sums[arm].0 + x, sums[arm].1 + y, sums[arm].2 + 1);
+    }
+    sums.map(|(x, y, n)| (n > 20).then(|| (x / n as f64, y / n as f64)))
+}
+
+/// Whether `c` lies along `dir` (a unit screen direction), well away from the centre.
+fn along(c: Option<(f64, f64)>, dir: (f64, f64)) -> bool {
+    c.is_some_and(|(x, y)| {
+        let len = (x * x + y * y).sqrt();
+        len > 10.0 && (x * dir.0 + y * dir.1) / len > 0.9
+    })
+}
+
+#[test]
+fn each_named_view_puts_the_arms_where_the_convention_does() {
+    let file = arms(0.0, "arms.vtk");
+    let frame = ["--frame", "box:-70,-70,-70,70,70,70"];
+    let (right, left, up) = ((1.0, 0.0), (-1.0, 0.0), (0.0, 1.0));
+    // (view, arm, where it points on screen): x = 0, y = 1, z = 2.
+    let expected = [
+        ("right", [(1, right), (2, up)]),
+        ("left", [(1, left), (2, up)]),
+        ("anterior", [(0, left), (2, up)]),
+        ("posterior", [(0, right), (2, up)]),
+        ("superior", [(0, right), (1, up)]),
+        ("inferior", [(0, left), (1, up)]),
+    ];
+    for (view, arms) in expected {
+        let c = centroids(&file, &[&["--view", view][..], &frame[..]].concat());
+        for (arm, dir) in arms {
+            assert!(along(c[arm], dir), "--view {view}: arm {arm} is at {:?}, not along {dir:?}", c[arm]);
+        }
+    }
+    fiberpencil(&["render", file.to_str().unwrap(), "--view", "left", "--azimuth", "10", "-o", "x.png"])
+        .failed_with("cannot be used with");
+}
+
+#[test]
+fn a_shared_frame_shows_a_subject_shifted() {
+    let (a, b) = (arms(0.0, "a.vtk"), arms(25.0, "b.vtk"));
+    // Each framed by its own box, the shifted copy looks the same.
+    let (own_a, own_b) = (centroids(&a, &["--view", "superior"]), centroids(&b, &["--view", "superior"]));
+    assert_eq!(own_a, own_b);
+    // Framed by the MNI box, it is 25 mm to the right (x is right from above).
+    let (mni_a, mni_b) = (
+        centroids(&a, &["--view", "superior", "--frame", "mni"]),
+        centroids(&b, &["--view", "superior", "--frame", "mni"]),
+    );
+    for arm in 0..2 {
+        let ((xa, ya), (xb, yb)) = (mni_a[arm].unwrap(), mni_b[arm].unwrap());
+        assert!(xb - xa > 8.0 && (yb - ya).abs() < 2.0, "arm {arm}: {:?} then {:?}", mni_a[arm], mni_b[arm]);
+    }
+    fiberpencil(&["render", a.to_str().unwrap(), "--frame", "volume", "-o", "x.png"])
+        .failed_with("--frame volume frames the bounds of --volume: give it, or another --frame");
+    fiberpencil(&["render", a.to_str().unwrap(), "--frame", "box:1,2,3", "-o", "x.png"])
+        .failed_with("is not model, volume, mni or box:X0,Y0,Z0,X1,Y1,Z1");
+}
