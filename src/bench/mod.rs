@@ -248,17 +248,23 @@ fn host_peak_bytes() -> u64 {
     kib.unwrap_or(0) * 1024
 }
 
+/// Refuses a scene with nothing to time.
+fn refuse_no_tube(scene: &Scene) -> Result<()> {
+    if scene.triangles() == 0 {
+        return Err(Error::Usage(
+            "the model has no tube to draw (each fiber is one point, or one repeated): there is nothing to time".into(),
+        ));
+    }
+    Ok(())
+}
+
 /// Runs the grid. Returns the report, with the cells not measured listed,
 /// when stopped.
 pub fn run(gpu: &Arc<Gpu>, workload: Workload, grid: &Grid, options: &Options, hooks: Hooks) -> Result<Report> {
     let first = grid.levels.first().copied().unwrap_or(1);
     let started = Instant::now();
     let mut scene = Scene::new(workload.fibers, &SceneOptions { levels: Some(first), ..options.scene.clone() })?;
-    if scene.triangles() == 0 {
-        return Err(Error::Usage(
-            "the model has no tube to draw (each fiber is one point, or one repeated): there is nothing to time".into(),
-        ));
-    }
+    refuse_no_tube(&scene)?;
     let mut setup =
         Setup { load_s: workload.load_s, uncertainty_s: started.elapsed().as_secs_f64(), ..Default::default() };
     let mut renderers = Vec::new();
@@ -320,9 +326,7 @@ pub fn run(gpu: &Arc<Gpu>, workload: Workload, grid: &Grid, options: &Options, h
                 let coverage = if counting { coverage(renderer, &scene, &timed.camera, &s)? } else { Vec::new() };
                 let mut cell = Cell::of(&timed.frames, &timed.floor, variant, levels, kernel, (width, height));
                 let plan = renderer.plan(&scene, &timed.camera, &s);
-                // What the passes ran with: the pencil style's values for this view.
-                let view = &plan.view.as_ref().expect("a renderer's plan is resolved").settings;
-                annotate_passes(&mut cell.passes, &plan, view, variant.gbuffer, &coverage);
+                annotate_passes(&mut cell.passes, &plan, variant.gbuffer, &coverage);
                 report.cells.push(cell);
                 report.missing_cells.remove(0);
                 report.setup.host_peak_bytes = host_peak_bytes();
@@ -418,13 +422,9 @@ fn coverage(
 
 /// Adds to each timed pass what its kernel and formats read per pixel and,
 /// for the geometry passes with counters, its fragments per covered pixel.
-fn annotate_passes(
-    passes: &mut [PassMedian],
-    plan: &Plan,
-    settings: &Settings,
-    gbuffer: GBuffer,
-    coverage: &[(String, u64)],
-) {
+fn annotate_passes(passes: &mut [PassMedian], plan: &Plan, gbuffer: GBuffer, coverage: &[(String, u64)]) {
+    // What the passes ran with: the pencil style's values for this view.
+    let settings = &plan.view.as_ref().expect("a renderer's plan is resolved").settings;
     let gbuffer_bytes = crate::gpu::memory::texel_size(gbuffer.format());
     for step in &plan.steps {
         let Step::Pass(p) = step else { continue };

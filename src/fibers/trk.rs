@@ -69,7 +69,9 @@ fn voxmm_to_ras(r: &Reader) -> std::result::Result<(Mat4, String), String> {
     Ok((vox_to_ras * Mat4::from_translation(Vec3::splat(-0.5)) * Mat4::from_scale(size.recip()), note))
 }
 
-pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
+/// The header's reader (its byte order found), its per-point scalars and
+/// per-fiber properties counts, checked.
+fn read_header<'a>(path: &Path, bytes: &'a [u8]) -> Result<(Reader<'a>, usize, usize)> {
     if bytes.len() < HEADER {
         return Err(Error::format(path, format!("its TrackVis header is truncated ({} of 1000 bytes)", bytes.len())));
     }
@@ -92,7 +94,11 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
             format!("it declares {n_scalars} scalars and {n_props} properties (at most 10 each)"),
         ));
     }
-    let (n_scalars, n_props) = (n_scalars as usize, n_props as usize);
+    Ok((r, n_scalars as usize, n_props as usize))
+}
+
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<Fibers> {
+    let (r, n_scalars, n_props) = read_header(path, bytes)?;
     let n_count = r.i32(988);
     // 0 means the count is unknown.
     let declared = usize::try_from(n_count)

@@ -517,17 +517,16 @@ impl Gpu {
         self.check_validation_since(0)
     }
 
-    /// Fails if the validation layer said anything after its first `seen`
-    /// messages, saying how much and the first of them.
+    /// Fails if the validation layer spoke after its first `seen` messages, naming the first new one.
     pub fn check_validation_since(&self, seen: usize) -> Result<()> {
         let messages = self.validation_messages();
-        match messages.get(seen..).unwrap_or_default() {
-            [] => Ok(()),
-            [only] => Err(Error::Usage(format!("the validation layer reported 1 message: {only}"))),
-            [first, rest @ ..] => Err(Error::Usage(format!(
-                "the validation layer reported {} messages, the first: {first}",
-                rest.len() + 1
-            ))),
+        let new = messages.get(seen..).unwrap_or_default();
+        let (n, s) = (new.len(), if new.len() == 1 { "" } else { "s" });
+        match new.first() {
+            None => Ok(()),
+            Some(first) => {
+                Err(Error::Usage(format!("the validation layer reported {n} message{s}, the first: {first}")))
+            }
         }
     }
 
