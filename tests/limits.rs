@@ -146,3 +146,55 @@ fn a_tractogram_in_metres_is_warned_of_and_drawn_at_its_own_scale() {
         assert!(cb < 2.5 * ca && cb < 0.5, "{style}: {ca:.3} of the picture in mm, {cb:.3} in metres");
     }
 }
+
+#[test]
+fn a_small_file_of_reused_indices_is_no_memory_bomb() {
+    use std::io::Write as _;
+    // One LINES cell of 8,000,000 indices over 3 points: 16 MB of text, 23 KB gzipped.
+    let n = 8_000_000;
+    let mut text = format!(
+        "# vtk DataFile Version 3.0\nbomb\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n0 0 0\n1 0 0\n0 1 0\nLINES 1 {}\n{n}",
+        n + 1
+    );
+    text.reserve(2 * n + 2);
+    for i in 0..n {
+        text.push(' ');
+        text.push(char::from(b'0' + (i % 3) as u8));
+    }
+    text.push('\n');
+    let path = scratch("bomb.vtk.gz");
+    let mut gz = flate2::write::GzEncoder::new(std::fs::File::create(&path).unwrap(), flate2::Compression::best());
+    gz.write_all(text.as_bytes()).unwrap();
+    gz.finish().unwrap();
+    assert!(std::fs::metadata(&path).unwrap().len() < 100_000);
+    fiberpencil(&["info", s(&path)])
+        .failed_with("its LINES' 8000000 point references would take 91.6 MiB, past the 64.0 MiB a file of 15.3 MiB may expand to")
+        .under_mib(200.0);
+}
+
+#[test]
+fn one_long_streamline_keeps_the_bound_of_many_short_ones() {
+    // One streamline of 2,000,000 points (a widening spiral), as a TRX folder.
+    let n = 2_000_000usize;
+    let folder = scratch("long_trx");
+    let _ = std::fs::remove_dir_all(&folder);
+    std::fs::create_dir_all(&folder).unwrap();
+    let mut positions = Vec::with_capacity(12 * n);
+    for i in 0..n {
+        let (f, t) = (i as f32 / n as f32, i as f32 / n as f32 * std::f32::consts::TAU * 50.0);
+        for v in [60.0 * t.cos() * f, 60.0 * t.sin() * f, 80.0 * f - 40.0] {
+            positions.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    std::fs::write(folder.join("positions.3.float32"), positions).unwrap();
+    std::fs::write(folder.join("offsets.uint32"), 0u32.to_le_bytes()).unwrap();
+    std::fs::write(folder.join("header.json"), format!(r#"{{"NB_STREAMLINES": 1, "NB_VERTICES": {n}}}"#)).unwrap();
+    let out = scratch("long.png");
+    // The bound of docs/BENCHMARKS.md: 3 x 12 bytes a point + 300 MB.
+    let bound = (3.0 * 12.0 * n as f64 + 300e6) / 1048576.0;
+    fiberpencil(&["render", s(&folder), "--levels", "1", "--size", "64x64", "-o", s(&out)])
+        .succeeded()
+        .under_mib(bound);
+    assert!(covered(&out) > 0.2, "the spiral is drawn");
+    let _ = std::fs::remove_dir_all(&folder);
+}

@@ -98,6 +98,17 @@ pub fn inflated_too_much(what: &str, limit: u64, compressed: u64) -> String {
     }
 }
 
+/// Why `what`, expanding to `bytes` from `content` bytes, is refused: past
+/// `limit` (`inflated_limit` of the content).
+pub fn expands_too_much(what: &str, bytes: u64, limit: u64, content: u64) -> String {
+    format!(
+        "{what} would take {}, past the {} a file of {} may expand to: points reused that often are a memory bomb or corrupt",
+        gib(bytes),
+        gib(limit),
+        gib(content)
+    )
+}
+
 /// Reads `reader` to its end, failing past `limit` bytes.
 pub fn read_to_end_within(reader: impl Read, limit: u64) -> std::io::Result<Result<Vec<u8>, ()>> {
     let mut out = Vec::new();

@@ -142,7 +142,7 @@ pub fn parse_legacy(path: &Path, bytes: &[u8]) -> Result<Fibers> {
     }
     // A structural problem the parser skipped over (a section cut short)
     // explains a model that lacks something: say where it is.
-    from_model(path, vtk).map_err(|e| match (e, super::vtk_locate::locate(bytes)) {
+    from_model(path, vtk, bytes.len()).map_err(|e| match (e, super::vtk_locate::locate(bytes)) {
         (Error::Format { problem, .. }, Some(place)) => Error::format(path, format!("{place}; so {problem}")),
         (Error::Format { problem, .. }, None) if problem == NO_LINES => {
             let lines = bytes.iter().filter(|&&c| c == b'\n').count() + 1;
@@ -168,7 +168,7 @@ pub fn parse_xml(path: &Path, bytes: &[u8]) -> Result<Fibers> {
         })?,
         Err(_) => return Err(Error::format(path, "the VTK XML parser failed on its inconsistent arrays")),
     };
-    from_model(path, vtk)
+    from_model(path, vtk, bytes.len())
 }
 
 /// Where the XML (before any appended data) stops being well formed.
@@ -194,7 +194,11 @@ fn locate_xml(bytes: &[u8]) -> Option<String> {
 
 const NO_LINES: &str = "it has no LINES";
 
-fn from_model(path: &Path, vtk: vtkio::Vtk) -> Result<Fibers> {
+/// The fibers of `vtk`, parsed from `content` bytes: their points, which
+/// its LINES may reuse, may expand to what compressed data may inflate to
+/// (`budget::inflated_limit`), so that a small file of reused indices is
+/// no memory bomb.
+fn from_model(path: &Path, vtk: vtkio::Vtk, content: usize) -> Result<Fibers> {
     let piece = match vtk.data {
         DataSet::PolyData { mut pieces, .. } if pieces.len() == 1 => match pieces.pop() {
             Some(Piece::Inline(p)) => *p,
@@ -213,6 +217,21 @@ fn from_model(path: &Path, vtk: vtkio::Vtk) -> Result<Fibers> {
     };
     let (connectivity, ranges) =
         cells(lines).ok_or_else(|| Error::format(path, "its LINES cell sizes do not match its index list"))?;
+    let point_scalars = scalars(piece.data.point);
+    let referenced: u64 = ranges.iter().map(|&(start, end)| (end - start) as u64).sum();
+    let expanded = referenced.saturating_mul(12 + 4 * point_scalars.len() as u64);
+    let limit = super::budget::inflated_limit(content as u64);
+    if expanded > limit {
+        return Err(Error::TooLarge {
+            path: path.to_path_buf(),
+            problem: super::budget::expands_too_much(
+                &format!("its LINES' {referenced} point references"),
+                expanded,
+                limit,
+                content as u64,
+            ),
+        });
+    }
     let cell_values_before_lines = piece.verts.as_ref().map_or(0, real_cells);
     let mut notes = vec!["VTK points are taken as world millimetres: no transform".to_string()];
     for (name, cells) in [("VERTICES", &piece.verts), ("POLYGONS", &piece.polys), ("TRIANGLE_STRIPS", &piece.strips)] {
@@ -221,7 +240,6 @@ fn from_model(path: &Path, vtk: vtkio::Vtk) -> Result<Fibers> {
         }
     }
 
-    let point_scalars = scalars(piece.data.point);
     let cell_scalars = scalars(piece.data.cell);
     let mut fibers = Fibers { offsets: vec![0], notes, ..Default::default() };
     for s in &point_scalars {

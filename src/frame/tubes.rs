@@ -59,6 +59,18 @@ const MAX_BATCH_BYTES: u64 = 1 << 30;
 /// pass can be split between draws (`CPU_PASS_TRIANGLES`).
 const MAX_DRAW_TRIANGLES: u64 = 1 << 19;
 
+/// The most points one instance draws: a longer fiber is drawn as pieces
+/// of this many, each overlapping the next by a point (the caps between
+/// them are inside the tube), so that neither the index pattern nor one
+/// instance grows with the longest fiber (8 (n - 1) + 4 triangles a piece:
+/// about `MAX_DRAW_TRIANGLES`).
+const PIECE_POINTS: u32 = 1 << 16;
+
+/// The pieces of a fiber of `n` tube points: (first point, points).
+fn pieces(n: u32) -> impl Iterator<Item = (u32, u32)> {
+    (0..n.saturating_sub(1)).step_by(PIECE_POINTS as usize - 1).map(move |start| (start, PIECE_POINTS.min(n - start)))
+}
+
 /// Fibers whose points share one storage buffer.
 pub(crate) struct Batch {
     pub points: Buffer,
@@ -66,8 +78,9 @@ pub(crate) struct Batch {
     pub spans: Buffer,
     /// The scene's index of each fiber in `points`, in order.
     fibers: Vec<u32>,
-    /// The scene's index of the fiber of each span.
-    slots: Vec<u32>,
+    /// The scene's index of the fiber of each span (a fiber in pieces has
+    /// a span a piece), and the span's points.
+    slots: Vec<(u32, u32)>,
     /// One instanced draw per level and length (of at most
     /// `MAX_DRAW_TRIANGLES`), each level's together.
     draws: Buffer,
@@ -109,7 +122,7 @@ impl GpuTubes {
             }
             groups.last_mut().expect("pushed above").push(i as u32);
             in_batch += n;
-            longest = longest.max(n);
+            longest = longest.max(n.min(PIECE_POINTS));
         }
         use vk::BufferUsageFlags as B;
         let mut batches = Vec::with_capacity(groups.len());
@@ -130,7 +143,8 @@ impl GpuTubes {
                 }
             }
             let points = upload.finish()?;
-            let bytes = (group.len() * std::mem::size_of::<FiberSpan>()) as u64;
+            let spans: usize = group.iter().map(|&f| pieces(scene.tube_points[f as usize]).count()).sum();
+            let bytes = (spans * std::mem::size_of::<FiberSpan>()) as u64;
             let spans = Buffer::new(
                 gpu,
                 &name("fiber spans"),
@@ -173,14 +187,16 @@ impl GpuTubes {
             let mut first = 0;
             let mut order: Vec<(u32, u32, u32, u32)> = Vec::with_capacity(batch.fibers.len());
             for &f in &batch.fibers {
-                let count = scene.tube_points[f as usize];
-                order.push((scene.level_of(f as usize) as u32, count, first, f));
-                first += count;
+                let n = scene.tube_points[f as usize];
+                for (start, count) in pieces(n) {
+                    order.push((scene.level_of(f as usize) as u32, count, first + start, f));
+                }
+                first += n;
             }
             order.sort_unstable();
             let spans: Vec<FiberSpan> = order.iter().map(|&(_, count, first, _)| FiberSpan { first, count }).collect();
             batch.spans.write_staged(gpu, bytemuck::cast_slice(&spans))?;
-            batch.slots = order.iter().map(|&(.., f)| f).collect();
+            batch.slots = order.iter().map(|&(_, count, _, f)| (f, count)).collect();
             let mut draws: Vec<DrawCommand> = Vec::new();
             batch.triangles.clear();
             batch.levels = vec![0..0; scene.levels.len()];
@@ -261,10 +277,11 @@ impl GpuTubes {
     }
 }
 
-/// What the tube passes' vertex shader makes of every fiber with a tube,
-/// in the scene's order: (the fiber's index, its vertices: 4 per point,
-/// then the end cap's 4), as tube_probe.comp (the same code, as a compute
-/// shader) writes them. For the tests, which compare them with the CPU's.
+/// What the tube passes' vertex shader makes of every fiber with a tube
+/// (of each piece of a fiber in pieces), in the order drawn: (the fiber's
+/// index, its vertices: 4 per point, then the end cap's 4), as
+/// tube_probe.comp (the same code, as a compute shader) writes them. For
+/// the tests, which compare them with the CPU's.
 pub(crate) fn probe(gpu: &Arc<Gpu>, tubes: &GpuTubes, scene: &Scene) -> Result<Vec<(u32, Vec<ProbeVertex>)>> {
     let shaders = Shaders::builtin();
     let spirv = shaders.get("tube_probe.comp");
@@ -274,7 +291,7 @@ pub(crate) fn probe(gpu: &Arc<Gpu>, tubes: &GpuTubes, scene: &Scene) -> Result<V
     let compute = pipeline::compute_pipeline(gpu, "tube probe", &module, *layout.pipeline, &[])?;
     let mut out = Vec::new();
     for (b, batch) in tubes.batches.iter().enumerate() {
-        let counts: Vec<u32> = batch.slots.iter().map(|&f| scene.tube_points[f as usize]).collect();
+        let counts: Vec<u32> = batch.slots.iter().map(|&(_, n)| n).collect();
         let stride = 4 * counts.iter().copied().max().unwrap_or(0) + 4;
         let slots = batch.slots.len() as u32 * stride;
         let bytes = slots as u64 * std::mem::size_of::<ProbeVertex>() as u64;
@@ -304,7 +321,7 @@ pub(crate) fn probe(gpu: &Arc<Gpu>, tubes: &GpuTubes, scene: &Scene) -> Result<V
             }
         })?;
         let vertices: &[ProbeVertex] = bytemuck::cast_slice(&written.read()[..bytes as usize]);
-        for (slot, (&f, &n)) in batch.slots.iter().zip(&counts).enumerate() {
+        for (slot, &(f, n)) in batch.slots.iter().enumerate() {
             let first = slot * stride as usize;
             out.push((f, vertices[first..first + 4 * n as usize + 4].to_vec()));
         }

@@ -95,6 +95,7 @@ impl Buffer {
     /// Writes `data` at the start of this device-local buffer (made with
     /// TRANSFER_DST, not in use by the GPU), staged in bounded chunks.
     pub fn write_staged(&self, gpu: &Arc<Gpu>, data: &[u8]) -> Result<()> {
+        assert!(data.len() as u64 <= self.size(), "{} bytes staged into a buffer of {}", data.len(), self.size());
         let chunk = (data.len() as u64).clamp(4, STAGING_BYTES);
         let mut staging =
             Buffer::new(gpu, "staging", chunk, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
