@@ -17,7 +17,11 @@ use std::str::FromStr;
 use glam::{DMat4, DVec3, DVec4, Vec3};
 
 use crate::error::{Error, Result as FpResult};
+use crate::fibers::MAX_COORDINATE_MM;
 use crate::volume::{self, Volume};
+
+mod colour;
+pub use colour::{parse_window, Colormap, SliceStyle};
 
 /// A slice's plane: constant x (sagittal), y (coronal) or z (axial).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -98,77 +102,6 @@ impl FromStr for SliceList {
     }
 }
 
-/// How voxel values become colours.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
-pub enum Colormap {
-    /// Black to white.
-    #[default]
-    Grey,
-    /// Black, red, yellow, white.
-    Hot,
-    /// matplotlib's viridis (perceptually uniform, colour-blind safe).
-    Viridis,
-}
-
-/// matplotlib's viridis at 0, 1/8, ..., 1.
-const VIRIDIS: [[f32; 3]; 9] = [
-    [0.2670, 0.0049, 0.3294],
-    [0.2788, 0.1755, 0.4834],
-    [0.2297, 0.3224, 0.5457],
-    [0.1727, 0.4488, 0.5579],
-    [0.1276, 0.5669, 0.5506],
-    [0.1539, 0.6802, 0.5042],
-    [0.3607, 0.7860, 0.3878],
-    [0.6681, 0.8620, 0.1963],
-    [0.9932, 0.9062, 0.1439],
-];
-
-impl Colormap {
-    /// The colour of `t` in 0..1.
-    pub fn color(self, t: f32) -> [f32; 3] {
-        let t = t.clamp(0.0, 1.0);
-        match self {
-            Colormap::Grey => [t; 3],
-            Colormap::Hot => [(3.0 * t).min(1.0), (3.0 * t - 1.0).clamp(0.0, 1.0), (3.0 * t - 2.0).max(0.0)],
-            Colormap::Viridis => {
-                let x = t * 8.0;
-                let i = (x.floor() as usize).min(7);
-                let f = x - i as f32;
-                std::array::from_fn(|c| VIRIDIS[i][c] * (1.0 - f) + VIRIDIS[i + 1][c] * f)
-            }
-        }
-    }
-}
-
-/// How the slices look.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SliceStyle {
-    /// The values shown black and white (the colour map's ends); None: the
-    /// 2nd and 98th percentiles of the volume's voxels that hold data.
-    pub window: Option<(f32, f32)>,
-    pub colormap: Colormap,
-    /// 1: the colour map's colours; less: mixed toward the background
-    /// (the slice still hides what is behind it).
-    pub opacity: f32,
-}
-
-impl Default for SliceStyle {
-    fn default() -> Self {
-        SliceStyle { window: None, colormap: Colormap::Grey, opacity: 1.0 }
-    }
-}
-
-/// A window as `LOW:HIGH`.
-pub fn parse_window(s: &str) -> Result<(f32, f32), String> {
-    let bad = || format!("'{s}' is not a window LOW:HIGH of two numbers, LOW below HIGH");
-    let (lo, hi) = s.split_once(':').ok_or_else(bad)?;
-    let (lo, hi): (f32, f32) = (lo.trim().parse().map_err(|_| bad())?, hi.trim().parse().map_err(|_| bad())?);
-    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-        return Err(bad());
-    }
-    Ok((lo, hi))
-}
-
 /// A slice ready to draw: the rectangle `origin + s * u + t * v` (s, t in
 /// 0..1) in world millimetres and its image over it, `width` x `height`
 /// RGBA8 texels, row `t` = 0 first, with alpha premultiplied (0: no data).
@@ -202,7 +135,10 @@ pub struct Anatomy {
     inverse: DMat4,
     /// The world bounding box of the voxels' extents (centres +- half a voxel).
     pub bounds: (Vec3, Vec3),
-    /// The 2nd and 98th percentiles of the voxels that hold data.
+    /// The same box in f64, within which slices are cut.
+    extent: (DVec3, DVec3),
+    /// The 2nd and 98th percentiles of the voxels that hold data, or for
+    /// a constant volume a window about its value.
     pub default_window: (f32, f32),
     /// The smallest voxel size, mm: the slices' texel spacing.
     spacing: f64,
@@ -211,6 +147,26 @@ pub struct Anatomy {
 /// The slices' texels along a side at most.
 const MAX_TEXELS: f64 = 2048.0;
 
+/// How far past the border of the voxels' extent, in voxels, a point
+/// still counts as on it, besides the rounding of its coordinates.
+const EDGE: f64 = 1e-6;
+
+/// What a volume holds at a point.
+enum Sample {
+    /// The point is outside the voxels' extent.
+    Outside,
+    /// The nearest voxel is 0 or not a number.
+    NoData,
+    Value(f32),
+}
+
+/// `lo` and `hi` (mm) as a sentence gives them: to one decimal, or to as
+/// many as tell them apart.
+fn span(lo: f64, hi: f64) -> (String, String) {
+    let decimals = (1.0 - (hi - lo).log10()).ceil().clamp(1.0, 12.0) as usize;
+    (format!("{lo:.decimals$}"), format!("{hi:.decimals$}"))
+}
+
 impl fmt::Debug for Anatomy {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Anatomy").field("dims", &self.volume.dims).field("bounds", &self.bounds).finish()
@@ -218,7 +174,8 @@ impl fmt::Debug for Anatomy {
 }
 
 impl Anatomy {
-    /// Fails, with the reason, where `volume` is not one 3-D volume with data.
+    /// Fails, with the reason, where `volume` is not one 3-D volume with
+    /// data, or its affine cannot place slices of it.
     pub fn new(volume: Volume) -> Result<Anatomy, String> {
         if volume.dims.len() < 3 || volume.dims.contains(&0) {
             return Err(format!("it has dimensions {:?}: slices need a 3-D volume", volume.dims));
@@ -226,25 +183,39 @@ impl Anatomy {
         if volume.dims[3..].iter().any(|&d| d > 1) {
             return Err(format!("it is {}-D ({:?}): slices need a 3-D volume", volume.dims.len(), volume.dims));
         }
-        let data: Vec<f32> = volume.data.iter().copied().filter(|v| v.is_finite() && *v != 0.0).collect();
-        if data.is_empty() {
+        let with_data = || volume.data.iter().copied().filter(|v| v.is_finite() && *v != 0.0);
+        let [lo, hi] = volume::quantiles(with_data, &[0.02, 0.98])[..] else { unreachable!("two quantiles") };
+        if lo.is_nan() {
             return Err("every voxel is 0 or not a number: there is nothing to show".into());
         }
-        let with_data = Volume { data, ..volume.clone() };
-        let [lo, hi] = with_data.percentiles(&[0.02, 0.98])[..] else { unreachable!("two quantiles") };
-        let default_window = if lo < hi { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
+        let a = volume.affine;
+        if !a.is_finite() {
+            return Err("its affine holds a number that is not finite".into());
+        }
+        // 1 where the voxel axes are perpendicular, 0 where they lie in one plane, whatever their sizes.
+        let sides = [a.x_axis, a.y_axis, a.z_axis].map(|c| c.truncate().length());
+        let squareness = a.determinant().abs() / sides.iter().product::<f64>();
+        if squareness.is_nan() || squareness < 1e-6 {
+            return Err(
+                "its affine is nearly singular: its voxel axes lie almost in one plane, so the voxels have almost no extent in some direction"
+                    .into(),
+            );
+        }
         let (mut min, mut max) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
         let n = DVec3::new(volume.dims[0] as f64, volume.dims[1] as f64, volume.dims[2] as f64);
         for corner in 0..8 {
             let pick = |bit: usize, size: f64| if corner & bit == 0 { -0.5 } else { size - 0.5 };
             let voxel = DVec4::new(pick(1, n.x), pick(2, n.y), pick(4, n.z), 1.0);
-            let w = (volume.affine * voxel).truncate();
+            let w = (a * voxel).truncate();
             min = min.min(w);
             max = max.max(w);
         }
-        let a = volume.affine;
-        let spacing =
-            [a.x_axis, a.y_axis, a.z_axis].iter().map(|c| c.truncate().length()).fold(f64::INFINITY, f64::min);
+        let far = min.abs().max(max.abs()).max_element();
+        if far > MAX_COORDINATE_MM as f64 {
+            return Err(format!(
+                "its affine puts voxels at {far:e} mm, beyond {MAX_COORDINATE_MM:e} mm from the origin: its units or affine are wrong"
+            ));
+        }
         static IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         let id = IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         Ok(Anatomy {
@@ -252,8 +223,9 @@ impl Anatomy {
             id,
             inverse: a.inverse(),
             bounds: (min.as_vec3(), max.as_vec3()),
-            default_window,
-            spacing,
+            extent: (min, max),
+            default_window: colour::default_window(lo, hi),
+            spacing: sides.into_iter().fold(f64::INFINITY, f64::min),
             volume,
         })
     }
@@ -262,17 +234,29 @@ impl Anatomy {
     /// around it that hold data; None outside the volume or where the
     /// nearest voxel holds none.
     pub fn sample(&self, p: DVec3) -> Option<f32> {
+        match self.lookup(p) {
+            Sample::Value(value) => Some(value),
+            Sample::Outside | Sample::NoData => None,
+        }
+    }
+
+    /// What the volume holds at world point `p` (mm). Its voxels' extent
+    /// ends half a voxel past the outer centres, and a point on that
+    /// border (within rounding) takes the outer voxels.
+    fn lookup(&self, p: DVec3) -> Sample {
         let v = (self.inverse * p.extend(1.0)).truncate();
         let dims = &self.volume.dims;
         let n = [dims[0], dims[1], dims[2]];
-        let nearest = v.round();
-        if (0..3).any(|k| nearest[k] < 0.0 || nearest[k] >= n[k] as f64) {
-            return None;
+        // The rounding of `v`: a few ulps of `p`, in voxels.
+        let slack = EDGE + 64.0 * f64::EPSILON * p.abs().max_element() / self.spacing;
+        if (0..3).any(|k| !(v[k] >= -0.5 - slack && v[k] <= n[k] as f64 - 0.5 + slack)) {
+            return Sample::Outside;
         }
+        let nearest = |k: usize| v[k].round().clamp(0.0, n[k] as f64 - 1.0) as usize;
         let at = |i: usize, j: usize, k: usize| self.volume.at(i, j, k);
-        let centre = at(nearest.x as usize, nearest.y as usize, nearest.z as usize);
+        let centre = at(nearest(0), nearest(1), nearest(2));
         if !centre.is_finite() || centre == 0.0 {
-            return None;
+            return Sample::NoData;
         }
         let base = v.floor();
         let f = v - base;
@@ -292,45 +276,37 @@ impl Anatomy {
                 weights += w;
             }
         }
-        Some((sum / weights) as f32)
+        Sample::Value((sum / weights) as f32)
     }
 
-    /// The slice `at` in `style` over `background`, cropped to where it
-    /// holds data; an error where its plane misses the volume or finds no
-    /// data there.
-    pub fn slice(&self, at: SliceAt, style: &SliceStyle, background: [f32; 3]) -> Result<Slice, String> {
-        let a = at.axis.index();
-        let (lo, hi) = (self.bounds.0[a], self.bounds.1[a]);
-        let axis_name = ["x", "y", "z"][a];
-        if at.mm < lo || at.mm > hi {
-            return Err(format!(
-                "the {} slice at {axis_name} = {} mm misses the volume, which spans {axis_name} = {lo:.1} to {hi:.1} mm",
-                at.axis.name(),
-                at.mm
-            ));
-        }
-        let (ua, va) = at.axis.in_plane();
-        let (min, max) = (self.bounds.0.as_dvec3(), self.bounds.1.as_dvec3());
-        let step = self.spacing.max((max - min).max_element() / MAX_TEXELS);
-        let (w, h) = (
-            ((max[ua] - min[ua]) / step).ceil().max(1.0) as usize,
-            ((max[va] - min[va]) / step).ceil().max(1.0) as usize,
-        );
-        let point = |s: f64, t: f64| {
-            let mut p = DVec3::ZERO;
-            p[a] = at.mm as f64;
-            p[ua] = min[ua] + s * step;
-            p[va] = min[va] + t * step;
-            p
-        };
-        let (lo_v, hi_v) = style.window.unwrap_or(self.default_window);
+    /// The `w` x `h` texels whose centres `centre` gives, coloured in
+    /// `style` over `background`; the first and last texel with data
+    /// (each way), and whether any texel fell inside the volume.
+    fn texels(
+        &self,
+        w: usize,
+        h: usize,
+        centre: impl Fn(usize, usize) -> DVec3,
+        style: &SliceStyle,
+        background: [f32; 3],
+    ) -> (Vec<[u8; 4]>, [usize; 2], [usize; 2], bool) {
+        let window = style.window.unwrap_or(self.default_window);
         let opacity = style.opacity.clamp(0.0, 1.0);
         let mut texels = vec![[0u8; 4]; w * h];
         let (mut first, mut last) = ([usize::MAX; 2], [0usize; 2]);
+        let mut inside = false;
         for t in 0..h {
             for s in 0..w {
-                let Some(value) = self.sample(point(s as f64 + 0.5, t as f64 + 0.5)) else { continue };
-                let c = style.colormap.color((value - lo_v) / (hi_v - lo_v));
+                let value = match self.lookup(centre(s, t)) {
+                    Sample::Outside => continue,
+                    Sample::NoData => {
+                        inside = true;
+                        continue;
+                    }
+                    Sample::Value(value) => value,
+                };
+                inside = true;
+                let c = style.colormap.color(colour::level(value, window));
                 let rgb: [u8; 3] =
                     std::array::from_fn(|k| ((background[k] + (c[k] - background[k]) * opacity) * 255.0).round() as u8);
                 texels[t * w + s] = [rgb[0], rgb[1], rgb[2], 255];
@@ -338,9 +314,61 @@ impl Anatomy {
                 last = [last[0].max(s), last[1].max(t)];
             }
         }
+        (texels, first, last, inside)
+    }
+
+    /// The slice `at` in `style` over `background`, cropped to where it
+    /// holds data; an error where its plane misses the volume (the edges
+    /// of the voxels' extent are in it), only grazes it, or finds no data
+    /// there.
+    pub fn slice(&self, at: SliceAt, style: &SliceStyle, background: [f32; 3]) -> Result<Slice, String> {
+        let a = at.axis.index();
+        let (min, max) = self.extent;
+        let axis_name = ["x", "y", "z"][a];
+        let (lo, hi) = span(min[a], max[a]);
+        // The volume's edges are in it, and so is a position within the f32 rounding of them.
+        let slack = min[a].abs().max(max[a].abs()) * f32::EPSILON as f64;
+        let mm = at.mm as f64;
+        if !(mm >= min[a] - slack && mm <= max[a] + slack) {
+            return Err(format!(
+                "the {} slice at {axis_name} = {} mm misses the volume, which spans {axis_name} = {lo} to {hi} mm",
+                at.axis.name(),
+                at.mm
+            ));
+        }
+        let mm = mm.clamp(min[a], max[a]);
+        let (ua, va) = at.axis.in_plane();
+        // The texel spacing: the smallest voxel size, or what keeps the plane's longer side within MAX_TEXELS.
+        let step = self.spacing.max((max[ua] - min[ua]).max(max[va] - min[va]) / MAX_TEXELS);
+        let (w, h) = (
+            ((max[ua] - min[ua]) / step).ceil().max(1.0) as usize,
+            ((max[va] - min[va]) / step).ceil().max(1.0) as usize,
+        );
+        let point = |s: f64, t: f64| {
+            let mut p = DVec3::ZERO;
+            p[a] = mm;
+            p[ua] = min[ua] + s * step;
+            p[va] = min[va] + t * step;
+            p
+        };
+        // A texel's centre, kept within the volume's extent where the last texel runs past it.
+        let centre = |s: usize, t: usize| {
+            let mut p = point(s as f64 + 0.5, t as f64 + 0.5);
+            p[ua] = p[ua].min(max[ua]);
+            p[va] = p[va].min(max[va]);
+            p
+        };
+        let (texels, first, last, inside) = self.texels(w, h, centre, style, background);
+        if !inside {
+            return Err(format!(
+                "the {} slice at {axis_name} = {} mm only grazes the volume, which spans {axis_name} = {lo} to {hi} mm: no texel of it falls inside",
+                at.axis.name(),
+                at.mm
+            ));
+        }
         if first[0] == usize::MAX {
             return Err(format!(
-                "the {} slice at {axis_name} = {} mm holds no data (every voxel there is 0)",
+                "the {} slice at {axis_name} = {} mm holds no data (every voxel there is 0 or not a number)",
                 at.axis.name(),
                 at.mm
             ));
@@ -381,8 +409,8 @@ impl Anatomy {
 
     /// The three slices through the centre of the volume's bounds.
     pub fn centre_slices(&self) -> Vec<SliceAt> {
-        let centre = (self.bounds.0 + self.bounds.1) * 0.5;
-        Axis::ALL.iter().map(|&axis| SliceAt { axis, mm: centre[axis.index()] }).collect()
+        let centre = (self.extent.0 + self.extent.1) * 0.5;
+        Axis::ALL.iter().map(|&axis| SliceAt { axis, mm: centre[axis.index()] as f32 }).collect()
     }
 }
 
@@ -532,6 +560,29 @@ mod tests {
         assert!(Anatomy::new(flat).unwrap_err().contains("need a 3-D volume"));
     }
 
+    /// A volume turned 45 degrees about z meets the sagittal plane at its
+    /// bounds' edge along one line only, between the texels' centres; a
+    /// constant volume of 1e8 is its colour map's middle.
+    #[test]
+    fn grazing_slices_and_constant_volumes_say_what_they_are() {
+        let (c, s) = (45f64.to_radians().cos(), 45f64.to_radians().sin());
+        let turned = DMat4::from_cols(
+            DVec4::new(c, s, 0.0, 0.0),
+            DVec4::new(-s, c, 0.0, 0.0),
+            DVec4::new(0.0, 0.0, 1.0, 0.0),
+            DVec4::W,
+        );
+        let anatomy = Anatomy::new(volume([10, 10, 4], turned, |_, _, _| 5.0)).unwrap();
+        let at = SliceAt { axis: Axis::Sagittal, mm: anatomy.bounds.1.x };
+        let err = anatomy.slice(at, &SliceStyle::default(), [1.0; 3]).unwrap_err();
+        assert!(err.contains("only grazes the volume, which spans x = "), "{err}");
+        let anatomy = Anatomy::new(volume([4, 4, 4], DMat4::IDENTITY, |_, _, _| 1e8)).unwrap();
+        assert_eq!(colour::level(1e8, anatomy.default_window), 0.5);
+        assert_eq!(colour::level(1e8, (1e8, 1e8)), 0.5);
+        let slice = anatomy.slice(SliceAt { axis: Axis::Axial, mm: 3.5 }, &SliceStyle::default(), [1.0; 3]).unwrap();
+        assert!(slice.texels.iter().all(|t| t[3] == 0 || *t == [128, 128, 128, 255]));
+    }
+
     #[test]
     fn colour_maps_run_from_dark_to_light() {
         for map in [Colormap::Grey, Colormap::Hot, Colormap::Viridis] {
@@ -543,6 +594,6 @@ mod tests {
                 assert!(luma(i as f32 / 16.0) < luma((i + 1) as f32 / 16.0), "{map:?} at {i}");
             }
         }
-        assert_eq!(Colormap::Viridis.color(1.0), VIRIDIS[8]);
+        assert_eq!(Colormap::Viridis.color(1.0), colour::VIRIDIS[8]);
     }
 }

@@ -4,12 +4,16 @@
 //! qform, else the base affine from the voxel sizes. Read within the same
 //! loading budget as fiber files.
 
+use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
 use glam::{DMat3, DMat4, DVec3, DVec4};
 
 use crate::error::{Error, Result};
 use crate::fibers::{self, budget};
+
+mod quantiles;
+pub use quantiles::quantiles;
 
 /// Where a volume's affine came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -77,7 +81,9 @@ pub fn sniff(path: &Path) -> bool {
     is_nifti(&start)
 }
 
-/// Reads the volume at `path` (gzipped or not).
+/// Reads the volume at `path` (gzipped or not). The file is streamed:
+/// its voxels become floats a megabyte at a time, so that neither the
+/// file's bytes nor an inflated copy of them are held with the floats.
 pub fn load(path: &Path) -> Result<Volume> {
     // The fiber loaders' file checks, said of a volume.
     let as_volume = |e: Error| match e {
@@ -86,15 +92,89 @@ pub fn load(path: &Path) -> Result<Volume> {
         }
         e => e,
     };
-    let bytes = fibers::read_regular_file(path).map_err(as_volume)?;
-    let plain;
-    let bytes = if bytes.starts_with(&[0x1f, 0x8b]) {
-        plain = fibers::gunzip(path, &bytes).map_err(as_volume)?;
-        &plain[..]
-    } else {
-        &bytes[..]
-    };
-    parse(bytes).map_err(|problem| Error::volume(path, problem))
+    let io = |source| Error::Io { path: path.to_path_buf(), action: "read", source };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        // The fiber loaders name a folder or a special file before reading anything from it.
+        let refusal = fibers::read_regular_file(path).err();
+        return Err(refusal.map_or_else(|| Error::volume(path, "it is not a regular file"), as_volume));
+    }
+    let too_large = |problem| Error::TooLarge { path: path.to_path_buf(), problem };
+    budget::check("the file", meta.len()).map_err(too_large)?;
+    let mut file = BufReader::with_capacity(CHUNK, std::fs::File::open(path).map_err(io)?);
+    if !file.fill_buf().map_err(io)?.starts_with(&[0x1f, 0x8b]) {
+        return read_stream(&mut file, Some(meta.len())).map_err(|failure| match failure {
+            Failure::Problem(problem) => Error::volume(path, problem),
+            Failure::Read(e) => io(e),
+        });
+    }
+    // Inflated within the same budget as a gzipped fiber file.
+    let limit = budget::inflated_limit(meta.len());
+    let mut stream =
+        Counted { inner: flate2::bufread::MultiGzDecoder::new(file).take(limit.saturating_add(1)), read: 0 };
+    let volume = read_stream(&mut stream, None);
+    if stream.read > limit {
+        return Err(too_large(budget::inflated_too_much("its gzip stream", limit, meta.len())));
+    }
+    volume.map_err(|failure| match failure {
+        Failure::Problem(problem) => Error::volume(path, problem),
+        Failure::Read(e) => Error::volume(path, format!("its gzip stream is broken ({e})")),
+    })
+}
+
+/// How many bytes of voxels are converted at a time.
+const CHUNK: usize = 1 << 20;
+
+/// A reader that counts the bytes read through it.
+struct Counted<R> {
+    inner: R,
+    read: u64,
+}
+
+impl<R: Read> Read for Counted<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.read += n as u64;
+        Ok(n)
+    }
+}
+
+/// Why a volume could not be read: a sentence, or its stream's own error.
+enum Failure {
+    Problem(String),
+    Read(std::io::Error),
+}
+
+impl From<String> for Failure {
+    fn from(problem: String) -> Self {
+        Failure::Problem(problem)
+    }
+}
+
+impl From<&str> for Failure {
+    fn from(problem: &str) -> Self {
+        Failure::Problem(problem.into())
+    }
+}
+
+impl From<std::io::Error> for Failure {
+    fn from(e: std::io::Error) -> Self {
+        Failure::Read(e)
+    }
+}
+
+/// Reads into `buf` until it is full or the stream ends; how many bytes it holds.
+fn fill(reader: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut got = 0;
+    while got < buf.len() {
+        match reader.read(&mut buf[got..]) {
+            Ok(0) => break,
+            Ok(n) => got += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(got)
 }
 
 /// A header field reader in the file's byte order.
@@ -218,66 +298,108 @@ fn datatype(code: i64) -> Option<(&'static str, usize, ReadValue)> {
 
 /// Parses an inflated NIfTI file; a sentence's problem on failure.
 pub fn parse(bytes: &[u8]) -> std::result::Result<Volume, String> {
-    let f = fields(bytes)?;
+    read_stream(&mut &bytes[..], Some(bytes.len() as u64)).map_err(|failure| match failure {
+        Failure::Problem(problem) => problem,
+        Failure::Read(e) => e.to_string(),
+    })
+}
+
+/// Reads an inflated NIfTI stream of `length` bytes (None: not known
+/// before its end, as for an inflating stream, which is then read to its
+/// end so that a broken or oversized one is found).
+fn read_stream(stream: &mut impl Read, length: Option<u64>) -> std::result::Result<Volume, Failure> {
+    let mut head = Vec::with_capacity(540);
+    stream.by_ref().take(540).read_to_end(&mut head)?;
+    let f = fields(&head)?;
     let ndim = f.dim[0];
     if !(1..=7).contains(&ndim) {
-        return Err(format!("its dim[0] is {ndim}: a NIfTI file has 1 to 7 dimensions"));
+        return Err(format!("its dim[0] is {ndim}: a NIfTI file has 1 to 7 dimensions").into());
     }
     let dims: Vec<usize> = (1..=ndim as usize)
         .map(|k| usize::try_from(f.dim[k]).ok().filter(|&d| d > 0))
         .collect::<Option<_>>()
         .ok_or_else(|| format!("its dimensions {:?} are not all positive", &f.dim[1..=ndim as usize]))?;
-    let (name, width, read) = datatype(f.datatype)
+    let (name, width, value_of) = datatype(f.datatype)
         .ok_or_else(|| format!("its data type {} is not a scalar type fiberpencil reads", f.datatype))?;
     let voxels = dims.iter().try_fold(1usize, |n, &d| n.checked_mul(d)).ok_or("its dimensions overflow")?;
     let data_bytes = voxels.checked_mul(width).ok_or("its dimensions overflow")?;
     budget::check("its voxels", (voxels as u64).saturating_mul(4))?;
     let offset = f.vox_offset;
     if !offset.is_finite() || offset < 0.0 || offset.fract() != 0.0 {
-        return Err(format!("its vox_offset {offset} is not a byte offset"));
+        return Err(format!("its vox_offset {offset} is not a byte offset").into());
     }
-    if offset > bytes.len() as f64 {
-        return Err(format!(
-            "its vox_offset {} is past the end of the file, which has {} bytes",
-            number(offset),
-            bytes.len()
-        ));
-    }
-    let offset = offset as usize;
-    let start = offset.max(if f.version == 1 { 348 } else { 540 });
-    let end = start.checked_add(data_bytes).ok_or("its dimensions overflow")?;
-    if bytes.len() < end {
-        return Err(format!(
-            "it is truncated: {} voxels of {name} need {data_bytes} bytes from byte {start}, the file has {}",
-            voxels,
-            bytes.len().saturating_sub(start)
-        ));
-    }
-    // nibabel's rule: no scaling when the slope is 0 or not finite.
-    let (slope, inter) = if f.scl_slope == 0.0 || !f.scl_slope.is_finite() {
-        (1.0, 0.0)
-    } else if !f.scl_inter.is_finite() {
-        return Err(format!("its scl_inter {} is not a finite number", f.scl_inter));
-    } else {
-        (f.scl_slope, f.scl_inter)
+    let past_end = |length: u64| {
+        format!("its vox_offset {} is past the end of the file, which has {length} bytes", number(offset))
     };
-    let mut data = Vec::with_capacity(voxels);
-    for (i, b) in bytes[start..end].chunks_exact(width).enumerate() {
-        let raw = read(b, f.big);
-        let value = (raw * slope + inter) as f32;
-        // A NaN or infinite float voxel stays one; a finite one must stay finite.
-        if raw.is_finite() && !value.is_finite() {
-            let scaled = if (slope, inter) == (1.0, 0.0) {
-                String::new()
-            } else {
-                format!(" times scl_slope {} plus scl_inter {}", number(slope), number(inter))
-            };
-            return Err(format!("voxel {i}'s value {}{scaled} does not fit in 32-bit floats", number(raw)));
+    if let Some(length) = length.filter(|&l| offset > l as f64) {
+        return Err(past_end(length).into());
+    }
+    let start = (offset as u64).max(if f.version == 1 { 348 } else { 540 });
+    let end = start.checked_add(data_bytes as u64).ok_or("its dimensions overflow")?;
+    let truncated = |has: u64| {
+        format!(
+            "it is truncated: {voxels} voxels of {name} need {data_bytes} bytes from byte {start}, the file has {has}"
+        )
+    };
+    if let Some(length) = length.filter(|&l| l < end) {
+        return Err(truncated(length.saturating_sub(start)).into());
+    }
+    // Up to the voxels: the header's extensions, skipped.
+    let mut at = head.len() as u64;
+    if start > at {
+        at += std::io::copy(&mut stream.by_ref().take(start - at), &mut std::io::sink())?;
+        if at < start {
+            return Err(past_end(at).into());
         }
-        data.push(value);
+    }
+    let (slope, inter) = scaling(&f)?;
+    let mut data = Vec::with_capacity(voxels);
+    let in_head = &head[(start as usize).min(head.len())..];
+    let mut voxel_bytes = in_head.chain(stream.by_ref()).take(data_bytes as u64);
+    let mut chunk = vec![0u8; CHUNK.min(data_bytes)];
+    while data.len() < voxels {
+        let want = ((voxels - data.len()) * width).min(chunk.len());
+        let got = fill(&mut voxel_bytes, &mut chunk[..want])?;
+        if got < want {
+            return Err(truncated((data.len() * width + got) as u64).into());
+        }
+        for b in chunk[..want].chunks_exact(width) {
+            let raw = value_of(b, f.big);
+            let value = (raw * slope + inter) as f32;
+            // A NaN or infinite float voxel stays one; a finite one must stay finite.
+            if raw.is_finite() && !value.is_finite() {
+                return Err(past_f32(data.len(), raw, slope, inter).into());
+            }
+            data.push(value);
+        }
+    }
+    if length.is_none() {
+        std::io::copy(stream, &mut std::io::sink())?;
     }
     let (affine, affine_source) = affine(&f, &dims)?;
     Ok(Volume { version: f.version, dims, affine, affine_source, datatype: name, data })
+}
+
+/// The header's scaling (slope, intercept), by nibabel's rule: none
+/// where the slope is 0 or not finite.
+fn scaling(f: &Fields) -> std::result::Result<(f64, f64), String> {
+    if f.scl_slope == 0.0 || !f.scl_slope.is_finite() {
+        Ok((1.0, 0.0))
+    } else if !f.scl_inter.is_finite() {
+        Err(format!("its scl_inter {} is not a finite number", f.scl_inter))
+    } else {
+        Ok((f.scl_slope, f.scl_inter))
+    }
+}
+
+/// Why voxel `i`, finite in the file as `raw`, is refused once scaled.
+fn past_f32(i: usize, raw: f64, slope: f64, inter: f64) -> String {
+    let scaled = if (slope, inter) == (1.0, 0.0) {
+        String::new()
+    } else {
+        format!(" times scl_slope {} plus scl_inter {}", number(slope), number(inter))
+    };
+    format!("voxel {i}'s value {}{scaled} does not fit in 32-bit floats", number(raw))
 }
 
 /// A header number as a sentence shows it: as the float32 it was where it
@@ -370,12 +492,44 @@ impl Volume {
         self.data[(k * ny + j) * nx + i]
     }
 
-    /// The quantiles `qs` (each 0..1) of the finite voxel values, from one
-    /// sorted copy; NaN for a volume without any.
+    /// The quantiles `qs` (each 0..1) of the finite voxel values; NaN for
+    /// a volume without any.
     pub fn percentiles(&self, qs: &[f64]) -> Vec<f32> {
-        let mut v: Vec<f32> = self.data.iter().copied().filter(|x| x.is_finite()).collect();
-        v.sort_unstable_by(f32::total_cmp);
-        let at = |q: f64| ((v.len().max(1) - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
-        qs.iter().map(|&q| v.get(at(q)).copied().unwrap_or(f32::NAN)).collect()
+        quantiles(|| self.data.iter().copied().filter(|v| v.is_finite()), qs)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A reader that gives at most 7 bytes a call.
+    struct Dribble<'a>(&'a [u8]);
+
+    impl Read for Dribble<'_> {
+        fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+            let n = buf.len().min(7).min(self.0.len());
+            buf[..n].copy_from_slice(&self.0[..n]);
+            self.0 = &self.0[n..];
+            Ok(n)
+        }
+    }
+
+    /// NIfTI-1 and NIfTI-2 files streamed a few bytes at a time, their
+    /// voxels partly in the header's 540 bytes or past extensions, read as
+    /// they are at once; cut short, they are truncated.
+    #[test]
+    fn a_volume_streamed_in_pieces_is_the_volume() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/nifti");
+        for name in ["ras.nii", "nifti2.nii", "big-endian.nii", "anatomical.nii", "reoriented_anat_moved.nii"] {
+            let bytes = std::fs::read(dir.join(name)).unwrap();
+            let whole = parse(&bytes).unwrap();
+            let Ok(streamed) = read_stream(&mut Dribble(&bytes), None) else { panic!("{name} does not stream") };
+            assert_eq!((&streamed.dims, streamed.affine), (&whole.dims, whole.affine), "{name}");
+            assert!(streamed.data.iter().zip(&whole.data).all(|(a, b)| a.to_bits() == b.to_bits()), "{name}");
+            let cut = read_stream(&mut Dribble(&bytes[..bytes.len() - 1]), None);
+            let Err(Failure::Problem(cut)) = cut else { panic!("{name} cut short is read") };
+            assert!(cut.starts_with("it is truncated"), "{name}: {cut}");
+        }
     }
 }
