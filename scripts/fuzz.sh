@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Fuzzes every loader with cargo-fuzz (libFuzzer), SECONDS each (default
 # 180), seeded with the test files; `any` takes any bytes as a file's
-# content, gzip included. libFuzzer's RSS limit is 1 GiB, the memory that
-# loading any file of under 100 MB may take (src/fibers/budget.rs): a
+# content, gzip included. Every run loads within a memory budget of 256
+# MiB (each target sets it), and libFuzzer's RSS limit is 4 times that,
+# the most loading within the budget may take (docs/RELIABILITY.md): a
 # target past it is a crash. cargo-fuzz needs nightly features; on a
 # stable toolchain RUSTC_BOOTSTRAP=1 allows them.
 # Install once: cargo install cargo-fuzz

@@ -9,6 +9,11 @@ use std::path::Path;
 use fiberpencil::fibers;
 use libfuzzer_sys::fuzz_target;
 
+/// The memory budget every run loads within; scripts/fuzz.sh's RSS limit
+/// is 4 times it, the most loading within it may take (docs/RELIABILITY.md).
+const BUDGET: u64 = 256 << 20;
+
 fuzz_target!(|data: &[u8]| {
+    fibers::budget::set_cap(BUDGET);
     let _ = fibers::load_bytes(Path::new("fuzz.bin"), data);
 });

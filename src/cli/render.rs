@@ -7,9 +7,8 @@ use crate::{Error, Result};
 
 use super::args::{InputArgs, RenderArgs};
 
-/// The scene of the flags (FILE, --model or the embedded scene) and its
-/// volume, loaded with a progress line on a terminal; what the loader
-/// worked around is printed as warnings.
+/// The scene of the flags (FILE, --model or the embedded scene), loaded
+/// with a progress line on a terminal.
 pub fn load(
     input: &InputArgs,
     options: &crate::scene::SceneOptions,
@@ -23,10 +22,15 @@ pub fn load(
     let step = crate::progress::Step::start(&what, None);
     let scene = input.scene(input.source()?, options, style)?;
     step.finish();
+    Ok(scene)
+}
+
+/// What the loader worked around, as warnings: printed once the picture
+/// is to be made (a refusal is one sentence alone).
+fn warn(scene: &Scene) {
     for w in &scene.fibers.warnings {
         eprintln!("fiberpencil: warning: {w}");
     }
-    Ok(scene)
 }
 
 /// Refuses `--frame volume` of a scene without a volume.
@@ -96,6 +100,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         say!("{note}");
     }
     if args.print_plan {
+        warn(&scene);
         return print_plan(&scene, &view, &look);
     }
     if !args.allow_empty {
@@ -103,6 +108,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     } else if args.stats.is_some() && scene.drawn().is_empty() {
         return Err(Error::Usage("--stats measures the fibers drawn, and no level is drawn".into()));
     }
+    warn(&scene);
     draw(args, &scene, &view, &look)
 }
 

@@ -194,6 +194,20 @@ fn locate_xml(bytes: &[u8]) -> Option<String> {
 
 const NO_LINES: &str = "it has no LINES";
 
+/// Refuses LINES whose `ranges` refer to more points (each with its
+/// `scalars` values) than `content` bytes may inflate to.
+fn refuse_expansion(path: &Path, ranges: &[(usize, usize)], scalars: usize, content: usize) -> Result<()> {
+    let referenced: u64 = ranges.iter().map(|&(start, end)| (end - start) as u64).sum();
+    let expanded = referenced.saturating_mul(12 + 4 * scalars as u64);
+    let limit = super::budget::inflated_limit(content as u64);
+    if expanded <= limit {
+        return Ok(());
+    }
+    let what = format!("its LINES' {referenced} point references");
+    let problem = super::budget::expands_too_much(&what, expanded, limit, content as u64);
+    Err(Error::TooLarge { path: path.to_path_buf(), problem })
+}
+
 /// The fibers of `vtk`, parsed from `content` bytes: their points, which
 /// its LINES may reuse, may expand to what compressed data may inflate to
 /// (`budget::inflated_limit`), so that a small file of reused indices is
@@ -218,20 +232,7 @@ fn from_model(path: &Path, vtk: vtkio::Vtk, content: usize) -> Result<Fibers> {
     let (connectivity, ranges) =
         cells(lines).ok_or_else(|| Error::format(path, "its LINES cell sizes do not match its index list"))?;
     let point_scalars = scalars(piece.data.point);
-    let referenced: u64 = ranges.iter().map(|&(start, end)| (end - start) as u64).sum();
-    let expanded = referenced.saturating_mul(12 + 4 * point_scalars.len() as u64);
-    let limit = super::budget::inflated_limit(content as u64);
-    if expanded > limit {
-        return Err(Error::TooLarge {
-            path: path.to_path_buf(),
-            problem: super::budget::expands_too_much(
-                &format!("its LINES' {referenced} point references"),
-                expanded,
-                limit,
-                content as u64,
-            ),
-        });
-    }
+    refuse_expansion(path, &ranges, point_scalars.len(), content)?;
     let cell_values_before_lines = piece.verts.as_ref().map_or(0, real_cells);
     let mut notes = vec!["VTK points are taken as world millimetres: no transform".to_string()];
     for (name, cells) in [("VERTICES", &piece.verts), ("POLYGONS", &piece.polys), ("TRIANGLE_STRIPS", &piece.strips)] {
