@@ -7,11 +7,8 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use common::process::{run_with, Run};
-
-fn fiberpencil(args: &[&str]) -> Run {
-    run_with(env!("CARGO_BIN_EXE_fiberpencil"), args, &[], false, Duration::from_secs(120))
-}
+use common::process::{fiberpencil, run_with, Run};
+use common::s;
 
 /// `fiberpencil ARGS` in a shell that first runs `limit` (a ulimit).
 fn limited(limit: &str, args: &str) -> Run {
@@ -20,15 +17,7 @@ fn limited(limit: &str, args: &str) -> Run {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fiberpencil-limits-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    let _ = std::fs::remove_file(&path);
-    path
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
+    common::scratch("limits", name)
 }
 
 fn bundle() -> String {

@@ -7,26 +7,14 @@
 mod common;
 
 use std::os::unix::fs::{FileTypeExt, MetadataExt, PermissionsExt};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Duration;
 
-use common::process::{run_with, Run};
-
-fn fiberpencil(args: &[&str]) -> Run {
-    run_with(env!("CARGO_BIN_EXE_fiberpencil"), args, &[], false, Duration::from_secs(120))
-}
+use common::process::{fiberpencil, run_with};
+use common::s;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fiberpencil-outputs-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    let _ = std::fs::remove_file(&path);
-    let _ = std::fs::remove_dir_all(&path);
-    path
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
+    common::scratch("outputs", name)
 }
 
 fn bundle() -> String {

@@ -7,45 +7,12 @@ mod common;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
-use common::process::{run_with, Run};
-
-/// A folder of its own under the temporary folder, removed when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(test: &str) -> Scratch {
-        let dir = std::env::temp_dir().join(format!("fiberpencil-reliability-files-{}-{test}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        Scratch(dir)
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-
-    fn write(&self, name: &str, bytes: impl AsRef<[u8]>) -> PathBuf {
-        let path = self.path(name);
-        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-        std::fs::write(&path, bytes).unwrap();
-        path
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn run(args: &[&str]) -> Run {
-    run_with(env!("CARGO_BIN_EXE_fiberpencil"), args, &[], false, Duration::from_secs(120))
-}
+use common::process::{fiberpencil, Run};
+use common::Scratch;
 
 fn info(path: &Path) -> Run {
-    run(&["info", path.to_str().unwrap()])
+    fiberpencil(&["info", path.to_str().unwrap()])
 }
 
 /// Refused with one sentence that says `want`.
@@ -104,7 +71,7 @@ fn square_arrays(extra: Vec<(&'static str, Vec<u8>)>) -> Vec<(&'static str, Vec<
 /// 1. A count near 2^64 is refused by name, not wrapped into an index.
 #[test]
 fn trx_counts_that_would_wrap_are_refused() {
-    let scratch = Scratch::new("counts");
+    let scratch = Scratch::new("reliability-files-counts");
     trx_folder(&scratch, "square_trx", SQUARE_HEADER, &square_arrays(vec![]));
     info(&scratch.path("square_trx")).succeeded();
 
@@ -124,7 +91,7 @@ fn trx_counts_that_would_wrap_are_refused() {
 /// 2. Offsets and group members are whole numbers of 0 or more, never saturated or truncated.
 #[test]
 fn trx_negative_and_fractional_indices_are_refused() {
-    let scratch = Scratch::new("indices");
+    let scratch = Scratch::new("reliability-files-indices");
     let group = |name: &str, file: &'static str, data: Vec<u8>| {
         trx_folder(&scratch, name, SQUARE_HEADER, &square_arrays(vec![(file, data)]))
     };
@@ -172,7 +139,7 @@ fn trk(vox_to_ras: [f32; 16], n_count: i32, fibers: &[&[[f32; 3]]]) -> Vec<u8> {
 /// 3. A vox_to_ras of rank 2 would flatten every fiber into a plane.
 #[test]
 fn a_trk_with_a_singular_vox_to_ras_is_refused() {
-    let scratch = Scratch::new("trk");
+    let scratch = Scratch::new("reliability-files-trk");
     let identity = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
     let fiber: &[[f32; 3]] = &[[1.0, 1.0, 1.0], [5.0, 2.0, 3.0]];
     info(&scratch.write("good.trk", trk(identity, 1, &[fiber]))).succeeded();
@@ -193,7 +160,7 @@ fn a_trk_with_a_singular_vox_to_ras_is_refused() {
 /// 4. Float64 positions that float32 cannot hold are named as such.
 #[test]
 fn trx_float64_positions_past_float32_are_refused() {
-    let scratch = Scratch::new("float64");
+    let scratch = Scratch::new("reliability-files-float64");
     let mut square: Vec<f64> = SQUARE.iter().map(|&v| v as f64).collect();
     let arrays = |square: &[f64]| square_arrays(vec![("positions.3.float64", bytes(square, f64::to_le_bytes))]);
     info(&trx_folder(&scratch, "good_trx", SQUARE_HEADER, &arrays(&square))).succeeded();
@@ -227,7 +194,7 @@ fn nifti(vox_offset: f32, scl_slope: f32) -> Vec<u8> {
 /// 5. A volume's scaling and data offset are refused for what they are.
 #[test]
 fn nifti_scaling_and_offsets_past_float32_or_the_file_are_refused() {
-    let scratch = Scratch::new("nifti");
+    let scratch = Scratch::new("reliability-files-nifti");
     let good = info(&scratch.write("good.nii", nifti(352.0, 2.0)));
     good.succeeded();
     assert!(good.stdout.contains("values: 200 to 200"), "{}", good.stdout);
@@ -244,7 +211,7 @@ fn nifti_scaling_and_offsets_past_float32_or_the_file_are_refused() {
 /// 6. Four groups and fibers in none are four groups, and a fifth level.
 #[test]
 fn trx_groups_are_counted_without_the_fibers_in_none() {
-    let scratch = Scratch::new("groups");
+    let scratch = Scratch::new("reliability-files-groups");
     let header = r#"{"NB_STREAMLINES": 6, "NB_VERTICES": 12}"#;
     let points: Vec<f32> = (0..12).flat_map(|i| [(i % 2) as f32 * 10.0, (i / 2) as f32, 0.0]).collect();
     let mut arrays = vec![
@@ -258,14 +225,14 @@ fn trx_groups_are_counted_without_the_fibers_in_none() {
     }
     let trx = trx_folder(&scratch, "groups_trx", header, &arrays);
     let out = scratch.path("groups.png");
-    let run = run(&["render", trx.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let run = fiberpencil(&["render", trx.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     run.failed_with("the file has 4 groups and 2 fibers in none");
 }
 
 /// 7. A nan among ASCII POINTS is placed on its line.
 #[test]
 fn a_vtk_nan_point_is_refused_with_its_line() {
-    let scratch = Scratch::new("vtk");
+    let scratch = Scratch::new("reliability-files-vtk");
     let vtk = |middle: &str| {
         format!("# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n0 0 0\n{middle}\n2 2 2\nLINES 1 4\n3 0 1 2\n")
     };
@@ -276,7 +243,7 @@ fn a_vtk_nan_point_is_refused_with_its_line() {
 /// 8. A per-fiber scalar from -3.4e38 to 3.4e38 has finite histogram bins.
 #[test]
 fn a_scalar_spanning_float32_has_finite_histogram_bins() {
-    let scratch = Scratch::new("histogram");
+    let scratch = Scratch::new("reliability-files-histogram");
     let vtk = "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 4 float\n0 0 0 9 0 0 0 1 0 9 1 0\nLINES 2 6\n2 0 1\n2 2 3\nCELL_DATA 2\nSCALARS u float 1\nLOOKUP_TABLE default\n-3.4e38 3.4e38\n";
     let run = info(&scratch.write("wide.vtk", vtk));
     run.succeeded();

@@ -7,46 +7,10 @@ mod common;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
-use common::process::{run_with, Run};
+use common::process::fiberpencil;
+use common::{s, Scratch};
 use fiberpencil::slices::{Anatomy, Axis, SliceAt, SliceStyle};
-
-/// A folder of its own under the temporary folder, removed when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(test: &str) -> Scratch {
-        let dir = std::env::temp_dir().join(format!("fiberpencil-reliability-volumes-{}-{test}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        Scratch(dir)
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-
-    fn write(&self, name: &str, bytes: impl AsRef<[u8]>) -> PathBuf {
-        let path = self.path(name);
-        std::fs::write(&path, bytes).unwrap();
-        path
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn fiberpencil(args: &[&str]) -> Run {
-    run_with(env!("CARGO_BIN_EXE_fiberpencil"), args, &[], false, Duration::from_secs(120))
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// A small fiber file to draw the volumes with.
 fn fibers() -> PathBuf {
@@ -103,7 +67,7 @@ fn constant_float32(dims: [i16; 3], value: f32, rows: [[f32; 4]; 3]) -> Vec<u8> 
 /// the sentence spans.
 #[test]
 fn a_slice_on_the_volumes_edge_shows_its_voxels() {
-    let scratch = Scratch::new("edge");
+    let scratch = Scratch::new("reliability-volumes-edge");
     let path = scratch.write("edge.nii", constant_uint8([20, 20, 30], 100, shifted([-10.0, -10.0, -10.0])));
     let anatomy = Anatomy::load(&path).unwrap();
     let style = SliceStyle { window: Some((0.0, 200.0)), ..Default::default() };
@@ -140,7 +104,7 @@ fn a_slice_on_the_volumes_edge_shows_its_voxels() {
 /// nanometre thin, 100 mm from the origin, are sliced across and along.
 #[test]
 fn huge_and_nearly_singular_affines_are_refused_for_what_they_are() {
-    let scratch = Scratch::new("affines");
+    let scratch = Scratch::new("reliability-volumes-affines");
     let out = scratch.path("affine.png");
     let huge = [[1e6, 0.0, 0.0, 0.0], [0.0, 1e6, 0.0, 0.0], [0.0, 0.0, 1e6, 0.0]];
     let path = scratch.write("huge.nii", constant_uint8([20, 20, 30], 100, huge));
@@ -168,7 +132,7 @@ fn huge_and_nearly_singular_affines_are_refused_for_what_they_are() {
 /// as a constant volume of 100 is, not black.
 #[test]
 fn a_constant_volume_of_1e8_is_drawn_middle_grey() {
-    let scratch = Scratch::new("constant");
+    let scratch = Scratch::new("reliability-volumes-constant");
     let rows = shifted([-31.5, -31.5, -1.0]);
     let large = scratch.write("large.nii", constant_float32([64, 64, 3], 1e8, rows));
     let anatomy = Anatomy::load(&large).unwrap();
@@ -202,7 +166,7 @@ fn a_constant_volume_of_1e8_is_drawn_middle_grey() {
 /// another filtered copy, sorted.
 #[test]
 fn info_and_render_of_a_40_mb_uint8_volume_take_four_times_its_bytes() {
-    let scratch = Scratch::new("memory");
+    let scratch = Scratch::new("reliability-volumes-memory");
     let path = scratch.path("large.nii");
     let (nx, ny, nz) = (400usize, 400usize, 250usize);
     let voxel_mib = (nx * ny * nz) as f64 / (1 << 20) as f64;

@@ -6,18 +6,11 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
-use common::process::{run_with, Run};
-
-fn fiberpencil(args: &[&str]) -> Run {
-    run_with(env!("CARGO_BIN_EXE_fiberpencil"), args, &[], false, Duration::from_secs(120))
-}
+use common::process::fiberpencil;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("fiberpencil-views-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    common::scratch("views", name)
 }
 
 /// The three arms, shifted by `shift` mm along x, as a legacy VTK file.

@@ -91,3 +91,8 @@ pub fn run_with(program: &str, args: &[&str], env: &[(&str, &str)], close_stdout
         peak_mib: usage.ru_maxrss as f64 / 1024.0,
     }
 }
+
+/// `fiberpencil ARGS`, this build's, as `run_with` runs it, killed after two minutes.
+pub fn fiberpencil(args: &[&str]) -> Run {
+    run_with(env!("CARGO_BIN_EXE_fiberpencil"), args, &[], false, Duration::from_secs(120))
+}
