@@ -1,4 +1,4 @@
-//! `fiberpencil`: the command line (src/cli.rs).
+//! `fiberpencil`: the command line (src/cli/).
 
 fn main() -> std::process::ExitCode {
     fiberpencil::cli::main()
