@@ -234,11 +234,6 @@ impl Picture {
     pub fn save_png(&self, path: &std::path::Path, overwrite: bool) -> Result<()> {
         crate::image::write_png(path, overwrite, self.width, self.height, &self.rgba)
     }
-
-    /// The picture as PNG bytes.
-    pub fn png(&self) -> Result<Vec<u8>> {
-        crate::image::png_bytes(self.width, self.height, &self.rgba)
-    }
 }
 
 /// What a renderer holds now: the scene (its revision and texture seed)
@@ -246,7 +241,7 @@ impl Picture {
 #[derive(PartialEq)]
 struct Uploaded {
     scene: (u64, u64),
-    slices: Option<(u64, Vec<SliceAt>, String)>,
+    slices: Option<(u64, Vec<SliceAt>, SliceStyle, [f32; 3])>,
 }
 
 /// A device, its pipelines, and the scene and slices last drawn.
@@ -292,8 +287,7 @@ impl Session {
         let (_, renderer, uploaded) = &mut self.renderers[at];
         let slices_key = scene.volume.as_ref().map(|v| {
             let list = look.slices.clone().unwrap_or_else(|| v.centre_slices());
-            let style = format!("{:?} {:?}", look.slice_style, look.settings.background);
-            (v.id, list, style)
+            (v.id, list, look.slice_style, look.settings.background)
         });
         let want = Uploaded { scene: (scene.revision(), scene.seed), slices: slices_key };
         let current = uploaded.take();

@@ -361,7 +361,7 @@ impl Session {
             let s = scene.read();
             keywords::refuse_nothing_drawn(&s, &request)?;
             let picture = session.render(&s, &request.view, &request.look)?;
-            keywords::refuse_blank(&s, &request, &picture)?;
+            keywords::refuse_blank(&request, &picture)?;
             let measured = match stats {
                 true => Some(session.measure(&s, &request.view, &request.look, &picture)?),
                 false => None,

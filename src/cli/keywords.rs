@@ -73,12 +73,12 @@ pub fn request(args: &[String], scene: &Scene) -> Result<Request> {
     Ok(Request { view, look: a.look(settings), allow_empty: a.allow_empty, lod: a.lod })
 }
 
-/// Refuses the picture, as `render` would, where it is blank.
-pub fn refuse_blank(scene: &Scene, request: &Request, picture: &crate::session::Picture) -> Result<()> {
+/// Refuses the picture, as `render` would, where it came out blank (after
+/// `refuse_nothing_drawn`).
+pub fn refuse_blank(request: &Request, picture: &crate::session::Picture) -> Result<()> {
     if request.allow_empty {
         return Ok(());
     }
-    super::render::refuse_nothing_drawn(scene)?;
     super::render::refuse_blank(picture, &request.look.settings, request.view.zoom)
 }
 
