@@ -183,7 +183,7 @@ impl Anatomy {
         if volume.dims[3..].iter().any(|&d| d > 1) {
             return Err(format!("it is {}-D ({:?}): slices need a 3-D volume", volume.dims.len(), volume.dims));
         }
-        let with_data = || volume.data.iter().copied().filter(|v| v.is_finite() && *v != 0.0);
+        let with_data = || volume.voxels.iter().filter(|v| v.is_finite() && *v != 0.0);
         let [lo, hi] = volume::quantiles(with_data, &[0.02, 0.98])[..] else { unreachable!("two quantiles") };
         if lo.is_nan() {
             return Err("every voxel is 0 or not a number: there is nothing to show".into());
@@ -417,7 +417,7 @@ impl Anatomy {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::volume::AffineSource;
+    use crate::volume::{AffineSource, Voxels};
 
     fn volume(dims: [usize; 3], affine: DMat4, f: impl Fn(usize, usize, usize) -> f32) -> Volume {
         let mut data = Vec::new();
@@ -434,7 +434,7 @@ mod tests {
             affine,
             affine_source: AffineSource::Sform(1),
             datatype: "float32",
-            data,
+            voxels: Voxels::F32(data),
         }
     }
 

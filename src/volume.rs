@@ -1,5 +1,6 @@
-//! NIfTI-1 and NIfTI-2 volumes (.nii, .nii.gz): the voxels as f32 after the
-//! header's scaling, and the voxel-to-world affine (RAS+ millimetres)
+//! NIfTI-1 and NIfTI-2 volumes (.nii, .nii.gz): the voxels (8- and 16-bit
+//! integers as the file holds them, other types as f32 after the header's
+//! scaling), and the voxel-to-world affine (RAS+ millimetres)
 //! chosen as nibabel chooses it: the sform when its code is set, else the
 //! qform, else the base affine from the voxel sizes. Read within the same
 //! loading budget as fiber files.
@@ -35,8 +36,96 @@ pub struct Volume {
     pub affine_source: AffineSource,
     /// The NIfTI data type's name (int16, float32, ...).
     pub datatype: &'static str,
-    /// Every voxel, i fastest, after scl_slope and scl_inter.
-    pub data: Vec<f32>,
+    /// Every voxel, i fastest.
+    pub voxels: Voxels,
+}
+
+/// A volume's voxels: 8- and 16-bit integers kept as the file holds them
+/// (a byte or two a voxel, scaled as each is read), any other type as
+/// 32-bit floats after the header's scaling.
+#[derive(Clone, Debug)]
+pub enum Voxels {
+    U8(Vec<u8>, Scale),
+    I8(Vec<i8>, Scale),
+    U16(Vec<u16>, Scale),
+    I16(Vec<i16>, Scale),
+    F32(Vec<f32>),
+}
+
+/// The header's scl_slope and scl_inter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scale {
+    pub slope: f64,
+    pub inter: f64,
+}
+
+impl Scale {
+    fn apply(self, raw: f64) -> f32 {
+        (raw * self.slope + self.inter) as f32
+    }
+}
+
+impl Voxels {
+    /// Room for `n` voxels of the NIfTI data type `name`.
+    fn with_capacity(name: &str, n: usize, scale: Scale) -> Voxels {
+        match name {
+            "uint8" => Voxels::U8(Vec::with_capacity(n), scale),
+            "int8" => Voxels::I8(Vec::with_capacity(n), scale),
+            "uint16" => Voxels::U16(Vec::with_capacity(n), scale),
+            "int16" => Voxels::I16(Vec::with_capacity(n), scale),
+            _ => Voxels::F32(Vec::with_capacity(n)),
+        }
+    }
+
+    /// Bytes a voxel of the NIfTI data type `name` is kept in.
+    fn width(name: &str) -> u64 {
+        match name {
+            "uint8" | "int8" => 1,
+            "uint16" | "int16" => 2,
+            _ => 4,
+        }
+    }
+
+    /// Appends a voxel read as `raw` (exact in f64 for the integer types kept).
+    fn push(&mut self, raw: f64, scale: Scale) {
+        match self {
+            Voxels::U8(v, _) => v.push(raw as u8),
+            Voxels::I8(v, _) => v.push(raw as i8),
+            Voxels::U16(v, _) => v.push(raw as u16),
+            Voxels::I16(v, _) => v.push(raw as i16),
+            Voxels::F32(v) => v.push(scale.apply(raw)),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        match self {
+            Voxels::U8(v, _) => v.len(),
+            Voxels::I8(v, _) => v.len(),
+            Voxels::U16(v, _) => v.len(),
+            Voxels::I16(v, _) => v.len(),
+            Voxels::F32(v) => v.len(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Voxel `i`'s value after the header's scaling.
+    pub fn get(&self, i: usize) -> f32 {
+        match self {
+            Voxels::U8(v, s) => s.apply(v[i] as f64),
+            Voxels::I8(v, s) => s.apply(v[i] as f64),
+            Voxels::U16(v, s) => s.apply(v[i] as f64),
+            Voxels::I16(v, s) => s.apply(v[i] as f64),
+            Voxels::F32(v) => v[i],
+        }
+    }
+
+    /// Every voxel's value, i fastest.
+    pub fn iter(&self) -> impl Iterator<Item = f32> + '_ {
+        (0..self.len()).map(|i| self.get(i))
+    }
 }
 
 /// Whether `bytes` (inflated) start with a NIfTI-1 or NIfTI-2 header.
@@ -323,7 +412,7 @@ fn read_stream(stream: &mut impl Read, length: Option<u64>) -> std::result::Resu
         .ok_or_else(|| format!("its data type {} is not a scalar type fiberpencil reads", f.datatype))?;
     let voxels = dims.iter().try_fold(1usize, |n, &d| n.checked_mul(d)).ok_or("its dimensions overflow")?;
     let data_bytes = voxels.checked_mul(width).ok_or("its dimensions overflow")?;
-    budget::check("its voxels", (voxels as u64).saturating_mul(4))?;
+    budget::check("its voxels", (voxels as u64).saturating_mul(Voxels::width(name)))?;
     let offset = f.vox_offset;
     if !offset.is_finite() || offset < 0.0 || offset.fract() != 0.0 {
         return Err(format!("its vox_offset {offset} is not a byte offset").into());
@@ -352,8 +441,8 @@ fn read_stream(stream: &mut impl Read, length: Option<u64>) -> std::result::Resu
             return Err(past_end(at).into());
         }
     }
-    let (slope, inter) = scaling(&f)?;
-    let mut data = Vec::with_capacity(voxels);
+    let scale = scaling(&f)?;
+    let mut data = Voxels::with_capacity(name, voxels, scale);
     let in_head = &head[(start as usize).min(head.len())..];
     let mut voxel_bytes = in_head.chain(stream.by_ref()).take(data_bytes as u64);
     let mut chunk = vec![0u8; CHUNK.min(data_bytes)];
@@ -365,35 +454,34 @@ fn read_stream(stream: &mut impl Read, length: Option<u64>) -> std::result::Resu
         }
         for b in chunk[..want].chunks_exact(width) {
             let raw = value_of(b, f.big);
-            let value = (raw * slope + inter) as f32;
             // A NaN or infinite float voxel stays one; a finite one must stay finite.
-            if raw.is_finite() && !value.is_finite() {
-                return Err(past_f32(data.len(), raw, slope, inter).into());
+            if raw.is_finite() && !scale.apply(raw).is_finite() {
+                return Err(past_f32(data.len(), raw, scale).into());
             }
-            data.push(value);
+            data.push(raw, scale);
         }
     }
     if length.is_none() {
         std::io::copy(stream, &mut std::io::sink())?;
     }
     let (affine, affine_source) = affine(&f, &dims)?;
-    Ok(Volume { version: f.version, dims, affine, affine_source, datatype: name, data })
+    Ok(Volume { version: f.version, dims, affine, affine_source, datatype: name, voxels: data })
 }
 
 /// The header's scaling (slope, intercept), by nibabel's rule: none
 /// where the slope is 0 or not finite.
-fn scaling(f: &Fields) -> std::result::Result<(f64, f64), String> {
+fn scaling(f: &Fields) -> std::result::Result<Scale, String> {
     if f.scl_slope == 0.0 || !f.scl_slope.is_finite() {
-        Ok((1.0, 0.0))
+        Ok(Scale { slope: 1.0, inter: 0.0 })
     } else if !f.scl_inter.is_finite() {
         Err(format!("its scl_inter {} is not a finite number", f.scl_inter))
     } else {
-        Ok((f.scl_slope, f.scl_inter))
+        Ok(Scale { slope: f.scl_slope, inter: f.scl_inter })
     }
 }
 
 /// Why voxel `i`, finite in the file as `raw`, is refused once scaled.
-fn past_f32(i: usize, raw: f64, slope: f64, inter: f64) -> String {
+fn past_f32(i: usize, raw: f64, Scale { slope, inter }: Scale) -> String {
     let scaled = if (slope, inter) == (1.0, 0.0) {
         String::new()
     } else {
@@ -489,13 +577,13 @@ impl Volume {
     /// The voxel at (i, j, k) of the first 3-D volume.
     pub fn at(&self, i: usize, j: usize, k: usize) -> f32 {
         let (nx, ny) = (self.dims[0], self.dims.get(1).copied().unwrap_or(1));
-        self.data[(k * ny + j) * nx + i]
+        self.voxels.get((k * ny + j) * nx + i)
     }
 
     /// The quantiles `qs` (each 0..1) of the finite voxel values; NaN for
     /// a volume without any.
     pub fn percentiles(&self, qs: &[f64]) -> Vec<f32> {
-        quantiles(|| self.data.iter().copied().filter(|v| v.is_finite()), qs)
+        quantiles(|| self.voxels.iter().filter(|v| v.is_finite()), qs)
     }
 }
 
@@ -526,7 +614,7 @@ mod tests {
             let whole = parse(&bytes).unwrap();
             let Ok(streamed) = read_stream(&mut Dribble(&bytes), None) else { panic!("{name} does not stream") };
             assert_eq!((&streamed.dims, streamed.affine), (&whole.dims, whole.affine), "{name}");
-            assert!(streamed.data.iter().zip(&whole.data).all(|(a, b)| a.to_bits() == b.to_bits()), "{name}");
+            assert!(streamed.voxels.iter().zip(whole.voxels.iter()).all(|(a, b)| a.to_bits() == b.to_bits()), "{name}");
             let cut = read_stream(&mut Dribble(&bytes[..bytes.len() - 1]), None);
             let Err(Failure::Problem(cut)) = cut else { panic!("{name} cut short is read") };
             assert!(cut.starts_with("it is truncated"), "{name}: {cut}");

@@ -157,9 +157,10 @@ fn a_trk_with_a_singular_vox_to_ras_is_refused() {
     );
 }
 
-/// 4. Float64 positions that float32 cannot hold are named as such.
+/// 4. Float64 positions (TRX, VTK) and scalars that float32 cannot hold
+/// are named as such.
 #[test]
-fn trx_float64_positions_past_float32_are_refused() {
+fn float64_values_past_float32_are_refused() {
     let scratch = Scratch::new("reliability-files-float64");
     let mut square: Vec<f64> = SQUARE.iter().map(|&v| v as f64).collect();
     let arrays = |square: &[f64]| square_arrays(vec![("positions.3.float64", bytes(square, f64::to_le_bytes))]);
@@ -169,6 +170,29 @@ fn trx_float64_positions_past_float32_are_refused() {
         &trx_folder(&scratch, "far_trx", SQUARE_HEADER, &arrays(&square)),
         "positions.3.float64 holds 1e301, which does not fit in 32-bit floats",
     );
+    // VTK double POINTS and a double scalar array, ASCII and binary (through vtkio).
+    let vtk = |points: &str, scalar: &str| {
+        format!("# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 3 double\n0 0 0 {points} 2 2 2\nLINES 1 4\n3 0 1 2\nCELL_DATA 1\nSCALARS u double 1\nLOOKUP_TABLE default\n{scalar}\n")
+    };
+    info(&scratch.write("good.vtk", vtk("1 1 1", "0.5"))).succeeded();
+    refused(
+        &scratch.write("far.vtk", vtk("1 1e301 1", "0.5")),
+        "its POINTS hold 1e301, which does not fit in 32-bit floats",
+    );
+    refused(
+        &scratch.write("far_scalar.vtk", vtk("1 1 1", "-1e300")),
+        "its array \"u\"'s values hold -1e300, which does not fit in 32-bit floats",
+    );
+    let mut binary = b"# vtk DataFile Version 3.0\nt\nBINARY\nDATASET POLYDATA\nPOINTS 3 double\n".to_vec();
+    for v in [0.0f64, 0.0, 0.0, 1.0, 1.0, 1e301, 2.0, 2.0, 2.0] {
+        binary.extend(v.to_be_bytes());
+    }
+    binary.extend(b"\nLINES 1 4\n");
+    for v in [3i32, 0, 1, 2] {
+        binary.extend(v.to_be_bytes());
+    }
+    binary.push(b'\n');
+    refused(&scratch.write("far_binary.vtk", binary), "its POINTS hold 1e301, which does not fit in 32-bit floats");
 }
 
 /// A NIfTI-1 volume of 2x2x2 int16 voxels of 100 (sform: 1 mm voxels),

@@ -157,15 +157,15 @@ fn a_constant_volume_of_1e8_is_drawn_middle_grey() {
 }
 
 /// A 40 MB uint8 volume (400 x 400 x 250), uncompressed: `info` peaks
-/// under 4 times its voxel bytes (its voxels as f32, which the volume
-/// keeps) plus 50 MiB, and `render` under the same render without the
-/// volume plus as much. Measured: 167 MiB, and 301 MiB where the render
-/// without it takes 148. They were 318 and 482 MiB (the latter with the
-/// embedded scene): the file's bytes held with the floats, and for the
-/// percentiles a filtered copy of the floats, a clone of the volume and
-/// another filtered copy, sorted.
+/// under its voxel bytes (kept as the file's bytes) plus 50 MiB, and
+/// `render` under the same render without the volume plus as much.
+/// Measured: 52 MiB, and 187 MiB where the render without it takes
+/// 148. They were 318 and 482 MiB (the latter with the
+/// embedded scene; 167 and 301 with the voxels as f32): the file's bytes
+/// held with the floats, and for the percentiles a filtered copy of the
+/// floats, a clone of the volume and another filtered copy, sorted.
 #[test]
-fn info_and_render_of_a_40_mb_uint8_volume_take_four_times_its_bytes() {
+fn info_and_render_of_a_40_mb_uint8_volume_take_its_bytes() {
     let scratch = Scratch::new("reliability-volumes-memory");
     let path = scratch.path("large.nii");
     let (nx, ny, nz) = (400usize, 400usize, 250usize);
@@ -182,7 +182,7 @@ fn info_and_render_of_a_40_mb_uint8_volume_take_four_times_its_bytes() {
         }
     }
     let info = fiberpencil(&["info", s(&path)]);
-    info.succeeded().under_mib(4.0 * voxel_mib + 50.0);
+    info.succeeded().under_mib(voxel_mib + 50.0);
     assert!(info.stdout.contains("2nd and 98th percentiles 6 and 246"), "{}", info.stdout);
 
     let (fibers, out) = (fibers(), scratch.path("large.png"));
@@ -194,5 +194,6 @@ fn info_and_render_of_a_40_mb_uint8_volume_take_four_times_its_bytes() {
         run
     };
     let without = render(&[]);
-    render(&["--volume", s(&path)]).under_mib(without.peak_mib + 4.0 * voxel_mib + 50.0);
+    let with = render(&["--volume", s(&path)]);
+    with.under_mib(without.peak_mib + voxel_mib + 50.0);
 }

@@ -13,7 +13,7 @@ use fiberpencil::cli::keywords;
 use fiberpencil::fibers::{Fibers, Points, Scalar};
 use fiberpencil::gpu::GpuOptions;
 use fiberpencil::slices::Anatomy;
-use fiberpencil::volume::{AffineSource, Volume};
+use fiberpencil::volume::{AffineSource, Volume, Voxels};
 use glam::{DMat4, DVec4, Vec3};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyException;
@@ -198,7 +198,14 @@ fn volume(data: PyReadonlyArray1<'_, f32>, dims: Vec<usize>, affine: PyReadonlyA
     if dims.iter().product::<usize>() != data.len() {
         return Err(refuse(format!("the volume's {} values do not fill {dims:?}", data.len())));
     }
-    let v = Volume { version: 1, dims, affine, affine_source: AffineSource::Sform(0), datatype: "float32", data };
+    let v = Volume {
+        version: 1,
+        dims,
+        affine,
+        affine_source: AffineSource::Sform(0),
+        datatype: "float32",
+        voxels: Voxels::F32(data),
+    };
     Anatomy::new(v).map_err(|why| refuse(format!("volume=: {why}")))
 }
 

@@ -40,11 +40,19 @@ fn check_declared_counts(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
-fn to_f32(buf: &IOBuffer) -> Option<Vec<f32>> {
-    match buf {
-        IOBuffer::F32(v) => Some(v.clone()),
-        other => other.cast_into::<f64>().map(|v| v.into_iter().map(|x| x as f32).collect()),
+/// An array's values as f32 (None where they are not numbers), refused
+/// where a finite value does not fit in 32-bit floats (a double array),
+/// which would become infinite.
+fn to_f32(path: &Path, what: &str, buf: &IOBuffer) -> Result<Option<Vec<f32>>> {
+    let wide = match buf {
+        IOBuffer::F32(v) => return Ok(Some(v.clone())),
+        other => other.cast_into::<f64>(),
+    };
+    let Some(wide) = wide else { return Ok(None) };
+    if let Some(far) = wide.iter().find(|v| v.is_finite() && !(**v as f32).is_finite()) {
+        return Err(Error::format(path, format!("{what} hold {far:e}, which does not fit in 32-bit floats")));
     }
+    Ok(Some(wide.into_iter().map(|x| x as f32).collect()))
 }
 
 /// The connectivity list and each cell's (start, end) in it.
@@ -89,27 +97,27 @@ fn real_cells(v: &VertexNumbers) -> usize {
     }
 }
 
-fn scalars(attributes: Vec<Attribute>) -> Vec<Scalar> {
+fn scalars(path: &Path, attributes: Vec<Attribute>) -> Result<Vec<Scalar>> {
     let mut out = Vec::new();
     for a in attributes {
         match a {
             Attribute::DataArray(d) => {
                 if matches!(d.elem, ElementType::Scalars { num_comp: 1, .. } | ElementType::Generic(1)) {
-                    if let Some(values) = to_f32(&d.data) {
+                    if let Some(values) = to_f32(path, &format!("its array {:?}'s values", d.name), &d.data)? {
                         out.push(Scalar { name: d.name, values });
                     }
                 }
             }
             Attribute::Field { data_array, .. } => {
                 for f in data_array.into_iter().filter(|f| f.elem == 1) {
-                    if let Some(values) = to_f32(&f.data) {
+                    if let Some(values) = to_f32(path, &format!("its array {:?}'s values", f.name), &f.data)? {
                         out.push(Scalar { name: f.name, values });
                     }
                 }
             }
         }
     }
-    out
+    Ok(out)
 }
 
 pub fn parse_legacy(path: &Path, bytes: &[u8]) -> Result<Fibers> {
@@ -221,7 +229,8 @@ fn from_model(path: &Path, vtk: vtkio::Vtk, content: usize) -> Result<Fibers> {
         DataSet::PolyData { .. } => return Err(Error::format(path, "its polydata has no single piece")),
         _ => return Err(Error::format(path, "it is not VTK POLYDATA")),
     };
-    let coords = to_f32(&piece.points).ok_or_else(|| Error::format(path, "its POINTS are not numbers"))?;
+    let coords =
+        to_f32(path, "its POINTS", &piece.points)?.ok_or_else(|| Error::format(path, "its POINTS are not numbers"))?;
     if coords.len() % 3 != 0 {
         return Err(Error::format(path, "its POINTS do not come in triples"));
     }
@@ -231,7 +240,7 @@ fn from_model(path: &Path, vtk: vtkio::Vtk, content: usize) -> Result<Fibers> {
     };
     let (connectivity, ranges) =
         cells(lines).ok_or_else(|| Error::format(path, "its LINES cell sizes do not match its index list"))?;
-    let point_scalars = scalars(piece.data.point);
+    let point_scalars = scalars(path, piece.data.point)?;
     refuse_expansion(path, &ranges, point_scalars.len(), content)?;
     let cell_values_before_lines = piece.verts.as_ref().map_or(0, real_cells);
     let mut notes = vec!["VTK points are taken as world millimetres: no transform".to_string()];
@@ -241,7 +250,7 @@ fn from_model(path: &Path, vtk: vtkio::Vtk, content: usize) -> Result<Fibers> {
         }
     }
 
-    let cell_scalars = scalars(piece.data.cell);
+    let cell_scalars = scalars(path, piece.data.cell)?;
     let mut fibers = Fibers { offsets: vec![0], notes, ..Default::default() };
     for s in &point_scalars {
         if s.values.len() != file_points.len() {

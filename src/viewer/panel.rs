@@ -136,7 +136,7 @@ impl AnatomyState {
     /// of `list` shown (the three through its centre where empty), the
     /// style's window or the volume's default.
     pub fn loaded(&mut self, name: String, anatomy: &Anatomy, list: &[SliceAt], style: SliceStyle) {
-        let values = anatomy.volume.data.iter().copied().filter(|v| v.is_finite());
+        let values = anatomy.volume.voxels.iter().filter(|v| v.is_finite());
         let range = values.fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
         let centre = anatomy.centre_slices();
         let list = if list.is_empty() { &centre[..] } else { list };
