@@ -5,6 +5,27 @@ use std::path::Path;
 
 use crate::error::Result;
 
+/// A picture's pixels: RGBA8, tightly packed, top row first.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Rgba {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<u8>,
+}
+
+impl Rgba {
+    /// A `width` x `height` image of one colour.
+    pub fn filled(width: u32, height: u32, colour: [u8; 4]) -> Rgba {
+        Rgba { width, height, pixels: colour.repeat(width as usize * height as usize) }
+    }
+
+    /// The pixel at (x, y).
+    pub fn at(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = (y as usize * self.width as usize + x as usize) * 4;
+        self.pixels[i..i + 4].try_into().expect("four channels")
+    }
+}
+
 /// Encodes tightly packed RGBA8 pixels, top row first, as PNG into `w`.
 fn encode(w: &mut dyn Write, width: u32, height: u32, rgba: &[u8]) -> std::io::Result<()> {
     let mut encoder = png::Encoder::new(w, width, height);

@@ -6,6 +6,7 @@
 // ownership rule most of them rely on).
 #![warn(clippy::undocumented_unsafe_blocks)]
 
+pub mod animation;
 pub mod bench;
 pub mod camera;
 pub mod cli;
@@ -14,16 +15,19 @@ pub mod fibers;
 pub mod frame;
 pub mod gpu;
 pub mod image;
+pub mod marker;
 pub mod output;
 pub mod passes;
 pub mod progress;
 pub mod scene;
 pub mod session;
+pub mod sheet;
 pub mod settings;
 pub mod shaders;
 pub mod slices;
 pub mod stats;
 pub mod style;
+pub mod text;
 pub mod texture;
 pub mod values;
 pub mod viewer;
