@@ -49,7 +49,9 @@ fn parts(file: Option<&Path>, size: (u32, u32)) -> Vec<(&'static str, f64)> {
         renderer.resize(size.0, size.1).expect("targets");
         rows[4].push(ms(t));
         let view = View { size, ..View::default() };
-        let report = renderer.render(&scene, &view.camera(&scene), &Look::default().settings).expect("a frame");
+        let report = renderer
+            .render(&scene, &view.camera(&scene).expect("a camera"), &Look::default().settings)
+            .expect("a frame");
         rows[5].push(report.wall_ms);
         let t = Instant::now();
         let rgba = renderer.read_color().expect("readback");

@@ -27,6 +27,9 @@ pub struct Camera {
     /// The radius about the centre that the depth range holds: the
     /// bounding box's, or more where slices reach beyond it (`holding`).
     pub reach: f32,
+    /// A parallel (orthographic) projection instead of a perspective one:
+    /// sizes on screen do not shrink with depth.
+    pub parallel: bool,
 }
 
 impl Camera {
@@ -44,6 +47,7 @@ impl Camera {
             spin: Quat::IDENTITY,
             pan: Vec2::ZERO,
             reach: 0.0,
+            parallel: false,
         }
     }
 
@@ -132,10 +136,26 @@ impl Camera {
         fit / self.zoom.max(1e-3)
     }
 
+    /// Half the view's height in millimetres at the centre's depth: what
+    /// the perspective sees there, or in parallel the least half height
+    /// that holds the bounding box (divided by the zoom).
+    pub fn half_height(&self, aspect: f32) -> f32 {
+        if !self.parallel {
+            return self.distance(aspect) * (self.fov_y.to_radians() * 0.5).tan();
+        }
+        let (right, up, _) = self.basis();
+        let half = (self.aabb_max - self.aabb_min) * 0.5;
+        let extent = |axis: Vec3| half.x * axis.x.abs() + half.y * axis.y.abs() + half.z * axis.z.abs();
+        extent(up).max(extent(right) / aspect) / self.zoom.max(1e-3)
+    }
+
     /// Millimetres a pixel of a `width` x `height` view spans at the
     /// nearest the model can be (the front of its bounding sphere): what
     /// level of detail may move the fibers by to stay within a pixel.
     pub fn pixel_mm(&self, width: u32, height: u32) -> f32 {
+        if self.parallel {
+            return self.centre_pixel_mm(width, height);
+        }
         let aspect = width as f32 / height.max(1) as f32;
         let depth = (self.distance(aspect) - self.radius()).max(self.radius() * 0.01);
         2.0 * depth * (self.fov_y.to_radians() * 0.5).tan() / height.max(1) as f32
@@ -144,7 +164,7 @@ impl Camera {
     /// Millimetres a pixel spans at the model's centre.
     pub fn centre_pixel_mm(&self, width: u32, height: u32) -> f32 {
         let aspect = width as f32 / height.max(1) as f32;
-        2.0 * self.distance(aspect) * (self.fov_y.to_radians() * 0.5).tan() / height.max(1) as f32
+        2.0 * self.half_height(aspect) / height.max(1) as f32
     }
 
     pub fn eye(&self, aspect: f32) -> Vec3 {
@@ -158,9 +178,14 @@ impl Camera {
         let z_far = distance + radius;
         let up = self.basis().1;
         let look = glam::camera::rh::view::look_at_mat4(self.eye(aspect), self.center(), up);
-        let half_height = distance * (self.fov_y.to_radians() * 0.5).tan();
+        let half_height = self.half_height(aspect);
         let view = Mat4::from_translation((self.pan * half_height).extend(0.0)) * look;
-        let proj = glam::camera::rh::proj::vulkan::perspective(self.fov_y.to_radians(), aspect, z_near, z_far);
+        let proj = if self.parallel {
+            let (h, w) = (half_height, half_height * aspect);
+            glam::camera::rh::proj::vulkan::orthographic(-w, w, -h, h, z_near, z_far)
+        } else {
+            glam::camera::rh::proj::vulkan::perspective(self.fov_y.to_radians(), aspect, z_near, z_far)
+        };
         CameraUniform {
             model_view: view.to_cols_array_2d(),
             model_view_projection: (proj * view).to_cols_array_2d(),

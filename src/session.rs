@@ -82,8 +82,14 @@ pub struct View {
     pub azimuth: f32,
     /// Degrees above the axial plane.
     pub elevation: f32,
-    /// Degrees about the viewing axis, counter-clockwise on screen.
+    /// Degrees about the viewing axis, counter-clockwise on screen (after `up`).
     pub roll: f32,
+    /// A world direction (RAS+) to point up on screen, by rolling the view
+    /// about its axis; none: the view's own up (superior, or anterior from
+    /// above and below).
+    pub up: Option<Vec3>,
+    /// A parallel (orthographic) projection instead of a perspective one.
+    pub parallel: bool,
     /// 1 fits the framed box in the picture; 2 is twice as close.
     pub zoom: f32,
     /// Shift of the model on screen, in half picture heights (x right, y up).
@@ -133,6 +139,8 @@ impl Default for View {
             azimuth: 0.0,
             elevation: 0.0,
             roll: 0.0,
+            up: None,
+            parallel: false,
             zoom: 1.0,
             pan: [0.0; 2],
             size: (1380, 900),
@@ -142,8 +150,9 @@ impl Default for View {
 }
 
 impl View {
-    /// The camera of this view of `scene`.
-    pub fn camera(&self, scene: &Scene) -> Camera {
+    /// The camera of this view of `scene`; refused where `up` lies along
+    /// the viewing axis (it points nowhere on screen).
+    pub fn camera(&self, scene: &Scene) -> Result<Camera> {
         let (lo, hi) = match self.frame {
             Framing::Model => scene.aabb,
             Framing::Volume => scene.volume.as_ref().map_or(scene.aabb, |v| v.bounds),
@@ -155,9 +164,22 @@ impl View {
             .collect();
         // The depth range holds the fibers where the box framed does not.
         let mut camera = Camera::framing(lo, hi, self.azimuth, self.elevation, self.zoom).holding(&corners);
+        camera.parallel = self.parallel;
+        if let Some(up) = self.up {
+            let (right, view_up, _) = camera.basis();
+            let on_screen = Vec2::new(up.dot(right), up.dot(view_up));
+            if !(on_screen.length() > 1e-3 * up.length()) {
+                return Err(Error::Usage(format!(
+                    "--up {},{},{} lies along the viewing axis (azimuth {}, elevation {}): it points nowhere on screen",
+                    up.x, up.y, up.z, self.azimuth, self.elevation
+                )));
+            }
+            // Rolling the model counter-clockwise by θ turns the direction at angle φ to φ + θ.
+            camera.roll(std::f32::consts::FRAC_PI_2 - on_screen.y.atan2(on_screen.x));
+        }
         camera.roll(self.roll.to_radians());
         camera.pan = Vec2::from(self.pan);
-        camera
+        Ok(camera)
     }
 
     fn extent(&self) -> vk::Extent2D {
@@ -202,12 +224,12 @@ impl Look {
     /// What a frame of `scene` in `view` does, pass by pass, without a GPU.
     pub fn plan(&self, scene: &Scene, view: &View) -> Result<Plan> {
         let corners: Vec<Vec3> = self.slices_of(scene)?.iter().flat_map(|s| s.corners()).collect();
-        Ok(Plan::resolve(&self.settings, &view.camera(scene), view.extent(), scene.radius, &scene.drawn(), &corners))
+        Ok(Plan::resolve(&self.settings, &view.camera(scene)?, view.extent(), scene.radius, &scene.drawn(), &corners))
     }
 
     /// The tubes' radius in millimetres as drawn in `view` of `scene`.
-    pub fn tube_radius(&self, scene: &Scene, view: &View) -> f32 {
-        self.settings.tube_radius(&view.camera(scene), view.extent(), scene.radius)
+    pub fn tube_radius(&self, scene: &Scene, view: &View) -> Result<f32> {
+        Ok(self.settings.tube_radius(&view.camera(scene)?, view.extent(), scene.radius))
     }
 }
 
@@ -313,7 +335,7 @@ impl Session {
 
     /// Draws `scene` in `view` and `look`, and reads the picture back.
     pub fn render(&mut self, scene: &Scene, view: &View, look: &Look) -> Result<Picture> {
-        let camera = view.camera(scene);
+        let camera = view.camera(scene)?;
         let renderer = self.renderer(scene, view, look)?;
         let report = renderer.render(scene, &camera, &look.settings)?;
         let rgba = renderer.read_color()?;
@@ -327,7 +349,7 @@ impl Session {
         if picture.number != self.pictures {
             return Err(Error::Usage("only the last picture a session drew can be measured".into()));
         }
-        let camera = view.camera(scene);
+        let camera = view.camera(scene)?;
         let renderer = self.renderer(scene, view, look)?;
         let stats = crate::stats::measure(renderer, scene, &camera, &look.settings, &picture.rgba)?;
         self.check_validation()?;

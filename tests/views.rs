@@ -36,9 +36,10 @@ fn arms(shift: f32, name: &str) -> PathBuf {
     path
 }
 
-/// `render FILE FLAGS` in the arms' colours, one level an arm: each arm's
-/// centroid on screen from the picture's centre (x right, y up), in pixels.
-fn centroids(file: &Path, flags: &[&str]) -> [Option<(f64, f64)>; 3] {
+/// `render FILE FLAGS` in red, green and blue, one level a fiber (by its
+/// uncertainty 0, 1, 2): each pixel of those colours as (its fiber, x, y)
+/// from the picture's centre (x right, y up).
+fn coloured(file: &Path, flags: &[&str]) -> Vec<(usize, f64, f64)> {
     // A file per picture: the tests run at once.
     static PICTURES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let n = PICTURES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -49,7 +50,7 @@ fn centroids(file: &Path, flags: &[&str]) -> [Option<(f64, f64)>; 3] {
     args.extend(flags);
     fiberpencil(&args).succeeded();
     let (w, h, rgba) = common::png(&out);
-    let mut sums = [(0.0, 0.0, 0usize); 3];
+    let mut pixels = Vec::new();
     for (i, p) in rgba.chunks_exact(4).enumerate() {
         let [r, g, b] = [p[0] as i32, p[1] as i32, p[2] as i32];
         let arm = if r > g + 60 && r > b + 60 {
@@ -61,7 +62,15 @@ fn centroids(file: &Path, flags: &[&str]) -> [Option<(f64, f64)>; 3] {
         } else {
             continue;
         };
-        let (x, y) = ((i as u32 % w) as f64 - w as f64 / 2.0, h as f64 / 2.0 - (i as u32 / w) as f64);
+        pixels.push((arm, (i as u32 % w) as f64 - w as f64 / 2.0, h as f64 / 2.0 - (i as u32 / w) as f64));
+    }
+    pixels
+}
+
+/// Each arm's centroid on screen from the picture's centre (x right, y up), in pixels.
+fn centroids(file: &Path, flags: &[&str]) -> [Option<(f64, f64)>; 3] {
+    let mut sums = [(0.0, 0.0, 0usize); 3];
+    for (arm, x, y) in coloured(file, flags) {
         sums[arm] = (sums[arm].0 + x, sums[arm].1 + y, sums[arm].2 + 1);
     }
     sums.map(|(x, y, n)| (n > 20).then(|| (x / n as f64, y / n as f64)))
@@ -118,4 +127,45 @@ fn a_shared_frame_shows_a_subject_shifted() {
         .failed_with("--frame volume frames the bounds of --volume: give it, or another --frame");
     fiberpencil(&["render", a.to_str().unwrap(), "--frame", "box:1,2,3", "-o", "x.png"])
         .failed_with("is not model, volume, mni or box:X0,Y0,Z0,X1,Y1,Z1");
+}
+
+#[test]
+fn up_turns_a_world_direction_up_on_screen() {
+    let file = arms(0.0, "arms-up.vtk");
+    let frame = ["--frame", "box:-70,-70,-70,70,70,70"];
+    // From the front, x points left and z up; with x up, z points right.
+    let c = centroids(&file, &[&["--view", "anterior", "--up", "1,0,0"][..], &frame[..]].concat());
+    assert!(along(c[0], (0.0, 1.0)) && along(c[2], (1.0, 0.0)), "{c:?}");
+    // --up 0,0,1 is the view's own up; --roll turns after it.
+    let own = centroids(&file, &[&["--view", "anterior"][..], &frame[..]].concat());
+    assert_eq!(centroids(&file, &[&["--view", "anterior", "--up", "0,0,5"][..], &frame[..]].concat()), own);
+    let rolled = centroids(&file, &[&["--view", "anterior", "--up", "1,0,0", "--roll", "90"][..], &frame[..]].concat());
+    assert!(along(rolled[0], (-1.0, 0.0)), "{rolled:?}");
+    fiberpencil(&["render", file.to_str().unwrap(), "--view", "anterior", "--up", "0,1,0", "-o", "x.png"])
+        .failed_with("--up 0,1,0 lies along the viewing axis (azimuth 90, elevation 0): it points nowhere on screen");
+    fiberpencil(&["render", file.to_str().unwrap(), "--up", "0,0,0", "-o", "x.png"])
+        .failed_with("\"0,0,0\" is not a direction X,Y,Z (three numbers, not all 0)");
+}
+
+/// Two fibers of 60 mm along y, one 40 mm nearer the eye than the other
+/// (seen from the right): in perspective the nearer is longer on screen,
+/// in parallel projection they are as long.
+#[test]
+fn a_parallel_projection_keeps_lengths_at_every_depth() {
+    let text = "# vtk DataFile Version 3.0\ntwo\nASCII\nDATASET POLYDATA\nPOINTS 4 float\n20 -30 15 20 30 15 -20 -30 -15 -20 30 -15\nLINES 2 6\n2 0 1\n2 2 3\nCELL_DATA 2\nSCALARS uncertainty float 1\nLOOKUP_TABLE default\n0 1\n";
+    let file = scratch("two-depths.vtk");
+    std::fs::write(&file, text).unwrap();
+    let lengths = |projection: &str| {
+        let pixels = coloured(&file, &["--view", "right", "--projection", projection]);
+        let extent = |fiber: usize| {
+            let xs = pixels.iter().filter(|p| p.0 == fiber).map(|p| p.1);
+            let (lo, hi) = xs.fold((f64::MAX, f64::MIN), |(lo, hi), x| (lo.min(x), hi.max(x)));
+            hi - lo
+        };
+        (extent(0), extent(1))
+    };
+    let (near, far) = lengths("perspective");
+    assert!(near > far * 1.1, "in perspective {near} and {far} pixels");
+    let (near, far) = lengths("parallel");
+    assert!((near - far).abs() <= 2.0 && near > 100.0, "in parallel {near} and {far} pixels");
 }

@@ -381,6 +381,8 @@ class Session:
         azimuth: float = 0.0,
         elevation: float = 0.0,
         roll: float = 0.0,
+        up: Optional[Sequence[float]] = None,
+        projection: str = "perspective",
         zoom: float = 1.0,
         frame: Union[str, Tuple[Sequence[float], Sequence[float]]] = "model",
         kernel: int = 7,
@@ -420,8 +422,10 @@ class Session:
         array is (height, width, 4)); ``view``, one of ``"left"``,
         ``"right"``, ``"superior"``, ``"inferior"``, ``"anterior"``,
         ``"posterior"`` (RAS+), or ``azimuth`` (degrees about the superior
-        axis, 0 looks from the right) and ``elevation``; ``roll`` (about
-        the viewing axis); ``zoom`` (1 fits the frame); ``frame``, what
+        axis, 0 looks from the right) and ``elevation``; ``up``, a world
+        direction (x, y, z) to point up on screen; ``roll`` (degrees about
+        the viewing axis, after ``up``); ``projection`` ``"perspective"``
+        or ``"parallel"``; ``zoom`` (1 fits the frame); ``frame``, what
         zoom 1 fits: ``"model"``, ``"volume"``, ``"mni"`` (the MNI152
         template's bounds, the same for every subject) or a box
         ``((x0, y0, z0), (x1, y1, z1))`` in millimetres.
@@ -458,7 +462,8 @@ class Session:
         if view is not None and (azimuth != 0.0 or elevation != 0.0):
             raise Error("give view= or azimuth= and elevation=, not both")
         given = dict(
-            view=view, frame=frame, roll=roll, zoom=zoom, kernel=kernel, mode=mode, post=post,
+            view=view, frame=frame, roll=roll, up=up, projection=projection, zoom=zoom, kernel=kernel, mode=mode,
+            post=post,
             gbuffer=gbuffer, no_ssao=no_ssao, ssao=ssao_scope, background=background, outline_size=outline_size,
             direction=direction, signs=signs, surface_diameters=surface_diameters,
             outline_diameters=outline_diameters, dot_pixels=dot_pixels, stroke_pixels=stroke_pixels, wash=wash,

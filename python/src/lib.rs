@@ -388,7 +388,9 @@ impl Session {
 fn set_lod(scene: &Scene, request: &keywords::Request) {
     let mut s = scene.scene.write().unwrap_or_else(|e| e.into_inner());
     let tolerance = match request.lod {
-        Some(pixels) => pixels * request.view.camera(&s).pixel_mm(request.view.size.0, request.view.size.1),
+        Some(pixels) => {
+            pixels * request.view.camera(&s).map_err(error)?.pixel_mm(request.view.size.0, request.view.size.1)
+        }
         None => 0.0,
     };
     if s.lod_mm != tolerance {

@@ -129,6 +129,12 @@ pub struct RenderArgs {
     /// Degrees about the viewing axis, counter-clockwise on screen.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = finite)]
     pub roll: f32,
+    /// A world direction X,Y,Z (RAS+) to point up on screen, by rolling the view (before --roll): 0,0,1 keeps superior up.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_direction, allow_hyphen_values = true)]
+    pub up: Option<glam::Vec3>,
+    /// perspective, or parallel (orthographic: sizes do not shrink with depth).
+    #[arg(long, value_enum, default_value = "perspective")]
+    pub projection: Projection,
     /// 1 fits the model's bounding box in the image; 2 is twice as close.
     #[arg(long, default_value_t = 1.0, value_parser = zoom, allow_hyphen_values = true)]
     pub zoom: f32,
@@ -176,6 +182,8 @@ impl RenderArgs {
             elevation,
             frame: self.framing,
             roll: self.roll,
+            up: self.up,
+            parallel: self.projection == Projection::Parallel,
             zoom: self.zoom,
             size: self.size,
             ..View::default()
@@ -286,6 +294,29 @@ pub struct BenchArgs {
     /// Refuse to run where the figures would not be benchmarks: a debug build, the validation layer on.
     #[arg(long)]
     pub check: bool,
+}
+
+/// How the view projects.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Projection {
+    Perspective,
+    Parallel,
+}
+
+/// A direction X,Y,Z: three finite numbers, not all 0.
+pub fn parse_direction(s: &str) -> std::result::Result<glam::Vec3, String> {
+    let bad = || format!("{s:?} is not a direction X,Y,Z (three numbers, not all 0)");
+    let values: Vec<f32> = s
+        .split(',')
+        .map(|v| v.trim().parse::<f32>().ok().filter(|v| v.is_finite()).ok_or_else(bad))
+        .collect::<std::result::Result<_, _>>()?;
+    let [x, y, z] = values[..] else { return Err(bad()) };
+    let v = glam::Vec3::new(x, y, z);
+    if v.length() > 0.0 {
+        Ok(v)
+    } else {
+        Err(bad())
+    }
 }
 
 /// The six views by name.

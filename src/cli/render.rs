@@ -91,7 +91,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     refuse_volume_frame_without_volume(&scene, &view)?;
     if let Some(pixels) = args.lod {
         let before: u64 = scene.tube_points.iter().map(|&n| n as u64).sum();
-        let tolerance = pixels * view.camera(&scene).pixel_mm(view.size.0, view.size.1);
+        let tolerance = pixels * view.camera(&scene)?.pixel_mm(view.size.0, view.size.1);
         scene.set_lod(tolerance);
         let after: u64 = scene.tube_points.iter().map(|&n| n as u64).sum();
         say!("level of detail: {after} of {before} points kept (within {tolerance:.3} mm, {pixels} px)");
@@ -156,7 +156,7 @@ fn draw(args: &RenderArgs, scene: &Scene, view: &View, look: &Look) -> Result<()
         scene.fibers.len(),
         picture.report.triangles,
         scene.levels.len(),
-        look.tube_radius(scene, view)
+        look.tube_radius(scene, view)?
     );
     let device = session.device();
     say!("device: {}", device.name);
