@@ -90,6 +90,10 @@ pub struct View {
     pub up: Option<Vec3>,
     /// A parallel (orthographic) projection instead of a perspective one.
     pub parallel: bool,
+    /// Degrees the model turns about the view's vertical axis (after `up`
+    /// and `roll`): a turntable's frame. From a view of elevation 0 it is
+    /// the same as adding it to the azimuth.
+    pub turn: f32,
     /// 1 fits the framed box in the picture; 2 is twice as close.
     pub zoom: f32,
     /// Shift of the model on screen, in half picture heights (x right, y up).
@@ -141,6 +145,7 @@ impl Default for View {
             roll: 0.0,
             up: None,
             parallel: false,
+            turn: 0.0,
             zoom: 1.0,
             pan: [0.0; 2],
             size: (1380, 900),
@@ -168,7 +173,8 @@ impl View {
         if let Some(up) = self.up {
             let (right, view_up, _) = camera.basis();
             let on_screen = Vec2::new(up.dot(right), up.dot(view_up));
-            if !(on_screen.length() > 1e-3 * up.length()) {
+            // NaN-safe: a direction that points nowhere (or is not finite) is refused.
+            if on_screen.length().partial_cmp(&(1e-3 * up.length())) != Some(std::cmp::Ordering::Greater) {
                 return Err(Error::Usage(format!(
                     "--up {},{},{} lies along the viewing axis (azimuth {}, elevation {}): it points nowhere on screen",
                     up.x, up.y, up.z, self.azimuth, self.elevation
@@ -178,8 +184,31 @@ impl View {
             camera.roll(std::f32::consts::FRAC_PI_2 - on_screen.y.atan2(on_screen.x));
         }
         camera.roll(self.roll.to_radians());
+        // Turning the model by -θ about the view's vertical turns the eye by θ about it.
+        camera.spin = (glam::Quat::from_rotation_y(-self.turn.to_radians()) * camera.spin).normalize();
         camera.pan = Vec2::from(self.pan);
         Ok(camera)
+    }
+
+    /// A turntable of this view of `scene`: `frames` views turning by
+    /// `degrees` in all (the last a step short of it), each zoomed so that
+    /// every frame is seen from the same distance, the one at which the
+    /// whole framed box fits every frame: the model does not breathe.
+    pub fn turntable(&self, scene: &Scene, frames: u32, degrees: f32) -> Result<Vec<View>> {
+        let step = degrees / frames.max(1) as f32;
+        let aspect = self.size.0 as f32 / self.size.1.max(1) as f32;
+        let turned: Vec<View> =
+            (0..frames).map(|i| View { turn: self.turn + step * i as f32, ..self.clone() }).collect();
+        let fits = turned
+            .iter()
+            .map(|v| {
+                let camera = v.camera(scene)?;
+                let fit = if camera.parallel { camera.half_height(aspect) } else { camera.distance(aspect) };
+                Ok(fit * camera.zoom)
+            })
+            .collect::<Result<Vec<f32>>>()?;
+        let most = fits.iter().copied().fold(0.0f32, f32::max);
+        Ok(turned.into_iter().zip(fits).map(|(v, fit)| View { zoom: self.zoom * fit / most, ..v }).collect())
     }
 
     fn extent(&self) -> vk::Extent2D {
@@ -197,6 +226,8 @@ pub struct Look {
     /// centre. Nothing is drawn of a scene without a volume.
     pub slices: Option<Vec<SliceAt>>,
     pub slice_style: SliceStyle,
+    /// Draw the orientation marker (src/marker.rs) in the picture's corner.
+    pub marker: bool,
 }
 
 impl Default for Look {
@@ -207,6 +238,7 @@ impl Default for Look {
             gbuffer: GBuffer::Rgba32f,
             slices: None,
             slice_style: SliceStyle::default(),
+            marker: false,
         }
     }
 }
@@ -249,6 +281,11 @@ impl Picture {
     pub fn is_blank(&self, background: [f32; 3]) -> bool {
         let bg = background.map(|c| (c * 255.0).round() as i32);
         self.rgba.chunks_exact(4).all(|p| (0..3).all(|k| (p[k] as i32 - bg[k]).abs() <= 1))
+    }
+
+    /// Its pixels as an image.
+    pub fn into_image(self) -> crate::image::Rgba {
+        crate::image::Rgba { width: self.width, height: self.height, pixels: self.rgba }
     }
 
     /// The picture as a PNG file at `path` (written to a temporary file and
@@ -338,9 +375,16 @@ impl Session {
         let camera = view.camera(scene)?;
         let renderer = self.renderer(scene, view, look)?;
         let report = renderer.render(scene, &camera, &look.settings)?;
-        let rgba = renderer.read_color()?;
+        let mut rgba = renderer.read_color()?;
         self.check_validation()?;
         self.pictures += 1;
+        if look.marker {
+            let mut image = crate::image::Rgba { width: view.size.0, height: view.size.1, pixels: rgba };
+            let (right, up, toward) = camera.basis();
+            let light = look.settings.background.iter().sum::<f32>() > 1.5;
+            crate::marker::draw(&mut image, right, up, toward, if light { [0, 0, 0] } else { [255; 3] });
+            rgba = image.pixels;
+        }
         Ok(Picture { width: view.size.0, height: view.size.1, rgba, report, number: self.pictures })
     }
 

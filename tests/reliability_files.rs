@@ -157,8 +157,8 @@ fn a_trk_with_a_singular_vox_to_ras_is_refused() {
     );
 }
 
-/// 4. Float64 positions (TRX, VTK) and scalars that float32 cannot hold
-/// are named as such.
+/// 4. Float64 positions (TRX, VTK) and scalars that float32 cannot
+///    hold are named as such.
 #[test]
 fn float64_values_past_float32_are_refused() {
     let scratch = Scratch::new("reliability-files-float64");

@@ -15,24 +15,8 @@ fn scratch(name: &str) -> PathBuf {
 
 /// The three arms, shifted by `shift` mm along x, as a legacy VTK file.
 fn arms(shift: f32, name: &str) -> PathBuf {
-    let mut points = Vec::new();
-    let mut lines = String::new();
-    for end in [[60.0, 0.0, 0.0], [0.0, 45.0, 0.0], [0.0, 0.0, 30.0]] {
-        let first = points.len();
-        for t in 0..=10 {
-            let f = t as f32 / 10.0;
-            points.push([end[0] * f + shift, end[1] * f, end[2] * f]);
-        }
-        lines += &format!("11 {}\n", (first..first + 11).map(|i| i.to_string()).collect::<Vec<_>>().join(" "));
-    }
-    let coords: Vec<String> = points.iter().map(|p| format!("{} {} {}", p[0], p[1], p[2])).collect();
-    let text = format!(
-        "# vtk DataFile Version 3.0\narms\nASCII\nDATASET POLYDATA\nPOINTS {} float\n{}\nLINES 3 36\n{lines}CELL_DATA 3\nSCALARS uncertainty float 1\nLOOKUP_TABLE default\n0 1 2\n",
-        points.len(),
-        coords.join("\n")
-    );
     let path = scratch(name);
-    std::fs::write(&path, text).unwrap();
+    std::fs::write(&path, common::arms_vtk(shift)).unwrap();
     path
 }
 

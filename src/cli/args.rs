@@ -141,12 +141,27 @@ pub struct RenderArgs {
     /// What zoom 1 frames: model (its bounding box), volume (--volume's bounds), mni (the MNI152 2009 template's, for every subject alike) or box:X0,Y0,Z0,X1,Y1,Z1 in millimetres.
     #[arg(long = "frame", value_name = "FRAMING", default_value = "model", value_parser = parse_framing, allow_hyphen_values = true)]
     pub framing: Framing,
-    /// Image size as WIDTHxHEIGHT.
-    #[arg(long, default_value = "1380x900", value_parser = parse_size)]
-    pub size: (u32, u32),
-    /// Output PNG.
+    /// Image size as WIDTHxHEIGHT (a sheet's: each tile's) [default: 1380x900; qc: 320x240].
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Output: a PNG; with --turntable an animated .png, a .gif, or .mp4/.webm/.mkv/.mov (through ffmpeg).
     #[arg(short, long, default_value = "fiberpencil.png")]
     pub output: PathBuf,
+    /// A contact sheet of these views, comma-separated (left,superior,anterior): one picture, a labelled tile a view [default for sheet and qc: left,superior,anterior].
+    #[arg(long, value_delimiter = ',', value_name = "VIEW,...", conflicts_with_all = ["view", "azimuth", "elevation"])]
+    pub views: Option<Vec<ViewName>>,
+    /// A turntable: N frames turning by DEGREES in all (360 by default) about the view's vertical axis, written as -o's extension says or into --frames-dir [qc: 36].
+    #[arg(long, value_name = "N[:DEGREES]", value_parser = parse_turntable)]
+    pub turntable: Option<(u32, f32)>,
+    /// Write the turntable's frames as numbered PNGs (frame_0001.png, ...) into this folder, instead of -o.
+    #[arg(long, value_name = "DIR", requires = "turntable")]
+    pub frames_dir: Option<PathBuf>,
+    /// The turntable's frames a second.
+    #[arg(long, default_value_t = 12.0, value_parser = positive)]
+    pub fps: f32,
+    /// Draw the orientation marker (the R, A and S axes) in the picture's bottom-left corner.
+    #[arg(long)]
+    pub marker: bool,
     /// Replace the output file if it exists.
     #[arg(long)]
     pub overwrite: bool,
@@ -185,7 +200,7 @@ impl RenderArgs {
             up: self.up,
             parallel: self.projection == Projection::Parallel,
             zoom: self.zoom,
-            size: self.size,
+            size: self.size.unwrap_or((1380, 900)),
             ..View::default()
         }
     }
@@ -197,8 +212,31 @@ impl RenderArgs {
             gbuffer: self.frame.gbuffer,
             slices: self.anatomy.slices.as_ref().map(|l| l.0.clone()),
             slice_style: self.anatomy.style(),
+            marker: self.marker,
         }
     }
+}
+
+/// `render`'s flags, with further files: `sheet` and `qc`.
+#[derive(Args)]
+pub struct ManyArgs {
+    #[command(flatten)]
+    pub render: RenderArgs,
+    /// Further fiber files: a row (sheet) or a subject (qc) each, after FILE.
+    #[arg(value_name = "FILES")]
+    pub more: Vec<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct QcArgs {
+    #[command(flatten)]
+    pub many: ManyArgs,
+    /// The cohort's folder: each subject's sheet, turntable and figures (JSON), and index.html. Outputs newer than their subject's file are kept, not redrawn.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// No turntable per subject.
+    #[arg(long, conflicts_with = "turntable")]
+    pub no_turntable: bool,
 }
 
 #[derive(Args)]
@@ -331,7 +369,7 @@ pub enum ViewName {
 }
 
 impl ViewName {
-    fn name(self) -> &'static str {
+    pub fn name(self) -> &'static str {
         match self {
             ViewName::Left => "left",
             ViewName::Right => "right",
@@ -366,6 +404,15 @@ pub fn parse_framing(s: &str) -> std::result::Result<Framing, String> {
             }
         }
     }
+}
+
+/// A turntable: N frames (1 to 100,000) and DEGREES (finite, not 0; 360 by default).
+pub fn parse_turntable(s: &str) -> std::result::Result<(u32, f32), String> {
+    let bad = || format!("{s:?} is not N[:DEGREES]: a frame count from 1 to 100000, and degrees other than 0");
+    let (n, degrees) = s.split_once(':').unwrap_or((s, "360"));
+    let n = n.trim().parse::<u32>().ok().filter(|n| (1..=100_000).contains(n)).ok_or_else(bad)?;
+    let degrees = degrees.trim().parse::<f32>().ok().filter(|d| d.is_finite() && *d != 0.0).ok_or_else(bad)?;
+    Ok((n, degrees))
 }
 
 /// A frame count, 1 to 1,000,000, or auto.

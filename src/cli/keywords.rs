@@ -100,3 +100,15 @@ pub fn bench(args: &[String], fibers: Option<(Fibers, String)>) -> Result<Report
         _ => unreachable!("parsed as bench"),
     }
 }
+
+/// The plan `qc ARGS --out OUT` makes of each subject (the files are given one at a time).
+pub fn qc_plan(args: &[String], out: &std::path::Path) -> Result<crate::qc::Plan> {
+    let mut all = args.to_vec();
+    all.extend(["--out".to_string(), out.display().to_string()]);
+    let cli = super::parse("qc", &all)?;
+    match &cli.command {
+        Command::Qc(a) if a.many.render.input.file.is_none() && a.many.more.is_empty() => super::many::qc_plan(a),
+        Command::Qc(_) => Err(Error::Usage("the files are qc()'s first argument, not keywords".into())),
+        _ => unreachable!("parsed as qc"),
+    }
+}

@@ -27,9 +27,10 @@ pub mod args;
 mod bench;
 mod info;
 pub mod keywords;
+mod many;
 mod render;
 
-use args::{BenchArgs, CompareArgs, RenderArgs, ViewArgs};
+use args::{BenchArgs, CompareArgs, ManyArgs, QcArgs, RenderArgs, ViewArgs};
 
 #[derive(Parser)]
 #[command(
@@ -49,6 +50,10 @@ pub struct Cli {
 pub enum Command {
     /// Render one frame offscreen to a PNG and print its per-pass GPU times.
     Render(RenderArgs),
+    /// A contact sheet of fiber files: a row a file, labelled with its name, a tile a view (render's flags).
+    Sheet(ManyArgs),
+    /// Cohort QC: per file a sheet, a turntable and its figures, and one index.html that flags outliers (render's flags); a file that fails is a row with its sentence.
+    Qc(QcArgs),
     /// Time the thesis's grid (levels x kernel x resolution) with GPU timestamps.
     Bench(BenchArgs),
     /// Open a window with the model, DTITool's mouse controls and the plugin's panel.
@@ -137,7 +142,7 @@ pub fn main_from<T: Into<std::ffi::OsString> + Clone>(argv: impl IntoIterator<It
         Ok(cli) => cli,
         Err(e) if !e.use_stderr() => e.exit(),
         Err(e) => {
-            let commands = ["render", "bench", "view", "info"];
+            let commands = ["render", "sheet", "qc", "bench", "view", "info"];
             let sub = argv.iter().skip(1).filter_map(|a| a.to_str()).find(|a| commands.contains(a));
             eprintln!("fiberpencil: {}", one_line(&e, sub));
             return e.exit_code().clamp(1, 255);
@@ -156,6 +161,8 @@ pub fn main_from<T: Into<std::ffi::OsString> + Clone>(argv: impl IntoIterator<It
     }
     let result = match &cli.command {
         Command::Render(args) => render::run(args),
+        Command::Sheet(args) => many::sheet(args),
+        Command::Qc(args) => many::run(args),
         Command::Bench(args) => bench::run(args, None),
         Command::View(args) => view(args),
         Command::BenchCompare(args) => bench::compare(args),

@@ -2,7 +2,6 @@
 
 use crate::scene::Scene;
 use crate::session::{Look, Picture, Session, View};
-use crate::settings::Settings;
 use crate::{Error, Result};
 
 use super::args::{InputArgs, RenderArgs};
@@ -64,25 +63,27 @@ pub fn refuse_nothing_drawn(scene: &Scene) -> Result<()> {
     Err(Error::Usage(format!("the picture would be blank: {why}; pass --allow-empty to write it anyway")))
 }
 
-/// Refuses a picture of a scene with something to draw that came out blank.
-pub fn refuse_blank(picture: &Picture, settings: &Settings, zoom: f32) -> Result<()> {
-    if picture.is_blank(settings.background) {
-        return Err(Error::Usage(format!(
-            "the picture would be blank: no fiber is in view (at zoom {zoom} the model may be too small to see, or the camera inside it); pass --allow-empty to write it anyway"
-        )));
-    }
-    Ok(())
-}
+pub use crate::pictures::refuse_blank;
 
 /// `render`: writes the PNG (and --stats) and prints the frame's times,
 /// or prints the plan (--print-plan).
 pub fn run(args: &RenderArgs) -> Result<()> {
+    if args.stats.is_some() && (args.turntable.is_some() || args.views.is_some()) {
+        return Err(Error::Usage("--stats measures one picture: not a --turntable's or --views' many".into()));
+    }
     if !args.print_plan {
-        let mut outputs = vec![(args.output.as_path(), "-o")];
+        let mut outputs = Vec::new();
+        match &args.frames_dir {
+            // A folder of frames: each frame file is checked as it is written.
+            Some(dir) => outputs.push((dir.as_path(), "--frames-dir")),
+            None => outputs.push((args.output.as_path(), "-o")),
+        }
         outputs.extend(args.stats.as_deref().map(|s| (s, "--stats")));
         let mut inputs = args.input.files();
         inputs.extend(args.anatomy.volume.as_deref());
-        crate::output::check(&outputs, &inputs, args.overwrite)?;
+        let checked: Vec<_> =
+            outputs.iter().copied().filter(|(p, _)| !p.is_dir() || args.frames_dir.is_none()).collect();
+        crate::output::check(&checked, &inputs, args.overwrite)?;
     }
     let (options, style, settings) = args.frame.resolve(&args.input, &args.style)?;
     let mut scene = load(&args.input, &options, &style)?;
@@ -109,7 +110,87 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         return Err(Error::Usage("--stats measures the fibers drawn, and no level is drawn".into()));
     }
     warn(&scene);
+    if let Some((frames, degrees)) = args.turntable {
+        let turntable = crate::pictures::Turntable { frames, degrees, fps: args.fps };
+        return draw_turntable(args, &scene, &view, &look, turntable);
+    }
+    if let Some(names) = &args.views {
+        return draw_sheet(args, &scene, &view, &look, names);
+    }
     draw(args, &scene, &view, &look)
+}
+
+/// The blank-picture refusal of `render` for each of many pictures, unless --allow-empty.
+fn blank_check<'a>(
+    args: &'a RenderArgs,
+    scene: &'a Scene,
+    look: &'a Look,
+    zoom: f32,
+) -> impl Fn(&Picture) -> Result<()> + 'a {
+    move |picture| {
+        if args.allow_empty || scene.drawn().is_empty() {
+            return Ok(());
+        }
+        refuse_blank(picture, &look.settings, zoom)
+    }
+}
+
+/// `render --views`: one picture, a labelled tile a view.
+fn draw_sheet(
+    args: &RenderArgs,
+    scene: &Scene,
+    view: &View,
+    look: &Look,
+    names: &[super::args::ViewName],
+) -> Result<()> {
+    let names: Vec<String> = names.iter().map(|n| n.name().to_string()).collect();
+    let views = crate::pictures::named_views(&names, view)?;
+    let mut session = Session::new(&args.input.gpu_options())?;
+    let started = std::time::Instant::now();
+    let tiles = crate::pictures::tiles(&mut session, scene, &views, look, &blank_check(args, scene, look, view.zoom))?;
+    let background = look.settings.background.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8);
+    let row = crate::sheet::Row { label: Some(scene.name.clone()), tiles };
+    let sheet = crate::sheet::compose(&[row], background)?;
+    let image = &sheet.image;
+    crate::image::write_png(&args.output, args.overwrite, image.width, image.height, &image.pixels)?;
+    say!("device: {}", session.device().name);
+    say!("{} views in {:.2} s", views.len(), started.elapsed().as_secs_f64());
+    say!("wrote {} ({}x{})", args.output.display(), image.width, image.height);
+    Ok(())
+}
+
+/// `render --turntable`: the frames, written as they are drawn.
+fn draw_turntable(
+    args: &RenderArgs,
+    scene: &Scene,
+    view: &View,
+    look: &Look,
+    turntable: crate::pictures::Turntable,
+) -> Result<()> {
+    let path = args.frames_dir.as_deref().unwrap_or(&args.output);
+    let format = crate::animation::format_of(path, args.frames_dir.is_some())?;
+    let mut session = Session::new(&args.input.gpu_options())?;
+    let started = std::time::Instant::now();
+    let check = blank_check(args, scene, look, view.zoom);
+    crate::pictures::write_turntable(
+        &mut session,
+        scene,
+        view,
+        look,
+        turntable,
+        (path, format, args.overwrite),
+        &check,
+    )?;
+    let seconds = started.elapsed().as_secs_f64();
+    say!("device: {}", session.device().name);
+    say!(
+        "{} frames over {} degrees in {seconds:.2} s ({:.1} ms a frame)",
+        turntable.frames,
+        turntable.degrees,
+        1e3 * seconds / turntable.frames as f64
+    );
+    say!("wrote {}", path.display());
+    Ok(())
 }
 
 fn print_plan(scene: &Scene, view: &View, look: &Look) -> Result<()> {

@@ -339,10 +339,10 @@ pub fn bundle_distance_with(fibers: &Fibers, progress: &mut dyn FnMut(usize)) ->
     (values, bundles.centroids.len())
 }
 
-/// A text histogram of `values` with `bins` rows.
-/// The bins are computed in f64: the span of finite f32 values can
-/// exceed f32's range (from -3.4e38 to 3.4e38).
-pub fn histogram(values: &[f32], bins: usize) -> String {
+/// The lowest and highest of `values` and how many fall in each of
+/// `bins` equal bins between them (all in the first where they are
+/// equal), in f64: the span of finite f32 values can exceed f32's range.
+pub fn bin(values: &[f32], bins: usize) -> (f64, f64, Vec<usize>) {
     let lo = values.iter().map(|&v| v as f64).fold(f64::INFINITY, f64::min);
     let hi = values.iter().map(|&v| v as f64).fold(f64::NEG_INFINITY, f64::max);
     let mut counts = vec![0usize; bins];
@@ -350,6 +350,14 @@ pub fn histogram(values: &[f32], bins: usize) -> String {
         let b = if hi > lo { ((v as f64 - lo) / (hi - lo) * bins as f64) as usize } else { 0 };
         counts[b.min(bins - 1)] += 1;
     }
+    (lo, hi, counts)
+}
+
+/// A text histogram of `values` with `bins` rows.
+/// The bins are computed in f64: the span of finite f32 values can
+/// exceed f32's range (from -3.4e38 to 3.4e38).
+pub fn histogram(values: &[f32], bins: usize) -> String {
+    let (lo, hi, counts) = bin(values, bins);
     let most = counts.iter().copied().max().unwrap_or(1).max(1);
     let mut out = String::new();
     for (b, &c) in counts.iter().enumerate() {

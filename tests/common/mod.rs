@@ -245,3 +245,25 @@ pub fn write_vtk_binary_51(f: &Fibers) -> Vec<u8> {
     b.push(b'\n');
     b
 }
+
+/// Three arms from the origin, shifted by `shift` mm along x: along +x
+/// (60 mm), +y (45 mm) and +z (30 mm), of uncertainty 0, 1 and 2, as a
+/// legacy VTK file.
+pub fn arms_vtk(shift: f32) -> String {
+    let mut points = Vec::new();
+    let mut lines = String::new();
+    for end in [[60.0, 0.0, 0.0], [0.0, 45.0, 0.0], [0.0, 0.0, 30.0]] {
+        let first = points.len();
+        for t in 0..=10 {
+            let f = t as f32 / 10.0;
+            points.push([end[0] * f + shift, end[1] * f, end[2] * f]);
+        }
+        lines += &format!("11 {}\n", (first..first + 11).map(|i| i.to_string()).collect::<Vec<_>>().join(" "));
+    }
+    let coords: Vec<String> = points.iter().map(|p| format!("{} {} {}", p[0], p[1], p[2])).collect();
+    format!(
+        "# vtk DataFile Version 3.0\narms\nASCII\nDATASET POLYDATA\nPOINTS {} float\n{}\nLINES 3 36\n{lines}CELL_DATA 3\nSCALARS uncertainty float 1\nLOOKUP_TABLE default\n0 1 2\n",
+        points.len(),
+        coords.join("\n")
+    )
+}
