@@ -4,12 +4,13 @@
 # loader, Mesa's lavapipe CPU driver and the validation layers (the tests
 # turn them on), and for the viewer's tests an X server (Xvfb), a window
 # manager (openbox, so that minimising works) and the X libraries winit
-# loads, and Python 3 with venv for the Python package. Uses sudo unless
-# run as root.
+# loads, Chromium for the cohort page's browser test, and Python 3 with
+# venv for the Python package. Uses sudo unless run as root.
 set -euo pipefail
 packages=(g++ pkg-config libshaderc-dev glslang-dev spirv-tools python3 python3-venv
           libvulkan1 libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
-          xvfb xauth openbox libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0)
+          xvfb xauth openbox libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0
+          chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -26,7 +27,8 @@ if ! command -v cargo >/dev/null; then
 fi
 # The Python package's tests (tests/python.rs builds the package into it
 # and runs pytest): a virtual environment with what they need, pinned.
-python=(maturin==1.16.0 pytest==9.2.0 numpy==2.4.6 nibabel==5.5.0 dipy==1.12.1 pillow==13.0.0)
+python=(maturin==1.16.0 pytest==9.2.0 numpy==2.4.6 nibabel==5.5.0 dipy==1.12.1 pillow==13.0.0
+        dask==2026.8.0 distributed==2026.8.0)
 venv="$(dirname "$0")/../target/python"
 if ! [ -f "$venv/requirements.txt" ] || [ "$(cat "$venv/requirements.txt")" != "${python[*]}" ]; then
   python3 -m venv "$venv"

@@ -40,7 +40,7 @@ import numpy as np
 from . import _fiberpencil
 from ._fiberpencil import Error, __version__
 
-__all__ = ["Error", "Session", "Scene", "Picture", "render", "bench", "__version__"]
+__all__ = ["Error", "Session", "Scene", "Picture", "render", "bench", "qc", "__version__"]
 
 Color = Tuple[float, float, float]
 Size = Union[Tuple[int, int], str]
@@ -484,13 +484,16 @@ class Session:
 _LOAD = set(inspect.signature(Session.load).parameters) - {"self", "streamlines", "uncertainty"}
 _shared: Optional[Session] = None
 _shared_lock = threading.Lock()
+#: How many shared sessions this process made (one at most: a Dask worker's).
+_sessions_made = 0
 
 
 def _session() -> Session:
-    global _shared
+    global _shared, _sessions_made
     with _shared_lock:
         if _shared is None:
             _shared = Session()
+            _sessions_made += 1
         return _shared
 
 
@@ -521,3 +524,63 @@ def bench(streamlines=None, uncertainty=None, **options) -> Dict[str, Any]:
     for name, value in options.items():
         args += _flag(name, value)
     return json.loads(_fiberpencil.bench(args, native))
+
+
+def _qc_subject(args: List[str], file: str, out: str) -> str:
+    """One subject of ``qc``, on this process's shared session (a Dask
+    worker's: made once, on its first subject)."""
+    return _session()._native.qc_subject(args, file, out)
+
+
+def qc(
+    files: Sequence[Union[str, os.PathLike]],
+    out: Union[str, os.PathLike],
+    *,
+    client: Any = None,
+    views: Sequence[str] = ("left", "superior", "anterior"),
+    turntable: Optional[int] = 36,
+    degrees: float = 360.0,
+    size: Size = (320, 240),
+    **options: Any,
+) -> List[Dict[str, Any]]:
+    """``fiberpencil qc FILES --out OUT``: per subject (a tractogram file)
+    its contact sheet of ``views``, a GIF turntable of ``turntable`` frames
+    over ``degrees`` (None: none) and its figures (JSON) in ``out``, then
+    ``out/index.html`` for the cohort, flagging subjects far from the
+    template or from the cohort. Outputs newer than their subject's file
+    are kept. A subject that fails is a row with its sentence.
+
+    ``client``: a Dask ``distributed.Client``; each subject is then a task
+    on its workers, each worker process keeping one session for all its
+    subjects (the files and ``out`` must be where the workers see them),
+    e.g. ``Client(dask_jobqueue.SLURMCluster(...))``. None: here, one
+    after another. ``size``: each tile's and frame's. ``**options``: the
+    command line's flags (``levels=3``, ``frame="mni"``,
+    ``style="thesis"``, ``scalar="FA"``, ...).
+
+    Returns the rows, in the order of ``files``: ``name``, ``file``,
+    ``error``, ``figures`` (fibers, points, bounds, levels, uncertainty,
+    histogram, template_distance_mm), ``sheet`` and ``turntable``.
+    """
+    if isinstance(files, (str, os.PathLike)):
+        raise Error("files= is a list of paths; for one subject give [path]")
+    paths = [os.path.abspath(os.fspath(f)) for f in files]
+    if not paths:
+        raise Error("qc() needs the subjects' files")
+    out = os.path.abspath(os.fspath(out))
+    args = ["--size", _size(size), "--views", ",".join(views)]
+    if turntable is None:
+        args.append("--no-turntable")
+    else:
+        args += ["--turntable", f"{turntable}:{degrees}"]
+    for name, value in options.items():
+        args += _flag(name, value)
+    # The plan is checked here once, so that a bad keyword is an error, not a row per subject.
+    _fiberpencil.qc_plan(args, out)
+    if client is None:
+        rows = [_qc_subject(args, f, out) for f in paths]
+    else:
+        futures = client.map(_qc_subject, [args] * len(paths), paths, [out] * len(paths), pure=False)
+        rows = client.gather(futures)
+    _fiberpencil.qc_page(out, rows)
+    return [json.loads(r) for r in rows]

@@ -7,6 +7,7 @@
 //! (nibabel's ArraySequence as it is) or as a list of (N, 3) arrays, read
 //! in place and copied once, into the renderer's fibers.
 
+use std::path::PathBuf;
 use std::sync::{Mutex, RwLock};
 
 use fiberpencil::cli::keywords;
@@ -354,6 +355,17 @@ impl Session {
         py.detach(move || drop(session));
     }
 
+    /// `fiberpencil qc`'s work for one subject: `file`'s sheet, turntable
+    /// and figures in `out` (as `qc ARGS --out OUT` makes them), kept where
+    /// they are newer than the file; its row as JSON (a failure is its
+    /// sentence there, not an exception).
+    fn qc_subject(&self, py: Python<'_>, args: Vec<String>, file: PathBuf, out: PathBuf) -> PyResult<String> {
+        let plan = keywords::qc_plan(&args, &out).map_err(error)?;
+        std::fs::create_dir_all(&out).map_err(|e| refuse(format!("{}: {e}", out.display())))?;
+        let subject = self.with(py, |session| Ok(fiberpencil::qc::subject(session, &plan, &file, &out)))?;
+        Ok(serde_json::to_string(&subject).expect("a subject serialises"))
+    }
+
     /// The picture `render` ARGS gives of `scene` (the scene's load flags
     /// and `args` together); with `stats`, what it achieves too.
     #[pyo3(signature = (scene, args, stats=false))]
@@ -364,7 +376,7 @@ impl Session {
                 let s = scene.read();
                 keywords::request(&all, &s)?
             };
-            set_lod(scene, &request);
+            set_lod(scene, &request)?;
             let s = scene.read();
             keywords::refuse_nothing_drawn(&s, &request)?;
             let picture = session.render(&s, &request.view, &request.look)?;
@@ -385,17 +397,16 @@ impl Session {
 
 /// Drops the points the request's level of detail asks to (or puts them
 /// back without one).
-fn set_lod(scene: &Scene, request: &keywords::Request) {
+fn set_lod(scene: &Scene, request: &keywords::Request) -> fiberpencil::Result<()> {
     let mut s = scene.scene.write().unwrap_or_else(|e| e.into_inner());
     let tolerance = match request.lod {
-        Some(pixels) => {
-            pixels * request.view.camera(&s).map_err(error)?.pixel_mm(request.view.size.0, request.view.size.1)
-        }
+        Some(pixels) => pixels * request.view.camera(&s)?.pixel_mm(request.view.size.0, request.view.size.1),
         None => 0.0,
     };
     if s.lod_mm != tolerance {
         s.set_lod(tolerance);
     }
+    Ok(())
 }
 
 /// `fiberpencil bench ARGS`'s report as JSON; the streamlines, when
@@ -406,6 +417,25 @@ fn bench_run(py: Python<'_>, args: Vec<String>, streamlines: Option<PyRefMut<'_,
     let given = take(streamlines)?;
     let report = py.detach(|| keywords::bench(&args, given)).map_err(error)?;
     Ok(serde_json::to_string(&report).expect("the report serialises"))
+}
+
+/// Checks `qc ARGS --out OUT`'s flags, as each subject would read them.
+#[pyfunction]
+fn qc_plan(args: Vec<String>, out: PathBuf) -> PyResult<()> {
+    keywords::qc_plan(&args, &out).map(drop).map_err(error)
+}
+
+/// Writes the cohort's page `out`/index.html of its subjects' rows (JSON,
+/// from `Session.qc_subject`); its path.
+#[pyfunction]
+fn qc_page(out: PathBuf, subjects: Vec<String>) -> PyResult<PathBuf> {
+    let rows = subjects
+        .iter()
+        .map(|j| {
+            serde_json::from_str(j).map_err(|e| refuse(format!("a subject's row is not one qc_subject made: {e}")))
+        })
+        .collect::<PyResult<Vec<fiberpencil::qc::Subject>>>()?;
+    fiberpencil::qc::page::write(&out, &rows).map_err(error)
 }
 
 /// The (H, W, 4) uint8 `rgba` as the bytes of a PNG file.
@@ -423,7 +453,7 @@ fn png<'py>(py: Python<'py>, rgba: numpy::PyReadonlyArray3<'py, u8>) -> PyResult
 /// temporary file; an existing one only with `overwrite`).
 #[pyfunction]
 #[pyo3(signature = (rgba, path, overwrite=false))]
-fn save_png(rgba: numpy::PyReadonlyArray3<'_, u8>, path: std::path::PathBuf, overwrite: bool) -> PyResult<()> {
+fn save_png(rgba: numpy::PyReadonlyArray3<'_, u8>, path: PathBuf, overwrite: bool) -> PyResult<()> {
     let (h, w) = (rgba.shape()[0], rgba.shape()[1]);
     fiberpencil::image::write_png(&path, overwrite, w as u32, h as u32, rgba.as_slice()?).map_err(error)
 }
@@ -447,6 +477,8 @@ fn _fiberpencil(m: &Bound<'_, PyModule>) -> PyResult<()> {
         wrap_pyfunction!(bench_run, m)?,
         wrap_pyfunction!(png, m)?,
         wrap_pyfunction!(save_png, m)?,
+        wrap_pyfunction!(qc_plan, m)?,
+        wrap_pyfunction!(qc_page, m)?,
         wrap_pyfunction!(main, m)?,
     ] {
         m.add_function(f)?;
