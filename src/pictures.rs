@@ -65,7 +65,8 @@ pub struct Turntable {
 }
 
 /// Writes the turntable of `view` of `scene` to `path` in `format`, each
-/// frame drawn as it is written (never all of them in memory).
+/// frame drawn as it is written (never all of them in memory); the
+/// seconds spent drawing the frames (the rest went to encoding them).
 pub fn write_turntable(
     session: &mut Session,
     scene: &Scene,
@@ -74,13 +75,17 @@ pub fn write_turntable(
     turntable: Turntable,
     (path, format, overwrite): (&Path, Format, bool),
     check: Check,
-) -> Result<()> {
+) -> Result<f64> {
     let views = view.turntable(scene, turntable.frames, turntable.degrees)?;
     let (width, height) = view.size;
     let animation = Animation { width, height, frames: turntable.frames, fps: turntable.fps };
+    let mut drawing = 0.0;
     animation::write(path, overwrite, format, &animation, &mut |i| {
+        let started = std::time::Instant::now();
         let picture = session.render(scene, &views[i as usize], look)?;
+        drawing += started.elapsed().as_secs_f64();
         check(&picture)?;
         Ok(picture.into_image())
-    })
+    })?;
+    Ok(drawing)
 }

@@ -93,7 +93,7 @@ fn a_sheets_tiles_are_the_single_views() {
     let a_left = find(&two, &render(&a, &scratch.path("a-left.png"), &["--view", "left"])).expect("a's left view");
     let b_sup = find(&two, &b_superior).expect("b's superior view");
     assert!(b_sup.1 > a_left.1 + 80 && b_sup.0 > a_left.0, "{a_left:?} then {b_sup:?}");
-    fiberpencil(&["sheet", s(&a), s(&a), "-o", s(&out), "--overwrite"]).failed_with("two files are named a.vtk");
+    fiberpencil(&["sheet", s(&a), s(&a), "-o", s(&out), "--overwrite"]).failed_with("a.vtk is given twice");
     fiberpencil(&["sheet", "-o", s(&out)]).failed_with("sheet needs the fiber files");
 }
 

@@ -526,10 +526,10 @@ def bench(streamlines=None, uncertainty=None, **options) -> Dict[str, Any]:
     return json.loads(_fiberpencil.bench(args, native))
 
 
-def _qc_subject(args: List[str], file: str, out: str) -> str:
+def _qc_subject(args: List[str], file: str, name: str, out: str) -> str:
     """One subject of ``qc``, on this process's shared session (a Dask
     worker's: made once, on its first subject)."""
-    return _session()._native.qc_subject(args, file, out)
+    return _session()._native.qc_subject(args, file, name, out)
 
 
 def qc(
@@ -577,10 +577,12 @@ def qc(
         args += _flag(name, value)
     # The plan is checked here once, so that a bad keyword is an error, not a row per subject.
     _fiberpencil.qc_plan(args, out)
+    names = _fiberpencil.qc_names(paths)
     if client is None:
-        rows = [_qc_subject(args, f, out) for f in paths]
+        rows = [_qc_subject(args, f, name, out) for f, name in zip(paths, names)]
     else:
-        futures = client.map(_qc_subject, [args] * len(paths), paths, [out] * len(paths), pure=False)
+        n = len(paths)
+        futures = client.map(_qc_subject, [args] * n, paths, names, [out] * n, pure=False)
         rows = client.gather(futures)
     _fiberpencil.qc_page(out, rows)
     return [json.loads(r) for r in rows]

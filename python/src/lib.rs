@@ -359,10 +359,17 @@ impl Session {
     /// and figures in `out` (as `qc ARGS --out OUT` makes them), kept where
     /// they are newer than the file; its row as JSON (a failure is its
     /// sentence there, not an exception).
-    fn qc_subject(&self, py: Python<'_>, args: Vec<String>, file: PathBuf, out: PathBuf) -> PyResult<String> {
+    fn qc_subject(
+        &self,
+        py: Python<'_>,
+        args: Vec<String>,
+        file: PathBuf,
+        name: String,
+        out: PathBuf,
+    ) -> PyResult<String> {
         let plan = keywords::qc_plan(&args, &out).map_err(error)?;
         std::fs::create_dir_all(&out).map_err(|e| refuse(format!("{}: {e}", out.display())))?;
-        let subject = self.with(py, |session| Ok(fiberpencil::qc::subject(session, &plan, &file, &out)))?;
+        let (subject, _) = self.with(py, |session| Ok(fiberpencil::qc::subject(session, &plan, &file, &name, &out)))?;
         Ok(serde_json::to_string(&subject).expect("a subject serialises"))
     }
 
@@ -425,6 +432,13 @@ fn qc_plan(args: Vec<String>, out: PathBuf) -> PyResult<()> {
     keywords::qc_plan(&args, &out).map(drop).map_err(error)
 }
 
+/// Each file's label in the cohort: the fewest last components of its
+/// path that no other file shares.
+#[pyfunction]
+fn qc_names(files: Vec<PathBuf>) -> PyResult<Vec<String>> {
+    fiberpencil::qc::names(&files).map_err(error)
+}
+
 /// Writes the cohort's page `out`/index.html of its subjects' rows (JSON,
 /// from `Session.qc_subject`); its path.
 #[pyfunction]
@@ -478,6 +492,7 @@ fn _fiberpencil(m: &Bound<'_, PyModule>) -> PyResult<()> {
         wrap_pyfunction!(png, m)?,
         wrap_pyfunction!(save_png, m)?,
         wrap_pyfunction!(qc_plan, m)?,
+        wrap_pyfunction!(qc_names, m)?,
         wrap_pyfunction!(qc_page, m)?,
         wrap_pyfunction!(main, m)?,
     ] {

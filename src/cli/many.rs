@@ -36,23 +36,14 @@ fn refuse_render_only(args: &RenderArgs, command: &str) -> Result<()> {
     }
 }
 
-/// The files given, in order; one at least, no two of one name (their
-/// rows and outputs are named by it).
-fn files(args: &ManyArgs, command: &str) -> Result<Vec<PathBuf>> {
+/// The files given, in order (one at least), and their names.
+fn files(args: &ManyArgs, command: &str) -> Result<(Vec<PathBuf>, Vec<String>)> {
     let files: Vec<PathBuf> = args.render.input.file.iter().chain(&args.more).cloned().collect();
     if files.is_empty() {
         return Err(Error::Usage(format!("{command} needs the fiber files: fiberpencil {command} FILES...")));
     }
-    let mut names = std::collections::HashSet::new();
-    for file in &files {
-        if !names.insert(qc::name_of(file)) {
-            return Err(Error::Usage(format!(
-                "two files are named {}: {command} names each row by its file's name, so rename one",
-                qc::name_of(file)
-            )));
-        }
-    }
-    Ok(files)
+    let names = qc::names(&files)?;
+    Ok((files, names))
 }
 
 /// The plan of every file's pictures of the flags, with `size` unless --size.
@@ -79,7 +70,7 @@ pub fn sheet(args: &ManyArgs) -> Result<()> {
     if render.turntable.is_some() {
         return Err(Error::Usage("--turntable is render's and qc's: sheet draws still views".into()));
     }
-    let files = files(args, "sheet")?;
+    let (files, names) = files(args, "sheet")?;
     let mut inputs: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
     inputs.extend(render.anatomy.volume.as_deref());
     crate::output::check(&[(render.output.as_path(), "-o")], &inputs, render.overwrite)?;
@@ -87,11 +78,11 @@ pub fn sheet(args: &ManyArgs) -> Result<()> {
     let mut session = Session::new(&render.input.gpu_options())?;
     let started = Instant::now();
     let mut rows = Vec::with_capacity(files.len());
-    for file in &files {
+    for (file, name) in files.iter().zip(names) {
         let scene = qc::load(&plan, file)?;
         let check = |p: &crate::session::Picture| plan.check(p);
         let tiles = pictures::tiles(&mut session, &scene, &plan.views, &plan.look, &check)?;
-        rows.push(crate::sheet::Row { label: Some(qc::name_of(file)), tiles });
+        rows.push(crate::sheet::Row { label: Some(name), tiles });
     }
     let sheet = crate::sheet::compose(&rows, plan.background())?;
     let image = &sheet.image;
@@ -119,7 +110,7 @@ pub fn qc_plan(args: &QcArgs) -> Result<Plan> {
 
 /// `qc FILES... --out DIR`: a subject a file, then DIR/index.html.
 pub fn run(args: &QcArgs) -> Result<()> {
-    let files = files(&args.many, "qc")?;
+    let (files, names) = files(&args.many, "qc")?;
     let plan = qc_plan(args)?;
     let dir = &args.out;
     if dir.exists() && !dir.is_dir() {
@@ -129,12 +120,21 @@ pub fn run(args: &QcArgs) -> Result<()> {
     let mut session = Session::new(&args.many.render.input.gpu_options())?;
     let started = Instant::now();
     let mut subjects: Vec<Subject> = Vec::with_capacity(files.len());
-    for (i, file) in files.iter().enumerate() {
-        let subject = qc::subject(&mut session, &plan, file, dir);
-        match &subject.error {
-            Some(e) => eprintln!("fiberpencil: subject {} of {}: {}: {e}", i + 1, files.len(), subject.name),
-            None => say!("subject {} of {}: {}", i + 1, files.len(), subject.name),
+    let mut all = qc::Timing::default();
+    for (i, (file, name)) in files.iter().zip(&names).enumerate() {
+        let (subject, t) = qc::subject(&mut session, &plan, file, name, dir);
+        let of = format!("subject {} of {}: {}", i + 1, files.len(), subject.name);
+        match (&subject.error, t.drawn) {
+            (Some(e), _) => eprintln!("fiberpencil: {of}: {e}"),
+            (None, 0) => say!("{of}: up to date"),
+            (None, n) => say!("{of}: load {:.2} s, {n} pictures {:.2} s, in all {:.2} s", t.load, t.pictures, t.total),
         }
+        all = qc::Timing {
+            load: all.load + t.load,
+            pictures: all.pictures + t.pictures,
+            total: all.total + t.total,
+            drawn: all.drawn + t.drawn,
+        };
         subjects.push(subject);
     }
     let page = qc::page::write(dir, &subjects)?;
@@ -142,9 +142,13 @@ pub fn run(args: &QcArgs) -> Result<()> {
     let seconds = started.elapsed().as_secs_f64();
     say!("device: {}", session.device().name);
     say!(
-        "{} subjects ({failed} failed) in {seconds:.2} s, {:.2} s a subject",
+        "{} subjects ({failed} failed) in {seconds:.2} s, {:.2} s a subject: loads {:.2} s, {} pictures {:.2} s, the rest (encoding, writing) {:.2} s",
         files.len(),
-        seconds / files.len() as f64
+        seconds / files.len() as f64,
+        all.load,
+        all.drawn,
+        all.pictures,
+        all.total - all.load - all.pictures
     );
     say!("wrote {}", page.display());
     Ok(())

@@ -172,7 +172,7 @@ fn draw_turntable(
     let mut session = Session::new(&args.input.gpu_options())?;
     let started = std::time::Instant::now();
     let check = blank_check(args, scene, look, view.zoom);
-    crate::pictures::write_turntable(
+    let drawing = crate::pictures::write_turntable(
         &mut session,
         scene,
         view,
@@ -184,10 +184,11 @@ fn draw_turntable(
     let seconds = started.elapsed().as_secs_f64();
     say!("device: {}", session.device().name);
     say!(
-        "{} frames over {} degrees in {seconds:.2} s ({:.1} ms a frame)",
+        "{} frames over {} degrees in {seconds:.2} s ({:.1} ms a frame, {:.1} of them drawing)",
         turntable.frames,
         turntable.degrees,
-        1e3 * seconds / turntable.frames as f64
+        1e3 * seconds / turntable.frames as f64,
+        1e3 * drawing / turntable.frames as f64
     );
     say!("wrote {}", path.display());
     Ok(())

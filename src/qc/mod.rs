@@ -102,8 +102,9 @@ impl Plan {
 
     /// Where subject `name`'s outputs go in `dir`: its sheet, turntable and figures.
     pub fn outputs(&self, dir: &Path, name: &str) -> (PathBuf, Option<PathBuf>, PathBuf) {
-        let turntable = self.turntable.map(|(_, ext)| dir.join(format!("{name}.turntable.{ext}")));
-        (dir.join(format!("{name}.sheet.png")), turntable, dir.join(format!("{name}.json")))
+        let stem = name.replace('/', "_");
+        let turntable = self.turntable.map(|(_, ext)| dir.join(format!("{stem}.turntable.{ext}")));
+        (dir.join(format!("{stem}.sheet.png")), turntable, dir.join(format!("{stem}.json")))
     }
 }
 
@@ -120,22 +121,63 @@ pub fn load(plan: &Plan, file: &Path) -> Result<Scene> {
     Ok(scene)
 }
 
-/// The subject's label and outputs' stem: its file's name.
+/// A file's name (the last component of its path).
 pub fn name_of(file: &Path) -> String {
     file.file_name().map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into_owned())
 }
 
+/// Each file's label and outputs' stem: the fewest last components of
+/// its path that no other file shares (`sub-01/tracts.trx` where every
+/// subject's file is `tracts.trx`); refused where two files are one path.
+pub fn names(files: &[PathBuf]) -> Result<Vec<String>> {
+    let suffixes = |file: &Path| {
+        let parts: Vec<String> = file.components().map(|c| c.as_os_str().to_string_lossy().into_owned()).collect();
+        (1..=parts.len()).map(|k| parts[parts.len() - k..].join("/")).collect::<Vec<_>>()
+    };
+    let all: Vec<Vec<String>> = files.iter().map(|f| suffixes(f)).collect();
+    // How many files end in each suffix (each file counted once).
+    let mut ending = std::collections::HashMap::<&str, usize>::new();
+    for file in &all {
+        for suffix in file.iter().collect::<std::collections::HashSet<_>>() {
+            *ending.entry(suffix.as_str()).or_default() += 1;
+        }
+    }
+    files
+        .iter()
+        .zip(&all)
+        .map(|(file, suffixes)| {
+            let unique = suffixes.iter().find(|s| ending[s.as_str()] == 1).cloned();
+            unique.ok_or_else(|| Error::Usage(format!("{} is given twice", file.display())))
+        })
+        .collect()
+}
+
+/// Where a subject's time went, in seconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timing {
+    /// Loading the file, its uncertainty and levels.
+    pub load: f64,
+    /// Drawing its pictures (each frame and its readback).
+    pub pictures: f64,
+    /// Everything: the above, encoding and writing its outputs.
+    pub total: f64,
+    /// How many pictures were drawn (none where its outputs were reused).
+    pub drawn: u32,
+}
+
 /// The subject of `file`: its outputs in `dir` reused where they are all
 /// newer than the file (a rerun), else drawn anew; a failure is its row's
-/// sentence, not the end of the cohort.
-pub fn subject(session: &mut Session, plan: &Plan, file: &Path, dir: &Path) -> Subject {
-    let name = name_of(file);
+/// sentence, not the end of the cohort. Also where its time went.
+pub fn subject(session: &mut Session, plan: &Plan, file: &Path, name: &str, dir: &Path) -> (Subject, Timing) {
+    let started = std::time::Instant::now();
+    let name = name.to_string();
+    let mut timing = Timing::default();
     if let Some(done) = up_to_date(plan, file, dir, &name) {
-        return done;
+        return (done, Timing { total: started.elapsed().as_secs_f64(), ..timing });
     }
     let mut subject =
         Subject { file: file.display().to_string(), name, error: None, figures: None, sheet: None, turntable: None };
-    if let Err(e) = draw(session, plan, file, dir, &mut subject) {
+    if let Err(e) = draw(session, plan, file, dir, &mut subject, &mut timing) {
         subject = Subject { error: Some(e.to_string()), figures: None, sheet: None, turntable: None, ..subject };
     }
     let json = serde_json::to_string_pretty(&subject).expect("a subject serialises") + "\n";
@@ -143,7 +185,7 @@ pub fn subject(session: &mut Session, plan: &Plan, file: &Path, dir: &Path) -> S
     if let Err(e) = crate::output::write_text(&figures, true, &json) {
         subject.error.get_or_insert(e.to_string());
     }
-    subject
+    (subject, Timing { total: started.elapsed().as_secs_f64(), ..timing })
 }
 
 /// The subject as its figures file says, where that file, its sheet and
@@ -161,19 +203,33 @@ fn up_to_date(plan: &Plan, file: &Path, dir: &Path, name: &str) -> Option<Subjec
 }
 
 /// Loads the subject, measures it, and writes its sheet and turntable.
-fn draw(session: &mut Session, plan: &Plan, file: &Path, dir: &Path, subject: &mut Subject) -> Result<()> {
+fn draw(
+    session: &mut Session,
+    plan: &Plan,
+    file: &Path,
+    dir: &Path,
+    subject: &mut Subject,
+    timing: &mut Timing,
+) -> Result<()> {
+    let started = std::time::Instant::now();
     let scene = load(plan, file)?;
+    timing.load = started.elapsed().as_secs_f64();
     subject.figures = Some(figures(&scene));
     let check = |picture: &crate::session::Picture| plan.check(picture);
     let (sheet_path, turntable_path, _) = plan.outputs(dir, &subject.name);
+    let started = std::time::Instant::now();
     let tiles = pictures::tiles(session, &scene, &plan.views, &plan.look, &check)?;
+    timing.pictures = started.elapsed().as_secs_f64();
+    timing.drawn = plan.views.len() as u32;
     let sheet = crate::sheet::compose(&[crate::sheet::Row { label: None, tiles }], plan.background())?;
     crate::image::write_png(&sheet_path, true, sheet.image.width, sheet.image.height, &sheet.image.pixels)?;
     subject.sheet = Some(relative(&sheet_path));
     if let (Some((turntable, _)), Some(path), Some((_, view))) = (plan.turntable, turntable_path, plan.views.first()) {
         let format = crate::animation::format_of(&path, false)?;
         debug_assert!(matches!(format, Format::Gif | Format::Apng));
-        pictures::write_turntable(session, &scene, view, &plan.look, turntable, (&path, format, true), &check)?;
+        timing.pictures +=
+            pictures::write_turntable(session, &scene, view, &plan.look, turntable, (&path, format, true), &check)?;
+        timing.drawn += turntable.frames;
         subject.turntable = Some(relative(&path));
     }
     Ok(())
@@ -209,5 +265,21 @@ pub fn figures(scene: &Scene) -> Figures {
         uncertainty: scene.source.to_string(),
         histogram: Histogram { low, high, counts },
         template_distance_mm: ((lo + hi) * 0.5).distance((t_lo + t_hi) * 0.5),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_the_fewest_last_components_no_other_file_shares() {
+        let files: Vec<PathBuf> =
+            ["study/sub-01/dwi/tracts.trx", "study/sub-02/dwi/tracts.trx", "other/a.trk", "b.trk"]
+                .map(PathBuf::from)
+                .to_vec();
+        assert_eq!(names(&files).unwrap(), ["sub-01/dwi/tracts.trx", "sub-02/dwi/tracts.trx", "a.trk", "b.trk"]);
+        let twice = [PathBuf::from("x/a.trk"), PathBuf::from("x/a.trk")];
+        assert_eq!(names(&twice).unwrap_err().to_string(), "x/a.trk is given twice");
     }
 }
