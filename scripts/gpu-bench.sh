@@ -1,28 +1,61 @@
 #!/usr/bin/env bash
-# Builds fiberpencil and runs the full benchmark grid (with the floor and
-# the passes' counters) on the machine's Vulkan device, for the embedded
-# scene and the thesis-sized synthetic model, refusing to run where the
-# figures would not be benchmarks (--check). Writes JSON and markdown into
-# results/<device name>/. Pick a device with FIBERPENCIL_DEVICE=name; more
-# frames per cell with FRAMES=N (default 20, or auto). Compare two runs
-# with: fiberpencil bench-compare A.json B.json
+# Runs the full benchmark grid on the machine's GPU: sets the machine up
+# (scripts/setup-debian.sh on Debian), builds, and refuses to run where the
+# figures would not be benchmarks (bench --check: a debug build, the
+# validation layer, a CPU device such as lavapipe when the GPU's driver is
+# not visible). Times without counters (pipeline-statistics queries can
+# serialise passes on a GPU), then collects the counters in runs of their
+# own. Writes JSON and markdown into results/<device>-<driver>/, which must
+# not exist yet, with the commit, the driver, the warm-up and the GPU's
+# clocks where nvidia-smi reports them (run.txt). Pick a device with
+# FIBERPENCIL_DEVICE=name; more frames per cell with FRAMES=N (default 20,
+# or auto); WARMUP=N warm-up frames (default 5). Compare two runs with:
+# fiberpencil bench-compare A.json B.json
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ -f /etc/debian_version ] && command -v dpkg-query >/dev/null; then
+  scripts/setup-debian.sh
+fi
 cargo build --release --quiet
 bin=target/release/fiberpencil
 frames=${FRAMES:-20}
+warmup=${WARMUP:-5}
 probe=$(mktemp -d)
-device=$("$bin" render --size 64x64 -o "$probe/probe.png" | sed -n 's/^device: //p')
+"$bin" render --size 64x64 -o "$probe/probe.png" > "$probe/out.txt"
+device=$(sed -n 's/^device: //p' "$probe/out.txt")
+driver=$(sed -n 's/^driver: //p' "$probe/out.txt")
 rm -rf "$probe"
-dir="results/$(echo "$device" | tr -cs 'A-Za-z0-9._' '-' | sed 's/-*$//')"
+dir="results/$(echo "$device-$driver" | tr -cs 'A-Za-z0-9._' '-' | sed 's/-*$//')"
+if [ -e "$dir" ]; then
+  echo "gpu-bench.sh: $dir exists: move it away (or compare against it) before a new run" >&2
+  exit 1
+fi
 mkdir -p "$dir"
-echo "device: $device -> $dir"
+{
+  echo "commit: $(git rev-parse HEAD 2>/dev/null || echo unknown)$(git diff --quiet 2>/dev/null || echo ' (with changes)')"
+  echo "device: $device"
+  echo "driver: $driver"
+  echo "frames: $frames, warm-up: $warmup"
+  echo "date: $(date -u +%FT%TZ)"
+  if command -v nvidia-smi >/dev/null; then
+    nvidia-smi --query-gpu=name,driver_version,clocks.gr,clocks.max.gr,clocks.mem,clocks.max.mem,power.draw,temperature.gpu \
+      --format=csv
+  fi
+} > "$dir/run.txt"
+echo "device: $device ($driver) -> $dir"
+timed=(--check --frames "$frames" --warmup "$warmup")
 for model in embedded thesis-synthetic; do
-  args=(--check --floor --counters --frames "$frames" --json "$dir/$model.json" --markdown "$dir/$model.md" --overwrite)
-  if [ "$model" = thesis-synthetic ]; then args+=(--model thesis-synthetic); fi
-  "$bin" bench "${args[@]}"
+  extra=()
+  if [ "$model" = thesis-synthetic ]; then extra=(--model thesis-synthetic); fi
+  "$bin" bench "${timed[@]}" --floor "${extra[@]}" --json "$dir/$model.json" --markdown "$dir/$model.md"
+  # The counters, in a run of their own (its times are not the figures).
+  "$bin" bench --check --frames 3 --warmup 1 --counters "${extra[@]}" --json "$dir/$model-counters.json" \
+    --markdown "$dir/$model-counters.md"
 done
 # Beyond the thesis: every mode, post pass, SSAO variant and G-buffer format, 1 and 4 levels, 7x7.
-"$bin" bench --check --counters --frames "$frames" --levels 1,4 --kernels 7 --modes thesis,fused \
-  --posts fragment,compute --ssao-variants level,global,off --gbuffers rgba32f,rgba16f \
-  --json "$dir/beyond.json" --markdown "$dir/beyond.md" --overwrite
+beyond=(--levels 1,4 --kernels 7 --modes thesis,fused --posts fragment,compute --ssao-variants level,global,off
+  --gbuffers rgba32f,rgba16f)
+"$bin" bench "${timed[@]}" "${beyond[@]}" --json "$dir/beyond.json" --markdown "$dir/beyond.md"
+if command -v nvidia-smi >/dev/null; then
+  nvidia-smi --query-gpu=clocks.gr,clocks.mem,power.draw,temperature.gpu --format=csv >> "$dir/run.txt"
+fi

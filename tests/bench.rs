@@ -267,7 +267,12 @@ fn frames_auto_samples_until_the_median_is_known_and_check_refuses_a_debug_build
     assert!(within || started.elapsed() >= fiberpencil::bench::AUTO_CAP, "stopped before the interval was within 2 %");
     std::fs::remove_dir_all(&dir).unwrap();
 
+    // A debug build on lavapipe: both reasons, and --allow-cpu leaves the first.
     let out = bench(&["--check"]);
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("this is a debug build"));
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains("this is a debug build") && said.contains("is a CPU device, not a GPU"), "{said}");
+    let out = bench(&["--check", "--allow-cpu"]);
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && said.contains("this is a debug build") && !said.contains("CPU device"), "{said}");
 }

@@ -329,9 +329,12 @@ pub struct BenchArgs {
     /// Count each pass's work (pipeline statistics) and its overdraw, into the reports.
     #[arg(long)]
     pub counters: bool,
-    /// Refuse to run where the figures would not be benchmarks: a debug build, the validation layer on.
+    /// Refuse to run where the figures would not be benchmarks: a debug build, the validation layer on, a CPU device (lavapipe) unless --allow-cpu.
     #[arg(long)]
     pub check: bool,
+    /// With --check, time a CPU device (lavapipe) too.
+    #[arg(long, requires = "check")]
+    pub allow_cpu: bool,
 }
 
 /// How the view projects.

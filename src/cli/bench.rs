@@ -27,22 +27,13 @@ fn progress_bar(done: usize, total: usize, cell: &str) {
     let _ = err.flush();
 }
 
-/// Refuses, before any work, a run whose figures would not be benchmarks
-/// (--check), outputs that exist, and flags that do not fit together.
+/// Refuses, before any work, outputs that exist and flags that do not fit
+/// together.
 fn preflight(args: &BenchArgs) -> Result<()> {
     let mut outputs: Vec<(&Path, &str)> = args.json.iter().map(|p| (p.as_path(), "--json")).collect();
     outputs.extend(args.markdown.iter().map(|p| (p.as_path(), "--markdown")));
     crate::output::check(&outputs, &args.input.files(), args.overwrite)?;
-    if args.check && cfg!(debug_assertions) {
-        return Err(Error::Usage(
-            "bench --check: this is a debug build, whose figures are not benchmarks (build with --release)".into(),
-        ));
-    }
-    if args.check && args.input.gpu_options().validation {
-        return Err(Error::Usage(
-            "bench --check: the validation layer is on, and its figures are not benchmarks".into(),
-        ));
-    }
+
     for &kernel in &args.kernels {
         args.style.resolve(StyleName::Thesis, kernel, args.input.radius, SceneOptions::default())?;
     }
@@ -51,6 +42,30 @@ fn preflight(args: &BenchArgs) -> Result<()> {
         return Err(Error::Usage(format!("{} --color given for {n} levels: give one per level", style.colors.len())));
     }
     Ok(())
+}
+
+/// `--check`: refuses, naming every reason, a run whose figures would not
+/// be benchmarks: a debug build, the validation layer, a CPU device
+/// (unless `allow_cpu`; often a GPU whose driver is not visible, as in a
+/// container without its graphics capability).
+fn check(device: &crate::gpu::DeviceInfo, validation: bool, allow_cpu: bool) -> Result<()> {
+    let mut reasons = Vec::new();
+    if cfg!(debug_assertions) {
+        reasons.push("this is a debug build, whose figures are not benchmarks (build with --release)".to_string());
+    }
+    if validation {
+        reasons.push("the validation layer is on, and its figures are not benchmarks".to_string());
+    }
+    if device.cpu && !allow_cpu {
+        reasons.push(format!(
+            "{} is a CPU device, not a GPU (if a GPU is there, its Vulkan driver is not visible: in a container, give it the graphics capability); pass --allow-cpu to time it anyway",
+            device.name
+        ));
+    }
+    match reasons.is_empty() {
+        true => Ok(()),
+        false => Err(Error::Usage(format!("bench --check: {}", reasons.join("; ")))),
+    }
 }
 
 /// The fibers timed: `given` (the Python package's), else the flags'.
@@ -125,12 +140,15 @@ fn grid(args: &BenchArgs) -> bench::Grid {
 pub fn report(args: &BenchArgs, given: Option<(fibers::Fibers, String)>, stop: &AtomicBool) -> Result<bench::Report> {
     preflight(args)?;
     let validation = args.input.gpu_options().validation;
+    let gpu = Gpu::new(&args.input.gpu_options())?;
+    if args.check {
+        check(&gpu.info, validation, args.allow_cpu)?;
+    }
     let style = args.style.level_style();
     let workload = workload(args, given)?;
     let grid = grid(args);
     let options = args.input.scene_options(None, None);
     let (options, settings) = args.style.resolve(StyleName::Thesis, Kernel::Seven, args.input.radius, options)?;
-    let gpu = Gpu::new(&args.input.gpu_options())?;
     let restyle = |scene: &mut Scene| scene.style(&style.colors, &style.hidden);
     let mut files = ReportFiles { json: args.json.clone(), markdown: args.markdown.clone(), overwrite: args.overwrite };
     let hooks = bench::Hooks {
