@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Cohort QC three ways (docs/BENCHMARKS.md, "A cohort's QC"): SUBJECTS
-subjects (copies of data/afq_arcuate.trx, 508 streamlines, 141,447
+subjects (copies of data/ukf_seeds_tc.vtk, 98 streamlines, 30,662
 points), each a sheet of 3 views and a 36-frame GIF turntable at 320x240,
 through
 
@@ -64,8 +64,8 @@ def main():
         tmp = pathlib.Path(tmp)
         files = []
         for i in range(SUBJECTS):
-            files.append(tmp / f"sub-{i:02}.trx")
-            shutil.copy(ROOT / "data" / "afq_arcuate.trx", files[-1])
+            files.append(tmp / f"sub-{i:02}.vtk")
+            shutil.copy(ROOT / "data" / "ukf_seeds_tc.vtk", files[-1])
         parts = []
         qc_s = timed(lambda: parts.append(cli_qc(files, tmp / "qc")))
         load, pictures, drawing, rest = parts[0]

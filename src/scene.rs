@@ -12,6 +12,7 @@ use glam::Vec3;
 
 use crate::error::{Error, Result};
 use crate::fibers::levels::{Palette, Thresholds};
+use crate::fibers::selection::{Kept, LevelsFrom, Selection};
 use crate::fibers::tubes;
 use crate::fibers::uncertainty::{self, Source};
 use crate::fibers::Fibers;
@@ -33,6 +34,9 @@ pub struct SceneOptions {
     pub texture_density: f32,
     /// The levels' default colours and grey ranges.
     pub palette: Palette,
+    /// The streamlines kept (`--include`, `--exclude`) and which ones the
+    /// levels are computed on (`--levels-from`); default: all.
+    pub selection: Selection,
 }
 
 impl SceneOptions {
@@ -52,6 +56,7 @@ impl Default for SceneOptions {
             radius: Some(0.35),
             texture_density: 0.35,
             palette: Palette::Thesis,
+            selection: Selection::default(),
         }
     }
 }
@@ -84,6 +89,9 @@ pub struct Scene {
     pub volume: Option<Arc<crate::slices::Anatomy>>,
     /// Shared with the viewer's loading thread.
     pub fibers: Arc<Fibers>,
+    /// What the selection kept of the file's streamlines (None: no
+    /// selection, all of them); its note is for the front end to print.
+    pub kept: Option<Kept>,
     /// Each fiber's tube's points (0: too few for a tube): its distinct
     /// points, less those level of detail drops.
     pub tube_points: Vec<u32>,
@@ -135,21 +143,47 @@ fn scaled_radius(fibers: &mut Fibers, radius: f32) -> f32 {
     radius
 }
 
+/// The uncertainty of `fibers`, where it came from, and the thresholds
+/// `options` ask for.
+fn levels(fibers: &Fibers, options: &SceneOptions) -> Result<(Vec<f32>, Source, Thresholds)> {
+    let (uncertainty, source) = uncertainty::uncertainty(fibers, options.scalar.as_deref())?;
+    let thresholds = match (&options.thresholds, options.levels, &source) {
+        (Some(t), _, _) => Thresholds::from_values(t.clone())?,
+        (None, None, Source::Groups(_)) => {
+            let groups = fibers.groups.len();
+            Thresholds::groups(groups, uncertainty.iter().filter(|&&v| v as usize == groups).count())?
+        }
+        (None, n, _) => Thresholds::quantiles(&uncertainty, n.unwrap_or(2))?,
+    };
+    Ok((uncertainty, source, thresholds))
+}
+
 fn next_revision() -> u64 {
     static REVISION: AtomicU64 = AtomicU64::new(1);
     REVISION.fetch_add(1, Ordering::Relaxed)
 }
 
 impl Scene {
-    pub fn new(mut fibers: Fibers, options: &SceneOptions) -> Result<Scene> {
-        let (uncertainty, source) = uncertainty::uncertainty(&fibers, options.scalar.as_deref())?;
-        let thresholds = match (&options.thresholds, options.levels, &source) {
-            (Some(t), _, _) => Thresholds::from_values(t.clone())?,
-            (None, None, Source::Groups(_)) => {
-                let groups = fibers.groups.len();
-                Thresholds::groups(groups, uncertainty.iter().filter(|&&v| v as usize == groups).count())?
+    /// The scene of `fibers`: those `options.selection` keeps, their
+    /// uncertainty (QuickBundles' included, computed on the kept ones
+    /// unless the levels are from all) and levels.
+    pub fn new(fibers: Fibers, options: &SceneOptions) -> Result<Scene> {
+        let kept = options.selection.keep(&fibers)?;
+        let (mut fibers, uncertainty, source, thresholds) = match &kept {
+            None => {
+                let (uncertainty, source, thresholds) = levels(&fibers, options)?;
+                (fibers, uncertainty, source, thresholds)
             }
-            (None, n, _) => Thresholds::quantiles(&uncertainty, n.unwrap_or(2))?,
+            Some(kept) if kept.levels_from == LevelsFrom::All => {
+                let (all, source, thresholds) = levels(&fibers, options)?;
+                let uncertainty = kept.indices.iter().map(|&i| all[i]).collect();
+                (fibers.subset(&kept.indices), uncertainty, source, thresholds)
+            }
+            Some(kept) => {
+                let fibers = fibers.subset(&kept.indices);
+                let (uncertainty, source, thresholds) = levels(&fibers, options)?;
+                (fibers, uncertainty, source, thresholds)
+            }
         };
         let tube_points = (0..fibers.len()).map(|i| tubes::tube_points(fibers.fiber(i), 0.0)).collect();
         let radius = options.radius.unwrap_or_else(|| fibers.density_radius());
@@ -162,6 +196,7 @@ impl Scene {
             tube_points,
             lod_mm: 0.0,
             fibers: Arc::new(fibers),
+            kept,
             uncertainty: Arc::new(uncertainty),
             source,
             thresholds: Thresholds::default(),

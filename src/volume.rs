@@ -8,13 +8,15 @@
 use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
-use glam::{DMat3, DMat4, DVec3, DVec4};
+use glam::DMat4;
 
 use crate::error::{Error, Result};
 use crate::fibers::{self, budget};
 
+mod affine;
 mod quantiles;
 mod voxels;
+use affine::affine;
 pub use quantiles::quantiles;
 pub use voxels::{Scale, Voxels};
 
@@ -31,14 +33,16 @@ pub enum AffineSource {
 pub struct Volume {
     /// NIfTI-1 or NIfTI-2.
     pub version: u8,
-    /// Voxels along i, j, k (and the sizes of further dimensions, if any).
+    /// Voxels along i, j, k (and the sizes of further dimensions, if
+    /// any): the file's whole shape, whatever `voxels` holds of it.
     pub dims: Vec<usize>,
     /// Voxel to world (RAS+ mm).
     pub affine: DMat4,
     pub affine_source: AffineSource,
     /// The NIfTI data type's name (int16, float32, ...).
     pub datatype: &'static str,
-    /// Every voxel, i fastest.
+    /// The voxels held, i fastest: every voxel (`load`), or those of one
+    /// 3-D volume of a 4-D to 7-D file (`load_index`).
     pub voxels: Voxels,
 }
 
@@ -65,29 +69,62 @@ fn header(bytes: &[u8]) -> Option<(u8, bool)> {
 /// Whether the regular file at `path` holds a NIfTI header (inflating a
 /// gzip stream's first bytes only); false where it cannot be read.
 pub fn sniff(path: &Path) -> bool {
-    use std::io::Read;
+    head(path).is_some_and(|head| is_nifti(&head))
+}
+
+/// The shape the NIfTI header of the file at `path` gives (inflating a
+/// gzip stream's first bytes only); None where it cannot be read, which
+/// `load` then says why.
+pub fn shape(path: &Path) -> Option<Vec<usize>> {
+    let f = fields(&head(path)?).ok()?;
+    let ndim = usize::try_from(f.dim[0]).ok().filter(|n| (1..=7).contains(n))?;
+    f.dim[1..=ndim].iter().map(|&d| usize::try_from(d).ok().filter(|&d| d > 0)).collect()
+}
+
+/// How many 3-D volumes a volume of `dims` holds: the product of the
+/// dimensions past the third (1 for a 3-D one).
+pub fn volume_count(dims: &[usize]) -> usize {
+    dims.iter().skip(3).product()
+}
+
+/// The first 540 bytes of the regular file at `path`, inflated where it
+/// is gzipped; None where it cannot be read.
+fn head(path: &Path) -> Option<Vec<u8>> {
     let head = |reader: &mut dyn Read| {
         let mut head = Vec::with_capacity(540);
-        reader.take(540).read_to_end(&mut head).map(|_| head).unwrap_or_default()
+        reader.take(540).read_to_end(&mut head).map(|_| head).ok()
     };
     // Only a regular file: opening a FIFO would wait for a writer.
     if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
-        return false;
+        return None;
     }
     let open = || std::fs::File::open(path).ok();
-    let Some(mut file) = open() else { return false };
-    let start = head(&mut file);
+    let start = head(&mut open()?)?;
     if start.starts_with(&[0x1f, 0x8b]) {
-        let Some(file) = open() else { return false };
-        return is_nifti(&head(&mut flate2::read::MultiGzDecoder::new(file)));
+        return head(&mut flate2::read::MultiGzDecoder::new(open()?));
     }
-    is_nifti(&start)
+    Some(start)
 }
 
-/// Reads the volume at `path` (gzipped or not). The file is streamed:
-/// its voxels become floats a megabyte at a time, so that neither the
-/// file's bytes nor an inflated copy of them are held with the floats.
+/// Reads the volume at `path` (gzipped or not), every voxel of it. The
+/// file is streamed: its voxels become floats a megabyte at a time, so
+/// that neither the file's bytes nor an inflated copy of them are held
+/// with the floats.
 pub fn load(path: &Path) -> Result<Volume> {
+    load_held(path, None)
+}
+
+/// Reads 3-D volume `index` of the volume at `path` (the dimensions past
+/// the third counted as one, the fourth fastest; 0 for a 3-D one), as
+/// `load` does but keeping that volume's voxels only: the others are
+/// read, checked and dropped as they stream by. Its `dims` are still the
+/// file's whole shape. An index past the last volume is refused.
+pub fn load_index(path: &Path, index: usize) -> Result<Volume> {
+    load_held(path, Some(index))
+}
+
+/// `load` (`index` None) or `load_index`.
+fn load_held(path: &Path, index: Option<usize>) -> Result<Volume> {
     // The fiber loaders' file checks, said of a volume.
     let as_volume = |e: Error| match e {
         Error::Format { path, problem } => {
@@ -106,7 +143,7 @@ pub fn load(path: &Path) -> Result<Volume> {
     budget::check("the file", meta.len()).map_err(too_large)?;
     let mut file = BufReader::with_capacity(CHUNK, std::fs::File::open(path).map_err(io)?);
     if !file.fill_buf().map_err(io)?.starts_with(&[0x1f, 0x8b]) {
-        return read_stream(&mut file, Some(meta.len())).map_err(|failure| match failure {
+        return read_stream(&mut file, Some(meta.len()), index).map_err(|failure| match failure {
             Failure::Problem(problem) => Error::volume(path, problem),
             Failure::Read(e) => io(e),
         });
@@ -115,7 +152,7 @@ pub fn load(path: &Path) -> Result<Volume> {
     let limit = budget::inflated_limit(meta.len());
     let mut stream =
         Counted { inner: flate2::bufread::MultiGzDecoder::new(file).take(limit.saturating_add(1)), read: 0 };
-    let volume = read_stream(&mut stream, None);
+    let volume = read_stream(&mut stream, None, index);
     if stream.read > limit {
         return Err(too_large(budget::inflated_too_much("its gzip stream", limit, meta.len())));
     }
@@ -301,7 +338,7 @@ fn datatype(code: i64) -> Option<(&'static str, usize, ReadValue)> {
 
 /// Parses an inflated NIfTI file; a sentence's problem on failure.
 pub fn parse(bytes: &[u8]) -> std::result::Result<Volume, String> {
-    read_stream(&mut &bytes[..], Some(bytes.len() as u64)).map_err(|failure| match failure {
+    read_stream(&mut &bytes[..], Some(bytes.len() as u64), None).map_err(|failure| match failure {
         Failure::Problem(problem) => problem,
         Failure::Read(e) => e.to_string(),
     })
@@ -309,8 +346,13 @@ pub fn parse(bytes: &[u8]) -> std::result::Result<Volume, String> {
 
 /// Reads an inflated NIfTI stream of `length` bytes (None: not known
 /// before its end, as for an inflating stream, which is then read to its
-/// end so that a broken or oversized one is found).
-fn read_stream(stream: &mut impl Read, length: Option<u64>) -> std::result::Result<Volume, Failure> {
+/// end so that a broken or oversized one is found), keeping every voxel
+/// or those of 3-D volume `index`.
+fn read_stream(
+    stream: &mut impl Read,
+    length: Option<u64>,
+    index: Option<usize>,
+) -> std::result::Result<Volume, Failure> {
     let mut head = Vec::with_capacity(540);
     stream.by_ref().take(540).read_to_end(&mut head)?;
     let f = fields(&head)?;
@@ -326,7 +368,8 @@ fn read_stream(stream: &mut impl Read, length: Option<u64>) -> std::result::Resu
         .ok_or_else(|| format!("its data type {} is not a scalar type fiberpencil reads", f.datatype))?;
     let voxels = dims.iter().try_fold(1usize, |n, &d| n.checked_mul(d)).ok_or("its dimensions overflow")?;
     let data_bytes = voxels.checked_mul(width).ok_or("its dimensions overflow")?;
-    budget::check("its voxels", (voxels as u64).saturating_mul(Voxels::width(name)))?;
+    let kept = held(&dims, index)?;
+    budget::check("its voxels", (kept.len() as u64).saturating_mul(Voxels::width(name)))?;
     let offset = f.vox_offset;
     if !offset.is_finite() || offset < 0.0 || offset.fract() != 0.0 {
         return Err(format!("its vox_offset {offset} is not a byte offset").into());
@@ -356,30 +399,71 @@ fn read_stream(stream: &mut impl Read, length: Option<u64>) -> std::result::Resu
         }
     }
     let scale = scaling(&f)?;
-    let mut data = Voxels::with_capacity(name, voxels, scale);
     let in_head = &head[(start as usize).min(head.len())..];
     let mut voxel_bytes = in_head.chain(stream.by_ref()).take(data_bytes as u64);
-    let mut chunk = vec![0u8; CHUNK.min(data_bytes)];
-    while data.len() < voxels {
-        let want = ((voxels - data.len()) * width).min(chunk.len());
-        let got = fill(&mut voxel_bytes, &mut chunk[..want])?;
-        if got < want {
-            return Err(truncated((data.len() * width + got) as u64).into());
-        }
-        for b in chunk[..want].chunks_exact(width) {
-            let raw = value_of(b, f.big);
-            // A NaN or infinite float voxel stays one; a finite one must stay finite.
-            if raw.is_finite() && !scale.apply(raw).is_finite() {
-                return Err(past_f32(data.len(), raw, scale).into());
-            }
-            data.push(raw, scale);
-        }
-    }
+    let data = read_voxels(&mut voxel_bytes, (name, width, value_of), f.big, scale, voxels, kept, truncated)?;
     if length.is_none() {
         std::io::copy(stream, &mut std::io::sink())?;
     }
     let (affine, affine_source) = affine(&f, &dims)?;
     Ok(Volume { version: f.version, dims, affine, affine_source, datatype: name, voxels: data })
+}
+
+/// Reads `count` voxels of the data type `(name, width, value_of)` from
+/// `bytes` a chunk at a time, checking each and holding those of `kept`;
+/// `truncated` says how the bytes ran out, given how many there were.
+fn read_voxels(
+    bytes: &mut impl Read,
+    (name, width, value_of): (&str, usize, ReadValue),
+    big: bool,
+    scale: Scale,
+    count: usize,
+    kept: std::ops::Range<usize>,
+    truncated: impl Fn(u64) -> String,
+) -> std::result::Result<Voxels, Failure> {
+    let mut data = Voxels::with_capacity(name, kept.len(), scale);
+    let mut chunk = vec![0u8; CHUNK.min(count * width)];
+    let mut seen = 0;
+    while seen < count {
+        let want = ((count - seen) * width).min(chunk.len());
+        let got = fill(bytes, &mut chunk[..want])?;
+        if got < want {
+            return Err(truncated((seen * width + got) as u64).into());
+        }
+        for b in chunk[..want].chunks_exact(width) {
+            let raw = value_of(b, big);
+            // A NaN or infinite float voxel stays one; a finite one must stay finite.
+            if raw.is_finite() && !scale.apply(raw).is_finite() {
+                return Err(past_f32(seen, raw, scale).into());
+            }
+            if kept.contains(&seen) {
+                data.push(raw, scale);
+            }
+            seen += 1;
+        }
+    }
+    Ok(data)
+}
+
+/// The voxels (in the file's order) that volume `index` of a volume of
+/// `dims` holds, or all of them; an index past the last is refused.
+fn held(dims: &[usize], index: Option<usize>) -> std::result::Result<std::ops::Range<usize>, String> {
+    let per_volume: usize = dims.iter().take(3).product();
+    let count = volume_count(dims);
+    match index {
+        None => Ok(0..per_volume * count),
+        Some(i) if i < count => Ok(i * per_volume..(i + 1) * per_volume),
+        Some(i) => Err(format!("it holds {}, so it has no volume {i}", volumes(count))),
+    }
+}
+
+/// How a sentence counts `count` 3-D volumes and their indices: "1
+/// volume (0)" or "5 volumes, 0 to 4".
+pub fn volumes(count: usize) -> String {
+    match count {
+        1 => "1 volume (0)".into(),
+        n => format!("{n} volumes, 0 to {}", n - 1),
+    }
 }
 
 /// The header's scaling (slope, intercept), by nibabel's rule: none
@@ -416,86 +500,22 @@ fn number(v: f64) -> String {
     }
 }
 
-/// The affine as nibabel's `get_best_affine` makes it.
-fn affine(f: &Fields, dims: &[usize]) -> std::result::Result<(DMat4, AffineSource), String> {
-    let (m, source) = if f.sform_code != 0 {
-        let r = f.srow;
-        let m = DMat4::from_cols(
-            DVec4::new(r[0][0], r[1][0], r[2][0], 0.0),
-            DVec4::new(r[0][1], r[1][1], r[2][1], 0.0),
-            DVec4::new(r[0][2], r[1][2], r[2][2], 0.0),
-            DVec4::new(r[0][3], r[1][3], r[2][3], 1.0),
-        );
-        (m, AffineSource::Sform(f.sform_code as i32))
-    } else if f.qform_code != 0 {
-        let [b, c, d] = f.quatern;
-        // fillpositive: w from the unit norm, within float32 rounding.
-        let w2 = 1.0 - (b * b + c * c + d * d);
-        let w = if w2 >= 0.0 {
-            w2.sqrt()
-        } else if w2 > -3.0 * f32::EPSILON as f64 {
-            0.0
-        } else {
-            return Err(format!("its qform quaternion ({b}, {c}, {d}) has a norm above 1"));
-        };
-        let rotation = quaternion_matrix(w, b, c, d);
-        let mut zooms = DVec3::new(f.pixdim[1], f.pixdim[2], f.pixdim[3]);
-        if zooms.min_element() < 0.0 {
-            return Err(format!("its voxel sizes {zooms} are negative"));
-        }
-        // nibabel reads a qfac other than -1 as 1.
-        if f.pixdim[0] == -1.0 {
-            zooms.z = -zooms.z;
-        }
-        let m = rotation * DMat3::from_diagonal(zooms);
-        let mut out = DMat4::from_mat3(m);
-        out.w_axis = DVec4::new(f.qoffset[0], f.qoffset[1], f.qoffset[2], 1.0);
-        (out, AffineSource::Qform(f.qform_code as i32))
-    } else {
-        let shape = DVec3::from_array(std::array::from_fn(|k| dims.get(k).copied().unwrap_or(1) as f64));
-        let zooms = DVec3::from_array(std::array::from_fn(|k| if k < dims.len() { f.pixdim[k + 1] } else { 1.0 }))
-            * DVec3::new(-1.0, 1.0, 1.0);
-        let mut out = DMat4::from_mat3(DMat3::from_diagonal(zooms));
-        out.w_axis = (-(shape - 1.0) * 0.5 * zooms).extend(1.0);
-        (out, AffineSource::Base)
-    };
-    if !m.is_finite() {
-        return Err("its affine holds a number that is not finite".into());
-    }
-    if m.determinant().abs() < 1e-12 {
-        return Err("its affine is singular: the voxels have no extent in some direction".into());
-    }
-    Ok((m, source))
-}
-
-/// nibabel's quat2mat for the quaternion (w, x, y, z).
-fn quaternion_matrix(w: f64, x: f64, y: f64, z: f64) -> DMat3 {
-    let n = w * w + x * x + y * y + z * z;
-    if n < f64::EPSILON {
-        return DMat3::IDENTITY;
-    }
-    let s = 2.0 / n;
-    let (xs, ys, zs) = (x * s, y * s, z * s);
-    let (wx, wy, wz) = (w * xs, w * ys, w * zs);
-    let (xx, xy, xz) = (x * xs, x * ys, x * zs);
-    let (yy, yz, zz) = (y * ys, y * zs, z * zs);
-    // The columns of the matrix nibabel writes row by row.
-    DMat3::from_cols(
-        DVec3::new(1.0 - (yy + zz), xy + wz, xz - wy),
-        DVec3::new(xy - wz, 1.0 - (xx + zz), yz + wx),
-        DVec3::new(xz + wy, yz - wx, 1.0 - (xx + yy)),
-    )
-}
-
 impl Volume {
-    /// The voxel at (i, j, k) of the first 3-D volume.
+    /// The voxel at (i, j, k) of the first 3-D volume held (the one held,
+    /// for a volume read by `load_index`).
     pub fn at(&self, i: usize, j: usize, k: usize) -> f32 {
         let (nx, ny) = (self.dims[0], self.dims.get(1).copied().unwrap_or(1));
         self.voxels.get((k * ny + j) * nx + i)
     }
 
-    /// The quantiles `qs` (each 0..1) of the finite voxel values; NaN for
-    /// a volume without any.
+    /// How many 3-D volumes its shape holds (1 for a 3-D one), whatever
+    /// `voxels` holds of them.
+    pub fn volume_count(&self) -> usize {
+        volume_count(&self.dims)
+    }
+
+    /// The quantiles `qs` (each 0..1) of the finite voxel values held; NaN
+    /// for a volume without any.
     pub fn percentiles(&self, qs: &[f64]) -> Vec<f32> {
         quantiles(|| self.voxels.iter().filter(|v| v.is_finite()), qs)
     }
@@ -517,19 +537,38 @@ mod tests {
         }
     }
 
+    fn inflate(bytes: &[u8]) -> Vec<u8> {
+        let mut out = Vec::new();
+        flate2::read::MultiGzDecoder::new(bytes).read_to_end(&mut out).unwrap();
+        out
+    }
+
     /// NIfTI-1 and NIfTI-2 files streamed a few bytes at a time, their
     /// voxels partly in the header's 540 bytes or past extensions, read as
-    /// they are at once; cut short, they are truncated.
+    /// they are at once, and each 3-D volume of a 4-D one read alone as
+    /// that part of them; cut short, they are truncated.
     #[test]
     fn a_volume_streamed_in_pieces_is_the_volume() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/nifti");
-        for name in ["ras.nii", "nifti2.nii", "big-endian.nii", "anatomical.nii", "reoriented_anat_moved.nii"] {
+        let names = ["ras.nii", "nifti2.nii", "big-endian.nii", "anatomical.nii", "reoriented_anat_moved.nii"];
+        for name in names.into_iter().chain(["four-d.nii.gz", "example_nifti2.nii.gz"]) {
             let bytes = std::fs::read(dir.join(name)).unwrap();
+            let bytes = if name.ends_with(".gz") { inflate(&bytes) } else { bytes };
             let whole = parse(&bytes).unwrap();
-            let Ok(streamed) = read_stream(&mut Dribble(&bytes), None) else { panic!("{name} does not stream") };
+            let Ok(streamed) = read_stream(&mut Dribble(&bytes), None, None) else { panic!("{name} does not stream") };
             assert_eq!((&streamed.dims, streamed.affine), (&whole.dims, whole.affine), "{name}");
             assert!(streamed.voxels.iter().zip(whole.voxels.iter()).all(|(a, b)| a.to_bits() == b.to_bits()), "{name}");
-            let cut = read_stream(&mut Dribble(&bytes[..bytes.len() - 1]), None);
+            for index in 0..whole.volume_count() {
+                let one = read_stream(&mut Dribble(&bytes), None, Some(index)).ok().expect("one volume streams");
+                let n = one.voxels.len();
+                assert_eq!((n * whole.volume_count(), &one.dims), (whole.voxels.len(), &whole.dims), "{name}");
+                let part = whole.voxels.iter().skip(index * n).take(n);
+                assert!(one.voxels.iter().zip(part).all(|(a, b)| a.to_bits() == b.to_bits()), "{name} {index}");
+            }
+            let past = read_stream(&mut &bytes[..], None, Some(whole.volume_count()));
+            let Err(Failure::Problem(past)) = past else { panic!("{name} has a volume past its last") };
+            assert!(past.ends_with(&format!("so it has no volume {}", whole.volume_count())), "{name}: {past}");
+            let cut = read_stream(&mut Dribble(&bytes[..bytes.len() - 1]), None, None);
             let Err(Failure::Problem(cut)) = cut else { panic!("{name} cut short is read") };
             assert!(cut.starts_with("it is truncated"), "{name}: {cut}");
         }

@@ -209,7 +209,7 @@ fn bad_volumes_and_slices_get_one_sentence() {
     let template = template();
     let t = template.to_str().unwrap();
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["--volume", four_d.to_str().unwrap()], "slices need a 3-D volume"),
+        (vec!["--volume", four_d.to_str().unwrap(), "--volume-index", "2"], "holds 2 volumes, 0 to 1"),
         (vec!["--volume", truncated.to_str().unwrap()], "gzip stream is broken"),
         (vec!["--volume", scratch.to_str().unwrap()], "it is a folder"),
         (vec!["--volume", t, "--slices", "axial:300"], "misses the volume, which spans z = -78.5 to 114.5 mm"),

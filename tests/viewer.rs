@@ -302,14 +302,16 @@ fn a_volume_loaded_in_the_viewer_shows_the_slices_its_controls_ask_for() {
     let dir = temp_dir("volume");
     let d = dir.display();
     let template = common::data("MNI152_2009_template.nii.gz");
-    let four_d = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/nifti/four-d.nii.gz");
+    let broken = dir.join("truncated.nii.gz");
+    let bytes = std::fs::read(&template).unwrap();
+    std::fs::write(&broken, &bytes[..bytes.len() / 2]).unwrap();
     let ukf = common::data("ukf_seeds_tc.vtk");
     let script = format!(
         "wait 1\nscreenshot {d}/none.png\nvolume {}\nwait 1\nreport {d}/centre.json\n\
          slice sagittal off\nslice axial 10\nslice coronal -20\nslice-window 200 1000\nwait 1\n\
          screenshot {d}/moved.png\nvolume {}\nwait 1\nreport {d}/after.json\nquit\n",
         template.display(),
-        four_d.display()
+        broken.display()
     );
     let out = view(&dir, &script, &[ukf.to_str().unwrap(), "--size", "600x400"]);
     assert_success(&out);
@@ -317,7 +319,7 @@ fn a_volume_loaded_in_the_viewer_shows_the_slices_its_controls_ask_for() {
     let planes: Vec<&str> = centre["slices"].as_array().unwrap().iter().map(|s| s["plane"].as_str().unwrap()).collect();
     assert_eq!(planes, ["axial", "coronal", "sagittal"]);
     let after = report(&dir.join("after.json"));
-    assert!(after["error"].as_str().unwrap().contains("slices need a 3-D volume"), "{after}");
+    assert!(after["error"].as_str().unwrap().contains("gzip stream is broken"), "{after}");
     assert_eq!(after["volume"], "MNI152_2009_template.nii.gz");
     assert_eq!(after["slices"].as_array().unwrap().len(), 2);
     let (w, h, none) = common::png(&dir.join("none.png"));

@@ -183,16 +183,35 @@ def _fibers(streamlines, uncertainty, affine) -> Tuple[Any, List[str]]:
     return native, flags
 
 
-def _volume(volume) -> Tuple[List[str], Dict[str, Any]]:
-    """(the --volume flag, or the native module's volume keywords)."""
+def _volume_part(data, index: int):
+    """3-D volume ``index`` of a 4-D to 7-D array or nibabel ``dataobj``
+    (the axes past the third counted as one, the fourth fastest, as the
+    command line's --volume-index counts them); a 3-D one as it is."""
+    shape = tuple(data.shape)
+    count = int(np.prod(shape[3:], dtype=np.int64))
+    if not 0 <= index < count:
+        held = "1 volume (0)" if count == 1 else f"{count} volumes, 0 to {count - 1}"
+        raise Error(f"volume_index={index}: the volume holds {held}")
+    if len(shape) <= 3:
+        return data
+    return data[(slice(None),) * 3 + np.unravel_index(index, shape[3:], order="F")]
+
+
+def _volume(volume, volume_index: int = 0) -> Tuple[List[str], Dict[str, Any]]:
+    """(the --volume and --volume-index flags, or the native module's
+    volume keywords for 3-D volume ``volume_index`` of it)."""
     if volume is None:
+        if volume_index:
+            raise Error("volume_index= picks a volume of volume=: give it too")
         return [], {}
     if isinstance(volume, (str, os.PathLike)):
-        return ["--volume", os.fspath(volume)], {}
-    if hasattr(volume, "affine") and hasattr(volume, "get_fdata"):
-        data, affine = volume.get_fdata(dtype=np.float32), volume.affine
+        return ["--volume", os.fspath(volume), "--volume-index", str(volume_index)], {}
+    if hasattr(volume, "affine") and hasattr(volume, "dataobj"):
+        # Sliced from the image's proxy: only that volume is read.
+        data, affine = np.asarray(_volume_part(volume.dataobj, volume_index), dtype=np.float32), volume.affine
     elif isinstance(volume, (tuple, list)) and len(volume) == 2:
         data, affine = volume
+        data = _volume_part(np.asarray(data), volume_index)
     else:
         raise Error(f"volume= is a NIfTI path, a nibabel image or (array, affine), not {type(volume).__name__}")
     data = np.asarray(data, dtype=np.float32)
@@ -220,6 +239,10 @@ class Scene:
     level_fibers = property(lambda self: self._native.level_fibers, doc="Streamlines per level, least uncertain first.")
     thresholds = property(lambda self: self._native.thresholds, doc="The thresholds between the levels.")
     warnings = property(lambda self: self._native.warnings, doc="What loading worked around.")
+    kept = property(
+        lambda self: self._native.kept,
+        doc="The indices (a numpy array) of the streamlines include= and exclude= kept, or None without them.",
+    )
 
     def __repr__(self) -> str:
         return f"<fiberpencil.Scene {self.name}: {self.streamlines} streamlines, levels {self.level_fibers}>"
@@ -317,6 +340,10 @@ class Session:
         tsf: Union[None, str, os.PathLike] = None,
         model: Optional[str] = None,
         volume=None,
+        volume_index: int = 0,
+        include=(),
+        exclude=(),
+        levels_from: str = "kept",
     ) -> Scene:
         """Loads a scene once, for any number of pictures.
 
@@ -339,7 +366,17 @@ class Session:
         texture's columns that hold dots; ``seed``: its seed. ``tsf``:
         MRtrix per-point scalars for a .tck. ``volume``: a NIfTI path, a
         nibabel image or ``(array, affine)``, whose slices ``render`` can
-        draw behind the fibers.
+        draw behind the fibers. ``volume_index``: which 3-D volume of a
+        4-D (to 7-D) ``volume`` they show (the axes past the third counted
+        as one, the fourth fastest, as ``--volume-index`` counts them): of
+        a path or a nibabel image only that volume is read, of an array it
+        is taken along those axes. ``include``, ``exclude``: a region or a
+        list of them, each a NIfTI mask's path (its nonzero voxels, placed
+        by its affine) or ``"sphere:X,Y,Z,R"`` (RAS+ mm): only the
+        streamlines that pass through every include and no exclude are
+        kept. ``levels_from``: ``"kept"`` (the levels and thresholds of the
+        kept streamlines) or ``"all"`` (those of all of them, applied to the
+        kept ones).
         """
         args: List[str] = []
         native = None
@@ -366,7 +403,11 @@ class Session:
             args += _flag("color", color)
         for level in disabled_levels:
             args += _flag("disable_level", level)
-        volume_flags, volume_data = _volume(volume)
+        for name, regions in (("include", include), ("exclude", exclude)):
+            for region in [regions] if isinstance(regions, (str, os.PathLike)) else regions:
+                args += _flag(name, region)
+        args += _flag("levels_from", levels_from)
+        volume_flags, volume_data = _volume(volume, volume_index)
         scene = Scene(_fiberpencil.load(args + volume_flags, native, **volume_data))
         for warning in scene.warnings:
             warnings.warn(warning, stacklevel=2)

@@ -19,6 +19,7 @@ class Scene:
     level_fibers: List[int]
     thresholds: List[float]
     warnings: List[str]
+    kept: Optional[np.ndarray]
 
 class Session:
     device: str

@@ -257,6 +257,13 @@ impl Scene {
         self.read().thresholds.values.clone()
     }
 
+    /// The file's indices of the streamlines include= and exclude= kept
+    /// (None: no selection, all of them).
+    #[getter]
+    fn kept<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<usize>>> {
+        self.read().kept.as_ref().map(|k| PyArray1::from_slice(py, &k.indices))
+    }
+
     /// What the loader worked around, and the levels that hold nothing.
     #[getter]
     fn warnings(&self) -> Vec<String> {

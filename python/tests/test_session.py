@@ -138,6 +138,35 @@ def test_a_volume_in_memory_is_the_files(tmp_path, session):
         session.load(volume=(np.zeros((4, 4)), np.eye(4)))
 
 
+def test_volume_index_gives_the_command_lines_picture(tmp_path, session):
+    """Volume 2 of a 4-D file is the command line's --volume-index 2, by
+    path, nibabel image or array; volume 0 differs; an index past the last
+    is refused."""
+    shape = (24, 20, 16)
+    i, j, k = np.meshgrid(*[np.arange(n) for n in shape], indexing="ij")
+    balls = []
+    for v in range(3):
+        inside = (i - 10 - v) ** 2 + (j - 8 - v / 2) ** 2 + (k - 7.5) ** 2 <= (6 + v) ** 2
+        balls.append(np.where(inside, 100 + 40 * v + 10 * (i if v % 2 == 0 else k), 0).astype(np.float32))
+    affine = np.diag([4.0, 4.0, 4.0, 1.0])
+    affine[:3, 3] = [-2.0 * (n - 1) for n in shape]
+    path = tmp_path / "series.nii.gz"
+    image = nib.Nifti1Image(np.stack(balls, axis=-1), affine)
+    nib.save(image, str(path))
+    flags = dict(frame="volume", azimuth=30, elevation=30, size=SIZE)
+    by_path = session.render(session.load(BUNDLE, volume=path, volume_index=2), **flags)
+    view = ["--frame", "volume", "--azimuth", 30, "--elevation", 30]
+    expected = cli(tmp_path, BUNDLE, "--volume", path, "--volume-index", 2, *view)
+    assert differing(by_path, expected) == 0
+    assert differing(session.render(session.load(BUNDLE, volume=image, volume_index=2), **flags), by_path) == 0
+    in_memory = session.load(BUNDLE, volume=(np.stack(balls, axis=-1), affine), volume_index=2)
+    assert differing(session.render(in_memory, **flags), by_path) == 0
+    assert differing(session.render(session.load(BUNDLE, volume=path), **flags), by_path) > 300
+    with pytest.raises(fiberpencil.Error, match="holds 3 volumes, 0 to 2"):
+        session.load(BUNDLE, volume=path, volume_index=3)
+    with pytest.raises(fiberpencil.Error, match="volume_index=3: the volume holds 3 volumes, 0 to 2"):
+        session.load(BUNDLE, volume=image, volume_index=3)
+
 def test_uncertainty_per_point_by_key_and_streamlines_in_voxels(tmp_path, session, trk):
     streamlines = trk.streamlines
     lengths = np.array([len(s) for s in streamlines], dtype=np.float32)

@@ -38,6 +38,15 @@ pub struct InputArgs {
     /// Turn on the Vulkan validation layer (also FIBERPENCIL_VALIDATION=1).
     #[arg(long)]
     pub validation: bool,
+    /// Keep only the streamlines that pass through this region: a NIfTI mask's nonzero voxels (placed by its affine) or sphere:X,Y,Z,R (world RAS+ mm); repeatable, each must be passed.
+    #[arg(long, value_name = "FILE|sphere:X,Y,Z,R", value_parser = crate::fibers::selection::parse_region)]
+    pub include: Vec<crate::fibers::selection::Region>,
+    /// Drop the streamlines that pass through this region (as --include's); repeatable.
+    #[arg(long, value_name = "FILE|sphere:X,Y,Z,R", value_parser = crate::fibers::selection::parse_region)]
+    pub exclude: Vec<crate::fibers::selection::Region>,
+    /// The streamlines the levels and their thresholds are computed on: those --include and --exclude keep, or all of the file's (then applied to the kept ones).
+    #[arg(long, value_enum, default_value = "kept")]
+    pub levels_from: crate::fibers::selection::LevelsFrom,
 }
 
 /// What `render` and `view` draw: the levels and the passes.
@@ -88,6 +97,9 @@ pub struct SliceArgs {
     /// 1: the colour map's colours; less: mixed toward the background (the slices still hide what is behind them).
     #[arg(long, default_value_t = 1.0, value_parser = unit)]
     pub slice_opacity: f32,
+    /// Which 3-D volume of a 4-D (to 7-D) --volume the slices show, from 0 (the dimensions past the third counted as one, the fourth fastest); only that volume's voxels are kept [default: 0, with a note].
+    #[arg(long, value_name = "N")]
+    pub volume_index: Option<usize>,
 }
 
 impl SliceArgs {
@@ -95,15 +107,31 @@ impl SliceArgs {
         SliceStyle { window: self.slice_window, colormap: self.slice_colormap, opacity: self.slice_opacity }
     }
 
-    /// The volume of --volume, if any; a slice flag without one is refused.
+    /// The volume of --volume (its --volume-index), if any; a slice flag
+    /// without one is refused. A volume of several 3-D volumes without
+    /// --volume-index gets a note on standard error, saying which it shows.
     pub fn anatomy(&self) -> Result<Option<Anatomy>> {
-        match &self.volume {
-            Some(path) => Anatomy::load(path).map(Some),
-            None if self.slices.is_some() || self.slice_window.is_some() => {
-                Err(Error::Usage("--slices and --slice-window draw a volume: give it with --volume FILE".into()))
-            }
-            None => Ok(None),
+        let Some(path) = &self.volume else {
+            let without = |what: &str| Err(Error::Usage(format!("{what}: give it with --volume FILE")));
+            return match self.volume_index {
+                _ if self.slices.is_some() || self.slice_window.is_some() => {
+                    without("--slices and --slice-window draw a volume")
+                }
+                Some(_) => without("--volume-index picks a volume of --volume"),
+                None => Ok(None),
+            };
+        };
+        let index = self.volume_index.unwrap_or(0);
+        let count = crate::volume::shape(path).map(|dims| crate::volume::volume_count(&dims));
+        if let Some(count) = count.filter(|&n| index >= n) {
+            let held = crate::volume::volumes(count);
+            return Err(Error::Usage(format!("--volume-index {index}: {} holds {held}", path.display())));
         }
+        let anatomy = Anatomy::load_index(path, index)?;
+        if let Some(note) = anatomy.note().filter(|_| self.volume_index.is_none()) {
+            eprintln!("fiberpencil: note: {note}; --volume-index N picks another");
+        }
+        Ok(Some(anatomy))
     }
 }
 
@@ -445,6 +473,11 @@ impl InputArgs {
             levels,
             thresholds,
             radius: Some(self.radius.unwrap_or(0.35)),
+            selection: crate::fibers::selection::Selection {
+                include: self.include.clone(),
+                exclude: self.exclude.clone(),
+                levels_from: self.levels_from,
+            },
             ..Default::default()
         }
     }
@@ -458,7 +491,11 @@ impl InputArgs {
 
     /// The files the run reads.
     pub fn files(&self) -> Vec<&Path> {
-        self.file.iter().chain(&self.tsf).map(PathBuf::as_path).collect()
+        let masks = self.include.iter().chain(&self.exclude).filter_map(|r| match r {
+            crate::fibers::selection::Region::Mask(path) => Some(path),
+            crate::fibers::selection::Region::Sphere { .. } => None,
+        });
+        self.file.iter().chain(&self.tsf).chain(masks).map(PathBuf::as_path).collect()
     }
 
     /// Where the fibers come from: FILE, --model or the embedded scene.

@@ -5,13 +5,19 @@ use std::path::Path;
 use crate::fibers::{synthetic, uncertainty};
 use crate::Result;
 
-/// What `info` says of a NIfTI volume.
+/// What `info` says of a NIfTI volume: its whole shape, and the values
+/// of its first 3-D volume (only that one is held, so that a 4-D series
+/// costs one volume of memory).
 fn volume_info(path: &Path) -> Result<()> {
-    let v = crate::volume::load(path)?;
+    let v = crate::volume::load_index(path, 0)?;
     say!("{}", path.display());
     say!("  NIfTI-{} volume, {}", v.version, v.datatype);
     let dims: Vec<String> = v.dims.iter().map(|d| d.to_string()).collect();
     say!("  voxels: {}", dims.join(" x "));
+    let count = v.volume_count();
+    if count > 1 {
+        say!("  holds {} (render's --volume-index N picks one)", crate::volume::volumes(count));
+    }
     let m = v.affine;
     let size = [m.x_axis, m.y_axis, m.z_axis].map(|c| c.truncate().length());
     say!("  voxel size: {:.4} x {:.4} x {:.4} mm", size[0], size[1], size[2]);
@@ -21,7 +27,8 @@ fn volume_info(path: &Path) -> Result<()> {
         say!("    {:>10.4} {:>10.4} {:>10.4} {:>10.4}", row.x, row.y, row.z, row.w);
     }
     let p = v.percentiles(&[0.0, 1.0, 0.02, 0.98]);
-    say!("  values: {} to {}; 2nd and 98th percentiles {} and {}", p[0], p[1], p[2], p[3]);
+    let of = if count > 1 { " of volume 0" } else { "" };
+    say!("  values{of}: {} to {}; 2nd and 98th percentiles {} and {}", p[0], p[1], p[2], p[3]);
     Ok(())
 }
 

@@ -97,6 +97,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         let after: u64 = scene.tube_points.iter().map(|&n| n as u64).sum();
         say!("level of detail: {after} of {before} points kept (within {tolerance:.3} mm, {pixels} px)");
     }
+    if let Some(kept) = &scene.kept {
+        say!("note: {}", kept.note());
+    }
     for note in empty_level_notes(&scene) {
         say!("{note}");
     }

@@ -2,6 +2,7 @@
 
 pub mod budget;
 pub mod levels;
+pub mod selection;
 pub mod synthetic;
 pub mod tck;
 pub mod trk;

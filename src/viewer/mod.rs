@@ -70,6 +70,8 @@ pub struct Options {
     /// A volume to draw slices of, the slices (none: the three through its
     /// centre) and their style.
     pub volume: Option<PathBuf>,
+    /// Which 3-D volume of a 4-D one (0: the first).
+    pub volume_index: usize,
     pub slices: Vec<crate::slices::SliceAt>,
     pub slice_style: crate::slices::SliceStyle,
 }
@@ -335,7 +337,7 @@ impl Viewer {
         })
         .and_then(|mut viewer| {
             if let Some(path) = &options.volume {
-                viewer.load_volume(path, &options.slices, options.slice_style)?;
+                viewer.load_volume(path, options.volume_index, &options.slices, options.slice_style)?;
             }
             Ok(viewer)
         })

@@ -30,7 +30,13 @@ impl Viewer {
             Action::Load(path) => self.load(path),
             Action::LoadVolume(path) => {
                 let style = self.state.anatomy.style;
-                if let Err(e) = self.load_volume(&path, &[], SliceStyle { window: None, ..style }) {
+                if let Err(e) = self.load_volume(&path, 0, &[], SliceStyle { window: None, ..style }) {
+                    self.state.error = Some(format!("{e}; the current volume stays"));
+                }
+            }
+            Action::VolumeIndex(index) => {
+                if let Err(e) = self.show_volume_index(index) {
+                    self.state.anatomy.index = self.anatomy.as_ref().map_or(0, |a| a.index);
                     self.state.error = Some(format!("{e}; the current volume stays"));
                 }
             }
@@ -84,15 +90,44 @@ impl Viewer {
         });
     }
 
-    /// Reads the volume at `path` and shows `list` of its slices (the three
-    /// through its centre where empty) in `style`.
-    pub(super) fn load_volume(&mut self, path: &Path, list: &[SliceAt], style: SliceStyle) -> Result<()> {
-        let anatomy = Anatomy::load(path)?;
+    /// Reads the volume at `path` (volume 0 of a 4-D one) and shows
+    /// `list` of its slices (the three through its centre where empty) in
+    /// `style`.
+    pub(super) fn load_volume(&mut self, path: &Path, index: usize, list: &[SliceAt], style: SliceStyle) -> Result<()> {
+        self.read_volume(path, index, list, style)?;
+        self.update_slices()
+    }
+
+    /// Reads 3-D volume `index` of the volume at `path` (its other
+    /// volumes' voxels not kept) and sets the controls as `load_volume`
+    /// says; its slices are made by the next `update_slices`.
+    fn read_volume(&mut self, path: &Path, index: usize, list: &[SliceAt], style: SliceStyle) -> Result<()> {
+        let anatomy = Anatomy::load_index(path, index)?;
         let name = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
         self.state.anatomy.path = path.display().to_string();
+        self.state.anatomy.file = path.to_path_buf();
         self.state.anatomy.loaded(name.clone(), &anatomy, list, style);
+        self.state.note = match anatomy.volume_count() {
+            1 => format!("loaded {name}"),
+            n => format!("loaded {name}: volume {index} of {}", crate::volume::volumes(n)),
+        };
         self.anatomy = Some(anatomy);
-        self.state.note = format!("loaded {name}");
+        // No control gives a NaN background: the new volume's slices are
+        // made even where the controls are as they were.
+        self.slices_drawn.2 = [f32::NAN; 3];
+        Ok(())
+    }
+
+    /// Shows 3-D volume `index` of the loaded volume's file, the slices
+    /// and their style (window included) as they are.
+    fn show_volume_index(&mut self, index: usize) -> Result<()> {
+        let a = &self.state.anatomy;
+        if a.loaded.is_none() {
+            return Err(crate::Error::Usage("no volume is loaded".into()));
+        }
+        let (file, shown, mm, style) = (a.file.clone(), a.shown, a.mm, a.style);
+        self.read_volume(&file, index, &[], style)?;
+        (self.state.anatomy.shown, self.state.anatomy.mm) = (shown, mm);
         self.update_slices()
     }
 

@@ -47,6 +47,8 @@ pub fn help() -> String {
 pub enum Action {
     Load(PathBuf),
     LoadVolume(PathBuf),
+    /// Shows another 3-D volume of the loaded 4-D (to 7-D) volume.
+    VolumeIndex(usize),
     ReloadShaders,
     LevelCount(usize),
     Thresholds(Vec<f32>),
@@ -120,12 +122,19 @@ pub struct State {
 /// its values' range.
 pub type LoadedVolume = (String, (glam::Vec3, glam::Vec3), (f32, f32));
 
-/// The anatomy controls: the volume, a checkbox and a position per
-/// slice (in `Axis::ALL`'s order), the window, colour map and opacity.
+/// The anatomy controls: the volume, which 3-D volume of a 4-D one, a
+/// checkbox and a position per slice (in `Axis::ALL`'s order), the
+/// window, colour map and opacity.
 #[derive(Clone, Debug, Default)]
 pub struct AnatomyState {
     pub path: String,
     pub loaded: Option<LoadedVolume>,
+    /// The loaded volume's file.
+    pub file: PathBuf,
+    /// The 3-D volume shown (the slider's while it is dragged), and how
+    /// many the file holds.
+    pub index: usize,
+    pub volume_count: usize,
     pub shown: [bool; 3],
     pub mm: [f32; 3],
     pub style: SliceStyle,
@@ -145,8 +154,12 @@ impl AnatomyState {
             self.shown[i] = at.is_some();
             self.mm[i] = at.map_or(centre[i].mm, |s| s.mm);
         }
-        self.style = SliceStyle { window: Some(style.window.unwrap_or(anatomy.default_window)), ..style };
+        let window = style.window.unwrap_or(anatomy.default_window);
+        self.style = SliceStyle { window: Some(window), ..style };
+        // The window's controls reach the window kept from another 3-D volume.
+        let range = (range.0.min(window.0), range.1.max(window.1));
         self.loaded = Some((name, anatomy.bounds, range));
+        (self.index, self.volume_count) = (anatomy.index, anatomy.volume_count());
     }
 
     /// The slices asked for.
@@ -348,6 +361,14 @@ fn anatomy(ui: &mut Ui, a: &mut AnatomyState, actions: &mut Vec<Action>) {
     });
     let Some((name, bounds, range)) = a.loaded.clone() else { return };
     ui.small(name);
+    if a.volume_count > 1 {
+        let slider = egui::Slider::new(&mut a.index, 0..=a.volume_count - 1).text("volume");
+        let moved = ui.add(slider);
+        // Read from the file once the slider is let go, not at every step of a drag.
+        if moved.drag_stopped() || (moved.changed() && !moved.dragged()) {
+            actions.push(Action::VolumeIndex(a.index));
+        }
+    }
     for (i, axis) in Axis::ALL.iter().enumerate() {
         let k = axis.index();
         ui.horizontal(|ui| {

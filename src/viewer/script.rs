@@ -15,6 +15,7 @@
 //! threshold I VALUE           moves threshold I (1-based)
 //! load PATH                   loads a model
 //! volume PATH                 loads a volume and shows its three centre slices
+//! volume-index N              shows 3-D volume N of the loaded 4-D (to 7-D) volume
 //! slice PLANE MM|off          shows the axial, coronal or sagittal slice at MM, or hides it
 //! slice-window LOW HIGH       the slices' window
 //! reload-shaders              compiles shaders-glsl/ again
@@ -62,6 +63,7 @@ pub enum Command {
     Threshold(usize, f32),
     Load(PathBuf),
     Volume(PathBuf),
+    VolumeIndex(usize),
     Slice(crate::slices::Axis, Option<f32>),
     SliceWindow(f32, f32),
     ReloadShaders,
@@ -156,6 +158,7 @@ fn parse_line(line: &str) -> std::result::Result<Command, String> {
         "threshold" => Command::Threshold(number(rest(), "threshold index")?, number(rest(), "threshold value")?),
         "load" => Command::Load(path(rest())?),
         "volume" => Command::Volume(path(rest())?),
+        "volume-index" => Command::VolumeIndex(number(rest(), "volume index")?),
         "slice" => {
             use crate::slices::Axis;
             let axis = match rest() {

@@ -119,6 +119,7 @@ impl Viewer {
             }
             Command::Load(path) => self.apply(Action::Load(path))?,
             Command::Volume(path) => self.apply(Action::LoadVolume(path))?,
+            Command::VolumeIndex(index) => self.apply(Action::VolumeIndex(index))?,
             Command::Slice(axis, mm) => {
                 let i = crate::slices::Axis::ALL.iter().position(|a| *a == axis).expect("one of the three");
                 let a = &mut self.state.anatomy;
@@ -167,6 +168,8 @@ impl Viewer {
             "mode": s.settings.mode,
             "error": s.error,
             "volume": s.anatomy.loaded.as_ref().map(|l| &l.0),
+            "volume_index": s.anatomy.loaded.as_ref().map(|_| s.anatomy.index),
+            "volume_count": s.anatomy.loaded.as_ref().map(|_| s.anatomy.volume_count),
             "slices": s.anatomy.wanted().iter().map(|a| serde_json::json!({ "plane": a.axis.name(), "mm": a.mm })).collect::<Vec<_>>(),
             "slice_window": s.anatomy.style.window,
             "note": s.note,

@@ -57,6 +57,22 @@ impl Voxels {
         }
     }
 
+    /// Keeps voxels `range` only, freeing the others' memory.
+    pub(crate) fn keep(&mut self, range: std::ops::Range<usize>) {
+        fn keep<T>(v: &mut Vec<T>, range: std::ops::Range<usize>) {
+            v.truncate(range.end);
+            v.drain(..range.start);
+            v.shrink_to_fit();
+        }
+        match self {
+            Voxels::U8(v, _) => keep(v, range),
+            Voxels::I8(v, _) => keep(v, range),
+            Voxels::U16(v, _) => keep(v, range),
+            Voxels::I16(v, _) => keep(v, range),
+            Voxels::F32(v) => keep(v, range),
+        }
+    }
+
     pub fn len(&self) -> usize {
         match self {
             Voxels::U8(v, _) => v.len(),

@@ -267,3 +267,36 @@ pub fn arms_vtk(shift: f32) -> String {
         coords.join("\n")
     )
 }
+
+/// A NIfTI-1 uint8 volume of `dims` whose voxels are `value(i, j, k)`,
+/// placed by the sform rows `srow` (3 x 4, voxels to RAS+ mm).
+pub fn nifti_u8(dims: [usize; 4], srow: [[f32; 4]; 3], value: impl Fn(usize, usize, usize) -> u8) -> Vec<u8> {
+    let mut b = vec![0u8; 352];
+    b[..4].copy_from_slice(&348i32.to_le_bytes());
+    let ndim = if dims[3] > 1 { 4 } else { 3 };
+    for (k, d) in [ndim, dims[0], dims[1], dims[2], dims[3], 1, 1, 1].into_iter().enumerate() {
+        b[40 + 2 * k..42 + 2 * k].copy_from_slice(&(d as i16).to_le_bytes());
+    }
+    b[70..72].copy_from_slice(&2i16.to_le_bytes());
+    b[72..74].copy_from_slice(&8i16.to_le_bytes());
+    for (k, v) in [1.0f32, 1.0, 1.0, 1.0].into_iter().enumerate() {
+        b[76 + 4 * k..80 + 4 * k].copy_from_slice(&v.to_le_bytes());
+    }
+    b[108..112].copy_from_slice(&352f32.to_le_bytes());
+    b[112..116].copy_from_slice(&1f32.to_le_bytes());
+    b[254..256].copy_from_slice(&1i16.to_le_bytes());
+    for (r, row) in srow.iter().enumerate() {
+        for (c, v) in row.iter().enumerate() {
+            b[280 + 16 * r + 4 * c..284 + 16 * r + 4 * c].copy_from_slice(&v.to_le_bytes());
+        }
+    }
+    b[344..348].copy_from_slice(b"n+1\0");
+    for _ in 0..dims[3] {
+        for k in 0..dims[2] {
+            for j in 0..dims[1] {
+                b.extend((0..dims[0]).map(|i| value(i, j, k)));
+            }
+        }
+    }
+    b
+}
