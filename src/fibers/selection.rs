@@ -238,6 +238,24 @@ impl Mask {
         self.nonzero[index / 64] >> (index % 64) & 1 != 0
     }
 
+    /// The part `[t0, t1]` of the segment from `v0` to `v1` (voxel
+    /// indices) that lies within the grid's voxels, if any.
+    fn within_grid(&self, v0: DVec3, v1: DVec3) -> Option<(f64, f64)> {
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for k in 0..3 {
+            let (lo, hi, d) = (-0.5, self.dims[k] as f64 - 0.5, v1[k] - v0[k]);
+            if d == 0.0 {
+                if !(lo..hi).contains(&v0[k]) {
+                    return None;
+                }
+                continue;
+            }
+            let (a, b) = ((lo - v0[k]) / d, (hi - v0[k]) / d);
+            (t0, t1) = (t0.max(a.min(b)), t1.min(a.max(b)));
+        }
+        (t0 <= t1).then_some((t0, t1))
+    }
+
     /// Whether `fiber`, its points or the samples along its segments,
     /// falls in a nonzero voxel.
     fn passes(&self, fiber: &[Vec3]) -> bool {
@@ -250,10 +268,17 @@ impl Mask {
         for &p in &fiber[1..] {
             let p1 = p.as_dvec3();
             let v1 = voxel(p1);
-            let samples = ((p1 - p0).length() / self.step).ceil().max(1.0) as usize;
-            for k in 1..=samples {
-                if self.holds(v0 + (v1 - v0) * (k as f64 / samples as f64)) {
-                    return true;
+            let samples = ((p1 - p0).length() / self.step).ceil().max(1.0);
+            // Only the samples within the grid are looked at (a stray segment
+            // kilometres long costs no more than one across the mask); a
+            // sample off by rounding at the grid's edge is looked at too.
+            if let Some((t0, t1)) = self.within_grid(v0, v1) {
+                let first = (t0 * samples - 1.0).ceil().max(1.0) as u64;
+                let last = (t1 * samples + 1.0).floor().min(samples) as u64;
+                for k in first..=last {
+                    if self.holds(v0 + (v1 - v0) * (k as f64 / samples)) {
+                        return true;
+                    }
                 }
             }
             (p0, v0) = (p1, v1);
@@ -362,6 +387,12 @@ mod tests {
         // Outside the volume on every side.
         assert!(!mask.passes(&line(&[[-3.0, 5.0, 5.0], [-1.0, 5.0, 5.0]])));
         assert!(!mask.passes(&[]));
+        // A segment a million millimetres long through the voxel: found, and
+        // only the samples within the grid are looked at (this returns at once).
+        assert!(mask.passes(&line(&[[5.0, 5.0, -5e5], [5.0, 5.0, 5e5]])));
+        assert!(!mask.passes(&line(&[[5.0, 7.0, -5e5], [5.0, 7.0, 5e5]])));
+        assert_eq!(mask.within_grid(DVec3::new(5.0, 5.0, -10.0), DVec3::new(5.0, 5.0, 30.0)), Some((0.2375, 0.4875)));
+        assert_eq!(mask.within_grid(DVec3::new(-3.0, 5.0, 5.0), DVec3::new(-1.0, 5.0, 5.0)), None);
     }
 
     #[test]

@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 
 use super::{Figures, Histogram, Subject};
 
-/// A bounding box more than this many millimetres from the template's is flagged.
+/// A bounding box whose centre is more than this many millimetres from
+/// the template's is flagged.
 pub const TEMPLATE_MM: f32 = 20.0;
 
 /// A bounding box whose centre is more than this many millimetres from the
@@ -22,7 +23,7 @@ const COHORT: usize = 3;
 /// looks fine):
 ///
 /// - a failed subject: its error, and nothing else;
-/// - its bounding box more than `TEMPLATE_MM` from the template's (or at
+/// - its bounding box's centre more than `TEMPLATE_MM` from the template's (or at
 ///   a distance that is not a number);
 /// - with at least 3 subjects with figures: its fiber count under half or
 ///   over twice their median, and its bounding box's centre more than
@@ -82,7 +83,9 @@ fn subject_flags(subject: &Subject, cohort: &Cohort) -> Vec<String> {
     let mut flags = Vec::new();
     let distance = figures.template_distance_mm;
     if distance > TEMPLATE_MM || distance.is_nan() {
-        flags.push(format!("Its bounding box is {distance:.1} mm from the template's (more than {TEMPLATE_MM} mm)."));
+        flags.push(format!(
+            "Its bounding box's centre is {distance:.1} mm from the template's (more than {TEMPLATE_MM} mm)."
+        ));
     }
     if let Some(median) = cohort.fibers {
         let fibers = figures.fibers;
@@ -148,7 +151,7 @@ pub fn html(subjects: &[Subject]) -> String {
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{title}</title>\n\
          <style>\n{STYLE}\n</style>\n</head>\n<body>\n<h1>{title}</h1>\n\
          <p class=\"summary\">{}: {failed} failed, {flagged} flagged. <span id=\"loaded\"></span></p>\n\
-         <p class=\"rules\">Flagged: a bounding box more than {TEMPLATE_MM} mm from the template's; with 3 \
+         <p class=\"rules\">Flagged: a bounding box's centre more than {TEMPLATE_MM} mm from the template's; with 3 \
          subjects or more, a fiber count under half or over twice the cohort's median, or a bounding box's \
          centre more than {CENTRE_MM} mm from the cohort's median centre.</p>\n<table>\n\
          <thead><tr><th>subject</th><th>contact sheet</th><th>turntable</th><th>figures</th>\
