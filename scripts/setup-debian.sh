@@ -4,13 +4,14 @@
 # loader, Mesa's lavapipe CPU driver and the validation layers (the tests
 # turn them on), and for the viewer's tests an X server (Xvfb), a window
 # manager (openbox, so that minimising works) and the X libraries winit
-# loads, Chromium for the cohort page's browser test, and Python 3 with
+# loads, Chromium for the cohort page's browser test, ffmpeg for
+# turntables as video, and Python 3 with
 # venv for the Python package. Uses sudo unless run as root.
 set -euo pipefail
 packages=(g++ pkg-config libshaderc-dev glslang-dev spirv-tools python3 python3-venv
           libvulkan1 libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
           xvfb xauth openbox libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon-x11-0
-          chromium)
+          chromium ffmpeg)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

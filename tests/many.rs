@@ -144,3 +144,23 @@ fn qc_writes_a_row_a_subject_and_a_broken_one_says_why() {
     assert_eq!(redrawn["figures"]["bounds"][0][0].as_f64().unwrap(), 1.0, "sub-1 was not redrawn");
     qc(&["-o", "x.png"]).failed_with("qc writes into --out DIR");
 }
+
+/// A turntable as a video, through ffmpeg: its frames all there (counted
+/// by ffprobe), an .mp4 in H.264 padded to an even size, a .webm in VP9.
+#[test]
+fn a_turntable_is_a_video_through_ffmpeg() {
+    let scratch = Scratch::new("many-video");
+    let file = arms(&scratch, "arms.vtk", 0.0);
+    for (name, codec, size) in [("t.mp4", "h264", "98,80"), ("t.webm", "vp9", "97,80")] {
+        let out = scratch.path(name);
+        let args = [&["render", s(&file), "--size", "97x80", "--turntable", "6", "-o", s(&out)][..]].concat();
+        fiberpencil(&args).succeeded();
+        let probe = std::process::Command::new("ffprobe")
+            .args(["-v", "error", "-count_frames", "-show_entries", "stream=codec_name,width,height,nb_read_frames"])
+            .args(["-of", "csv=p=0", s(&out)])
+            .output()
+            .expect("ffprobe runs (scripts/setup-debian.sh installs ffmpeg)");
+        let said = String::from_utf8_lossy(&probe.stdout).trim().to_string();
+        assert_eq!(said, format!("{codec},{size},6"), "{name}");
+    }
+}
