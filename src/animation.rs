@@ -2,10 +2,9 @@
 //! PNG, a GIF, numbered PNGs in a folder, or a video through ffmpeg.
 //!
 //! Frames are asked for one at a time and dropped once written, so a long
-//! turntable of large frames is never all in memory. Every file goes
-//! through the output rule of `crate::output`: an animation that fails
-//! part way (a frame that cannot be drawn, a full disk) leaves what was
-//! there before, except a folder of frames, which keeps those finished.
+//! turntable of large frames is never all in memory. Every file goes through
+//! `crate::output`'s rule: one that fails part way (a frame not drawn, a full
+//! disk) leaves what was there before; a folder keeps the frames finished.
 
 use std::ffi::{OsStr, OsString};
 use std::io::{self, Read, Write};
@@ -310,6 +309,7 @@ fn run_ffmpeg(ffmpeg: &Path, path: &Path, source: &mut Source, w: &mut dyn Write
     let ext = extension(path);
     let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let temp = tempfile::Builder::new().prefix(".fiberpencil-").suffix(&format!(".{ext}")).tempfile_in(folder)?;
+    let _tracked = crate::output::Tracked::new(temp.path());
     let mut child = Command::new(ffmpeg)
         .args(ffmpeg_args(source.animation, &ext, temp.path()))
         .stdin(Stdio::piped())

@@ -34,6 +34,24 @@ pub fn remove_temporaries() {
     }
 }
 
+/// A temporary file made elsewhere (ffmpeg's video before it is copied
+/// into place), removed like the rule's own if the command line is
+/// interrupted while this lives.
+pub struct Tracked(PathBuf);
+
+impl Tracked {
+    pub fn new(path: &Path) -> Tracked {
+        TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner()).push(path.to_path_buf());
+        Tracked(path.to_path_buf())
+    }
+}
+
+impl Drop for Tracked {
+    fn drop(&mut self) {
+        TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner()).retain(|p| *p != self.0);
+    }
+}
+
 fn folder_of(path: &Path) -> &Path {
     match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
