@@ -57,6 +57,8 @@ fn a_turntables_frames_are_the_single_renders_at_its_azimuths() {
     fiberpencil(&["render", s(&file), "--turntable", "3", "-o", s(&scratch.path("t.jpg"))]).failed_with(".jpg");
     fiberpencil(&["render", s(&file), "--turntable", "3", "--stats", "x.json", "-o", s(&scratch.path("t.gif"))])
         .failed_with("--stats measures one picture");
+    fiberpencil(&["render", s(&file), "--turntable", "3", "--views", "left", "-o", s(&scratch.path("t.gif"))])
+        .failed_with("--turntable turns one view and --views makes a sheet: give one");
 }
 
 /// Where `tile` lies in `sheet` pixel for pixel, if anywhere.

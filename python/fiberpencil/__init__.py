@@ -455,6 +455,7 @@ class Session:
         slice_opacity: float = 1.0,
         lod: Optional[float] = None,
         allow_empty: bool = False,
+        marker: bool = False,
         stats: bool = False,
     ) -> Picture:
         """Draws ``scene``, as ``fiberpencil render`` with the same flags would.
@@ -487,7 +488,8 @@ class Session:
         centre), ``slice_window`` (low, high), ``slice_colormap``,
         ``slice_opacity``. ``lod``: drop the points that move a fiber by
         less than this many pixels. ``allow_empty``: return a blank
-        picture instead of raising. ``stats``: measure what the picture
+        picture instead of raising. ``marker``: draw the orientation marker
+        (R, A, S) in the bottom-left corner. ``stats``: measure what the picture
         achieves into ``Picture.stats``.
         """
         if not isinstance(scene, Scene):
@@ -512,7 +514,7 @@ class Session:
             outline_depth_threshold=outline_depth_threshold, ssao_depth_threshold=ssao_depth_threshold,
             ssao_min_distance=ssao_min_distance, ssao_max_distance=ssao_max_distance, slices=slices,
             slice_window=slice_window, slice_colormap=slice_colormap, slice_opacity=slice_opacity, lod=lod,
-            allow_empty=allow_empty,
+            allow_empty=allow_empty, marker=marker,
         )
         args = ["--size", _size(size)]
         if view is None:

@@ -12,7 +12,7 @@ from PIL import Image, ImageSequence
 
 import fiberpencil
 
-from conftest import BIN, ROOT
+from conftest import BIN, ROOT, SIZE, cli
 
 BUNDLE = ROOT / "data" / "ukf_seeds_tc.vtk"
 FLAGS = ["--size", "96x72", "--radius", "1"]
@@ -78,3 +78,12 @@ def test_qc_here_and_on_a_dask_cluster(tmp_path):
     assert (tmp_path / "there" / "index.html").read_text().count("<tr") == 6
     with pytest.raises(fiberpencil.Error, match="kernel"):
         fiberpencil.qc(paths, tmp_path / "bad", kernel=9)
+
+
+def test_the_marker_is_the_command_lines(tmp_path):
+    with fiberpencil.Session() as session:
+        scene = session.load(BUNDLE)
+        marked = session.render(scene, size=SIZE, view="anterior", marker=True).pixels
+        plain = session.render(scene, size=SIZE, view="anterior").pixels
+    assert np.array_equal(marked, cli(tmp_path, BUNDLE, "--view", "anterior", "--marker"))
+    assert np.count_nonzero(np.any(marked != plain, axis=2)) > 50

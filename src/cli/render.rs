@@ -71,6 +71,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if args.stats.is_some() && (args.turntable.is_some() || args.views.is_some()) {
         return Err(Error::Usage("--stats measures one picture: not a --turntable's or --views' many".into()));
     }
+    if args.turntable.is_some() && args.views.is_some() {
+        return Err(Error::Usage(
+            "--turntable turns one view and --views makes a sheet: give one (fiberpencil qc makes both)".into(),
+        ));
+    }
     if !args.print_plan {
         let mut outputs = Vec::new();
         match &args.frames_dir {
