@@ -26,23 +26,7 @@ fn shifted(origin: [f32; 3]) -> [[f32; 4]; 3] {
 /// float32) of `bits` bits each, placed by the sform `rows`, the voxels
 /// from byte 352.
 fn header(dims: [i16; 3], datatype: i16, bits: i16, rows: [[f32; 4]; 3]) -> Vec<u8> {
-    let mut b = vec![0u8; 352];
-    b[..4].copy_from_slice(&348i32.to_le_bytes());
-    for (k, d) in [3, dims[0], dims[1], dims[2], 1, 1, 1, 1].into_iter().enumerate() {
-        b[40 + 2 * k..42 + 2 * k].copy_from_slice(&d.to_le_bytes());
-    }
-    b[70..72].copy_from_slice(&datatype.to_le_bytes());
-    b[72..74].copy_from_slice(&bits.to_le_bytes());
-    for k in 0..8 {
-        b[76 + 4 * k..80 + 4 * k].copy_from_slice(&1f32.to_le_bytes());
-    }
-    b[108..112].copy_from_slice(&352f32.to_le_bytes());
-    b[254..256].copy_from_slice(&1i16.to_le_bytes());
-    for (i, v) in rows.iter().flatten().enumerate() {
-        b[280 + 4 * i..284 + 4 * i].copy_from_slice(&v.to_le_bytes());
-    }
-    b[344..348].copy_from_slice(b"n+1\0");
-    b
+    common::nifti_header(&dims, datatype, bits, 1.0, rows)
 }
 
 /// A NIfTI-1 volume of `dims` uint8 voxels, every one `value`.

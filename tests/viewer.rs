@@ -5,7 +5,9 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use common::view_script as view;
 
 use fiberpencil::fibers::levels::{Palette, Thresholds};
 use fiberpencil::fibers::uncertainty;
@@ -15,23 +17,6 @@ fn temp_dir(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
-}
-
-/// Runs `fiberpencil view ARGS --script SCRIPT` on a fresh Xvfb display
-/// with openbox, the validation layer on.
-fn view(dir: &Path, script: &str, args: &[&str]) -> Output {
-    let script_path = dir.join("session.txt");
-    std::fs::write(&script_path, script).unwrap();
-    let mut command = vec![env!("CARGO_BIN_EXE_fiberpencil").to_string(), "view".into()];
-    command.extend(args.iter().map(|a| a.to_string()));
-    command.extend(["--validation".into(), "--script".into(), script_path.display().to_string()]);
-    let quoted: Vec<String> = command.iter().map(|a| format!("'{a}'")).collect();
-    let session = format!("openbox >/dev/null 2>&1 & sleep 1; {}", quoted.join(" "));
-    Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1600x1000x24", "sh", "-c", &session])
-        .env("XDG_CACHE_HOME", dir.join("cache"))
-        .output()
-        .expect("xvfb-run runs (scripts/setup-debian.sh installs xvfb, xauth and openbox)")
 }
 
 fn report(path: &Path) -> serde_json::Value {

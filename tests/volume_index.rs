@@ -22,28 +22,9 @@ fn fibers() -> PathBuf {
 /// uint8, 16: float32) of `bits` bits, 4 mm voxels about the origin (by
 /// the sform), the voxels from byte 352.
 fn header(dims: &[i16], datatype: i16, bits: i16) -> Vec<u8> {
-    let mut b = vec![0u8; 352];
-    b[..4].copy_from_slice(&348i32.to_le_bytes());
-    let mut dim = [1i16; 8];
-    dim[0] = dims.len() as i16;
-    dim[1..=dims.len()].copy_from_slice(dims);
-    for (k, d) in dim.into_iter().enumerate() {
-        b[40 + 2 * k..42 + 2 * k].copy_from_slice(&d.to_le_bytes());
-    }
-    b[70..72].copy_from_slice(&datatype.to_le_bytes());
-    b[72..74].copy_from_slice(&bits.to_le_bytes());
-    for k in 0..8 {
-        b[76 + 4 * k..80 + 4 * k].copy_from_slice(&4f32.to_le_bytes());
-    }
-    b[108..112].copy_from_slice(&352f32.to_le_bytes());
-    b[254..256].copy_from_slice(&1i16.to_le_bytes());
     let origin = [0, 1, 2].map(|k| -2.0 * (dims[k] as f32 - 1.0));
     let rows = [[4.0, 0.0, 0.0, origin[0]], [0.0, 4.0, 0.0, origin[1]], [0.0, 0.0, 4.0, origin[2]]];
-    for (i, v) in rows.iter().flatten().enumerate() {
-        b[280 + 4 * i..284 + 4 * i].copy_from_slice(&v.to_le_bytes());
-    }
-    b[344..348].copy_from_slice(b"n+1\0");
-    b
+    common::nifti_header(dims, datatype, bits, 4.0, rows)
 }
 
 /// The voxels of a 24 x 20 x 16 volume.
@@ -207,23 +188,6 @@ fn a_4d_series_costs_one_volume_of_memory() {
     assert!(info.stdout.contains("holds 8 volumes, 0 to 7"), "{}", info.stdout);
 }
 
-/// Runs `fiberpencil view ARGS --script SCRIPT` on a fresh Xvfb display
-/// with openbox (as tests/viewer.rs does), the validation layer on.
-fn view(dir: &Path, script: &str, args: &[&str]) -> std::process::Output {
-    let script_path = dir.join("session.txt");
-    std::fs::write(&script_path, script).unwrap();
-    let mut command = vec![env!("CARGO_BIN_EXE_fiberpencil").to_string(), "view".into()];
-    command.extend(args.iter().map(|a| a.to_string()));
-    command.extend(["--validation".into(), "--script".into(), script_path.display().to_string()]);
-    let quoted: Vec<String> = command.iter().map(|a| format!("'{a}'")).collect();
-    let session = format!("openbox >/dev/null 2>&1 & sleep 1; {}", quoted.join(" "));
-    std::process::Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1600x1000x24", "sh", "-c", &session])
-        .env("XDG_CACHE_HOME", dir.join("cache"))
-        .output()
-        .expect("xvfb-run runs (scripts/setup-debian.sh installs xvfb, xauth and openbox)")
-}
-
 /// The viewer's `volume-index N` shows volume N of the loaded 4-D volume,
 /// in the window set before (one within both volumes' values), as loading
 /// a 3-D file of it alone does, and its report says which; an index past
@@ -244,7 +208,7 @@ fn the_viewer_shows_the_volume_its_index_picks() {
         four.display(),
         alone.display()
     );
-    let out = view(&scratch.path(""), &script, &[s(&fibers()), "--size", "600x400"]);
+    let out = common::view_script(&scratch.path(""), &script, &[s(&fibers()), "--size", "600x400"]);
     assert!(out.status.success(), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     let report = |name: &str| -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(scratch.path(name)).unwrap()).unwrap()

@@ -271,26 +271,8 @@ pub fn arms_vtk(shift: f32) -> String {
 /// A NIfTI-1 uint8 volume of `dims` whose voxels are `value(i, j, k)`,
 /// placed by the sform rows `srow` (3 x 4, voxels to RAS+ mm).
 pub fn nifti_u8(dims: [usize; 4], srow: [[f32; 4]; 3], value: impl Fn(usize, usize, usize) -> u8) -> Vec<u8> {
-    let mut b = vec![0u8; 352];
-    b[..4].copy_from_slice(&348i32.to_le_bytes());
-    let ndim = if dims[3] > 1 { 4 } else { 3 };
-    for (k, d) in [ndim, dims[0], dims[1], dims[2], dims[3], 1, 1, 1].into_iter().enumerate() {
-        b[40 + 2 * k..42 + 2 * k].copy_from_slice(&(d as i16).to_le_bytes());
-    }
-    b[70..72].copy_from_slice(&2i16.to_le_bytes());
-    b[72..74].copy_from_slice(&8i16.to_le_bytes());
-    for (k, v) in [1.0f32, 1.0, 1.0, 1.0].into_iter().enumerate() {
-        b[76 + 4 * k..80 + 4 * k].copy_from_slice(&v.to_le_bytes());
-    }
-    b[108..112].copy_from_slice(&352f32.to_le_bytes());
-    b[112..116].copy_from_slice(&1f32.to_le_bytes());
-    b[254..256].copy_from_slice(&1i16.to_le_bytes());
-    for (r, row) in srow.iter().enumerate() {
-        for (c, v) in row.iter().enumerate() {
-            b[280 + 16 * r + 4 * c..284 + 16 * r + 4 * c].copy_from_slice(&v.to_le_bytes());
-        }
-    }
-    b[344..348].copy_from_slice(b"n+1\0");
+    let shape = [dims[0], dims[1], dims[2], dims[3]].map(|d| d as i16);
+    let mut b = nifti_header(if dims[3] > 1 { &shape[..] } else { &shape[..3] }, 2, 8, 1.0, srow);
     for _ in 0..dims[3] {
         for k in 0..dims[2] {
             for j in 0..dims[1] {
@@ -298,5 +280,49 @@ pub fn nifti_u8(dims: [usize; 4], srow: [[f32; 4]; 3], value: impl Fn(usize, usi
             }
         }
     }
+    b
+}
+
+/// Runs `fiberpencil view ARGS --script SCRIPT` on a fresh Xvfb display
+/// with openbox, the validation layer on.
+pub fn view_script(dir: &Path, script: &str, args: &[&str]) -> std::process::Output {
+    let script_path = dir.join("session.txt");
+    std::fs::write(&script_path, script).unwrap();
+    let mut command = vec![env!("CARGO_BIN_EXE_fiberpencil").to_string(), "view".into()];
+    command.extend(args.iter().map(|a| a.to_string()));
+    command.extend(["--validation".into(), "--script".into(), script_path.display().to_string()]);
+    let quoted: Vec<String> = command.iter().map(|a| format!("'{a}'")).collect();
+    let session = format!("openbox >/dev/null 2>&1 & sleep 1; {}", quoted.join(" "));
+    std::process::Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1600x1000x24", "sh", "-c", &session])
+        .env("XDG_CACHE_HOME", dir.join("cache"))
+        .output()
+        .expect("xvfb-run runs (scripts/setup-debian.sh installs xvfb, xauth and openbox)")
+}
+
+/// A NIfTI-1 header (352 bytes, the voxels from byte 352) for `dims` (1
+/// to 7 of them) voxels of `datatype` (2: uint8, 16: float32) of `bits`
+/// bits, voxels of `size` mm placed by the sform `rows` (3 x 4, voxels to
+/// RAS+ mm).
+pub fn nifti_header(dims: &[i16], datatype: i16, bits: i16, size: f32, rows: [[f32; 4]; 3]) -> Vec<u8> {
+    let mut b = vec![0u8; 352];
+    b[..4].copy_from_slice(&348i32.to_le_bytes());
+    let mut dim = [1i16; 8];
+    dim[0] = dims.len() as i16;
+    dim[1..=dims.len()].copy_from_slice(dims);
+    for (k, d) in dim.into_iter().enumerate() {
+        b[40 + 2 * k..42 + 2 * k].copy_from_slice(&d.to_le_bytes());
+    }
+    b[70..72].copy_from_slice(&datatype.to_le_bytes());
+    b[72..74].copy_from_slice(&bits.to_le_bytes());
+    for k in 0..8 {
+        b[76 + 4 * k..80 + 4 * k].copy_from_slice(&size.to_le_bytes());
+    }
+    b[108..112].copy_from_slice(&352f32.to_le_bytes());
+    b[254..256].copy_from_slice(&1i16.to_le_bytes());
+    for (i, v) in rows.iter().flatten().enumerate() {
+        b[280 + 4 * i..284 + 4 * i].copy_from_slice(&v.to_le_bytes());
+    }
+    b[344..348].copy_from_slice(b"n+1\0");
     b
 }
