@@ -217,6 +217,11 @@ impl Default for Settings {
 }
 
 impl Settings {
+    /// The background as 8-bit channels (as a picture of it holds it).
+    pub fn background_u8(&self) -> [u8; 3] {
+        self.background.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
+    }
+
     /// The pencil style: its scales, pixel directions with aligned signs,
     /// in fused mode (the front-most fibers of every level in one
     /// G-buffer, so that the sweep drags only dots in view, never one under

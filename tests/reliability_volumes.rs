@@ -170,13 +170,7 @@ fn info_and_render_of_a_40_mb_uint8_volume_take_its_bytes() {
     assert!(info.stdout.contains("2nd and 98th percentiles 6 and 246"), "{}", info.stdout);
 
     let (fibers, out) = (fibers(), scratch.path("large.png"));
-    let render = |volume: &[&str]| {
-        let run = fiberpencil(
-            &[&["render", s(&fibers)][..], volume, &["--size", "64x64", "--overwrite", "-o", s(&out)]].concat(),
-        );
-        run.succeeded();
-        run
-    };
+    let render = |volume: &[&str]| common::process::render_64(&fibers, &out, volume);
     let without = render(&[]);
     let with = render(&["--volume", s(&path)]);
     with.under_mib(without.peak_mib + voxel_mib + 50.0);

@@ -172,13 +172,7 @@ fn a_4d_series_costs_one_volume_of_memory() {
         }
     }
     let (fibers, out) = (fibers(), scratch.path("series.png"));
-    let render = |volume: &[&str]| {
-        let run = fiberpencil(
-            &[&["render", s(&fibers)][..], volume, &["--size", "64x64", "--overwrite", "-o", s(&out)]].concat(),
-        );
-        run.succeeded();
-        run
-    };
+    let render = |volume: &[&str]| common::process::render_64(&fibers, &out, volume);
     let without = render(&[]);
     let with = render(&["--volume", s(&path), "--volume-index", "3"]);
     eprintln!("render without the volume: peak RSS {:.0} MiB", without.peak_mib);

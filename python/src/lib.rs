@@ -8,7 +8,7 @@
 //! in place and copied once, into the renderer's fibers.
 
 use std::path::PathBuf;
-use std::sync::{Mutex, RwLock};
+use std::sync::{Arc, Mutex, RwLock};
 
 use fiberpencil::cli::keywords;
 use fiberpencil::fibers::{Fibers, Points, Scalar};
@@ -304,7 +304,12 @@ fn load(
 
 /// A device and its pipelines, drawing any number of pictures.
 #[pyclass(frozen)]
-struct Session(Mutex<Option<fiberpencil::session::Session>>);
+struct Session(Mutex<Option<fiberpencil::session::Session>>, Mutex<Option<QcPlan>>);
+
+/// The qc plan last made (its flags, its folder and the plan), so that a
+/// worker's subjects after its first neither parse the flags again nor
+/// load their --volume again.
+type QcPlan = (Vec<String>, PathBuf, Arc<fiberpencil::qc::Plan>);
 
 impl Session {
     fn with<T: Send>(
@@ -347,7 +352,7 @@ impl Session {
                 fiberpencil::session::Session::new(&options)
             })
             .map_err(error)?;
-        Ok(Session(Mutex::new(Some(session))))
+        Ok(Session(Mutex::new(Some(session)), Mutex::new(None)))
     }
 
     /// The device's name.
@@ -374,7 +379,18 @@ impl Session {
         name: String,
         out: PathBuf,
     ) -> PyResult<String> {
-        let plan = keywords::qc_plan(&args, &out).map_err(error)?;
+        let plan = py.detach(|| {
+            let mut last = self.1.lock().unwrap_or_else(|e| e.into_inner());
+            match last.as_ref() {
+                Some((a, o, plan)) if *a == args && *o == out => Ok(plan.clone()),
+                _ => {
+                    let plan = Arc::new(keywords::qc_plan(&args, &out)?);
+                    *last = Some((args.clone(), out.clone(), plan.clone()));
+                    Ok(plan)
+                }
+            }
+        });
+        let plan = plan.map_err(error)?;
         std::fs::create_dir_all(&out).map_err(|e| refuse(format!("{}: {e}", out.display())))?;
         let (subject, _) = self.with(py, |session| Ok(fiberpencil::qc::subject(session, &plan, &file, &name, &out)))?;
         Ok(serde_json::to_string(&subject).expect("a subject serialises"))

@@ -77,18 +77,16 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         ));
     }
     if !args.print_plan {
-        let mut outputs = Vec::new();
-        match &args.frames_dir {
-            // A folder of frames: each frame file is checked as it is written.
-            Some(dir) => outputs.push((dir.as_path(), "--frames-dir")),
-            None => outputs.push((args.output.as_path(), "-o")),
-        }
+        // An existing folder of frames is no output itself: each frame file is checked as it is written.
+        let mut outputs: Vec<(&std::path::Path, &str)> = match &args.frames_dir {
+            Some(dir) if dir.is_dir() => Vec::new(),
+            Some(dir) => vec![(dir.as_path(), "--frames-dir")],
+            None => vec![(args.output.as_path(), "-o")],
+        };
         outputs.extend(args.stats.as_deref().map(|s| (s, "--stats")));
         let mut inputs = args.input.files();
         inputs.extend(args.anatomy.volume.as_deref());
-        let checked: Vec<_> =
-            outputs.iter().copied().filter(|(p, _)| !p.is_dir() || args.frames_dir.is_none()).collect();
-        crate::output::check(&checked, &inputs, args.overwrite)?;
+        crate::output::check(&outputs, &inputs, args.overwrite)?;
     }
     let (options, style, settings) = args.frame.resolve(&args.input, &args.style)?;
     let mut scene = load(&args.input, &options, &style)?;
@@ -156,9 +154,8 @@ fn draw_sheet(
     let mut session = Session::new(&args.input.gpu_options())?;
     let started = std::time::Instant::now();
     let tiles = crate::pictures::tiles(&mut session, scene, &views, look, &blank_check(args, scene, look, view.zoom))?;
-    let background = look.settings.background.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8);
     let row = crate::sheet::Row { label: Some(scene.name.clone()), tiles };
-    let sheet = crate::sheet::compose(&[row], background)?;
+    let sheet = crate::sheet::compose(&[row], look.settings.background_u8())?;
     let image = &sheet.image;
     crate::image::write_png(&args.output, args.overwrite, image.width, image.height, &image.pixels)?;
     say!("device: {}", session.device().name);

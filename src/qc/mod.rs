@@ -97,7 +97,7 @@ impl Plan {
 
     /// The background as 8-bit channels.
     pub fn background(&self) -> [u8; 3] {
-        self.look.settings.background.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
+        self.look.settings.background_u8()
     }
 
     /// Where subject `name`'s outputs go in `dir`: its sheet, turntable and figures.
@@ -223,21 +223,16 @@ fn draw(
     timing.drawn = plan.views.len() as u32;
     let sheet = crate::sheet::compose(&[crate::sheet::Row { label: None, tiles }], plan.background())?;
     crate::image::write_png(&sheet_path, true, sheet.image.width, sheet.image.height, &sheet.image.pixels)?;
-    subject.sheet = Some(relative(&sheet_path));
+    subject.sheet = Some(name_of(&sheet_path));
     if let (Some((turntable, _)), Some(path), Some((_, view))) = (plan.turntable, turntable_path, plan.views.first()) {
         let format = crate::animation::format_of(&path, false)?;
         debug_assert!(matches!(format, Format::Gif | Format::Apng));
         timing.pictures +=
             pictures::write_turntable(session, &scene, view, &plan.look, turntable, (&path, format, true), &check)?;
         timing.drawn += turntable.frames;
-        subject.turntable = Some(relative(&path));
+        subject.turntable = Some(name_of(&path));
     }
     Ok(())
-}
-
-/// An output's path relative to the cohort's folder: its file name.
-fn relative(path: &Path) -> String {
-    name_of(path)
 }
 
 /// The figures of `scene`'s fibers.

@@ -96,3 +96,12 @@ pub fn run_with(program: &str, args: &[&str], env: &[(&str, &str)], close_stdout
 pub fn fiberpencil(args: &[&str]) -> Run {
     run_with(env!("CARGO_BIN_EXE_fiberpencil"), args, &[], false, Duration::from_secs(120))
 }
+
+/// `render FIBERS FLAGS --size 64x64 -o OUT --overwrite`, which must
+/// succeed: its peak RSS, beside one with other FLAGS.
+pub fn render_64(fibers: &std::path::Path, out: &std::path::Path, flags: &[&str]) -> Run {
+    let (fibers, out) = (fibers.to_str().unwrap(), out.to_str().unwrap());
+    let run = fiberpencil(&[&["render", fibers][..], flags, &["--size", "64x64", "--overwrite", "-o", out]].concat());
+    run.succeeded();
+    run
+}
