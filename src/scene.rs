@@ -11,9 +11,10 @@ use std::sync::Arc;
 use glam::Vec3;
 
 use crate::error::{Error, Result};
+use crate::fibers::cut::Cut;
 use crate::fibers::levels::{Palette, Thresholds};
 use crate::fibers::selection::{Kept, LevelsFrom, Selection};
-use crate::fibers::tubes;
+use crate::fibers::tubes::{self, TubeSize};
 use crate::fibers::uncertainty::{self, Source};
 use crate::fibers::Fibers;
 use crate::texture::{self, TextureParams};
@@ -37,6 +38,8 @@ pub struct SceneOptions {
     /// The streamlines kept (`--include`, `--exclude`) and which ones the
     /// levels are computed on (`--levels-from`); default: all.
     pub selection: Selection,
+    /// The slab and clip planes the tubes are cut by; default: none.
+    pub cut: Cut,
 }
 
 impl SceneOptions {
@@ -57,6 +60,7 @@ impl Default for SceneOptions {
             texture_density: 0.35,
             palette: Palette::Thesis,
             selection: Selection::default(),
+            cut: Cut::default(),
         }
     }
 }
@@ -92,12 +96,15 @@ pub struct Scene {
     /// What the selection kept of the file's streamlines (None: no
     /// selection, all of them); its note is for the front end to print.
     pub kept: Option<Kept>,
-    /// Each fiber's tube's points (0: too few for a tube): its distinct
-    /// points, less those level of detail drops.
-    pub tube_points: Vec<u32>,
+    /// Each fiber's tube's size (no points: too few for a tube): its
+    /// distinct points, less those level of detail drops, in the pieces
+    /// the cut leaves.
+    pub tubes: Vec<TubeSize>,
     /// Level of detail: points within this many millimetres of the
     /// polyline without them are dropped (0: none; `set_lod`).
     pub lod_mm: f32,
+    /// The slab and clip planes the tubes are cut by (`set_cut`).
+    pub cut: Cut,
     pub uncertainty: Arc<Vec<f32>>,
     pub source: Source,
     pub thresholds: Thresholds,
@@ -185,7 +192,8 @@ impl Scene {
                 (fibers, uncertainty, source, thresholds)
             }
         };
-        let tube_points = (0..fibers.len()).map(|i| tubes::tube_points(fibers.fiber(i), 0.0)).collect();
+        let cut = options.cut.clone();
+        let tubes = (0..fibers.len()).map(|i| tubes::tube_size(fibers.fiber(i), 0.0, &cut)).collect();
         let radius = options.radius.unwrap_or_else(|| fibers.density_radius());
         let radius = scaled_radius(&mut fibers, radius);
         let mut scene = Scene {
@@ -193,8 +201,9 @@ impl Scene {
             seed: 1,
             volume: None,
             aabb: fibers.bounds(),
-            tube_points,
+            tubes,
             lod_mm: 0.0,
+            cut,
             fibers: Arc::new(fibers),
             kept,
             uncertainty: Arc::new(uncertainty),
@@ -226,10 +235,10 @@ impl Scene {
         for level in &mut self.levels {
             (level.fibers, level.triangles) = (0, 0);
         }
-        for (&u, &points) in self.uncertainty.iter().zip(&self.tube_points) {
+        for (&u, &size) in self.uncertainty.iter().zip(&self.tubes) {
             let level = &mut self.levels[thresholds.level_of(u)];
             level.fibers += 1;
-            level.triangles += tubes::triangles(points);
+            level.triangles += size.triangles();
         }
         self.thresholds = thresholds;
         self.revision = next_revision();
@@ -239,13 +248,50 @@ impl Scene {
     /// without them (0: none), for every fiber; its points are then
     /// another model (uploaded again).
     pub fn set_lod(&mut self, tolerance: f32) {
+        self.set_tubes(tolerance, self.cut.clone());
+    }
+
+    /// Cuts the tubes by `cut`'s slab and clip planes (none: whole); its
+    /// points are then another model (uploaded again).
+    pub fn set_cut(&mut self, cut: Cut) {
+        self.set_tubes(self.lod_mm, cut);
+    }
+
+    /// `set_lod` and `set_cut` at once; nothing changes where both are as
+    /// they were.
+    pub fn set_tubes(&mut self, tolerance: f32, cut: Cut) {
+        if (tolerance, &cut) != (self.lod_mm, &self.cut) {
+            (self.lod_mm, self.cut) = (tolerance, cut);
+            self.measure_tubes();
+        }
+    }
+
+    /// The tubes' sizes for the level of detail and the cut.
+    fn measure_tubes(&mut self) {
         use rayon::prelude::*;
-        let fibers = &self.fibers;
-        self.tube_points =
-            (0..fibers.len()).into_par_iter().map(|i| tubes::tube_points(fibers.fiber(i), tolerance)).collect();
-        self.lod_mm = tolerance;
+        let (fibers, tolerance, cut) = (&self.fibers, self.lod_mm, &self.cut);
+        self.tubes =
+            (0..fibers.len()).into_par_iter().map(|i| tubes::tube_size(fibers.fiber(i), tolerance, cut)).collect();
         self.model = next_revision();
         self.set_levels(self.thresholds.clone());
+    }
+
+    /// What the cut left, for a front end to print (None: no cut): "slab
+    /// axial:-30:6: 1,234 of 36,763 streamlines drawn, in 2,345 pieces".
+    pub fn cut_note(&self) -> Option<String> {
+        if self.cut.is_empty() {
+            return None;
+        }
+        let drawn = self.tubes.iter().filter(|t| t.pieces > 0).count();
+        let pieces: u64 = self.tubes.iter().map(|t| t.pieces as u64).sum();
+        let n = |v: u64| crate::fibers::selection::thousands(v as usize);
+        Some(format!(
+            "{}: {} of {} streamlines drawn, in {} pieces",
+            self.cut,
+            n(drawn as u64),
+            n(self.tubes.len() as u64),
+            n(pieces)
+        ))
     }
 
     /// The level fiber `i` is in.

@@ -28,9 +28,9 @@ fn counters_agree_with_the_scene() {
         // cap's 4, each shaded at least once and at most once per index drawn (a device
         // without a post-transform cache; lavapipe shades 53,793 for 52,172 here).
         let triangles = scene.levels[0].triangles as u64;
-        let vertices: u64 = (0..scene.tube_points.len())
-            .filter(|&f| scene.level_of(f) == 0 && scene.tube_points[f] > 0)
-            .map(|f| 4 * scene.tube_points[f] as u64 + 4)
+        let vertices: u64 = (0..scene.tubes.len())
+            .filter(|&f| scene.level_of(f) == 0)
+            .map(|f| 4 * (scene.tubes[f].points + scene.tubes[f].pieces) as u64)
             .sum();
         let shaded = geometry.vertex_shader_invocations;
         assert!((vertices..=3 * triangles).contains(&shaded), "{shaded} shaded, {vertices} vertices: {geometry:?}");

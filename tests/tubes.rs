@@ -4,7 +4,7 @@
 
 mod common;
 
-use fiberpencil::fibers::tubes;
+use fiberpencil::fibers::{cut, tubes};
 use fiberpencil::frame::targets::Target;
 use fiberpencil::scene::{Scene, SceneOptions};
 use fiberpencil::settings::Settings;
@@ -40,33 +40,65 @@ fn the_gpu_builds_the_cpu_tubes() {
     // A fiber with a repeated point and one without a tube.
     fibers.points.extend_from_slice(&[Vec3::ZERO, Vec3::X, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::ONE]);
     fibers.offsets.extend([fibers.points.len() - 1, fibers.points.len()]);
-    let scene = Scene::new(fibers, &SceneOptions { levels: Some(2), radius: Some(0.5), ..Default::default() }).unwrap();
-    let r = common::renderer(&gpu, &scene, 8, 8, 1);
-    let probed = r.probe_tubes(&scene).unwrap();
-    let with_tubes = scene.tube_points.iter().filter(|&&n| n > 0).count();
-    assert_eq!(probed.len(), with_tubes);
+    let mut scene =
+        Scene::new(fibers, &SceneOptions { levels: Some(2), radius: Some(0.5), ..Default::default() }).unwrap();
+    let with_tubes = scene.tubes.iter().filter(|t| t.points > 0).count();
     assert_eq!(with_tubes, scene.fibers.len() - 1, "only the one-point fiber has no tube");
-    let mut worst = 0.0f32;
-    let mut triangles = 0;
+    let r = common::renderer(&gpu, &scene, 8, 8, 1);
+    assert_eq!(probe_against_cpu(&r, &scene), with_tubes);
+    // Cut by a slab and a clip: a tube a piece, each the CPU's.
+    let slab = cut::parse_slab("axial:30:4").unwrap();
+    scene.set_cut(cut::Cut::new(Some(slab), vec![cut::parse_clip("sagittal:0:+").unwrap()]).unwrap());
+    let pieces: u32 = scene.tubes.iter().map(|t| t.pieces).sum();
+    assert!(pieces > with_tubes as u32 / 3, "{pieces} pieces");
+    let mut r = r;
+    r.set_scene(&scene, 1).unwrap();
+    assert_eq!(probe_against_cpu(&r, &scene), pieces as usize);
+    drop(r);
+    common::assert_no_validation_messages(&gpu);
+}
+
+/// Compares every tube piece the GPU makes with the CPU's; the pieces.
+fn probe_against_cpu(r: &fiberpencil::frame::Renderer, scene: &Scene) -> usize {
+    let probed = r.probe_tubes(scene).unwrap();
+    let (mut worst, mut triangles) = (0.0f32, 0);
+    let (mut points, mut lengths) = (Vec::new(), Vec::new());
     for (fiber, vertices) in &probed {
-        let mut points = Vec::new();
-        let n = tubes::push_points(scene.fibers.fiber(*fiber as usize), 0.0, &mut Vec::new(), &mut points);
-        assert_eq!(vertices.len(), 4 * n as usize + 4);
-        for (k, v) in vertices.iter().enumerate() {
-            let index = if k < 4 * n as usize { k as u32 } else { tubes::TUBE_END_CAP + (k - 4 * n as usize) as u32 };
-            let (position, direction) = tubes::vertex(&points, index, scene.radius);
-            worst = worst.max(Vec4::from(v.position).truncate().distance(position));
-            assert!(Vec4::from(v.direction).truncate().distance(direction) < 1e-4, "fiber {fiber} vertex {k}");
+        points.clear();
+        let lines = (&mut Vec::new(), &mut Vec::new());
+        tubes::push_points(scene.fibers.fiber(*fiber as usize), 0.0, &scene.cut, lines, &mut lengths, &mut points);
+        // The fiber's piece of as many points whose vertices are nearest.
+        let n = (vertices.len() as u32 - 4) / 4;
+        let starts = lengths.iter().scan(0, |at, &l| {
+            *at += l as usize;
+            Some((*at - l as usize, l))
+        });
+        let mut best = (f32::INFINITY, 0);
+        for (start, _) in starts.filter(|&(_, l)| l == n) {
+            let piece = &points[start..start + n as usize];
+            let mut far = 0.0f32;
+            for (k, v) in vertices.iter().enumerate() {
+                let index =
+                    if k < 4 * n as usize { k as u32 } else { tubes::TUBE_END_CAP + (k - 4 * n as usize) as u32 };
+                let (position, direction) = tubes::vertex(piece, index, scene.radius);
+                far = far.max(Vec4::from(v.position).truncate().distance(position));
+                far = far.max(Vec4::from(v.direction).truncate().distance(direction) * scene.radius);
+            }
+            if far < best.0 {
+                best = (far, start);
+            }
         }
+        assert!(best.0.is_finite(), "fiber {fiber}: no piece of {n} points on the CPU");
+        worst = worst.max(best.0);
         triangles += tubes::triangles(n);
-        assert_eq!(tubes::triangles_of(&points, scene.radius).len(), tubes::triangles(n));
+        let piece = &points[best.1..best.1 + n as usize];
+        assert_eq!(tubes::triangles_of(piece, scene.radius).len(), tubes::triangles(n));
     }
     eprintln!("largest GPU-CPU distance: {worst:e} mm ({:e} of the radius)", worst / scene.radius);
     assert!(worst < 1e-4 * scene.radius, "{worst} mm apart");
     // The thesis's count: a quad per side per segment, a quad per cap.
     assert_eq!(triangles, scene.triangles());
-    drop(r);
-    common::assert_no_validation_messages(&gpu);
+    probed.len()
 }
 
 #[test]

@@ -46,8 +46,14 @@ Color = Tuple[float, float, float]
 Size = Union[Tuple[int, int], str]
 
 
+#: The flags a keyword's list gives once per item.
+_REPEATED = ("include", "exclude", "clip")
+
+
 def _flag(name: str, value: Any) -> List[str]:
     """``--name value`` for a keyword given (None and False: not given)."""
+    if name in _REPEATED and isinstance(value, (list, tuple)):
+        return [arg for item in value for arg in _flag(name, item)]
     flag = "--" + name.replace("_", "-")
     if value is None or value is False:
         return []
@@ -403,9 +409,7 @@ class Session:
             args += _flag("color", color)
         for level in disabled_levels:
             args += _flag("disable_level", level)
-        for name, regions in (("include", include), ("exclude", exclude)):
-            for region in [regions] if isinstance(regions, (str, os.PathLike)) else regions:
-                args += _flag(name, region)
+        args += _flag("include", include) + _flag("exclude", exclude)
         args += _flag("levels_from", levels_from)
         volume_flags, volume_data = _volume(volume, volume_index)
         scene = Scene(_fiberpencil.load(args + volume_flags, native, **volume_data))
@@ -454,6 +458,8 @@ class Session:
         slice_colormap: str = "grey",
         slice_opacity: float = 1.0,
         lod: Optional[float] = None,
+        slab: Optional[str] = None,
+        clip: Union[str, Sequence[str]] = (),
         allow_empty: bool = False,
         marker: bool = False,
         stats: bool = False,
@@ -487,7 +493,12 @@ class Session:
         (``"axial:-30,sagittal:8"``; default: all three through its
         centre), ``slice_window`` (low, high), ``slice_colormap``,
         ``slice_opacity``. ``lod``: drop the points that move a fiber by
-        less than this many pixels. ``allow_empty``: return a blank
+        less than this many pixels. ``slab``: ``"PLANE:MM:THICKNESS"``
+        (``"axial:-30:6"``), draw only the parts of the fibers within half
+        the thickness of the plane, over its slice where the scene has a
+        volume and ``slices`` is not given; ``clip``: ``"PLANE:MM:+"`` or
+        ``"PLANE:MM:-"`` (``"sagittal:0:-"``: the left hemisphere), or a
+        list of up to three, each keeping one side. ``allow_empty``: return a blank
         picture instead of raising. ``marker``: draw the orientation marker
         (R, A, S) in the bottom-left corner. ``stats``: measure what the picture
         achieves into ``Picture.stats``.
@@ -514,7 +525,7 @@ class Session:
             outline_depth_threshold=outline_depth_threshold, ssao_depth_threshold=ssao_depth_threshold,
             ssao_min_distance=ssao_min_distance, ssao_max_distance=ssao_max_distance, slices=slices,
             slice_window=slice_window, slice_colormap=slice_colormap, slice_opacity=slice_opacity, lod=lod,
-            allow_empty=allow_empty, marker=marker,
+            slab=slab, clip=clip, allow_empty=allow_empty, marker=marker,
         )
         args = ["--size", _size(size)]
         if view is None:

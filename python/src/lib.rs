@@ -406,7 +406,7 @@ impl Session {
                 let s = scene.read();
                 keywords::request(&all, &s)?
             };
-            set_lod(scene, &request)?;
+            set_tubes(scene, &request)?;
             let s = scene.read();
             keywords::refuse_nothing_drawn(&s, &request)?;
             let picture = session.render(&s, &request.view, &request.look)?;
@@ -425,17 +425,15 @@ impl Session {
     }
 }
 
-/// Drops the points the request's level of detail asks to (or puts them
-/// back without one).
-fn set_lod(scene: &Scene, request: &keywords::Request) -> fiberpencil::Result<()> {
+/// Drops the points the request's level of detail asks to and cuts the
+/// tubes by its slab and clips (or puts them back without them).
+fn set_tubes(scene: &Scene, request: &keywords::Request) -> fiberpencil::Result<()> {
     let mut s = scene.scene.write().unwrap_or_else(|e| e.into_inner());
     let tolerance = match request.lod {
         Some(pixels) => pixels * request.view.camera(&s)?.pixel_mm(request.view.size.0, request.view.size.1),
         None => 0.0,
     };
-    if s.lod_mm != tolerance {
-        s.set_lod(tolerance);
-    }
+    s.set_tubes(tolerance, request.cut.clone());
     Ok(())
 }
 

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use crate::bench::{self, Frames, Grid, Ssao};
-use crate::fibers::synthetic;
+use crate::fibers::{cut, synthetic};
 use crate::gpu::GpuOptions;
 use crate::scene::{Scene, SceneOptions};
 use crate::session::{named_view, Framing, Look, Source, View};
@@ -67,12 +67,19 @@ pub struct FrameArgs {
     /// thesis: the three passes per level; fused: one of each for all levels [default: fused; thesis with --style thesis].
     #[arg(long, value_enum)]
     pub mode: Option<Mode>,
+    /// Draw only the parts of the fibers within THICKNESS/2 mm of a plane (e.g. axial:-30:6), cut where they leave the slab, the cut ends capped; with --volume and no --slices, the slab's centre slice is drawn.
+    #[arg(long, value_name = "PLANE:MM:THICKNESS", value_parser = cut::parse_slab, allow_hyphen_values = true)]
+    pub slab: Option<cut::Slab>,
+    /// Keep the fibers on one side of a plane, cut where they cross it: + above (right, anterior, superior), - below; e.g. sagittal:0:- keeps the left hemisphere; repeatable, up to 3.
+    #[arg(long, value_name = "PLANE:MM:+|-", value_parser = cut::parse_clip, allow_hyphen_values = true)]
+    pub clip: Vec<cut::Clip>,
 }
 
 impl FrameArgs {
     /// The scene options, the levels' style and the pass settings.
     pub fn resolve(&self, input: &InputArgs, style: &Style) -> Result<(SceneOptions, LevelStyle, Settings)> {
-        let options = input.scene_options(self.levels, self.thresholds.clone());
+        let mut options = input.scene_options(self.levels, self.thresholds.clone());
+        options.cut = cut::Cut::new(self.slab, self.clip.clone()).map_err(Error::Usage)?;
         let (options, mut settings) = style.resolve(StyleName::Pencil, self.kernel, input.radius, options)?;
         settings.mode = self.mode.unwrap_or(settings.mode);
         Ok((options, style.level_style(), settings))
@@ -105,6 +112,13 @@ pub struct SliceArgs {
 impl SliceArgs {
     pub fn style(&self) -> SliceStyle {
         SliceStyle { window: self.slice_window, colormap: self.slice_colormap, opacity: self.slice_opacity }
+    }
+
+    /// The slices --slices asks for; without it, a `slab`'s centre slice,
+    /// else none (all three through the volume's centre).
+    pub fn slices_with(&self, slab: Option<cut::Slab>) -> Option<Vec<crate::slices::SliceAt>> {
+        let centre = slab.map(|s| vec![crate::slices::SliceAt { axis: s.axis, mm: s.mm }]);
+        self.slices.as_ref().map(|l| l.0.clone()).or(centre)
     }
 
     /// The volume of --volume (its --volume-index), if any; a slice flag
@@ -238,7 +252,7 @@ impl RenderArgs {
         Look {
             settings,
             gbuffer: self.frame.gbuffer,
-            slices: self.anatomy.slices.as_ref().map(|l| l.0.clone()),
+            slices: self.anatomy.slices_with(self.frame.slab),
             slice_style: self.anatomy.style(),
             marker: self.marker,
         }

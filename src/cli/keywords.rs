@@ -25,6 +25,8 @@ pub struct Request {
     pub allow_empty: bool,
     /// Level of detail, in pixels.
     pub lod: Option<f32>,
+    /// The slab and clip planes.
+    pub cut: crate::fibers::cut::Cut,
 }
 
 fn render_args(args: &[String]) -> Result<RenderArgs> {
@@ -64,13 +66,13 @@ pub fn load(args: &[String], fibers: Option<(Fibers, String)>, volume: Option<An
 /// picture's together), of a scene loaded with them.
 pub fn request(args: &[String], scene: &Scene) -> Result<Request> {
     let a = render_args(args)?;
-    let (_, _, settings) = a.frame.resolve(&a.input, &a.style)?;
+    let (options, _, settings) = a.frame.resolve(&a.input, &a.style)?;
     if scene.volume.is_none() && (a.anatomy.slices.is_some() || a.anatomy.slice_window.is_some()) {
         return Err(Error::Usage("--slices and --slice-window draw a volume: give it with --volume FILE".into()));
     }
     let view = a.view();
     super::render::refuse_volume_frame_without_volume(scene, &view)?;
-    Ok(Request { view, look: a.look(settings), allow_empty: a.allow_empty, lod: a.lod })
+    Ok(Request { view, look: a.look(settings), allow_empty: a.allow_empty, lod: a.lod, cut: options.cut })
 }
 
 /// Refuses the picture, as `render` would, where it came out blank (after

@@ -104,7 +104,7 @@ fn view(args: &ViewArgs) -> Result<()> {
         shaders: args.shaders.clone(),
         volume: args.anatomy.volume.clone(),
         volume_index: args.anatomy.volume_index.unwrap_or(0),
-        slices: args.anatomy.slices.as_ref().map(|l| l.0.clone()).unwrap_or_default(),
+        slices: args.anatomy.slices_with(args.frame.slab).unwrap_or_default(),
         slice_style: args.anatomy.style(),
     })
 }

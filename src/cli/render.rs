@@ -44,7 +44,11 @@ pub fn refuse_volume_frame_without_volume(scene: &Scene, view: &View) -> Result<
 pub fn empty_level_notes(scene: &Scene) -> Vec<String> {
     let mut notes = Vec::new();
     for i in scene.empty_levels() {
-        let what = if scene.levels[i].fibers == 0 { "no fibers" } else { "only fibers too short for a tube" };
+        let what = match (scene.levels[i].fibers, scene.cut.is_empty()) {
+            (0, _) => "no fibers",
+            (_, true) => "only fibers too short for a tube",
+            (_, false) => "no part of a fiber inside --slab and --clip",
+        };
         notes.push(format!("note: level {} holds {what}: it is not drawn", i + 1));
     }
     notes
@@ -56,7 +60,10 @@ pub fn refuse_nothing_drawn(scene: &Scene) -> Result<()> {
         return Ok(());
     }
     let why = if scene.levels.iter().any(|l| l.shown) {
-        "no shown level has a tube to draw"
+        match scene.cut.is_empty() {
+            true => "no shown level has a tube to draw",
+            false => "no part of a shown level's fibers is inside --slab and --clip",
+        }
     } else {
         "every level is disabled (--disable-level)"
     };
@@ -94,14 +101,17 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let (view, look) = (args.view(), args.look(settings));
     refuse_volume_frame_without_volume(&scene, &view)?;
     if let Some(pixels) = args.lod {
-        let before: u64 = scene.tube_points.iter().map(|&n| n as u64).sum();
+        let before: u64 = scene.tubes.iter().map(|t| t.points as u64).sum();
         let tolerance = pixels * view.camera(&scene)?.pixel_mm(view.size.0, view.size.1);
         scene.set_lod(tolerance);
-        let after: u64 = scene.tube_points.iter().map(|&n| n as u64).sum();
+        let after: u64 = scene.tubes.iter().map(|t| t.points as u64).sum();
         say!("level of detail: {after} of {before} points kept (within {tolerance:.3} mm, {pixels} px)");
     }
     if let Some(kept) = &scene.kept {
         say!("note: {}", kept.note());
+    }
+    if let Some(note) = scene.cut_note() {
+        say!("note: {note}");
     }
     for note in empty_level_notes(&scene) {
         say!("{note}");

@@ -1,6 +1,7 @@
 //! Fiber models: loading, uncertainty, levels and the tube mesh.
 
 pub mod budget;
+pub mod cut;
 pub mod levels;
 pub mod selection;
 pub mod synthetic;

@@ -98,7 +98,7 @@ impl Kept {
 }
 
 /// `n` with its thousands separated by commas.
-fn thousands(n: usize) -> String {
+pub(crate) fn thousands(n: usize) -> String {
     let digits = n.to_string();
     let mut out = String::new();
     for (i, c) in digits.chars().enumerate() {

@@ -192,7 +192,7 @@ mod tests {
     fn thesis_sized_and_deterministic() {
         let f = thesis_synthetic(1);
         assert_eq!(f.len(), FIBERS);
-        let t: usize = (0..f.len()).map(|i| tubes::triangles(tubes::tube_points(f.fiber(i), 0.0))).sum();
+        let t: usize = (0..f.len()).map(|i| tubes::tube_size(f.fiber(i), 0.0, &Default::default()).triangles()).sum();
         let t = t as f64;
         assert!((t / TRIANGLES as f64 - 1.0).abs() < 0.01, "{t} triangles");
         assert_eq!(f, thesis_synthetic(1));

@@ -17,6 +17,8 @@
 
 use glam::{Vec2, Vec3};
 
+use super::cut::Cut;
+
 pub use crate::shaders::interface::{FiberSpan, TubePoint, TUBE_END_CAP};
 
 /// A point closer than this (mm) to the previous one is the same point.
@@ -72,21 +74,67 @@ pub fn polyline(fiber: &[Vec3], tolerance: f32, out: &mut Vec<Vec3>) {
     out.truncate(kept + 1);
 }
 
-/// The points of the fiber's tube (`polyline`), or 0 for a fiber with
-/// fewer than two (it has no tube).
-pub fn tube_points(fiber: &[Vec3], tolerance: f32) -> u32 {
-    let n = if tolerance <= 0.0 {
-        distinct(fiber).count()
-    } else {
-        let mut line = Vec::new();
-        polyline(fiber, tolerance, &mut line);
-        line.len()
-    };
-    if n < 2 {
-        0
-    } else {
-        n as u32
+/// The size of a fiber's tube: its points, and the pieces a cut leaves of
+/// it (each a tube of its own, with its caps): 1, or 0 for a fiber
+/// without a tube.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TubeSize {
+    pub points: u32,
+    pub pieces: u32,
+}
+
+impl TubeSize {
+    /// Its triangles: each piece's sides and caps.
+    pub fn triangles(self) -> usize {
+        8 * (self.points - self.pieces) as usize + 4 * self.pieces as usize
     }
+}
+
+/// The polylines of the fiber's tube pieces, one after the other into
+/// `line` (cleared first), and their points into `lengths` (cleared
+/// first; each 2 at least): its `polyline`, cut by `cut`, each part
+/// without repeats. `scratch` is scratch space.
+pub fn tube_lines(
+    fiber: &[Vec3],
+    tolerance: f32,
+    cut: &Cut,
+    line: &mut Vec<Vec3>,
+    lengths: &mut Vec<u32>,
+    scratch: &mut Vec<Vec3>,
+) {
+    lengths.clear();
+    polyline(fiber, tolerance, line);
+    if cut.is_empty() {
+        if line.len() >= 2 {
+            lengths.push(line.len() as u32);
+        }
+        return;
+    }
+    let mut parts = Vec::new();
+    scratch.clear();
+    cut.pieces(line, scratch, &mut parts);
+    line.clear();
+    let mut at = 0;
+    for n in parts {
+        let start = line.len();
+        line.extend(distinct(&scratch[at..at + n as usize]));
+        at += n as usize;
+        match line.len() - start {
+            0 | 1 => line.truncate(start),
+            kept => lengths.push(kept as u32),
+        }
+    }
+}
+
+/// The size of the fiber's tube (`tube_lines`).
+pub fn tube_size(fiber: &[Vec3], tolerance: f32, cut: &Cut) -> TubeSize {
+    if tolerance <= 0.0 && cut.is_empty() {
+        let n = distinct(fiber).count() as u32;
+        return if n < 2 { TubeSize::default() } else { TubeSize { points: n, pieces: 1 } };
+    }
+    let (mut line, mut lengths) = (Vec::new(), Vec::new());
+    tube_lines(fiber, tolerance, cut, &mut line, &mut lengths, &mut Vec::new());
+    TubeSize { points: lengths.iter().sum(), pieces: lengths.len() as u32 }
 }
 
 /// The triangles of a tube on `points` points.
@@ -134,16 +182,31 @@ fn transport(n: Vec3, from: Vec3, to: Vec3) -> Vec3 {
     (moved - to * moved.dot(to)).try_normalize().unwrap_or_else(|| to.any_orthonormal_vector())
 }
 
-/// Appends the points of the fiber's tube to `out`: those of its
-/// `polyline`, each with the normal of the frame of the segment leaving it
-/// (the last point: of the segment arriving), carried along from an
-/// arbitrary first one. Appends nothing for a fiber without a tube;
-/// returns how many. `line` is scratch space.
-pub fn push_points(fiber: &[Vec3], tolerance: f32, line: &mut Vec<Vec3>, out: &mut Vec<TubePoint>) -> u32 {
-    polyline(fiber, tolerance, line);
-    if line.len() < 2 {
-        return 0;
+/// Appends the points of the fiber's tube pieces to `out` (`tube_lines`):
+/// each point with the normal of the frame of the segment leaving it (a
+/// piece's last point: of the segment arriving), carried along from an
+/// arbitrary first one per piece; each piece's points into `lengths`.
+/// Appends nothing for a fiber without a tube; returns how many. `line`
+/// and `scratch` are scratch space.
+pub fn push_points(
+    fiber: &[Vec3],
+    tolerance: f32,
+    cut: &Cut,
+    (line, scratch): (&mut Vec<Vec3>, &mut Vec<Vec3>),
+    lengths: &mut Vec<u32>,
+    out: &mut Vec<TubePoint>,
+) -> u32 {
+    tube_lines(fiber, tolerance, cut, line, lengths, scratch);
+    let mut at = 0;
+    for &n in lengths.iter() {
+        push_piece(&line[at..at + n as usize], out);
+        at += n as usize;
     }
+    at as u32
+}
+
+/// Appends the points of one piece's polyline (2 points at least).
+fn push_piece(line: &[Vec3], out: &mut Vec<TubePoint>) {
     let mut normal = Vec3::ZERO;
     for (i, &q) in line.iter().enumerate() {
         if let Some(&p) = line.get(i + 1) {
@@ -153,7 +216,6 @@ pub fn push_points(fiber: &[Vec3], tolerance: f32, line: &mut Vec<Vec3>, out: &m
         }
         out.push(TubePoint { position: q.to_array(), normal: encode_normal(normal) });
     }
-    line.len() as u32
 }
 
 /// A unit vector in 32 bits: octahedral, two snorm16 as GLSL's
@@ -223,7 +285,7 @@ mod tests {
 
     fn tube(fiber: &[Vec3]) -> Vec<TubePoint> {
         let mut points = Vec::new();
-        push_points(fiber, 0.0, &mut Vec::new(), &mut points);
+        push_points(fiber, 0.0, &Cut::default(), (&mut Vec::new(), &mut Vec::new()), &mut Vec::new(), &mut points);
         points
     }
 
@@ -232,15 +294,16 @@ mod tests {
         let fiber = [Vec3::ZERO, Vec3::X, Vec3::X, Vec3::new(1.0, 1.0, 0.0)];
         let points = tube(&fiber);
         assert_eq!(points.len(), 3);
-        assert_eq!(tube_points(&fiber, 0.0), 3);
+        assert_eq!(tube_size(&fiber, 0.0, &Cut::default()), TubeSize { points: 3, pieces: 1 });
         // Two segments: 8 triangles each, plus two caps of 2.
         assert_eq!(triangles(3), 2 * 8 + 4);
         assert_eq!(triangles_of(&points, 0.5).len(), 20);
         assert_eq!(index_count(3) as usize, 3 * 20);
         for degenerate in [&[Vec3::ONE][..], &[Vec3::ONE, Vec3::ONE], &[]] {
-            assert_eq!(tube_points(degenerate, 0.0), 0);
+            assert_eq!(tube_size(degenerate, 0.0, &Cut::default()), TubeSize::default());
             let mut out = vec![TubePoint { position: [9.0; 3], normal: 0 }];
-            assert_eq!(push_points(degenerate, 0.0, &mut Vec::new(), &mut out), 0);
+            let scratch = (&mut Vec::new(), &mut Vec::new());
+            assert_eq!(push_points(degenerate, 0.0, &Cut::default(), scratch, &mut Vec::new(), &mut out), 0);
             assert_eq!(out.len(), 1, "nothing appended, nothing removed");
         }
     }
@@ -358,7 +421,9 @@ mod tests {
         for tolerance in [0.01, 0.1, 0.5, 2.0] {
             polyline(&fiber, tolerance, &mut line);
             assert_eq!((line[0], *line.last().unwrap()), (fiber[0], fiber[199]));
-            assert!(line.len() < fiber.len() && line.len() as u32 == tube_points(&fiber, tolerance));
+            assert!(
+                line.len() < fiber.len() && line.len() as u32 == tube_size(&fiber, tolerance, &Cut::default()).points
+            );
             let worst = fiber.iter().map(|&p| distance_to(&line, p)).fold(0.0, f32::max);
             assert!(worst < tolerance, "{worst} mm off at a tolerance of {tolerance}");
         }

@@ -59,15 +59,15 @@ const MAX_BATCH_BYTES: u64 = 1 << 30;
 /// pass can be split between draws (`CPU_PASS_TRIANGLES`).
 const MAX_DRAW_TRIANGLES: u64 = 1 << 19;
 
-/// The most points one instance draws: a longer fiber is drawn as pieces
+/// The most points one instance draws: a longer tube is drawn in splits
 /// of this many, each overlapping the next by a point (the caps between
 /// them are inside the tube), so that neither the index pattern nor one
 /// instance grows with the longest fiber (8 (n - 1) + 4 triangles a piece:
 /// about `MAX_DRAW_TRIANGLES`).
 const PIECE_POINTS: u32 = 1 << 16;
 
-/// The pieces of a fiber of `n` tube points: (first point, points).
-fn pieces(n: u32) -> impl Iterator<Item = (u32, u32)> {
+/// The draws of a tube piece of `n` points: (first point, points).
+fn splits(n: u32) -> impl Iterator<Item = (u32, u32)> {
     (0..n.saturating_sub(1)).step_by(PIECE_POINTS as usize - 1).map(move |start| (start, PIECE_POINTS.min(n - start)))
 }
 
@@ -78,8 +78,11 @@ pub(crate) struct Batch {
     pub spans: Buffer,
     /// The scene's index of each fiber in `points`, in order.
     fibers: Vec<u32>,
-    /// The scene's index of the fiber of each span (a fiber in pieces has
-    /// a span a piece), and the span's points.
+    /// The points of each of their tubes' pieces, in order (the scene's
+    /// `TubeSize::pieces` of each fiber).
+    lengths: Vec<u32>,
+    /// The scene's index of the fiber of each span (a fiber in pieces, or
+    /// in splits, has a span each), and the span's points.
     slots: Vec<(u32, u32)>,
     /// One instanced draw per level and length (of at most
     /// `MAX_DRAW_TRIANGLES`), each level's together.
@@ -107,7 +110,8 @@ impl GpuTubes {
         let mut groups: Vec<Vec<u32>> = Vec::new();
         let mut in_batch = u32::MAX;
         let mut longest = 2;
-        for (i, &n) in scene.tube_points.iter().enumerate() {
+        for (i, size) in scene.tubes.iter().enumerate() {
+            let n = size.points;
             if n == 0 {
                 continue;
             }
@@ -122,28 +126,33 @@ impl GpuTubes {
             }
             groups.last_mut().expect("pushed above").push(i as u32);
             in_batch += n;
-            longest = longest.max(n.min(PIECE_POINTS));
         }
         use vk::BufferUsageFlags as B;
         let mut batches = Vec::with_capacity(groups.len());
-        let (mut scratch, mut line): (Vec<TubePoint>, Vec<glam::Vec3>) = (Vec::new(), Vec::new());
-        let total: u64 = scene.tube_points.iter().map(|&n| n as u64).sum();
+        let mut scratch: Vec<TubePoint> = Vec::new();
+        let mut lines = (Vec::new(), Vec::new());
+        let total: u64 = scene.tubes.iter().map(|t| t.points as u64).sum();
         let step = Step::start(&format!("uploading {total} points"), Some(total));
         let mut uploaded = 0u64;
         for (b, group) in groups.into_iter().enumerate() {
             let name = |what: &str| format!("batch{b} {what}");
-            let points: u64 = group.iter().map(|&f| scene.tube_points[f as usize] as u64).sum();
+            let points: u64 = group.iter().map(|&f| scene.tubes[f as usize].points as u64).sum();
             let mut upload = Buffer::upload(gpu, &name("points"), points * size, B::STORAGE_BUFFER)?;
+            let (mut lengths, mut piece) = (Vec::new(), Vec::new());
             for &f in &group {
                 scratch.clear();
-                uploaded += tubes::push_points(fibers.fiber(f as usize), scene.lod_mm, &mut line, &mut scratch) as u64;
+                let fiber = fibers.fiber(f as usize);
+                let lines = (&mut lines.0, &mut lines.1);
+                uploaded += tubes::push_points(fiber, scene.lod_mm, &scene.cut, lines, &mut piece, &mut scratch) as u64;
+                longest = piece.iter().fold(longest, |l, &n| l.max(n.min(PIECE_POINTS)));
+                lengths.extend_from_slice(&piece);
                 upload.push(bytemuck::cast_slice(&scratch))?;
                 if f % 4096 == 0 {
                     step.set(uploaded);
                 }
             }
             let points = upload.finish()?;
-            let spans: usize = group.iter().map(|&f| pieces(scene.tube_points[f as usize]).count()).sum();
+            let spans: usize = lengths.iter().map(|&n| splits(n).count()).sum();
             let bytes = (spans * std::mem::size_of::<FiberSpan>()) as u64;
             let spans = Buffer::new(
                 gpu,
@@ -157,6 +166,7 @@ impl GpuTubes {
                 points,
                 spans,
                 fibers: group,
+                lengths,
                 slots: Vec::new(),
                 draws,
                 triangles: Vec::new(),
@@ -184,14 +194,14 @@ impl GpuTubes {
         for (b, batch) in self.batches.iter_mut().enumerate() {
             // (level, points, first point, fiber), sorted: each run of one level
             // and one length is one draw.
-            let mut first = 0;
-            let mut order: Vec<(u32, u32, u32, u32)> = Vec::with_capacity(batch.fibers.len());
+            let (mut first, mut lengths) = (0, batch.lengths.iter());
+            let mut order: Vec<(u32, u32, u32, u32)> = Vec::with_capacity(batch.lengths.len());
             for &f in &batch.fibers {
-                let n = scene.tube_points[f as usize];
-                for (start, count) in pieces(n) {
-                    order.push((scene.level_of(f as usize) as u32, count, first + start, f));
+                let level = scene.level_of(f as usize) as u32;
+                for &n in lengths.by_ref().take(scene.tubes[f as usize].pieces as usize) {
+                    order.extend(splits(n).map(|(start, count)| (level, count, first + start, f)));
+                    first += n;
                 }
-                first += n;
             }
             order.sort_unstable();
             let spans: Vec<FiberSpan> = order.iter().map(|&(_, count, first, _)| FiberSpan { first, count }).collect();

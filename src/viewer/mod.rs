@@ -11,6 +11,7 @@
 //! session.rs runs a scripted session (script.rs parses it); panel.rs
 //! draws the panel.
 
+pub mod cut;
 mod input;
 mod model;
 pub mod panel;

@@ -40,6 +40,10 @@ impl Viewer {
                     self.state.error = Some(format!("{e}; the current volume stays"));
                 }
             }
+            Action::Cut => match self.state.cut.cut() {
+                Ok(cut) => self.set_cut(cut)?,
+                Err(e) => self.state.error = Some(e),
+            },
             Action::ReloadShaders => self.reload_shaders()?,
             Action::LevelCount(n) if n != self.state.thresholds.levels() => {
                 match Thresholds::quantiles(&self.scene.uncertainty, n) {
@@ -167,6 +171,24 @@ impl Viewer {
         Ok(())
     }
 
+    /// Cuts the fibers by `cut` and uploads what it leaves; a model loaded
+    /// later is cut by it too.
+    fn set_cut(&mut self, cut: crate::fibers::cut::Cut) -> Result<()> {
+        let started = Instant::now();
+        self.scene.set_cut(cut.clone());
+        self.scene_options.cut = cut;
+        self.renderer.set_scene(&self.scene, self.seed)?;
+        let s = &mut self.state;
+        s.triangles = self.scene.triangles();
+        s.error = None;
+        let ms = started.elapsed().as_secs_f64() * 1e3;
+        s.note = match self.scene.cut_note() {
+            Some(note) => format!("{note} ({ms:.0} ms)"),
+            None => format!("uncut ({ms:.0} ms)"),
+        };
+        Ok(())
+    }
+
     /// Compiles the shaders again and swaps in a renderer made with them;
     /// on any error the running renderer stays and the panel shows why.
     fn reload_shaders(&mut self) -> Result<()> {
@@ -234,6 +256,7 @@ impl Viewer {
         s.histogram = Histogram::new(&scene.uncertainty);
         s.fibers = scene.fibers.len();
         s.triangles = scene.triangles();
+        s.bounds = scene.aabb;
         s.note = format!("loaded {name}");
         s.model = name;
         s.error = None;

@@ -49,6 +49,8 @@ pub enum Action {
     LoadVolume(PathBuf),
     /// Shows another 3-D volume of the loaded 4-D (to 7-D) volume.
     VolumeIndex(usize),
+    /// Cuts the fibers by the slab and clips the panel has on.
+    Cut,
     ReloadShaders,
     LevelCount(usize),
     Thresholds(Vec<f32>),
@@ -116,6 +118,9 @@ pub struct State {
     pub continuous: bool,
     pub visible: bool,
     pub anatomy: AnatomyState,
+    pub cut: super::cut::CutState,
+    /// The model's bounds, the cut's sliders' ranges.
+    pub bounds: (glam::Vec3, glam::Vec3),
 }
 
 /// A loaded volume as the panel shows it: its name, its world bounds and
@@ -210,6 +215,8 @@ impl State {
                 path: options.volume.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
                 ..Default::default()
             },
+            cut: super::cut::CutState::new(&scene.cut, (scene.aabb.0 + scene.aabb.1) / 2.0),
+            bounds: scene.aabb,
         }
     }
 
@@ -246,6 +253,7 @@ pub fn show(ui: &mut Ui, state: &mut State, levels: &mut [Level]) -> Vec<Action>
             model_and_timings(ui, state, &mut actions);
             levels_and_passes(ui, state, levels, &mut actions);
             anatomy(ui, &mut state.anatomy, &mut actions);
+            super::cut::show(ui, &mut state.cut, state.bounds, &mut actions);
             screenshots(ui, state, &mut actions);
         });
     });

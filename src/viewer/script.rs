@@ -18,6 +18,8 @@
 //! volume-index N              shows 3-D volume N of the loaded 4-D (to 7-D) volume
 //! slice PLANE MM|off          shows the axial, coronal or sagittal slice at MM, or hides it
 //! slice-window LOW HIGH       the slices' window
+//! slab PLANE:MM:THICKNESS|off  cuts the fibers to a slab (as --slab), or turns it off
+//! clip PLANE:MM:+|-|off       turns on a clip plane (as --clip; 3 at most), or every clip off
 //! reload-shaders              compiles shaders-glsl/ again
 //! screenshot PATH [WxH]       the view as PNG; at WxH offscreen
 //! window-screenshot PATH      the whole window, panel included
@@ -66,6 +68,8 @@ pub enum Command {
     VolumeIndex(usize),
     Slice(crate::slices::Axis, Option<f32>),
     SliceWindow(f32, f32),
+    Slab(Option<crate::fibers::cut::Slab>),
+    Clip(Option<crate::fibers::cut::Clip>),
     ReloadShaders,
     Screenshot(PathBuf, Option<(u32, u32)>),
     WindowScreenshot(PathBuf),
@@ -159,6 +163,14 @@ fn parse_line(line: &str) -> std::result::Result<Command, String> {
         "load" => Command::Load(path(rest())?),
         "volume" => Command::Volume(path(rest())?),
         "volume-index" => Command::VolumeIndex(number(rest(), "volume index")?),
+        "slab" => match rest().ok_or("slab takes PLANE:MM:THICKNESS or off")? {
+            "off" => Command::Slab(None),
+            slab => Command::Slab(Some(crate::fibers::cut::parse_slab(slab)?)),
+        },
+        "clip" => match rest().ok_or("clip takes PLANE:MM:+, PLANE:MM:- or off")? {
+            "off" => Command::Clip(None),
+            clip => Command::Clip(Some(crate::fibers::cut::parse_clip(clip)?)),
+        },
         "slice" => {
             use crate::slices::Axis;
             let axis = match rest() {

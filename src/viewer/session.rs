@@ -133,6 +133,14 @@ impl Viewer {
                 self.state.anatomy.style.window = Some((lo, hi));
                 self.redraw = true;
             }
+            Command::Slab(slab) => {
+                self.state.cut.set_slab(slab);
+                self.apply(Action::Cut)?;
+            }
+            Command::Clip(clip) => match self.state.cut.add_clip(clip) {
+                Ok(()) => self.apply(Action::Cut)?,
+                Err(e) => self.state.error = Some(e),
+            },
             Command::ReloadShaders => self.apply(Action::ReloadShaders)?,
             Command::Screenshot(path, size) => self.screenshot(&path, size)?,
             Command::WindowScreenshot(path) => {
@@ -172,6 +180,9 @@ impl Viewer {
             "volume_count": s.anatomy.loaded.as_ref().map(|_| s.anatomy.volume_count),
             "slices": s.anatomy.wanted().iter().map(|a| serde_json::json!({ "plane": a.axis.name(), "mm": a.mm })).collect::<Vec<_>>(),
             "slice_window": s.anatomy.style.window,
+            "cut": self.scene.cut.to_string(),
+            "cut_note": self.scene.cut_note(),
+            "tube_pieces": self.scene.tubes.iter().map(|t| t.pieces as u64).sum::<u64>(),
             "note": s.note,
             "frames_drawn": self.frames_drawn,
             "frames_skipped_minimized": self.frames_skipped,
