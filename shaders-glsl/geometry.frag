@@ -8,6 +8,7 @@
 
 layout(location = 0) in vec4 texCoord;
 layout(location = 1) in vec2 direction;
+layout(location = 2) in vec3 worldDirection;
 
 // gl_FragData[0]: grey (rgb), linear depth (w).
 layout(location = 0) out vec4 fragData0;
@@ -31,6 +32,10 @@ void main(void)
                 , texel.r, 1.0);
     }
     fragData0 = vec4(color.rgb, texCoord.w);
+    // Beyond the thesis: --color-by direction keeps the grey in r alone and
+    // the direction's absolute x and y in g and b (z follows: it is a unit vector).
+    if(directionColors == 1)
+        fragData0.gb = abs(normalize(worldDirection).xy);
     fragData1 = vec4(direction
         , gl_FragCoord.z, float(level));
 }

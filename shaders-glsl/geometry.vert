@@ -9,12 +9,15 @@
 
 layout(location = 0) out vec4 texCoord;
 layout(location = 1) out vec2 direction;
+// Beyond the thesis: the fiber's direction in the world, for --color-by direction.
+layout(location = 2) out vec3 worldDirection;
 
 void main(void)
 {
     TubeVertex tube = tubeVertex(gl_InstanceIndex, gl_VertexIndex, tubeRadius);
     vec3 vertexPosition = tube.position;
     vec3 vertexDirection = tube.direction;
+    worldDirection = vertexDirection;
     //Calculamos la profundidad lineal.
     vec4 auxVertex = modelView * vec4(vertexPosition, 1.0);
     texCoord.w = (-auxVertex.z - zNear)

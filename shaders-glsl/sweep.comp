@@ -51,14 +51,14 @@ void main(void)
             color = vec4(auxColor.r, auxColor.r, auxColor.r, 1.0);
     }
     if (color.r < 1.0)
-        color = color * 0.5 + 0.5 * vec4(uncertainColor.rgb, 1.0);
+        color = color * 0.5 + 0.5 * vec4(fiberColor(currentTexel, uncertainColor.rgb), 1.0);
     else // Beyond the thesis: the pencil style's wash (0 keeps the tube white).
-        color = mix(color, vec4(uncertainColor.rgb, 1.0), wash);
+        color = mix(color, vec4(fiberColor(currentTexel, uncertainColor.rgb), 1.0), wash);
 
     vec4 outColor;
     float depth;
     if (currentDir.z < 0.0) {
-        outColor = vec4(uncertainColor.rgb, 1.0);
+        outColor = vec4(outlineColor(uncertainColor.rgb), 1.0);
         depth = -currentDir.z;
     } else {
         outColor = vec4(color.rgb * occlusion(ao), 1.0);

@@ -61,11 +61,11 @@ void main(void)
 
     //Calculamos el color final.
     if(color.r <1.0)
-        color = color*0.5+0.5*vec4(uncertainColor.rgb,1.0);
+        color = color*0.5+0.5*vec4(fiberColor(currentTexel, uncertainColor.rgb),1.0);
     else // Beyond the thesis: the pencil style's wash (0 keeps the tube white).
-        color = mix(color, vec4(uncertainColor.rgb,1.0), wash);
+        color = mix(color, vec4(fiberColor(currentTexel, uncertainColor.rgb), 1.0), wash);
     if(currentDir.z <0.0){
-        fragColor = vec4(uncertainColor.rgb,1.0);
+        fragColor = vec4(outlineColor(uncertainColor.rgb), 1.0);
         gl_FragDepth = -currentDir.z;
     }else{
         // Beyond the thesis: SSAO's strength (1 in the thesis).

@@ -38,7 +38,7 @@ void main(void)
     float level = texelFetch(levelTex, from, 0).w;
     if (currentDir.z < 0.0) {
         if (-currentDir.z < imageLoad(finalDepth, pixel).r) {
-            imageStore(finalColor, pixel, vec4(levelColors[int(currentDir.x)].rgb, 1.0));
+            imageStore(finalColor, pixel, vec4(outlineColor(levelColors[int(currentDir.x)].rgb), 1.0));
             imageStore(finalDepth, pixel, vec4(-currentDir.z));
         }
         return;
@@ -61,9 +61,9 @@ void main(void)
             color = vec4(auxColor.r, auxColor.r, auxColor.r, 1.0);
     }
     if (color.r < 1.0)
-        color = color * 0.5 + 0.5 * vec4(levelColors[int(level)].rgb, 1.0);
+        color = color * 0.5 + 0.5 * vec4(fiberColor(currentTexel, levelColors[int(level)].rgb), 1.0);
     else // Beyond the thesis: the pencil style's wash (0 keeps the tube white).
-        color = mix(color, vec4(levelColors[int(level)].rgb, 1.0), wash);
+        color = mix(color, vec4(fiberColor(currentTexel, levelColors[int(level)].rgb), 1.0), wash);
 
     vec4 outColor = vec4(color.rgb * occlusion(ao), 1.0);
     float depth = currentDir.z;

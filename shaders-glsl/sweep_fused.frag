@@ -29,7 +29,7 @@ void main(void)
         return;
     }
     if(currentDir.z < 0.0){
-        fragColor = vec4(levelColors[int(currentDir.x)].rgb, 1.0);
+        fragColor = vec4(outlineColor(levelColors[int(currentDir.x)].rgb), 1.0);
         gl_FragDepth = -currentDir.z;
         return;
     }
@@ -52,7 +52,7 @@ void main(void)
             color = vec4(auxColor.r, auxColor.r, auxColor.r, 1.0);
     }
 
-    vec3 uncertainColor = levelColors[int(level)].rgb;
+    vec3 uncertainColor = fiberColor(currentTexel, levelColors[int(level)].rgb);
     if(color.r < 1.0)
         color = color*0.5 + 0.5*vec4(uncertainColor, 1.0);
     else // Beyond the thesis: the pencil style's wash (0 keeps the tube white).

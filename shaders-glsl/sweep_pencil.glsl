@@ -303,7 +303,7 @@ bool surfaceAo(ivec2 pixel, vec4 texel, float level, sampler2D colors, sampler2D
 bool pencilSweep(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D colors, sampler2D levels,
     bool byLevel, sampler2D directions, sampler2D runs, out vec4 color, out float ao)
 {
-    color = vec4(texel.rgb, 1.0);
+    color = vec4(texel.rrr, 1.0);
     ao = dir.w;
     if(!(pencilRules && dir.z >= 0.0))
         return true;
@@ -327,6 +327,23 @@ bool pencilSweep(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D co
     if(crossed < color.r)
         color = vec4(crossed, crossed, crossed, 1.0);
     return false;
+}
+
+// Beyond the thesis: the colour a fiber pixel at `texel` is drawn in: its
+// level's, or with --color-by direction its fiber's direction there (G-buffer
+// 0's g and b hold its absolute x and y; RAS+: red left-right, green
+// anterior-posterior, blue superior-inferior).
+vec3 fiberColor(vec4 texel, vec3 levelColor)
+{
+    if(directionColors == 0)
+        return levelColor;
+    return vec3(texel.g, texel.b, sqrt(max(0.0, 1.0 - texel.g*texel.g - texel.b*texel.b)));
+}
+
+// Outlines: in their level's colour, or graphite with --color-by direction.
+vec3 outlineColor(vec3 levelColor)
+{
+    return directionColors == 0 ? levelColor : vec3(GRAPHITE);
 }
 
 // What SSAO's factor `ao` darkens by.

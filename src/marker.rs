@@ -53,14 +53,20 @@ pub(crate) fn layout(width: u32, height: u32) -> Layout {
     Layout { origin: Vec2::new(reach, height as f32 - reach), length, letter_px, letter_reach }
 }
 
-/// Draws the orientation marker into the bottom-left corner of `image` in
-/// `colour`, for a view whose screen right, screen up and toward-the-viewer
-/// directions are `right`, `up` and `toward_eye` in world (RAS+)
-/// coordinates (the camera's basis). The marker is clipped to the picture.
-pub fn draw(image: &mut Rgba, right: Vec3, up: Vec3, toward_eye: Vec3, colour: [u8; 3]) {
+/// The axes' colours where the marker is the legend of --color-by
+/// direction: red R (left-right), green A (anterior-posterior), blue S
+/// (superior-inferior), a little dark for legibility on white.
+pub const DIRECTION_COLOURS: [[u8; 3]; 3] = [[215, 0, 0], [0, 150, 0], [0, 0, 225]];
+
+/// Draws the orientation marker into the bottom-left corner of `image`,
+/// each axis (R, A, S) in its `colours`, for a view whose screen right,
+/// screen up and toward-the-viewer directions are `right`, `up` and
+/// `toward_eye` in world (RAS+) coordinates (the camera's basis). The
+/// marker is clipped to the picture.
+pub fn draw(image: &mut Rgba, right: Vec3, up: Vec3, toward_eye: Vec3, colours: [[u8; 3]; 3]) {
     let layout = layout(image.width, image.height);
     for axis in far_to_near(toward_eye) {
-        draw_axis(image, &layout, axis, right, up, toward_eye, colour);
+        draw_axis(image, &layout, axis, right, up, toward_eye, colours[axis]);
     }
 }
 

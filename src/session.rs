@@ -226,7 +226,9 @@ pub struct Look {
     /// centre. Nothing is drawn of a scene without a volume.
     pub slices: Option<Vec<SliceAt>>,
     pub slice_style: SliceStyle,
-    /// Draw the orientation marker (src/marker.rs) in the picture's corner.
+    /// Draw the orientation marker (src/marker.rs) in the picture's corner
+    /// (with --color-by direction it is always drawn, its axes in their
+    /// colours: the legend).
     pub marker: bool,
 }
 
@@ -378,11 +380,17 @@ impl Session {
         let mut rgba = renderer.read_color()?;
         self.check_validation()?;
         self.pictures += 1;
-        if look.marker {
+        let direction = look.settings.color_by == crate::settings::ColorBy::Direction;
+        if look.marker || direction {
             let mut image = crate::image::Rgba { width: view.size.0, height: view.size.1, pixels: rgba };
             let (right, up, toward) = camera.basis();
             let light = look.settings.background.iter().sum::<f32>() > 1.5;
-            crate::marker::draw(&mut image, right, up, toward, if light { [0, 0, 0] } else { [255; 3] });
+            let colours = match (direction, light) {
+                (true, _) => crate::marker::DIRECTION_COLOURS,
+                (false, true) => [[0; 3]; 3],
+                (false, false) => [[255; 3]; 3],
+            };
+            crate::marker::draw(&mut image, right, up, toward, colours);
             rgba = image.pixels;
         }
         Ok(Picture { width: view.size.0, height: view.size.1, rgba, report, number: self.pictures })

@@ -181,6 +181,22 @@ pub struct Settings {
     pub ssao_min_depth_distance: f32,
     pub ssao_max_depth_distance: f32,
     pub background: [f32; 3],
+    /// What colours the strokes: each level's colour (the thesis), or the
+    /// fiber's direction under each pixel (`ColorBy::Direction`).
+    pub color_by: ColorBy,
+}
+
+/// What colours the fibers (`--color-by`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ColorBy {
+    /// Each uncertainty level its colour (the thesis).
+    #[default]
+    Level,
+    /// Each pixel the absolute value of its fiber's unit tangent as RGB
+    /// (red left-right, green anterior-posterior, blue superior-inferior);
+    /// the levels keep their grey ranges and hatching density.
+    Direction,
 }
 
 impl Default for Settings {
@@ -212,6 +228,7 @@ impl Default for Settings {
             ssao_min_depth_distance: 0.01,
             ssao_max_depth_distance: 0.05,
             background: [1.0, 1.0, 1.0],
+            color_by: ColorBy::Level,
         }
     }
 }

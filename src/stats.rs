@@ -35,6 +35,9 @@ pub struct Picture<'a> {
     pub direction_to_pixels: [f32; 2],
     /// Each level's colour, as the sweep draws it.
     pub level_colors: &'a [[f32; 3]],
+    /// --color-by direction: each fiber pixel's colour is its direction's,
+    /// which G-buffer 0 keeps in g and b; outlines are graphite.
+    pub direction_colors: bool,
 }
 
 /// A distribution: median and the 10th and 90th percentiles.
@@ -153,6 +156,7 @@ pub fn measure(
         gbuffer1: &g1,
         direction_to_pixels,
         level_colors: &colors,
+        direction_colors: settings.color_by == crate::settings::ColorBy::Direction,
     }))
 }
 
@@ -170,17 +174,23 @@ pub fn picture(pic: &Picture) -> Stats {
     let n = w * h;
     assert!(pic.rgba.len() == n * 4 && pic.gbuffer0.len() == n && pic.gbuffer1.len() == n);
     let covered: Vec<bool> = pic.gbuffer0.iter().map(|t| t[3] < 1.0).collect();
+    let graphite = [[crate::shaders::interface::GRAPHITE; 3]];
+    let outline_colors = if pic.direction_colors { &graphite[..] } else { pic.level_colors };
     let outline: Vec<bool> = (0..n)
         .map(|i| {
             let c = rgb(&pic.rgba[i * 4..]);
-            pic.level_colors.iter().any(|l| (0..3).all(|k| (c[k] - l[k]).abs() <= OUTLINE_TOLERANCE))
+            outline_colors.iter().any(|l| (0..3).all(|k| (c[k] - l[k]).abs() <= OUTLINE_TOLERANCE))
         })
         .collect();
     let stroke: Vec<bool> = (0..n)
         .map(|i| {
             let level = pic.gbuffer1[i][3].round() as usize;
-            match pic.level_colors.get(level) {
-                Some(&c) if covered[i] && !outline[i] => is_stroke(rgb(&pic.rgba[i * 4..]), c),
+            let color = match pic.direction_colors {
+                true => pic.level_colors.get(level).map(|_| direction_color(pic.gbuffer0[i])),
+                false => pic.level_colors.get(level).copied(),
+            };
+            match color {
+                Some(c) if covered[i] && !outline[i] => is_stroke(rgb(&pic.rgba[i * 4..]), c),
                 _ => false,
             }
         })
@@ -304,6 +314,13 @@ fn least_distance(levels: &[LevelStats]) -> Option<f32> {
         }
     }
     min_level_distance
+}
+
+/// The colour --color-by direction gives a fiber pixel whose G-buffer 0
+/// is `texel` (its direction's absolute x and y in g and b).
+pub fn direction_color(texel: [f32; 4]) -> [f32; 3] {
+    let (x, y) = (texel[1], texel[2]);
+    [x, y, (1.0 - x * x - y * y).max(0.0).sqrt()]
 }
 
 /// Whether `p` is a stroke of a level of colour `c`: the least-squares fit
@@ -518,6 +535,7 @@ mod tests {
             gbuffer1: &g1,
             direction_to_pixels: [1.0, 1.0],
             level_colors: &[colour],
+            direction_colors: false,
         })
     }
 
@@ -552,6 +570,7 @@ mod tests {
             gbuffer1: &g1,
             direction_to_pixels: [1.0, 1.0],
             level_colors: &colours,
+            direction_colors: false,
         });
         assert_eq!(stats.isolated_dark_pixels, 3);
         let kinds = IsolatedKinds { beside_an_outline: 1, at_a_level_boundary: 1, within_one_level: 1 };

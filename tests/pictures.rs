@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 
 use fiberpencil::camera::Camera;
 use fiberpencil::scene::{Scene, SceneOptions};
-use fiberpencil::settings::Settings;
+use fiberpencil::settings::{ColorBy, Settings};
 use fiberpencil::stats::{self, Stats};
 
 /// A channel may differ by this much (in 1/255).
@@ -186,7 +186,8 @@ fn the_pencil_style_reads_better_than_the_thesis_values() {
 /// (camera from the right, 1380x900), on the embedded scene and on
 /// ukf_seeds_tc.vtk at zoom 1, 2 and 4 with 2 to 4 levels: along at least
 /// 70 %, outline at most 15 %, no isolated dark pixel, level distance at
-/// least 25 (docs/PICTURES.md has the figures of these 18 views).
+/// least 25 (docs/PICTURES.md has the figures of these 18 views); with 2
+/// levels, the first three in direction colours too.
 #[test]
 fn the_goals_hold_in_the_18_views() {
     let gpu = common::gpu();
@@ -196,14 +197,17 @@ fn the_goals_hold_in_the_18_views() {
         for levels in [2, 3, 4] {
             let scene = scene(fibers.clone(), levels, true);
             let mut r = common::renderer(&gpu, &scene, size.0, size.1, 1);
-            for zoom in [1.0, 2.0, 4.0] {
+            // With 2 levels, --color-by direction too: the goals but the level distance.
+            let colors: &[ColorBy] =
+                if levels == 2 { &[ColorBy::Level, ColorBy::Direction] } else { &[ColorBy::Level] };
+            for (zoom, &color_by) in [1.0, 2.0, 4.0].into_iter().flat_map(|z| colors.iter().map(move |c| (z, c))) {
                 let camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 0.0, zoom);
-                let settings = Settings::pencil();
+                let settings = Settings { color_by, ..Settings::pencil() };
                 let (rgba, _) = common::draw(&mut r, &scene, &camera, &settings);
                 let s = stats::measure(&mut r, &scene, &camera, &settings, &rgba).unwrap();
                 let distance = s.min_level_distance.unwrap_or(0.0);
                 let line = format!(
-                    "{name} zoom {zoom} {levels} levels: along {:.1} %, outline {:.1} %, isolated {}, level distance {distance:.1}",
+                    "{name} zoom {zoom} {levels} levels by {color_by:?}: along {:.1} %, outline {:.1} %, isolated {}, level distance {distance:.1}",
                     100.0 * s.orientation_agreement,
                     100.0 * s.outline_share,
                     s.isolated_dark_pixels,
@@ -212,7 +216,7 @@ fn the_goals_hold_in_the_18_views() {
                 let met = s.orientation_agreement >= 0.7
                     && s.outline_share <= 0.15
                     && s.isolated_dark_pixels == 0
-                    && distance >= 25.0;
+                    && (distance >= 25.0 || color_by == ColorBy::Direction);
                 if !met {
                     failed.push(line);
                 }

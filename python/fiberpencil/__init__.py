@@ -432,6 +432,7 @@ class Session:
         frame: Union[str, Tuple[Sequence[float], Sequence[float]]] = "model",
         kernel: int = 7,
         mode: Optional[str] = None,
+        color_by: str = "level",
         post: str = "fragment",
         gbuffer: str = "rgba32f",
         no_ssao: bool = False,
@@ -478,7 +479,10 @@ class Session:
         template's bounds, the same for every subject) or a box
         ``((x0, y0, z0), (x1, y1, z1))`` in millimetres.
         The passes: ``kernel`` 7 or 5; ``mode`` ``"fused"`` or
-        ``"thesis"`` (default: the style's); ``post`` ``"fragment"`` or
+        ``"thesis"`` (default: the style's); ``color_by`` ``"level"`` or
+        ``"direction"`` (each pixel its fiber's direction as RGB, red
+        left-right, green anterior-posterior, blue superior-inferior, with
+        the orientation marker in those colours as the legend); ``post`` ``"fragment"`` or
         ``"compute"``; ``gbuffer`` ``"rgba32f"`` or ``"rgba16f"``;
         ``no_ssao``; ``ssao_scope`` ``"level"`` or ``"global"``;
         ``background`` (r, g, b); ``outline_size`` in pixels;
@@ -517,7 +521,7 @@ class Session:
             raise Error("give view= or azimuth= and elevation=, not both")
         given = dict(
             view=view, frame=frame, roll=roll, up=up, projection=projection, zoom=zoom, kernel=kernel, mode=mode,
-            post=post,
+            color_by=color_by, post=post,
             gbuffer=gbuffer, no_ssao=no_ssao, ssao=ssao_scope, background=background, outline_size=outline_size,
             direction=direction, signs=signs, surface_diameters=surface_diameters,
             outline_diameters=outline_diameters, dot_pixels=dot_pixels, stroke_pixels=stroke_pixels, wash=wash,

@@ -67,6 +67,9 @@ pub struct FrameArgs {
     /// thesis: the three passes per level; fused: one of each for all levels [default: fused; thesis with --style thesis].
     #[arg(long, value_enum)]
     pub mode: Option<Mode>,
+    /// What colours the fibers: their uncertainty level, or their direction under each pixel (red left-right, green anterior-posterior, blue superior-inferior, the orientation marker drawn in those colours as the legend; the levels then told apart by their grey ranges and hatching density, outlines graphite).
+    #[arg(long, value_enum, default_value = "level")]
+    pub color_by: crate::settings::ColorBy,
     /// Draw only the parts of the fibers within THICKNESS/2 mm of a plane (e.g. axial:-30:6), cut where they leave the slab, the cut ends capped; with --volume and no --slices, the slab's centre slice is drawn.
     #[arg(long, value_name = "PLANE:MM:THICKNESS", value_parser = cut::parse_slab, allow_hyphen_values = true)]
     pub slab: Option<cut::Slab>,
@@ -82,6 +85,7 @@ impl FrameArgs {
         options.cut = cut::Cut::new(self.slab, self.clip.clone()).map_err(Error::Usage)?;
         let (options, mut settings) = style.resolve(StyleName::Pencil, self.kernel, input.radius, options)?;
         settings.mode = self.mode.unwrap_or(settings.mode);
+        settings.color_by = self.color_by;
         Ok((options, style.level_style(), settings))
     }
 }

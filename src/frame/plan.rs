@@ -13,7 +13,7 @@ use crate::camera::{Camera, CameraUniform};
 use crate::passes::geometry::{CLEAR_GBUFFER0, CLEAR_GBUFFER1};
 use crate::passes::{neighbourhood, sweep, PassId, Program, Push};
 use crate::scene::Drawn;
-use crate::settings::{Mode, Post, Settings};
+use crate::settings::{ColorBy, Mode, Post, Settings};
 
 /// What a pass finds in an attachment or storage image when it starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -131,6 +131,7 @@ impl Plan {
             steps.push(Step::Clear { target: Target::ComputeDepth, value: [1.0; 4] });
         }
         let neighbourhood = Push::Neighbourhood(neighbourhood::params(settings, extent));
+        let direction = settings.color_by == ColorBy::Direction;
         match settings.mode {
             Mode::Fused => {
                 let all: Vec<usize> = levels.iter().map(|l| l.index).collect();
@@ -139,7 +140,7 @@ impl Plan {
                     colors[l.index] = l.color;
                 }
                 let sweep = Push::FusedSweep(sweep::fused_params(settings, extent, zoom, &colors));
-                steps.extend(geometry(all, Target::GBuffer0, "fused", slices));
+                steps.extend(geometry(all, Target::GBuffer0, "fused", slices, direction));
                 let (n, s) = if compute {
                     (PassId::NeighbourhoodFusedCompute, PassId::SweepFusedCompute)
                 } else {
@@ -154,7 +155,7 @@ impl Plan {
                     // Every level's geometry: G-buffer 0 into the occluders; G-buffer 1 and the
                     // depth serve as scratch, cleared again by each level's pass.
                     let all = levels.iter().map(|l| l.index).collect();
-                    steps.extend(geometry(all, Target::Occluders, "occluders", slices));
+                    steps.extend(geometry(all, Target::Occluders, "occluders", slices, false));
                     Target::Occluders
                 } else {
                     Target::GBuffer0
@@ -167,12 +168,8 @@ impl Plan {
                 for (i, level) in levels.iter().enumerate() {
                     let name = |pass: &str| format!("level{}/{pass}", level.index + 1);
                     let sweep = Push::Sweep(sweep::params(settings, extent, zoom, level.color));
-                    steps.extend(geometry(
-                        vec![level.index],
-                        Target::GBuffer0,
-                        &format!("level{}", level.index + 1),
-                        slices,
-                    ));
+                    let prefix = format!("level{}", level.index + 1);
+                    steps.extend(geometry(vec![level.index], Target::GBuffer0, &prefix, slices, direction));
                     steps.push(neighbourhood_step(n, occluders, neighbourhood, name("neighbourhood")));
                     steps.extend(runs_step(PassId::Runs, settings, extent, zoom, name("runs")));
                     steps.push(sweep_step(s, background, i == 0, settings.fiber_runs, sweep, name("sweep")));
@@ -197,7 +194,7 @@ impl Plan {
                     Output { target: Target::Color, load: Load::Clear([1.0; 4]) },
                     Output { target: Target::ColorDepth, load: Load::Clear([1.0; 4]) },
                 ],
-                push: Push::Levels,
+                push: Push::Levels { direction_colors: false },
                 timestamp: Some("floor".into()),
             })],
             view: None,
@@ -271,7 +268,7 @@ impl Plan {
 /// Pass 1 for `levels`, G-buffer 0 into `gbuffer0`, timed as
 /// `<prefix>/geometry`; with `slices`, after the slice pass into the same
 /// targets (`<prefix>/slices`).
-fn geometry(levels: Vec<usize>, gbuffer0: Target, prefix: &str, slices: bool) -> Vec<Step> {
+fn geometry(levels: Vec<usize>, gbuffer0: Target, prefix: &str, slices: bool, direction_colors: bool) -> Vec<Step> {
     let outputs = |load: [Load; 3]| {
         vec![
             Output { target: gbuffer0, load: load[0] },
@@ -296,7 +293,7 @@ fn geometry(levels: Vec<usize>, gbuffer0: Target, prefix: &str, slices: bool) ->
         levels,
         inputs: vec![],
         outputs: outputs(if slices { [Load::Keep; 3] } else { cleared }),
-        push: Push::Levels,
+        push: Push::Levels { direction_colors },
         timestamp: Some(format!("{prefix}/geometry")),
     }));
     steps

@@ -16,7 +16,7 @@ use super::GpuLevel;
 use crate::error::Result;
 use crate::gpu::memory::subresource;
 use crate::gpu::{Gpu, Statistics, Timestamps};
-use crate::passes::{Passes, Program};
+use crate::passes::{Passes, Program, Push};
 use crate::shaders::interface::LevelParams;
 
 /// The most triangles a tube pass draws in one render pass on a CPU
@@ -249,7 +249,8 @@ impl<'a> Recorder<'a> {
         bindings.tubes.bind(self.gpu, self.cmd);
         for &index in &step.levels {
             let Some(level) = bindings.levels.get(index).and_then(Option::as_ref) else { continue };
-            let push = LevelParams { level: index as i32 };
+            let Push::Levels { direction_colors } = step.push else { unreachable!("a tube pass pushes Levels") };
+            let push = LevelParams { level: index as i32, direction_colors: direction_colors as i32 };
             let offsets = [bindings.camera_offset];
             for (batch, set) in level.sets.iter().enumerate() {
                 let (d, cmd) = (&self.gpu.device, self.cmd);

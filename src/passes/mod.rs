@@ -149,8 +149,11 @@ impl PassId {
 /// A pass's push constants, typed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Push {
-    /// The tube passes push each level's index with its draw.
-    Levels,
+    /// The tube passes push each level's index with its draw, and whether
+    /// G-buffer 0 keeps the fibers' directions (`LevelParams`).
+    Levels {
+        direction_colors: bool,
+    },
     /// The slice pass pushes each slice's rectangle with its draw.
     Slices,
     Neighbourhood(NeighbourhoodParams),
@@ -164,7 +167,7 @@ impl Push {
     pub fn block(&self) -> &'static str {
         use interface::Block;
         match self {
-            Push::Levels => interface::LevelParams::RUST_NAME,
+            Push::Levels { .. } => interface::LevelParams::RUST_NAME,
             Push::Slices => interface::SliceParams::RUST_NAME,
             Push::Neighbourhood(_) => NeighbourhoodParams::RUST_NAME,
             Push::Runs(_) => SweepCommon::RUST_NAME,
@@ -186,7 +189,7 @@ impl Push {
 
     pub fn bytes(&self) -> &[u8] {
         match self {
-            Push::Levels | Push::Slices => &[],
+            Push::Levels { .. } | Push::Slices => &[],
             Push::Neighbourhood(p) => bytemuck::bytes_of(p),
             Push::Runs(p) => bytemuck::bytes_of(p),
             Push::Sweep(p) => bytemuck::bytes_of(p),

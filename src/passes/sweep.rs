@@ -6,7 +6,7 @@
 use ash::vk;
 
 use super::{Format, PassDesc, Program, DEPTH_FORMAT, FINAL_FORMAT};
-use crate::settings::Settings;
+use crate::settings::{ColorBy, Settings};
 use crate::shaders::interface as i;
 pub use crate::shaders::interface::{FusedSweepParams, SweepCommon, SweepParams};
 
@@ -56,6 +56,8 @@ pub fn common(s: &Settings, extent: vk::Extent2D, zoom: f32) -> SweepCommon {
         ssao_strength: s.ssao_strength,
         fiber_runs: s.fiber_runs as i32,
         crossed_pixels: s.crossed_pixels as i32,
+        direction_colors: (s.color_by == ColorBy::Direction) as i32,
+        _pad: [0; 3],
     }
 }
 

@@ -92,6 +92,10 @@ block! {
     /// pass keeps in G-buffer 1's w so that fused mode tells levels apart.
     pub struct LevelParams as "Level" {
         pub level: i32 => int,
+        /// 1: G-buffer 0 keeps the fiber's direction (its absolute value,
+        /// x and y) in g and b, its grey in r alone (--color-by direction);
+        /// 0: the grey in r, g and b (the thesis).
+        pub direction_colors: i32 => int,
     }
 }
 
@@ -116,6 +120,17 @@ pub const SLICE_LEVEL: f32 = -2.0;
 /// The constants of the passes that read what the slice pass wrote.
 const SLICE_CONSTANTS: &[(&str, Constant)] =
     &[("SLICE_GREY", Constant::Float(SLICE_GREY)), ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL))];
+
+/// The grey outlines are drawn in with --color-by direction.
+pub const GRAPHITE: f32 = 0.25;
+
+/// The constants of pass 3 and the fiber runs pass (which share
+/// sweep_pencil.glsl): the slices' and the outlines' graphite.
+const SWEEP_CONSTANTS: &[(&str, Constant)] = &[
+    ("SLICE_GREY", Constant::Float(SLICE_GREY)),
+    ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL)),
+    ("GRAPHITE", Constant::Float(GRAPHITE)),
+];
 
 block! {
     /// Pass 2's push constants, named as in the thesis.
@@ -183,6 +198,13 @@ block! {
         /// kernelSize steps of sweepStep, once; 0: the pixel at each step
         /// (the thesis).
         pub crossed_pixels: i32 => int,
+        /// 1: a fiber pixel takes its fiber's direction from G-buffer 0's
+        /// g and b (absolute, RAS+) as its colour instead of its level's,
+        /// and outlines are graphite grey (--color-by direction); 0: the
+        /// level's colour (the thesis).
+        pub direction_colors: i32 => int,
+        /// To a 16-byte multiple, where the level colours start.
+        pub _pad: [i32; 3] => int[3],
     }
 }
 
@@ -310,7 +332,7 @@ pub const RUNS: Interface = Interface {
     storage: &[],
     buffers: &[],
     push: Some(block::<SweepCommon>()),
-    constants: SLICE_CONSTANTS,
+    constants: SWEEP_CONSTANTS,
 };
 
 const SWEEP_STORAGE: &[Storage] = &[
@@ -326,7 +348,7 @@ pub const SWEEP: Interface = Interface {
     storage: &[],
     buffers: &[],
     push: Some(block::<SweepParams>()),
-    constants: SLICE_CONSTANTS,
+    constants: SWEEP_CONSTANTS,
 };
 
 /// Pass 3 as a fragment shader, fused mode.

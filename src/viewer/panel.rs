@@ -9,7 +9,7 @@ use egui::{Color32, RichText, Sense, Stroke, Ui};
 use crate::fibers::levels::{Palette, Thresholds};
 use crate::gpu::PassTime;
 use crate::scene::{Level, Scene};
-use crate::settings::{Mode, Settings};
+use crate::settings::{ColorBy, Mode, Settings};
 use crate::slices::{Anatomy, Axis, Colormap, SliceAt, SliceStyle};
 
 /// The panel's width in points.
@@ -348,6 +348,11 @@ fn levels_and_passes(ui: &mut Ui, state: &mut State, levels: &mut [Level], actio
         ui.label("mode (M)");
         ui.radio_value(&mut s.mode, Mode::Thesis, "thesis");
         ui.radio_value(&mut s.mode, Mode::Fused, "fused");
+    });
+    ui.horizontal(|ui| {
+        ui.label("colour by");
+        ui.radio_value(&mut s.color_by, ColorBy::Level, "level");
+        ui.radio_value(&mut s.color_by, ColorBy::Direction, "direction (RAS: RGB)");
     });
     ui.horizontal(|ui| {
         ui.label("background");

@@ -1,0 +1,26 @@
+"""color_by="direction": the picture is the command line's --color-by
+direction, legend included, and differs from the levels' colours."""
+
+import numpy as np
+import pytest
+
+import fiberpencil
+from conftest import SIZE, cli
+
+
+@pytest.fixture(scope="module")
+def session():
+    with fiberpencil.Session() as s:
+        yield s
+
+
+def test_direction_colours_are_the_command_lines(tmp_path, session, stroke):
+    scene = session.load(stroke)
+    for mode in ("fused", "thesis"):
+        picture = np.asarray(session.render(scene, size=SIZE, view="superior", color_by="direction", mode=mode))
+        expected = cli(tmp_path, stroke, "--view", "superior", "--color-by", "direction", "--mode", mode)
+        assert np.array_equal(picture, expected), f"{mode}: {np.count_nonzero(picture != expected)} values differ"
+        by_level = np.asarray(session.render(scene, size=SIZE, view="superior", mode=mode))
+        assert np.count_nonzero(np.any(picture != by_level, axis=-1)) > picture.shape[0] * picture.shape[1] // 10
+    with pytest.raises(fiberpencil.Error, match="color_by="):
+        session.render(scene, size=SIZE, color_by="hue")
