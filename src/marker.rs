@@ -219,7 +219,7 @@ mod tests {
                 let angles = (step as f32 * 0.7, step as f32 * 1.3, step as f32 * 0.37);
                 let view = Quat::from_euler(EulerRot::ZXY, angles.0, angles.1, angles.2);
                 let mut image = Rgba::filled(w, h, WHITE);
-                draw(&mut image, view * Vec3::X, view * Vec3::Y, view * Vec3::Z, BLACK);
+                draw(&mut image, view * Vec3::X, view * Vec3::Y, view * Vec3::Z, [BLACK; 3]);
                 let pixels = changed(&image);
                 assert!(!pixels.is_empty());
                 for p in pixels {
@@ -233,9 +233,9 @@ mod tests {
     fn small_or_odd_pictures_are_clipped_not_a_panic() {
         for (w, h) in [(0, 0), (1, 1), (7, 3), (3, 200), (40, 30), (100, 100)] {
             let mut image = Rgba::filled(w, h, WHITE);
-            draw(&mut image, RIGHT, UP, TOWARD, BLACK);
-            draw(&mut image, Vec3::splat(f32::NAN), Vec3::splat(f32::INFINITY), Vec3::ZERO, BLACK);
-            draw(&mut image, Vec3::splat(50.0), Vec3::splat(-50.0), Vec3::ONE, BLACK);
+            draw(&mut image, RIGHT, UP, TOWARD, [BLACK; 3]);
+            draw(&mut image, Vec3::splat(f32::NAN), Vec3::splat(f32::INFINITY), Vec3::ZERO, [BLACK; 3]);
+            draw(&mut image, Vec3::splat(50.0), Vec3::splat(-50.0), Vec3::ONE, [BLACK; 3]);
             assert_eq!(image.pixels.len(), w as usize * h as usize * 4);
             assert!(image.pixels.chunks(4).all(|p| p[3] == 255), "the picture stays opaque");
         }
