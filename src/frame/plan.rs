@@ -46,6 +46,9 @@ pub struct PassStep {
     pub timestamp: Option<String>,
 }
 
+// A frame has a dozen steps at most, made once a frame: a clear as large
+// as a pass (its push constants, 128 bytes at most) costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum Step {
     /// Clears a colour target outside any pass.
