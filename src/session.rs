@@ -250,15 +250,14 @@ impl Look {
     pub fn slices_of(&self, scene: &Scene) -> Result<Vec<Slice>> {
         let Some(anatomy) = &scene.volume else { return Ok(Vec::new()) };
         let list = self.slices.clone().unwrap_or_else(|| anatomy.centre_slices());
-        anatomy
-            .slices(&list, &self.slice_style, self.settings.background)
-            .map_err(|why| Error::Usage(format!("{}: {why}", anatomy.name)))
+        anatomy.slices(&list, &self.slice_style).map_err(|why| Error::Usage(format!("{}: {why}", anatomy.name)))
     }
 
     /// What a frame of `scene` in `view` does, pass by pass, without a GPU.
     pub fn plan(&self, scene: &Scene, view: &View) -> Result<Plan> {
         let corners: Vec<Vec3> = self.slices_of(scene)?.iter().flat_map(|s| s.corners()).collect();
-        Ok(Plan::resolve(&self.settings, &view.camera(scene)?, view.extent(), scene.radius, &scene.drawn(), &corners))
+        let slices = (&corners[..], self.slice_style.opacity);
+        Ok(Plan::resolve(&self.settings, &view.camera(scene)?, view.extent(), scene.radius, &scene.drawn(), slices))
     }
 
     /// The tubes' radius in millimetres as drawn in `view` of `scene`.
@@ -302,7 +301,7 @@ impl Picture {
 #[derive(PartialEq)]
 struct Uploaded {
     scene: (u64, u64),
-    slices: Option<(u64, Vec<SliceAt>, SliceStyle, [f32; 3])>,
+    slices: Option<(u64, Vec<SliceAt>, SliceStyle)>,
 }
 
 /// A device, its pipelines, and the scene and slices last drawn.
@@ -348,7 +347,7 @@ impl Session {
         let (_, renderer, uploaded) = &mut self.renderers[at];
         let slices_key = scene.volume.as_ref().map(|v| {
             let list = look.slices.clone().unwrap_or_else(|| v.centre_slices());
-            (v.id, list, look.slice_style, look.settings.background)
+            (v.id, list, look.slice_style)
         });
         let want = Uploaded { scene: (scene.revision(), scene.seed), slices: slices_key };
         let current = uploaded.take();

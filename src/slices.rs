@@ -117,6 +117,9 @@ pub struct Slice {
     pub width: u32,
     pub height: u32,
     pub texels: Vec<[u8; 4]>,
+    /// 1: the slice hides the fibers behind it; below: they show through
+    /// it, its colour mixed over them (and over the background) by this.
+    pub opacity: f32,
 }
 
 impl Slice {
@@ -292,19 +295,18 @@ impl Anatomy {
         Sample::Value((sum / weights) as f32)
     }
 
-    /// The `w` x `h` texels whose centres `centre` gives, coloured in
-    /// `style` over `background`; the first and last texel with data
-    /// (each way), and whether any texel fell inside the volume.
+    /// The `w` x `h` texels whose centres `centre` gives, in `style`'s
+    /// colour map and window (its opacity is the GPU's); the first and
+    /// last texel with data (each way), and whether any texel fell inside
+    /// the volume.
     fn texels(
         &self,
         w: usize,
         h: usize,
         centre: impl Fn(usize, usize) -> DVec3,
         style: &SliceStyle,
-        background: [f32; 3],
     ) -> (Vec<[u8; 4]>, [usize; 2], [usize; 2], bool) {
         let window = style.window.unwrap_or(self.default_window);
-        let opacity = style.opacity.clamp(0.0, 1.0);
         let mut texels = vec![[0u8; 4]; w * h];
         let (mut first, mut last) = ([usize::MAX; 2], [0usize; 2]);
         let mut inside = false;
@@ -320,8 +322,7 @@ impl Anatomy {
                 };
                 inside = true;
                 let c = style.colormap.color(colour::level(value, window));
-                let rgb: [u8; 3] =
-                    std::array::from_fn(|k| ((background[k] + (c[k] - background[k]) * opacity) * 255.0).round() as u8);
+                let rgb: [u8; 3] = std::array::from_fn(|k| (c[k] * 255.0).round() as u8);
                 texels[t * w + s] = [rgb[0], rgb[1], rgb[2], 255];
                 first = [first[0].min(s), first[1].min(t)];
                 last = [last[0].max(s), last[1].max(t)];
@@ -330,11 +331,11 @@ impl Anatomy {
         (texels, first, last, inside)
     }
 
-    /// The slice `at` in `style` over `background`, cropped to where it
+    /// The slice `at` in `style`, cropped to where it
     /// holds data; an error where its plane misses the volume (the edges
     /// of the voxels' extent are in it), only grazes it, or finds no data
     /// there.
-    pub fn slice(&self, at: SliceAt, style: &SliceStyle, background: [f32; 3]) -> Result<Slice, String> {
+    pub fn slice(&self, at: SliceAt, style: &SliceStyle) -> Result<Slice, String> {
         let a = at.axis.index();
         let (min, max) = self.extent;
         let axis_name = ["x", "y", "z"][a];
@@ -371,7 +372,7 @@ impl Anatomy {
             p[va] = p[va].min(max[va]);
             p
         };
-        let (texels, first, last, inside) = self.texels(w, h, centre, style, background);
+        let (texels, first, last, inside) = self.texels(w, h, centre, style);
         if !inside {
             return Err(format!(
                 "the {} slice at {axis_name} = {} mm only grazes the volume, which spans {axis_name} = {lo} to {hi} mm: no texel of it falls inside",
@@ -404,12 +405,13 @@ impl Anatomy {
             width: (s1 - s0) as u32,
             height: (t1 - t0) as u32,
             texels: cropped,
+            opacity: style.opacity.clamp(0.0, 1.0),
         })
     }
 
     /// The slices of `list` in `style`; the first failure's reason.
-    pub fn slices(&self, list: &[SliceAt], style: &SliceStyle, background: [f32; 3]) -> Result<Vec<Slice>, String> {
-        list.iter().map(|&at| self.slice(at, style, background)).collect()
+    pub fn slices(&self, list: &[SliceAt], style: &SliceStyle) -> Result<Vec<Slice>, String> {
+        list.iter().map(|&at| self.slice(at, style)).collect()
     }
 }
 

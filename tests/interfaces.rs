@@ -18,7 +18,7 @@ fn every_built_in_shader_agrees_with_its_pass_interface() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 22, "every pass's shaders were checked");
+    assert_eq!(checked, 25, "every pass's shaders were checked");
     reflect::check("tube_probe.comp", shaders.get("tube_probe.comp"), &interface::TUBE_PROBE).unwrap();
     // The generated GLSL is the thesis's declarations, bound in order.
     let glsl = NEIGHBOURHOOD.glsl();
@@ -134,10 +134,10 @@ fn the_architecture_doc_shows_the_plans_the_renderer_makes() {
         std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/ARCHITECTURE.md")).unwrap();
     let levels = [Drawn { index: 0, color: [0.0; 3] }, Drawn { index: 1, color: [0.0; 3] }];
     let size = Extent2D { width: 1380, height: 900 };
-    let thesis = Plan::frame(&Settings::default(), &levels, size, 1.0, false);
+    let thesis = Plan::frame(&Settings::default(), &levels, size, 1.0, None);
     let fused = Settings { mode: Mode::Fused, post: Post::Compute, ..Settings::pencil() };
-    let slices = Plan::frame(&Settings::default(), &levels[..1], size, 1.0, true);
-    for plan in [thesis, Plan::frame(&fused, &levels, size, 1.0, false), slices] {
+    let slices = Plan::frame(&Settings::default(), &levels[..1], size, 1.0, Some(1.0));
+    for plan in [thesis, Plan::frame(&fused, &levels, size, 1.0, None), slices] {
         assert!(doc.contains(&plan.to_string()), "docs/ARCHITECTURE.md lacks this plan:\n{plan}");
     }
     assert!(doc.contains(&interface::SWEEP.glsl()), "docs/ARCHITECTURE.md shows another sweep interface");

@@ -63,12 +63,12 @@ fn a_slice_on_the_volumes_edge_shows_its_voxels() {
         (Axis::Sagittal, -10.5),
         (Axis::Sagittal, 9.5),
     ] {
-        let slice = anatomy.slice(SliceAt { axis, mm }, &style, [1.0; 3]).unwrap_or_else(|e| panic!("{e}"));
+        let slice = anatomy.slice(SliceAt { axis, mm }, &style).unwrap_or_else(|e| panic!("{e}"));
         let shown = slice.texels.iter().filter(|t| **t == [128, 128, 128, 255]).count();
         let side = if axis == Axis::Axial { 20 * 20 } else { 20 * 30 };
         assert_eq!(shown, side, "{} at {mm}: {shown} voxels of {side} shown", axis.name());
     }
-    let past = anatomy.slice(SliceAt { axis: Axis::Axial, mm: 19.6 }, &style, [1.0; 3]).unwrap_err();
+    let past = anatomy.slice(SliceAt { axis: Axis::Axial, mm: 19.6 }, &style).unwrap_err();
     assert!(past.contains("misses the volume, which spans z = -10.5 to 19.5 mm"), "{past}");
 
     let out = scratch.path("edge.png");
@@ -105,7 +105,7 @@ fn huge_and_nearly_singular_affines_are_refused_for_what_they_are() {
     let thin = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1e-9, 100.0]];
     let anatomy = Anatomy::load(&scratch.write("thin.nii", constant_uint8([20, 20, 30], 100, thin))).unwrap();
     for (axis, mm) in [(Axis::Axial, 100.0), (Axis::Coronal, 0.0), (Axis::Sagittal, 19.5)] {
-        let slice = anatomy.slice(SliceAt { axis, mm }, &SliceStyle::default(), [1.0; 3]);
+        let slice = anatomy.slice(SliceAt { axis, mm }, &SliceStyle::default());
         let slice = slice.unwrap_or_else(|e| panic!("{} at {mm}: {e}", axis.name()));
         assert!(slice.texels.iter().any(|t| t[3] == 255), "{} at {mm} shows nothing", axis.name());
     }
@@ -122,7 +122,7 @@ fn a_constant_volume_of_1e8_is_drawn_middle_grey() {
     let anatomy = Anatomy::load(&large).unwrap();
     let (lo, hi) = anatomy.default_window;
     assert!(lo < 1e8 && 1e8 < hi, "window {lo} to {hi}");
-    let slice = anatomy.slice(SliceAt { axis: Axis::Axial, mm: 0.0 }, &SliceStyle::default(), [1.0; 3]).unwrap();
+    let slice = anatomy.slice(SliceAt { axis: Axis::Axial, mm: 0.0 }, &SliceStyle::default()).unwrap();
     assert!(slice.texels.iter().all(|t| t[3] == 0 || *t == [128, 128, 128, 255]), "a texel is not middle grey");
 
     let small = scratch.write("small.nii", constant_float32([64, 64, 3], 100.0, rows));

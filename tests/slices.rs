@@ -87,7 +87,7 @@ fn slices_show_the_template_where_nibabel_puts_its_voxels() {
         let b = max + out + toward;
         let fibers = common::polylines(&[vec![a, a + (b - a) * 0.05], vec![b, b - (b - a) * 0.05]]);
         let scene = common::thick_scene(fibers, 1);
-        let slice = anatomy.slice(SliceAt { axis, mm }, &SliceStyle::default(), [1.0; 3]).unwrap();
+        let slice = anatomy.slice(SliceAt { axis, mm }, &SliceStyle::default()).unwrap();
         let mut r = common::renderer(&gpu, &scene, w, h, 1);
         r.set_slices(std::slice::from_ref(&slice)).unwrap();
         let camera = facing(axis, scene.aabb);
@@ -118,7 +118,7 @@ fn slices_show_the_template_where_nibabel_puts_its_voxels() {
 #[test]
 fn fibers_in_front_hide_a_slice_and_fibers_behind_are_hidden() {
     let anatomy = Anatomy::load(&template()).unwrap();
-    let slice = anatomy.slice(SliceAt { axis: Axis::Sagittal, mm: 6.0 }, &SliceStyle::default(), [1.0; 3]).unwrap();
+    let slice = anatomy.slice(SliceAt { axis: Axis::Sagittal, mm: 6.0 }, &SliceStyle::default()).unwrap();
     let line = |x: f32, z: f32| (0..=20).map(|i| Vec3::new(x, -50.0 + 4.0 * i as f32, z)).collect::<Vec<_>>();
     let (front, behind) = (line(20.0, 30.0), line(-20.0, 0.0));
     let fibers = common::polylines(&[front.clone(), behind.clone()]);
@@ -172,14 +172,16 @@ fn fibers_in_front_hide_a_slice_and_fibers_behind_are_hidden() {
     common::assert_no_validation_messages(&gpu);
 }
 
-/// What the colour map and opacity do to a slice's texels.
+/// What the colour map does to a slice's texels, and that opacity does not
+/// (the GPU mixes the slice over what is behind it).
 #[test]
 fn colour_maps_and_opacity_colour_the_slices() {
     let anatomy = Anatomy::load(&template()).unwrap();
     let at = SliceAt { axis: Axis::Axial, mm: 10.0 };
-    let grey = anatomy.slice(at, &SliceStyle::default(), [1.0; 3]).unwrap();
-    let hot = anatomy.slice(at, &SliceStyle { colormap: Colormap::Hot, ..Default::default() }, [1.0; 3]).unwrap();
-    let faded = anatomy.slice(at, &SliceStyle { opacity: 0.25, ..Default::default() }, [1.0; 3]).unwrap();
+    let grey = anatomy.slice(at, &SliceStyle::default()).unwrap();
+    let hot = anatomy.slice(at, &SliceStyle { colormap: Colormap::Hot, ..Default::default() }).unwrap();
+    let faded = anatomy.slice(at, &SliceStyle { opacity: 0.25, ..Default::default() }).unwrap();
+    assert_eq!((grey.opacity, faded.opacity), (1.0, 0.25));
     let opaque = grey.texels.iter().filter(|t| t[3] == 255).count();
     assert!(opaque > 10_000, "{opaque} texels hold data");
     for ((g, h), f) in grey.texels.iter().zip(&hot.texels).zip(&faded.texels) {
@@ -187,13 +189,12 @@ fn colour_maps_and_opacity_colour_the_slices() {
         if g[3] == 255 {
             // Hot's red leads: never below the grey.
             assert!(h[0] >= g[0].saturating_sub(1), "{g:?} {h:?}");
-            // A quarter of the grey over white.
-            let want = 255.0 * 0.75 + g[0] as f32 * 0.25;
-            assert!((f[0] as f32 - want).abs() <= 1.0, "{g:?} {f:?}");
+            // Opacity is the GPU's: the same colours.
+            assert_eq!(f, g);
         }
     }
     // A window that puts every value above its top: white wherever there is data.
-    let white = anatomy.slice(at, &SliceStyle { window: Some((-2.0, -1.0)), ..Default::default() }, [1.0; 3]).unwrap();
+    let white = anatomy.slice(at, &SliceStyle { window: Some((-2.0, -1.0)), ..Default::default() }).unwrap();
     assert!(white.texels.iter().all(|t| t[3] == 0 || t[..3] == [255, 255, 255]));
 }
 

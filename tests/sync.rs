@@ -172,7 +172,8 @@ fn a_planted_hazard_reaches_the_log_and_the_messenger() {
 /// Every frame plan's choices: mode x post x style x G-buffer format,
 /// of the embedded scene (over 2^19 triangles a level: lavapipe's tube
 /// passes end and begin their render pass again), with global SSAO's
-/// depth pre-pass and with a volume's slices besides.
+/// depth pre-pass, with a volume's slices besides, opaque and seen
+/// through (with direction colours).
 #[test]
 fn every_mode_post_style_and_gbuffer_is_hazard_free() {
     let mut cases = Vec::new();
@@ -191,6 +192,10 @@ fn every_mode_post_style_and_gbuffer_is_hazard_free() {
     for (mode, post) in [("thesis", "fragment"), ("fused", "compute")] {
         let args = vec!["--mode", mode, "--post", post, "--volume", volume.as_str()];
         cases.push((format!("volume-{mode}-{post}"), args));
+        // See-through slices: their layer and their pass over the final image after the sweeps.
+        let mut see_through = cases.last().unwrap().1.clone();
+        see_through.extend(["--slice-opacity", "0.5", "--color-by", "direction"]);
+        cases.push((format!("see-through-{mode}-{post}"), see_through));
     }
     in_parallel(&cases);
 }

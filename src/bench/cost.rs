@@ -55,7 +55,9 @@ pub fn reads_per_pixel(pass: PassId, settings: &Settings, gbuffer_bytes: usize) 
     let per_tap = 2.0 + settings.global_occluders() as u8 as f64;
     let tile = ((16 + 2 * 3) * (16 + 2 * 3)) as f64 / 256.0;
     let (fetches, bytes) = match pass {
-        PassId::Geometry | PassId::Slices | PassId::Floor => return None,
+        PassId::Geometry | PassId::Slices | PassId::SliceLayer | PassId::Floor => return None,
+        // The slice layer, the fibers' depth, and the final colour read and written.
+        PassId::SlicesOver => (3.0, 16.0 + 4.0 + 8.0),
         PassId::Neighbourhood => (2.0 + taps * taps * per_tap, (2.0 + taps * taps * per_tap) * g),
         PassId::NeighbourhoodFused => (2.0 + taps * taps * 2.0, (2.0 + taps * taps * 2.0) * g),
         PassId::NeighbourhoodCompute => (tile * per_tap, tile * per_tap * g),

@@ -105,7 +105,7 @@ pub struct SliceArgs {
     /// The slices' colour map.
     #[arg(long, value_enum, default_value = "grey")]
     pub slice_colormap: Colormap,
-    /// 1: the colour map's colours; less: mixed toward the background (the slices still hide what is behind them).
+    /// 1: the slices hide the fibers behind them; less: the fibers behind show through, the slices' colours mixed over them (and over the background) by this.
     #[arg(long, default_value_t = 1.0, value_parser = unit)]
     pub slice_opacity: f32,
     /// Which 3-D volume of a 4-D (to 7-D) --volume the slices show, from 0 (the dimensions past the third counted as one, the fourth fastest); only that volume's voxels are kept [default: 0, with a note].

@@ -106,6 +106,8 @@ pub struct Renderer {
     scene: Option<GpuScene>,
     /// The slices drawn behind the fibers (`set_slices`).
     slices: Vec<GpuSlice>,
+    /// Their opacity: 1 hides what is behind them.
+    slice_opacity: f32,
     targets: Option<Targets>,
     frames: Vec<FrameSlot>,
     /// Frames' command buffers; used by this renderer's thread only.
@@ -192,6 +194,7 @@ impl Renderer {
             )?,
             slice_sampler: sampler(gpu, "slices (linear, clamped)", vk::Filter::LINEAR, clamp)?,
             slices: Vec::new(),
+            slice_opacity: 1.0,
             camera,
             camera_stride,
             frame: 0,
@@ -284,6 +287,7 @@ impl Renderer {
     pub fn set_slices(&mut self, slices: &[Slice]) -> Result<()> {
         self.wait_frames()?;
         self.slices.clear();
+        self.slice_opacity = slices.first().map_or(1.0, |s| s.opacity);
         let layout = self.passes.layout(&SLICES);
         let (set_layout, types) = (*layout.set, layout.types.clone());
         for slice in slices {
@@ -349,7 +353,8 @@ impl Renderer {
     /// size, its view resolved once (`Plan::resolve`).
     pub fn plan(&self, scene: &Scene, camera: &Camera, settings: &Settings) -> Plan {
         let corners: Vec<glam::Vec3> = self.slices.iter().flat_map(|s| s.corners).collect();
-        Plan::resolve(settings, camera, self.targets().extent, scene.radius, &scene.drawn(), &corners)
+        let slices = (&corners[..], self.slice_opacity);
+        Plan::resolve(settings, camera, self.targets().extent, scene.radius, &scene.drawn(), slices)
     }
 
     /// Renders one frame offscreen and waits for it.

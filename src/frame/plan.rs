@@ -11,9 +11,11 @@ use ash::vk;
 use super::targets::Target;
 use crate::camera::{Camera, CameraUniform};
 use crate::passes::geometry::{CLEAR_GBUFFER0, CLEAR_GBUFFER1};
+use crate::passes::slices::CLEAR_SLICE_LAYER;
 use crate::passes::{neighbourhood, sweep, PassId, Program, Push};
 use crate::scene::Drawn;
 use crate::settings::{ColorBy, Mode, Post, Settings};
+use crate::shaders::interface::SliceOverParams;
 
 /// What a pass finds in an attachment or storage image when it starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -90,16 +92,16 @@ impl Plan {
 
     /// Everything a frame of `levels` seen by `camera` at `extent` needs,
     /// from `settings` and the tubes' `radius`, with slices whose corners
-    /// are `slice_corners`: the view's camera, settings and uniform block,
-    /// and the steps with their push constants. The renderer draws only
-    /// plans made here.
+    /// are `slice_corners` at `slice_opacity`: the view's camera, settings
+    /// and uniform block, and the steps with their push constants. The
+    /// renderer draws only plans made here.
     pub fn resolve(
         settings: &Settings,
         camera: &Camera,
         extent: vk::Extent2D,
         radius: f32,
         levels: &[Drawn],
-        slice_corners: &[glam::Vec3],
+        (slice_corners, slice_opacity): (&[glam::Vec3], f32),
     ) -> Plan {
         let camera = camera.holding(slice_corners);
         let view = settings.for_view(&camera, extent, radius);
@@ -110,17 +112,19 @@ impl Plan {
         }
         uniform.tube_radius = view.tube_radius(&camera, extent, radius);
         uniform.texture_scale = view.texture_scale;
-        let plan = Plan::frame(&view, levels, extent, camera.zoom, !slice_corners.is_empty());
+        let slices = (!slice_corners.is_empty()).then_some(slice_opacity);
+        let plan = Plan::frame(&view, levels, extent, camera.zoom, slices);
         Plan { view: Some(Resolved { camera, settings: view, uniform }), ..plan }
     }
 
     /// The frame of `settings` drawing `levels` on a target of `extent`,
     /// the camera at `zoom`: the thesis's three passes per level, or the
     /// fused mode's three for all; fragment or compute passes 2 and 3; the
-    /// occluder pre-pass of `--ssao global`; with `slices`, the slice pass
-    /// before every geometry pass, into the same targets. No level: a
-    /// cleared image.
-    pub fn frame(settings: &Settings, levels: &[Drawn], extent: vk::Extent2D, zoom: f32, slices: bool) -> Plan {
+    /// occluder pre-pass of `--ssao global`; with `slices` at opacity 1,
+    /// the slice pass before every geometry pass, into the same targets;
+    /// below 1, the slice layer and slices-over passes after the last
+    /// sweep (src/passes/slices.rs). No level: a cleared image.
+    pub fn frame(settings: &Settings, levels: &[Drawn], extent: vk::Extent2D, zoom: f32, slices: Option<f32>) -> Plan {
         let [r, g, b] = settings.background;
         let background = [r, g, b, 1.0];
         let mut steps = Vec::new();
@@ -135,6 +139,8 @@ impl Plan {
         }
         let neighbourhood = Push::Neighbourhood(neighbourhood::params(settings, extent));
         let direction = settings.color_by == ColorBy::Direction;
+        let see_through = slices.filter(|&opacity| opacity < 1.0);
+        let slices = slices.is_some() && see_through.is_none();
         match settings.mode {
             Mode::Fused => {
                 let all: Vec<usize> = levels.iter().map(|l| l.index).collect();
@@ -178,6 +184,9 @@ impl Plan {
                     steps.push(sweep_step(s, background, i == 0, settings.fiber_runs, sweep, name("sweep")));
                 }
             }
+        }
+        if let Some(opacity) = see_through {
+            steps.extend(slices_over(opacity, compute));
         }
         Plan { steps, view: None }
     }
@@ -266,6 +275,34 @@ impl Plan {
         }
         Ok(())
     }
+}
+
+/// See-through slices after the last sweep: the nearest slice's colour
+/// and depth into the slice layer, then mixed by `opacity` over the final
+/// image where nothing the sweeps drew is in front (their depth: the
+/// compute sweeps' own with `compute`).
+fn slices_over(opacity: f32, compute: bool) -> [Step; 2] {
+    let layer = Step::Pass(PassStep {
+        pass: PassId::SliceLayer,
+        levels: vec![],
+        inputs: vec![],
+        outputs: vec![
+            Output { target: Target::SliceLayer, load: Load::Clear(CLEAR_SLICE_LAYER) },
+            Output { target: Target::SliceDepth, load: Load::Clear([1.0; 4]) },
+        ],
+        push: Push::Slices,
+        timestamp: Some("slices/layer".into()),
+    });
+    let depth = if compute { Target::ComputeDepth } else { Target::ColorDepth };
+    let over = Step::Pass(PassStep {
+        pass: PassId::SlicesOver,
+        levels: vec![],
+        inputs: vec![Target::SliceLayer, depth],
+        outputs: vec![Output { target: Target::Color, load: Load::Keep }],
+        push: Push::SliceOver(SliceOverParams { opacity }),
+        timestamp: Some("slices/over".into()),
+    });
+    [layer, over]
 }
 
 /// Pass 1 for `levels`, G-buffer 0 into `gbuffer0`, timed as
@@ -414,7 +451,7 @@ mod tests {
     use crate::settings::GBuffer;
 
     /// Every combination of the frame's choices, over every subset of 4 levels.
-    fn every_frame() -> Vec<(Settings, Vec<Drawn>, bool)> {
+    fn every_frame() -> Vec<(Settings, Vec<Drawn>, Option<f32>)> {
         let mut frames = Vec::new();
         for mode in [Mode::Thesis, Mode::Fused] {
             for post in [Post::Fragment, Post::Compute] {
@@ -424,7 +461,7 @@ mod tests {
                             .filter(|i| subset & (1 << i) != 0)
                             .map(|index| Drawn { index, color: [index as f32 / 4.0, 0.5, 0.5] })
                             .collect();
-                        for slices in [false, true] {
+                        for slices in [None, Some(1.0), Some(0.5)] {
                             let settings = Settings { mode, post, ssao, ssao_global, ..Default::default() };
                             frames.push((settings, levels.clone(), slices));
                         }
@@ -451,10 +488,15 @@ mod tests {
             });
             assert!(writes_color, "the plan never writes the final image");
             let names: Vec<&str> = plan.timestamps().collect();
-            // Each geometry pass follows the slice pass where there are slices.
+            // Each geometry pass follows the slice pass where there are opaque slices; see-through
+            // ones are drawn after the last sweep.
             let geometry = |prefix: &str| {
-                let slices = slices.then(|| format!("{prefix}/slices"));
+                let slices = (slices == Some(1.0)).then(|| format!("{prefix}/slices"));
                 slices.into_iter().chain([format!("{prefix}/geometry")]).collect::<Vec<_>>()
+            };
+            let over: Vec<String> = match slices {
+                Some(o) if o < 1.0 && !levels.is_empty() => vec!["slices/layer".into(), "slices/over".into()],
+                _ => vec![],
             };
             let expected: Vec<String> = match (levels.len(), settings.mode) {
                 (0, _) => vec![],
@@ -474,6 +516,7 @@ mod tests {
                         .collect()
                 }
             };
+            let expected: Vec<String> = expected.into_iter().chain(over).collect();
             assert_eq!(names, expected, "{settings:?}");
         }
         assert!(Plan::floor(&[Drawn { index: 2, color: [0.0; 3] }]).check(GBuffer::Rgba32f.format()).is_ok());
@@ -484,7 +527,7 @@ mod tests {
         let levels = [Drawn { index: 0, color: [1.0, 0.5, 0.0] }];
         let extent = vk::Extent2D { width: 64, height: 48 };
         let format = GBuffer::Rgba32f.format();
-        let good = Plan::frame(&Settings::default(), &levels, extent, 1.0, false);
+        let good = Plan::frame(&Settings::default(), &levels, extent, 1.0, None);
         let mut wrong = good.clone();
         wrong.steps.swap(0, 1);
         assert_eq!(

@@ -34,10 +34,13 @@ pub enum Target {
     ColorDepth,
     /// The compute sweep's depth (depth formats cannot be storage images).
     ComputeDepth,
+    /// See-through slices: the nearest slice's colour (rgb), window depth (w).
+    SliceLayer,
+    SliceDepth,
 }
 
 impl Target {
-    pub const ALL: [Target; 9] = [
+    pub const ALL: [Target; 11] = [
         Target::GBuffer0,
         Target::GBuffer1,
         Target::GBufferDepth,
@@ -47,6 +50,8 @@ impl Target {
         Target::Color,
         Target::ColorDepth,
         Target::ComputeDepth,
+        Target::SliceLayer,
+        Target::SliceDepth,
     ];
 
     pub fn name(self) -> &'static str {
@@ -60,20 +65,22 @@ impl Target {
             Target::Color => "final colour",
             Target::ColorDepth => "final depth",
             Target::ComputeDepth => "compute depth",
+            Target::SliceLayer => "slice layer",
+            Target::SliceDepth => "slice depth",
         }
     }
 
     /// A depth attachment (the compute sweep's depth is a colour image).
     pub fn is_depth(self) -> bool {
-        matches!(self, Target::GBufferDepth | Target::ColorDepth)
+        matches!(self, Target::GBufferDepth | Target::ColorDepth | Target::SliceDepth)
     }
 
     /// The format, for a renderer whose G-buffers have `gbuffer`.
     pub fn format(self, gbuffer: vk::Format) -> vk::Format {
         match self {
             Target::GBuffer0 | Target::GBuffer1 | Target::Occluders => gbuffer,
-            Target::GBufferDepth | Target::ColorDepth => DEPTH_FORMAT,
-            Target::Neighbourhood => FLOAT4_FORMAT,
+            Target::GBufferDepth | Target::ColorDepth | Target::SliceDepth => DEPTH_FORMAT,
+            Target::Neighbourhood | Target::SliceLayer => FLOAT4_FORMAT,
             Target::Runs => RUNS_FORMAT,
             Target::Color => FINAL_FORMAT,
             Target::ComputeDepth => vk::Format::R32_SFLOAT,
@@ -86,10 +93,13 @@ impl Target {
         match self {
             Target::GBuffer0 | Target::GBuffer1 => U::COLOR_ATTACHMENT | U::SAMPLED | U::TRANSFER_SRC,
             Target::Occluders | Target::Runs => U::COLOR_ATTACHMENT | U::SAMPLED,
-            Target::GBufferDepth | Target::ColorDepth => U::DEPTH_STENCIL_ATTACHMENT,
+            Target::GBufferDepth | Target::SliceDepth => U::DEPTH_STENCIL_ATTACHMENT,
+            // Sampled by the see-through slices' pass, as the compute depth is.
+            Target::ColorDepth => U::DEPTH_STENCIL_ATTACHMENT | U::SAMPLED,
+            Target::SliceLayer => U::COLOR_ATTACHMENT | U::SAMPLED,
             Target::Neighbourhood => U::COLOR_ATTACHMENT | U::SAMPLED | U::STORAGE | U::TRANSFER_SRC,
             Target::Color => U::COLOR_ATTACHMENT | U::STORAGE | U::TRANSFER_SRC | U::TRANSFER_DST,
-            Target::ComputeDepth => U::STORAGE | U::TRANSFER_DST,
+            Target::ComputeDepth => U::STORAGE | U::TRANSFER_DST | U::SAMPLED,
         }
     }
 }

@@ -27,7 +27,7 @@ use crate::error::{Error, Result};
 use crate::gpu::pipeline::{self, GraphicsDesc};
 use crate::gpu::{Gpu, Owned};
 use crate::shaders::interface::{
-    self, BindingKind, FusedSweepParams, Interface, NeighbourhoodParams, SweepCommon, SweepParams,
+    self, BindingKind, FusedSweepParams, Interface, NeighbourhoodParams, SliceOverParams, SweepCommon, SweepParams,
 };
 use crate::shaders::{reflect, Shaders};
 
@@ -97,6 +97,8 @@ pub struct PassDesc {
 pub enum PassId {
     Geometry,
     Slices,
+    SliceLayer,
+    SlicesOver,
     Floor,
     Neighbourhood,
     NeighbourhoodFused,
@@ -111,9 +113,11 @@ pub enum PassId {
 }
 
 impl PassId {
-    pub const ALL: [PassId; 13] = [
+    pub const ALL: [PassId; 15] = [
         PassId::Geometry,
         PassId::Slices,
+        PassId::SliceLayer,
+        PassId::SlicesOver,
         PassId::Floor,
         PassId::Neighbourhood,
         PassId::NeighbourhoodFused,
@@ -131,6 +135,8 @@ impl PassId {
         match self {
             PassId::Geometry => &geometry::GEOMETRY,
             PassId::Slices => &slices::SLICE_PASS,
+            PassId::SliceLayer => &slices::SLICE_LAYER,
+            PassId::SlicesOver => &slices::SLICES_OVER_PASS,
             PassId::Floor => &floor::FLOOR,
             PassId::Neighbourhood => &neighbourhood::NEIGHBOURHOOD,
             PassId::NeighbourhoodFused => &neighbourhood::NEIGHBOURHOOD_FUSED,
@@ -156,6 +162,8 @@ pub enum Push {
     },
     /// The slice pass pushes each slice's rectangle with its draw.
     Slices,
+    /// The see-through slices' opacity.
+    SliceOver(SliceOverParams),
     Neighbourhood(NeighbourhoodParams),
     Runs(SweepCommon),
     Sweep(SweepParams),
@@ -169,6 +177,7 @@ impl Push {
         match self {
             Push::Levels { .. } => interface::LevelParams::RUST_NAME,
             Push::Slices => interface::SliceParams::RUST_NAME,
+            Push::SliceOver(_) => SliceOverParams::RUST_NAME,
             Push::Neighbourhood(_) => NeighbourhoodParams::RUST_NAME,
             Push::Runs(_) => SweepCommon::RUST_NAME,
             Push::Sweep(_) => SweepParams::RUST_NAME,
@@ -190,6 +199,7 @@ impl Push {
     pub fn bytes(&self) -> &[u8] {
         match self {
             Push::Levels { .. } | Push::Slices => &[],
+            Push::SliceOver(p) => bytemuck::bytes_of(p),
             Push::Neighbourhood(p) => bytemuck::bytes_of(p),
             Push::Runs(p) => bytemuck::bytes_of(p),
             Push::Sweep(p) => bytemuck::bytes_of(p),

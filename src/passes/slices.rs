@@ -8,14 +8,42 @@
 //! ambient occlusion, and a fiber in front of it is outlined against it,
 //! but it makes no outline of its own) and pass 3 draws its colour times
 //! its ambient occlusion.
+//!
+//! Below opacity 1 the slices are seen through instead (beyond the
+//! thesis): the fibers' passes run without them, so that the fibers behind
+//! a slice keep their look, and then the slice layer pass draws the
+//! nearest slice's colour and window depth into a layer of its own, and
+//! the slices-over pass mixes that colour by the opacity over the finished
+//! picture wherever no fiber is in front of it.
 
-use super::{Format, PassDesc, Program, DEPTH_FORMAT};
-use crate::shaders::interface::SLICES;
+use super::{Format, PassDesc, Program, DEPTH_FORMAT, FLOAT4_FORMAT};
+use crate::shaders::interface::{SLICES, SLICES_OVER};
 
 pub const SLICE_PASS: PassDesc = PassDesc {
     name: "slices",
     interface: &SLICES,
     program: Program::Slices { vertex: "slice.vert", fragment: "slice.frag" },
     attachments: &[Format::GBuffer, Format::GBuffer, Format::Fixed(DEPTH_FORMAT)],
+    pencil_rules: false,
+};
+
+/// See-through slices: the nearest slice's colour and window depth.
+pub const SLICE_LAYER: PassDesc = PassDesc {
+    name: "slice layer",
+    interface: &SLICES,
+    program: Program::Slices { vertex: "slice_layer.vert", fragment: "slice_layer.frag" },
+    attachments: &[Format::Fixed(FLOAT4_FORMAT), Format::Fixed(DEPTH_FORMAT)],
+    pencil_rules: false,
+};
+
+/// What the slice layer is cleared to: no colour, window depth 1 (none).
+pub const CLEAR_SLICE_LAYER: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
+
+/// See-through slices: the layer's colour mixed over the final image.
+pub const SLICES_OVER_PASS: PassDesc = PassDesc {
+    name: "slices over",
+    interface: &SLICES_OVER,
+    program: Program::Compute { shader: "slices_over.comp" },
+    attachments: &[],
     pencil_rules: false,
 };

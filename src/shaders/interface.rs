@@ -109,6 +109,14 @@ block! {
     }
 }
 
+block! {
+    /// The see-through slices' pass's push constants: how much of a
+    /// slice's colour is mixed over what is behind it.
+    pub struct SliceOverParams as "SliceOver" {
+        pub opacity: f32 => float,
+    }
+}
+
 /// What the slice pass adds to a slice's colour in G-buffer 0, so that no
 /// fiber's sweep takes it for a darker grey (greys are at most 1) and pass
 /// 3 tells a slice from a fiber by it.
@@ -287,6 +295,22 @@ pub const SLICES: Interface = Interface {
     constants: SLICE_CONSTANTS,
 };
 
+/// See-through slices (src/passes/slices.rs): the nearest slice's colour
+/// mixed by its opacity over the finished picture where no fiber is in
+/// front of it.
+pub const SLICES_OVER: Interface = Interface {
+    name: "slices_over",
+    uniform: None,
+    sampled: &[
+        ("sliceLayer", "the slice layer: the nearest slice's colour (rgb) and window depth (w, 1 where none)"),
+        ("fiberDepth", "the window depth of what the sweeps drew (1 where nothing)"),
+    ],
+    storage: &[Storage { name: "finalColor", format: "rgba8", write_only: false, about: "the final image" }],
+    buffers: &[],
+    push: Some(block::<SliceOverParams>()),
+    constants: &[],
+};
+
 const NEIGHBOURHOOD_INPUTS: &[(&str, &str)] = &[
     ("depthTex", "G-buffer 0: grey (rgb), linear depth (w)"),
     ("directionTex", "G-buffer 1: screen direction (xy), window depth (z), level (w)"),
@@ -317,7 +341,10 @@ pub const NEIGHBOURHOOD_COMPUTE: Interface = Interface {
 };
 
 const SWEEP_INPUTS: &[(&str, &str)] = &[
-    ("colorTex", "G-buffer 0: grey (rgb), linear depth (w)"),
+    (
+        "colorTex",
+        "G-buffer 0: grey (rgb; with directionColors r, and the direction's |x| and |y| in g and b), linear depth (w)",
+    ),
     ("directionTex", "pass 2's output: mean direction (xy), depth or -outline depth (z), AO (w)"),
     ("levelTex", "G-buffer 1, whose w is the level (read in fused mode)"),
     ("runTex", "the fiber runs pass's output: 1 where the pixel has a fiber run (x), SSAO's factor along it (y)"),
@@ -361,10 +388,11 @@ pub const SWEEP_COMPUTE: Interface = Interface { name: "sweep_compute", storage:
 pub const SWEEP_FUSED_COMPUTE: Interface =
     Interface { name: "sweep_fused_compute", storage: SWEEP_STORAGE, ..SWEEP_FUSED };
 
-pub const INTERFACES: [&Interface; 10] = [
+pub const INTERFACES: [&Interface; 11] = [
     &TUBES,
     &TUBE_PROBE,
     &SLICES,
+    &SLICES_OVER,
     &NEIGHBOURHOOD,
     &NEIGHBOURHOOD_COMPUTE,
     &RUNS,
@@ -415,7 +443,7 @@ mod tests {
         assert_eq!(members[5].rust_name, "common.sweep_step");
         assert_eq!((members[6].glsl_name.as_str(), members[6].offset), ("wash", 24));
         let colors = members.last().unwrap();
-        assert_eq!((colors.glsl_name.as_str(), colors.array, colors.offset), ("levelColors", Some(4), 48));
+        assert_eq!((colors.glsl_name.as_str(), colors.array, colors.offset), ("levelColors", Some(4), 64));
         assert_eq!(camel_case("ssao_min_depth_distance"), "ssaoMinDepthDistance");
     }
 }

@@ -50,8 +50,8 @@ pub struct SliceStyle {
     /// 2nd and 98th percentiles of the volume's voxels that hold data.
     pub window: Option<(f32, f32)>,
     pub colormap: Colormap,
-    /// 1: the colour map's colours; less: mixed toward the background
-    /// (the slice still hides what is behind it).
+    /// 1: the slice hides the fibers behind it; less: its colours are
+    /// mixed by this over what is behind it, fibers or background.
     pub opacity: f32,
 }
 

@@ -62,7 +62,7 @@ fn a_slice_samples_the_voxels_where_the_affine_puts_them() {
     assert_eq!(anatomy.sample(DVec3::new(-8.5, 22.0, 7.0)), Some(112.0));
     // An axial slice through k = 2 (z = 9 mm), windowed 100..900 in grey.
     let style = SliceStyle { window: Some((100.0, 900.0)), ..Default::default() };
-    let slice = anatomy.slice(SliceAt { axis: Axis::Axial, mm: 9.0 }, &style, [1.0; 3]).unwrap();
+    let slice = anatomy.slice(SliceAt { axis: Axis::Axial, mm: 9.0 }, &style).unwrap();
     // Cropped to voxels 1..8 x 1..6 plus a transparent texel each side.
     assert_eq!((slice.width, slice.height), (10, 8));
     assert_eq!(slice.origin, Vec3::new(-11.0, 19.0, 9.0));
@@ -73,18 +73,15 @@ fn a_slice_samples_the_voxels_where_the_affine_puts_them() {
     }
     assert_eq!(slice.texels[0], [0; 4]);
     assert!(anatomy
-        .slice(SliceAt { axis: Axis::Sagittal, mm: 30.0 }, &style, [1.0; 3])
+        .slice(SliceAt { axis: Axis::Sagittal, mm: 30.0 }, &style)
         .unwrap_err()
         .contains("misses the volume"));
-    assert!(anatomy
-        .slice(SliceAt { axis: Axis::Axial, mm: 4.5 }, &style, [1.0; 3])
-        .unwrap_err()
-        .contains("holds no data"));
-    // Opacity mixes toward the background.
+    assert!(anatomy.slice(SliceAt { axis: Axis::Axial, mm: 4.5 }, &style).unwrap_err().contains("holds no data"));
+    // Opacity is the GPU's: the texels keep the colour map's colours.
     let faded = SliceStyle { opacity: 0.5, ..style };
-    let slice = anatomy.slice(SliceAt { axis: Axis::Axial, mm: 9.0 }, &faded, [1.0; 3]).unwrap();
-    let grey = ((1.0 + 4.0 + 30.0 + 200.0 - 100.0) / 800.0f32 * 255.0 * 0.5 + 127.5).round() as u8;
-    assert_eq!(slice.texels[3 * 10 + 4][0], grey);
+    let slice = anatomy.slice(SliceAt { axis: Axis::Axial, mm: 9.0 }, &faded).unwrap();
+    let grey = ((1.0 + 4.0 + 30.0 + 200.0 - 100.0) / 800.0f32 * 255.0).round() as u8;
+    assert_eq!((slice.texels[3 * 10 + 4][0], slice.opacity), (grey, 0.5));
 }
 
 /// An oblique volume (30 degrees about z, 1.5 mm voxels, shifted) whose
@@ -106,7 +103,7 @@ fn an_oblique_volume_is_sliced_where_its_affine_puts_it() {
     let anatomy = Anatomy::new(v).unwrap();
     let style = SliceStyle { window: Some((0.0, 400.0)), ..Default::default() };
     let z = 2.0 + h * 2.0;
-    let slice = anatomy.slice(SliceAt { axis: Axis::Axial, mm: z as f32 }, &style, [1.0; 3]).unwrap();
+    let slice = anatomy.slice(SliceAt { axis: Axis::Axial, mm: z as f32 }, &style).unwrap();
     let (mut checked, mut inside) = (0, 0);
     for t in 0..slice.height as usize {
         for s_ in 0..slice.width as usize {
@@ -187,12 +184,12 @@ fn grazing_slices_and_constant_volumes_say_what_they_are() {
     );
     let anatomy = Anatomy::new(volume([10, 10, 4], turned, |_, _, _| 5.0)).unwrap();
     let at = SliceAt { axis: Axis::Sagittal, mm: anatomy.bounds.1.x };
-    let err = anatomy.slice(at, &SliceStyle::default(), [1.0; 3]).unwrap_err();
+    let err = anatomy.slice(at, &SliceStyle::default()).unwrap_err();
     assert!(err.contains("only grazes the volume, which spans x = "), "{err}");
     let anatomy = Anatomy::new(volume([4, 4, 4], DMat4::IDENTITY, |_, _, _| 1e8)).unwrap();
     assert_eq!(colour::level(1e8, anatomy.default_window), 0.5);
     assert_eq!(colour::level(1e8, (1e8, 1e8)), 0.5);
-    let slice = anatomy.slice(SliceAt { axis: Axis::Axial, mm: 3.5 }, &SliceStyle::default(), [1.0; 3]).unwrap();
+    let slice = anatomy.slice(SliceAt { axis: Axis::Axial, mm: 3.5 }, &SliceStyle::default()).unwrap();
     assert!(slice.texels.iter().all(|t| t[3] == 0 || *t == [128, 128, 128, 255]));
 }
 

@@ -235,7 +235,7 @@ struct Viewer {
     /// The loaded volume, and the slices, style and background (which
     /// opacity mixes toward) the renderer holds.
     anatomy: Option<crate::slices::Anatomy>,
-    slices_drawn: (Vec<crate::slices::SliceAt>, crate::slices::SliceStyle, [f32; 3]),
+    slices_drawn: Option<(Vec<crate::slices::SliceAt>, crate::slices::SliceStyle)>,
 }
 
 /// Opens the window the viewer draws into.
@@ -334,7 +334,7 @@ impl Viewer {
             script: script.map(VecDeque::from),
             waiting: None,
             anatomy: None,
-            slices_drawn: (Vec::new(), Default::default(), [1.0; 3]),
+            slices_drawn: None,
         })
         .and_then(|mut viewer| {
             if let Some(path) = &options.volume {

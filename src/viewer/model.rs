@@ -116,9 +116,8 @@ impl Viewer {
             n => format!("loaded {name}: volume {index} of {}", crate::volume::volumes(n)),
         };
         self.anatomy = Some(anatomy);
-        // No control gives a NaN background: the new volume's slices are
-        // made even where the controls are as they were.
-        self.slices_drawn.2 = [f32::NAN; 3];
+        // The new volume's slices are made even where the controls are as they were.
+        self.slices_drawn = None;
         Ok(())
     }
 
@@ -138,22 +137,19 @@ impl Viewer {
     /// Gives the renderer the slices the panel asks for, where they changed.
     pub(super) fn update_slices(&mut self) -> Result<()> {
         let Some(anatomy) = &self.anatomy else { return Ok(()) };
-        let wanted = (self.state.anatomy.wanted(), self.state.anatomy.style, self.state.settings.background);
-        if wanted == self.slices_drawn {
+        let wanted = (self.state.anatomy.wanted(), self.state.anatomy.style);
+        if self.slices_drawn.as_ref() == Some(&wanted) {
             return Ok(());
         }
-        match anatomy.slices(&wanted.0, &wanted.1, wanted.2) {
+        match anatomy.slices(&wanted.0, &wanted.1) {
             Ok(slices) => {
                 self.renderer.set_slices(&slices)?;
-                self.slices_drawn = wanted;
                 self.redraw = true;
             }
-            Err(e) => {
-                self.state.error = Some(e);
-                // Not asked again until the controls change.
-                self.slices_drawn = wanted;
-            }
+            // Not asked again until the controls change.
+            Err(e) => self.state.error = Some(e),
         }
+        self.slices_drawn = Some(wanted);
         Ok(())
     }
 
@@ -208,9 +204,8 @@ impl Viewer {
                 Ok(r)
             })
             .and_then(|mut r| {
-                if let Some(anatomy) = &self.anatomy {
-                    let (list, style, background) = &self.slices_drawn;
-                    r.set_slices(&anatomy.slices(list, style, *background).unwrap_or_default())?;
+                if let (Some(anatomy), Some((list, style))) = (&self.anatomy, &self.slices_drawn) {
+                    r.set_slices(&anatomy.slices(list, style).unwrap_or_default())?;
                 }
                 Ok(r)
             });
