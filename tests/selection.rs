@@ -5,7 +5,7 @@
 mod common;
 
 use common::process::fiberpencil;
-use common::Scratch;
+use common::{s, Scratch};
 use fiberpencil::fibers::selection::{segment_distance, LevelsFrom, Region, Selection};
 use fiberpencil::fibers::{self, Fibers, Scalar};
 use fiberpencil::scene::{Scene, SceneOptions};
@@ -161,4 +161,50 @@ fn a_subset_keeps_scalars_groups_and_offsets_consistent() {
     assert_eq!(s.notes, f.notes);
     assert_eq!(f.subset(&[0, 1, 2, 3]), f);
     assert!(f.subset(&[]).is_empty());
+}
+
+/// The viewer's sphere: a click on a shown slice places it on the slice,
+/// and it keeps (then drops) what `render --include` (`--exclude`) with
+/// that sphere keeps (drops); removed, every streamline is back.
+#[test]
+fn the_viewers_sphere_keeps_what_the_flag_keeps() {
+    let scratch = Scratch::new("selection-viewer");
+    let fibers = common::data("ukf_seeds_tc.vtk");
+    let volume = common::data("MNI152_2009_template.nii.gz");
+    let p = |name: &str| scratch.path(name).display().to_string();
+    let script = format!(
+        "wait 2\nsphere include\nsphere-radius 25\nclick 140 200\nwait 2\nreport {}\nscreenshot {}\n\
+         sphere exclude\nwait 2\nreport {}\nsphere off\nwait 2\nreport {}\nquit\n",
+        p("include.json"),
+        p("include.png"),
+        p("exclude.json"),
+        p("off.json"),
+    );
+    let flags = [s(&fibers), "--size", "600x400", "--volume", s(&volume), "--slices", "axial:35"];
+    let out = common::view_script(&scratch.path(""), &script, &flags);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(scratch.path(name)).unwrap()).unwrap()
+    };
+    let (include, exclude, off) = (report("include.json"), report("exclude.json"), report("off.json"));
+    for r in [&include, &exclude, &off] {
+        assert_eq!(r["validation_messages"], serde_json::json!([]), "{r}");
+    }
+    let centre: Vec<f64> =
+        include["sphere"]["centre"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    assert!((centre[2] - 35.0).abs() < 1e-3, "the sphere is on the axial slice at 35 mm: {centre:?}");
+    let sphere = format!("sphere:{},{},{},25", centre[0], centre[1], centre[2]);
+    let kept = |flag: &str| {
+        let run = common::process::render_64(&fibers, &scratch.path("cli.png"), &[flag, &sphere]);
+        let said = format!("{}{}", run.stdout, run.stderr);
+        let note = said.lines().find(|l| l.starts_with("note: kept ")).unwrap_or_else(|| panic!("{said}")).to_string();
+        note["note: kept ".len()..].split(' ').next().unwrap().parse::<u64>().unwrap()
+    };
+    let (included, excluded) = (kept("--include"), kept("--exclude"));
+    assert!(included > 0 && excluded > 0, "{included} and {excluded} of 98");
+    assert_eq!(include["kept"], included, "{include}");
+    assert_eq!(include["fibers"], included);
+    assert_eq!(exclude["kept"], excluded, "{exclude}");
+    assert_eq!(included + excluded, 98);
+    assert_eq!((&off["kept"], &off["fibers"]), (&serde_json::Value::Null, &98.into()), "{off}");
 }

@@ -75,11 +75,16 @@ impl Viewer {
     pub(super) fn pointer_button(&mut self, pressed: bool, over_panel: bool, modifiers: ModifiersState) {
         if !pressed {
             self.drag = None;
+            // A click: let go within 3 pixels of where it went down.
+            if let Some(at) = self.pressed_at.take().filter(|at| at.distance(self.cursor) <= 3.0) {
+                self.click(at);
+            }
             return;
         }
         if over_panel || self.cursor.x >= self.view_extent().width as f32 {
             return;
         }
+        self.pressed_at = Some(self.cursor);
         let kind = if modifiers.shift_key() {
             DragKind::Pan
         } else if modifiers.control_key() {

@@ -17,6 +17,7 @@ mod model;
 pub mod panel;
 mod present;
 pub mod script;
+pub mod select;
 mod session;
 mod swapchain;
 
@@ -205,6 +206,11 @@ struct Viewer {
 
     scene: Scene,
     scene_options: SceneOptions,
+    /// Where the model came from (its file and .tsf, or a generated
+    /// model), to load it again with another selection.
+    source: (Option<PathBuf>, Option<PathBuf>, Option<(fibers::synthetic::Model, u64)>),
+    /// The command line's --include and --exclude, which the sphere joins.
+    base_selection: crate::fibers::selection::Selection,
     seed: u64,
     gbuffer: GBuffer,
     shaders_dir: PathBuf,
@@ -218,6 +224,9 @@ struct Viewer {
     cursor: Vec2,
     modifiers: ModifiersState,
     drag: Option<(input::DragKind, Vec2)>,
+    /// Where the left button went down over the view: a click where it
+    /// comes up there too.
+    pressed_at: Option<Vec2>,
     swapchain_stale: bool,
     minimized: bool,
     frames_drawn: u64,
@@ -313,6 +322,8 @@ impl Viewer {
             camera: home(&scene),
             scene,
             scene_options: options.scene.clone(),
+            source: (options.file.clone(), options.tsf.clone(), options.model),
+            base_selection: options.scene.selection.clone(),
             seed: options.seed,
             gbuffer: options.gbuffer,
             shaders_dir: options.shaders.clone(),
@@ -323,6 +334,7 @@ impl Viewer {
             cursor: Vec2::ZERO,
             modifiers: ModifiersState::empty(),
             drag: None,
+            pressed_at: None,
             swapchain_stale: false,
             minimized: false,
             frames_drawn: 0,

@@ -19,7 +19,10 @@ use crate::slices::{Anatomy, SliceAt, SliceStyle};
 
 /// Work done on another thread so that the window keeps drawing.
 pub(super) enum Job {
-    Loaded(Result<(Scene, String)>),
+    /// Another model, from the file.
+    Loaded(Result<(Scene, String)>, PathBuf),
+    /// The model again, with another selection.
+    Selected(Result<Scene>),
 }
 
 impl Viewer {
@@ -44,6 +47,7 @@ impl Viewer {
                 Ok(cut) => self.set_cut(cut)?,
                 Err(e) => self.state.error = Some(e),
             },
+            Action::Select => self.select(),
             Action::ReloadShaders => self.reload_shaders()?,
             Action::LevelCount(n) if n != self.state.thresholds.levels() => {
                 match Thresholds::quantiles(&self.scene.uncertainty, n) {
@@ -86,11 +90,12 @@ impl Viewer {
         self.state.busy = Some(format!("loading {}", path.display()));
         self.loading = true;
         let mut options = self.scene_options.clone();
+        options.selection = self.state.sphere.selection(&self.base_selection);
         options.levels = Some(self.state.thresholds.levels());
         options.thresholds = None;
         let tx = self.jobs_tx.clone();
         std::thread::spawn(move || {
-            let _ = tx.send(Job::Loaded(load_model(Some(&path), None, None, &options)));
+            let _ = tx.send(Job::Loaded(load_model(Some(&path), None, None, &options), path));
         });
     }
 
@@ -227,8 +232,12 @@ impl Viewer {
         while let Ok(job) = self.jobs_rx.try_recv() {
             self.redraw = true;
             match job {
-                Job::Loaded(Ok((scene, name))) => self.loaded(scene, name)?,
-                Job::Loaded(Err(e)) => {
+                Job::Loaded(Ok((scene, name)), path) => {
+                    self.source = (Some(path), None, None);
+                    self.loaded(scene, name)?;
+                }
+                Job::Selected(Ok(scene)) => self.selected(scene)?,
+                Job::Loaded(Err(e), _) | Job::Selected(Err(e)) => {
                     self.loading = false;
                     self.state.error = Some(format!("{e}; the current model stays"));
                 }
@@ -240,12 +249,23 @@ impl Viewer {
         Ok(())
     }
 
+    /// The model with its new selection replaces the current one; the
+    /// view stays.
+    fn selected(&mut self, scene: Scene) -> Result<()> {
+        let (camera, name) = (self.camera, self.state.model.clone());
+        self.loaded(scene, name)?;
+        self.camera = camera;
+        self.state.note = self.scene.kept.as_ref().map_or("every streamline kept".into(), |k| k.note());
+        Ok(())
+    }
+
     /// A newly loaded model replaces the current one.
     fn loaded(&mut self, scene: Scene, name: String) -> Result<()> {
         self.loading = false;
         self.renderer.set_scene(&scene, self.seed)?;
         self.camera = home(&scene);
         let s = &mut self.state;
+        s.kept = scene.kept.as_ref().map_or(String::new(), |k| k.note());
         s.level_counts = scene.levels.iter().map(|l| l.fibers).collect();
         s.thresholds = scene.thresholds.clone();
         s.histogram = Histogram::new(&scene.uncertainty);

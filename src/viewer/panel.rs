@@ -51,6 +51,8 @@ pub enum Action {
     VolumeIndex(usize),
     /// Cuts the fibers by the slab and clips the panel has on.
     Cut,
+    /// Loads the model again with the sphere's selection.
+    Select,
     ReloadShaders,
     LevelCount(usize),
     Thresholds(Vec<f32>),
@@ -119,6 +121,9 @@ pub struct State {
     pub visible: bool,
     pub anatomy: AnatomyState,
     pub cut: super::cut::CutState,
+    pub sphere: super::select::SphereState,
+    /// What the selection kept ("kept 12 of 98 streamlines"), or nothing.
+    pub kept: String,
     /// The model's bounds, the cut's sliders' ranges.
     pub bounds: (glam::Vec3, glam::Vec3),
 }
@@ -216,6 +221,8 @@ impl State {
                 ..Default::default()
             },
             cut: super::cut::CutState::new(&scene.cut, (scene.aabb.0 + scene.aabb.1) / 2.0),
+            sphere: Default::default(),
+            kept: scene.kept.as_ref().map_or(String::new(), |k| k.note()),
             bounds: scene.aabb,
         }
     }
@@ -254,6 +261,7 @@ pub fn show(ui: &mut Ui, state: &mut State, levels: &mut [Level]) -> Vec<Action>
             levels_and_passes(ui, state, levels, &mut actions);
             anatomy(ui, &mut state.anatomy, &mut actions);
             super::cut::show(ui, &mut state.cut, state.bounds, &mut actions);
+            super::select::show(ui, &mut state.sphere, &state.kept, &mut actions);
             screenshots(ui, state, &mut actions);
         });
     });

@@ -20,6 +20,10 @@
 //! slice-window LOW HIGH       the slices' window
 //! slab PLANE:MM:THICKNESS|off  cuts the fibers to a slab (as --slab), or turns it off
 //! clip PLANE:MM:+|-|off       turns on a clip plane (as --clip; 3 at most), or every clip off
+//! sphere include|exclude|off  places the selection sphere by the next click (keeping or dropping
+//!                             what passes through it), or removes it
+//! sphere-radius MM            the sphere's radius
+//! click X Y                   a left click in window pixels
 //! reload-shaders              compiles shaders-glsl/ again
 //! screenshot PATH [WxH]       the view as PNG; at WxH offscreen
 //! window-screenshot PATH      the whole window, panel included
@@ -69,6 +73,10 @@ pub enum Command {
     Slice(crate::slices::Axis, Option<f32>),
     SliceWindow(f32, f32),
     Slab(Option<crate::fibers::cut::Slab>),
+    /// The sphere's kind (None: removed).
+    Sphere(Option<super::select::Kind>),
+    SphereRadius(f32),
+    Click(Vec2),
     Clip(Option<crate::fibers::cut::Clip>),
     ReloadShaders,
     Screenshot(PathBuf, Option<(u32, u32)>),
@@ -163,6 +171,14 @@ fn parse_line(line: &str) -> std::result::Result<Command, String> {
         "load" => Command::Load(path(rest())?),
         "volume" => Command::Volume(path(rest())?),
         "volume-index" => Command::VolumeIndex(number(rest(), "volume index")?),
+        "sphere" => match rest() {
+            Some("include") => Command::Sphere(Some(super::select::Kind::Include)),
+            Some("exclude") => Command::Sphere(Some(super::select::Kind::Exclude)),
+            Some("off") => Command::Sphere(None),
+            other => return Err(format!("{other:?}: sphere takes include, exclude or off")),
+        },
+        "sphere-radius" => Command::SphereRadius(number(rest(), "radius in millimetres")?),
+        "click" => Command::Click(Vec2::new(number(rest(), "x")?, number(rest(), "y")?)),
         "slab" => match rest().ok_or("slab takes PLANE:MM:THICKNESS or off")? {
             "off" => Command::Slab(None),
             slab => Command::Slab(Some(crate::fibers::cut::parse_slab(slab)?)),

@@ -133,6 +133,30 @@ impl Viewer {
                 self.state.anatomy.style.window = Some((lo, hi));
                 self.redraw = true;
             }
+            Command::Sphere(kind) => {
+                let sphere = &mut self.state.sphere;
+                sphere.placing = kind.is_some();
+                match kind {
+                    Some(kind) if sphere.kind != kind && sphere.centre.is_some() => {
+                        sphere.kind = kind;
+                        self.apply(Action::Select)?;
+                    }
+                    Some(kind) => sphere.kind = kind,
+                    None if sphere.centre.take().is_some() => self.apply(Action::Select)?,
+                    None => {}
+                }
+            }
+            Command::SphereRadius(radius) => {
+                self.state.sphere.radius = radius;
+                if self.state.sphere.centre.is_some() {
+                    self.apply(Action::Select)?;
+                }
+            }
+            Command::Click(at) => {
+                self.pointer_moved(at);
+                self.pointer_button(true, false, ModifiersState::empty());
+                self.pointer_button(false, false, ModifiersState::empty());
+            }
             Command::Slab(slab) => {
                 self.state.cut.set_slab(slab);
                 self.apply(Action::Cut)?;
@@ -181,6 +205,8 @@ impl Viewer {
             "slices": s.anatomy.wanted().iter().map(|a| serde_json::json!({ "plane": a.axis.name(), "mm": a.mm })).collect::<Vec<_>>(),
             "slice_window": s.anatomy.style.window,
             "cut": self.scene.cut.to_string(),
+            "sphere": super::select::report(&s.sphere),
+            "kept": self.scene.kept.as_ref().map(|k| k.indices.len()),
             "cut_note": self.scene.cut_note(),
             "tube_pieces": self.scene.tubes.iter().map(|t| t.pieces as u64).sum::<u64>(),
             "note": s.note,
