@@ -9,7 +9,11 @@
 # not exist yet, with the commit, the driver, the warm-up and the GPU's
 # clocks where nvidia-smi reports them (run.txt). Pick a device with
 # FIBERPENCIL_DEVICE=name; more frames per cell with FRAMES=N (default 20,
-# or auto); WARMUP=N warm-up frames (default 5). Compare two runs with:
+# or auto); WARMUP=N warm-up frames (default 5), for WARMUP_SECONDS at
+# least (default 1: a GPU's clocks take about that to rise). Each grid is
+# timed as a viewer runs frames and again with every pass isolated by a full
+# barrier before its timestamp (--isolate-passes), so that per-pass times
+# mean the same on every vendor. Compare two runs with:
 # fiberpencil bench-compare A.json B.json
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,6 +24,7 @@ cargo build --release --quiet
 bin=target/release/fiberpencil
 frames=${FRAMES:-20}
 warmup=${WARMUP:-5}
+warmup_s=${WARMUP_SECONDS:-1}
 probe=$(mktemp -d)
 "$bin" render --size 64x64 -o "$probe/probe.png" > "$probe/out.txt"
 device=$(sed -n 's/^device: //p' "$probe/out.txt")
@@ -35,7 +40,7 @@ mkdir -p "$dir"
   echo "commit: $(git rev-parse HEAD 2>/dev/null || echo unknown)$(git diff --quiet 2>/dev/null || echo ' (with changes)')"
   echo "device: $device"
   echo "driver: $driver"
-  echo "frames: $frames, warm-up: $warmup"
+  echo "frames: $frames, warm-up: $warmup frames and $warmup_s s"
   echo "date: $(date -u +%FT%TZ)"
   if command -v nvidia-smi >/dev/null; then
     nvidia-smi --query-gpu=name,driver_version,clocks.gr,clocks.max.gr,clocks.mem,clocks.max.mem,power.draw,temperature.gpu \
@@ -43,11 +48,13 @@ mkdir -p "$dir"
   fi
 } > "$dir/run.txt"
 echo "device: $device ($driver) -> $dir"
-timed=(--check --frames "$frames" --warmup "$warmup")
+timed=(--check --frames "$frames" --warmup "$warmup" --warmup-seconds "$warmup_s")
 for model in embedded thesis-synthetic; do
   extra=()
   if [ "$model" = thesis-synthetic ]; then extra=(--model thesis-synthetic); fi
   "$bin" bench "${timed[@]}" --floor "${extra[@]}" --json "$dir/$model.json" --markdown "$dir/$model.md"
+  "$bin" bench "${timed[@]}" --isolate-passes "${extra[@]}" --json "$dir/$model-isolated.json" \
+    --markdown "$dir/$model-isolated.md"
   # The counters, in a run of their own (its times are not the figures).
   "$bin" bench --check --frames 3 --warmup 1 --counters "${extra[@]}" --json "$dir/$model-counters.json" \
     --markdown "$dir/$model-counters.md"

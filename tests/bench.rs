@@ -276,3 +276,55 @@ fn frames_auto_samples_until_the_median_is_known_and_check_refuses_a_debug_build
     let said = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && said.contains("this is a debug build") && !said.contains("CPU device"), "{said}");
 }
+
+/// `--isolate-passes`: each cell's pass medians add up to its frame's
+/// median within 5 %, clears are their own span (in compute mode, before
+/// the first pass), and the report says how the frames were warmed and
+/// timed; `--warmup-seconds` keeps warming a cell for its seconds.
+#[test]
+fn isolated_passes_add_up_to_the_frame_and_clears_are_their_own_span() {
+    let _turn = one_at_a_time();
+    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-isolate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (path, md) = (dir.join("isolated.json"), dir.join("isolated.md"));
+    let started = std::time::Instant::now();
+    let out = bench(&[
+        "--levels",
+        "1,2",
+        "--kernels",
+        "7",
+        "--sizes",
+        "96x96",
+        "--posts",
+        "fragment,compute",
+        "--frames",
+        "5",
+        "--warmup",
+        "1",
+        "--warmup-seconds",
+        "0.5",
+        "--isolate-passes",
+        "--json",
+        path.to_str().unwrap(),
+        "--markdown",
+        md.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(started.elapsed().as_secs_f64() >= 4.0 * 0.5, "four cells warmed for half a second each");
+    let r = json(&path);
+    assert_eq!((&r["grid"]["isolate_passes"], &r["grid"]["warmup_seconds"]), (&true.into(), &0.5.into()));
+    let cells = r["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 4);
+    for cell in cells {
+        let passes = cell["passes"].as_array().unwrap();
+        let sum: f64 = passes.iter().map(|p| p["median_ms"].as_f64().unwrap()).sum();
+        let frame = cell["gpu_ms"]["median"].as_f64().unwrap();
+        assert!((sum - frame).abs() <= 0.05 * frame, "{}: passes {sum} ms, frame {frame} ms", cell["post"]);
+        let compute = cell["post"] == "compute";
+        assert_eq!(passes[0]["name"] == "clear", compute, "{}: {passes:?}", cell["post"]);
+    }
+    let markdown = std::fs::read_to_string(&md).unwrap();
+    assert!(markdown.contains("after 1 warm-up frames and 0.5 s"), "{markdown}");
+    assert!(markdown.contains("each pass isolated by a full barrier before its timestamp"), "{markdown}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

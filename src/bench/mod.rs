@@ -65,6 +65,10 @@ pub struct Grid {
     /// Frames timed per cell, after `warmup` frames that are not.
     pub frames: Frames,
     pub warmup: usize,
+    /// The warm-up goes on until this many seconds have passed too.
+    pub warmup_seconds: f64,
+    /// A full barrier before each timestamp (`Renderer::set_isolate`).
+    pub isolate_passes: bool,
     /// Degrees the camera turns about the model per frame.
     pub orbit_degrees: f32,
     /// Also time the geometry alone (the floor) in every cell.
@@ -84,6 +88,8 @@ impl Default for Grid {
             sizes: vec![(500, 500), (1380, 900)],
             frames: Frames::Count(5),
             warmup: 2,
+            warmup_seconds: 0.0,
+            isolate_passes: false,
             orbit_degrees: 1.0,
             floor: false,
             gbuffers: vec![GBuffer::Rgba32f],
@@ -272,6 +278,7 @@ pub fn run(gpu: &Arc<Gpu>, workload: Workload, grid: &Grid, options: &Options, h
     for &g in &grid.gbuffers {
         let mut renderer = Renderer::with_gbuffer(gpu, g)?;
         counting = renderer.set_counters(options.counters);
+        renderer.set_isolate(grid.isolate_passes);
         renderers.push((g, renderer));
     }
     let mut report = Report {
@@ -369,8 +376,24 @@ fn time_frames(
         floor: Vec::new(),
         camera: Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 15.0, 1.0),
     };
+    // The warm-up: its frames, for its seconds too; the timed frames' views
+    // follow on from its frame count whatever the seconds added.
+    let warming = Instant::now();
+    let mut warm = 0;
+    while warm < grid.warmup || warming.elapsed().as_secs_f64() < grid.warmup_seconds {
+        if stop.load(Ordering::Relaxed) {
+            return Ok(None);
+        }
+        let azimuth = (warm % grid.warmup.max(1)) as f32 * grid.orbit_degrees;
+        let camera = Camera::framing(scene.aabb.0, scene.aabb.1, azimuth, 15.0, 1.0);
+        renderer.render(scene, &camera, settings)?;
+        if grid.floor {
+            renderer.render_floor(scene, &camera, settings)?;
+        }
+        warm += 1;
+    }
     let started = Instant::now();
-    for frame in 0..grid.warmup + target {
+    for frame in grid.warmup..grid.warmup + target {
         if stop.load(Ordering::Relaxed) {
             return Ok(None);
         }
@@ -378,9 +401,6 @@ fn time_frames(
         let camera = Camera::framing(scene.aabb.0, scene.aabb.1, azimuth, 15.0, 1.0);
         let report = renderer.render(scene, &camera, settings)?;
         let floor = if grid.floor { Some(renderer.render_floor(scene, &camera, settings)?) } else { None };
-        if frame < grid.warmup {
-            continue;
-        }
         timed.frames.push(report);
         timed.floor.extend(floor);
         timed.camera = camera;

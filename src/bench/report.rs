@@ -222,7 +222,7 @@ pub fn markdown(r: &Report) -> String {
 fn header(r: &Report) -> String {
     let mut md = format!(
         "## {} on {}\n\n{} fibers, {} points, {} triangles as tubes; uncertainty: {}.\n\
-         Driver {} ({}), Vulkan {}; fiberpencil {} at {}; {} timed frames per cell after {} warm-up, camera turning {}° a frame.\n\n",
+         Driver {} ({}), Vulkan {}; fiberpencil {} at {}; {} timed frames per cell after {} warm-up frames{}, camera turning {}° a frame{}.\n\n",
         r.dataset.name,
         r.device.name,
         r.dataset.fibers,
@@ -236,7 +236,9 @@ fn header(r: &Report) -> String {
         r.commit,
         r.grid.frames,
         r.grid.warmup,
+        if r.grid.warmup_seconds > 0.0 { format!(" and {} s", r.grid.warmup_seconds) } else { String::new() },
         r.grid.orbit_degrees,
+        if r.grid.isolate_passes { "; each pass isolated by a full barrier before its timestamp" } else { "" },
     );
     let (s, points) = (&r.setup, r.dataset.points.max(1) as f64);
     md += &format!(

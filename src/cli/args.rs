@@ -357,6 +357,12 @@ pub struct BenchArgs {
     /// Frames rendered and not timed before each cell, up to 1,000,000.
     #[arg(long, default_value_t = Grid::default().warmup, value_parser = parse_warmup)]
     pub warmup: usize,
+    /// Go on warming up each cell until this many seconds have passed too (a GPU's clocks take about a second to rise), up to 600.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_warmup_seconds)]
+    pub warmup_seconds: f64,
+    /// A full barrier before each timestamp, so that each pass's time is its own work alone on every device (a GPU may otherwise overlap a pass with the one before); the frame is then slower than a viewer's.
+    #[arg(long)]
+    pub isolate_passes: bool,
     /// Degrees the camera turns per frame.
     #[arg(long, default_value_t = Grid::default().orbit_degrees, allow_hyphen_values = true, value_parser = finite)]
     pub orbit: f32,
@@ -470,6 +476,14 @@ pub fn parse_frames(s: &str) -> std::result::Result<Frames, String> {
         _ if s == "auto" => Ok(Frames::Auto),
         Ok(n) if (1..=bench::MAX_FRAMES).contains(&n) => Ok(Frames::Count(n)),
         _ => Err("a frame count is a whole number from 1 to 1000000, or auto".into()),
+    }
+}
+
+/// A warm-up in seconds, 0 to 600.
+pub fn parse_warmup_seconds(s: &str) -> std::result::Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if (0.0..=600.0).contains(&v) => Ok(v),
+        _ => Err("a warm-up is a number of seconds from 0 to 600".into()),
     }
 }
 

@@ -129,6 +129,8 @@ fn grid(args: &BenchArgs) -> bench::Grid {
         sizes: args.sizes.clone(),
         frames: args.frames,
         warmup: args.warmup,
+        warmup_seconds: args.warmup_seconds,
+        isolate_passes: args.isolate_passes,
         orbit_degrees: args.orbit,
         floor: args.floor,
         gbuffers: args.gbuffers.clone(),

@@ -122,6 +122,8 @@ pub struct Renderer {
     frame: usize,
     /// Whether frames count their passes' work (pipeline statistics).
     counters: bool,
+    /// Whether each timestamp waits for all work before it (`set_isolate`).
+    isolate: bool,
 }
 
 impl Renderer {
@@ -199,6 +201,7 @@ impl Renderer {
             camera_stride,
             frame: 0,
             counters: false,
+            isolate: false,
         })
     }
 
@@ -207,6 +210,14 @@ impl Renderer {
     pub fn set_counters(&mut self, on: bool) -> bool {
         self.counters = on && self.gpu.info.pipeline_statistics;
         self.counters
+    }
+
+    /// With `on`, a full barrier before each timestamp (the frame's first
+    /// included): every pass's span holds its own work only, on any device,
+    /// where otherwise a GPU may overlap a pass with the one before it
+    /// (`--isolate-passes`). Off by default: frames as a viewer runs them.
+    pub fn set_isolate(&mut self, on: bool) {
+        self.isolate = on;
     }
 
     /// Waits for every frame in flight.
@@ -480,6 +491,9 @@ impl Renderer {
         self.camera.write(offset as usize, bytemuck::bytes_of(&view.uniform));
         let levels = &scene.levels;
         let frame = &mut self.frames[slot];
+        if self.isolate {
+            record::full_barrier(&self.gpu, frame.cmd);
+        }
         frame.timestamps.begin(frame.cmd, plan.timestamps().count())?;
         let counters = if self.counters {
             frame.statistics.begin(frame.cmd, plan.timestamps().count())?;
@@ -495,7 +509,7 @@ impl Renderer {
             sampler: *self.gbuffer_sampler,
         };
         let recorder = Recorder::new(&self.gpu, frame.cmd, &mut self.passes, targets);
-        recorder.run(plan, &bindings, &mut frame.timestamps, counters)?;
+        recorder.run(plan, &bindings, (&mut frame.timestamps, self.isolate), counters)?;
         let mut drawn: Vec<usize> = plan
             .steps
             .iter()

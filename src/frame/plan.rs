@@ -53,10 +53,13 @@ pub struct PassStep {
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum Step {
-    /// Clears a colour target outside any pass.
+    /// Clears a colour target outside any pass; the last of the frame's
+    /// clears ends the span "clear", so that their time is not the next
+    /// pass's.
     Clear {
         target: Target,
         value: [f32; 4],
+        timestamp: Option<String>,
     },
     Pass(PassStep),
 }
@@ -86,7 +89,7 @@ impl Plan {
     pub fn timestamps(&self) -> impl Iterator<Item = &str> {
         self.steps.iter().filter_map(|s| match s {
             Step::Pass(p) => p.timestamp.as_deref(),
-            Step::Clear { .. } => None,
+            Step::Clear { timestamp, .. } => timestamp.as_deref(),
         })
     }
 
@@ -129,13 +132,14 @@ impl Plan {
         let background = [r, g, b, 1.0];
         let mut steps = Vec::new();
         if levels.is_empty() {
-            steps.push(Step::Clear { target: Target::Color, value: background });
+            steps.push(Step::Clear { target: Target::Color, value: background, timestamp: Some("clear".into()) });
             return Plan { steps, view: None };
         }
         let compute = settings.post == Post::Compute;
         if compute {
-            steps.push(Step::Clear { target: Target::Color, value: background });
-            steps.push(Step::Clear { target: Target::ComputeDepth, value: [1.0; 4] });
+            steps.push(Step::Clear { target: Target::Color, value: background, timestamp: None });
+            let clear = Some("clear".into());
+            steps.push(Step::Clear { target: Target::ComputeDepth, value: [1.0; 4], timestamp: clear });
         }
         let neighbourhood = Push::Neighbourhood(neighbourhood::params(settings, extent));
         let direction = settings.color_by == ColorBy::Direction;
@@ -195,7 +199,8 @@ impl Plan {
     /// into the final image.
     pub fn floor(levels: &[Drawn]) -> Plan {
         if levels.is_empty() {
-            return Plan { steps: vec![Step::Clear { target: Target::Color, value: [1.0; 4] }], view: None };
+            let clear = Step::Clear { target: Target::Color, value: [1.0; 4], timestamp: Some("clear".into()) };
+            return Plan { steps: vec![clear], view: None };
         }
         Plan {
             steps: vec![Step::Pass(PassStep {
@@ -414,9 +419,13 @@ impl fmt::Display for Plan {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for (n, step) in self.steps.iter().enumerate() {
             match step {
-                Step::Clear { target, value } => {
+                Step::Clear { target, value, timestamp } => {
                     let [r, g, b, a] = value;
-                    writeln!(f, "{:>2}. clear {} to ({r}, {g}, {b}, {a})", n + 1, target.name())?;
+                    write!(f, "{:>2}. clear {} to ({r}, {g}, {b}, {a})", n + 1, target.name())?;
+                    match timestamp {
+                        Some(t) => writeln!(f, "; timed as {t}")?,
+                        None => writeln!(f)?,
+                    }
                 }
                 Step::Pass(p) => {
                     let desc = p.pass.desc();
@@ -516,7 +525,9 @@ mod tests {
                         .collect()
                 }
             };
-            let expected: Vec<String> = expected.into_iter().chain(over).collect();
+            let cleared = levels.is_empty() || settings.post == Post::Compute;
+            let clear = cleared.then(|| "clear".to_string());
+            let expected: Vec<String> = clear.into_iter().chain(expected).chain(over).collect();
             assert_eq!(names, expected, "{settings:?}");
         }
         assert!(Plan::floor(&[Drawn { index: 2, color: [0.0; 3] }]).check(GBuffer::Rgba32f.format()).is_ok());

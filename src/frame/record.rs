@@ -121,14 +121,25 @@ impl<'a> Recorder<'a> {
         mut self,
         plan: &Plan,
         bindings: &Bindings,
-        timestamps: &mut Timestamps,
+        (timestamps, isolate): (&mut Timestamps, bool),
         mut counters: Option<&mut Statistics>,
     ) -> Result<()> {
         for step in &plan.steps {
             match step {
-                Step::Clear { target, value } => {
+                Step::Clear { target, value, timestamp } => {
                     self.gpu.begin_label(self.cmd, &format!("clear {}", target.name()));
+                    // A span has its counts (none, for a clear), so that they stay in step.
+                    let counted = counters.as_deref().filter(|_| timestamp.is_some());
+                    if let Some(c) = counted {
+                        c.start(self.cmd);
+                    }
                     self.clear(*target, *value)?;
+                    if let Some(c) = counters.as_deref_mut().filter(|_| timestamp.is_some()) {
+                        c.stop(self.cmd);
+                    }
+                    if let Some(name) = timestamp {
+                        self.mark(timestamps, name, isolate);
+                    }
                     self.gpu.end_label(self.cmd);
                 }
                 Step::Pass(p) => {
@@ -141,7 +152,7 @@ impl<'a> Recorder<'a> {
                         c.stop(self.cmd);
                     }
                     if let Some(name) = &p.timestamp {
-                        timestamps.mark(self.cmd, name);
+                        self.mark(timestamps, name, isolate);
                     }
                     self.gpu.end_label(self.cmd);
                 }
@@ -150,6 +161,16 @@ impl<'a> Recorder<'a> {
         self.transition(&[(Target::Color, Use::attachment(false), false)])?;
         self.targets.layouts = self.uses.iter().map(|(t, u)| (*t, u.layout)).collect();
         Ok(())
+    }
+
+    /// Ends the span `name`; with `isolate`, once everything recorded
+    /// before has finished (`full_barrier`), so that the span holds all of
+    /// its work on every device.
+    fn mark(&self, timestamps: &mut Timestamps, name: &str, isolate: bool) {
+        if isolate {
+            full_barrier(self.gpu, self.cmd);
+        }
+        timestamps.mark(self.cmd, name);
     }
 
     /// Brings each target to its use, with one barrier for all that need
@@ -406,4 +427,15 @@ fn set_viewport(device: &ash::Device, cmd: vk::CommandBuffer, extent: vk::Extent
         device.cmd_set_viewport(cmd, 0, &viewport);
         device.cmd_set_scissor(cmd, 0, &scissor);
     }
+}
+
+/// Everything recorded before finishes, and its writes are visible, before
+/// anything recorded after starts (`--isolate-passes`).
+pub(crate) fn full_barrier(gpu: &Gpu, cmd: vk::CommandBuffer) {
+    let all = vk::PipelineStageFlags::ALL_COMMANDS;
+    let memory = vk::MemoryBarrier::default()
+        .src_access_mask(vk::AccessFlags::MEMORY_WRITE)
+        .dst_access_mask(vk::AccessFlags::MEMORY_READ | vk::AccessFlags::MEMORY_WRITE);
+    // SAFETY: `cmd` is recording outside a render pass (marks follow a pass's end).
+    unsafe { gpu.device.cmd_pipeline_barrier(cmd, all, all, vk::DependencyFlags::empty(), &[memory], &[], &[]) };
 }
