@@ -328,3 +328,54 @@ fn isolated_passes_add_up_to_the_frame_and_clears_are_their_own_span() {
     assert!(markdown.contains("each pass isolated by a full barrier before its timestamp"), "{markdown}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The regression gate over runs: `bench --repeat 2` writes a report a
+/// run; run twice, the one binary's four reports compared two a side are
+/// "same" at --fail-above 10, and a copy of one side 1.5 times slower is
+/// "slower" and fails the gate.
+#[test]
+fn repeated_runs_a_side_are_the_same_binary_and_a_slower_copy_is_not() {
+    let _turn = one_at_a_time();
+    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-repeat-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let grid = ["--levels", "1", "--kernels", "7", "--sizes", "64x64", "--frames", "8", "--repeat", "2"];
+    for side in ["a", "b"] {
+        let json = dir.join(format!("{side}.json"));
+        let out = bench(&[&grid[..], &["--json", json.to_str().unwrap()]].concat());
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    let run = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    assert!(!dir.join("a.json").exists() && dir.join("a-1.json").exists() && dir.join("a-2.json").exists());
+    let slower = |from: &str, to: &str| {
+        let mut r = json(&dir.join(from));
+        let longer = |v: &mut serde_json::Value| *v = (v.as_f64().unwrap() * 1.5).into();
+        for cell in r["cells"].as_array_mut().unwrap() {
+            longer(&mut cell["gpu_ms"]["median"]);
+            cell["frame_ms"].as_array_mut().unwrap().iter_mut().for_each(longer);
+            for pass in cell["passes"].as_array_mut().unwrap() {
+                longer(&mut pass["median_ms"]);
+                pass["samples_ms"].as_array_mut().unwrap().iter_mut().for_each(longer);
+            }
+        }
+        std::fs::write(dir.join(to), serde_json::to_string(&r).unwrap()).unwrap();
+    };
+    slower("b-1.json", "c-1.json");
+    slower("b-2.json", "c-2.json");
+    let compare = |a: &str, b: &str| {
+        common::fiberpencil().args(["bench-compare", a, b, "--margin", "10", "--fail-above", "10"]).output().unwrap()
+    };
+    let (a, b, c) = (
+        format!("{},{}", run("a-1.json"), run("a-2.json")),
+        format!("{},{}", run("b-1.json"), run("b-2.json")),
+        format!("{},{}", run("c-1.json"), run("c-2.json")),
+    );
+    let same = compare(&a, &b);
+    let text = String::from_utf8_lossy(&same.stdout);
+    assert!(same.status.success(), "{text}{}", String::from_utf8_lossy(&same.stderr));
+    assert!(text.contains(", 2 runs") && !text.contains("**slower**") && !text.contains("**faster**"), "{text}");
+    let regressed = compare(&a, &c);
+    let text = String::from_utf8_lossy(&regressed.stdout);
+    assert!(!regressed.status.success(), "{text}");
+    assert!(text.lines().filter(|l| l.starts_with("| ")).skip(1).all(|l| l.contains("**slower**")), "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

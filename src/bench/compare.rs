@@ -65,9 +65,20 @@ fn samples(v: &Value) -> Option<Vec<f64>> {
     (!s.is_empty()).then_some(s)
 }
 
-fn row(what: String, a: (f64, Option<Vec<f64>>), b: (f64, Option<Vec<f64>>), margin: f64) -> Row {
-    let interval = match (&a.1, &b.1) {
-        (Some(sa), Some(sb)) => Some(super::stats::ratio_interval(sa, sb)),
+/// One side's times of a cell or pass: each run's median and frames (none
+/// in an older report).
+type Runs = Vec<(f64, Option<Vec<f64>>)>;
+
+/// The median of the runs' medians.
+fn centre(runs: &Runs) -> f64 {
+    super::stats::median(&runs.iter().map(|r| r.0).collect::<Vec<_>>())
+}
+
+fn row(what: String, a: &Runs, b: &Runs, margin: f64) -> Row {
+    let frames = |runs: &Runs| runs.iter().map(|r| r.1.clone()).collect::<Option<Vec<Vec<f64>>>>();
+    let interval = match (frames(a), frames(b)) {
+        (Some(sa), Some(sb)) if sa.len() == 1 && sb.len() == 1 => Some(super::stats::ratio_interval(&sa[0], &sb[0])),
+        (Some(sa), Some(sb)) => Some(super::stats::runs_ratio_interval(&sa, &sb)),
         _ => None,
     };
     let verdict = match interval {
@@ -76,7 +87,8 @@ fn row(what: String, a: (f64, Option<Vec<f64>>), b: (f64, Option<Vec<f64>>), mar
         Some((_, hi)) if hi < 1.0 - margin => Verdict::Faster,
         Some(_) => Verdict::Same,
     };
-    Row { what, a_ms: a.0, b_ms: b.0, ratio: b.0 / a.0, interval, verdict }
+    let (ma, mb) = (centre(a), centre(b));
+    Row { what, a_ms: ma, b_ms: mb, ratio: mb / ma, interval, verdict }
 }
 
 /// A cell's median and frames: GPU time where the run has it.
@@ -85,60 +97,89 @@ fn cell_time(c: &Value) -> Option<(f64, Option<Vec<f64>>)> {
     Some((median, samples(&c["frame_ms"])))
 }
 
+/// A pass's median and frames in cell `c`.
+fn pass_time(c: &Value, pass: &Value) -> Option<(f64, Option<Vec<f64>>)> {
+    let p = c["passes"].as_array()?.iter().find(|q| q["name"] == *pass)?;
+    Some((p["median_ms"].as_f64()?, samples(&p["samples_ms"])))
+}
+
 /// Refuses medians no ratio can be taken of: 0, negative or not finite.
-fn comparable(what: &str, a: f64, b: f64) -> Result<(), String> {
-    for (which, ms) in [("A", a), ("B", b)] {
-        if !(ms.is_finite() && ms > 0.0) {
+fn comparable(what: &str, a: &Runs, b: &Runs) -> Result<(), String> {
+    for (which, runs) in [("A", a), ("B", b)] {
+        if let Some(ms) = runs.iter().map(|r| r.0).find(|ms| !(ms.is_finite() && *ms > 0.0)) {
             return Err(format!("{what} has a median of {ms} ms in report {which}: no ratio can be taken of it"));
         }
     }
     Ok(())
 }
 
-/// Compares run `b` with run `a` (two `bench --json` reports).
-pub fn compare(a: &Value, b: &Value, margin: f64) -> Result<Comparison, String> {
+/// Compares the runs `b` with the runs `a` (`bench --json` reports, one
+/// run each): with one report a side, the interval resamples each run's
+/// frames; with several, the runs too (`stats::runs_ratio_interval`), so
+/// that the drift between runs of one binary is not taken for a change. A
+/// cell is compared where every report holds it.
+pub fn compare(a: &[Value], b: &[Value], margin: f64) -> Result<Comparison, String> {
     let cells = |r: &Value, which: &str| {
         r["cells"]
             .as_array()
             .cloned()
             .ok_or_else(|| format!("report {which} has no cells: is it a bench --json report?"))
     };
-    let (ca, cb) = (cells(a, "A")?, cells(b, "B")?);
+    let ca: Vec<Vec<Value>> = a.iter().map(|r| cells(r, "A")).collect::<Result<_, _>>()?;
+    let cb: Vec<Vec<Value>> = b.iter().map(|r| cells(r, "B")).collect::<Result<_, _>>()?;
+    let (Some(first_a), Some(first_b)) = (ca.first(), cb.first()) else {
+        return Err("bench-compare needs a report on each side".into());
+    };
+    // The cell named `name` in each report of a side, where all hold it.
+    let find = |side: &[Vec<Value>], name: &str| -> Option<Vec<Value>> {
+        side.iter().map(|cells| cells.iter().find(|c| cell_name(c) == name).cloned()).collect()
+    };
     let mut rows = Vec::new();
     let mut unmatched = Vec::new();
-    for x in &ca {
+    for x in first_a {
         let name = cell_name(x);
-        let Some(y) = cb.iter().find(|y| cell_name(y) == name) else {
-            unmatched.push(format!("{name} (A only)"));
+        let (Some(xs), Some(ys)) = (find(&ca, &name), find(&cb, &name)) else {
+            unmatched.push(format!("{name} (not in every report)"));
             continue;
         };
-        let (Some(ta), Some(tb)) = (cell_time(x), cell_time(y)) else { continue };
-        comparable(&name, ta.0, tb.0)?;
-        rows.push(row(name.clone(), ta, tb, margin));
+        let times = |cells: &[Value]| cells.iter().map(cell_time).collect::<Option<Runs>>();
+        let (Some(ta), Some(tb)) = (times(&xs), times(&ys)) else { continue };
+        comparable(&name, &ta, &tb)?;
+        rows.push(row(name.clone(), &ta, &tb, margin));
         for p in x["passes"].as_array().into_iter().flatten() {
             let pass = p["name"].as_str().unwrap_or("?");
-            let Some(q) = y["passes"].as_array().into_iter().flatten().find(|q| q["name"] == p["name"]) else {
-                continue;
-            };
-            let (Some(ma), Some(mb)) = (p["median_ms"].as_f64(), q["median_ms"].as_f64()) else { continue };
-            comparable(&format!("{name} / {pass}"), ma, mb)?;
-            rows.push(row(
-                format!("{name} / {pass}"),
-                (ma, samples(&p["samples_ms"])),
-                (mb, samples(&q["samples_ms"])),
-                margin,
-            ));
+            let times = |cells: &[Value]| cells.iter().map(|c| pass_time(c, &p["name"])).collect::<Option<Runs>>();
+            let (Some(pa), Some(pb)) = (times(&xs), times(&ys)) else { continue };
+            let what = format!("{name} / {pass}");
+            comparable(&what, &pa, &pb)?;
+            rows.push(row(what, &pa, &pb, margin));
         }
     }
     unmatched.extend(
-        cb.iter().map(cell_name).filter(|n| !ca.iter().any(|x| &cell_name(x) == n)).map(|n| format!("{n} (B only)")),
+        first_b
+            .iter()
+            .map(cell_name)
+            .filter(|n| !first_a.iter().any(|x| &cell_name(x) == n))
+            .map(|n| format!("{n} (B only)")),
     );
-    let device = |r: &Value| {
-        format!(
-            "{} ({})",
-            r["device"]["name"].as_str().unwrap_or("?"),
-            r["device"]["driver_info"].as_str().unwrap_or("?")
-        )
+    let device = |r: &[Value]| {
+        let names: Vec<String> = r
+            .iter()
+            .map(|r| {
+                format!(
+                    "{} ({})",
+                    r["device"]["name"].as_str().unwrap_or("?"),
+                    r["device"]["driver_info"].as_str().unwrap_or("?")
+                )
+            })
+            .collect();
+        let mut distinct = names.clone();
+        distinct.dedup();
+        match r.len() {
+            1 => names[0].clone(),
+            n if distinct.len() == 1 => format!("{}, {n} runs", names[0]),
+            n => format!("{n} runs on {}", distinct.join(" and ")),
+        }
     };
     Ok(Comparison { a_device: device(a), b_device: device(b), margin, rows, unmatched })
 }
@@ -203,23 +244,49 @@ mod tests {
     fn a_tight_slowdown_is_real_and_a_noisy_one_is_not() {
         let margin = 0.05;
         // 10 % slower, each run within ±1 %.
-        let c = compare(&report(&frames(100.0, 0.01, 30)), &report(&frames(110.0, 0.01, 30)), margin).unwrap();
+        let c = compare(&[report(&frames(100.0, 0.01, 30))], &[report(&frames(110.0, 0.01, 30))], margin).unwrap();
         assert_eq!(c.rows.len(), 2);
         assert!(c.rows.iter().all(|r| r.verdict == Verdict::Slower && (r.ratio - 1.1).abs() < 0.01), "{:?}", c.rows);
         assert_eq!(c.regressions(5.0).len(), 2);
         assert!(c.regressions(20.0).is_empty());
         // The same medians, each run spread over a factor of 2 (±33 %).
-        let c =
-            compare(&report(&frames(100.0, 1.0 / 3.0, 30)), &report(&frames(110.0, 1.0 / 3.0, 30)), margin).unwrap();
+        let c = compare(&[report(&frames(100.0, 1.0 / 3.0, 30))], &[report(&frames(110.0, 1.0 / 3.0, 30))], margin)
+            .unwrap();
         assert!(c.rows.iter().all(|r| r.verdict == Verdict::Same), "{:?}", c.rows);
         assert!(c.regressions(5.0).is_empty());
         // Faster is told apart from slower; an old report without frames gets no interval.
-        let c = compare(&report(&frames(110.0, 0.01, 30)), &report(&frames(100.0, 0.01, 30)), margin).unwrap();
+        let c = compare(&[report(&frames(110.0, 0.01, 30))], &[report(&frames(100.0, 0.01, 30))], margin).unwrap();
         assert!(c.rows.iter().all(|r| r.verdict == Verdict::Faster));
         let mut old = report(&frames(100.0, 0.01, 30));
         old["cells"][0]["frame_ms"] = Value::Null;
-        let c = compare(&old, &report(&frames(100.0, 0.01, 30)), margin).unwrap();
+        let c = compare(&[old], &[report(&frames(100.0, 0.01, 30))], margin).unwrap();
         assert_eq!(c.rows[0].verdict, Verdict::Unknown);
         assert!(c.markdown().contains("no frames: no interval"));
+    }
+
+    /// Two runs of one binary that differ by 10 % while each run's frames
+    /// are steady: the frames alone call B slower, the runs a side call it
+    /// the same; a copy 1.5 times slower is slower either way.
+    #[test]
+    fn runs_a_side_tell_drift_from_a_change() {
+        let margin = 0.10;
+        let (a1, a2) = (report(&frames(100.0, 0.01, 20)), report(&frames(110.0, 0.01, 20)));
+        let (b1, b2) = (report(&frames(108.0, 0.01, 20)), report(&frames(99.0, 0.01, 20)));
+        let one = compare(&[a1.clone()], &[report(&frames(111.0, 0.01, 20))], 0.05).unwrap();
+        assert!(one.rows.iter().all(|r| r.verdict == Verdict::Slower), "one run a side: {:?}", one.rows);
+        let same = compare(&[a1.clone(), a2.clone()], &[b1, b2], margin).unwrap();
+        assert!(same.rows.iter().all(|r| r.verdict == Verdict::Same), "{:?}", same.rows);
+        assert!(same.regressions(10.0).is_empty());
+        let slow = |r: &Value| {
+            report(&samples(&r["cells"][0]["frame_ms"]).unwrap().iter().map(|t| t * 1.5).collect::<Vec<_>>())
+        };
+        let slower = compare(&[a1.clone(), a2.clone()], &[slow(&a1), slow(&a2)], margin).unwrap();
+        assert!(
+            slower.rows.iter().all(|r| r.verdict == Verdict::Slower && (r.ratio - 1.5).abs() < 0.01),
+            "{:?}",
+            slower.rows
+        );
+        assert_eq!(slower.regressions(10.0).len(), 2);
+        assert!(slower.a_device.ends_with("2 runs"), "{}", slower.a_device);
     }
 }

@@ -75,6 +75,32 @@ pub fn ratio_interval(a: &[f64], b: &[f64]) -> (f64, f64) {
     (quantile(&ratios, 0.025), quantile(&ratios, 0.975))
 }
 
+/// A 95 % interval of the ratio of B's runs to A's where each side holds
+/// several runs (each its frames): a two-stage bootstrap, the runs
+/// resampled with replacement and then each picked run's frames, the
+/// ratio that of the medians of the picked runs' medians. So the interval
+/// covers the drift between runs of one binary (which one run's frames
+/// cannot show: a run's frames are steady while two runs differ by up to
+/// 10 % on a shared machine) as well as the noise within them.
+pub fn runs_ratio_interval(a: &[Vec<f64>], b: &[Vec<f64>]) -> (f64, f64) {
+    let mut rng = StdRng::seed_from_u64(3);
+    let mut scratch = Vec::new();
+    let mut side = |runs: &[Vec<f64>], rng: &mut StdRng| {
+        let medians: Vec<f64> = (0..runs.len())
+            .map(|_| resampled_median(&runs[rng.random_range(0..runs.len())], rng, &mut scratch))
+            .collect();
+        median(&medians)
+    };
+    let mut ratios: Vec<f64> = (0..RESAMPLES)
+        .map(|_| {
+            let ma = side(a, &mut rng);
+            side(b, &mut rng) / ma
+        })
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    (quantile(&ratios, 0.025), quantile(&ratios, 0.975))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

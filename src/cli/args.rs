@@ -311,10 +311,12 @@ pub struct ViewArgs {
 
 #[derive(Args)]
 pub struct CompareArgs {
-    /// The report to compare against.
-    pub a: PathBuf,
-    /// The report compared.
-    pub b: PathBuf,
+    /// The report to compare against, or several runs of it comma-separated (bench --repeat writes them), whose drift then widens the interval.
+    #[arg(value_delimiter = ',', required = true, num_args = 1)]
+    pub a: Vec<PathBuf>,
+    /// The report compared, or several runs of it comma-separated.
+    #[arg(value_delimiter = ',', required = true, num_args = 1)]
+    pub b: Vec<PathBuf>,
     /// A difference is real when the interval lies beyond 1 by this many percent: the interval covers the
     /// noise within each run, the margin the shift between runs of the same build (a few percent on a shared machine).
     #[arg(long, default_value_t = 5.0, value_parser = non_negative)]
@@ -357,6 +359,9 @@ pub struct BenchArgs {
     /// Frames rendered and not timed before each cell, up to 1,000,000.
     #[arg(long, default_value_t = Grid::default().warmup, value_parser = parse_warmup)]
     pub warmup: usize,
+    /// Run the whole grid this many times, one after the other, each run its own report (--json NAME.json: NAME-1.json, NAME-2.json, ...), for bench-compare to see the drift between runs.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub repeat: u32,
     /// Go on warming up each cell until this many seconds have passed too (a GPU's clocks take about a second to rise), up to 600.
     #[arg(long, default_value_t = 0.0, value_parser = parse_warmup_seconds)]
     pub warmup_seconds: f64,

@@ -30,8 +30,12 @@ fn progress_bar(done: usize, total: usize, cell: &str) {
 /// Refuses, before any work, outputs that exist and flags that do not fit
 /// together.
 fn preflight(args: &BenchArgs) -> Result<()> {
-    let mut outputs: Vec<(&Path, &str)> = args.json.iter().map(|p| (p.as_path(), "--json")).collect();
-    outputs.extend(args.markdown.iter().map(|p| (p.as_path(), "--markdown")));
+    let runs = |path: &Option<PathBuf>| -> Vec<PathBuf> {
+        path.iter().flat_map(|p| (1..=args.repeat).map(|r| run_path(p, r, args.repeat))).collect()
+    };
+    let (json, markdown) = (runs(&args.json), runs(&args.markdown));
+    let mut outputs: Vec<(&Path, &str)> = json.iter().map(|p| (p.as_path(), "--json")).collect();
+    outputs.extend(markdown.iter().map(|p| (p.as_path(), "--markdown")));
     crate::output::check(&outputs, &args.input.files(), args.overwrite)?;
 
     for &kernel in &args.kernels {
@@ -152,13 +156,6 @@ pub fn report(args: &BenchArgs, given: Option<(fibers::Fibers, String)>, stop: &
     let options = args.input.scene_options(None, None);
     let (options, settings) = args.style.resolve(StyleName::Thesis, Kernel::Seven, args.input.radius, options)?;
     let restyle = |scene: &mut Scene| scene.style(&style.colors, &style.hidden);
-    let mut files = ReportFiles { json: args.json.clone(), markdown: args.markdown.clone(), overwrite: args.overwrite };
-    let hooks = bench::Hooks {
-        style: &restyle,
-        progress: &mut progress_bar,
-        finished_cell: &mut |report| files.write(report),
-        stop,
-    };
     let options = bench::Options {
         scene: options,
         seed: args.input.seed,
@@ -169,15 +166,54 @@ pub fn report(args: &BenchArgs, given: Option<(fibers::Fibers, String)>, stop: &
     if args.counters && !gpu.info.pipeline_statistics {
         eprintln!("fiberpencil: note: {} has no pipeline-statistics queries: no counters", gpu.info.name);
     }
-    let report = bench::run(&gpu, workload, &grid, &options, hooks);
-    let report = report.map_err(|e| match (&args.json, &args.markdown) {
-        (None, None) => e,
-        _ => Error::Usage(format!("{e}; the cells finished before are in {}", files.names())),
-    })?;
-    // The files hold every finished cell already; write them once more for the last word.
-    files.write(&report)?;
+    // --repeat: the grid again and again, each run its own report (NAME-1.json, ...).
+    let mut workload = Some(workload);
+    let mut last = None;
+    for run in 1..=args.repeat {
+        let this = match run == args.repeat {
+            true => workload.take().expect("taken by the last run only"),
+            false => {
+                let w = workload.as_ref().expect("kept for the later runs");
+                bench::Workload { name: w.name.clone(), fibers: w.fibers.clone(), bytes: w.bytes, load_s: w.load_s }
+            }
+        };
+        let numbered = |path: &Option<PathBuf>| path.as_ref().map(|p| run_path(p, run, args.repeat));
+        let mut files =
+            ReportFiles { json: numbered(&args.json), markdown: numbered(&args.markdown), overwrite: args.overwrite };
+        let hooks = bench::Hooks {
+            style: &restyle,
+            progress: &mut progress_bar,
+            finished_cell: &mut |report| files.write(report),
+            stop,
+        };
+        let report = bench::run(&gpu, this, &grid, &options, hooks);
+        let report = report.map_err(|e| match (&files.json, &files.markdown) {
+            (None, None) => e,
+            _ => Error::Usage(format!("{e}; the cells finished before are in {}", files.names())),
+        })?;
+        // The files hold every finished cell already; write them once more for the last word.
+        files.write(&report)?;
+        last = Some(report);
+        if stop.load(std::sync::atomic::Ordering::Relaxed) {
+            break;
+        }
+    }
     gpu.check_validation()?;
-    Ok(report)
+    Ok(last.expect("--repeat is 1 at least"))
+}
+
+/// Run `run`'s file of `runs` for `path`: itself for one run, else
+/// NAME-RUN.EXT.
+fn run_path(path: &Path, run: u32, runs: u32) -> PathBuf {
+    if runs == 1 {
+        return path.to_path_buf();
+    }
+    let stem = path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let name = match path.extension() {
+        Some(ext) => format!("{stem}-{run}.{}", ext.to_string_lossy()),
+        None => format!("{stem}-{run}"),
+    };
+    path.with_file_name(name)
 }
 
 /// The benchmark's JSON and markdown reports, written after every cell.
@@ -213,7 +249,8 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         serde_json::from_slice(&bytes)
             .map_err(|e| Error::Usage(format!("{} is not a bench --json report ({e})", path.display())))
     };
-    let (a, b) = (read(&args.a)?, read(&args.b)?);
+    let a: Vec<serde_json::Value> = args.a.iter().map(|p| read(p)).collect::<Result<_>>()?;
+    let b: Vec<serde_json::Value> = args.b.iter().map(|p| read(p)).collect::<Result<_>>()?;
     let comparison = bench::compare::compare(&a, &b, args.margin as f64 / 100.0).map_err(Error::Usage)?;
     say!("{}", comparison.markdown());
     if let Some(percent) = args.fail_above {
