@@ -272,7 +272,7 @@ mod tests {
         let margin = 0.10;
         let (a1, a2) = (report(&frames(100.0, 0.01, 20)), report(&frames(110.0, 0.01, 20)));
         let (b1, b2) = (report(&frames(108.0, 0.01, 20)), report(&frames(99.0, 0.01, 20)));
-        let one = compare(&[a1.clone()], &[report(&frames(111.0, 0.01, 20))], 0.05).unwrap();
+        let one = compare(std::slice::from_ref(&a1), &[report(&frames(111.0, 0.01, 20))], 0.05).unwrap();
         assert!(one.rows.iter().all(|r| r.verdict == Verdict::Slower), "one run a side: {:?}", one.rows);
         let same = compare(&[a1.clone(), a2.clone()], &[b1, b2], margin).unwrap();
         assert!(same.rows.iter().all(|r| r.verdict == Verdict::Same), "{:?}", same.rows);
