@@ -293,9 +293,26 @@ impl Renderer {
         self.scene.as_ref().map_or(0, |s| s.tubes.bytes())
     }
 
+    /// Whether frames draw see-through slices (and so their targets).
+    fn see_through(&self) -> bool {
+        !self.slices.is_empty() && self.slice_opacity < 1.0
+    }
+
+    /// Refuses targets of `extent` (with the see-through slices' where
+    /// `see_through`) past the memory budget (`--max-memory`, else what
+    /// the machine has), before any is made.
+    fn check_budget(&self, extent: vk::Extent2D, see_through: bool) -> Result<()> {
+        let bytes = Targets::bytes(extent, self.gbuffer.format(), see_through);
+        let what = format!("a {}x{} picture's targets", extent.width, extent.height);
+        crate::fibers::budget::check(&what, bytes).map_err(Error::Usage)
+    }
+
     /// Uploads `slices` to draw behind the fibers in every frame from now
     /// on, replacing those there (none: no slice pass).
     pub fn set_slices(&mut self, slices: &[Slice]) -> Result<()> {
+        if let Some(extent) = self.extent() {
+            self.check_budget(extent, slices.first().is_some_and(|s| s.opacity < 1.0))?;
+        }
         self.wait_frames()?;
         self.slices.clear();
         self.slice_opacity = slices.first().map_or(1.0, |s| s.opacity);
@@ -324,12 +341,7 @@ impl Renderer {
     /// The targets' bytes are checked against the memory budget
     /// (`--max-memory`, else what the machine has) before any is made.
     pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
-        let extent = vk::Extent2D { width, height };
-        crate::fibers::budget::check(
-            &format!("a {width}x{height} picture's targets"),
-            Targets::bytes(extent, self.gbuffer.format()),
-        )
-        .map_err(Error::Usage)?;
+        self.check_budget(vk::Extent2D { width, height }, self.see_through())?;
         self.wait_frames()?;
         self.targets = None;
         self.targets = Some(Targets::new(&self.gpu, vk::Extent2D { width, height }, self.gbuffer.format()));

@@ -121,8 +121,12 @@ impl Targets {
     /// The most bytes the targets of a frame of `extent` can take, every
     /// one made, with a readback of the final image: what the memory
     /// budget is checked against before any is made.
-    pub fn bytes(extent: vk::Extent2D, gbuffer: vk::Format) -> u64 {
-        let per_pixel: u64 = Target::ALL.iter().map(|t| texel_size(t.format(gbuffer)) as u64).sum::<u64>() + 4;
+    /// The see-through slices' two (`see_through`) count only where a
+    /// frame draws them.
+    pub fn bytes(extent: vk::Extent2D, gbuffer: vk::Format, see_through: bool) -> u64 {
+        let drawn = |t: &&Target| see_through || !matches!(t, Target::SliceLayer | Target::SliceDepth);
+        let per_pixel: u64 =
+            Target::ALL.iter().filter(drawn).map(|t| texel_size(t.format(gbuffer)) as u64).sum::<u64>() + 4;
         per_pixel * extent.width as u64 * extent.height as u64
     }
 
