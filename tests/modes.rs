@@ -302,7 +302,9 @@ fn compute_post_passes_draw_the_fragment_passes_image() {
         compute.post = fiberpencil::settings::Post::Compute;
         let (a, _) = common::draw(&mut r, &scene, &camera, &fragment);
         let (b, report) = common::draw(&mut r, &scene, &camera, &compute);
-        assert_eq!(report.passes.len(), 6 + global as usize);
+        // Compute mode's clears are a span of their own.
+        assert_eq!(report.passes.len(), 6 + global as usize + 1);
+        assert_eq!(report.passes[0].name, "clear");
         let off =
             a.chunks_exact(4).zip(b.chunks_exact(4)).filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 1)).count();
         assert_eq!(off, 0, "{off} pixels differ between fragment and compute post passes (global SSAO {global})");
@@ -313,7 +315,7 @@ fn compute_post_passes_draw_the_fragment_passes_image() {
     fused_compute.post = fiberpencil::settings::Post::Compute;
     let (a, _) = common::draw(&mut r, &scene, &camera, &fused);
     let (b, report) = common::draw(&mut r, &scene, &camera, &fused_compute);
-    assert_eq!(report.passes.len(), 3);
+    assert_eq!(report.passes.len(), 1 + 3, "the clears, and the fused mode's three passes");
     let off = a.chunks_exact(4).zip(b.chunks_exact(4)).filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 1)).count();
     assert_eq!(off, 0, "{off} pixels differ between fragment and compute post passes in fused mode");
     drop(r);

@@ -19,7 +19,17 @@ fn counters_agree_with_the_scene() {
     let camera = common::camera(&scene);
     for settings in [Settings::default(), Settings { post: Post::Compute, ..Default::default() }] {
         let report = r.render(&scene, &camera, &settings).unwrap();
-        let counted: Vec<_> = report.passes.iter().map(|p| (p.name.as_str(), p.counters.unwrap())).collect();
+        // Compute mode's clears are a span of their own, which counts nothing.
+        let (clears, passes): (Vec<_>, Vec<_>) = report.passes.iter().partition(|p| p.name == "clear");
+        assert_eq!(clears.len(), (settings.post == Post::Compute) as usize);
+        for c in clears {
+            let n = c.counters.unwrap();
+            assert_eq!(
+                (n.input_assembly_primitives, n.fragment_shader_invocations, n.compute_shader_invocations),
+                (0, 0, 0)
+            );
+        }
+        let counted: Vec<_> = passes.iter().map(|p| (p.name.as_str(), p.counters.unwrap())).collect();
         eprintln!("{:?}: {counted:#?}", settings.post);
         let [geometry, neighbourhood, sweep] = [counted[0].1, counted[1].1, counted[2].1];
         // Pass 1 takes every triangle of the level before any is clipped or culled.
