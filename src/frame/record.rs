@@ -362,7 +362,8 @@ impl<'a> Recorder<'a> {
             d.cmd_bind_pipeline(cmd, compute, pipeline);
             d.cmd_bind_descriptor_sets(cmd, compute, layout, 0, &[set], &[]);
             d.cmd_push_constants(cmd, layout, stages, 0, step.push.bytes());
-            d.cmd_dispatch(cmd, extent.width.div_ceil(16), extent.height.div_ceil(16), 1);
+            let side = crate::gpu::limits::WORKGROUP_SIDE;
+            d.cmd_dispatch(cmd, extent.width.div_ceil(side), extent.height.div_ceil(side), 1);
         }
         Ok(())
     }

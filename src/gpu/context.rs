@@ -59,8 +59,8 @@ pub struct DeviceInfo {
     pub driver_info: String,
     pub driver_version: u32,
     pub api_version: String,
-    /// Nanoseconds per timestamp tick, or None where graphics and compute
-    /// queues cannot take timestamps.
+    /// Nanoseconds per timestamp tick, or None where the queue's family
+    /// takes no timestamps (no valid bits).
     pub timestamp_period_ns: Option<f64>,
     pub timestamp_valid_bits: u32,
     /// Dynamic uniform buffer offsets are multiples of this.
@@ -307,7 +307,10 @@ fn pick_device(
             None => true,
         };
         let Some(family) =
-            (0..families.len()).find(|&i| families[i].queue_flags.contains(vk::QueueFlags::GRAPHICS) && presents(i))
+            // The passes record graphics and compute work on one queue.
+            (0..families.len()).find(|&i| {
+                families[i].queue_flags.contains(vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE) && presents(i)
+            })
         else {
             continue;
         };
@@ -352,7 +355,9 @@ fn device_info(
         instance.get_physical_device_properties2(physical, &mut props2);
         instance.get_physical_device_queue_family_properties(physical)[family as usize]
     };
-    let timestamps = props.limits.timestamp_compute_and_graphics == vk::TRUE && family.timestamp_valid_bits > 0;
+    // The queue's own family says whether it takes timestamps
+    // (timestampComputeAndGraphics says whether every such family does).
+    let timestamps = family.timestamp_valid_bits > 0;
     let v = props.api_version;
     DeviceInfo {
         name: props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned(),
@@ -382,23 +387,21 @@ fn create_device(
     let priorities = [1.0];
     let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&priorities)];
     let extensions = if window { vec![khr::swapchain::NAME.as_ptr()] } else { Vec::new() };
-    // SAFETY: a query on a device of this instance.
-    let supported = unsafe { instance.get_physical_device_features(physical) };
+    // SAFETY: queries on a device of this instance.
+    let (supported, props) =
+        unsafe { (instance.get_physical_device_features(physical), instance.get_physical_device_properties(physical)) };
     let statistics = supported.pipeline_statistics_query == vk::TRUE;
-    // The tube passes draw every fiber with one indirect draw, its table
-    // entry at its firstInstance.
-    for (has, feature) in [
-        (supported.multi_draw_indirect, "multiDrawIndirect"),
-        (supported.draw_indirect_first_instance, "drawIndirectFirstInstance"),
-    ] {
-        if has != vk::TRUE {
-            return Err(Error::NoDevice(format!("the Vulkan device lacks {feature}, which the tube passes need")));
-        }
-    }
+    // SAFETY: a query on a device of this instance.
+    let format = |f| unsafe { instance.get_physical_device_format_properties(physical, f) }.optimal_tiling_features;
+    let enable = super::limits::check(&props.limits, &supported, &format).map_err(|lacks| {
+        let name = props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
+        Error::NoDevice(format!("the Vulkan device {name} cannot draw fiberpencil's frames: {}", lacks.join("; ")))
+    })?;
     let features = vk::PhysicalDeviceFeatures::default()
         .pipeline_statistics_query(statistics)
         .multi_draw_indirect(true)
-        .draw_indirect_first_instance(true);
+        .draw_indirect_first_instance(true)
+        .full_draw_index_uint32(enable.full_draw_index_uint32);
     let info = vk::DeviceCreateInfo::default()
         .queue_create_infos(&queues)
         .enabled_extension_names(&extensions)

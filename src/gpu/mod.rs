@@ -1,6 +1,7 @@
 //! Thin wrappers over Vulkan: one concept a file.
 
 pub mod context;
+pub mod limits;
 pub mod memory;
 pub mod owned;
 pub mod pipeline;

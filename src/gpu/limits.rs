@@ -1,0 +1,160 @@
+//! What the renderer asks of a device beyond what Vulkan 1.0 guarantees,
+//! checked before the device is made: each shortfall one sentence, all of
+//! them at once, where otherwise a driver would fail later or, worse, draw
+//! something else.
+//!
+//! - The tube passes draw every fiber with one indirect draw, its table
+//!   entry at its firstInstance (multiDrawIndirect, drawIndirectFirstInstance).
+//! - Their index pattern names the end cap's vertices from `TUBE_END_CAP`
+//!   (0x7fff_fff0): maxDrawIndexedIndexValue must reach it, or the device
+//!   must have fullDrawIndexUint32, which is then turned on (Vulkan
+//!   guarantees 2^24 - 1 only).
+//! - The compute passes run 16x16 workgroups (256 invocations; Vulkan
+//!   guarantees 128).
+//! - The largest push-constant block must fit maxPushConstantsSize.
+//! - Each target's format must take the uses the passes make of it in
+//!   optimal tiling (depth attachment and sampling for D32_SFLOAT, storage
+//!   for the compute passes' images, ...).
+
+use ash::vk;
+
+use crate::passes::{DEPTH_FORMAT, FINAL_FORMAT, FLOAT4_FORMAT};
+use crate::shaders::interface::{INTERFACES, TUBE_END_CAP};
+
+/// The compute passes' workgroup side (shaders-glsl/*.comp's local_size).
+pub const WORKGROUP_SIDE: u32 = 16;
+
+/// What the device must be made with, beyond what it always is.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Enable {
+    /// Index values up to 2^32 - 1 (maxDrawIndexedIndexValue is below `TUBE_END_CAP`).
+    pub full_draw_index_uint32: bool,
+}
+
+/// The formats the targets and textures use, and what each must take.
+fn formats() -> Vec<(vk::Format, vk::FormatFeatureFlags, &'static str)> {
+    use vk::FormatFeatureFlags as F;
+    vec![
+        (DEPTH_FORMAT, F::DEPTH_STENCIL_ATTACHMENT | F::SAMPLED_IMAGE, "the depth targets"),
+        (FLOAT4_FORMAT, F::COLOR_ATTACHMENT | F::SAMPLED_IMAGE | F::STORAGE_IMAGE, "the RGBA32F G-buffers and pass 2"),
+        (vk::Format::R16G16B16A16_SFLOAT, F::COLOR_ATTACHMENT | F::SAMPLED_IMAGE, "the RGBA16F G-buffers"),
+        (crate::passes::runs::RUNS_FORMAT, F::COLOR_ATTACHMENT | F::SAMPLED_IMAGE, "the fiber runs pass"),
+        (FINAL_FORMAT, F::COLOR_ATTACHMENT | F::STORAGE_IMAGE | F::SAMPLED_IMAGE, "the final image and the slices"),
+        (vk::Format::R32_SFLOAT, F::STORAGE_IMAGE | F::SAMPLED_IMAGE, "the compute sweep's depth"),
+    ]
+}
+
+/// What `limits`, `features` and the optimal-tiling features of each
+/// format (`format`) lack; or what to enable.
+pub fn check(
+    limits: &vk::PhysicalDeviceLimits,
+    features: &vk::PhysicalDeviceFeatures,
+    format: &dyn Fn(vk::Format) -> vk::FormatFeatureFlags,
+) -> Result<Enable, Vec<String>> {
+    let mut lacks = Vec::new();
+    for (has, feature) in [
+        (features.multi_draw_indirect, "multiDrawIndirect"),
+        (features.draw_indirect_first_instance, "drawIndirectFirstInstance"),
+    ] {
+        if has != vk::TRUE {
+            lacks.push(format!("it lacks {feature}, which the tube passes' indirect draws need"));
+        }
+    }
+    let highest_index = TUBE_END_CAP + 3;
+    let full_index = limits.max_draw_indexed_index_value < highest_index;
+    if full_index && features.full_draw_index_uint32 != vk::TRUE {
+        lacks.push(format!(
+            "its index values reach {:#x} (maxDrawIndexedIndexValue), the tube passes' index pattern {highest_index:#x}, and it lacks fullDrawIndexUint32",
+            limits.max_draw_indexed_index_value
+        ));
+    }
+    let side = WORKGROUP_SIDE;
+    let size = limits.max_compute_work_group_size;
+    if limits.max_compute_work_group_invocations < side * side || size[0] < side || size[1] < side {
+        lacks.push(format!(
+            "its compute workgroups reach {}x{} and {} invocations (maxComputeWorkGroupSize, maxComputeWorkGroupInvocations), the compute passes' are {side}x{side}",
+            size[0],
+            size[1],
+            limits.max_compute_work_group_invocations
+        ));
+    }
+    let push = INTERFACES.iter().filter_map(|i| i.push).map(|b| (b.size, b.rust_name)).max();
+    if let Some((bytes, block)) = push.filter(|&(bytes, _)| bytes as u32 > limits.max_push_constants_size) {
+        lacks.push(format!(
+            "its push constants hold {} bytes (maxPushConstantsSize), {block} takes {bytes}",
+            limits.max_push_constants_size
+        ));
+    }
+    for (f, needed, what) in formats() {
+        let missing = needed & !format(f);
+        if !missing.is_empty() {
+            lacks.push(format!("{f:?} lacks {missing:?} in optimal tiling, which {what} need"));
+        }
+    }
+    match lacks.is_empty() {
+        true => Ok(Enable { full_draw_index_uint32: full_index }),
+        false => Err(lacks),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Vulkan 1.0's guarantees where fiberpencil needs no more, and what
+    /// it needs beyond them.
+    fn a_device() -> (vk::PhysicalDeviceLimits, vk::PhysicalDeviceFeatures) {
+        let limits = vk::PhysicalDeviceLimits {
+            max_draw_indexed_index_value: u32::MAX,
+            max_compute_work_group_invocations: 1024,
+            max_compute_work_group_size: [1024, 1024, 64],
+            max_push_constants_size: 128,
+            ..Default::default()
+        };
+        let features = vk::PhysicalDeviceFeatures {
+            multi_draw_indirect: vk::TRUE,
+            draw_indirect_first_instance: vk::TRUE,
+            ..Default::default()
+        };
+        (limits, features)
+    }
+
+    fn everything(_: vk::Format) -> vk::FormatFeatureFlags {
+        vk::FormatFeatureFlags::from_raw(!0)
+    }
+
+    #[test]
+    fn a_device_with_what_is_needed_passes() {
+        let (limits, features) = a_device();
+        assert_eq!(check(&limits, &features, &everything), Ok(Enable::default()));
+    }
+
+    #[test]
+    fn a_24_bit_index_range_needs_full_draw_index_uint32() {
+        let (mut limits, mut features) = a_device();
+        limits.max_draw_indexed_index_value = (1 << 24) - 1;
+        let lacks = check(&limits, &features, &everything).unwrap_err();
+        assert_eq!(lacks.len(), 1);
+        assert!(lacks[0].contains("0xffffff (maxDrawIndexedIndexValue)") && lacks[0].contains("fullDrawIndexUint32"));
+        features.full_draw_index_uint32 = vk::TRUE;
+        assert_eq!(check(&limits, &features, &everything), Ok(Enable { full_draw_index_uint32: true }));
+    }
+
+    #[test]
+    fn every_shortfall_is_named_at_once() {
+        let (mut limits, mut features) = a_device();
+        limits.max_compute_work_group_invocations = 128;
+        limits.max_push_constants_size = 64;
+        features.multi_draw_indirect = vk::FALSE;
+        let no_depth = |f: vk::Format| match f {
+            DEPTH_FORMAT => vk::FormatFeatureFlags::SAMPLED_IMAGE,
+            _ => everything(f),
+        };
+        let lacks = check(&limits, &features, &no_depth).unwrap_err();
+        assert_eq!(lacks.len(), 4, "{lacks:#?}");
+        assert!(lacks[0].contains("multiDrawIndirect"));
+        assert!(lacks[1].contains("128 invocations") && lacks[1].contains("16x16"));
+        assert!(lacks[2].contains("hold 64 bytes") && lacks[2].contains("takes 128"), "{}", lacks[2]);
+        assert!(lacks[3].contains("D32_SFLOAT lacks DEPTH_STENCIL_ATTACHMENT"), "{}", lacks[3]);
+    }
+}
