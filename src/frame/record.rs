@@ -182,7 +182,24 @@ impl<'a> Recorder<'a> {
             let was = self.uses.get(&target).copied().unwrap_or(BEFORE_THE_FRAME);
             let hazard = was.layout != want.layout || was.access.intersects(WRITES) || want.access.intersects(WRITES);
             if !hazard {
-                // Read after read: later writers must also wait for this reader.
+                // Read after read: later writers must also wait for this reader. A reader at a
+                // stage the last barrier did not reach waits for the readers it did reach, and so
+                // for their barrier, which made the last write available (no write to flush).
+                let new_stages = want.stages & !was.stages;
+                if !new_stages.is_empty() {
+                    (src, dst) = (src | was.stages, dst | new_stages);
+                    let image = self.targets.image(target)?;
+                    barriers.push(
+                        vk::ImageMemoryBarrier::default()
+                            .dst_access_mask(want.access)
+                            .old_layout(was.layout)
+                            .new_layout(was.layout)
+                            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                            .image(*image.image)
+                            .subresource_range(subresource(image.format)),
+                    );
+                }
                 let merged = Use { stages: was.stages | want.stages, access: was.access | want.access, ..was };
                 self.uses.insert(target, merged);
                 continue;

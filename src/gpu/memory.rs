@@ -275,12 +275,29 @@ impl Image {
     }
 }
 
-/// Copies `size` bytes from the start of `src` to `dst` at `offset`, and waits.
+/// Copies `size` bytes from the start of `src` to `dst` at `offset`, and
+/// waits. The copy is made visible to every later read of the buffer (a
+/// barrier's second scope holds the later submissions on the queue: the
+/// host's wait alone orders nothing on the device).
 fn copy(gpu: &Gpu, src: &Buffer, dst: &Buffer, offset: u64, size: u64) -> Result<()> {
     let region = [vk::BufferCopy::default().dst_offset(offset).size(size)];
+    let written = [vk::BufferMemoryBarrier::default()
+        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+        .dst_access_mask(
+            vk::AccessFlags::SHADER_READ | vk::AccessFlags::INDEX_READ | vk::AccessFlags::INDIRECT_COMMAND_READ,
+        )
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(*dst.buffer)
+        .offset(offset)
+        .size(size)];
     gpu.one_shot(|cmd| {
+        let (transfer, all) = (vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::ALL_COMMANDS);
         // SAFETY: both buffers are alive until one_shot has waited for the copy.
-        unsafe { gpu.device.cmd_copy_buffer(cmd, *src.buffer, *dst.buffer, &region) };
+        unsafe {
+            gpu.device.cmd_copy_buffer(cmd, *src.buffer, *dst.buffer, &region);
+            gpu.device.cmd_pipeline_barrier(cmd, transfer, all, vk::DependencyFlags::empty(), &[], &written, &[]);
+        }
     })
 }
 
