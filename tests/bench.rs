@@ -112,6 +112,20 @@ fn json(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
+/// `report` with every time `factor` times longer: a copy of a slower binary's run.
+fn slower(mut report: serde_json::Value, factor: f64) -> serde_json::Value {
+    let longer = |v: &mut serde_json::Value| *v = (v.as_f64().unwrap() * factor).into();
+    for cell in report["cells"].as_array_mut().unwrap() {
+        longer(&mut cell["gpu_ms"]["median"]);
+        cell["frame_ms"].as_array_mut().unwrap().iter_mut().for_each(longer);
+        for pass in cell["passes"].as_array_mut().unwrap() {
+            longer(&mut pass["median_ms"]);
+            pass["samples_ms"].as_array_mut().unwrap().iter_mut().for_each(longer);
+        }
+    }
+    report
+}
+
 #[test]
 fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
     let _turn = one_at_a_time();
@@ -199,17 +213,7 @@ fn bench_compare_tells_a_slowdown_from_the_same_run() {
         a.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let mut slower = json(&a);
-    let longer = |v: &mut serde_json::Value| *v = (v.as_f64().unwrap() * 10.0).into();
-    for cell in slower["cells"].as_array_mut().unwrap() {
-        longer(&mut cell["gpu_ms"]["median"]);
-        cell["frame_ms"].as_array_mut().unwrap().iter_mut().for_each(longer);
-        for pass in cell["passes"].as_array_mut().unwrap() {
-            longer(&mut pass["median_ms"]);
-            pass["samples_ms"].as_array_mut().unwrap().iter_mut().for_each(longer);
-        }
-    }
-    std::fs::write(&b, serde_json::to_string(&slower).unwrap()).unwrap();
+    std::fs::write(&b, serde_json::to_string(&slower(json(&a), 10.0)).unwrap()).unwrap();
     let compare = |x: &std::path::Path, y: &std::path::Path| {
         common::fiberpencil()
             .args(["bench-compare", x.to_str().unwrap(), y.to_str().unwrap(), "--fail-above", "5"])
@@ -346,21 +350,10 @@ fn repeated_runs_a_side_are_the_same_binary_and_a_slower_copy_is_not() {
     }
     let run = |name: &str| dir.join(name).to_str().unwrap().to_string();
     assert!(!dir.join("a.json").exists() && dir.join("a-1.json").exists() && dir.join("a-2.json").exists());
-    let slower = |from: &str, to: &str| {
-        let mut r = json(&dir.join(from));
-        let longer = |v: &mut serde_json::Value| *v = (v.as_f64().unwrap() * 1.5).into();
-        for cell in r["cells"].as_array_mut().unwrap() {
-            longer(&mut cell["gpu_ms"]["median"]);
-            cell["frame_ms"].as_array_mut().unwrap().iter_mut().for_each(longer);
-            for pass in cell["passes"].as_array_mut().unwrap() {
-                longer(&mut pass["median_ms"]);
-                pass["samples_ms"].as_array_mut().unwrap().iter_mut().for_each(longer);
-            }
-        }
-        std::fs::write(dir.join(to), serde_json::to_string(&r).unwrap()).unwrap();
-    };
-    slower("b-1.json", "c-1.json");
-    slower("b-2.json", "c-2.json");
+    for run in ["1", "2"] {
+        let copy = slower(json(&dir.join(format!("b-{run}.json"))), 1.5);
+        std::fs::write(dir.join(format!("c-{run}.json")), serde_json::to_string(&copy).unwrap()).unwrap();
+    }
     let compare = |a: &str, b: &str| {
         common::fiberpencil().args(["bench-compare", a, b, "--margin", "10", "--fail-above", "10"]).output().unwrap()
     };

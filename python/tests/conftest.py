@@ -12,6 +12,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
+import fiberpencil
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 TEMPLATE = ROOT / "data" / "MNI152_2009_template.nii.gz"
 BIN = os.environ.get("FIBERPENCIL_BIN", str(ROOT / "target" / "release" / "fiberpencil"))
@@ -35,6 +37,13 @@ def cli_error(*args):
     run = subprocess.run([BIN, "render", *map(str, args), "-o", os.devnull + ".png"], capture_output=True, text=True)
     assert run.returncode != 0
     return run.stderr.strip().removeprefix("fiberpencil: ")
+
+
+@pytest.fixture(scope="module")
+def session():
+    """A session for a test module's pictures."""
+    with fiberpencil.Session() as s:
+        yield s
 
 
 @pytest.fixture(scope="module")

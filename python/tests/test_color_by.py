@@ -8,12 +8,6 @@ import fiberpencil
 from conftest import SIZE, cli
 
 
-@pytest.fixture(scope="module")
-def session():
-    with fiberpencil.Session() as s:
-        yield s
-
-
 def test_direction_colours_are_the_command_lines(tmp_path, session, stroke):
     scene = session.load(stroke)
     for mode in ("fused", "thesis"):

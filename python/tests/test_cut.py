@@ -10,12 +10,6 @@ import fiberpencil
 from conftest import SIZE, cli, cli_error
 
 
-@pytest.fixture(scope="module")
-def session():
-    with fiberpencil.Session() as s:
-        yield s
-
-
 def test_a_cut_picture_is_the_command_lines(tmp_path, session, stroke):
     scene = session.load(stroke)
     whole = np.asarray(session.render(scene, size=SIZE, view="left"))

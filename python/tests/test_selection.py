@@ -20,12 +20,6 @@ SHAPE = (40, 60, 40)
 
 
 @pytest.fixture(scope="module")
-def session():
-    with fiberpencil.Session() as s:
-        yield s
-
-
-@pytest.fixture(scope="module")
 def streamlines(trk):
     """Each streamline's points in RAS+ mm, as float64."""
     return [np.asarray(s, dtype=np.float64) for s in trk.streamlines]

@@ -23,12 +23,6 @@ from conftest import BIN, ROOT, SIZE, TEMPLATE, cli
 BUNDLE = ROOT / "data" / "ukf_seeds_tc.vtk"
 
 
-@pytest.fixture(scope="module")
-def session():
-    with fiberpencil.Session() as s:
-        yield s
-
-
 def differing(a, b):
     a, b = np.asarray(a), np.asarray(b)
     assert a.shape == b.shape, (a.shape, b.shape)
