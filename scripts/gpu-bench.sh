@@ -11,7 +11,8 @@
 # FIBERPENCIL_DEVICE=name; more frames per cell with FRAMES=N (default 20,
 # or auto); WARMUP=N warm-up frames (default 5), for WARMUP_SECONDS at
 # least (default 1: a GPU's clocks take about that to rise). Each grid is
-# timed as a viewer runs frames and again with every pass isolated by a full
+# timed with each frame waited for, pipelined as a viewer runs frames (both
+# frame slots busy, --pipelined), and with every pass isolated by a full
 # barrier before its timestamp (--isolate-passes), so that per-pass times
 # mean the same on every vendor. Compare two runs with:
 # fiberpencil bench-compare A.json B.json
@@ -55,6 +56,8 @@ for model in embedded thesis-synthetic; do
   "$bin" bench "${timed[@]}" --floor "${extra[@]}" --json "$dir/$model.json" --markdown "$dir/$model.md"
   "$bin" bench "${timed[@]}" --isolate-passes "${extra[@]}" --json "$dir/$model-isolated.json" \
     --markdown "$dir/$model-isolated.md"
+  "$bin" bench "${timed[@]}" --pipelined "${extra[@]}" --json "$dir/$model-pipelined.json" \
+    --markdown "$dir/$model-pipelined.md"
   # The counters, in a run of their own (its times are not the figures).
   "$bin" bench --check --frames 3 --warmup 1 --counters "${extra[@]}" --json "$dir/$model-counters.json" \
     --markdown "$dir/$model-counters.md"

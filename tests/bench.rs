@@ -372,3 +372,39 @@ fn repeated_runs_a_side_are_the_same_binary_and_a_slower_copy_is_not() {
     assert!(text.lines().filter(|l| l.starts_with("| ")).skip(1).all(|l| l.contains("**slower**")), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--pipelined`: every frame asked for is timed, whatever the warm-up
+/// (a frame's report comes back a slot later), and the report says so.
+#[test]
+fn pipelined_frames_are_all_timed() {
+    let _turn = one_at_a_time();
+    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-pipelined-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for warmup in ["0", "3"] {
+        let (path, md) = (dir.join(format!("p{warmup}.json")), dir.join(format!("p{warmup}.md")));
+        let out = bench(&[
+            "--levels",
+            "1",
+            "--kernels",
+            "7",
+            "--sizes",
+            "64x64",
+            "--frames",
+            "5",
+            "--warmup",
+            warmup,
+            "--pipelined",
+            "--json",
+            path.to_str().unwrap(),
+            "--markdown",
+            md.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let r = json(&path);
+        let cell = &r["cells"][0];
+        assert_eq!((&cell["frames"], cell["frame_ms"].as_array().unwrap().len()), (&5.into(), 5), "warm-up {warmup}");
+        assert_eq!(r["grid"]["pipelined"], true);
+        assert!(std::fs::read_to_string(&md).unwrap().contains("frames pipelined, both slots busy"));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

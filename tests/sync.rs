@@ -207,6 +207,30 @@ fn a_turntable_is_hazard_free() {
     assert_hazard_free("turntable", &args);
 }
 
+/// Frames pipelined (both frame slots busy, as the viewer runs them), in
+/// both post modes, with the passes isolated too.
+#[test]
+fn pipelined_frames_are_hazard_free() {
+    let args = [
+        "bench",
+        "--pipelined",
+        "--levels",
+        "1,2",
+        "--kernels",
+        "7",
+        "--sizes",
+        "64x64",
+        "--posts",
+        "fragment,compute",
+        "--frames",
+        "4",
+        "--warmup",
+        "1",
+    ];
+    assert_hazard_free("pipelined", &args);
+    assert_hazard_free("pipelined-isolated", &[&args[..], &["--isolate-passes"]].concat());
+}
+
 /// Uploads: a generated model of a million points, and a scene whose
 /// points a level of detail reduced.
 #[test]

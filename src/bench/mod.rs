@@ -20,7 +20,7 @@ use crate::error::{Error, Result};
 use crate::fibers::levels::Thresholds;
 use crate::fibers::Fibers;
 use crate::frame::plan::{Plan, Step};
-use crate::frame::{FrameReport, Renderer};
+use crate::frame::{FrameReport, FrameSync, Renderer};
 use crate::gpu::{Counters, Gpu};
 use crate::passes::PassId;
 use crate::scene::{Scene, SceneOptions};
@@ -69,6 +69,9 @@ pub struct Grid {
     pub warmup_seconds: f64,
     /// A full barrier before each timestamp (`Renderer::set_isolate`).
     pub isolate_passes: bool,
+    /// Frames submitted without waiting, both frame slots busy, as a viewer
+    /// runs them (`Renderer::render_async`); false: each frame waited for.
+    pub pipelined: bool,
     /// Degrees the camera turns about the model per frame.
     pub orbit_degrees: f32,
     /// Also time the geometry alone (the floor) in every cell.
@@ -90,6 +93,7 @@ impl Default for Grid {
             warmup: 2,
             warmup_seconds: 0.0,
             isolate_passes: false,
+            pipelined: false,
             orbit_degrees: 1.0,
             floor: false,
             gbuffers: vec![GBuffer::Rgba32f],
@@ -378,15 +382,32 @@ fn time_frames(
     };
     // The warm-up: its frames, for its seconds too; the timed frames' views
     // follow on from its frame count whatever the seconds added.
+    // Pipelined, a frame's report comes back when its slot is next used:
+    // the first `warm` reports are the warm-up's.
+    let (mut warm, mut received) = (0, 0);
+    let mut timed_only = |report: Option<FrameReport>, warm: usize| {
+        report.filter(|_| {
+            received += 1;
+            received > warm
+        })
+    };
+    let draw = |renderer: &mut Renderer, camera: &Camera| -> Result<Option<FrameReport>> {
+        if !grid.pipelined {
+            return Ok(Some(renderer.render(scene, camera, settings)?));
+        }
+        let done = renderer.wait_next_slot()?;
+        renderer.render_async(scene, camera, settings, |_, _| Ok(()), FrameSync::default())?;
+        Ok(done)
+    };
     let warming = Instant::now();
-    let mut warm = 0;
     while warm < grid.warmup || warming.elapsed().as_secs_f64() < grid.warmup_seconds {
         if stop.load(Ordering::Relaxed) {
             return Ok(None);
         }
         let azimuth = (warm % grid.warmup.max(1)) as f32 * grid.orbit_degrees;
         let camera = Camera::framing(scene.aabb.0, scene.aabb.1, azimuth, 15.0, 1.0);
-        renderer.render(scene, &camera, settings)?;
+        let report = draw(renderer, &camera)?;
+        timed_only(report, usize::MAX);
         if grid.floor {
             renderer.render_floor(scene, &camera, settings)?;
         }
@@ -399,9 +420,9 @@ fn time_frames(
         }
         let azimuth = frame as f32 * grid.orbit_degrees;
         let camera = Camera::framing(scene.aabb.0, scene.aabb.1, azimuth, 15.0, 1.0);
-        let report = renderer.render(scene, &camera, settings)?;
+        let report = timed_only(draw(renderer, &camera)?, warm);
         let floor = if grid.floor { Some(renderer.render_floor(scene, &camera, settings)?) } else { None };
-        timed.frames.push(report);
+        timed.frames.extend(report);
         timed.floor.extend(floor);
         timed.camera = camera;
         let n = timed.frames.len();
@@ -412,6 +433,10 @@ fn time_frames(
                 break;
             }
         }
+    }
+    // The frames still in flight.
+    for report in renderer.wait_in_flight()? {
+        timed.frames.extend(timed_only(Some(report), warm));
     }
     Ok(Some(timed))
 }

@@ -238,7 +238,12 @@ fn header(r: &Report) -> String {
         r.grid.warmup,
         if r.grid.warmup_seconds > 0.0 { format!(" and {} s", r.grid.warmup_seconds) } else { String::new() },
         r.grid.orbit_degrees,
-        if r.grid.isolate_passes { "; each pass isolated by a full barrier before its timestamp" } else { "" },
+        match (r.grid.isolate_passes, r.grid.pipelined) {
+            (false, false) => "",
+            (true, false) => "; each pass isolated by a full barrier before its timestamp",
+            (false, true) => "; frames pipelined, both slots busy",
+            (true, true) => "; frames pipelined, both slots busy, each pass isolated by a full barrier before its timestamp",
+        },
     );
     let (s, points) = (&r.setup, r.dataset.points.max(1) as f64);
     md += &format!(

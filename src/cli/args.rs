@@ -368,6 +368,9 @@ pub struct BenchArgs {
     /// A full barrier before each timestamp, so that each pass's time is its own work alone on every device (a GPU may otherwise overlap a pass with the one before); the frame is then slower than a viewer's.
     #[arg(long)]
     pub isolate_passes: bool,
+    /// Submit each frame without waiting for the one before, both frame slots busy, as the viewer runs them (without it each frame is waited for, and a GPU idles between frames).
+    #[arg(long, conflicts_with = "floor")]
+    pub pipelined: bool,
     /// Degrees the camera turns per frame.
     #[arg(long, default_value_t = Grid::default().orbit_degrees, allow_hyphen_values = true, value_parser = finite)]
     pub orbit: f32,

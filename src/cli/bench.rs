@@ -135,6 +135,7 @@ fn grid(args: &BenchArgs) -> bench::Grid {
         warmup: args.warmup,
         warmup_seconds: args.warmup_seconds,
         isolate_passes: args.isolate_passes,
+        pipelined: args.pipelined,
         orbit_degrees: args.orbit,
         floor: args.floor,
         gbuffers: args.gbuffers.clone(),

@@ -426,6 +426,16 @@ impl Renderer {
         self.finish(self.next_slot())
     }
 
+    /// Waits for every frame in flight; their measurements, oldest first.
+    pub fn wait_in_flight(&mut self) -> Result<Vec<FrameReport>> {
+        let next = self.next_slot();
+        let mut reports = Vec::new();
+        for k in 0..FRAMES_IN_FLIGHT {
+            reports.extend(self.finish((next + k) % FRAMES_IN_FLIGHT)?);
+        }
+        Ok(reports)
+    }
+
     /// Records a frame, then `after` into the same command buffer (a
     /// window's blit and panel, with the final image in
     /// COLOR_ATTACHMENT_OPTIMAL), and submits it with `sync` without
