@@ -281,8 +281,8 @@ fn frames_auto_samples_until_the_median_is_known_and_check_refuses_a_debug_build
     assert!(!out.status.success() && said.contains("this is a debug build") && !said.contains("CPU device"), "{said}");
 }
 
-/// `--isolate-passes`: each cell's pass medians add up to its frame's
-/// median within 5 %, clears are their own span (in compute mode, before
+/// `--isolate-passes`: in each frame of each cell the passes add up to
+/// the frame within 5 %, clears are their own span (in compute mode, before
 /// the first pass), and the report says how the frames were warmed and
 /// timed; `--warmup-seconds` keeps warming a cell for its seconds.
 #[test]
@@ -321,9 +321,18 @@ fn isolated_passes_add_up_to_the_frame_and_clears_are_their_own_span() {
     assert_eq!(cells.len(), 4);
     for cell in cells {
         let passes = cell["passes"].as_array().unwrap();
-        let sum: f64 = passes.iter().map(|p| p["median_ms"].as_f64().unwrap()).sum();
-        let frame = cell["gpu_ms"]["median"].as_f64().unwrap();
-        assert!((sum - frame).abs() <= 0.05 * frame, "{}: passes {sum} ms, frame {frame} ms", cell["post"]);
+        // Frame by frame (medians of different frames need not add up).
+        let frames = cell["frame_ms"].as_array().unwrap();
+        assert_eq!(frames.len(), 5);
+        for (k, frame) in frames.iter().enumerate() {
+            let sum: f64 = passes.iter().map(|p| p["samples_ms"][k].as_f64().unwrap()).sum();
+            let frame = frame.as_f64().unwrap();
+            assert!(
+                (sum - frame).abs() <= 0.05 * frame,
+                "{} frame {k}: passes {sum} ms, frame {frame} ms",
+                cell["post"]
+            );
+        }
         let compute = cell["post"] == "compute";
         assert_eq!(passes[0]["name"] == "clear", compute, "{}: {passes:?}", cell["post"]);
     }
