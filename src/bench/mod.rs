@@ -215,6 +215,7 @@ impl std::fmt::Display for Variant {
 }
 
 /// What to benchmark: fibers and where they came from.
+#[derive(Clone)]
 pub struct Workload {
     pub name: String,
     pub fibers: Fibers,

@@ -173,10 +173,7 @@ pub fn report(args: &BenchArgs, given: Option<(fibers::Fibers, String)>, stop: &
     for run in 1..=args.repeat {
         let this = match run == args.repeat {
             true => workload.take().expect("taken by the last run only"),
-            false => {
-                let w = workload.as_ref().expect("kept for the later runs");
-                bench::Workload { name: w.name.clone(), fibers: w.fibers.clone(), bytes: w.bytes, load_s: w.load_s }
-            }
+            false => workload.clone().expect("kept for the later runs"),
         };
         let numbered = |path: &Option<PathBuf>| path.as_ref().map(|p| run_path(p, run, args.repeat));
         let mut files =

@@ -67,8 +67,9 @@ fn plane(ui: &mut Ui, id: impl std::hash::Hash + std::fmt::Debug, axis: &mut Axi
     *axis != was
 }
 
-/// Whether a control was let go (or changed without a drag): the time to cut.
-fn settled(r: &egui::Response) -> bool {
+/// Whether a control was let go (or changed without a drag): the time to
+/// act on it, not at every step of a drag.
+pub(super) fn settled(r: &egui::Response) -> bool {
     r.drag_stopped() || (r.changed() && !r.dragged())
 }
 

@@ -386,7 +386,7 @@ fn anatomy(ui: &mut Ui, a: &mut AnatomyState, actions: &mut Vec<Action>) {
         let slider = egui::Slider::new(&mut a.index, 0..=a.volume_count - 1).text("volume");
         let moved = ui.add(slider);
         // Read from the file once the slider is let go, not at every step of a drag.
-        if moved.drag_stopped() || (moved.changed() && !moved.dragged()) {
+        if super::cut::settled(&moved) {
             actions.push(Action::VolumeIndex(a.index));
         }
     }

@@ -97,8 +97,7 @@ pub fn show(ui: &mut Ui, s: &mut SphereState, kept: &str, actions: &mut Vec<Acti
     });
     ui.spacing_mut().slider_width = WIDTH - 110.0;
     let radius = ui.add(egui::Slider::new(&mut s.radius, 1.0..=40.0).text("radius").suffix(" mm"));
-    let settled = radius.drag_stopped() || (radius.changed() && !radius.dragged());
-    if s.centre.is_some() && (settled || s.kind != was) {
+    if s.centre.is_some() && (super::cut::settled(&radius) || s.kind != was) {
         actions.push(Action::Select);
     }
     match s.centre {
