@@ -23,5 +23,7 @@ for view in "${views[@]}"; do
     $b render $file $flags --style "$style" --size 690x450 -o "$out/$name-$style.png" --overwrite > /dev/null
   done
 done
+$b render data/ukf_seeds_tc.vtk --palette mono --levels 3 --zoom 1.5 --size 690x450 -o "$out/bundle-mono.png" --overwrite > /dev/null
+$b render --palette mono --levels 3 --zoom 3 --size 690x450 -o "$out/detail-mono.png" --overwrite > /dev/null
 $b render -o docs/images/default-scene.png --overwrite > /dev/null
 $b render --zoom 4 -o docs/images/default-scene-detail.png --overwrite > /dev/null

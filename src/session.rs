@@ -373,13 +373,16 @@ impl Session {
 
     /// Draws `scene` in `view` and `look`, and reads the picture back.
     pub fn render(&mut self, scene: &Scene, view: &View, look: &Look) -> Result<Picture> {
+        let direction = look.settings.color_by == crate::settings::ColorBy::Direction;
+        if direction && scene.palette == crate::fibers::levels::Palette::Mono {
+            return Err(Error::Usage("--palette mono draws in greys only: not with --color-by direction".into()));
+        }
         let camera = view.camera(scene)?;
         let renderer = self.renderer(scene, view, look)?;
         let report = renderer.render(scene, &camera, &look.settings)?;
         let mut rgba = renderer.read_color()?;
         self.check_validation()?;
         self.pictures += 1;
-        let direction = look.settings.color_by == crate::settings::ColorBy::Direction;
         if look.marker || direction {
             let mut image = crate::image::Rgba { width: view.size.0, height: view.size.1, pixels: rgba };
             let (right, up, toward) = camera.basis();

@@ -29,9 +29,14 @@ impl TextureParams {
 }
 
 /// The texture of each of `levels` levels: its grey range from `palette`,
-/// dots in `density` of the columns.
+/// dots in `density` of the columns (more for some palettes' uncertain levels).
 pub fn level_textures(palette: Palette, density: f32, levels: usize) -> Vec<TextureParams> {
-    (0..levels).map(|i| TextureParams { density, ..TextureParams::for_grey(palette.grey_range(i, levels)) }).collect()
+    (0..levels)
+        .map(|i| TextureParams {
+            density: (density * palette.density_scale(i, levels)).min(1.0),
+            ..TextureParams::for_grey(palette.grey_range(i, levels))
+        })
+        .collect()
 }
 
 /// `TEXTURE_SIZE`² RGBA texels, the same for the same seed.

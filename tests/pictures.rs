@@ -13,6 +13,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use fiberpencil::camera::Camera;
+use fiberpencil::fibers::levels::Palette;
 use fiberpencil::scene::{Scene, SceneOptions};
 use fiberpencil::settings::{ColorBy, Settings};
 use fiberpencil::stats::{self, Stats};
@@ -224,5 +225,43 @@ fn the_goals_hold_in_the_18_views() {
         }
     }
     assert!(failed.is_empty(), "goals not met: {failed:#?}");
+    common::assert_no_validation_messages(&gpu);
+}
+
+/// --palette mono, as render draws it (camera from the right, 690x450) on
+/// the embedded scene and on ukf_seeds_tc.vtk with 2 to 4 levels: every
+/// pixel grey, and the levels' mean lightnesses at least 25 apart in
+/// CIEDE2000 with 2 and 3 levels. 4 levels cannot be: four greys 25 apart
+/// need means from L* 0 to 98 (one level as dark as ink, one as light as
+/// the paper), and means from L* 5 to 95 are at best 23.4 apart; 15 is
+/// asked there (docs/PICTURES.md has the figures).
+#[test]
+fn mono_is_grey_and_its_levels_lie_apart() {
+    let gpu = common::gpu();
+    let size = (690, 450);
+    let mut failed = Vec::new();
+    for (name, fibers) in [("embedded", embedded()), ("ukf", common::ukf())] {
+        for levels in [2, 3, 4] {
+            let options = SceneOptions { levels: Some(levels), palette: Palette::Mono, ..SceneOptions::pencil() };
+            let scene = Scene::new(fibers.clone(), &options).unwrap();
+            let mut r = common::renderer(&gpu, &scene, size.0, size.1, 1);
+            let camera = Camera::framing(scene.aabb.0, scene.aabb.1, 0.0, 0.0, 1.0);
+            let settings = Settings::pencil();
+            let (rgba, _) = common::draw(&mut r, &scene, &camera, &settings);
+            let coloured = rgba.chunks_exact(4).filter(|p| p[0] != p[1] || p[1] != p[2]).count();
+            let s = stats::measure(&mut r, &scene, &camera, &settings, &rgba).unwrap();
+            let distance = s.min_level_distance.unwrap_or(0.0);
+            let lightness: Vec<String> = s.levels.iter().map(|l| format!("{:.1}", l.mean_lab[0])).collect();
+            let line = format!(
+                "{name} {levels} levels: {coloured} coloured pixels, L* {}, level distance {distance:.1}",
+                lightness.join(" ")
+            );
+            eprintln!("{line}");
+            if coloured > 0 || distance < if levels < 4 { 25.0 } else { 15.0 } {
+                failed.push(line);
+            }
+        }
+    }
+    assert!(failed.is_empty(), "mono: {failed:#?}");
     common::assert_no_validation_messages(&gpu);
 }

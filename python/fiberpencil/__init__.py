@@ -365,8 +365,8 @@ class Session:
         quantiles (none: one per TRX group, else 2), or ``thresholds``
         between them. ``style``: ``"pencil"`` or ``"thesis"`` (it sets the
         tubes' radius, textures and palette, and which keywords
-        ``render`` takes). ``palette``: ``"distinct"``, ``"okabe-ito"`` or
-        ``"thesis"``; ``colors``: one (r, g, b) in 0..1 per level;
+        ``render`` takes). ``palette``: ``"distinct"``, ``"okabe-ito"``,
+        ``"thesis"`` or ``"mono"`` (greys only, for print); ``colors``: one (r, g, b) in 0..1 per level;
         ``disabled_levels``: levels (from 1) not drawn. ``radius``: the
         tubes' in mm. ``texture_density``: the share of the random
         texture's columns that hold dots; ``seed``: its seed. ``tsf``:

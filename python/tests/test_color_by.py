@@ -1,5 +1,6 @@
 """color_by="direction": the picture is the command line's --color-by
-direction, legend included, and differs from the levels' colours."""
+direction, legend included, and differs from the levels' colours;
+palette="mono" is grey and refuses direction colours."""
 
 import numpy as np
 import pytest
@@ -18,3 +19,13 @@ def test_direction_colours_are_the_command_lines(tmp_path, session, stroke):
         assert np.count_nonzero(np.any(picture != by_level, axis=-1)) > picture.shape[0] * picture.shape[1] // 10
     with pytest.raises(fiberpencil.Error, match="color_by="):
         session.render(scene, size=SIZE, color_by="hue")
+
+
+def test_mono_is_grey_and_the_command_lines(tmp_path, session, stroke):
+    scene = session.load(stroke, palette="mono", levels=3)
+    picture = np.asarray(session.render(scene, size=SIZE, view="superior"))
+    expected = cli(tmp_path, stroke, "--view", "superior", "--palette", "mono", "--levels", "3")
+    assert np.array_equal(picture, expected), f"{np.count_nonzero(picture != expected)} values differ"
+    assert np.array_equal(picture[..., 0], picture[..., 1]) and np.array_equal(picture[..., 1], picture[..., 2])
+    with pytest.raises(fiberpencil.Error, match="greys only"):
+        session.render(scene, size=SIZE, color_by="direction")

@@ -16,6 +16,10 @@ pub enum Palette {
     Distinct,
     /// Okabe and Ito's colour-blind-safe colours, a grey range of its own per level.
     OkabeIto,
+    /// Black and white, for print: greys only, the levels told apart by
+    /// lightness and hatching density (the more uncertain, the darker and
+    /// the denser).
+    Mono,
 }
 
 const BLUE: [f32; 3] = [0.16, 0.36, 0.85];
@@ -42,6 +46,11 @@ impl Palette {
             (Palette::OkabeIto, 2) => vec![hex(0xe69f00), hex(0x0072b2)],
             (Palette::OkabeIto, 3) => vec![hex(0x009e73), hex(0xd55e00), hex(0x0072b2)],
             (Palette::OkabeIto, _) => vec![hex(0xf0e442), hex(0x009e73), hex(0xd55e00), hex(0x0072b2)],
+            (Palette::Mono, _) => {
+                return (0..levels)
+                    .map(|i| [MONO_GREY.0 + (MONO_GREY.1 - MONO_GREY.0) * Self::t(i, levels); 3])
+                    .collect()
+            }
         };
         pick.into_iter().cycle().take(levels).collect()
     }
@@ -55,6 +64,11 @@ impl Palette {
                 let hi = 0.75 - 0.35 * t;
                 (hi - 0.35, hi)
             }
+            Palette::Mono => {
+                let t = Self::t(level, levels);
+                let hi = MONO_TEXTURE_HI.0 + (MONO_TEXTURE_HI.1 - MONO_TEXTURE_HI.0) * t;
+                (hi * 0.5, hi)
+            }
             _ if levels == 1 => (0.05, 0.4),
             // [0.05, 0.75] in equal parts with a gap between them.
             _ => {
@@ -65,6 +79,34 @@ impl Palette {
         }
     }
 }
+
+impl Palette {
+    /// How much denser than the others' a level's hatching is: 1 but in
+    /// black and white, where it grows with the uncertainty.
+    pub fn density_scale(self, level: usize, levels: usize) -> f32 {
+        match self {
+            Palette::Mono => MONO_DENSITY.0 + (MONO_DENSITY.1 - MONO_DENSITY.0) * Self::t(level, levels),
+            _ => 1.0,
+        }
+    }
+
+    /// Where `level` lies from the least uncertain (0) to the most (1):
+    /// evenly, but for 4 levels, whose middle two mono sets apart in
+    /// CIEDE2000 lightness.
+    fn t(level: usize, levels: usize) -> f32 {
+        match levels {
+            1 => 1.0,
+            4 => [0.0, 0.36, 0.65, 1.0][level],
+            _ => level as f32 / (levels - 1) as f32,
+        }
+    }
+}
+
+/// Mono's level greys, texture greys' tops and hatching densities, from
+/// the least uncertain level to the most.
+const MONO_GREY: (f32, f32) = (0.95, 0.0);
+const MONO_TEXTURE_HI: (f32, f32) = (0.9, 0.15);
+const MONO_DENSITY: (f32, f32) = (0.5, 10.0);
 
 /// Thresholds `t` split values into levels: a value `v` is in level
 /// `#{t_i <= v}`.
@@ -155,6 +197,20 @@ impl Thresholds {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mono_is_grey_and_darker_and_denser_with_the_uncertainty() {
+        for levels in 2..=4 {
+            let colors = Palette::Mono.colors(levels);
+            assert!(colors.iter().all(|c| c[0] == c[1] && c[1] == c[2]), "{colors:?}");
+            for i in 1..levels {
+                assert!(colors[i][0] < colors[i - 1][0]);
+                assert!(Palette::Mono.grey_range(i, levels).1 < Palette::Mono.grey_range(i - 1, levels).1);
+                assert!(Palette::Mono.density_scale(i, levels) > Palette::Mono.density_scale(i - 1, levels));
+            }
+            assert_eq!(Palette::Distinct.density_scale(levels - 1, levels), 1.0);
+        }
+    }
 
     #[test]
     fn quantiles_split_evenly_and_never_leave_a_level_empty() {
