@@ -11,6 +11,9 @@ use std::hash::{DefaultHasher, Hash, Hasher};
 use std::path::Path;
 use std::process::Command;
 
+// Links shaderc (shaderc-link/).
+use fiberpencil_shaderc_link as _;
+
 #[path = "src/shaders/compile.rs"]
 mod compile;
 // The script uses the GLSL side only.

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Runs the full benchmark grid on the machine's GPU: sets the machine up
-# (scripts/setup-debian.sh on Debian), builds, and refuses to run where the
+# (scripts/setup-debian.sh on Debian; elsewhere shaderc's and glslang's
+# static libraries must be installed, and shaderc-link/ finds what that
+# glslang release provides), builds, and refuses to run where the
 # figures would not be benchmarks (bench --check: a debug build, the
 # validation layer, a CPU device such as lavapipe when the GPU's driver is
 # not visible). Times without counters (pipeline-statistics queries can

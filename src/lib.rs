@@ -6,6 +6,9 @@
 // ownership rule most of them rely on).
 #![warn(clippy::undocumented_unsafe_blocks)]
 
+// Links shaderc, which src/shaders/compile.rs uses (shaderc-link/).
+use fiberpencil_shaderc_link as _;
+
 pub mod animation;
 pub mod bench;
 pub mod camera;
