@@ -296,12 +296,19 @@ fn compute_post_passes_draw_the_fragment_passes_image() {
     let mut r = common::renderer(&gpu, &scene, 160, 120, 4);
     let camera = common::camera(&scene);
     scene.levels[1].shown = false;
+    // Storage usage only on the images a compute pass has written.
+    let storage = |r: &fiberpencil::frame::Renderer| {
+        [Target::Neighbourhood, Target::Color]
+            .map(|t| r.targets().get(t).unwrap().usage.contains(ash::vk::ImageUsageFlags::STORAGE))
+    };
     for global in [false, true] {
         let fragment = Settings { ssao_global: global, ..Default::default() };
         let mut compute = fragment.clone();
         compute.post = fiberpencil::settings::Post::Compute;
         let (a, _) = common::draw(&mut r, &scene, &camera, &fragment);
+        assert_eq!(storage(&r), [global, global], "storage usage once a compute pass has written them, not before");
         let (b, report) = common::draw(&mut r, &scene, &camera, &compute);
+        assert_eq!(storage(&r), [true, true]);
         // Compute mode's clears are a span of their own.
         assert_eq!(report.passes.len(), 6 + global as usize + 1);
         assert_eq!(report.passes[0].name, "clear");

@@ -263,7 +263,8 @@ impl Plan {
                 } else {
                     vk::ImageUsageFlags::COLOR_ATTACHMENT
                 };
-                if !o.target.usage().contains(need) {
+                let storage = if o.target.computed() { vk::ImageUsageFlags::STORAGE } else { Default::default() };
+                if !(o.target.usage() | storage).contains(need) {
                     return Err(at(format!("{} cannot be used as {need:?}", o.target.name())));
                 }
             }

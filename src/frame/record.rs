@@ -124,6 +124,11 @@ impl<'a> Recorder<'a> {
         (timestamps, isolate): (&mut Timestamps, bool),
         mut counters: Option<&mut Statistics>,
     ) -> Result<()> {
+        let written = plan.steps.iter().filter_map(|step| match step {
+            Step::Pass(p) if matches!(p.pass.desc().program, Program::Compute { .. }) => Some(p.outputs.iter()),
+            _ => None,
+        });
+        self.targets.writes_storage(&written.flatten().map(|o| o.target).collect::<Vec<_>>());
         for step in &plan.steps {
             match step {
                 Step::Clear { target, value, timestamp } => {

@@ -75,6 +75,11 @@ impl Target {
         matches!(self, Target::GBufferDepth | Target::ColorDepth | Target::SliceDepth)
     }
 
+    /// Whether a compute pass may write it as a storage image.
+    pub fn computed(self) -> bool {
+        matches!(self, Target::Neighbourhood | Target::Color | Target::ComputeDepth)
+    }
+
     /// The format, for a renderer whose G-buffers have `gbuffer`.
     pub fn format(self, gbuffer: vk::Format) -> vk::Format {
         match self {
@@ -87,7 +92,10 @@ impl Target {
         }
     }
 
-    /// Every way the passes, the clears and the read-backs use it.
+    /// Every way the passes, the clears and the read-backs use it, but
+    /// storage where only some modes' compute passes write it
+    /// (`Targets::writes_storage`): on some GPUs a storage image loses its
+    /// colour compression.
     pub fn usage(self) -> vk::ImageUsageFlags {
         use vk::ImageUsageFlags as U;
         match self {
@@ -97,8 +105,8 @@ impl Target {
             // Sampled by the see-through slices' pass, as the compute depth is.
             Target::ColorDepth => U::DEPTH_STENCIL_ATTACHMENT | U::SAMPLED,
             Target::SliceLayer => U::COLOR_ATTACHMENT | U::SAMPLED,
-            Target::Neighbourhood => U::COLOR_ATTACHMENT | U::SAMPLED | U::STORAGE | U::TRANSFER_SRC,
-            Target::Color => U::COLOR_ATTACHMENT | U::STORAGE | U::TRANSFER_SRC | U::TRANSFER_DST,
+            Target::Neighbourhood => U::COLOR_ATTACHMENT | U::SAMPLED | U::TRANSFER_SRC,
+            Target::Color => U::COLOR_ATTACHMENT | U::TRANSFER_SRC | U::TRANSFER_DST,
             Target::ComputeDepth => U::STORAGE | U::TRANSFER_DST | U::SAMPLED,
         }
     }
@@ -109,6 +117,8 @@ pub struct Targets {
     sets: HashMap<(&'static str, Vec<Target>), DescriptorSet>,
     framebuffers: HashMap<(PassId, Vec<Target>), Owned<vk::Framebuffer>>,
     images: BTreeMap<Target, Image>,
+    /// The targets a compute pass has written: made with storage usage.
+    storage: std::collections::BTreeSet<Target>,
     /// The layout the last recorded frame left each image in.
     pub(super) layouts: BTreeMap<Target, vk::ImageLayout>,
     gpu: Arc<Gpu>,
@@ -135,6 +145,7 @@ impl Targets {
             sets: HashMap::new(),
             framebuffers: HashMap::new(),
             images: BTreeMap::new(),
+            storage: Default::default(),
             layouts: BTreeMap::new(),
             gpu: gpu.clone(),
             extent,
@@ -146,10 +157,32 @@ impl Targets {
     pub fn image(&mut self, target: Target) -> Result<&Image> {
         if !self.images.contains_key(&target) {
             let format = target.format(self.gbuffer);
-            let image = Image::new(&self.gpu, target.name(), format, self.extent, target.usage())?;
+            let storage = match self.storage.contains(&target) {
+                true => vk::ImageUsageFlags::STORAGE,
+                false => vk::ImageUsageFlags::empty(),
+            };
+            let image = Image::new(&self.gpu, target.name(), format, self.extent, target.usage() | storage)?;
             self.images.insert(target, image);
         }
         Ok(&self.images[&target])
+    }
+
+    /// Before a frame whose compute passes write `written`: each of them
+    /// is made with storage usage from now on, and one made without it
+    /// before is dropped (once the device is idle), with what binds it, to
+    /// be made again.
+    pub fn writes_storage(&mut self, written: &[Target]) {
+        let new: Vec<Target> = written.iter().copied().filter(|t| self.storage.insert(*t)).collect();
+        if !new.iter().any(|t| self.images.contains_key(t)) {
+            return;
+        }
+        self.gpu.wait_idle();
+        self.sets.retain(|(_, bound), _| !bound.iter().any(|t| new.contains(t)));
+        self.framebuffers.retain(|(_, bound), _| !bound.iter().any(|t| new.contains(t)));
+        for t in &new {
+            self.images.remove(t);
+            self.layouts.remove(t);
+        }
     }
 
     /// The image of `target` if a frame has made it.

@@ -128,6 +128,8 @@ pub struct Image {
     memory: Memory,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
+    /// What it was made for.
+    pub usage: vk::ImageUsageFlags,
 }
 
 pub fn is_depth(format: vk::Format) -> bool {
@@ -193,7 +195,7 @@ impl Image {
         // SAFETY: the image is alive and bound to memory.
         let view =
             Owned::new(gpu, unsafe { gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?, name);
-        Ok(Image { view, image, memory, format, extent })
+        Ok(Image { view, image, memory, format, extent, usage })
     }
 
     /// A sampled image filled with `data` (tightly packed texels), left in
