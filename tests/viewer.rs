@@ -79,6 +79,8 @@ restore
 sleep 500
 wait 2
 report {d}/end.json
+wait 10
+report {d}/steady.json
 quit
 "
     );
@@ -146,6 +148,12 @@ quit
     assert_eq!(m0["frames_drawn"], m1["frames_drawn"], "frames drawn while minimised");
     assert!(m1["frames_skipped_minimized"].as_u64().unwrap() > 0);
     assert!(end["frames_drawn"].as_u64() > m1["frames_drawn"].as_u64());
+
+    // In its steady state the viewer draws without waiting for the device.
+    let steady = report(&dir.join("steady.json"));
+    assert!(steady["frames_drawn"].as_u64().unwrap() >= end["frames_drawn"].as_u64().unwrap() + 10);
+    assert_eq!(steady["device_waits"], end["device_waits"], "device waits in 10 frames of a steady view");
+    assert!(end["device_waits"].as_u64().unwrap() > 0, "resizes and the shader reload wait");
 
     // The validation layer stayed silent (the viewer also exits non-zero otherwise).
     assert_eq!(end["validation_messages"].as_array().unwrap().len(), 0, "{}", end["validation_messages"]);

@@ -107,6 +107,9 @@ pub struct Gpu {
     /// `one_shot`'s command buffers, allocated, recorded and freed under its lock.
     one_shot_pool: Mutex<vk::CommandPool>,
     allocator: ManuallyDrop<Mutex<Allocator>>,
+    /// How many times the host waited for the whole device or queue
+    /// (`wait_idle`, `one_shot`): none in a viewer's steady state.
+    idle_waits: std::sync::atomic::AtomicU64,
     instance: Instance,
 }
 
@@ -463,6 +466,7 @@ impl Gpu {
             queue: Mutex::new(queue),
             one_shot_pool: Mutex::new(pool),
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            idle_waits: Default::default(),
             instance,
         });
         gpu.with_queue(|queue| gpu.name(queue, "queue"));
@@ -542,6 +546,12 @@ impl Gpu {
         self.allocator().generate_report().allocations.len()
     }
 
+    /// How many times the host has waited for the device or its queue to
+    /// be idle.
+    pub fn idle_waits(&self) -> u64 {
+        self.idle_waits.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
     /// Runs `f` with the queue while no other thread submits to it.
     pub fn with_queue<R>(&self, f: impl FnOnce(vk::Queue) -> R) -> R {
         let queue = self.queue.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
@@ -572,6 +582,7 @@ impl Gpu {
             unsafe { self.device.end_command_buffer(cmd) }.vk("vkEndCommandBuffer")?;
             let cmds = [cmd];
             self.submit(&[vk::SubmitInfo::default().command_buffers(&cmds)], vk::Fence::null())?;
+            self.idle_waits.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             // SAFETY: the queue is locked while waited on.
             self.with_queue(|queue| unsafe { self.device.queue_wait_idle(queue) }).vk("vkQueueWaitIdle")
         })();
@@ -582,6 +593,7 @@ impl Gpu {
 
     /// Waits until the device is idle (every queue locked, as Vulkan requires).
     pub fn wait_idle(&self) {
+        self.idle_waits.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         // Nothing useful can be done if this fails: the device is lost either way.
         // SAFETY: the only queue is locked.
         let _ = self.with_queue(|_| unsafe { self.device.device_wait_idle() });

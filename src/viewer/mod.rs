@@ -230,6 +230,8 @@ struct Viewer {
     swapchain_stale: bool,
     minimized: bool,
     frames_drawn: u64,
+    /// The panel's texture uploads, each waited for.
+    panel_uploads: u64,
     /// Idle turns that found the window minimised and drew nothing.
     frames_skipped: u64,
     frame_times: VecDeque<Instant>,
@@ -282,6 +284,10 @@ impl Panel {
         // SAFETY: a plain create on a live device.
         let pool = unsafe { gpu.device.create_command_pool(&info, None) }.vk("vkCreateCommandPool")?;
         let ctx = egui::Context::default();
+        // One bitmap per glyph, not one per quarter-pixel offset: with
+        // every glyph in the atlas from the first frame (present.rs's
+        // warm_glyphs), changing numbers add none, and so no upload waits.
+        ctx.all_styles_mut(|s| s.visuals.text_options.subpixel_binning = false);
         let scale = Some(window.scale_factor() as f32);
         let winit = egui_winit::State::new(ctx.clone(), egui::ViewportId::ROOT, window, scale, None, None);
         let upload_pool = Owned::new(gpu, pool, "panel uploads");
@@ -338,6 +344,7 @@ impl Viewer {
             swapchain_stale: false,
             minimized: false,
             frames_drawn: 0,
+            panel_uploads: 0,
             frames_skipped: 0,
             frame_times: VecDeque::new(),
             last_report: None,

@@ -91,6 +91,7 @@ impl Viewer {
         let mut actions = Vec::new();
         let (state, levels) = (&mut self.state, &mut self.scene.levels);
         let mut output = self.panel.ctx.run_ui(input, |ui| {
+            warm_glyphs(ui);
             if state.visible {
                 actions = panel::show(ui, state, levels);
             }
@@ -116,6 +117,8 @@ impl Viewer {
         let Panel { renderer, upload_pool, .. } = &mut self.panel;
         for (id, deltas) in textures.set.drain() {
             for delta in &deltas {
+                // Each upload is a submission waited for.
+                self.panel_uploads += 1;
                 self.gpu
                     .with_queue(|queue| renderer.set_texture(queue, **upload_pool, id, delta))
                     .map_err(|e| Error::NoDevice(format!("the panel's texture could not be uploaded: {e}")))?;
@@ -291,4 +294,20 @@ fn copy_window(gpu: &Gpu, cmd: vk::CommandBuffer, swapchain: &Swapchain, index: 
     // buffer large enough and alive until the caller waits.
     unsafe { gpu.device.cmd_copy_image_to_buffer(cmd, image, L::TRANSFER_SRC_OPTIMAL, buffer, &[region]) };
     barrier(gpu, cmd, image, read, (L::PRESENT_SRC_KHR, P::BOTTOM_OF_PIPE, A::empty()));
+}
+
+/// Lays out every printable ASCII character in each of the panel's text
+/// styles, so that the font atlas holds their glyphs from the first frame
+/// on (one bitmap each: the panel turns subpixel binning off): a glyph
+/// added later is a texture upload, which waits for the device, and
+/// numbers that change every frame would otherwise add glyphs for a while.
+/// Cheap after the first frame (egui memoises layouts).
+fn warm_glyphs(ui: &egui::Ui) {
+    let ascii: String = (' '..='~').collect();
+    let fonts: Vec<egui::FontId> = ui.style().text_styles.values().cloned().collect();
+    ui.ctx().fonts_mut(|f| {
+        for font in fonts {
+            f.layout_no_wrap(ascii.clone(), font, egui::Color32::WHITE);
+        }
+    });
 }

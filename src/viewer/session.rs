@@ -211,6 +211,7 @@ impl Viewer {
             "tube_pieces": self.scene.tubes.iter().map(|t| t.pieces as u64).sum::<u64>(),
             "note": s.note,
             "frames_drawn": self.frames_drawn,
+            "device_waits": self.gpu.idle_waits() + self.panel_uploads,
             "frames_skipped_minimized": self.frames_skipped,
             "swapchain": {
                 "width": self.swapchain.extent.width,

@@ -113,6 +113,18 @@ impl Swapchain {
             count = count.min(caps.max_image_count);
         }
         use vk::ImageUsageFlags as U;
+        if !caps.supported_usage_flags.contains(U::TRANSFER_DST | U::COLOR_ATTACHMENT) {
+            return Err(Error::NoDevice(format!(
+                "this window's images take {:?}, and the viewer copies its view into them and draws its panel there (TRANSFER_DST, COLOR_ATTACHMENT)",
+                caps.supported_usage_flags
+            )));
+        }
+        // Opaque where the surface takes it, else whatever it composites with.
+        let alpha = [vk::CompositeAlphaFlagsKHR::OPAQUE, vk::CompositeAlphaFlagsKHR::INHERIT]
+            .into_iter()
+            .chain([vk::CompositeAlphaFlagsKHR::PRE_MULTIPLIED, vk::CompositeAlphaFlagsKHR::POST_MULTIPLIED])
+            .find(|&a| caps.supported_composite_alpha.contains(a))
+            .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE);
         self.readable = caps.supported_usage_flags.contains(U::TRANSFER_SRC);
         let usage = U::COLOR_ATTACHMENT | U::TRANSFER_DST | if self.readable { U::TRANSFER_SRC } else { U::empty() };
         let info = vk::SwapchainCreateInfoKHR::default()
@@ -125,7 +137,7 @@ impl Swapchain {
             .image_usage(usage)
             .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
             .pre_transform(caps.current_transform)
-            .composite_alpha(vk::CompositeAlphaFlagsKHR::OPAQUE)
+            .composite_alpha(alpha)
             .present_mode(self.present_mode)
             .clipped(true)
             .old_swapchain(self.handle);
@@ -189,7 +201,9 @@ impl Swapchain {
     }
 
     /// Presents image `index` once its frame is drawn; false when the
-    /// swapchain should be recreated.
+    /// swapchain should be recreated: out of date, or suboptimal at
+    /// another size than the surface's (some platforms call every present
+    /// suboptimal, and recreating would wait for the device each frame).
     pub fn present(&self, index: u32) -> Result<bool> {
         let wait = [*self.drawn[index as usize]];
         let swapchains = [self.handle];
@@ -197,7 +211,14 @@ impl Swapchain {
         let info = vk::PresentInfoKHR::default().wait_semaphores(&wait).swapchains(&swapchains).image_indices(&indices);
         // SAFETY: the queue is locked; the image was acquired and its frame submitted to signal `wait`.
         match self.gpu.with_queue(|queue| unsafe { self.loader.queue_present(queue, &info) }) {
-            Ok(suboptimal) => Ok(!suboptimal),
+            Ok(false) => Ok(true),
+            Ok(true) => {
+                let (loader, surface) = surface(&self.gpu);
+                // SAFETY: a query on the GPU's own surface.
+                let caps = unsafe { loader.get_physical_device_surface_capabilities(self.gpu.physical, surface) }
+                    .vk("surface capabilities")?;
+                Ok(caps.current_extent.width == u32::MAX || caps.current_extent == self.extent)
+            }
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(false),
             Err(result) => Err(Error::Vulkan { call: "vkQueuePresentKHR", result }),
         }
