@@ -396,7 +396,7 @@ fn create_device(
     let statistics = supported.pipeline_statistics_query == vk::TRUE;
     // SAFETY: a query on a device of this instance.
     let format = |f| unsafe { instance.get_physical_device_format_properties(physical, f) }.optimal_tiling_features;
-    let enable = super::limits::check(&props.limits, &supported, &format).map_err(|lacks| {
+    let enable = super::limits::check((props.api_version, &props.limits), &supported, &format).map_err(|lacks| {
         let name = props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
         Error::NoDevice(format!("the Vulkan device {name} cannot draw fiberpencil's frames: {}", lacks.join("; ")))
     })?;

@@ -12,6 +12,8 @@
 //! - The compute passes run 16x16 workgroups (256 invocations; Vulkan
 //!   guarantees 128).
 //! - The largest push-constant block must fit maxPushConstantsSize.
+//! - Its Vulkan version must take the shaders' SPIR-V version (1.5, from
+//!   Vulkan 1.2: build.rs compiles for it).
 //! - Each target's format must take the uses the passes make of it in
 //!   optimal tiling (depth attachment and sampling for D32_SFLOAT, storage
 //!   for the compute passes' images, ...).
@@ -47,11 +49,28 @@ fn formats() -> Vec<(vk::Format, vk::FormatFeatureFlags, &'static str)> {
 /// What `limits`, `features` and the optimal-tiling features of each
 /// format (`format`) lack; or what to enable.
 pub fn check(
-    limits: &vk::PhysicalDeviceLimits,
+    (api_version, limits): (u32, &vk::PhysicalDeviceLimits),
     features: &vk::PhysicalDeviceFeatures,
     format: &dyn Fn(vk::Format) -> vk::FormatFeatureFlags,
 ) -> Result<Enable, Vec<String>> {
     let mut lacks = Vec::new();
+    let spirv = crate::shaders::Shaders::builtin().spirv_version();
+    let version = |v: u32| format!("{}.{}", (v >> 16) & 0xff, (v >> 8) & 0xff);
+    // SPIR-V 1.0 from Vulkan 1.0, 1.3 from 1.1, 1.5 from 1.2, 1.6 from 1.3.
+    let (major, minor) = (vk::api_version_major(api_version), vk::api_version_minor(api_version));
+    let takes = match (major, minor) {
+        (1, 0) => 0x1_0000,
+        (1, 1) => 0x1_0300,
+        (1, 2) => 0x1_0500,
+        _ => 0x1_0600,
+    };
+    if spirv > takes {
+        lacks.push(format!(
+            "it runs Vulkan {major}.{minor}, which takes SPIR-V up to {}, and the shaders are SPIR-V {}",
+            version(takes),
+            version(spirv)
+        ));
+    }
     for (has, feature) in [
         (features.multi_draw_indirect, "multiDrawIndirect"),
         (features.draw_indirect_first_instance, "drawIndirectFirstInstance"),
@@ -119,6 +138,16 @@ mod tests {
         (limits, features)
     }
 
+    const API: u32 = vk::API_VERSION_1_2;
+
+    #[test]
+    fn a_vulkan_1_1_device_cannot_take_the_shaders() {
+        let (limits, features) = a_device();
+        let lacks = check((vk::API_VERSION_1_1, &limits), &features, &everything).unwrap_err();
+        assert_eq!(lacks, ["it runs Vulkan 1.1, which takes SPIR-V up to 1.3, and the shaders are SPIR-V 1.5"]);
+        assert!(check((vk::API_VERSION_1_3, &limits), &features, &everything).is_ok());
+    }
+
     fn everything(_: vk::Format) -> vk::FormatFeatureFlags {
         vk::FormatFeatureFlags::from_raw(!0)
     }
@@ -126,18 +155,18 @@ mod tests {
     #[test]
     fn a_device_with_what_is_needed_passes() {
         let (limits, features) = a_device();
-        assert_eq!(check(&limits, &features, &everything), Ok(Enable::default()));
+        assert_eq!(check((API, &limits), &features, &everything), Ok(Enable::default()));
     }
 
     #[test]
     fn a_24_bit_index_range_needs_full_draw_index_uint32() {
         let (mut limits, mut features) = a_device();
         limits.max_draw_indexed_index_value = (1 << 24) - 1;
-        let lacks = check(&limits, &features, &everything).unwrap_err();
+        let lacks = check((API, &limits), &features, &everything).unwrap_err();
         assert_eq!(lacks.len(), 1);
         assert!(lacks[0].contains("0xffffff (maxDrawIndexedIndexValue)") && lacks[0].contains("fullDrawIndexUint32"));
         features.full_draw_index_uint32 = vk::TRUE;
-        assert_eq!(check(&limits, &features, &everything), Ok(Enable { full_draw_index_uint32: true }));
+        assert_eq!(check((API, &limits), &features, &everything), Ok(Enable { full_draw_index_uint32: true }));
     }
 
     #[test]
@@ -150,7 +179,7 @@ mod tests {
             DEPTH_FORMAT => vk::FormatFeatureFlags::SAMPLED_IMAGE,
             _ => everything(f),
         };
-        let lacks = check(&limits, &features, &no_depth).unwrap_err();
+        let lacks = check((API, &limits), &features, &no_depth).unwrap_err();
         assert_eq!(lacks.len(), 4, "{lacks:#?}");
         assert!(lacks[0].contains("multiDrawIndirect"));
         assert!(lacks[1].contains("128 invocations") && lacks[1].contains("16x16"));

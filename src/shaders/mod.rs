@@ -51,6 +51,13 @@ impl Shaders {
         Shaders { spirv: BUILTIN.iter().map(|(name, spirv)| (name.to_string(), spirv.to_vec())).collect() }
     }
 
+    /// The highest SPIR-V version of the modules (each module's second
+    /// word: 0x00MMmm00).
+    pub fn spirv_version(&self) -> u32 {
+        let word = |spirv: &[u8]| spirv.get(4..8).map_or(0, |w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]));
+        self.spirv.values().map(|s| word(s)).max().unwrap_or(0)
+    }
+
     /// Compiles every shader in `dir` again; fails with the compiler's
     /// messages, or when a shader the passes need is missing.
     pub fn compile(dir: &Path) -> Result<Self, String> {
