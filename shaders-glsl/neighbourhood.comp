@@ -1,22 +1,27 @@
 #version 450
 // Pass 2 as a compute shader (--post compute): neighbourhood.frag's
-// computation, with each workgroup loading its 16x16 tile of both G-buffers
+// computation, with each workgroup loading its tile of both G-buffers
 // and SSAO's occluders, plus an apron of kernelSize pixels, into shared
 // memory once.
 
-layout(local_size_x = 16, local_size_y = 16) in;
+// 16x16, or 8x8 where the device takes no more (src/gpu/limits.rs).
+layout(local_size_x_id = 1, local_size_y_id = 2) in;
 
 // depthTex, directionTex, occluderTex, neighbourhoodOut and the push constants.
 #include "neighbourhood_compute.glsl"
 
-const int TILE = 16;
+// The workgroup's side, as local_size (ids 1 and 2) is.
+layout(constant_id = 3) const int TILE = 16;
 const int APRON = 3; // the largest kernelSize (7x7)
 const int SIDE = TILE + 2 * APRON;
-shared vec2 sharedDirection[SIDE * SIDE];
-shared float sharedDepth[SIDE * SIDE];      // G-buffer 0 .w, linear depth
-shared float sharedWindowDepth[SIDE * SIDE]; // G-buffer 1 .z
-shared float sharedOccluder[SIDE * SIDE];
-shared bool sharedSlice[SIDE * SIDE];
+// The tiles of the largest workgroups (16x16) fit (a fixed size: arrays
+// sized by a specialisation constant cannot be reflected).
+const int MOST = (16 + 2 * APRON) * (16 + 2 * APRON);
+shared vec2 sharedDirection[MOST];
+shared float sharedDepth[MOST];      // G-buffer 0 .w, linear depth
+shared float sharedWindowDepth[MOST]; // G-buffer 1 .z
+shared float sharedOccluder[MOST];
+shared bool sharedSlice[MOST];
 
 void main(void)
 {

@@ -6,7 +6,8 @@
 
 #include "slices_over.glsl"
 
-layout(local_size_x = 16, local_size_y = 16) in;
+// 16x16, or 8x8 where the device takes no more (src/gpu/limits.rs).
+layout(local_size_x_id = 1, local_size_y_id = 2) in;
 
 void main(void)
 {

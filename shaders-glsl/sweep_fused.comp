@@ -6,7 +6,8 @@
 // depth test of the fragment version becomes a compare with a depth image
 // that this pass owns (one invocation per pixel: no races).
 
-layout(local_size_x = 16, local_size_y = 16) in;
+// 16x16, or 8x8 where the device takes no more (src/gpu/limits.rs).
+layout(local_size_x_id = 1, local_size_y_id = 2) in;
 
 // colorTex, directionTex, levelTex, finalColor, finalDepth and the push constants.
 #include "sweep_fused_compute.glsl"

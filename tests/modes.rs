@@ -359,3 +359,29 @@ fn rgba16f_gbuffers_change_few_pixels() {
     }
     common::assert_no_validation_messages(&gpu);
 }
+
+/// Devices that take fewer than 256 invocations run the compute passes in
+/// 8x8 workgroups (a specialisation constant): the same picture as 16x16,
+/// in thesis and fused mode, thesis values and pencil style.
+#[test]
+fn compute_passes_draw_the_same_in_8x8_workgroups() {
+    let gpu = common::gpu();
+    let options = fiberpencil::gpu::GpuOptions { validation: true, workgroup_side: Some(8), ..Default::default() };
+    let small = fiberpencil::gpu::Gpu::new(&options).unwrap();
+    assert_eq!((gpu.workgroup_side, small.workgroup_side), (16, 8));
+    let scene = common::thick_scene(common::ukf(), 2);
+    let camera = common::camera(&scene);
+    let (mut a, mut b) = (common::renderer(&gpu, &scene, 150, 110, 4), common::renderer(&small, &scene, 150, 110, 4));
+    for (mode, style) in
+        [(Mode::Thesis, Settings::default()), (Mode::Fused, Settings::default()), (Mode::Fused, Settings::pencil())]
+    {
+        let settings = Settings { mode, post: fiberpencil::settings::Post::Compute, ..style };
+        let (want, _) = common::draw(&mut a, &scene, &camera, &settings);
+        let (got, _) = common::draw(&mut b, &scene, &camera, &settings);
+        let off = want.chunks_exact(4).zip(got.chunks_exact(4)).filter(|(p, q)| p != q).count();
+        assert_eq!(off, 0, "{mode:?}: {off} pixels differ between 16x16 and 8x8 workgroups");
+    }
+    drop((a, b));
+    common::assert_no_validation_messages(&gpu);
+    common::assert_no_validation_messages(&small);
+}

@@ -371,7 +371,7 @@ impl<'a> Recorder<'a> {
         Ok(())
     }
 
-    /// One invocation per pixel in 16x16 workgroups; the outputs are storage images.
+    /// One invocation per pixel in square workgroups (16x16, or 8x8 where the device takes no more); the outputs are storage images.
     fn dispatch(&mut self, step: &PassStep, sampler: vk::Sampler) -> Result<()> {
         let (pipeline, layout, stages) = self.pipeline(step);
         let storage: Vec<Target> = step.outputs.iter().map(|o| o.target).collect();
@@ -384,7 +384,7 @@ impl<'a> Recorder<'a> {
             d.cmd_bind_pipeline(cmd, compute, pipeline);
             d.cmd_bind_descriptor_sets(cmd, compute, layout, 0, &[set], &[]);
             d.cmd_push_constants(cmd, layout, stages, 0, step.push.bytes());
-            let side = crate::gpu::limits::WORKGROUP_SIDE;
+            let side = self.gpu.workgroup_side;
             d.cmd_dispatch(cmd, extent.width.div_ceil(side), extent.height.div_ceil(side), 1);
         }
         Ok(())

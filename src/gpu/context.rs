@@ -34,6 +34,9 @@ pub struct GpuOptions {
     /// Name objects and label passes for capture tools where the loader has
     /// VK_EXT_debug_utils (always with validation).
     pub debug_names: bool,
+    /// The compute passes' workgroup side, 8 or 16, where the device takes
+    /// it [default: 16 where the device takes it, else 8].
+    pub workgroup_side: Option<u32>,
 }
 
 impl GpuOptions {
@@ -47,6 +50,7 @@ impl GpuOptions {
             device: std::env::var("FIBERPENCIL_DEVICE").ok(),
             window: None,
             debug_names: std::env::var("FIBERPENCIL_DEBUG_NAMES").map_or(true, |v| v != "0"),
+            workgroup_side: None,
         }
     }
 }
@@ -110,6 +114,8 @@ pub struct Gpu {
     /// How many times the host waited for the whole device or queue
     /// (`wait_idle`, `one_shot`): none in a viewer's steady state.
     idle_waits: std::sync::atomic::AtomicU64,
+    /// The compute passes' workgroups are this square (src/gpu/limits.rs).
+    pub workgroup_side: u32,
     instance: Instance,
 }
 
@@ -385,8 +391,8 @@ fn create_device(
     instance: &ash::Instance,
     physical: vk::PhysicalDevice,
     family: u32,
-    window: bool,
-) -> Result<(ash::Device, bool)> {
+    (window, workgroup_side): (bool, Option<u32>),
+) -> Result<(ash::Device, bool, super::limits::Enable)> {
     let priorities = [1.0];
     let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&priorities)];
     let extensions = if window { vec![khr::swapchain::NAME.as_ptr()] } else { Vec::new() };
@@ -396,10 +402,17 @@ fn create_device(
     let statistics = supported.pipeline_statistics_query == vk::TRUE;
     // SAFETY: a query on a device of this instance.
     let format = |f| unsafe { instance.get_physical_device_format_properties(physical, f) }.optimal_tiling_features;
-    let enable = super::limits::check((props.api_version, &props.limits), &supported, &format).map_err(|lacks| {
-        let name = props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
-        Error::NoDevice(format!("the Vulkan device {name} cannot draw fiberpencil's frames: {}", lacks.join("; ")))
-    })?;
+    let name = props.device_name_as_c_str().unwrap_or(c"?").to_string_lossy().into_owned();
+    let mut enable =
+        super::limits::check((props.api_version, &props.limits), &supported, &format).map_err(|lacks| {
+            Error::NoDevice(format!("the Vulkan device {name} cannot draw fiberpencil's frames: {}", lacks.join("; ")))
+        })?;
+    if let Some(side) = workgroup_side {
+        if ![8, 16].contains(&side) || !super::limits::takes_workgroups(&props.limits, side) {
+            return Err(Error::Usage(format!("{name} cannot run the compute passes in {side}x{side} workgroups")));
+        }
+        enable.workgroup_side = side;
+    }
     let features = vk::PhysicalDeviceFeatures::default()
         .pipeline_statistics_query(statistics)
         .multi_draw_indirect(true)
@@ -411,7 +424,7 @@ fn create_device(
         .enabled_features(&features);
     // SAFETY: the create info and what it points to live across the call.
     let device = unsafe { instance.create_device(physical, &info, None) }.vk("vkCreateDevice")?;
-    Ok((device, statistics))
+    Ok((device, statistics, enable))
 }
 
 /// The allocator and the one-shot command pool of a new device.
@@ -443,8 +456,12 @@ impl Gpu {
         let instance = Instance::new(options)?;
         let (physical, queue_family, props) =
             pick_device(&instance.instance, options.device.as_deref(), instance.surface.as_ref())?;
-        let (device, statistics) =
-            create_device(&instance.instance, physical, queue_family, instance.surface.is_some())?;
+        let (device, statistics, enable) = create_device(
+            &instance.instance,
+            physical,
+            queue_family,
+            (instance.surface.is_some(), options.workgroup_side),
+        )?;
         let (allocator, pool) = match device_objects(&instance.instance, &device, physical, queue_family) {
             Ok(objects) => objects,
             Err(e) => {
@@ -467,6 +484,7 @@ impl Gpu {
             one_shot_pool: Mutex::new(pool),
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             idle_waits: Default::default(),
+            workgroup_side: enable.workgroup_side,
             instance,
         });
         gpu.with_queue(|queue| gpu.name(queue, "queue"));

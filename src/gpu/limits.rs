@@ -10,7 +10,8 @@
 //!   must have fullDrawIndexUint32, which is then turned on (Vulkan
 //!   guarantees 2^24 - 1 only).
 //! - The compute passes run 16x16 workgroups (256 invocations; Vulkan
-//!   guarantees 128).
+//!   guarantees 128) where the device takes them, else 8x8 (a
+//!   specialisation constant of their shaders).
 //! - The largest push-constant block must fit maxPushConstantsSize.
 //! - Its Vulkan version must take the shaders' SPIR-V version (1.5, from
 //!   Vulkan 1.2: build.rs compiles for it).
@@ -23,14 +24,33 @@ use ash::vk;
 use crate::passes::{DEPTH_FORMAT, FINAL_FORMAT, FLOAT4_FORMAT};
 use crate::shaders::interface::{INTERFACES, TUBE_END_CAP};
 
-/// The compute passes' workgroup side (shaders-glsl/*.comp's local_size).
+/// The compute passes' workgroup side (the specialisation constants
+/// `WORKGROUP_SIZE_IDS` of shaders-glsl/*.comp's local_size) where the
+/// device takes it, else `FALLBACK_WORKGROUP_SIDE` (64 invocations, within
+/// what Vulkan guarantees).
 pub const WORKGROUP_SIDE: u32 = 16;
+pub const FALLBACK_WORKGROUP_SIDE: u32 = 8;
 
-/// What the device must be made with, beyond what it always is.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// What the device must be made with, beyond what it always is, and how
+/// the passes run on it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Enable {
     /// Index values up to 2^32 - 1 (maxDrawIndexedIndexValue is below `TUBE_END_CAP`).
     pub full_draw_index_uint32: bool,
+    /// The compute passes' workgroups are this square.
+    pub workgroup_side: u32,
+}
+
+impl Default for Enable {
+    fn default() -> Self {
+        Enable { full_draw_index_uint32: false, workgroup_side: WORKGROUP_SIDE }
+    }
+}
+
+/// Whether the device runs `side` x `side` workgroups.
+pub fn takes_workgroups(limits: &vk::PhysicalDeviceLimits, side: u32) -> bool {
+    let size = limits.max_compute_work_group_size;
+    limits.max_compute_work_group_invocations >= side * side && size[0] >= side && size[1] >= side
 }
 
 /// The formats the targets and textures use, and what each must take.
@@ -87,16 +107,8 @@ pub fn check(
             limits.max_draw_indexed_index_value
         ));
     }
-    let side = WORKGROUP_SIDE;
-    let size = limits.max_compute_work_group_size;
-    if limits.max_compute_work_group_invocations < side * side || size[0] < side || size[1] < side {
-        lacks.push(format!(
-            "its compute workgroups reach {}x{} and {} invocations (maxComputeWorkGroupSize, maxComputeWorkGroupInvocations), the compute passes' are {side}x{side}",
-            size[0],
-            size[1],
-            limits.max_compute_work_group_invocations
-        ));
-    }
+    let workgroup_side =
+        if takes_workgroups(limits, WORKGROUP_SIDE) { WORKGROUP_SIDE } else { FALLBACK_WORKGROUP_SIDE };
     let push = INTERFACES.iter().filter_map(|i| i.push).map(|b| (b.size, b.rust_name)).max();
     if let Some((bytes, block)) = push.filter(|&(bytes, _)| bytes as u32 > limits.max_push_constants_size) {
         lacks.push(format!(
@@ -111,7 +123,7 @@ pub fn check(
         }
     }
     match lacks.is_empty() {
-        true => Ok(Enable { full_draw_index_uint32: full_index }),
+        true => Ok(Enable { full_draw_index_uint32: full_index, workgroup_side }),
         false => Err(lacks),
     }
 }
@@ -166,7 +178,10 @@ mod tests {
         assert_eq!(lacks.len(), 1);
         assert!(lacks[0].contains("0xffffff (maxDrawIndexedIndexValue)") && lacks[0].contains("fullDrawIndexUint32"));
         features.full_draw_index_uint32 = vk::TRUE;
-        assert_eq!(check((API, &limits), &features, &everything), Ok(Enable { full_draw_index_uint32: true }));
+        assert_eq!(
+            check((API, &limits), &features, &everything),
+            Ok(Enable { full_draw_index_uint32: true, ..Default::default() })
+        );
     }
 
     #[test]
@@ -180,10 +195,30 @@ mod tests {
             _ => everything(f),
         };
         let lacks = check((API, &limits), &features, &no_depth).unwrap_err();
-        assert_eq!(lacks.len(), 4, "{lacks:#?}");
+        assert_eq!(lacks.len(), 3, "{lacks:#?}");
         assert!(lacks[0].contains("multiDrawIndirect"));
-        assert!(lacks[1].contains("128 invocations") && lacks[1].contains("16x16"));
-        assert!(lacks[2].contains("hold 64 bytes") && lacks[2].contains("takes 128"), "{}", lacks[2]);
-        assert!(lacks[3].contains("D32_SFLOAT lacks DEPTH_STENCIL_ATTACHMENT"), "{}", lacks[3]);
+        assert!(lacks[1].contains("hold 64 bytes") && lacks[1].contains("takes 128"), "{}", lacks[1]);
+        assert!(lacks[2].contains("D32_SFLOAT lacks DEPTH_STENCIL_ATTACHMENT"), "{}", lacks[2]);
+    }
+
+    /// Below 256 invocations the compute passes run 8x8 workgroups, which
+    /// every device takes.
+    #[test]
+    fn small_workgroups_fall_back_to_8x8() {
+        let (mut limits, features) = a_device();
+        limits.max_compute_work_group_invocations = 128;
+        let enable = check((API, &limits), &features, &everything).unwrap();
+        assert_eq!(enable.workgroup_side, FALLBACK_WORKGROUP_SIDE);
+        limits.max_compute_work_group_invocations = 256;
+        limits.max_compute_work_group_size = [128, 8, 64];
+        assert_eq!(check((API, &limits), &features, &everything).unwrap().workgroup_side, 8);
+        assert!(takes_workgroups(
+            &vk::PhysicalDeviceLimits {
+                max_compute_work_group_invocations: 128,
+                max_compute_work_group_size: [128, 128, 64],
+                ..Default::default()
+            },
+            8
+        ));
     }
 }

@@ -48,7 +48,7 @@ pub enum Program {
     /// One triangle over the viewport (fullscreen.vert); with `depth`, the
     /// fragment shader writes depth, tested LESS.
     FullScreen { fragment: &'static str, depth: bool },
-    /// One invocation per pixel in 16x16 workgroups.
+    /// One invocation per pixel in 16x16 workgroups (8x8 where the device takes no more).
     Compute { shader: &'static str },
 }
 
@@ -297,8 +297,10 @@ impl Passes {
         let variants: &[bool] = if desc.pencil_rules { &[false, true] } else { &[false] };
         let mut pipelines = Vec::new();
         for &rules in variants {
-            // Constant 0: whether the pipeline has the pencil style's rules.
-            let constants = [rules as u32];
+            // Constant 0: whether the pipeline has the pencil style's rules;
+            // 1 and 2: the compute passes' workgroup size; 3: its side again, for their tiles.
+            let side = gpu.workgroup_side;
+            let constants = [rules as u32, side, side, side];
             let name = if rules { format!("{} (pencil)", desc.name) } else { desc.name.to_string() };
             pipelines.push(match desc.program {
                 Program::Compute { shader } => {
