@@ -360,28 +360,46 @@ fn rgba16f_gbuffers_change_few_pixels() {
     common::assert_no_validation_messages(&gpu);
 }
 
-/// Devices that take fewer than 256 invocations run the compute passes in
-/// 8x8 workgroups (a specialisation constant): the same picture as 16x16,
-/// in thesis and fused mode, thesis values and pencil style.
+/// What a device chooses draws the same pictures: the compute passes in
+/// 8x8 workgroups (devices that take fewer than 256 invocations) and pass
+/// 2's kernel size as a specialisation constant (GPUs), in thesis and fused
+/// mode, fragment and compute post passes, 5x5 and 7x7, thesis values and
+/// pencil style.
 #[test]
-fn compute_passes_draw_the_same_in_8x8_workgroups() {
+fn pipelines_a_device_chooses_draw_the_same() {
     let gpu = common::gpu();
-    let options = fiberpencil::gpu::GpuOptions { validation: true, workgroup_side: Some(8), ..Default::default() };
-    let small = fiberpencil::gpu::Gpu::new(&options).unwrap();
-    assert_eq!((gpu.workgroup_side, small.workgroup_side), (16, 8));
+    assert_eq!((gpu.workgroup_side, gpu.specialise_kernel), (16, false), "lavapipe's defaults");
     let scene = common::thick_scene(common::ukf(), 2);
     let camera = common::camera(&scene);
-    let (mut a, mut b) = (common::renderer(&gpu, &scene, 150, 110, 4), common::renderer(&small, &scene, 150, 110, 4));
-    for (mode, style) in
-        [(Mode::Thesis, Settings::default()), (Mode::Fused, Settings::default()), (Mode::Fused, Settings::pencil())]
-    {
-        let settings = Settings { mode, post: fiberpencil::settings::Post::Compute, ..style };
-        let (want, _) = common::draw(&mut a, &scene, &camera, &settings);
-        let (got, _) = common::draw(&mut b, &scene, &camera, &settings);
-        let off = want.chunks_exact(4).zip(got.chunks_exact(4)).filter(|(p, q)| p != q).count();
-        assert_eq!(off, 0, "{mode:?}: {off} pixels differ between 16x16 and 8x8 workgroups");
+    let mut a = common::renderer(&gpu, &scene, 150, 110, 4);
+    for (side, specialise) in [(8, false), (16, true)] {
+        let options = fiberpencil::gpu::GpuOptions {
+            validation: true,
+            workgroup_side: Some(side),
+            specialise_kernel: Some(specialise),
+            ..Default::default()
+        };
+        let other = fiberpencil::gpu::Gpu::new(&options).unwrap();
+        assert_eq!((other.workgroup_side, other.specialise_kernel), (side, specialise));
+        let mut b = common::renderer(&other, &scene, 150, 110, 4);
+        for (mode, style, kernel) in [
+            (Mode::Thesis, Settings::default(), 3),
+            (Mode::Thesis, Settings::default(), 2),
+            (Mode::Fused, Settings::default(), 3),
+            (Mode::Fused, Settings::pencil(), 3),
+        ] {
+            for post in [fiberpencil::settings::Post::Fragment, fiberpencil::settings::Post::Compute] {
+                let settings = Settings { mode, post, kernel_size: kernel, ..style.clone() };
+                let (want, _) = common::draw(&mut a, &scene, &camera, &settings);
+                let (got, _) = common::draw(&mut b, &scene, &camera, &settings);
+                let off = want.chunks_exact(4).zip(got.chunks_exact(4)).filter(|(p, q)| p != q).count();
+                let case = format!("{mode:?} {post:?} kernel {kernel}, {side}x{side} specialised {specialise}");
+                assert_eq!(off, 0, "{case}: {off} pixels differ");
+            }
+        }
+        drop(b);
+        common::assert_no_validation_messages(&other);
     }
-    drop((a, b));
+    drop(a);
     common::assert_no_validation_messages(&gpu);
-    common::assert_no_validation_messages(&small);
 }

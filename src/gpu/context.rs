@@ -37,13 +37,18 @@ pub struct GpuOptions {
     /// The compute passes' workgroup side, 8 or 16, where the device takes
     /// it [default: 16 where the device takes it, else 8].
     pub workgroup_side: Option<u32>,
+    /// Pass 2's kernel size as a specialisation constant, so that the
+    /// driver's compiler can unroll its loops [default: on GPUs, not on a
+    /// CPU driver such as lavapipe, where it is slower].
+    pub specialise_kernel: Option<bool>,
 }
 
 impl GpuOptions {
     /// Options from the environment: FIBERPENCIL_VALIDATION=1 turns on the
     /// validation layer, FIBERPENCIL_DEVICE picks a device by name,
     /// FIBERPENCIL_DEBUG_NAMES=0 leaves objects unnamed (to measure what
-    /// names and labels cost).
+    /// names and labels cost), FIBERPENCIL_SPECIALISE_KERNEL=1 or 0 makes
+    /// pass 2's kernel size a specialisation constant or not.
     pub fn from_env() -> Self {
         GpuOptions {
             validation: std::env::var("FIBERPENCIL_VALIDATION").is_ok_and(|v| v == "1"),
@@ -51,6 +56,7 @@ impl GpuOptions {
             window: None,
             debug_names: std::env::var("FIBERPENCIL_DEBUG_NAMES").map_or(true, |v| v != "0"),
             workgroup_side: None,
+            specialise_kernel: std::env::var("FIBERPENCIL_SPECIALISE_KERNEL").ok().map(|v| v == "1"),
         }
     }
 }
@@ -116,6 +122,8 @@ pub struct Gpu {
     idle_waits: std::sync::atomic::AtomicU64,
     /// The compute passes' workgroups are this square (src/gpu/limits.rs).
     pub workgroup_side: u32,
+    /// Pass 2's pipelines have their kernel size as a constant.
+    pub specialise_kernel: bool,
     instance: Instance,
 }
 
@@ -474,6 +482,7 @@ impl Gpu {
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         let debug_utils = instance.debug_utils.then(|| debug_utils::Device::new(&instance.instance, &device));
         let info = device_info(&instance.instance, physical, &props, queue_family, statistics, debug_utils.is_some());
+        let cpu = info.cpu;
         let gpu = Arc::new(Gpu {
             info,
             debug_utils,
@@ -485,6 +494,7 @@ impl Gpu {
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             idle_waits: Default::default(),
             workgroup_side: enable.workgroup_side,
+            specialise_kernel: options.specialise_kernel.unwrap_or(!cpu),
             instance,
         });
         gpu.with_queue(|queue| gpu.name(queue, "queue"));

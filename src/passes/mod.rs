@@ -244,8 +244,9 @@ impl Layout {
 /// A pass's pipelines and the render passes it records with.
 pub struct Pass {
     pub desc: &'static PassDesc,
-    /// Without the pencil style's rules, and (`PassDesc::pencil_rules`) with them.
-    pipelines: Vec<Owned<vk::Pipeline>>,
+    /// By whether they have the pencil style's rules (`PassDesc::pencil_rules`)
+    /// and pass 2's kernelSize specialised (0: not).
+    pipelines: BTreeMap<(bool, u32), Owned<vk::Pipeline>>,
     /// By the attachments' load operations; all compatible with the pipeline.
     render_passes: BTreeMap<Vec<vk::AttachmentLoadOp>, Owned<vk::RenderPass>>,
     /// The attachments' formats.
@@ -294,59 +295,80 @@ impl Passes {
         let formats: Vec<_> = desc.attachments.iter().map(|f| f.resolve(gbuffer)).collect();
         let module = |name| pipeline::shader_module(gpu, name, shaders.get(name));
         let mut render_passes = BTreeMap::new();
-        let variants: &[bool] = if desc.pencil_rules { &[false, true] } else { &[false] };
-        let mut pipelines = Vec::new();
-        for &rules in variants {
-            // Constant 0: whether the pipeline has the pencil style's rules;
-            // 1 and 2: the compute passes' workgroup size; 3: its side again, for their tiles.
+        let rules: &[bool] = if desc.pencil_rules { &[false, true] } else { &[false] };
+        let specialised =
+            desc.interface.constants.iter().any(|(_, c)| matches!(c, interface::Constant::Specialised(_)));
+        // Pass 2's kernelSize as a constant where the device's compiler gains by it (0: the push constant's).
+        let kernels: &[u32] = if specialised && gpu.specialise_kernel { &[2, 3] } else { &[0] };
+        let mut pipelines = BTreeMap::new();
+        for (rules, kernel) in rules.iter().flat_map(|&r| kernels.iter().map(move |&k| (r, k))) {
+            // Constant 0: whether the pipeline has the pencil style's rules; 1 and 2: the compute
+            // passes' workgroup size; 3: its side again, for their tiles; 4 and 5: whether pass 2's
+            // kernelSize is specialised, and to what.
             let side = gpu.workgroup_side;
-            let constants = [rules as u32, side, side, side];
-            let name = if rules { format!("{} (pencil)", desc.name) } else { desc.name.to_string() };
-            pipelines.push(match desc.program {
-                Program::Compute { shader } => {
-                    pipeline::compute_pipeline(gpu, &name, &module(shader)?, layout, &constants)?
-                }
-                program => {
-                    let loads = vec![vk::AttachmentLoadOp::CLEAR; formats.len()];
-                    if !render_passes.contains_key(&loads) {
-                        let attachments: Vec<_> = formats.iter().map(|&f| (f, vk::AttachmentLoadOp::CLEAR)).collect();
-                        let rp = pipeline::render_pass(gpu, &format!("{} render pass", desc.name), &attachments)?;
-                        render_passes.insert(loads.clone(), rp);
+            let k = interface::KERNEL_SIZE_CONSTANT_ID as usize;
+            let mut constants = vec![rules as u32, side, side, side, 0, 0];
+            (constants[k], constants[k + 1]) = ((kernel > 0) as u32, kernel);
+            let mut name = if rules { format!("{} (pencil)", desc.name) } else { desc.name.to_string() };
+            if kernel > 0 {
+                name += &format!(" ({0}x{0})", 2 * kernel + 1);
+            }
+            pipelines.insert(
+                (rules, kernel),
+                match desc.program {
+                    Program::Compute { shader } => {
+                        pipeline::compute_pipeline(gpu, &name, &module(shader)?, layout, &constants)?
                     }
-                    let (vertex, fragment, depth, cull_back) = match program {
-                        Program::Tubes { vertex, fragment } => (vertex, fragment, true, true),
-                        Program::Slices { vertex, fragment } => (vertex, fragment, true, false),
-                        Program::FullScreen { fragment, depth } => ("fullscreen.vert", fragment, depth, false),
-                        Program::Compute { .. } => unreachable!("handled above"),
-                    };
-                    let color_targets = formats.iter().filter(|&&f| !crate::gpu::memory::is_depth(f)).count() as u32;
-                    pipeline::graphics_pipeline(
-                        gpu,
-                        &GraphicsDesc {
-                            name: &name,
-                            vertex: &module(vertex)?,
-                            fragment: &module(fragment)?,
-                            layout,
-                            render_pass: *render_passes[&loads],
-                            color_targets,
-                            depth,
-                            cull_back,
-                            constants: &constants,
-                        },
-                    )?
-                }
-            });
+                    program => {
+                        let loads = vec![vk::AttachmentLoadOp::CLEAR; formats.len()];
+                        if !render_passes.contains_key(&loads) {
+                            let attachments: Vec<_> =
+                                formats.iter().map(|&f| (f, vk::AttachmentLoadOp::CLEAR)).collect();
+                            let rp = pipeline::render_pass(gpu, &format!("{} render pass", desc.name), &attachments)?;
+                            render_passes.insert(loads.clone(), rp);
+                        }
+                        let (vertex, fragment, depth, cull_back) = match program {
+                            Program::Tubes { vertex, fragment } => (vertex, fragment, true, true),
+                            Program::Slices { vertex, fragment } => (vertex, fragment, true, false),
+                            Program::FullScreen { fragment, depth } => ("fullscreen.vert", fragment, depth, false),
+                            Program::Compute { .. } => unreachable!("handled above"),
+                        };
+                        let color_targets =
+                            formats.iter().filter(|&&f| !crate::gpu::memory::is_depth(f)).count() as u32;
+                        pipeline::graphics_pipeline(
+                            gpu,
+                            &GraphicsDesc {
+                                name: &name,
+                                vertex: &module(vertex)?,
+                                fragment: &module(fragment)?,
+                                layout,
+                                render_pass: *render_passes[&loads],
+                                color_targets,
+                                depth,
+                                cull_back,
+                                constants: &constants,
+                            },
+                        )?
+                    }
+                },
+            );
         }
         Ok(Pass { desc, pipelines, render_passes, formats })
     }
 
     /// The pass's pipeline for `push`: with the pencil style's rules where
-    /// its push constants turn any of them on.
+    /// its push constants turn any of them on, and its kernel size
+    /// specialised where the pass has such pipelines.
     pub fn pipeline(&self, id: PassId, push: &Push) -> vk::Pipeline {
         let pass = &self.passes[&id];
         let rules = push.pencil_rules();
         assert!(!rules || pass.desc.pencil_rules, "{} has no pencil style's rules", pass.desc.name);
-        *pass.pipelines[rules as usize]
+        let kernel = match push {
+            Push::Neighbourhood(p) => p.kernel_size as u32,
+            _ => 0,
+        };
+        let pipeline = pass.pipelines.get(&(rules, kernel)).or_else(|| pass.pipelines.get(&(rules, 0)));
+        **pipeline.unwrap_or_else(|| panic!("{} has no pipeline for kernel size {kernel}", pass.desc.name))
     }
 
     pub fn layout(&self, interface: &Interface) -> &Layout {

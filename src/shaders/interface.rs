@@ -325,8 +325,20 @@ pub const NEIGHBOURHOOD: Interface = Interface {
     storage: &[],
     buffers: &[],
     push: Some(block::<NeighbourhoodParams>()),
-    constants: SLICE_CONSTANTS,
+    constants: NEIGHBOURHOOD_CONSTANTS,
 };
+
+/// The specialisation constants (this id and the next) that make pass 2's
+/// kernelSize a constant where they are set (`Passes`: on GPUs, whose
+/// compilers can then unroll the 5x5 or 7x7 loops).
+pub const KERNEL_SIZE_CONSTANT_ID: u32 = 4;
+
+/// Pass 2's constants: the slices', and kernelSize specialised.
+const NEIGHBOURHOOD_CONSTANTS: &[(&str, Constant)] = &[
+    ("SLICE_GREY", Constant::Float(SLICE_GREY)),
+    ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL)),
+    ("kernelSize", Constant::Specialised(KERNEL_SIZE_CONSTANT_ID)),
+];
 
 /// Pass 2 as a compute shader (--post compute).
 pub const NEIGHBOURHOOD_COMPUTE: Interface = Interface {

@@ -238,6 +238,11 @@ pub struct Interface {
 pub enum Constant {
     Uint(u32),
     Float(f32),
+    /// A push constant's member `name` that the specialisation constant
+    /// SPECIALISED_name (at this id + 1) replaces where the one at this id,
+    /// SPECIALISE_name, is true: the driver's compiler then sees it as a
+    /// constant.
+    Specialised(u32),
 }
 
 /// What sits at one binding.
@@ -273,6 +278,10 @@ impl Interface {
             s += &match value {
                 Constant::Uint(v) => format!("const uint {name} = {v:#x}u;\n"),
                 Constant::Float(v) => format!("const float {name} = {v:?};\n"),
+                Constant::Specialised(id) => format!(
+                    "layout(constant_id = {id}) const bool SPECIALISE_{name} = false;\nlayout(constant_id = {}) const int SPECIALISED_{name} = 0;\n",
+                    id + 1
+                ),
             };
         }
         let mut binding = 0;
@@ -307,6 +316,12 @@ impl Interface {
         }
         if let Some(b) = &self.push {
             s += &format!("layout(push_constant) uniform {} {{\n{}}};\n", b.glsl_name, b.glsl_body());
+        }
+        // After the push constants, whose member the name stays within the macro.
+        for (name, value) in self.constants {
+            if let Constant::Specialised(_) = value {
+                s += &format!("#define {name} (SPECIALISE_{name} ? SPECIALISED_{name} : {name})\n");
+            }
         }
         s
     }
