@@ -364,19 +364,23 @@ fn rgba16f_gbuffers_change_few_pixels() {
 /// 8x8 workgroups (devices that take fewer than 256 invocations) and pass
 /// 2's kernel size as a specialisation constant (GPUs), in thesis and fused
 /// mode, fragment and compute post passes, 5x5 and 7x7, thesis values and
-/// pencil style.
+/// pencil style; with D16_UNORM depth targets (devices whose D32_SFLOAT is
+/// no sampled depth attachment), at most 1 % of the pixels differ by more
+/// than 2/255.
 #[test]
 fn pipelines_a_device_chooses_draw_the_same() {
     let gpu = common::gpu();
     assert_eq!((gpu.workgroup_side, gpu.specialise_kernel), (16, false), "lavapipe's defaults");
+    assert_eq!(gpu.depth_format, ash::vk::Format::D32_SFLOAT);
     let scene = common::thick_scene(common::ukf(), 2);
     let camera = common::camera(&scene);
     let mut a = common::renderer(&gpu, &scene, 150, 110, 4);
-    for (side, specialise) in [(8, false), (16, true)] {
+    for (side, specialise, depth16) in [(8, false, false), (16, true, false), (16, false, true)] {
         let options = fiberpencil::gpu::GpuOptions {
             validation: true,
             workgroup_side: Some(side),
             specialise_kernel: Some(specialise),
+            depth16,
             ..Default::default()
         };
         let other = fiberpencil::gpu::Gpu::new(&options).unwrap();
@@ -392,9 +396,13 @@ fn pipelines_a_device_chooses_draw_the_same() {
                 let settings = Settings { mode, post, kernel_size: kernel, ..style.clone() };
                 let (want, _) = common::draw(&mut a, &scene, &camera, &settings);
                 let (got, _) = common::draw(&mut b, &scene, &camera, &settings);
-                let off = want.chunks_exact(4).zip(got.chunks_exact(4)).filter(|(p, q)| p != q).count();
-                let case = format!("{mode:?} {post:?} kernel {kernel}, {side}x{side} specialised {specialise}");
-                assert_eq!(off, 0, "{case}: {off} pixels differ");
+                let tolerance = if depth16 { 2 } else { 0 };
+                let differs = |(p, q): &(&[u8], &[u8])| p.iter().zip(*q).any(|(x, y)| x.abs_diff(*y) > tolerance);
+                let off = want.chunks_exact(4).zip(got.chunks_exact(4)).filter(differs).count();
+                let case =
+                    format!("{mode:?} {post:?} kernel {kernel}, {side}x{side} specialised {specialise} D16 {depth16}");
+                eprintln!("{case}: {off} pixels differ");
+                assert!(off <= if depth16 { want.len() / 4 / 100 } else { 0 }, "{case}: {off} pixels differ");
             }
         }
         drop(b);

@@ -289,7 +289,7 @@ pub fn run(gpu: &Arc<Gpu>, workload: Workload, grid: &Grid, options: &Options, h
     let mut report = Report {
         fiberpencil_version: env!("CARGO_PKG_VERSION"),
         commit: env!("FIBERPENCIL_COMMIT"),
-        device: Device::of(&gpu.info),
+        device: Device::of(gpu),
         setup: setup.clone(),
         dataset: Dataset {
             name: workload.name,
@@ -550,7 +550,8 @@ fn median_counters(all: &[Counters]) -> Counters {
 }
 
 impl Device {
-    fn of(info: &crate::gpu::DeviceInfo) -> Device {
+    fn of(gpu: &crate::gpu::Gpu) -> Device {
+        let info = &gpu.info;
         Device {
             name: info.name.clone(),
             driver_name: info.driver_name.clone(),
@@ -561,6 +562,9 @@ impl Device {
             timestamp_period_ns: info.timestamp_period_ns,
             pipeline_statistics: info.pipeline_statistics,
             debug_names: info.debug_names,
+            workgroup_side: gpu.workgroup_side,
+            kernel_specialised: gpu.specialise_kernel,
+            depth_format: format!("{:?}", gpu.depth_format),
         }
     }
 }

@@ -95,6 +95,12 @@ pub struct Device {
     /// Objects were named and steps labelled (VK_EXT_debug_utils; off with
     /// FIBERPENCIL_DEBUG_NAMES=0).
     pub debug_names: bool,
+    /// What the device chose (src/gpu/limits.rs): the compute passes'
+    /// workgroup side, whether pass 2's kernel size is a specialisation
+    /// constant, the depth targets' format.
+    pub workgroup_side: u32,
+    pub kernel_specialised: bool,
+    pub depth_format: String,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -258,10 +264,14 @@ fn header(r: &Report) -> String {
     );
     let e = &r.environment;
     md += &format!(
-        "A {} build, validation {}, objects {}; {}, {} cores, {}; frames {}. Command: `{}`.\n\n",
+        "A {} build, validation {}, objects {}; {}x{} compute workgroups, pass 2's kernel size {}, {} depth; {}, {} cores, {}; frames {}. Command: `{}`.\n\n",
         e.build,
         if e.validation { "on (not a benchmark)" } else { "off" },
         if r.device.debug_names { "named for capture tools" } else { "unnamed" },
+        r.device.workgroup_side,
+        r.device.workgroup_side,
+        if r.device.kernel_specialised { "a specialisation constant" } else { "a push constant" },
+        r.device.depth_format,
         e.cpu,
         e.cpu_cores,
         e.os,

@@ -139,8 +139,13 @@ impl Renderer {
 
     /// A renderer with the given G-buffer format and shaders (the built-in
     /// ones, or shaders-glsl/ compiled at run time).
+    /// The targets' formats: the G-buffers' and the device's depth.
+    fn formats_of(gpu: &Gpu, gbuffer: GBuffer) -> crate::passes::Formats {
+        crate::passes::Formats { gbuffer: gbuffer.format(), depth: gpu.depth_format }
+    }
+
     pub fn with_shaders(gpu: &Arc<Gpu>, gbuffer: GBuffer, shaders: &Shaders) -> Result<Self> {
-        let passes = Passes::new(gpu, shaders, gbuffer.format())?;
+        let passes = Passes::new(gpu, shaders, Renderer::formats_of(gpu, gbuffer))?;
         let align = gpu.info.min_uniform_offset;
         let camera_stride = (std::mem::size_of::<CameraUniform>() as u64).div_ceil(align) * align;
         let size = camera_stride * FRAMES_IN_FLIGHT as u64;
@@ -344,7 +349,8 @@ impl Renderer {
         self.check_budget(vk::Extent2D { width, height }, self.see_through())?;
         self.wait_frames()?;
         self.targets = None;
-        self.targets = Some(Targets::new(&self.gpu, vk::Extent2D { width, height }, self.gbuffer.format()));
+        let formats = Renderer::formats_of(&self.gpu, self.gbuffer);
+        self.targets = Some(Targets::new(&self.gpu, vk::Extent2D { width, height }, formats));
         Ok(())
     }
 
@@ -464,7 +470,7 @@ impl Renderer {
         if self.scene.as_ref().map(|s| s.revision) != Some(scene.revision()) {
             return Err(Error::Usage("the scene changed since it was uploaded: call set_scene first".into()));
         }
-        debug_assert_eq!(plan.check(self.gbuffer.format()), Ok(()), "{plan}");
+        debug_assert_eq!(plan.check(Renderer::formats_of(&self.gpu, self.gbuffer)), Ok(()), "{plan}");
         let slot = self.next_slot();
         self.finish(slot)?;
         self.frame += 1;

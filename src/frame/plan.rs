@@ -220,8 +220,8 @@ impl Plan {
 
     /// Fails where a step binds targets its pass cannot take (count,
     /// format, usage, push constants) or reads a target that nothing in
-    /// the frame wrote before; `gbuffer` is the G-buffers' format.
-    pub fn check(&self, gbuffer: vk::Format) -> Result<(), String> {
+    /// the frame wrote before; with the renderer's `formats`.
+    pub fn check(&self, formats: crate::passes::Formats) -> Result<(), String> {
         let mut written = std::collections::BTreeSet::new();
         for (n, step) in self.steps.iter().enumerate() {
             let p = match step {
@@ -253,7 +253,7 @@ impl Plan {
                 if o.load == Load::Keep && !written.contains(&o.target) {
                     return Err(at(format!("keeps {}, which nothing wrote before", o.target.name())));
                 }
-                if !compute && desc.attachments[i].resolve(gbuffer) != o.target.format(gbuffer) {
+                if !compute && desc.attachments[i].resolve(formats) != o.target.format(formats) {
                     return Err(at(format!("{} has the wrong format for attachment {i}", o.target.name())));
                 }
                 let need = if compute {
@@ -488,7 +488,8 @@ mod tests {
         for (settings, levels, slices) in every_frame() {
             let plan = Plan::frame(&settings, &levels, extent, 1.0, slices);
             for gbuffer in [GBuffer::Rgba32f, GBuffer::Rgba16f] {
-                if let Err(e) = plan.check(gbuffer.format()) {
+                let formats = crate::passes::Formats { gbuffer: gbuffer.format(), depth: crate::passes::DEPTH_FORMAT };
+                if let Err(e) = plan.check(formats) {
                     panic!("{e}\n{settings:?}, levels {levels:?}:\n{plan}");
                 }
             }
@@ -531,14 +532,15 @@ mod tests {
             let expected: Vec<String> = clear.into_iter().chain(expected).chain(over).collect();
             assert_eq!(names, expected, "{settings:?}");
         }
-        assert!(Plan::floor(&[Drawn { index: 2, color: [0.0; 3] }]).check(GBuffer::Rgba32f.format()).is_ok());
+        let formats = crate::passes::Formats { gbuffer: GBuffer::Rgba32f.format(), depth: crate::passes::DEPTH_FORMAT };
+        assert!(Plan::floor(&[Drawn { index: 2, color: [0.0; 3] }]).check(formats).is_ok());
     }
 
     #[test]
     fn a_plan_that_binds_wrongly_is_rejected() {
         let levels = [Drawn { index: 0, color: [1.0, 0.5, 0.0] }];
         let extent = vk::Extent2D { width: 64, height: 48 };
-        let format = GBuffer::Rgba32f.format();
+        let format = crate::passes::Formats { gbuffer: GBuffer::Rgba32f.format(), depth: crate::passes::DEPTH_FORMAT };
         let good = Plan::frame(&Settings::default(), &levels, extent, 1.0, None);
         let mut wrong = good.clone();
         wrong.steps.swap(0, 1);

@@ -13,7 +13,7 @@ use crate::gpu::memory::texel_size;
 use crate::gpu::pipeline::{Descriptor, DescriptorSet};
 use crate::gpu::{Gpu, Image, Owned};
 use crate::passes::runs::RUNS_FORMAT;
-use crate::passes::{PassId, DEPTH_FORMAT, FINAL_FORMAT, FLOAT4_FORMAT};
+use crate::passes::{Formats, PassId, DEPTH_FORMAT, FINAL_FORMAT, FLOAT4_FORMAT};
 
 /// A frame's images.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -80,11 +80,11 @@ impl Target {
         matches!(self, Target::Neighbourhood | Target::Color | Target::ComputeDepth)
     }
 
-    /// The format, for a renderer whose G-buffers have `gbuffer`.
-    pub fn format(self, gbuffer: vk::Format) -> vk::Format {
+    /// The format, for a renderer of `formats`.
+    pub fn format(self, formats: Formats) -> vk::Format {
         match self {
-            Target::GBuffer0 | Target::GBuffer1 | Target::Occluders => gbuffer,
-            Target::GBufferDepth | Target::ColorDepth | Target::SliceDepth => DEPTH_FORMAT,
+            Target::GBuffer0 | Target::GBuffer1 | Target::Occluders => formats.gbuffer,
+            Target::GBufferDepth | Target::ColorDepth | Target::SliceDepth => formats.depth,
             Target::Neighbourhood | Target::SliceLayer => FLOAT4_FORMAT,
             Target::Runs => RUNS_FORMAT,
             Target::Color => FINAL_FORMAT,
@@ -123,7 +123,7 @@ pub struct Targets {
     pub(super) layouts: BTreeMap<Target, vk::ImageLayout>,
     gpu: Arc<Gpu>,
     pub extent: vk::Extent2D,
-    gbuffer: vk::Format,
+    formats: Formats,
 }
 
 impl Targets {
@@ -135,12 +135,14 @@ impl Targets {
     /// frame draws them.
     pub fn bytes(extent: vk::Extent2D, gbuffer: vk::Format, see_through: bool) -> u64 {
         let drawn = |t: &&Target| see_through || !matches!(t, Target::SliceLayer | Target::SliceDepth);
+        // The depth targets at their largest.
+        let formats = Formats { gbuffer, depth: DEPTH_FORMAT };
         let per_pixel: u64 =
-            Target::ALL.iter().filter(drawn).map(|t| texel_size(t.format(gbuffer)) as u64).sum::<u64>() + 4;
+            Target::ALL.iter().filter(drawn).map(|t| texel_size(t.format(formats)) as u64).sum::<u64>() + 4;
         per_pixel * extent.width as u64 * extent.height as u64
     }
 
-    pub fn new(gpu: &Arc<Gpu>, extent: vk::Extent2D, gbuffer: vk::Format) -> Self {
+    pub fn new(gpu: &Arc<Gpu>, extent: vk::Extent2D, formats: Formats) -> Self {
         Targets {
             sets: HashMap::new(),
             framebuffers: HashMap::new(),
@@ -149,14 +151,14 @@ impl Targets {
             layouts: BTreeMap::new(),
             gpu: gpu.clone(),
             extent,
-            gbuffer,
+            formats,
         }
     }
 
     /// The image of `target`, made now if no frame used it before.
     pub fn image(&mut self, target: Target) -> Result<&Image> {
         if !self.images.contains_key(&target) {
-            let format = target.format(self.gbuffer);
+            let format = target.format(self.formats);
             let storage = match self.storage.contains(&target) {
                 true => vk::ImageUsageFlags::STORAGE,
                 false => vk::ImageUsageFlags::empty(),
@@ -266,7 +268,7 @@ impl Targets {
     /// An RGBA32F or RGBA16F target (a G-buffer or pass 2's output) as floats.
     pub fn read_f32(&self, target: Target) -> Result<Vec<[f32; 4]>> {
         let bytes = self.read_back(target)?;
-        Ok(match texel_size(target.format(self.gbuffer)) {
+        Ok(match texel_size(target.format(self.formats)) {
             8 => bytes
                 .chunks_exact(8)
                 .map(|t| std::array::from_fn(|i| half::f16::from_le_bytes([t[2 * i], t[2 * i + 1]]).to_f32()))

@@ -41,6 +41,9 @@ pub struct GpuOptions {
     /// driver's compiler can unroll its loops [default: on GPUs, not on a
     /// CPU driver such as lavapipe, where it is slower].
     pub specialise_kernel: Option<bool>,
+    /// D16_UNORM depth targets, as on a device whose D32_SFLOAT is no
+    /// sampled depth attachment (to test that fallback).
+    pub depth16: bool,
 }
 
 impl GpuOptions {
@@ -57,6 +60,7 @@ impl GpuOptions {
             debug_names: std::env::var("FIBERPENCIL_DEBUG_NAMES").map_or(true, |v| v != "0"),
             workgroup_side: None,
             specialise_kernel: std::env::var("FIBERPENCIL_SPECIALISE_KERNEL").ok().map(|v| v == "1"),
+            depth16: false,
         }
     }
 }
@@ -124,6 +128,8 @@ pub struct Gpu {
     pub workgroup_side: u32,
     /// Pass 2's pipelines have their kernel size as a constant.
     pub specialise_kernel: bool,
+    /// The depth targets' format (src/gpu/limits.rs).
+    pub depth_format: vk::Format,
     instance: Instance,
 }
 
@@ -399,7 +405,7 @@ fn create_device(
     instance: &ash::Instance,
     physical: vk::PhysicalDevice,
     family: u32,
-    (window, workgroup_side): (bool, Option<u32>),
+    (window, workgroup_side, depth16): (bool, Option<u32>, bool),
 ) -> Result<(ash::Device, bool, super::limits::Enable)> {
     let priorities = [1.0];
     let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&priorities)];
@@ -420,6 +426,9 @@ fn create_device(
             return Err(Error::Usage(format!("{name} cannot run the compute passes in {side}x{side} workgroups")));
         }
         enable.workgroup_side = side;
+    }
+    if depth16 {
+        enable.depth_format = super::limits::FALLBACK_DEPTH_FORMAT;
     }
     let features = vk::PhysicalDeviceFeatures::default()
         .pipeline_statistics_query(statistics)
@@ -468,7 +477,7 @@ impl Gpu {
             &instance.instance,
             physical,
             queue_family,
-            (instance.surface.is_some(), options.workgroup_side),
+            (instance.surface.is_some(), options.workgroup_side, options.depth16),
         )?;
         let (allocator, pool) = match device_objects(&instance.instance, &device, physical, queue_family) {
             Ok(objects) => objects,
@@ -494,6 +503,7 @@ impl Gpu {
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
             idle_waits: Default::default(),
             workgroup_side: enable.workgroup_side,
+            depth_format: enable.depth_format,
             specialise_kernel: options.specialise_kernel.unwrap_or(!cpu),
             instance,
         });

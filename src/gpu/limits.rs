@@ -16,8 +16,9 @@
 //! - Its Vulkan version must take the shaders' SPIR-V version (1.5, from
 //!   Vulkan 1.2: build.rs compiles for it).
 //! - Each target's format must take the uses the passes make of it in
-//!   optimal tiling (depth attachment and sampling for D32_SFLOAT, storage
-//!   for the compute passes' images, ...).
+//!   optimal tiling (storage for the compute passes' images, ...); the
+//!   depth targets are D32_SFLOAT where it is a sampled depth attachment,
+//!   else D16_UNORM, which Vulkan guarantees is.
 
 use ash::vk;
 
@@ -30,6 +31,8 @@ use crate::shaders::interface::{INTERFACES, TUBE_END_CAP};
 /// what Vulkan guarantees).
 pub const WORKGROUP_SIDE: u32 = 16;
 pub const FALLBACK_WORKGROUP_SIDE: u32 = 8;
+/// The depth targets' format where `DEPTH_FORMAT` cannot be one.
+pub const FALLBACK_DEPTH_FORMAT: vk::Format = vk::Format::D16_UNORM;
 
 /// What the device must be made with, beyond what it always is, and how
 /// the passes run on it.
@@ -39,11 +42,14 @@ pub struct Enable {
     pub full_draw_index_uint32: bool,
     /// The compute passes' workgroups are this square.
     pub workgroup_side: u32,
+    /// The depth targets' format: D32_SFLOAT, or D16_UNORM (which every
+    /// device takes as a sampled depth attachment) where D32_SFLOAT is not.
+    pub depth_format: vk::Format,
 }
 
 impl Default for Enable {
     fn default() -> Self {
-        Enable { full_draw_index_uint32: false, workgroup_side: WORKGROUP_SIDE }
+        Enable { full_draw_index_uint32: false, workgroup_side: WORKGROUP_SIDE, depth_format: DEPTH_FORMAT }
     }
 }
 
@@ -57,7 +63,6 @@ pub fn takes_workgroups(limits: &vk::PhysicalDeviceLimits, side: u32) -> bool {
 fn formats() -> Vec<(vk::Format, vk::FormatFeatureFlags, &'static str)> {
     use vk::FormatFeatureFlags as F;
     vec![
-        (DEPTH_FORMAT, F::DEPTH_STENCIL_ATTACHMENT | F::SAMPLED_IMAGE, "the depth targets"),
         (FLOAT4_FORMAT, F::COLOR_ATTACHMENT | F::SAMPLED_IMAGE | F::STORAGE_IMAGE, "the RGBA32F G-buffers and pass 2"),
         (vk::Format::R16G16B16A16_SFLOAT, F::COLOR_ATTACHMENT | F::SAMPLED_IMAGE, "the RGBA16F G-buffers"),
         (crate::passes::runs::RUNS_FORMAT, F::COLOR_ATTACHMENT | F::SAMPLED_IMAGE, "the fiber runs pass"),
@@ -116,6 +121,17 @@ pub fn check(
             limits.max_push_constants_size
         ));
     }
+    let depth = vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT | vk::FormatFeatureFlags::SAMPLED_IMAGE;
+    let depth_format = match format(DEPTH_FORMAT).contains(depth) {
+        true => DEPTH_FORMAT,
+        false => FALLBACK_DEPTH_FORMAT,
+    };
+    if !format(depth_format).contains(depth) {
+        lacks.push(format!(
+            "{depth_format:?} lacks {:?} in optimal tiling, which the depth targets need",
+            depth & !format(depth_format)
+        ));
+    }
     for (f, needed, what) in formats() {
         let missing = needed & !format(f);
         if !missing.is_empty() {
@@ -123,7 +139,7 @@ pub fn check(
         }
     }
     match lacks.is_empty() {
-        true => Ok(Enable { full_draw_index_uint32: full_index, workgroup_side }),
+        true => Ok(Enable { full_draw_index_uint32: full_index, workgroup_side, depth_format }),
         false => Err(lacks),
     }
 }
@@ -191,14 +207,26 @@ mod tests {
         limits.max_push_constants_size = 64;
         features.multi_draw_indirect = vk::FALSE;
         let no_depth = |f: vk::Format| match f {
-            DEPTH_FORMAT => vk::FormatFeatureFlags::SAMPLED_IMAGE,
+            DEPTH_FORMAT | FALLBACK_DEPTH_FORMAT => vk::FormatFeatureFlags::SAMPLED_IMAGE,
             _ => everything(f),
         };
         let lacks = check((API, &limits), &features, &no_depth).unwrap_err();
         assert_eq!(lacks.len(), 3, "{lacks:#?}");
         assert!(lacks[0].contains("multiDrawIndirect"));
         assert!(lacks[1].contains("hold 64 bytes") && lacks[1].contains("takes 128"), "{}", lacks[1]);
-        assert!(lacks[2].contains("D32_SFLOAT lacks DEPTH_STENCIL_ATTACHMENT"), "{}", lacks[2]);
+        assert!(lacks[2].contains("D16_UNORM lacks DEPTH_STENCIL_ATTACHMENT"), "{}", lacks[2]);
+    }
+
+    /// Where D32_SFLOAT is no sampled depth attachment, the depth targets are D16_UNORM.
+    #[test]
+    fn the_depth_targets_fall_back_to_d16() {
+        let (limits, features) = a_device();
+        assert_eq!(check((API, &limits), &features, &everything).unwrap().depth_format, DEPTH_FORMAT);
+        let no_d32 = |f: vk::Format| match f {
+            DEPTH_FORMAT => vk::FormatFeatureFlags::SAMPLED_IMAGE,
+            _ => everything(f),
+        };
+        assert_eq!(check((API, &limits), &features, &no_d32).unwrap().depth_format, vk::Format::D16_UNORM);
     }
 
     /// Below 256 invocations the compute passes run 8x8 workgroups, which

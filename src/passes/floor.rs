@@ -2,13 +2,13 @@
 //! trivial shader into the final image, the cost of just drawing the
 //! geometry.
 
-use super::{Format, PassDesc, Program, DEPTH_FORMAT, FINAL_FORMAT};
+use super::{Format, PassDesc, Program, FINAL_FORMAT};
 use crate::shaders::interface::TUBES;
 
 pub const FLOOR: PassDesc = PassDesc {
     name: "floor",
     interface: &TUBES,
     program: Program::Tubes { vertex: "floor.vert", fragment: "floor.frag" },
-    attachments: &[Format::Fixed(FINAL_FORMAT), Format::Fixed(DEPTH_FORMAT)],
+    attachments: &[Format::Fixed(FINAL_FORMAT), Format::Depth],
     pencil_rules: false,
 };

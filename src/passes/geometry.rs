@@ -1,14 +1,14 @@
 //! Pass 1: a level's tubes into the two G-buffers plus depth (also the
 //! occluder pre-pass of `--ssao global`, into other targets).
 
-use super::{Format, PassDesc, Program, DEPTH_FORMAT};
+use super::{Format, PassDesc, Program};
 use crate::shaders::interface::TUBES;
 
 pub const GEOMETRY: PassDesc = PassDesc {
     name: "geometry",
     interface: &TUBES,
     program: Program::Tubes { vertex: "geometry.vert", fragment: "geometry.frag" },
-    attachments: &[Format::GBuffer, Format::GBuffer, Format::Fixed(DEPTH_FORMAT)],
+    attachments: &[Format::GBuffer, Format::GBuffer, Format::Depth],
     pencil_rules: false,
 };
 

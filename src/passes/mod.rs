@@ -66,13 +66,24 @@ impl Program {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
     GBuffer,
+    /// The depth targets': `DEPTH_FORMAT`, or D16_UNORM where a device's
+    /// D32_SFLOAT cannot be a sampled depth attachment (src/gpu/limits.rs).
+    Depth,
     Fixed(vk::Format),
 }
 
+/// The formats a renderer chose: its G-buffers' and the device's depth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Formats {
+    pub gbuffer: vk::Format,
+    pub depth: vk::Format,
+}
+
 impl Format {
-    pub fn resolve(self, gbuffer: vk::Format) -> vk::Format {
+    pub fn resolve(self, formats: Formats) -> vk::Format {
         match self {
-            Format::GBuffer => gbuffer,
+            Format::GBuffer => formats.gbuffer,
+            Format::Depth => formats.depth,
             Format::Fixed(f) => f,
         }
     }
@@ -263,7 +274,7 @@ pub struct Passes {
 impl Passes {
     /// Checks every shader against its pass's interface, then makes the
     /// layouts and pipelines.
-    pub fn new(gpu: &Arc<Gpu>, shaders: &Shaders, gbuffer: vk::Format) -> Result<Self> {
+    pub fn new(gpu: &Arc<Gpu>, shaders: &Shaders, formats: Formats) -> Result<Self> {
         let mut problems = Vec::new();
         for id in PassId::ALL {
             let desc = id.desc();
@@ -283,16 +294,16 @@ impl Passes {
             if !passes.layouts.contains_key(desc.interface.name) {
                 passes.layouts.insert(desc.interface.name, Layout::new(gpu, desc.interface, compute)?);
             }
-            let pass = passes.make(desc, shaders, gbuffer)?;
+            let pass = passes.make(desc, shaders, formats)?;
             passes.passes.insert(id, pass);
         }
         Ok(passes)
     }
 
-    fn make(&self, desc: &'static PassDesc, shaders: &Shaders, gbuffer: vk::Format) -> Result<Pass> {
+    fn make(&self, desc: &'static PassDesc, shaders: &Shaders, formats: Formats) -> Result<Pass> {
         let gpu = &self.gpu;
         let layout = *self.layouts[desc.interface.name].pipeline;
-        let formats: Vec<_> = desc.attachments.iter().map(|f| f.resolve(gbuffer)).collect();
+        let formats: Vec<_> = desc.attachments.iter().map(|f| f.resolve(formats)).collect();
         let module = |name| pipeline::shader_module(gpu, name, shaders.get(name));
         let mut render_passes = BTreeMap::new();
         let rules: &[bool] = if desc.pencil_rules { &[false, true] } else { &[false] };

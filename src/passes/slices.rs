@@ -16,14 +16,14 @@
 //! the slices-over pass mixes that colour by the opacity over the finished
 //! picture wherever no fiber is in front of it.
 
-use super::{Format, PassDesc, Program, DEPTH_FORMAT, FLOAT4_FORMAT};
+use super::{Format, PassDesc, Program, FLOAT4_FORMAT};
 use crate::shaders::interface::{SLICES, SLICES_OVER};
 
 pub const SLICE_PASS: PassDesc = PassDesc {
     name: "slices",
     interface: &SLICES,
     program: Program::Slices { vertex: "slice.vert", fragment: "slice.frag" },
-    attachments: &[Format::GBuffer, Format::GBuffer, Format::Fixed(DEPTH_FORMAT)],
+    attachments: &[Format::GBuffer, Format::GBuffer, Format::Depth],
     pencil_rules: false,
 };
 
@@ -32,7 +32,7 @@ pub const SLICE_LAYER: PassDesc = PassDesc {
     name: "slice layer",
     interface: &SLICES,
     program: Program::Slices { vertex: "slice_layer.vert", fragment: "slice_layer.frag" },
-    attachments: &[Format::Fixed(FLOAT4_FORMAT), Format::Fixed(DEPTH_FORMAT)],
+    attachments: &[Format::Fixed(FLOAT4_FORMAT), Format::Depth],
     pencil_rules: false,
 };
 

@@ -5,7 +5,7 @@
 
 use ash::vk;
 
-use super::{Format, PassDesc, Program, DEPTH_FORMAT, FINAL_FORMAT};
+use super::{Format, PassDesc, Program, FINAL_FORMAT};
 use crate::settings::{ColorBy, Settings};
 use crate::shaders::interface as i;
 pub use crate::shaders::interface::{FusedSweepParams, SweepCommon, SweepParams};
@@ -14,7 +14,7 @@ pub const SWEEP: PassDesc = PassDesc {
     name: "sweep",
     interface: &i::SWEEP,
     program: Program::FullScreen { fragment: "sweep.frag", depth: true },
-    attachments: &[Format::Fixed(FINAL_FORMAT), Format::Fixed(DEPTH_FORMAT)],
+    attachments: &[Format::Fixed(FINAL_FORMAT), Format::Depth],
     pencil_rules: true,
 };
 
