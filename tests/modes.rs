@@ -362,7 +362,7 @@ fn rgba16f_gbuffers_change_few_pixels() {
 
 /// What a device chooses draws the same pictures: the compute passes in
 /// 8x8 workgroups (devices that take fewer than 256 invocations) and pass
-/// 2's kernel size as a specialisation constant (GPUs), in thesis and fused
+/// 2's kernel size as a push constant or a specialisation constant, in thesis and fused
 /// mode, fragment and compute post passes, 5x5 and 7x7, thesis values and
 /// pencil style; with D16_UNORM depth targets (devices whose D32_SFLOAT is
 /// no sampled depth attachment), at most 1 % of the pixels differ by more
@@ -370,12 +370,12 @@ fn rgba16f_gbuffers_change_few_pixels() {
 #[test]
 fn pipelines_a_device_chooses_draw_the_same() {
     let gpu = common::gpu();
-    assert_eq!((gpu.workgroup_side, gpu.specialise_kernel), (16, false), "lavapipe's defaults");
+    assert_eq!((gpu.workgroup_side, gpu.specialise_kernel), (16, true), "lavapipe's defaults");
     assert_eq!(gpu.depth_format, ash::vk::Format::D32_SFLOAT);
     let scene = common::thick_scene(common::ukf(), 2);
     let camera = common::camera(&scene);
     let mut a = common::renderer(&gpu, &scene, 150, 110, 4);
-    for (side, specialise, depth16) in [(8, false, false), (16, true, false), (16, false, true)] {
+    for (side, specialise, depth16) in [(8, true, false), (16, false, false), (16, true, true)] {
         let options = fiberpencil::gpu::GpuOptions {
             validation: true,
             workgroup_side: Some(side),

@@ -38,8 +38,8 @@ pub struct GpuOptions {
     /// it [default: 16 where the device takes it, else 8].
     pub workgroup_side: Option<u32>,
     /// Pass 2's kernel size as a specialisation constant, so that the
-    /// driver's compiler can unroll its loops [default: on GPUs, not on a
-    /// CPU driver such as lavapipe, where it is slower].
+    /// driver's compiler can unroll its loops [default: on; lavapipe
+    /// neither gains nor loses by it, docs/PROFILING.md].
     pub specialise_kernel: Option<bool>,
     /// D16_UNORM depth targets, as on a device whose D32_SFLOAT is no
     /// sampled depth attachment (to test that fallback).
@@ -491,7 +491,6 @@ impl Gpu {
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
         let debug_utils = instance.debug_utils.then(|| debug_utils::Device::new(&instance.instance, &device));
         let info = device_info(&instance.instance, physical, &props, queue_family, statistics, debug_utils.is_some());
-        let cpu = info.cpu;
         let gpu = Arc::new(Gpu {
             info,
             debug_utils,
@@ -504,7 +503,7 @@ impl Gpu {
             idle_waits: Default::default(),
             workgroup_side: enable.workgroup_side,
             depth_format: enable.depth_format,
-            specialise_kernel: options.specialise_kernel.unwrap_or(!cpu),
+            specialise_kernel: options.specialise_kernel.unwrap_or(true),
             instance,
         });
         gpu.with_queue(|queue| gpu.name(queue, "queue"));

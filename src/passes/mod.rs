@@ -309,7 +309,7 @@ impl Passes {
         let rules: &[bool] = if desc.pencil_rules { &[false, true] } else { &[false] };
         let specialised =
             desc.interface.constants.iter().any(|(_, c)| matches!(c, interface::Constant::Specialised(_)));
-        // Pass 2's kernelSize as a constant where the device's compiler gains by it (0: the push constant's).
+        // Pass 2's kernelSize as a constant, so that a compiler can unroll its loops (0: the push constant's).
         let kernels: &[u32] = if specialised && gpu.specialise_kernel { &[2, 3] } else { &[0] };
         let mut pipelines = BTreeMap::new();
         for (rules, kernel) in rules.iter().flat_map(|&r| kernels.iter().map(move |&k| (r, k))) {

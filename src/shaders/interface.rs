@@ -329,8 +329,9 @@ pub const NEIGHBOURHOOD: Interface = Interface {
 };
 
 /// The specialisation constants (this id and the next) that make pass 2's
-/// kernelSize a constant where they are set (`Passes`: on GPUs, whose
-/// compilers can then unroll the 5x5 or 7x7 loops).
+/// kernelSize a constant where they are set (`Passes`, unless
+/// FIBERPENCIL_SPECIALISE_KERNEL=0), so that a compiler can unroll the 5x5
+/// or 7x7 loops.
 pub const KERNEL_SIZE_CONSTANT_ID: u32 = 4;
 
 /// Pass 2's constants: the slices', and kernelSize specialised.
