@@ -9,7 +9,8 @@
 # serialise passes on a GPU), then collects the counters in runs of their
 # own. Writes JSON and markdown into results/<device>-<driver>/, which must
 # not exist yet, with the commit, the driver, the warm-up and the GPU's
-# clocks where nvidia-smi reports them (run.txt). Pick a device with
+# clocks where nvidia-smi reports them (run.txt); RESULTS=dir writes under
+# dir instead, FIBERPENCIL_BIN=path runs that binary unbuilt. Pick a device with
 # FIBERPENCIL_DEVICE=name; more frames per cell with FRAMES=N (default 20,
 # or auto); WARMUP=N warm-up frames (default 5), for WARMUP_SECONDS at
 # least (default 1: a GPU's clocks take about that to rise). Each grid is
@@ -23,8 +24,12 @@ cd "$(dirname "$0")/.."
 if [ -f /etc/debian_version ] && command -v dpkg-query >/dev/null; then
   scripts/setup-debian.sh
 fi
-cargo build --release --quiet
-bin=target/release/fiberpencil
+if [ -n "${FIBERPENCIL_BIN:-}" ]; then
+  bin=$FIBERPENCIL_BIN
+else
+  cargo build --release --quiet
+  bin=target/release/fiberpencil
+fi
 frames=${FRAMES:-20}
 warmup=${WARMUP:-5}
 warmup_s=${WARMUP_SECONDS:-1}
@@ -33,11 +38,13 @@ probe=$(mktemp -d)
 device=$(sed -n 's/^device: //p' "$probe/out.txt")
 driver=$(sed -n 's/^driver: //p' "$probe/out.txt")
 rm -rf "$probe"
-dir="results/$(echo "$device-$driver" | tr -cs 'A-Za-z0-9._' '-' | sed 's/-*$//')"
+dir="${RESULTS:-results}/$(echo "$device-$driver" | tr -cs 'A-Za-z0-9._' '-' | sed 's/-*$//')"
 if [ -e "$dir" ]; then
   echo "gpu-bench.sh: $dir exists: move it away (or compare against it) before a new run" >&2
   exit 1
 fi
+# Refused here (a CPU device, a debug build, the validation layer) before any folder is made.
+"$bin" bench --check --levels 1 --kernels 5 --sizes 16x16 --frames 1 --warmup 0 > /dev/null
 mkdir -p "$dir"
 {
   echo "commit: $(git rev-parse HEAD 2>/dev/null || echo unknown)$(git diff --quiet 2>/dev/null || echo ' (with changes)')"

@@ -418,3 +418,49 @@ fn pipelined_frames_are_all_timed() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// scripts/gpu-bench.sh (with this build, FIBERPENCIL_BIN) refuses to
+/// write into a results folder that exists, and refuses lavapipe (a CPU
+/// device, and a debug build) before it makes any folder.
+#[test]
+fn gpu_bench_refuses_a_results_folder_that_exists_and_a_cpu_device() {
+    let _turn = one_at_a_time();
+    let dir = std::env::temp_dir().join(format!("fiberpencil-gpu-bench-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/gpu-bench.sh");
+    let run = || {
+        std::process::Command::new("bash")
+            .arg(&script)
+            .env("FIBERPENCIL_BIN", env!("CARGO_BIN_EXE_fiberpencil"))
+            .env("RESULTS", &dir)
+            .output()
+            .unwrap()
+    };
+    let out = run();
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && said.contains("is a CPU device, not a GPU"), "{said}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "a folder was made for a refused run");
+    // The folder this device's run would write, made beforehand.
+    let probe = dir.join("probe.png");
+    let rendered = common::fiberpencil().args(["render", "--size", "16x16", "-o"]).arg(&probe).output().unwrap();
+    let said = String::from_utf8_lossy(&rendered.stdout);
+    let line = |key: &str| said.lines().find_map(|l| l.strip_prefix(key)).unwrap().to_string();
+    let name: String = format!("{}-{}", line("device: "), line("driver: "))
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '_' { c } else { '-' })
+        .collect();
+    let mut squeezed = String::new();
+    for c in name.chars() {
+        if !(c == '-' && squeezed.ends_with('-')) {
+            squeezed.push(c);
+        }
+    }
+    let existing = dir.join(squeezed.trim_end_matches('-'));
+    std::fs::create_dir(&existing).unwrap();
+    let out = run();
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && said.contains("exists: move it away"), "{said}");
+    assert!(said.contains(existing.to_str().unwrap()), "{said}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
