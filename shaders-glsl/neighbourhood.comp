@@ -1,8 +1,8 @@
 #version 450
-// Pass 2 as a compute shader (--post compute): neighbourhood.frag's
-// computation, with each workgroup loading its tile of both G-buffers
-// and SSAO's occluders, plus an apron of kernelSize pixels, into shared
-// memory once.
+// Pass 2 as a compute shader (--post compute), per level or fused
+// (neighbourhood_pass.glsl): each workgroup loads its tile of both
+// G-buffers and SSAO's occluders, plus an apron of kernelSize pixels, into
+// shared memory once.
 
 // 16x16, or 8x8 where the device takes no more (src/gpu/limits.rs).
 layout(local_size_x_id = 1, local_size_y_id = 2) in;
@@ -18,10 +18,21 @@ const int SIDE = TILE + 2 * APRON;
 // sized by a specialisation constant cannot be reflected).
 const int MOST = (16 + 2 * APRON) * (16 + 2 * APRON);
 shared vec2 sharedDirection[MOST];
-shared float sharedDepth[MOST];      // G-buffer 0 .w, linear depth
 shared float sharedWindowDepth[MOST]; // G-buffer 1 .z
+shared float sharedLevel[MOST];       // G-buffer 1 .w
+shared float sharedDepth[MOST];       // G-buffer 0 .w, linear depth
 shared float sharedOccluder[MOST];
-shared bool sharedSlice[MOST];
+
+#include "neighbourhood_pass.glsl"
+
+// This invocation's pixel in the tile.
+ivec2 local;
+
+Pixel neighbour(int i, int j)
+{
+    int at = (local.y + j) * SIDE + local.x + i;
+    return Pixel(sharedDirection[at], sharedWindowDepth[at], sharedLevel[at], sharedDepth[at], sharedOccluder[at]);
+}
 
 void main(void)
 {
@@ -33,11 +44,10 @@ void main(void)
         vec4 d = texelFetch(directionTex, p, 0);
         sharedDirection[i] = d.xy;
         sharedWindowDepth[i] = d.z;
-        sharedSlice[i] = d.w == SLICE_LEVEL;
+        sharedLevel[i] = d.w;
         vec4 g0 = texelFetch(depthTex, p, 0);
         sharedDepth[i] = g0.w;
-        vec4 occluder = globalOccluders == 1 ? texelFetch(occluderTex, p, 0) : g0;
-        // Beyond the thesis: a slice occludes nothing (a slanted plane would darken itself).
+        vec4 occluder = thesisOccluders() ? texelFetch(occluderTex, p, 0) : g0;
         sharedOccluder[i] = occluder.r >= SLICE_GREY ? 1.0 : occluder.w;
     }
     barrier();
@@ -45,50 +55,6 @@ void main(void)
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
     if (pixel.x >= size.x || pixel.y >= size.y)
         return;
-    ivec2 local = ivec2(gl_LocalInvocationID.xy) + APRON;
-    int centre = local.y * SIDE + local.x;
-    vec2 currentDirection = sharedDirection[centre];
-    float currentDepth = sharedDepth[centre];
-
-    vec2 auxDirection = currentDirection;
-    float outlineDepth = 1.0;
-    float ao = 0.0;
-    int numSum = (kernelSize*2)+1;
-    numSum = (numSum*numSum)-1;
-    // Beyond the thesis: a background pixel can only become outline (the
-    // sweep discards it otherwise and reads nothing else of it), so it
-    // looks at the outline's radius alone; its direction and AO are unused.
-    int reach = currentDepth >= 1.0 ? min(outlineSize, kernelSize) : kernelSize;
-    for (int i = -reach; i <= reach; i++) {
-        for (int j = -reach; j <= reach; j++) {
-            int at = (local.y + j) * SIDE + local.x + i;
-            float auxDepth = sharedDepth[at];
-            vec2 direction2 = sharedDirection[at];
-            if (abs(currentDepth - auxDepth) < depthThreshold)
-                auxDirection += alignDirections == 1 && dot(direction2, currentDirection) < 0.0
-                    ? -direction2 : direction2;
-            // Beyond the thesis: a slice makes no outline of its own.
-            if (length(vec2(i, j)) <= float(outlineSize) && !sharedSlice[at])
-                if ((currentDepth - auxDepth) > outlineDepthThreshold)
-                    outlineDepth = min(outlineDepth, sharedWindowDepth[at]);
-            if (i != 0 || j != 0) {
-                float diff = max(currentDepth - sharedOccluder[at], 0.0);
-                diff = diff - ssaoDepthThreshold;
-                if (diff >= 0.0) {
-                    if (diff <= ssaoMinDepthDistance)
-                        ao += (ssaoMinDepthDistance - diff) / ssaoMinDepthDistance;
-                    else {
-                        diff -= ssaoMinDepthDistance;
-                        ao += 1.0 - ((ssaoMaxDepthDistance - min(diff, ssaoMaxDepthDistance)) / ssaoMaxDepthDistance);
-                    }
-                } else
-                    ao += 1.0;
-            }
-        }
-    }
-    auxDirection = dot(auxDirection, auxDirection) > 0.0 ? normalize(auxDirection) : vec2(0.0);
-    ao = pow(ao / float(numSum), 3.0);
-    vec4 result = outlineDepth < 1.0 ? vec4(auxDirection, -outlineDepth, ao)
-                                     : vec4(auxDirection, sharedWindowDepth[centre], ao);
-    imageStore(neighbourhoodOut, pixel, result);
+    local = ivec2(gl_LocalInvocationID.xy) + APRON;
+    imageStore(neighbourhoodOut, pixel, neighbourhood());
 }

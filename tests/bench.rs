@@ -345,7 +345,7 @@ fn isolated_passes_add_up_to_the_frame_and_clears_are_their_own_span() {
 /// The regression gate over runs, from the command line: `bench --repeat
 /// 2` writes a report a run; its two runs a side, in either order, are
 /// "same" at --fail-above 10, and a copy of them 1.5 times slower is
-/// "slower" and fails the gate. (Two runs of one binary against two other
+/// "slower" in every frame and fails the gate. (Two runs of one binary against two other
 /// runs of it differ by the machine's drift, which on a loaded shared
 /// machine can pass any margin: the unit tests of src/bench/compare.rs
 /// show the verdict on a known drift.)
@@ -379,7 +379,10 @@ fn repeated_runs_a_side_are_the_same_binary_and_a_slower_copy_is_not() {
     let regressed = compare(&a, &c);
     let text = String::from_utf8_lossy(&regressed.stdout);
     assert!(!regressed.status.success(), "{text}");
-    assert!(text.lines().filter(|l| l.starts_with("| ")).skip(1).all(|l| l.contains("**slower**")), "{text}");
+    // Every frame is slower; a pass of half a millisecond may vary between runs by more than 1.5x.
+    let rows = || text.lines().filter(|l| l.starts_with("| ")).skip(1);
+    assert!(rows().filter(|l| !l.contains(" / ")).all(|l| l.contains("**slower**")), "{text}");
+    assert!(!rows().any(|l| l.contains("**faster**")), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -114,6 +114,8 @@ fn a_push_constant_changed_in_a_shader_only_is_caught() {
     assert_ne!(declared, block);
     std::fs::write(dir.join("neighbourhood.frag"), source.replace("#include \"neighbourhood.glsl\"", &declared))
         .unwrap();
+    // The pass's one source, which the entry point includes.
+    std::fs::copy(source_dir().join("neighbourhood_pass.glsl"), dir.join("neighbourhood_pass.glsl")).unwrap();
     let compiled = compile_dir(&dir, &interface::headers().unwrap()).unwrap();
     let err = reflect::check("neighbourhood.frag", &compiled[0].1, &NEIGHBOURHOOD).unwrap_err();
     assert!(

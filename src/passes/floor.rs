@@ -11,4 +11,5 @@ pub const FLOOR: PassDesc = PassDesc {
     program: Program::Tubes { vertex: "floor.vert", fragment: "floor.frag" },
     attachments: &[Format::Fixed(FINAL_FORMAT), Format::Depth],
     pencil_rules: false,
+    fused: false,
 };

@@ -10,6 +10,7 @@ pub const GEOMETRY: PassDesc = PassDesc {
     program: Program::Tubes { vertex: "geometry.vert", fragment: "geometry.frag" },
     attachments: &[Format::GBuffer, Format::GBuffer, Format::Depth],
     pencil_rules: false,
+    fused: false,
 };
 
 /// What pass 1 clears G-buffer 0 and 1 to: white with linear depth 1

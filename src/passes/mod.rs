@@ -101,6 +101,9 @@ pub struct PassDesc {
     /// specialisation constant 0 (shaders-glsl/sweep_pencil.glsl): the
     /// pass has a pipeline without them and one with them.
     pub pencil_rules: bool,
+    /// Its shaders' fused-mode variant (specialisation constant
+    /// `FUSED_CONSTANT_ID`): one G-buffer holds every level.
+    pub fused: bool,
 }
 
 /// Every pass of the program.
@@ -315,11 +318,12 @@ impl Passes {
         for (rules, kernel) in rules.iter().flat_map(|&r| kernels.iter().map(move |&k| (r, k))) {
             // Constant 0: whether the pipeline has the pencil style's rules; 1 and 2: the compute
             // passes' workgroup size; 3: its side again, for their tiles; 4 and 5: whether pass 2's
-            // kernelSize is specialised, and to what.
+            // kernelSize is specialised, and to what; 6: fused mode.
             let side = gpu.workgroup_side;
             let k = interface::KERNEL_SIZE_CONSTANT_ID as usize;
-            let mut constants = vec![rules as u32, side, side, side, 0, 0];
+            let mut constants = vec![rules as u32, side, side, side, 0, 0, 0];
             (constants[k], constants[k + 1]) = ((kernel > 0) as u32, kernel);
+            constants[interface::FUSED_CONSTANT_ID as usize] = desc.fused as u32;
             let mut name = if rules { format!("{} (pencil)", desc.name) } else { desc.name.to_string() };
             if kernel > 0 {
                 name += &format!(" ({0}x{0})", 2 * kernel + 1);

@@ -16,13 +16,10 @@ pub const NEIGHBOURHOOD: PassDesc = PassDesc {
     program: Program::FullScreen { fragment: "neighbourhood.frag", depth: false },
     attachments: &[Format::Fixed(FLOAT4_FORMAT)],
     pencil_rules: false,
+    fused: false,
 };
 
-pub const NEIGHBOURHOOD_FUSED: PassDesc = PassDesc {
-    name: "neighbourhood (fused)",
-    program: Program::FullScreen { fragment: "neighbourhood_fused.frag", depth: false },
-    ..NEIGHBOURHOOD
-};
+pub const NEIGHBOURHOOD_FUSED: PassDesc = PassDesc { name: "neighbourhood (fused)", fused: true, ..NEIGHBOURHOOD };
 
 pub const NEIGHBOURHOOD_COMPUTE: PassDesc = PassDesc {
     name: "neighbourhood (compute)",
@@ -30,13 +27,11 @@ pub const NEIGHBOURHOOD_COMPUTE: PassDesc = PassDesc {
     program: Program::Compute { shader: "neighbourhood.comp" },
     attachments: &[],
     pencil_rules: false,
+    fused: false,
 };
 
-pub const NEIGHBOURHOOD_FUSED_COMPUTE: PassDesc = PassDesc {
-    name: "neighbourhood (fused, compute)",
-    program: Program::Compute { shader: "neighbourhood_fused.comp" },
-    ..NEIGHBOURHOOD_COMPUTE
-};
+pub const NEIGHBOURHOOD_FUSED_COMPUTE: PassDesc =
+    PassDesc { name: "neighbourhood (fused, compute)", fused: true, ..NEIGHBOURHOOD_COMPUTE };
 
 /// The push constants for a target of `extent`.
 pub fn params(s: &Settings, extent: vk::Extent2D) -> NeighbourhoodParams {

@@ -19,6 +19,7 @@ pub const RUNS: PassDesc = PassDesc {
     program: Program::FullScreen { fragment: "runs.frag", depth: false },
     attachments: &[Format::Fixed(RUNS_FORMAT)],
     pencil_rules: false,
+    fused: false,
 };
 
 pub const RUNS_FUSED: PassDesc = PassDesc {

@@ -25,6 +25,7 @@ pub const SLICE_PASS: PassDesc = PassDesc {
     program: Program::Slices { vertex: "slice.vert", fragment: "slice.frag" },
     attachments: &[Format::GBuffer, Format::GBuffer, Format::Depth],
     pencil_rules: false,
+    fused: false,
 };
 
 /// See-through slices: the nearest slice's colour and window depth.
@@ -34,6 +35,7 @@ pub const SLICE_LAYER: PassDesc = PassDesc {
     program: Program::Slices { vertex: "slice_layer.vert", fragment: "slice_layer.frag" },
     attachments: &[Format::Fixed(FLOAT4_FORMAT), Format::Depth],
     pencil_rules: false,
+    fused: false,
 };
 
 /// What the slice layer is cleared to: no colour, window depth 1 (none).
@@ -46,4 +48,5 @@ pub const SLICES_OVER_PASS: PassDesc = PassDesc {
     program: Program::Compute { shader: "slices_over.comp" },
     attachments: &[],
     pencil_rules: false,
+    fused: false,
 };

@@ -16,6 +16,7 @@ pub const SWEEP: PassDesc = PassDesc {
     program: Program::FullScreen { fragment: "sweep.frag", depth: true },
     attachments: &[Format::Fixed(FINAL_FORMAT), Format::Depth],
     pencil_rules: true,
+    fused: false,
 };
 
 pub const SWEEP_FUSED: PassDesc = PassDesc {

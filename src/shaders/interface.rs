@@ -334,11 +334,16 @@ pub const NEIGHBOURHOOD: Interface = Interface {
 /// or 7x7 loops.
 pub const KERNEL_SIZE_CONSTANT_ID: u32 = 4;
 
-/// Pass 2's constants: the slices', and kernelSize specialised.
+/// The specialisation constant that makes a pass's one source its fused
+/// mode's pipeline (`PassDesc::fused`).
+pub const FUSED_CONSTANT_ID: u32 = 6;
+
+/// Pass 2's constants: the slices', kernelSize specialised, and fused mode.
 const NEIGHBOURHOOD_CONSTANTS: &[(&str, Constant)] = &[
     ("SLICE_GREY", Constant::Float(SLICE_GREY)),
     ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL)),
     ("kernelSize", Constant::Specialised(KERNEL_SIZE_CONSTANT_ID)),
+    ("FUSED", Constant::Switch(FUSED_CONSTANT_ID)),
 ];
 
 /// Pass 2 as a compute shader (--post compute).

@@ -23,8 +23,6 @@ const BUILTIN: &[(&str, &[u8])] = builtin!(
     "geometry.vert",
     "neighbourhood.comp",
     "neighbourhood.frag",
-    "neighbourhood_fused.comp",
-    "neighbourhood_fused.frag",
     "runs.frag",
     "runs_fused.frag",
     "slice.frag",

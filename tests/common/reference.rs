@@ -1,4 +1,4 @@
-//! A plain-Rust implementation of pass 2 (neighbourhood.frag) and pass 3
+//! A plain-Rust implementation of pass 2 (neighbourhood_pass.glsl, thesis mode) and pass 3
 //! (sweep.frag), line for line, run on G-buffers read back from the GPU.
 
 use fiberpencil::passes::neighbourhood::NeighbourhoodParams;

@@ -243,6 +243,8 @@ pub enum Constant {
     /// SPECIALISE_name, is true: the driver's compiler then sees it as a
     /// constant.
     Specialised(u32),
+    /// A bool specialisation constant at this id, false by default.
+    Switch(u32),
 }
 
 /// What sits at one binding.
@@ -278,6 +280,7 @@ impl Interface {
             s += &match value {
                 Constant::Uint(v) => format!("const uint {name} = {v:#x}u;\n"),
                 Constant::Float(v) => format!("const float {name} = {v:?};\n"),
+                Constant::Switch(id) => format!("layout(constant_id = {id}) const bool {name} = false;\n"),
                 Constant::Specialised(id) => format!(
                     "layout(constant_id = {id}) const bool SPECIALISE_{name} = false;\nlayout(constant_id = {}) const int SPECIALISED_{name} = 0;\n",
                     id + 1
