@@ -1,17 +1,44 @@
 #version 450
-// Pass 3 as a compute shader (--post compute): sweep.frag's computation.
-// The sweep's samples lie along a direction, up to kernelSize * sweepStep
-// pixels away, so they are fetched directly rather than from a tile. The
-// depth test of the fragment version becomes a compare with a depth image
-// that this pass owns (one invocation per pixel: no races).
+// Pass 3 as a compute shader (--post compute), per level or (compiled with
+// FUSED) for every level at once (sweep_pass.glsl). The sweep's samples
+// lie along a direction, up to kernelSize * sweepStep pixels away, so they
+// are fetched directly rather than from a tile. The depth test of the
+// fragment version becomes a compare with a depth image that this pass
+// owns (one invocation per pixel: no races).
 
 // 16x16, or 8x8 where the device takes no more (src/gpu/limits.rs).
 layout(local_size_x_id = 1, local_size_y_id = 2) in;
 
-// colorTex, directionTex, finalColor, finalDepth and the push constants.
+// colorTex, directionTex, with FUSED levelTex, finalColor, finalDepth and
+// the push constants.
+#ifdef FUSED
+#include "sweep_fused_compute.glsl"
+#else
 #include "sweep_compute.glsl"
+#endif
 #include "sweep_pencil.glsl"
 #include "slice_sweep.glsl"
+#include "sweep_levels.glsl"
+
+void pixelAt(vec2 fragCoord, ivec2 pixel, out vec4 texel, out vec4 dir, out float level)
+{
+    texel = texelFetch(colorTex, pixel, 0);
+    dir = texelFetch(directionTex, pixel, 0);
+    level = BY_LEVEL ? texelFetch(LEVELS, pixel, 0).w : 0.0;
+}
+
+vec4 sampleAt(vec2 fragCoord, vec2 dir, int i, out float level)
+{
+    ivec2 size = ivec2(screenWidth, screenHeight);
+    float auxI = float(i) * sweepStep;
+    // floor() of the position, as the fragment version's nearest sampler.
+    vec2 at = (fragCoord + dir * auxI) / vec2(screenWidth, screenHeight);
+    ivec2 p = clamp(ivec2(floor(at * vec2(screenWidth, screenHeight))), ivec2(0), size - 1);
+    level = BY_LEVEL ? texelFetch(LEVELS, p, 0).w : 0.0;
+    return texelFetch(colorTex, p, 0);
+}
+
+#include "sweep_pass.glsl"
 
 void main(void)
 {
@@ -19,54 +46,10 @@ void main(void)
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
     if (pixel.x >= size.x || pixel.y >= size.y)
         return;
-    // A lone pixel is drawn as its front-most neighbour, a lone outline pixel
-    // as its surface (sweep_pencil.glsl).
-    ivec2 from = pencilDrawnAs(pixel, colorTex, colorTex, false, directionTex);
-    vec2 fragCoord = vec2(from) + 0.5;
-    vec4 currentTexel = texelFetch(colorTex, from, 0);
-    vec4 currentDir = texelFetch(directionTex, from, 0);
-    if (currentDir.z >= 0.0 && currentTexel.w >= 1.0)
-        return;
-
-    if (isSlice(currentTexel, currentDir)) {
-        if (currentDir.z < imageLoad(finalDepth, pixel).r) {
-            imageStore(finalColor, pixel, vec4(sliceColor(currentTexel, currentDir), 1.0));
-            imageStore(finalDepth, pixel, vec4(currentDir.z));
-        }
-        return;
-    }
-
-    // The pencil style's runs and crossed pixels (sweep_pencil.glsl).
     vec4 color;
-    float ao;
-    bool steps = pencilSweep(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex, runTex,
-        color, ao);
-    for (int i = -kernelSize; i <= kernelSize && steps; i++) {
-        float auxI = float(i) * sweepStep;
-        // floor() of the position, as the fragment version's nearest sampler.
-        vec2 at = (fragCoord + currentDir.xy * auxI) / vec2(screenWidth, screenHeight);
-        ivec2 p = clamp(ivec2(floor(at * vec2(screenWidth, screenHeight))), ivec2(0), size - 1);
-        vec4 auxColor = texelFetch(colorTex, p, 0);
-        auxColor.r = tapered(auxColor.r, i);
-        if ((abs(currentTexel.w - auxColor.w) < depthThreshold) && auxColor.r < color.r)
-            color = vec4(auxColor.r, auxColor.r, auxColor.r, 1.0);
-    }
-    if (color.r < 1.0)
-        color = color * 0.5 + 0.5 * vec4(fiberColor(currentTexel, uncertainColor.rgb), 1.0);
-    else // Beyond the thesis: the pencil style's wash (0 keeps the tube white).
-        color = mix(color, vec4(fiberColor(currentTexel, uncertainColor.rgb), 1.0), wash);
-
-    vec4 outColor;
     float depth;
-    if (currentDir.z < 0.0) {
-        outColor = vec4(outlineColor(uncertainColor.rgb), 1.0);
-        depth = -currentDir.z;
-    } else {
-        outColor = vec4(color.rgb * occlusion(ao), 1.0);
-        depth = currentDir.z;
-    }
-    if (depth < imageLoad(finalDepth, pixel).r) {
-        imageStore(finalColor, pixel, outColor);
+    if (sweep(pixel, color, depth) && depth < imageLoad(finalDepth, pixel).r) {
+        imageStore(finalColor, pixel, color);
         imageStore(finalDepth, pixel, vec4(depth));
     }
 }

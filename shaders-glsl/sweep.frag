@@ -1,75 +1,48 @@
 #version 450
-// Pass 3 (thesis 5.8, "Barrido"): drags the darkest grey along the mean
-// direction, blends it with the level's colour (eq. 5.1), draws outlines
-// in the level's colour and writes depth so that levels composite.
+// Pass 3 as a fragment shader, per level or (compiled with FUSED) for
+// every level at once (sweep_pass.glsl).
 
-// colorTex (G-buffer 0), directionTex (pass 2's output) and the push
-// constants, named as in the thesis.
+// colorTex (G-buffer 0), directionTex (pass 2's output), with FUSED
+// levelTex (G-buffer 1, level in w), and the push constants, named as in
+// the thesis (with FUSED, every level's colour).
+#ifdef FUSED
+#include "sweep_fused.glsl"
+#else
 #include "sweep.glsl"
+#endif
 #include "sweep_pencil.glsl"
 #include "slice_sweep.glsl"
+#include "sweep_levels.glsl"
 
 layout(location = 0) out vec4 fragColor;
 
-void main(void)
+void pixelAt(vec2 fragCoord, ivec2 pixel, out vec4 texel, out vec4 dir, out float level)
 {
-    // Beyond the thesis: a lone pixel is drawn as its front-most neighbour, a
-    // lone outline pixel as its surface (sweep_pencil.glsl).
-    vec2 fragCoord = vec2(pencilDrawnAs(ivec2(gl_FragCoord.xy), colorTex, colorTex, false, directionTex)) + 0.5;
-
-    //Obtenemos los valores del pixel.
     vec2 coord = vec2(fragCoord.x/screenWidth
         ,fragCoord.y/screenHeight);
-    vec4 currentTexel = texture(colorTex,coord);
-    vec4 currentDir = texture(directionTex,coord);
+    texel = texture(colorTex,coord);
+    dir = texture(directionTex,coord);
+    level = BY_LEVEL ? texture(LEVELS, coord).w : 0.0;
+}
 
-    // Background that is not outline keeps what earlier levels drew.
-    if(currentDir.z >= 0.0 && currentTexel.w >= 1.0)
-        discard;
+vec4 sampleAt(vec2 fragCoord, vec2 dir, int i, out float level)
+{
+    float auxI = float(i);
+    vec2 auxCoord = vec2((fragCoord.x+(dir.x
+        *auxI*sweepStep))/screenWidth,(fragCoord.y+
+        (dir.y*auxI*sweepStep))/screenHeight);
+    level = BY_LEVEL ? texture(LEVELS, auxCoord).w : 0.0;
+    return texture(colorTex,auxCoord);
+}
 
-    if(isSlice(currentTexel, currentDir)){
-        fragColor = vec4(sliceColor(currentTexel, currentDir), 1.0);
-        gl_FragDepth = currentDir.z;
-        return;
-    }
+#include "sweep_pass.glsl"
 
-    // Beyond the thesis: the pencil style's runs and crossed pixels
-    // (sweep_pencil.glsl); with --style thesis, the thesis's
-    // vec4(currentTexel.rgb,1.0).
+void main(void)
+{
     vec4 color;
-    float ao;
-    bool steps = pencilSweep(fragCoord, currentTexel, currentDir, 0.0, colorTex, colorTex, false, directionTex, runTex,
-        color, ao);
-
-    //Recorremos los pixels en la direccion calculada
-    //en el paso anterior.
-    for(int i = -kernelSize; i <= kernelSize && steps; i++)
-    {
-        float auxI = float(i);
-        vec2 auxCoord = vec2((fragCoord.x+(currentDir.x
-            *auxI*sweepStep))/screenWidth,(fragCoord.y+
-            (currentDir.y*auxI*sweepStep))/screenHeight);
-        vec4 auxColor = texture(colorTex,auxCoord);
-        // Beyond the thesis: the pencil style's taper (0 keeps the grey).
-        auxColor.r = tapered(auxColor.r, i);
-
-        if((abs(currentTexel.w - auxColor.w)
-            <depthThreshold) && auxColor.r <color.r)
-            color = vec4(auxColor.r,
-                auxColor.r,auxColor.r,1.0);
-    }
-
-    //Calculamos el color final.
-    if(color.r <1.0)
-        color = color*0.5+0.5*vec4(fiberColor(currentTexel, uncertainColor.rgb),1.0);
-    else // Beyond the thesis: the pencil style's wash (0 keeps the tube white).
-        color = mix(color, vec4(fiberColor(currentTexel, uncertainColor.rgb), 1.0), wash);
-    if(currentDir.z <0.0){
-        fragColor = vec4(outlineColor(uncertainColor.rgb), 1.0);
-        gl_FragDepth = -currentDir.z;
-    }else{
-        // Beyond the thesis: SSAO's strength (1 in the thesis).
-        fragColor = vec4(color.rgb*occlusion(ao), 1.0);
-        gl_FragDepth = currentDir.z;
-    }
+    float depth;
+    if(!sweep(ivec2(gl_FragCoord.xy), color, depth))
+        discard;
+    fragColor = color;
+    gl_FragDepth = depth;
 }

@@ -31,29 +31,56 @@ pub fn compile_dir(dir: &Path, generated: &[(String, String)]) -> Result<Vec<(St
                 continue;
             }
         };
-        let mut options = shaderc::CompileOptions::new().map_err(|e| format!("shaderc could not start: {e}"))?;
-        options.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
-        options.set_optimization_level(shaderc::OptimizationLevel::Performance);
-        // Names stay in the SPIR-V, so src/shaders/reflect.rs can check them.
-        options.set_generate_debug_info();
-        options.set_include_callback(|name, _, _, _| {
-            if let Some((_, text)) = generated.iter().find(|(n, _)| n == name) {
-                let resolved_name = format!("{name} (generated from src/shaders/interface.rs)");
-                return Ok(shaderc::ResolvedInclude { resolved_name, content: text.clone() });
+        let variants = VARIANTS.iter().filter(|(_, of, _)| *of == name).map(|(n, _, d)| (n.to_string(), Some(*d)));
+        for (name, define) in std::iter::once((name.clone(), None)).chain(variants) {
+            match compile_one(&compiler, (&path, &source, kind), define, dir, generated) {
+                Ok(spirv) => compiled.push((name, spirv)),
+                Err(e) => failed.push(e),
             }
-            let path = dir.join(name);
-            let content = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-            Ok(shaderc::ResolvedInclude { resolved_name: path.display().to_string(), content })
-        });
-        // shaderc prints the name it is given, so errors read `shaders-glsl/x.frag:12: ...`.
-        match compiler.compile_into_spirv(&source, kind, &path.to_string_lossy(), "main", Some(&options)) {
-            Ok(spirv) => compiled.push((name, spirv.as_binary_u8().to_vec())),
-            Err(e) => failed.push(e.to_string().trim_end().to_string()),
         }
     }
+    compiled.sort();
     if failed.is_empty() {
         Ok(compiled)
     } else {
         Err(failed.join("\n"))
+    }
+}
+
+/// Shaders compiled from another's source with a define: a pass's fused
+/// mode, whose interface (bindings and push constants) differs, from the
+/// pass's one source.
+pub const VARIANTS: &[(&str, &str, &str)] =
+    &[("sweep_fused.frag", "sweep.frag", "FUSED"), ("sweep_fused.comp", "sweep.comp", "FUSED")];
+
+/// `source` (of `path`, a `kind` shader) compiled, with `define` defined.
+fn compile_one(
+    compiler: &shaderc::Compiler,
+    (path, source, kind): (&Path, &str, shaderc::ShaderKind),
+    define: Option<&str>,
+    dir: &Path,
+    generated: &[(String, String)],
+) -> Result<Vec<u8>, String> {
+    let mut options = shaderc::CompileOptions::new().map_err(|e| format!("shaderc could not start: {e}"))?;
+    if let Some(d) = define {
+        options.add_macro_definition(d, None);
+    }
+    options.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_2 as u32);
+    options.set_optimization_level(shaderc::OptimizationLevel::Performance);
+    // Names stay in the SPIR-V, so src/shaders/reflect.rs can check them.
+    options.set_generate_debug_info();
+    options.set_include_callback(|name, _, _, _| {
+        if let Some((_, text)) = generated.iter().find(|(n, _)| n == name) {
+            let resolved_name = format!("{name} (generated from src/shaders/interface.rs)");
+            return Ok(shaderc::ResolvedInclude { resolved_name, content: text.clone() });
+        }
+        let path = dir.join(name);
+        let content = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(shaderc::ResolvedInclude { resolved_name: path.display().to_string(), content })
+    });
+    // shaderc prints the name it is given, so errors read `shaders-glsl/x.frag:12: ...`.
+    match compiler.compile_into_spirv(source, kind, &path.to_string_lossy(), "main", Some(&options)) {
+        Ok(spirv) => Ok(spirv.as_binary_u8().to_vec()),
+        Err(e) => Err(e.to_string().trim_end().to_string()),
     }
 }
