@@ -4,15 +4,12 @@
 // G-buffers and SSAO's occluders, plus an apron of kernelSize pixels, into
 // shared memory once.
 
-// 16x16, or 8x8 where the device takes no more (src/gpu/limits.rs).
-layout(local_size_x_id = 1, local_size_y_id = 2) in;
-
-// depthTex, directionTex, occluderTex, neighbourhoodOut and the push constants.
+// depthTex, directionTex, occluderTex, neighbourhoodOut, the push
+// constants, the workgroup size (16x16, or 8x8 where the device takes no
+// more: src/gpu/limits.rs), TILE (its side) and APRON (the largest
+// kernelSize, 7x7).
 #include "neighbourhood_compute.glsl"
 
-// The workgroup's side, as local_size (ids 1 and 2) is.
-layout(constant_id = 3) const int TILE = 16;
-const int APRON = 3; // the largest kernelSize (7x7)
 const int SIDE = TILE + 2 * APRON;
 // The tiles of the largest workgroups (16x16) fit (a fixed size: arrays
 // sized by a specialisation constant cannot be reflected).

@@ -4,10 +4,9 @@
 // or the background), its colour mixed over it by the slice's opacity;
 // fibers in front of every slice are left as they are.
 
+// The bindings, the push constants and the workgroup size (16x16, or 8x8
+// where the device takes no more: src/gpu/limits.rs).
 #include "slices_over.glsl"
-
-// 16x16, or 8x8 where the device takes no more (src/gpu/limits.rs).
-layout(local_size_x_id = 1, local_size_y_id = 2) in;
 
 void main(void)
 {

@@ -6,11 +6,10 @@
 // fragment version becomes a compare with a depth image that this pass
 // owns (one invocation per pixel: no races).
 
-// 16x16, or 8x8 where the device takes no more (src/gpu/limits.rs).
-layout(local_size_x_id = 1, local_size_y_id = 2) in;
 
-// colorTex, directionTex, with FUSED levelTex, finalColor, finalDepth and
-// the push constants.
+// colorTex, directionTex, with FUSED levelTex, finalColor, finalDepth, the
+// push constants and the workgroup size (16x16, or 8x8 where the device
+// takes no more: src/gpu/limits.rs).
 #ifdef FUSED
 #include "sweep_fused_compute.glsl"
 #else

@@ -3,12 +3,12 @@
 // Included after a sweep or runs header, which declares the sweep's push
 // constants and SLICE_GREY.
 
-// Whether this pipeline has the rules' code at all: a specialisation
-// constant, true in the pipelines of the pencil style (src/passes), whose
-// push constants then choose among the rules. Behind push constants alone,
-// the thesis's pass 3 took about twice as long on lavapipe for code it
-// never ran (docs/BENCHMARKS.md).
-layout(constant_id = 0) const bool pencilRules = false;
+// pencilRules, whether this pipeline has the rules' code at all, is a
+// specialisation constant of the interface (src/shaders/interface.rs),
+// true in the pipelines of the pencil style (src/passes), whose push
+// constants then choose among the rules. Behind push constants alone, the
+// thesis's pass 3 took about twice as long on lavapipe for code it never
+// ran (docs/BENCHMARKS.md).
 
 // Whether the pixel q is on the surface of `texel` (G-buffer 0) and of
 // `level` (where the G-buffer holds several levels, byLevel): its depth is

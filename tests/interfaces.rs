@@ -144,3 +144,50 @@ fn the_architecture_doc_shows_the_plans_the_renderer_makes() {
     }
     assert!(doc.contains(&interface::SWEEP.glsl()), "docs/ARCHITECTURE.md shows another sweep interface");
 }
+
+/// `entry` of shaders-glsl/ compiled in a folder of its own, with `include`
+/// (an interface's generated header) written into it as `edit` changes it;
+/// the shaders' other includes copied beside it.
+fn compiled_with_header(dir_name: &str, entry: &str, include: &str, edit: impl Fn(&str) -> String) -> Vec<u8> {
+    let dir = std::env::temp_dir().join(format!("fiberpencil-interfaces-{dir_name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for e in std::fs::read_dir(source_dir()).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_some_and(|x| x == "glsl") {
+            std::fs::copy(&path, dir.join(path.file_name().unwrap())).unwrap();
+        }
+    }
+    let header = interface::headers().unwrap().into_iter().find(|(n, _)| n == include).unwrap().1;
+    let source = std::fs::read_to_string(source_dir().join(entry)).unwrap();
+    let edited = edit(&header);
+    assert_ne!(edited, header, "the edit changed nothing");
+    std::fs::write(dir.join(entry), source.replace(&format!("#include \"{include}\""), &edited)).unwrap();
+    let others: Vec<(String, String)> =
+        interface::headers().unwrap().into_iter().filter(|(n, _)| n != include).collect();
+    let compiled = compile_dir(&dir, &others).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    compiled.into_iter().find(|(n, _)| n == entry).unwrap().1
+}
+
+/// A specialisation constant or a workgroup size changed in a shader only
+/// (src/shaders/interface.rs declares them once) fails the check.
+#[test]
+fn a_specialisation_constant_or_workgroup_size_changed_in_a_shader_only_is_caught() {
+    let spirv = compiled_with_header("spec", "neighbourhood.frag", "neighbourhood.glsl", |h| {
+        h.replace("layout(constant_id = 6) const bool FUSED", "layout(constant_id = 7) const bool FUSED")
+    });
+    let err = reflect::check("neighbourhood.frag", &spirv, &NEIGHBOURHOOD).unwrap_err();
+    assert!(
+        err.contains("specialisation constant FUSED is a bool at id 7, src/shaders/interface.rs a bool at id 6"),
+        "{err}"
+    );
+    let spirv = compiled_with_header("workgroup", "sweep.comp", "sweep_compute.glsl", |h| {
+        h.replace(
+            "layout(local_size_x_id = 1, local_size_y_id = 2) in;",
+            "layout(local_size_x = 16, local_size_y = 16) in;",
+        )
+    });
+    let err = reflect::check("sweep.comp", &spirv, &interface::SWEEP_COMPUTE).unwrap_err();
+    assert!(err.contains("its workgroup size is not specialisation constants 1 and 2"), "{err}");
+}

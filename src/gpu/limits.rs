@@ -26,7 +26,7 @@ use crate::passes::{DEPTH_FORMAT, FINAL_FORMAT, FLOAT4_FORMAT};
 use crate::shaders::interface::{INTERFACES, TUBE_END_CAP};
 
 /// The compute passes' workgroup side (the specialisation constants
-/// `WORKGROUP_SIZE_IDS` of shaders-glsl/*.comp's local_size) where the
+/// `interface::WORKGROUP_X` and `WORKGROUP_Y`, the compute shaders' local_size) where the
 /// device takes it, else `FALLBACK_WORKGROUP_SIDE` (64 invocations, within
 /// what Vulkan guarantees).
 pub const WORKGROUP_SIDE: u32 = 16;

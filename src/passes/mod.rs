@@ -102,7 +102,7 @@ pub struct PassDesc {
     /// pass has a pipeline without them and one with them.
     pub pencil_rules: bool,
     /// Its shaders' fused-mode variant (specialisation constant
-    /// `FUSED_CONSTANT_ID`): one G-buffer holds every level.
+    /// `interface::FUSED`): one G-buffer holds every level.
     pub fused: bool,
 }
 
@@ -311,19 +311,21 @@ impl Passes {
         let mut render_passes = BTreeMap::new();
         let rules: &[bool] = if desc.pencil_rules { &[false, true] } else { &[false] };
         let specialised =
-            desc.interface.constants.iter().any(|(_, c)| matches!(c, interface::Constant::Specialised(_)));
+            desc.interface.constants.iter().any(|(_, c)| matches!(c, interface::Constant::Specialised { .. }));
         // Pass 2's kernelSize as a constant, so that a compiler can unroll its loops (0: the push constant's).
         let kernels: &[u32] = if specialised && gpu.specialise_kernel { &[2, 3] } else { &[0] };
         let mut pipelines = BTreeMap::new();
         for (rules, kernel) in rules.iter().flat_map(|&r| kernels.iter().map(move |&k| (r, k))) {
-            // Constant 0: whether the pipeline has the pencil style's rules; 1 and 2: the compute
-            // passes' workgroup size; 3: its side again, for their tiles; 4 and 5: whether pass 2's
-            // kernelSize is specialised, and to what; 6: fused mode.
             let side = gpu.workgroup_side;
-            let k = interface::KERNEL_SIZE_CONSTANT_ID as usize;
-            let mut constants = vec![rules as u32, side, side, side, 0, 0, 0];
-            (constants[k], constants[k + 1]) = ((kernel > 0) as u32, kernel);
-            constants[interface::FUSED_CONSTANT_ID as usize] = desc.fused as u32;
+            let constants = interface::specialisation_data(&[
+                (interface::PENCIL_RULES, rules as u32),
+                (interface::WORKGROUP_X, side),
+                (interface::WORKGROUP_Y, side),
+                (interface::TILE, side),
+                (interface::SPECIALISE_KERNEL, (kernel > 0) as u32),
+                (interface::SPECIALISED_KERNEL, kernel),
+                (interface::FUSED, desc.fused as u32),
+            ]);
             let mut name = if rules { format!("{} (pencil)", desc.name) } else { desc.name.to_string() };
             if kernel > 0 {
                 name += &format!(" ({0}x{0})", 2 * kernel + 1);

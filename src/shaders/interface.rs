@@ -132,12 +132,62 @@ const SLICE_CONSTANTS: &[(&str, Constant)] =
 /// The grey outlines are drawn in with --color-by direction.
 pub const GRAPHITE: f32 = 0.25;
 
+/// The specialisation constants, declared once: the generated headers
+/// declare each for the interfaces that take it, `Passes` sets them by
+/// these declarations (`specialisation_data`), and src/shaders/reflect.rs
+/// checks that a shader's are these.
+pub const PENCIL_RULES: Specialisation = Specialisation { name: "pencilRules", id: 0, boolean: true, default: 0 };
+/// The compute passes' workgroup size (x, y): 16, or 8 where a device takes no more.
+pub const WORKGROUP_X: Specialisation =
+    Specialisation { name: "gl_WorkGroupSize.x", id: 1, boolean: false, default: 16 };
+pub const WORKGROUP_Y: Specialisation =
+    Specialisation { name: "gl_WorkGroupSize.y", id: 2, boolean: false, default: 16 };
+/// The side again, for pass 2's tiles (an operator applied to the
+/// workgroup size cannot be reflected).
+pub const TILE: Specialisation = Specialisation { name: "TILE", id: 3, boolean: false, default: 16 };
+/// Whether pass 2's kernelSize is the constant SPECIALISED_kernelSize (so
+/// that a compiler can unroll the 5x5 or 7x7 loops; on unless
+/// FIBERPENCIL_SPECIALISE_KERNEL=0), and its value.
+pub const SPECIALISE_KERNEL: Specialisation =
+    Specialisation { name: "SPECIALISE_kernelSize", id: 4, boolean: true, default: 0 };
+pub const SPECIALISED_KERNEL: Specialisation =
+    Specialisation { name: "SPECIALISED_kernelSize", id: 5, boolean: false, default: 0 };
+/// A pass's one source as its fused mode's pipeline (`PassDesc::fused`).
+pub const FUSED: Specialisation = Specialisation { name: "FUSED", id: 6, boolean: true, default: 0 };
+
+pub const SPECIALISATIONS: [Specialisation; 7] =
+    [PENCIL_RULES, WORKGROUP_X, WORKGROUP_Y, TILE, SPECIALISE_KERNEL, SPECIALISED_KERNEL, FUSED];
+
+/// The specialisation data of a pipeline: `values` at their constants'
+/// ids, the others' defaults (as 32-bit words, bools 0 or 1).
+pub fn specialisation_data(values: &[(Specialisation, u32)]) -> Vec<u32> {
+    let mut data: Vec<u32> = SPECIALISATIONS.iter().map(|s| s.default as u32).collect();
+    for (s, v) in values {
+        data[s.id as usize] = *v;
+    }
+    data
+}
+
+/// The largest half kernel (7x7): pass 2's compute tiles hold this apron.
+pub const APRON: i32 = 3;
+
 /// The constants of pass 3 and the fiber runs pass (which share
-/// sweep_pencil.glsl): the slices' and the outlines' graphite.
+/// sweep_pencil.glsl): the slices' and the outlines' graphite, and whether
+/// the pipeline has the pencil style's rules.
 const SWEEP_CONSTANTS: &[(&str, Constant)] = &[
     ("SLICE_GREY", Constant::Float(SLICE_GREY)),
     ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL)),
     ("GRAPHITE", Constant::Float(GRAPHITE)),
+    ("pencilRules", Constant::Spec(PENCIL_RULES)),
+];
+
+/// Pass 3's as a compute shader: its workgroups too.
+const SWEEP_COMPUTE_CONSTANTS: &[(&str, Constant)] = &[
+    ("SLICE_GREY", Constant::Float(SLICE_GREY)),
+    ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL)),
+    ("GRAPHITE", Constant::Float(GRAPHITE)),
+    ("pencilRules", Constant::Spec(PENCIL_RULES)),
+    ("workgroup", Constant::Workgroup(WORKGROUP_X, WORKGROUP_Y)),
 ];
 
 block! {
@@ -308,7 +358,7 @@ pub const SLICES_OVER: Interface = Interface {
     storage: &[Storage { name: "finalColor", format: "rgba8", write_only: false, about: "the final image" }],
     buffers: &[],
     push: Some(block::<SliceOverParams>()),
-    constants: &[],
+    constants: &[("workgroup", Constant::Workgroup(WORKGROUP_X, WORKGROUP_Y))],
 };
 
 const NEIGHBOURHOOD_INPUTS: &[(&str, &str)] = &[
@@ -328,22 +378,23 @@ pub const NEIGHBOURHOOD: Interface = Interface {
     constants: NEIGHBOURHOOD_CONSTANTS,
 };
 
-/// The specialisation constants (this id and the next) that make pass 2's
-/// kernelSize a constant where they are set (`Passes`, unless
-/// FIBERPENCIL_SPECIALISE_KERNEL=0), so that a compiler can unroll the 5x5
-/// or 7x7 loops.
-pub const KERNEL_SIZE_CONSTANT_ID: u32 = 4;
-
-/// The specialisation constant that makes a pass's one source its fused
-/// mode's pipeline (`PassDesc::fused`).
-pub const FUSED_CONSTANT_ID: u32 = 6;
-
 /// Pass 2's constants: the slices', kernelSize specialised, and fused mode.
 const NEIGHBOURHOOD_CONSTANTS: &[(&str, Constant)] = &[
     ("SLICE_GREY", Constant::Float(SLICE_GREY)),
     ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL)),
-    ("kernelSize", Constant::Specialised(KERNEL_SIZE_CONSTANT_ID)),
-    ("FUSED", Constant::Switch(FUSED_CONSTANT_ID)),
+    ("kernelSize", Constant::Specialised { switch: SPECIALISE_KERNEL, value: SPECIALISED_KERNEL }),
+    ("FUSED", Constant::Spec(FUSED)),
+];
+
+/// Pass 2's as a compute shader: its workgroups and tiles too.
+const NEIGHBOURHOOD_COMPUTE_CONSTANTS: &[(&str, Constant)] = &[
+    ("SLICE_GREY", Constant::Float(SLICE_GREY)),
+    ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL)),
+    ("kernelSize", Constant::Specialised { switch: SPECIALISE_KERNEL, value: SPECIALISED_KERNEL }),
+    ("FUSED", Constant::Spec(FUSED)),
+    ("workgroup", Constant::Workgroup(WORKGROUP_X, WORKGROUP_Y)),
+    ("TILE", Constant::Spec(TILE)),
+    ("APRON", Constant::Int(APRON)),
 ];
 
 /// Pass 2 as a compute shader (--post compute).
@@ -355,6 +406,7 @@ pub const NEIGHBOURHOOD_COMPUTE: Interface = Interface {
         write_only: true,
         about: "pass 2's output (Table 5.2)",
     }],
+    constants: NEIGHBOURHOOD_COMPUTE_CONSTANTS,
     ..NEIGHBOURHOOD
 };
 
@@ -400,11 +452,16 @@ pub const SWEEP: Interface = Interface {
 pub const SWEEP_FUSED: Interface = Interface { name: "sweep_fused", push: Some(block::<FusedSweepParams>()), ..SWEEP };
 
 /// Pass 3 as a compute shader, per level.
-pub const SWEEP_COMPUTE: Interface = Interface { name: "sweep_compute", storage: SWEEP_STORAGE, ..SWEEP };
+pub const SWEEP_COMPUTE: Interface =
+    Interface { name: "sweep_compute", storage: SWEEP_STORAGE, constants: SWEEP_COMPUTE_CONSTANTS, ..SWEEP };
 
 /// Pass 3 as a compute shader, fused mode.
-pub const SWEEP_FUSED_COMPUTE: Interface =
-    Interface { name: "sweep_fused_compute", storage: SWEEP_STORAGE, ..SWEEP_FUSED };
+pub const SWEEP_FUSED_COMPUTE: Interface = Interface {
+    name: "sweep_fused_compute",
+    storage: SWEEP_STORAGE,
+    constants: SWEEP_COMPUTE_CONSTANTS,
+    ..SWEEP_FUSED
+};
 
 pub const INTERFACES: [&Interface; 11] = [
     &TUBES,

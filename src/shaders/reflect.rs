@@ -12,7 +12,7 @@ use spirq::ty::{DescriptorType, ScalarType, Type};
 use spirq::var::Variable;
 use spirq::ReflectConfig;
 
-use super::interface::{BindingKind, BlockRef, Interface, Member};
+use super::interface::{BindingKind, BlockRef, Constant, Interface, Member};
 
 /// `Ok` when `spirv` (the shader `name`) agrees with `interface`; else
 /// every disagreement, one per line.
@@ -76,13 +76,69 @@ pub fn check(name: &str, spirv: &[u8], interface: &Interface) -> Result<(), Stri
                 Some(block) => problems.extend(compare_block(name, "push constant", block, ty)),
                 None => problems.push(format!("{name}: it has push constants, the {} interface none", interface.name)),
             },
+            Variable::SpecConstant { name: Some(constant), spec_id, ty } => {
+                problems.extend(check_specialisation(name, constant, *spec_id, ty, interface))
+            }
             _ => {}
         }
     }
+    problems.extend(entries.iter().filter_map(|e| check_workgroup(name, e, interface)));
     if problems.is_empty() {
         Ok(())
     } else {
         Err(problems.join("\n"))
+    }
+}
+
+/// A specialisation constant `constant` of the shader `name`, at `id`:
+/// one that src/shaders/interface.rs declares for `interface`, at its id
+/// and of its type.
+fn check_specialisation(name: &str, constant: &str, id: u32, ty: &Type, interface: &Interface) -> Option<String> {
+    let declared = interface.constants.iter().find_map(|(_, c)| match c {
+        Constant::Spec(s) if s.name == constant => Some(*s),
+        Constant::Specialised { switch, value } => [*switch, *value].into_iter().find(|s| s.name == constant),
+        _ => None,
+    });
+    let Some(want) = declared else {
+        return Some(format!(
+            "{name}: specialisation constant {constant} (id {id}) is not one the {} interface declares",
+            interface.name
+        ));
+    };
+    let boolean = matches!(ty, Type::Scalar(ScalarType::Boolean));
+    if want.id != id || want.boolean != boolean {
+        let kind = |b: bool| if b { "bool" } else { "int" };
+        return Some(format!(
+            "{name}: specialisation constant {constant} is a {} at id {id}, src/shaders/interface.rs a {} at id {}",
+            kind(boolean),
+            kind(want.boolean),
+            want.id
+        ));
+    }
+    None
+}
+
+/// Where `interface` gives its compute shaders' workgroup size as
+/// specialisation constants, that the entry point's size is those (glslang
+/// keeps them as the ids of gl_WorkGroupSize's components).
+fn check_workgroup(name: &str, entry: &spirq::entry_point::EntryPoint, interface: &Interface) -> Option<String> {
+    let (x, y) = interface.constants.iter().find_map(|(_, c)| match c {
+        Constant::Workgroup(x, y) => Some((x.id, y.id)),
+        _ => None,
+    })?;
+    let ids: Vec<u32> = entry
+        .vars
+        .iter()
+        .filter_map(|v| match v {
+            Variable::SpecConstant { spec_id, .. } => Some(*spec_id),
+            _ => None,
+        })
+        .collect();
+    match ids.contains(&x) && ids.contains(&y) {
+        true => None,
+        false => Some(format!(
+            "{name}: its workgroup size is not specialisation constants {x} and {y}, which src/gpu/limits.rs sets per device"
+        )),
     }
 }
 

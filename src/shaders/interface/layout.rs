@@ -233,18 +233,43 @@ pub struct Interface {
     pub constants: &'static [(&'static str, Constant)],
 }
 
-/// A `const uint` or `const float` of an interface's GLSL.
+/// A specialisation constant: its GLSL name, id, type and default.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Specialisation {
+    pub name: &'static str,
+    pub id: u32,
+    /// bool (0 or 1) or int.
+    pub boolean: bool,
+    pub default: i32,
+}
+
+impl Specialisation {
+    fn glsl(&self) -> String {
+        let (ty, default) = match self.boolean {
+            true => ("bool", (if self.default != 0 { "true" } else { "false" }).to_string()),
+            false => ("int", self.default.to_string()),
+        };
+        format!("layout(constant_id = {}) const {ty} {} = {default};\n", self.id, self.name)
+    }
+}
+
+/// What an interface's GLSL declares beside its bindings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Constant {
     Uint(u32),
+    Int(i32),
     Float(f32),
-    /// A push constant's member `name` that the specialisation constant
-    /// SPECIALISED_name (at this id + 1) replaces where the one at this id,
-    /// SPECIALISE_name, is true: the driver's compiler then sees it as a
-    /// constant.
-    Specialised(u32),
-    /// A bool specialisation constant at this id, false by default.
-    Switch(u32),
+    /// A specialisation constant (the name is its own).
+    Spec(Specialisation),
+    /// A push constant's member `name` that `value` replaces where `switch`
+    /// is true: the driver's compiler then sees it as a constant.
+    Specialised {
+        switch: Specialisation,
+        value: Specialisation,
+    },
+    /// The compute shader's workgroup size: these two specialisation
+    /// constants, square (src/gpu/limits.rs picks the side per device).
+    Workgroup(Specialisation, Specialisation),
 }
 
 /// What sits at one binding.
@@ -279,12 +304,13 @@ impl Interface {
         for (name, value) in self.constants {
             s += &match value {
                 Constant::Uint(v) => format!("const uint {name} = {v:#x}u;\n"),
+                Constant::Int(v) => format!("const int {name} = {v};\n"),
                 Constant::Float(v) => format!("const float {name} = {v:?};\n"),
-                Constant::Switch(id) => format!("layout(constant_id = {id}) const bool {name} = false;\n"),
-                Constant::Specialised(id) => format!(
-                    "layout(constant_id = {id}) const bool SPECIALISE_{name} = false;\nlayout(constant_id = {}) const int SPECIALISED_{name} = 0;\n",
-                    id + 1
-                ),
+                Constant::Spec(s) => s.glsl(),
+                Constant::Specialised { switch, value } => switch.glsl() + &value.glsl(),
+                Constant::Workgroup(x, y) => {
+                    format!("layout(local_size_x_id = {}, local_size_y_id = {}) in;\n", x.id, y.id)
+                }
             };
         }
         let mut binding = 0;
@@ -322,8 +348,8 @@ impl Interface {
         }
         // After the push constants, whose member the name stays within the macro.
         for (name, value) in self.constants {
-            if let Constant::Specialised(_) = value {
-                s += &format!("#define {name} (SPECIALISE_{name} ? SPECIALISED_{name} : {name})\n");
+            if let Constant::Specialised { switch, value } = value {
+                s += &format!("#define {name} ({} ? {} : {name})\n", switch.name, value.name);
             }
         }
         s
