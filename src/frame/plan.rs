@@ -39,8 +39,9 @@ pub struct PassStep {
     pub pass: PassId,
     /// The levels whose tubes a tube pass draws, by scene index.
     pub levels: Vec<usize>,
-    /// Sampled images, in the interface's binding order.
-    pub inputs: Vec<Target>,
+    /// Sampled images, each by the name of the pass's binding it is bound
+    /// at (`Plan::check`: every sampled binding once, no other name).
+    pub inputs: Vec<(&'static str, Target)>,
     /// Attachments (graphics) or storage images (compute), in order.
     pub outputs: Vec<Output>,
     pub push: Push,
@@ -237,11 +238,21 @@ impl Plan {
             // The tube and slice passes' sampled binding is each level's or
             // slice's texture, not a target.
             let own_texture = tubes || matches!(desc.program, Program::Slices { .. });
-            let sampled = if own_texture { 0 } else { desc.interface.sampled.len() };
-            if p.inputs.len() != sampled {
-                return Err(at(format!("{} inputs for {sampled} sampled bindings", p.inputs.len())));
+            let sampled: &[(&str, &str)] = if own_texture { &[] } else { desc.interface.sampled };
+            if let Some((name, _)) = p.inputs.iter().find(|(n, _)| !sampled.iter().any(|(b, _)| b == n)) {
+                return Err(at(format!(
+                    "binds {name}, which is no sampled binding of the {} interface",
+                    desc.interface.name
+                )));
             }
-            if let Some(t) = p.inputs.iter().find(|t| !written.contains(t)) {
+            for (binding, _) in sampled {
+                match p.inputs.iter().filter(|(n, _)| n == binding).count() {
+                    1 => {}
+                    0 => return Err(at(format!("leaves its sampled binding {binding} unbound"))),
+                    _ => return Err(at(format!("binds {binding} more than once"))),
+                }
+            }
+            if let Some((_, t)) = p.inputs.iter().find(|(_, t)| !written.contains(t)) {
                 return Err(at(format!("reads {}, which nothing wrote before", t.name())));
             }
             let compute = matches!(desc.program, Program::Compute { .. });
@@ -268,7 +279,7 @@ impl Plan {
                     return Err(at(format!("{} cannot be used as {need:?}", o.target.name())));
                 }
             }
-            if let Some(t) = p.inputs.iter().find(|t| !t.usage().contains(vk::ImageUsageFlags::SAMPLED)) {
+            if let Some((_, t)) = p.inputs.iter().find(|(_, t)| !t.usage().contains(vk::ImageUsageFlags::SAMPLED)) {
                 return Err(at(format!("{} cannot be sampled", t.name())));
             }
             if desc.interface.push.map(|b| b.rust_name) != Some(p.push.block()) {
@@ -303,7 +314,7 @@ fn slices_over(opacity: f32, compute: bool) -> [Step; 2] {
     let over = Step::Pass(PassStep {
         pass: PassId::SlicesOver,
         levels: vec![],
-        inputs: vec![Target::SliceLayer, depth],
+        inputs: vec![("sliceLayer", Target::SliceLayer), ("fiberDepth", depth)],
         outputs: vec![Output { target: Target::Color, load: Load::Keep }],
         push: Push::SliceOver(SliceOverParams { opacity }),
         timestamp: Some("slices/over".into()),
@@ -350,7 +361,7 @@ fn neighbourhood_step(pass: PassId, occluders: Target, push: Push, timestamp: St
     Step::Pass(PassStep {
         pass,
         levels: vec![],
-        inputs: vec![Target::GBuffer0, Target::GBuffer1, occluders],
+        inputs: vec![("depthTex", Target::GBuffer0), ("directionTex", Target::GBuffer1), ("occluderTex", occluders)],
         outputs: vec![Output { target: Target::Neighbourhood, load: Load::Discard }],
         push,
         timestamp: Some(timestamp),
@@ -364,7 +375,11 @@ fn runs_step(pass: PassId, settings: &Settings, extent: vk::Extent2D, zoom: f32,
         Step::Pass(PassStep {
             pass,
             levels: vec![],
-            inputs: vec![Target::GBuffer0, Target::Neighbourhood, Target::GBuffer1],
+            inputs: vec![
+                ("colorTex", Target::GBuffer0),
+                ("directionTex", Target::Neighbourhood),
+                ("levelTex", Target::GBuffer1),
+            ],
             outputs: vec![Output { target: Target::Runs, load: Load::Discard }],
             push: Push::Runs(sweep::common(settings, extent, zoom)),
             timestamp: Some(timestamp),
@@ -391,15 +406,28 @@ fn sweep_step(pass: PassId, background: [f32; 4], first: bool, runs: bool, push:
         pass,
         levels: vec![],
         inputs: vec![
-            Target::GBuffer0,
-            Target::Neighbourhood,
-            Target::GBuffer1,
-            if runs { Target::Runs } else { Target::Neighbourhood },
+            ("colorTex", Target::GBuffer0),
+            ("directionTex", Target::Neighbourhood),
+            ("levelTex", Target::GBuffer1),
+            ("runTex", if runs { Target::Runs } else { Target::Neighbourhood }),
         ],
         outputs,
         push,
         timestamp: Some(timestamp),
     })
+}
+
+impl PassStep {
+    /// The targets at the pass's sampled bindings, in binding order (each
+    /// bound once: `Plan::check`).
+    pub fn sampled(&self) -> Vec<Target> {
+        self.sampled_named().into_iter().map(|(_, t)| t).collect()
+    }
+
+    fn sampled_named(&self) -> Vec<(&'static str, Target)> {
+        let bindings = self.pass.desc().interface.sampled;
+        bindings.iter().filter_map(|(b, _)| self.inputs.iter().find(|(n, _)| n == b).copied()).collect()
+    }
 }
 
 impl Output {
@@ -439,7 +467,7 @@ impl fmt::Display for Plan {
                     if matches!(desc.program, Program::Slices { .. }) {
                         reads.push("each slice's image".into());
                     }
-                    for (t, (name, _)) in p.inputs.iter().zip(desc.interface.sampled) {
+                    for (name, t) in p.sampled_named() {
                         reads.push(format!("{name} = {}", t.name()));
                     }
                     let writes: Vec<String> = p.outputs.iter().map(Output::describe).collect();
@@ -561,5 +589,30 @@ mod tests {
             wrong.check(format).unwrap_err(),
             "step 1 (geometry): final colour has the wrong format for attachment 2"
         );
+        // Inputs are matched to bindings by name: a name the pass lacks, a binding left unbound.
+        let good = Plan::frame(&Settings::default(), &levels, extent, 1.0, None);
+        let mut wrong = good.clone();
+        if let Step::Pass(p) = &mut wrong.steps[1] {
+            p.inputs[0].0 = "depthTexture";
+        }
+        assert_eq!(
+            wrong.check(format).unwrap_err(),
+            "step 2 (neighbourhood): binds depthTexture, which is no sampled binding of the neighbourhood interface"
+        );
+        let mut wrong = good.clone();
+        if let Step::Pass(p) = &mut wrong.steps[1] {
+            p.inputs.remove(2);
+        }
+        assert_eq!(
+            wrong.check(format).unwrap_err(),
+            "step 2 (neighbourhood): leaves its sampled binding occluderTex unbound"
+        );
+        // Their order is free: the binding order comes from the interface.
+        let mut reordered = good.clone();
+        if let Step::Pass(p) = &mut reordered.steps[1] {
+            p.inputs.reverse();
+            assert_eq!(p.sampled(), [Target::GBuffer0, Target::GBuffer1, Target::GBuffer0]);
+        }
+        assert_eq!(reordered.check(format), Ok(()));
     }
 }

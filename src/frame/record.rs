@@ -251,7 +251,7 @@ impl<'a> Recorder<'a> {
         let read_stage =
             if compute { vk::PipelineStageFlags::COMPUTE_SHADER } else { vk::PipelineStageFlags::FRAGMENT_SHADER };
         let mut wanted: Vec<(Target, Use, bool)> =
-            step.inputs.iter().map(|&t| (t, Use::sampled(read_stage), false)).collect();
+            step.sampled().into_iter().map(|t| (t, Use::sampled(read_stage), false)).collect();
         for o in &step.outputs {
             let using = if compute { Use::storage() } else { Use::attachment(o.target.is_depth()) };
             wanted.push((o.target, using, o.load != Load::Keep));
@@ -276,7 +276,7 @@ impl<'a> Recorder<'a> {
         let interface = step.pass.desc().interface;
         let layout = self.passes.layout(interface);
         let (set_layout, types) = (*layout.set, layout.types.clone());
-        self.targets.set(interface.name, set_layout, &types, &step.inputs, storage, sampler)
+        self.targets.set(interface.name, set_layout, &types, &step.sampled(), storage, sampler)
     }
 
     /// Each level's tubes, batch by batch, with the level's set for the
