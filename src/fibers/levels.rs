@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 
-pub const MAX_LEVELS: usize = 4;
+pub use crate::shaders::interface::MAX_LEVELS;
 
 /// The levels' default colours and grey ranges.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]

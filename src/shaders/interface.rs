@@ -274,11 +274,17 @@ block! {
     }
 }
 
+/// The most uncertainty levels a scene has: the fused sweep's push
+/// constants hold a colour for each.
+pub const MAX_LEVELS: usize = 4;
+
 block! {
-    /// Pass 3's push constants in fused mode: every level's colour.
+    /// Pass 3's push constants in fused mode: every level's colour (as
+    /// many as there can be levels: a MAX_LEVELS other than the GLSL array's
+    /// 4 fails the layout check when the headers are generated).
     pub struct FusedSweepParams as "Params" {
         pub common: SweepCommon => embed,
-        pub level_colors: [[f32; 4]; 4] => vec4[4],
+        pub level_colors: [[f32; 4]; MAX_LEVELS] => vec4[4],
     }
 }
 
