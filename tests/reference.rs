@@ -80,7 +80,8 @@ fn passes_2_and_3_match_the_cpu_reference() {
         let fibers = g0.iter().filter(|p| p[3] < 1.0).count();
         assert!(fibers > W * H / 10, "only {fibers} fiber pixels: the test would prove little");
 
-        let cpu_n = reference::neighbourhood(&target(&g0), &target(&g1), &neighbourhood::params(&settings, extent));
+        let cpu_n =
+            reference::neighbourhood(&target(&g0), &target(&g1), &neighbourhood::params(&settings, extent), false);
         let off2 = cpu_n
             .iter()
             .zip(&gpu_n)
@@ -264,6 +265,50 @@ fn passes_2_and_3_match_the_cpu_reference() {
 /// 0.02 texel of a texel's or a dot's edge (the inverse projection's
 /// rounding), at most 1 % of the pixels (measured: 0 off; 2, 4 and 0 at
 /// an edge of about 2,030).
+/// Fused pass 2 (every level in one G-buffer) against the reference's
+/// fused mode, with the thesis's outlines of other levels and the pencil
+/// style's, fragment and compute: as the thesis-mode test's tolerances.
+#[test]
+fn fused_pass_2_matches_the_cpu_reference() {
+    let gpu = common::gpu();
+    let scene = common::thick_scene(common::ukf(), 3);
+    let mut camera = common::camera(&scene);
+    camera.zoom = 2.0;
+    let mut r = common::renderer(&gpu, &scene, W as u32, H as u32, 3);
+    for (style, post) in [
+        (Settings::default(), Post::Fragment),
+        (Settings::default(), Post::Compute),
+        (Settings::pencil(), Post::Fragment),
+    ] {
+        let settings = Settings { mode: Mode::Fused, post, ..style };
+        common::draw(&mut r, &scene, &camera, &settings);
+        let extent = r.targets().extent;
+        let settings = settings.for_view(&camera, extent, scene.radius);
+        let (g0, g1) = (r.read_f32(Target::GBuffer0).unwrap(), r.read_f32(Target::GBuffer1).unwrap());
+        let gpu_n = r.read_f32(Target::Neighbourhood).unwrap();
+        let target = |texels| Texels { width: W, height: H, texels };
+        let params = neighbourhood::params(&settings, extent);
+        let levels: std::collections::BTreeSet<i32> = g1.iter().map(|t| t[3] as i32).filter(|&l| l >= 0).collect();
+        assert!(levels.len() >= 2, "levels {levels:?}: the test would prove little");
+        let cpu_n = reference::neighbourhood(&target(&g0), &target(&g1), &params, true);
+        let off = cpu_n
+            .iter()
+            .zip(&gpu_n)
+            .filter(|(c, g)| {
+                (c[0] - g[0]).abs() > 1e-4
+                    || (c[1] - g[1]).abs() > 1e-4
+                    || (c[2] - g[2]).abs() > 1e-6
+                    || (c[3] - g[3]).abs() > 1e-3
+            })
+            .count();
+        let case = format!("{:?} {post:?}, level outlines {}", settings.style, params.level_outlines);
+        assert!(off * 200 <= W * H, "fused pass 2, {case}: {off} of {} pixels differ", W * H);
+        assert!(gpu_n.iter().any(|p| p[2] < 0.0 && p[0] >= 0.0), "{case}: no outline with its level");
+    }
+    drop(r);
+    common::assert_no_validation_messages(&gpu);
+}
+
 #[test]
 fn pass_1_matches_the_cpu() {
     use fiberpencil::camera::Camera;

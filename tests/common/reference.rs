@@ -1,5 +1,6 @@
-//! A plain-Rust implementation of pass 2 (neighbourhood_pass.glsl, thesis mode) and pass 3
-//! (sweep.frag), line for line, run on G-buffers read back from the GPU.
+//! A plain-Rust implementation of pass 2 (neighbourhood_pass.glsl, thesis
+//! and fused mode) and pass 3 (sweep_pass.glsl, thesis mode), line for
+//! line, run on G-buffers read back from the GPU.
 
 use fiberpencil::passes::neighbourhood::NeighbourhoodParams;
 use fiberpencil::passes::sweep::{SweepCommon, SweepParams};
@@ -29,41 +30,68 @@ fn normalize_or_zero(x: f32, y: f32) -> [f32; 2] {
     }
 }
 
-/// Pass 2 for every pixel: (mean direction xy, depth or -outline depth, AO).
-pub fn neighbourhood(depth_tex: &Texels, direction_tex: &Texels, p: &NeighbourhoodParams) -> Vec<[f32; 4]> {
+/// What pass 2 reads of one pixel (neighbourhood_pass.glsl's `Pixel`).
+struct Pixel {
+    direction: [f32; 2],
+    window_depth: f32,
+    level: f32,
+    depth: f32,
+    occluder: f32,
+}
+
+/// Pass 2 for every pixel, as neighbourhood_pass.glsl in thesis mode or
+/// (`fused`) over one G-buffer of every level: (mean direction xy, depth or
+/// -outline depth, AO), in fused mode an outline's level in x.
+pub fn neighbourhood(
+    depth_tex: &Texels,
+    direction_tex: &Texels,
+    p: &NeighbourhoodParams,
+    fused: bool,
+) -> Vec<[f32; 4]> {
     let (w, h) = (p.screen_width, p.screen_height);
     let k = p.kernel_size;
+    let (slice_grey, slice_level) =
+        (fiberpencil::shaders::interface::SLICE_GREY, fiberpencil::shaders::interface::SLICE_LEVEL);
+    // The fragment entry point's `neighbour`: G-buffer 0 is its own occluder (no --ssao global here).
+    let neighbour = |fx: f32, fy: f32| {
+        let (u, v) = (fx / w, fy / h);
+        let (g0, g1) = (depth_tex.texture(u, v), direction_tex.texture(u, v));
+        let occluder = if g0[0] >= slice_grey { 1.0 } else { g0[3] };
+        Pixel { direction: [g1[0], g1[1]], window_depth: g1[2], level: g1[3], depth: g0[3], occluder }
+    };
     let mut out = Vec::with_capacity(depth_tex.texels.len());
     for py in 0..depth_tex.height {
         for px in 0..depth_tex.width {
             let (fx, fy) = (px as f32 + 0.5, py as f32 + 0.5);
-            let current_direction = direction_tex.texture(fx / w, fy / h);
-            let current_depth = depth_tex.texture(fx / w, fy / h);
-            let mut aux = [current_direction[0], current_direction[1]];
-            let mut outline_depth = 1.0f32;
+            let current = neighbour(fx, fy);
+            let mut aux = current.direction;
+            let (mut outline_depth, mut outline_level) = (1.0f32, -1.0f32);
             let mut ao = 0.0f32;
             let num_sum = ((2 * k + 1) * (2 * k + 1) - 1) as f32;
             // A background pixel looks at the outline's radius alone.
-            let reach = if current_depth[3] >= 1.0 { p.outline_size.min(k) } else { k };
+            let reach = if current.depth >= 1.0 { p.outline_size.min(k) } else { k };
             for i in -reach..=reach {
                 for j in -reach..=reach {
-                    let (u, v) = ((fx + i as f32) / w, (fy + j as f32) / h);
-                    let aux_depth = depth_tex.texture(u, v);
-                    let direction2 = direction_tex.texture(u, v);
-                    if (current_depth[3] - aux_depth[3]).abs() < p.depth_threshold {
-                        let flip = p.align_directions == 1
-                            && direction2[0] * current_direction[0] + direction2[1] * current_direction[1] < 0.0;
+                    let n = neighbour(fx + i as f32, fy + j as f32);
+                    if (!fused || n.level == current.level) && (current.depth - n.depth).abs() < p.depth_threshold {
+                        let d = n.direction;
+                        let flip =
+                            p.align_directions == 1 && d[0] * current.direction[0] + d[1] * current.direction[1] < 0.0;
                         let sign = if flip { -1.0 } else { 1.0 };
-                        aux[0] += sign * direction2[0];
-                        aux[1] += sign * direction2[1];
+                        aux[0] += sign * d[0];
+                        aux[1] += sign * d[1];
                     }
+                    let jump = current.depth - n.depth;
+                    let other_level = fused && p.level_outlines == 1 && n.level != current.level && jump > 0.0;
                     if ((i * i + j * j) as f32).sqrt() <= p.outline_size as f32
-                        && current_depth[3] - aux_depth[3] > p.outline_depth_threshold
+                        && n.level != slice_level
+                        && (jump > p.outline_depth_threshold || other_level)
+                        && n.window_depth < outline_depth
                     {
-                        outline_depth = outline_depth.min(direction2[2]);
+                        (outline_depth, outline_level) = (n.window_depth, n.level);
                     }
                     if i != 0 || j != 0 {
-                        let mut diff = (current_depth[3] - aux_depth[3]).max(0.0) - p.ssao_depth_threshold;
+                        let mut diff = (current.depth - n.occluder).max(0.0) - p.ssao_depth_threshold;
                         if diff >= 0.0 {
                             if diff <= p.ssao_min_depth_distance {
                                 ao += (p.ssao_min_depth_distance - diff) / p.ssao_min_depth_distance;
@@ -81,8 +109,11 @@ pub fn neighbourhood(depth_tex: &Texels, direction_tex: &Texels, p: &Neighbourho
             }
             let [dx, dy] = normalize_or_zero(aux[0], aux[1]);
             let ao = (ao / num_sum).powf(3.0);
-            let z = if outline_depth < 1.0 { -outline_depth } else { current_direction[2] };
-            out.push([dx, dy, z, ao]);
+            out.push(match (outline_depth < 1.0, fused) {
+                (true, true) => [outline_level, 0.0, -outline_depth, ao],
+                (true, false) => [dx, dy, -outline_depth, ao],
+                (false, _) => [dx, dy, current.window_depth, ao],
+            });
         }
     }
     out
