@@ -17,6 +17,17 @@ use fiberpencil::settings::{GBuffer, Mode, Pencil, Post, Settings, Style};
 const W: usize = 96;
 const H: usize = 96;
 
+/// The pixels where pass 2's outputs differ beyond the tolerances.
+fn pass_2_differing(cpu: &[[f32; 4]], gpu: &[[f32; 4]]) -> usize {
+    let beyond = |c: &[f32; 4], g: &[f32; 4]| {
+        (c[0] - g[0]).abs() > 1e-4
+            || (c[1] - g[1]).abs() > 1e-4
+            || (c[2] - g[2]).abs() > 1e-6
+            || (c[3] - g[3]).abs() > 1e-3
+    };
+    cpu.iter().zip(gpu).filter(|(c, g)| beyond(c, g)).count()
+}
+
 #[test]
 fn passes_2_and_3_match_the_cpu_reference() {
     let gpu = common::gpu();
@@ -82,16 +93,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
 
         let cpu_n =
             reference::neighbourhood(&target(&g0), &target(&g1), &neighbourhood::params(&settings, extent), false);
-        let off2 = cpu_n
-            .iter()
-            .zip(&gpu_n)
-            .filter(|(c, g)| {
-                (c[0] - g[0]).abs() > 1e-4
-                    || (c[1] - g[1]).abs() > 1e-4
-                    || (c[2] - g[2]).abs() > 1e-6
-                    || (c[3] - g[3]).abs() > 1e-3
-            })
-            .count();
+        let off2 = pass_2_differing(&cpu_n, &gpu_n);
         assert!(off2 * 200 <= W * H, "pass 2: {off2} of {} pixels differ (kernel {kernel})", W * H);
         let outlines = gpu_n.iter().filter(|p| p[2] < 0.0).count();
         assert!(outlines > 0, "no outline pixels");
@@ -291,16 +293,7 @@ fn fused_pass_2_matches_the_cpu_reference() {
         let levels: std::collections::BTreeSet<i32> = g1.iter().map(|t| t[3] as i32).filter(|&l| l >= 0).collect();
         assert!(levels.len() >= 2, "levels {levels:?}: the test would prove little");
         let cpu_n = reference::neighbourhood(&target(&g0), &target(&g1), &params, true);
-        let off = cpu_n
-            .iter()
-            .zip(&gpu_n)
-            .filter(|(c, g)| {
-                (c[0] - g[0]).abs() > 1e-4
-                    || (c[1] - g[1]).abs() > 1e-4
-                    || (c[2] - g[2]).abs() > 1e-6
-                    || (c[3] - g[3]).abs() > 1e-3
-            })
-            .count();
+        let off = pass_2_differing(&cpu_n, &gpu_n);
         let case = format!("{:?} {post:?}, level outlines {}", settings.style, params.level_outlines);
         assert!(off * 200 <= W * H, "fused pass 2, {case}: {off} of {} pixels differ", W * H);
         assert!(gpu_n.iter().any(|p| p[2] < 0.0 && p[0] >= 0.0), "{case}: no outline with its level");
