@@ -3,6 +3,7 @@
 pub mod context;
 pub mod limits;
 pub mod memory;
+pub mod options;
 pub mod owned;
 pub mod pipeline;
 pub mod statistics;
