@@ -46,8 +46,7 @@ fn pass_times_are_positive_and_add_up_to_at_most_the_frame() {
 #[test]
 fn a_bench_run_writes_json_with_every_field() {
     let _turn = one_at_a_time();
-    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("fiberpencil-bench");
     let (json, md) = (dir.join("bench.json"), dir.join("bench.md"));
     let out = common::fiberpencil()
         .args(["bench", common::data("ukf_seeds_tc.vtk").to_str().unwrap()])
@@ -108,6 +107,14 @@ fn bench(args: &[&str]) -> std::process::Output {
     common::fiberpencil().arg("bench").arg(common::data("ukf_seeds_tc.vtk")).args(args).output().unwrap()
 }
 
+/// A folder of this process's own for a test's outputs, empty.
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 fn json(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
@@ -129,8 +136,7 @@ fn slower(mut report: serde_json::Value, factor: f64) -> serde_json::Value {
 #[test]
 fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
     let _turn = one_at_a_time();
-    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-counters-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("fiberpencil-bench-counters");
     let (path, md) = (dir.join("counters.json"), dir.join("counters.md"));
     let out = bench(&[
         "--levels",
@@ -197,8 +203,7 @@ fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
 #[test]
 fn bench_compare_tells_a_slowdown_from_the_same_run() {
     let _turn = one_at_a_time();
-    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-compare-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("fiberpencil-bench-compare");
     let (a, b) = (dir.join("a.json"), dir.join("b.json"));
     let out = bench(&[
         "--levels",
@@ -243,8 +248,7 @@ fn bench_compare_tells_a_slowdown_from_the_same_run() {
 #[test]
 fn frames_auto_samples_until_the_median_is_known_and_check_refuses_a_debug_build() {
     let _turn = one_at_a_time();
-    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-auto-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("fiberpencil-bench-auto");
     let path = dir.join("auto.json");
     let started = std::time::Instant::now();
     let out = bench(&[
@@ -288,8 +292,7 @@ fn frames_auto_samples_until_the_median_is_known_and_check_refuses_a_debug_build
 #[test]
 fn isolated_passes_add_up_to_the_frame_and_clears_are_their_own_span() {
     let _turn = one_at_a_time();
-    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-isolate-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("fiberpencil-bench-isolate");
     let (path, md) = (dir.join("isolated.json"), dir.join("isolated.md"));
     let started = std::time::Instant::now();
     let out = bench(&[
@@ -352,8 +355,7 @@ fn isolated_passes_add_up_to_the_frame_and_clears_are_their_own_span() {
 #[test]
 fn repeated_runs_a_side_are_the_same_binary_and_a_slower_copy_is_not() {
     let _turn = one_at_a_time();
-    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-repeat-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("fiberpencil-bench-repeat");
     let grid = ["--levels", "1", "--kernels", "7", "--sizes", "64x64", "--frames", "8", "--repeat", "2"];
     let json_path = dir.join("a.json");
     let out = bench(&[&grid[..], &["--json", json_path.to_str().unwrap()]].concat());
@@ -391,8 +393,7 @@ fn repeated_runs_a_side_are_the_same_binary_and_a_slower_copy_is_not() {
 #[test]
 fn pipelined_frames_are_all_timed() {
     let _turn = one_at_a_time();
-    let dir = std::env::temp_dir().join(format!("fiberpencil-bench-pipelined-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("fiberpencil-bench-pipelined");
     for warmup in ["0", "3"] {
         let (path, md) = (dir.join(format!("p{warmup}.json")), dir.join(format!("p{warmup}.md")));
         let out = bench(&[
@@ -428,9 +429,7 @@ fn pipelined_frames_are_all_timed() {
 #[test]
 fn gpu_bench_refuses_a_results_folder_that_exists_and_a_cpu_device() {
     let _turn = one_at_a_time();
-    let dir = std::env::temp_dir().join(format!("fiberpencil-gpu-bench-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("fiberpencil-gpu-bench");
     let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/gpu-bench.sh");
     let run = || {
         std::process::Command::new("bash")

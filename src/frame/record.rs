@@ -128,7 +128,7 @@ impl<'a> Recorder<'a> {
             Step::Pass(p) if matches!(p.pass.desc().program, Program::Compute { .. }) => Some(p.outputs.iter()),
             _ => None,
         });
-        self.targets.writes_storage(&written.flatten().map(|o| o.target).collect::<Vec<_>>());
+        self.targets.writes_storage(written.flatten().map(|o| o.target));
         for step in &plan.steps {
             match step {
                 Step::Clear { target, value, timestamp } => {

@@ -173,8 +173,9 @@ impl Targets {
     /// is made with storage usage from now on, and one made without it
     /// before is dropped (once the device is idle), with what binds it, to
     /// be made again.
-    pub fn writes_storage(&mut self, written: &[Target]) {
-        let new: Vec<Target> = written.iter().copied().filter(|t| self.storage.insert(*t)).collect();
+    pub fn writes_storage(&mut self, written: impl IntoIterator<Item = Target>) {
+        // Empty (no allocation) in every frame but the first to write a target.
+        let new: Vec<Target> = written.into_iter().filter(|t| self.storage.insert(*t)).collect();
         if !new.iter().any(|t| self.images.contains_key(t)) {
             return;
         }

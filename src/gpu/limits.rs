@@ -79,7 +79,7 @@ pub fn check(
     format: &dyn Fn(vk::Format) -> vk::FormatFeatureFlags,
 ) -> Result<Enable, Vec<String>> {
     let mut lacks = Vec::new();
-    let spirv = crate::shaders::Shaders::builtin().spirv_version();
+    let spirv = crate::shaders::builtin_spirv_version();
     let version = |v: u32| format!("{}.{}", (v >> 16) & 0xff, (v >> 8) & 0xff);
     // SPIR-V 1.0 from Vulkan 1.0, 1.3 from 1.1, 1.5 from 1.2, 1.6 from 1.3.
     let (major, minor) = (vk::api_version_major(api_version), vk::api_version_minor(api_version));

@@ -37,6 +37,16 @@ const BUILTIN: &[(&str, &[u8])] = builtin!(
     "tube_probe.comp",
 );
 
+/// A module's SPIR-V version: its second word, 0x00MMmm00.
+fn spirv_version(spirv: &[u8]) -> u32 {
+    spirv.get(4..8).map_or(0, |w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
+}
+
+/// The highest SPIR-V version of the built-in shaders (read in place).
+pub fn builtin_spirv_version() -> u32 {
+    BUILTIN.iter().map(|(_, s)| spirv_version(s)).max().unwrap_or(0)
+}
+
 /// SPIR-V by shader file name.
 #[derive(Clone, Debug)]
 pub struct Shaders {
@@ -47,13 +57,6 @@ impl Shaders {
     /// The shaders compiled into the binary.
     pub fn builtin() -> Self {
         Shaders { spirv: BUILTIN.iter().map(|(name, spirv)| (name.to_string(), spirv.to_vec())).collect() }
-    }
-
-    /// The highest SPIR-V version of the modules (each module's second
-    /// word: 0x00MMmm00).
-    pub fn spirv_version(&self) -> u32 {
-        let word = |spirv: &[u8]| spirv.get(4..8).map_or(0, |w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]));
-        self.spirv.values().map(|s| word(s)).max().unwrap_or(0)
     }
 
     /// Compiles every shader in `dir` again; fails with the compiler's
