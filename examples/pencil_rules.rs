@@ -1,4 +1,4 @@
-//! The pencil style's four groups of rules, each turned off in turn, over
+//! The pencil style's rules of pass 3, each turned off in turn, over
 //! the 18 views of docs/PICTURES.md (the embedded scene and
 //! data/ukf_seeds_tc.vtk, 2 to 4 levels, zoom 1, 2 and 4, 1380x900, camera
 //! from the right): the worst view's figures, then the mean (for isolated
@@ -11,18 +11,24 @@ use fiberpencil::gpu::GpuOptions;
 use fiberpencil::scene::{Scene, SceneOptions};
 use fiberpencil::session::{Look, Session, Source, View};
 use fiberpencil::settings::{Settings, Style};
+use fiberpencil::shaders::interface::rule;
 
-/// What turns one group of rules off.
+/// What turns one rule off.
 type TurnOff = fn(&mut Settings);
 
 fn main() -> fiberpencil::Result<()> {
     let mut session = Session::new(&GpuOptions::from_env())?;
     let bundle = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/ukf_seeds_tc.vtk");
-    let groups: [(&str, TurnOff); 5] = [
+    let groups: [(&str, TurnOff); 10] = [
         ("all", |_| {}),
-        ("no lone pixels", |s| s.join_lone_pixels = false),
-        ("no fiber runs", |s| s.fiber_runs = false),
-        ("no crossed pixels", |s| s.crossed_pixels = false),
+        ("no lone pixels", |s| s.rules = s.rules.without(rule::LONE_PIXELS)),
+        ("no lone outlines", |s| s.rules = s.rules.without(rule::LONE_OUTLINES)),
+        ("no runs", |s| s.rules = s.rules.without(rule::RUNS)),
+        ("no SSAO along runs", |s| s.rules = s.rules.without(rule::RUN_SSAO)),
+        ("no SSAO off runs", |s| s.rules = s.rules.without(rule::OFF_RUN_SSAO)),
+        ("no SSAO cap", |s| s.rules = s.rules.without(rule::SSAO_CAP)),
+        ("no shared dots", |s| s.rules = s.rules.without(rule::SHARED_DOTS)),
+        ("no crossed pixels", |s| s.rules = s.rules.without(rule::CROSSED_PIXELS)),
         ("no taper", |s| {
             if let Style::Pencil(p) = &mut s.style {
                 p.taper = 0.0

@@ -6,9 +6,16 @@
 // pencilRules, whether this pipeline has the rules' code at all, is a
 // specialisation constant of the interface (src/shaders/interface.rs),
 // true in the pipelines of the pencil style (src/passes), whose push
-// constants then choose among the rules. Behind push constants alone, the
-// thesis's pass 3 took about twice as long on lavapipe for code it never
-// ran (docs/BENCHMARKS.md).
+// constants then choose among the rules: `rules`, a bit each (RULE_*,
+// src/shaders/interface.rs's `rule`; docs/PICTURES.md measures what each
+// moves). Behind push constants alone, the thesis's pass 3 took about
+// twice as long on lavapipe for code it never ran (docs/BENCHMARKS.md).
+
+// Whether the pipeline takes the rule `bit`.
+bool rule(int bit)
+{
+    return pencilRules && (rules & bit) != 0;
+}
 
 // Whether the pixel q is on the surface of `texel` (G-buffer 0) and of
 // `level` (where the G-buffer holds several levels, byLevel): its depth is
@@ -25,7 +32,7 @@ float tapered(float grey, int i)
     return mix(grey, 1.0, taperStep*float(abs(i)));
 }
 
-// The pixel to draw `pixel` as (with joinLonePixels): itself, or where it
+// The pixel to draw `pixel` as (RULE_LONE_PIXELS): itself, or where it
 // is a lone pixel (no 8-neighbour of its level within depthThreshold: a
 // fragment smaller than the pencil's tip, where tubes interpenetrate or a
 // far tube shows through a gap) its front-most neighbour. `levels` holds the level in w; byLevel false where
@@ -57,7 +64,7 @@ ivec2 drawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel)
     return front;
 }
 
-// With joinLonePixels, where `pixel` is outline in pass 2's `directions`
+// With RULE_LONE_OUTLINES, where `pixel` is outline in pass 2's `directions`
 // but none of its 8 neighbours is outline and drawn as itself (a
 // silhouette one pixel long, where a depth jump just passes the outline
 // threshold, or whose other pixels are lone, drawnAs): a neighbour on its
@@ -65,7 +72,7 @@ ivec2 drawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel)
 ivec2 outlineDrawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel, sampler2D directions)
 {
     vec4 texel = texelFetch(colors, pixel, 0);
-    if(joinLonePixels == 0 || texelFetch(directions, pixel, 0).z >= 0.0 || texel.w >= 1.0)
+    if(texelFetch(directions, pixel, 0).z >= 0.0 || texel.w >= 1.0)
         return pixel;
     float level = texelFetch(levels, pixel, 0).w;
     ivec2 last = textureSize(colors, 0) - 1;
@@ -76,7 +83,8 @@ ivec2 outlineDrawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLev
             ivec2 q = clamp(pixel + ivec2(i, j), ivec2(0), last);
             if(q == pixel)
                 continue;
-            if(texelFetch(directions, q, 0).z < 0.0 && drawnAs(q, colors, levels, byLevel) == q)
+            if(texelFetch(directions, q, 0).z < 0.0
+                && (!rule(RULE_LONE_PIXELS) || drawnAs(q, colors, levels, byLevel) == q))
                 return pixel;
             if(surface == pixel && (!byLevel || texelFetch(levels, q, 0).w == level)
                 && abs(texelFetch(colors, q, 0).w - texel.w) < depthThreshold)
@@ -85,14 +93,17 @@ ivec2 outlineDrawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLev
     return surface;
 }
 
-// The pixel pass 3 draws `pixel` as: with joinLonePixels, a lone pixel as
-// its front-most neighbour (drawnAs), then a lone outline pixel as its
-// surface (outlineDrawnAs); else the pixel itself (the thesis).
+// The pixel pass 3 draws `pixel` as: a lone pixel as its front-most
+// neighbour (RULE_LONE_PIXELS, drawnAs), then a lone outline pixel as its
+// surface (RULE_LONE_OUTLINES, outlineDrawnAs); else the pixel itself (the
+// thesis).
 ivec2 pencilDrawnAs(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel, sampler2D directions)
 {
-    if(!(pencilRules && joinLonePixels == 1))
-        return pixel;
-    return outlineDrawnAs(drawnAs(pixel, colors, levels, byLevel), colors, levels, byLevel, directions);
+    if(rule(RULE_LONE_PIXELS))
+        pixel = drawnAs(pixel, colors, levels, byLevel);
+    if(rule(RULE_LONE_OUTLINES))
+        pixel = outlineDrawnAs(pixel, colors, levels, byLevel, directions);
+    return pixel;
 }
 
 // The fiber runs pass's look at the pixel at `fragCoord` (of `texel` in
@@ -129,8 +140,8 @@ bool fiberRun(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D color
 
 // The fiber runs pass's output at `pixel` (runs.frag): whether it has a
 // fiber run of its own (in view, not outline, and fiberRun along its own
-// direction) in x, and SSAO's factor as pass 3 draws it (fiberRun's,
-// averaged along the run) in y. `levels` holds the level in w; byLevel
+// direction) in x, and SSAO's factor as pass 3 draws it in y (with
+// RULE_RUN_SSAO fiberRun's, averaged along the run; else its own). `levels` holds the level in w; byLevel
 // false where the G-buffer holds one level.
 vec2 pixelRun(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel, sampler2D directions)
 {
@@ -141,7 +152,7 @@ vec2 pixelRun(ivec2 pixel, sampler2D colors, sampler2D levels, bool byLevel, sam
     float level = byLevel ? texelFetch(levels, pixel, 0).w : 0.0;
     float ao;
     bool run = fiberRun(vec2(pixel) + 0.5, texel, dir, level, colors, levels, byLevel, directions, ao);
-    return vec2(run ? 1.0 : 0.0, ao);
+    return vec2(run ? 1.0 : 0.0, (rules & RULE_RUN_SSAO) != 0 ? ao : dir.w);
 }
 
 // Whether the pixel `cell` has a fiber run of its own, as the fiber runs
@@ -187,7 +198,7 @@ bool dotShared(ivec2 pixel, ivec2 from, vec4 texel, float level, sampler2D color
     return false;
 }
 
-// With crossedPixels, pass 3's sweep: the darkest grey, tapered, of the
+// With RULE_CROSSED_PIXELS, pass 3's sweep: the darkest grey, tapered, of the
 // pixels on the surface of `texel` (and of `level`) that the sweep's line
 // through `fragCoord` along `dir` crosses within its reach either way
 // (kernelSize steps of sweepStep), each pixel once, and `from`, the pixel
@@ -247,9 +258,9 @@ float walkCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D c
     return grey;
 }
 
-// walkCrossed's grey, where the dot it drags lies on a pixel with a fiber
-// run (with fiberRuns a pixel without one draws no stroke, so neither is
-// its dot dragged) and is drawn beside the pixel too (dotShared); where
+// walkCrossed's grey; with RULE_SHARED_DOTS, where the dot it drags lies on
+// a pixel with a fiber run (a pixel without one draws no stroke, so neither
+// is its dot dragged) and is drawn beside the pixel too (dotShared); where
 // either fails, the walk is taken again over the pixels where both hold.
 float sweepCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D colors, sampler2D levels,
     bool byLevel, sampler2D directions, sampler2D runs)
@@ -257,7 +268,7 @@ float sweepCrossed(vec2 fragCoord, vec2 dir, vec4 texel, float level, sampler2D 
     ivec2 pixel = ivec2(floor(fragCoord));
     ivec2 from;
     float grey = walkCrossed(fragCoord, dir, texel, level, colors, levels, byLevel, directions, runs, false, from);
-    if(fiberRuns == 0 || from == pixel)
+    if(!rule(RULE_SHARED_DOTS) || from == pixel)
         return grey;
     if(hasRun(from, runs) && dotShared(pixel, from, texel, level, colors, levels, byLevel, directions, runs))
         return grey;
@@ -292,14 +303,15 @@ bool surfaceAo(ivec2 pixel, vec4 texel, float level, sampler2D colors, sampler2D
 
 // Before the thesis's steps: the colour pass 3's sweep starts from and
 // SSAO's factor `ao` under the pencil style's rules (an outline pixel,
-// whose direction is none, as in the thesis). With fiberRuns, from the
-// fiber runs pass's output `runs`: a pixel off a run draws no stroke and
-// takes the mean SSAO factor its neighbours on its surface are drawn with,
-// so that a pixel a little behind the surface around it (a crease) is not
-// darkened alone; a pixel on a run is darkened by SSAO no more than the
-// least of them, so that SSAO shades areas rather than single pixels.
-// Then with crossedPixels sweepCrossed. Returns whether the thesis's steps
-// are still to take.
+// whose direction is none, as in the thesis), from the fiber runs pass's
+// output `runs`: SSAO's factor as it wrote it (RULE_RUN_SSAO); a
+// pixel off a run takes the mean SSAO factor its neighbours on its surface
+// are drawn with (RULE_OFF_RUN_SSAO), so that a pixel a little behind the
+// surface around it (a crease) is not darkened alone, and draws no stroke
+// (RULE_RUNS); a pixel on a run is darkened by SSAO no more than the least
+// of them (RULE_SSAO_CAP), so that SSAO shades areas rather than single
+// pixels. Then with RULE_CROSSED_PIXELS sweepCrossed. Returns whether the
+// thesis's steps are still to take.
 bool pencilSweep(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D colors, sampler2D levels,
     bool byLevel, sampler2D directions, sampler2D runs, out vec4 color, out float ao)
 {
@@ -307,21 +319,23 @@ bool pencilSweep(vec2 fragCoord, vec4 texel, vec4 dir, float level, sampler2D co
     ao = dir.w;
     if(!(pencilRules && dir.z >= 0.0))
         return true;
-    if(fiberRuns == 1){
+    if(pencilRules && (rules & RULES_READ_RUNS) != 0){
         ivec2 pixel = ivec2(floor(fragCoord));
         vec2 run = texelFetch(runs, pixel, 0).xy;
         float mean, least;
         bool beside = surfaceAo(pixel, texel, level, colors, levels, byLevel, directions, runs, mean, least);
         ao = run.y;
         if(run.x < 0.5){
-            color = vec4(1.0);
-            ao = beside ? mean : ao;
-            return false;
-        }
-        if(beside)
+            if(rule(RULE_OFF_RUN_SSAO) && beside)
+                ao = mean;
+            if(rule(RULE_RUNS)){
+                color = vec4(1.0);
+                return false;
+            }
+        }else if(rule(RULE_SSAO_CAP) && beside)
             ao = max(ao, least);
     }
-    if(crossedPixels == 0)
+    if(!rule(RULE_CROSSED_PIXELS))
         return true;
     float crossed = sweepCrossed(fragCoord, dir.xy, texel, level, colors, levels, byLevel, directions, runs);
     if(crossed < color.r)

@@ -32,6 +32,25 @@ vec3 decodeNormal(uint packed)
     return normalize(n);
 }
 
+// The unit directions of the segments arriving at and leaving point `ring`
+// of a fiber whose `count` points start at points[first] (at the first
+// point the leaving one, at the last the arriving one, for both).
+void jointSegments(uint first, uint ring, uint count, out vec3 arriving, out vec3 leaving)
+{
+    uint i = first + ring;
+    vec3 p = points[i].position;
+    arriving = ring > 0u ? normalize(p - points[i - 1u].position)
+                         : normalize(points[i + 1u].position - p);
+    leaving = ring + 1u < count ? normalize(points[i + 1u].position - p) : arriving;
+}
+
+// The direction the strokes follow at a joint: the mean of its segments'.
+vec3 jointDirection(vec3 arriving, vec3 leaving)
+{
+    vec3 mean = arriving + leaving;
+    return dot(mean, mean) > 1e-12 ? normalize(mean) : leaving;
+}
+
 // Vertex `index` of the tube of fibers[fiber] (see TUBE_END_CAP).
 TubeVertex tubeVertex(uint fiber, uint index, float radius)
 {
@@ -42,9 +61,8 @@ TubeVertex tubeVertex(uint fiber, uint index, float radius)
     uint corner = endCap ? index - TUBE_END_CAP : index % 4u;
     uint i = first + ring;
     vec3 p = points[i].position;
-    vec3 arriving = ring > 0u ? normalize(p - points[i - 1u].position)
-                              : normalize(points[i + 1u].position - p);
-    vec3 leaving = ring + 1u < count ? normalize(points[i + 1u].position - p) : arriving;
+    vec3 arriving, leaving;
+    jointSegments(first, ring, count, arriving, leaving);
     // The frame of the leaving segment (of the arriving one at the last point).
     vec3 n = decodeNormal(points[i].normal);
     n = normalize(n - leaving * dot(n, leaving));
@@ -56,7 +74,6 @@ TubeVertex tubeVertex(uint fiber, uint index, float radius)
     slide = clamp(slide, -MITRE_LIMIT, MITRE_LIMIT);
     TubeVertex v;
     v.position = p + radius * (c + slide * leaving);
-    vec3 mean = arriving + leaving;
-    v.direction = dot(mean, mean) > 1e-12 ? normalize(mean) : leaving;
+    v.direction = jointDirection(arriving, leaving);
     return v;
 }

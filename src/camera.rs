@@ -197,7 +197,8 @@ impl Camera {
             // The scene's (the renderer sets it).
             tube_radius: 0.0,
             texture_scale: 1.0,
-            _pad: [0.0; 2],
+            parallel: self.parallel as u8 as f32,
+            _pad: 0.0,
         }
     }
 }

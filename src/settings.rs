@@ -5,6 +5,7 @@
 use ash::vk;
 
 use crate::camera::Camera;
+use crate::shaders::interface::rule;
 use crate::texture::TEXTURE_SIZE;
 
 /// How a frame runs the passes.
@@ -144,31 +145,9 @@ pub struct Settings {
     /// taper * i / (steps + 1), so that strokes thin out at their ends
     /// instead of stopping (the thesis: 0, a stroke is as dark to its end).
     pub taper: f32,
-    /// A pixel with no neighbour of its level on its surface (a fragment
-    /// smaller than the pencil's tip, where tubes interpenetrate or a far
-    /// tube shows through a gap) is drawn as its front-most neighbour, and
-    /// an outline pixel with no outline neighbour drawn as itself (a
-    /// silhouette a pixel long) as a neighbour on its surface.
-    pub join_lone_pixels: bool,
-    /// The fiber runs pass (between passes 2 and 3) looks along each
-    /// pixel's fiber, 1 and 2 pixels either way, on its surface: a pixel
-    /// whose surface does not go on in view (not outline) for a pixel on
-    /// either side (a dot seen through a gap or beside a silhouette,
-    /// smaller than the pencil's tip) draws no stroke in pass 3, and takes
-    /// the mean SSAO factor its neighbours on its surface are drawn with;
-    /// elsewhere SSAO's factor is averaged over the pixel and those on its
-    /// surface along the fiber, so that it shades a stroke along its length
-    /// rather than single pixels, and darkens it no more than the least of
-    /// its neighbours'. With `crossed_pixels`, the sweep drags no dot from
-    /// a pixel off a run either, nor a dot beyond the 8-neighbours that no
-    /// neighbour with a run drags too (one it would draw alone): it takes
-    /// the darkest dot that has both instead.
-    pub fiber_runs: bool,
-    /// The sweep reads every pixel its line crosses within its reach, once,
-    /// each tapered by its distance as a step there would be; false: the
-    /// pixel at each step (the thesis), which misses those the line
-    /// crosses at a corner.
-    pub crossed_pixels: bool,
+    /// The pencil style's rules of pass 3, a bit each
+    /// (`shaders::interface::rule`); none in the thesis.
+    pub rules: Rules,
     /// Fused mode: a neighbour of another level nearer at all makes an
     /// outline (as each level's own G-buffer does in thesis mode); false:
     /// only a jump beyond `outline_depth_threshold` does.
@@ -184,6 +163,56 @@ pub struct Settings {
     /// What colours the strokes: each level's colour (the thesis), or the
     /// fiber's direction under each pixel (`ColorBy::Direction`).
     pub color_by: ColorBy,
+    /// How the geometry pass draws each fiber: the thesis's 4-sided tubes,
+    /// or round ones shaded from a quad a segment.
+    pub tubes: Tubes,
+}
+
+/// How the geometry pass draws each fiber (`--tubes`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Tubes {
+    /// The thesis's 4-sided tubes (thesis 5.3): 8 triangles a segment.
+    #[default]
+    Sided,
+    /// Round tubes: each segment one quad facing the camera, each fragment
+    /// intersected with the segment's capsule (a cylinder with a sphere at
+    /// either end); 2 triangles a segment.
+    Round,
+}
+
+/// A set of the pencil style's rules of pass 3 (sweep_pencil.glsl), each a
+/// bit of `shaders::interface::rule`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Rules(pub i32);
+
+impl Rules {
+    pub const NONE: Rules = Rules(0);
+    pub const ALL: Rules = Rules(
+        rule::LONE_PIXELS
+            | rule::LONE_OUTLINES
+            | rule::RUNS
+            | rule::RUN_SSAO
+            | rule::OFF_RUN_SSAO
+            | rule::SSAO_CAP
+            | rule::SHARED_DOTS
+            | rule::CROSSED_PIXELS,
+    );
+
+    /// Whether every rule of `bits` is in the set.
+    pub fn has(self, bits: i32) -> bool {
+        self.0 & bits == bits
+    }
+
+    /// The set without the rules of `bits`.
+    pub fn without(self, bits: i32) -> Rules {
+        Rules(self.0 & !bits)
+    }
+
+    /// Whether pass 3 reads the fiber runs pass's output (so the frame runs it).
+    pub fn read_runs(self) -> bool {
+        self.0 & rule::READ_RUNS != 0
+    }
 }
 
 /// What colours the fibers (`--color-by`).
@@ -218,9 +247,7 @@ impl Default for Settings {
             sweep_size: None,
             wash: 0.0,
             taper: 0.0,
-            join_lone_pixels: false,
-            fiber_runs: false,
-            crossed_pixels: false,
+            rules: Rules::NONE,
             level_outlines: true,
             ssao_strength: 1.0,
             texture_scale: 1.0,
@@ -229,6 +256,7 @@ impl Default for Settings {
             ssao_max_depth_distance: 0.05,
             background: [1.0, 1.0, 1.0],
             color_by: ColorBy::Level,
+            tubes: Tubes::Sided,
         }
     }
 }
@@ -251,9 +279,7 @@ impl Settings {
             mode: Mode::Fused,
             pixel_directions: true,
             aligned_directions: true,
-            join_lone_pixels: true,
-            fiber_runs: true,
-            crossed_pixels: true,
+            rules: Rules::ALL,
             level_outlines: false,
             ..Settings::default()
         }
@@ -284,7 +310,7 @@ impl Settings {
             ssao_min_depth_distance: surface,
             ssao_max_depth_distance: 5.0 * surface,
             texture_scale,
-            // The sweep reads every pixel its line crosses (crossed_pixels);
+            // The sweep reads every pixel its line crosses (CROSSED_PIXELS);
             // its reach, half a stroke either way, is counted in half pixels.
             sweep_pixels: 0.5,
             sweep_size: Some(((p.stroke_pixels / 0.5 - 1.0) * 0.5).round().max(0.0) as i32),

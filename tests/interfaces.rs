@@ -18,7 +18,7 @@ fn every_built_in_shader_agrees_with_its_pass_interface() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 25, "every pass's shaders were checked");
+    assert_eq!(checked, 27, "every pass's shaders were checked");
     reflect::check("tube_probe.comp", shaders.get("tube_probe.comp"), &interface::TUBE_PROBE).unwrap();
     // The generated GLSL is the thesis's declarations, bound in order.
     let glsl = NEIGHBOURHOOD.glsl();

@@ -40,7 +40,7 @@ fn fused_matches_thesis_where_the_neighbourhood_holds_one_level() {
         let (thesis, _) = common::draw(&mut r, &scene, &camera, &settings);
         let (fused, report) = common::draw(&mut r, &scene, &camera, &fused_settings);
         let names: Vec<&str> = report.passes.iter().map(|p| p.name.as_str()).collect();
-        let runs: &[&str] = if settings.fiber_runs { &["fused/runs"] } else { &[] };
+        let runs: &[&str] = if settings.rules.read_runs() { &["fused/runs"] } else { &[] };
         assert_eq!(names, [&["fused/geometry", "fused/neighbourhood"], runs, &["fused/sweep"]].concat());
         compare(&thesis, &fused, &coverage, w, h, k, &format!("{:?}, ssao {}", settings.style, settings.ssao));
     }

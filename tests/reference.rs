@@ -13,6 +13,7 @@ use common::reference::{self, Texels};
 use fiberpencil::frame::targets::Target;
 use fiberpencil::passes::{neighbourhood, sweep};
 use fiberpencil::settings::{GBuffer, Mode, Pencil, Post, Settings, Style};
+use fiberpencil::shaders::interface::rule;
 
 const W: usize = 96;
 const H: usize = 96;
@@ -80,9 +81,12 @@ fn passes_2_and_3_match_the_cpu_reference() {
         let extent = r.targets().extent;
         // The values the passes ran with: the pencil style's for this view.
         let settings = settings.for_view(camera, extent, scene.radius);
+        let join_lone_pixels = settings.rules.has(rule::LONE_PIXELS | rule::LONE_OUTLINES);
+        let fiber_runs = settings.rules.has(rule::READ_RUNS);
+        let crossed_pixels = settings.rules.has(rule::CROSSED_PIXELS);
         if variant >= 2 && variant != 3 {
             assert!(settings.wash > 0.0 && settings.sweep_size != Some(kernel), "{settings:?}");
-            assert!(settings.taper > 0.0 && settings.join_lone_pixels && settings.fiber_runs, "{settings:?}");
+            assert!(settings.taper > 0.0 && join_lone_pixels && fiber_runs, "{settings:?}");
         }
         let g0 = r.read_f32(Target::GBuffer0).unwrap();
         let g1 = r.read_f32(Target::GBuffer1).unwrap();
@@ -116,17 +120,17 @@ fn passes_2_and_3_match_the_cpu_reference() {
         // Lone pixels and lone outline pixels, drawn as a neighbour: every one
         // as the reference draws it.
         let lone_outline = |i: usize| {
-            reference::outline_drawn_as(&target(&g0), &target(&gpu_n), (i % W, i / W), settings.depth_threshold)
+            reference::outline_drawn_as(&target(&g0), &target(&gpu_n), (i % W, i / W), settings.depth_threshold, true)
                 != (i % W, i / W)
         };
         let lone: Vec<usize> = (0..W * H)
             .filter(|&i| {
-                settings.join_lone_pixels
+                join_lone_pixels
                     && (reference::drawn_as(&target(&g0), (i % W, i / W), settings.depth_threshold) != (i % W, i / W)
                         || lone_outline(i))
             })
             .collect();
-        if settings.join_lone_pixels {
+        if join_lone_pixels {
             assert!(!lone.is_empty(), "no lone pixel: the test would not see them joined");
             let outlines_joined = lone.iter().filter(|&&i| lone_outline(i)).count();
             assert!(
@@ -163,12 +167,12 @@ fn passes_2_and_3_match_the_cpu_reference() {
         let params_common = &params.common;
         let no_run: Vec<usize> = (0..W * H)
             .filter(|&i| {
-                let (x, y) = if settings.join_lone_pixels {
+                let (x, y) = if join_lone_pixels {
                     reference::drawn_as(&target(&g0), (i % W, i / W), settings.depth_threshold)
                 } else {
                     (i % W, i / W)
                 };
-                settings.fiber_runs
+                fiber_runs
                     && g0[y * W + x][3] < 1.0
                     && gpu_n[y * W + x][2] >= 0.0
                     && !reference::fiber_run(
@@ -180,7 +184,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
                     .0
             })
             .collect();
-        if settings.fiber_runs {
+        if fiber_runs {
             assert!(!no_run.is_empty(), "no pixel off a run: the test would not see it");
         }
         let no_run_off = drawn_otherwise(&no_run);
@@ -194,8 +198,8 @@ fn passes_2_and_3_match_the_cpu_reference() {
         // one as the reference draws it.
         let on_runs: Vec<usize> = (0..W * H)
             .filter(|&i| {
-                settings.fiber_runs
-                    && settings.crossed_pixels
+                fiber_runs
+                    && crossed_pixels
                     && g0[i][3] < 1.0
                     && gpu_n[i][2] >= 0.0
                     && !no_run.contains(&i)
@@ -211,7 +215,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
         };
         let (again, alone) = (with(|c| c.off_run), with(|c| c.alone));
         for (what, pixels) in [("with a dot off a run in reach", &again), ("with a dot no neighbour draws", &alone)] {
-            if settings.fiber_runs && settings.crossed_pixels {
+            if fiber_runs && crossed_pixels {
                 assert!(!pixels.is_empty(), "no pixel {what}: the test would not see it");
             }
             let off = drawn_otherwise(pixels);
@@ -236,7 +240,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
                     .is_some_and(|(_, least)| least > ao)
             })
             .collect();
-        if settings.fiber_runs && settings.crossed_pixels && ssao {
+        if fiber_runs && crossed_pixels && ssao {
             assert!(!lifted.is_empty(), "no pixel whose SSAO is lifted: the test would not see it");
         }
         let lifted_off = drawn_otherwise(&lifted);

@@ -3,6 +3,7 @@
 
 use crate::passes::PassId;
 use crate::settings::Settings;
+use crate::shaders::interface::rule;
 
 /// What a full-screen or compute pass reads per pixel it shades fully, as
 /// its shader's loops fetch: (texture fetches, bytes), for G-buffers of
@@ -15,7 +16,7 @@ pub fn reads_per_pixel(pass: PassId, settings: &Settings, gbuffer_bytes: usize) 
     // The sweep's reads: a pixel a step, or with crossed pixels those its
     // line crosses within its reach either way, 4 / pi of a pixel per pixel
     // of length on average over directions.
-    let sweep = if settings.crossed_pixels {
+    let sweep = if settings.rules.has(rule::CROSSED_PIXELS) {
         1.0 + 2.0 * (steps as f64 * settings.sweep_pixels as f64) * 4.0 / std::f64::consts::PI
     } else {
         (2 * steps + 1) as f64
@@ -26,9 +27,10 @@ pub fn reads_per_pixel(pass: PassId, settings: &Settings, gbuffer_bytes: usize) 
     // The pencil style's checks of pass 3: lone pixels read pass 2's output
     // at the centre, G-buffer 0 (and in fused mode G-buffer 1) at the
     // centre and its 8 neighbours.
-    let (mut checks, mut checks_fused) = if settings.join_lone_pixels { (1.0 + 9.0, 1.0 + 18.0) } else { (0.0, 0.0) };
+    let (mut checks, mut checks_fused) =
+        if settings.rules.has(rule::LONE_PIXELS) { (1.0 + 9.0, 1.0 + 18.0) } else { (0.0, 0.0) };
     let (mut checks_bytes, mut checks_fused_bytes) =
-        if settings.join_lone_pixels { (output + 9.0 * g, output + 18.0 * g) } else { (0.0, 0.0) };
+        if settings.rules.has(rule::LONE_PIXELS) { (output + 9.0 * g, output + 18.0 * g) } else { (0.0, 0.0) };
     // The fiber runs pass: G-buffer 0 and pass 2's output (and in fused
     // mode G-buffer 1) at the centre and at 4 pixels along the fiber.
     let (run, run_fused) = (5.0 * 2.0, 5.0 * 3.0);
@@ -36,7 +38,7 @@ pub fn reads_per_pixel(pass: PassId, settings: &Settings, gbuffer_bytes: usize) 
     // Pass 3 with fiber runs: the centre's run, and the 8 neighbours' pass
     // 2 output, G-buffer 0 (and 1) and run, for the SSAO factors they are
     // drawn with.
-    if settings.fiber_runs {
+    if settings.rules.read_runs() {
         (checks, checks_fused) = (checks + 1.0 + 8.0 * 3.0, checks_fused + 1.0 + 8.0 * 4.0);
         checks_bytes += runs + 8.0 * (output + g + runs);
         checks_fused_bytes += runs + 8.0 * (output + 2.0 * g + runs);
@@ -46,7 +48,7 @@ pub fn reads_per_pixel(pass: PassId, settings: &Settings, gbuffer_bytes: usize) 
     // (and 1) and run, whose lines may cross that pixel. Left out, as fewer
     // pixels take it: the walk again where that pixel has no run or its
     // dot is drawn on this pixel alone.
-    if settings.fiber_runs && settings.crossed_pixels {
+    if settings.rules.has(rule::SHARED_DOTS | rule::CROSSED_PIXELS) {
         (checks, checks_fused) = (checks + 2.0 + 8.0 * 3.0, checks_fused + 2.0 + 8.0 * 4.0);
         checks_bytes += runs + g + 8.0 * (output + g + runs);
         checks_fused_bytes += runs + g + 8.0 * (output + 2.0 * g + runs);
@@ -55,7 +57,7 @@ pub fn reads_per_pixel(pass: PassId, settings: &Settings, gbuffer_bytes: usize) 
     let per_tap = 2.0 + settings.global_occluders() as u8 as f64;
     let tile = ((16 + 2 * 3) * (16 + 2 * 3)) as f64 / 256.0;
     let (fetches, bytes) = match pass {
-        PassId::Geometry | PassId::Slices | PassId::SliceLayer | PassId::Floor => return None,
+        PassId::Geometry | PassId::GeometryRound | PassId::Slices | PassId::SliceLayer | PassId::Floor => return None,
         // The slice layer, the fibers' depth, and the final colour read and written.
         PassId::SlicesOver => (3.0, 16.0 + 4.0 + 8.0),
         PassId::Neighbourhood => (2.0 + taps * taps * per_tap, (2.0 + taps * taps * per_tap) * g),
@@ -80,6 +82,7 @@ pub fn reads_per_pixel(pass: PassId, settings: &Settings, gbuffer_bytes: usize) 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::settings::Rules;
 
     #[test]
     fn pass_3_reads_its_sweep_and_the_pencil_checks() {
@@ -100,7 +103,7 @@ mod tests {
         // centre and 4 pixels along the fiber.
         assert_eq!(reads_per_pixel(PassId::RunsFused, &pencil, 16), Some((15.0, 5.0 * 48.0)));
         // Without the checks, as the thesis's pass 3 with its sweep's length.
-        let plain = Settings { join_lone_pixels: false, fiber_runs: false, crossed_pixels: false, ..pencil };
+        let plain = Settings { rules: Rules::NONE, ..pencil };
         assert_eq!(
             reads_per_pixel(PassId::SweepFused, &plain, 16),
             Some((3.0 + 2.0 * 27.0, (2.0 + 2.0 * 27.0) * 16.0 + 16.0))

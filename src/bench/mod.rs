@@ -24,7 +24,7 @@ use crate::frame::{FrameReport, FrameSync, Renderer};
 use crate::gpu::{Counters, Gpu};
 use crate::passes::PassId;
 use crate::scene::{Scene, SceneOptions};
-use crate::settings::{GBuffer, Mode, Post, Settings};
+use crate::settings::{GBuffer, Mode, Post, Settings, Tubes};
 pub use report::{Cell, Dataset, Device, Environment, PassMedian, Report, Setup, Timing};
 use stats::Stats;
 
@@ -77,6 +77,8 @@ pub struct Grid {
     /// Also time the geometry alone (the floor) in every cell.
     pub floor: bool,
     pub gbuffers: Vec<GBuffer>,
+    /// How the geometry pass draws the fibers.
+    pub tubes: Vec<Tubes>,
 }
 
 impl Default for Grid {
@@ -97,6 +99,7 @@ impl Default for Grid {
             orbit_degrees: 1.0,
             floor: false,
             gbuffers: vec![GBuffer::Rgba32f],
+            tubes: vec![Tubes::Sided],
         }
     }
 }
@@ -125,15 +128,17 @@ impl Grid {
         self.kernels.iter().flat_map(|&k| variants.iter().map(move |&v| (k, v))).collect()
     }
 
-    /// Every combination of mode, post passes, SSAO and G-buffer format,
-    /// in grid order.
+    /// Every combination of tubes, mode, post passes, SSAO and G-buffer
+    /// format, in grid order.
     pub fn variants(&self) -> Vec<Variant> {
         let mut v = Vec::new();
-        for &gbuffer in &self.gbuffers {
-            for &mode in &self.modes {
-                for &post in &self.posts {
-                    for &ssao in &self.ssao {
-                        v.push(Variant { mode, post, ssao, gbuffer });
+        for &tubes in &self.tubes {
+            for &gbuffer in &self.gbuffers {
+                for &mode in &self.modes {
+                    for &post in &self.posts {
+                        for &ssao in &self.ssao {
+                            v.push(Variant { mode, post, ssao, gbuffer, tubes });
+                        }
                     }
                 }
             }
@@ -192,10 +197,12 @@ pub struct Variant {
     pub post: Post,
     pub ssao: Ssao,
     pub gbuffer: GBuffer,
+    pub tubes: Tubes,
 }
 
 impl Variant {
     fn apply(&self, s: &mut Settings) {
+        s.tubes = self.tubes;
         s.mode = self.mode;
         s.post = self.post;
         s.ssao = self.ssao != Ssao::Off;
@@ -204,13 +211,19 @@ impl Variant {
 
     /// The thesis's own way, the one its tables measured.
     fn is_thesis(&self) -> bool {
-        (self.mode, self.post, self.ssao, self.gbuffer) == (Mode::Thesis, Post::Fragment, Ssao::Level, GBuffer::Rgba32f)
+        (self.mode, self.post, self.ssao, self.gbuffer, self.tubes)
+            == (Mode::Thesis, Post::Fragment, Ssao::Level, GBuffer::Rgba32f, Tubes::Sided)
     }
 }
 
 impl std::fmt::Display for Variant {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{:?} mode, {:?} post passes, SSAO {:?}, {:?}", self.mode, self.post, self.ssao, self.gbuffer)
+        write!(f, "{:?} mode, {:?} post passes, SSAO {:?}, {:?}", self.mode, self.post, self.ssao, self.gbuffer)?;
+        // Sided tubes, the thesis's, go unsaid (as every report before round tubes).
+        match self.tubes {
+            Tubes::Sided => Ok(()),
+            Tubes::Round => write!(f, ", round tubes"),
+        }
     }
 }
 
@@ -455,7 +468,7 @@ fn coverage(
     let mut covered = Vec::new();
     for (k, step) in plan.steps.iter().enumerate() {
         let Step::Pass(p) = step else { continue };
-        if p.pass != PassId::Geometry {
+        if !matches!(p.pass, PassId::Geometry | PassId::GeometryRound) {
             continue;
         }
         renderer.render_plan(scene, &Plan { steps: plan.steps[..=k].to_vec(), ..plan.clone() })?;

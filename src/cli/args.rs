@@ -70,6 +70,9 @@ pub struct FrameArgs {
     /// What colours the fibers: their uncertainty level, or their direction under each pixel (red left-right, green anterior-posterior, blue superior-inferior, the orientation marker drawn in those colours as the legend; the levels then told apart by their grey ranges and hatching density, outlines graphite).
     #[arg(long, value_enum, default_value = "level")]
     pub color_by: crate::settings::ColorBy,
+    /// How each fiber is drawn: sided, the thesis's 4-sided tubes; round, round tubes from one quad a segment, each pixel on the segment's cylinder (fewer triangles).
+    #[arg(long, value_enum, default_value = "sided")]
+    pub tubes: crate::settings::Tubes,
     /// Draw only the parts of the fibers within THICKNESS/2 mm of a plane (e.g. axial:-30:6), cut where they leave the slab, the cut ends capped; with --volume and no --slices, the slab's centre slice is drawn.
     #[arg(long, value_name = "PLANE:MM:THICKNESS", value_parser = cut::parse_slab, allow_hyphen_values = true)]
     pub slab: Option<cut::Slab>,
@@ -86,6 +89,7 @@ impl FrameArgs {
         let (options, mut settings) = style.resolve(StyleName::Pencil, self.kernel, input.radius, options)?;
         settings.mode = self.mode.unwrap_or(settings.mode);
         settings.color_by = self.color_by;
+        settings.tubes = self.tubes;
         Ok((options, style.level_style(), settings))
     }
 }
@@ -350,6 +354,9 @@ pub struct BenchArgs {
     /// G-buffer formats to time.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "rgba32f")]
     pub gbuffers: Vec<GBuffer>,
+    /// Tubes to time: sided (the thesis's 4-sided tubes), round (a quad a segment).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "sided")]
+    pub tubes: Vec<crate::settings::Tubes>,
     /// Resolutions to time, WIDTHxHEIGHT.
     #[arg(long, value_delimiter = ',', default_value = "500x500,1380x900", value_parser = parse_size)]
     pub sizes: Vec<(u32, u32)>,

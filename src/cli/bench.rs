@@ -139,6 +139,7 @@ fn grid(args: &BenchArgs) -> bench::Grid {
         orbit_degrees: args.orbit,
         floor: args.floor,
         gbuffers: args.gbuffers.clone(),
+        tubes: args.tubes.clone(),
     }
 }
 

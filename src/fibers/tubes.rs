@@ -167,6 +167,24 @@ pub fn index_pattern(max_points: u32) -> Vec<u32> {
     indices
 }
 
+/// The indices of a round tube on `points` points, in the pattern of
+/// [`round_index_pattern`].
+pub fn round_index_count(points: u32) -> u32 {
+    6 * (points - 1)
+}
+
+/// The triangles of a round tube on `points` points: a quad a segment.
+pub fn round_triangles(points: u32) -> usize {
+    2 * points.saturating_sub(1) as usize
+}
+
+/// One index pattern for every round tube of at most `max_points` points
+/// (shaders-glsl/round_tube.vert): segment s is the quad of vertices 4s to
+/// 4s + 3, its corners at the segment's ends (bit 0) and sides (bit 1).
+pub fn round_index_pattern(max_points: u32) -> Vec<u32> {
+    (0..max_points.saturating_sub(1)).flat_map(|s| [0, 1, 2, 2, 1, 3].map(|c| 4 * s + c)).collect()
+}
+
 /// Rotates `n` (perpendicular to `from`) as the rotation taking the unit
 /// vector `from` to `to` does, about their common perpendicular: parallel
 /// transport along a polyline. Hairpins (opposite directions) keep `n`

@@ -14,7 +14,7 @@ use crate::passes::geometry::{CLEAR_GBUFFER0, CLEAR_GBUFFER1};
 use crate::passes::slices::CLEAR_SLICE_LAYER;
 use crate::passes::{neighbourhood, sweep, PassId, Program, Push};
 use crate::scene::Drawn;
-use crate::settings::{ColorBy, Mode, Post, Settings};
+use crate::settings::{ColorBy, Mode, Post, Settings, Tubes};
 use crate::shaders::interface::SliceOverParams;
 
 /// What a pass finds in an attachment or storage image when it starts.
@@ -154,7 +154,7 @@ impl Plan {
                     colors[l.index] = l.color;
                 }
                 let sweep = Push::FusedSweep(sweep::fused_params(settings, extent, zoom, &colors));
-                steps.extend(geometry(all, Target::GBuffer0, "fused", slices, direction));
+                steps.extend(geometry(all, Target::GBuffer0, "fused", slices, direction, settings.tubes));
                 let (n, s) = if compute {
                     (PassId::NeighbourhoodFusedCompute, PassId::SweepFusedCompute)
                 } else {
@@ -162,14 +162,14 @@ impl Plan {
                 };
                 steps.push(neighbourhood_step(n, Target::GBuffer0, neighbourhood, "fused/neighbourhood".into()));
                 steps.extend(runs_step(PassId::RunsFused, settings, extent, zoom, "fused/runs".into()));
-                steps.push(sweep_step(s, background, true, settings.fiber_runs, sweep, "fused/sweep".into()));
+                steps.push(sweep_step(s, background, true, settings.rules.read_runs(), sweep, "fused/sweep".into()));
             }
             Mode::Thesis => {
                 let occluders = if settings.ssao && settings.ssao_global {
                     // Every level's geometry: G-buffer 0 into the occluders; G-buffer 1 and the
                     // depth serve as scratch, cleared again by each level's pass.
                     let all = levels.iter().map(|l| l.index).collect();
-                    steps.extend(geometry(all, Target::Occluders, "occluders", slices, false));
+                    steps.extend(geometry(all, Target::Occluders, "occluders", slices, false, settings.tubes));
                     Target::Occluders
                 } else {
                     Target::GBuffer0
@@ -183,10 +183,17 @@ impl Plan {
                     let name = |pass: &str| format!("level{}/{pass}", level.index + 1);
                     let sweep = Push::Sweep(sweep::params(settings, extent, zoom, level.color));
                     let prefix = format!("level{}", level.index + 1);
-                    steps.extend(geometry(vec![level.index], Target::GBuffer0, &prefix, slices, direction));
+                    steps.extend(geometry(
+                        vec![level.index],
+                        Target::GBuffer0,
+                        &prefix,
+                        slices,
+                        direction,
+                        settings.tubes,
+                    ));
                     steps.push(neighbourhood_step(n, occluders, neighbourhood, name("neighbourhood")));
                     steps.extend(runs_step(PassId::Runs, settings, extent, zoom, name("runs")));
-                    steps.push(sweep_step(s, background, i == 0, settings.fiber_runs, sweep, name("sweep")));
+                    steps.push(sweep_step(s, background, i == 0, settings.rules.read_runs(), sweep, name("sweep")));
                 }
             }
         }
@@ -323,9 +330,16 @@ fn slices_over(opacity: f32, compute: bool) -> [Step; 2] {
 }
 
 /// Pass 1 for `levels`, G-buffer 0 into `gbuffer0`, timed as
-/// `<prefix>/geometry`; with `slices`, after the slice pass into the same
-/// targets (`<prefix>/slices`).
-fn geometry(levels: Vec<usize>, gbuffer0: Target, prefix: &str, slices: bool, direction_colors: bool) -> Vec<Step> {
+/// `<prefix>/geometry`, with tubes of `tubes`; with `slices`, after the
+/// slice pass into the same targets (`<prefix>/slices`).
+fn geometry(
+    levels: Vec<usize>,
+    gbuffer0: Target,
+    prefix: &str,
+    slices: bool,
+    direction_colors: bool,
+    tubes: Tubes,
+) -> Vec<Step> {
     let outputs = |load: [Load; 3]| {
         vec![
             Output { target: gbuffer0, load: load[0] },
@@ -346,7 +360,10 @@ fn geometry(levels: Vec<usize>, gbuffer0: Target, prefix: &str, slices: bool, di
         }));
     }
     steps.push(Step::Pass(PassStep {
-        pass: PassId::Geometry,
+        pass: match tubes {
+            Tubes::Sided => PassId::Geometry,
+            Tubes::Round => PassId::GeometryRound,
+        },
         levels,
         inputs: vec![],
         outputs: outputs(if slices { [Load::Keep; 3] } else { cleared }),
@@ -371,7 +388,7 @@ fn neighbourhood_step(pass: PassId, occluders: Target, push: Push, timestamp: St
 /// With fiber runs (the pencil style's), the fiber runs pass, reading what
 /// pass 3 reads but its output.
 fn runs_step(pass: PassId, settings: &Settings, extent: vk::Extent2D, zoom: f32, timestamp: String) -> Option<Step> {
-    settings.fiber_runs.then(|| {
+    settings.rules.read_runs().then(|| {
         Step::Pass(PassStep {
             pass,
             levels: vec![],

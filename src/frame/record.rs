@@ -286,10 +286,11 @@ impl<'a> Recorder<'a> {
     /// and lets them pile up while its rasteriser threads fall behind.
     fn draw_tubes(&mut self, step: &PassStep, bindings: &Bindings) -> Result<()> {
         let (pipeline, layout, stages) = self.pipeline(step);
+        let Program::Tubes { kind, .. } = step.pass.desc().program else { unreachable!("a tube pass") };
         self.begin_render_pass(step, pipeline)?;
         let most = if self.gpu.info.cpu { CPU_PASS_TRIANGLES } else { u64::MAX };
         let mut in_pass = 0u64;
-        bindings.tubes.bind(self.gpu, self.cmd);
+        bindings.tubes.bind(self.gpu, self.cmd, kind);
         for &index in &step.levels {
             let Some(level) = bindings.levels.get(index).and_then(Option::as_ref) else { continue };
             let Push::Levels { direction_colors } = step.push else { unreachable!("a tube pass pushes Levels") };
@@ -304,12 +305,12 @@ impl<'a> Recorder<'a> {
                     d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[set.set], &offsets);
                     d.cmd_push_constants(cmd, layout, stages, 0, bytemuck::bytes_of(&push));
                 }
-                for (range, triangles) in bindings.tubes.groups(batch, index, most) {
+                for (range, triangles) in bindings.tubes.groups(kind, batch, index, most) {
                     if in_pass > 0 && in_pass + triangles > most {
                         self.split_render_pass(step, pipeline)?;
                         in_pass = 0;
                     }
-                    bindings.tubes.draw(self.gpu, self.cmd, batch, range);
+                    bindings.tubes.draw(self.gpu, self.cmd, kind, batch, range);
                     in_pass += triangles;
                 }
             }

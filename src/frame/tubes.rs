@@ -23,6 +23,7 @@ use crate::gpu::{Buffer, Gpu};
 use crate::passes::Layout;
 use crate::progress::Step;
 use crate::scene::Scene;
+use crate::settings::Tubes;
 use crate::shaders::interface::{ProbeParams, ProbeVertex, TUBE_PROBE};
 use crate::shaders::{reflect, Shaders};
 
@@ -84,20 +85,21 @@ pub(crate) struct Batch {
     /// The scene's index of the fiber of each span (a fiber in pieces, or
     /// in splits, has a span each), and the span's points.
     slots: Vec<(u32, u32)>,
-    /// One instanced draw per level and length (of at most
-    /// `MAX_DRAW_TRIANGLES`), each level's together.
-    draws: Buffer,
+    /// Per kind of tube (`Tubes as usize`): one instanced draw per level
+    /// and length (of at most `MAX_DRAW_TRIANGLES`), each level's together.
+    draws: [Buffer; 2],
     /// The triangles of each draw.
-    triangles: Vec<u64>,
+    triangles: [Vec<u64>; 2],
     /// Each level's range of `draws`.
-    levels: Vec<Range<u32>>,
+    levels: [Vec<Range<u32>>; 2],
 }
 
 pub(crate) struct GpuTubes {
     /// The scene model uploaded.
     pub model: u64,
     pub batches: Vec<Batch>,
-    pattern: Buffer,
+    /// The index pattern of each kind of tube (`Tubes as usize`).
+    patterns: [Buffer; 2],
 }
 
 impl GpuTubes {
@@ -161,30 +163,38 @@ impl GpuTubes {
                 B::STORAGE_BUFFER | B::TRANSFER_DST,
                 MemoryLocation::GpuOnly,
             )?;
-            let draws = Buffer::new(gpu, &name("draws"), 4, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu)?;
+            let draws = || Buffer::new(gpu, &name("draws"), 4, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu);
             batches.push(Batch {
                 points,
                 spans,
                 fibers: group,
                 lengths,
                 slots: Vec::new(),
-                draws,
-                triangles: Vec::new(),
-                levels: Vec::new(),
+                draws: [draws()?, draws()?],
+                triangles: Default::default(),
+                levels: Default::default(),
             });
         }
         step.finish();
-        let pattern = tubes::index_pattern(longest);
-        let pattern = Buffer::with_data(gpu, "tube index pattern", bytemuck::cast_slice(&pattern), B::INDEX_BUFFER)?;
-        let mut gpu_tubes = GpuTubes { model: scene.model(), batches, pattern };
+        let pattern =
+            |name, indices: Vec<u32>| Buffer::with_data(gpu, name, bytemuck::cast_slice(&indices), B::INDEX_BUFFER);
+        let patterns = [
+            pattern("tube index pattern", tubes::index_pattern(longest))?,
+            pattern("round tube index pattern", tubes::round_index_pattern(longest))?,
+        ];
+        let mut gpu_tubes = GpuTubes { model: scene.model(), batches, patterns };
         gpu_tubes.set_levels(gpu, scene)?;
         Ok(gpu_tubes)
     }
 
     /// Bytes of every buffer here.
     pub fn bytes(&self) -> u64 {
-        let batches: u64 = self.batches.iter().map(|b| b.points.size() + b.spans.size() + b.draws.size()).sum();
-        batches + self.pattern.size()
+        let batches: u64 = self
+            .batches
+            .iter()
+            .map(|b| b.points.size() + b.spans.size() + b.draws.iter().map(Buffer::size).sum::<u64>())
+            .sum();
+        batches + self.patterns.iter().map(Buffer::size).sum::<u64>()
     }
 
     /// Rewrites the spans and draws for the scene's levels. No frame may
@@ -207,53 +217,34 @@ impl GpuTubes {
             let spans: Vec<FiberSpan> = order.iter().map(|&(_, count, first, _)| FiberSpan { first, count }).collect();
             batch.spans.write_staged(gpu, bytemuck::cast_slice(&spans))?;
             batch.slots = order.iter().map(|&(_, count, _, f)| (f, count)).collect();
-            let mut draws: Vec<DrawCommand> = Vec::new();
-            batch.triangles.clear();
-            batch.levels = vec![0..0; scene.levels.len()];
-            for (start, run) in runs(&order) {
-                let (level, count, ..) = order[start];
-                let commands = &mut batch.levels[level as usize];
-                if commands.start == commands.end {
-                    *commands = draws.len() as u32..draws.len() as u32;
-                }
-                let index_count = tubes::index_count(count);
-                let per_fiber = (index_count / 3) as u64;
-                let most = (MAX_DRAW_TRIANGLES / per_fiber.max(1)).max(1) as usize;
-                for first in (start..start + run).step_by(most) {
-                    let instances = most.min(start + run - first);
-                    draws.push(DrawCommand {
-                        index_count,
-                        instance_count: instances as u32,
-                        first_index: 0,
-                        vertex_offset: 0,
-                        first_instance: first as u32,
-                    });
-                    batch.triangles.push(per_fiber * instances as u64);
-                    commands.end += 1;
-                }
+            for kind in [Tubes::Sided, Tubes::Round] {
+                let k = kind as usize;
+                let (draws, triangles) = draws(&order, kind, scene.levels.len(), &mut batch.levels[k]);
+                batch.triangles[k] = triangles;
+                let bytes = (draws.len() * std::mem::size_of::<DrawCommand>()) as u64;
+                let name = format!("batch{b} {kind:?} draws");
+                batch.draws[k] = Buffer::new(gpu, &name, bytes, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu)?;
+                batch.draws[k].write(0, bytemuck::cast_slice(&draws));
             }
-            let bytes = (draws.len() * std::mem::size_of::<DrawCommand>()) as u64;
-            batch.draws =
-                Buffer::new(gpu, &format!("batch{b} draws"), bytes, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu)?;
-            batch.draws.write(0, bytemuck::cast_slice(&draws));
         }
         Ok(())
     }
 
-    /// Binds the index pattern; for every tube draw of a render pass.
-    pub fn bind(&self, gpu: &Gpu, cmd: vk::CommandBuffer) {
+    /// Binds the index pattern of `kind`; for every tube draw of a render pass.
+    pub fn bind(&self, gpu: &Gpu, cmd: vk::CommandBuffer, kind: Tubes) {
+        let pattern = &self.patterns[kind as usize];
         // SAFETY: `cmd` is recording; the pattern lives until the frame's fence.
-        unsafe { gpu.device.cmd_bind_index_buffer(cmd, *self.pattern.buffer, 0, vk::IndexType::UINT32) };
+        unsafe { gpu.device.cmd_bind_index_buffer(cmd, *pattern.buffer, 0, vk::IndexType::UINT32) };
     }
 
     /// The level's draws of one batch in groups of at most `most` triangles
     /// each (a draw larger than that alone), with their triangles.
-    pub fn groups(&self, batch: usize, level: usize, most: u64) -> Vec<(Range<u32>, u64)> {
-        let batch = &self.batches[batch];
-        let Some(range) = batch.levels.get(level).filter(|r| !r.is_empty()) else { return Vec::new() };
+    pub fn groups(&self, kind: Tubes, batch: usize, level: usize, most: u64) -> Vec<(Range<u32>, u64)> {
+        let (batch, k) = (&self.batches[batch], kind as usize);
+        let Some(range) = batch.levels[k].get(level).filter(|r| !r.is_empty()) else { return Vec::new() };
         let mut groups: Vec<(Range<u32>, u64)> = Vec::new();
         for d in range.clone() {
-            let t = batch.triangles[d as usize];
+            let t = batch.triangles[k][d as usize];
             match groups.last_mut() {
                 Some((r, sum)) if *sum + t <= most => {
                     r.end = d + 1;
@@ -267,8 +258,8 @@ impl GpuTubes {
 
     /// Draws `range` of one batch's draws; the pipeline, the batch's set
     /// for the level and the index pattern are bound.
-    pub fn draw(&self, gpu: &Gpu, cmd: vk::CommandBuffer, batch: usize, range: Range<u32>) {
-        let batch = &self.batches[batch];
+    pub fn draw(&self, gpu: &Gpu, cmd: vk::CommandBuffer, kind: Tubes, batch: usize, range: Range<u32>) {
+        let draws = &self.batches[batch].draws[kind as usize];
         if range.is_empty() {
             return;
         }
@@ -278,13 +269,53 @@ impl GpuTubes {
         unsafe {
             gpu.device.cmd_draw_indexed_indirect(
                 cmd,
-                *batch.draws.buffer,
+                *draws.buffer,
                 (range.start * stride) as u64,
                 range.end - range.start,
                 stride,
             )
         };
     }
+}
+
+/// The draws of `kind` of sorted `order` ((level, points, first point,
+/// fiber) per span; each run of one level and one length is one draw of at
+/// most `MAX_DRAW_TRIANGLES`), with the triangles of each, and each of
+/// `levels` levels' range of them into `ranges`.
+fn draws(
+    order: &[(u32, u32, u32, u32)],
+    kind: Tubes,
+    levels: usize,
+    ranges: &mut Vec<Range<u32>>,
+) -> (Vec<DrawCommand>, Vec<u64>) {
+    let (mut draws, mut triangles) = (Vec::new(), Vec::new());
+    *ranges = vec![0..0; levels];
+    for (start, run) in runs(order) {
+        let (level, count, ..) = order[start];
+        let commands = &mut ranges[level as usize];
+        if commands.start == commands.end {
+            *commands = draws.len() as u32..draws.len() as u32;
+        }
+        let index_count = match kind {
+            Tubes::Sided => tubes::index_count(count),
+            Tubes::Round => tubes::round_index_count(count),
+        };
+        let per_fiber = (index_count / 3) as u64;
+        let most = (MAX_DRAW_TRIANGLES / per_fiber.max(1)).max(1) as usize;
+        for first in (start..start + run).step_by(most) {
+            let instances = most.min(start + run - first);
+            draws.push(DrawCommand {
+                index_count,
+                instance_count: instances as u32,
+                first_index: 0,
+                vertex_offset: 0,
+                first_instance: first as u32,
+            });
+            triangles.push(per_fiber * instances as u64);
+            commands.end += 1;
+        }
+    }
+    (draws, triangles)
 }
 
 /// What the tube passes' vertex shader makes of every fiber with a tube

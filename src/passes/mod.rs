@@ -26,6 +26,7 @@ use ash::vk;
 use crate::error::{Error, Result};
 use crate::gpu::pipeline::{self, GraphicsDesc};
 use crate::gpu::{Gpu, Owned};
+use crate::settings::Tubes;
 use crate::shaders::interface::{
     self, BindingKind, FusedSweepParams, Interface, NeighbourhoodParams, SliceOverParams, SweepCommon, SweepParams,
 };
@@ -39,9 +40,10 @@ pub const FINAL_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 /// The shaders a pass runs and how.
 #[derive(Clone, Copy, Debug)]
 pub enum Program {
-    /// The levels' tubes, pulled from their points by the vertex shader
-    /// (shaders-glsl/tube.glsl), back faces culled, with depth test and writes.
-    Tubes { vertex: &'static str, fragment: &'static str },
+    /// The levels' tubes of `kind`, pulled from their points by the vertex
+    /// shader (shaders-glsl/tube.glsl), with depth test and writes; a sided
+    /// tube's back faces culled (a round tube's quad has none).
+    Tubes { vertex: &'static str, fragment: &'static str, kind: Tubes },
     /// Each slice as a rectangle of 6 vertices (gl_VertexIndex) with its
     /// texture, both faces drawn, with depth test and writes.
     Slices { vertex: &'static str, fragment: &'static str },
@@ -55,7 +57,7 @@ pub enum Program {
 impl Program {
     pub fn shaders(&self) -> Vec<&'static str> {
         match *self {
-            Program::Tubes { vertex, fragment } | Program::Slices { vertex, fragment } => vec![vertex, fragment],
+            Program::Tubes { vertex, fragment, .. } | Program::Slices { vertex, fragment } => vec![vertex, fragment],
             Program::FullScreen { fragment, .. } => vec!["fullscreen.vert", fragment],
             Program::Compute { shader } => vec![shader],
         }
@@ -110,6 +112,7 @@ pub struct PassDesc {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum PassId {
     Geometry,
+    GeometryRound,
     Slices,
     SliceLayer,
     SlicesOver,
@@ -127,8 +130,9 @@ pub enum PassId {
 }
 
 impl PassId {
-    pub const ALL: [PassId; 15] = [
+    pub const ALL: [PassId; 16] = [
         PassId::Geometry,
+        PassId::GeometryRound,
         PassId::Slices,
         PassId::SliceLayer,
         PassId::SlicesOver,
@@ -148,6 +152,7 @@ impl PassId {
     pub fn desc(self) -> &'static PassDesc {
         match self {
             PassId::Geometry => &geometry::GEOMETRY,
+            PassId::GeometryRound => &geometry::GEOMETRY_ROUND,
             PassId::Slices => &slices::SLICE_PASS,
             PassId::SliceLayer => &slices::SLICE_LAYER,
             PassId::SlicesOver => &slices::SLICES_OVER_PASS,
@@ -202,7 +207,7 @@ impl Push {
     /// Whether the push constants turn on any of the pencil style's rules
     /// of pass 3.
     pub fn pencil_rules(&self) -> bool {
-        let rules = |c: &interface::SweepCommon| c.join_lone_pixels | c.fiber_runs | c.crossed_pixels != 0;
+        let rules = |c: &interface::SweepCommon| c.rules != 0;
         match self {
             Push::Sweep(p) => rules(&p.common),
             Push::FusedSweep(p) => rules(&p.common),
@@ -345,7 +350,7 @@ impl Passes {
                             render_passes.insert(loads.clone(), rp);
                         }
                         let (vertex, fragment, depth, cull_back) = match program {
-                            Program::Tubes { vertex, fragment } => (vertex, fragment, true, true),
+                            Program::Tubes { vertex, fragment, kind } => (vertex, fragment, true, kind == Tubes::Sided),
                             Program::Slices { vertex, fragment } => (vertex, fragment, true, false),
                             Program::FullScreen { fragment, depth } => ("fullscreen.vert", fragment, depth, false),
                             Program::Compute { .. } => unreachable!("handled above"),

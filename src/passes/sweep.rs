@@ -53,12 +53,10 @@ pub fn common(s: &Settings, extent: vk::Extent2D, zoom: f32) -> SweepCommon {
         sweep_step: s.sweep_step(zoom),
         wash: s.wash,
         taper_step: s.taper / (kernel_size + 1) as f32,
-        join_lone_pixels: s.join_lone_pixels as i32,
+        rules: s.rules.0,
         ssao_strength: s.ssao_strength,
-        fiber_runs: s.fiber_runs as i32,
-        crossed_pixels: s.crossed_pixels as i32,
         direction_colors: (s.color_by == ColorBy::Direction) as i32,
-        _pad: [0; 3],
+        _pad: [0; 1],
     }
 }
 

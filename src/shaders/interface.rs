@@ -39,7 +39,10 @@ block! {
         pub tube_radius: f32 => float,
         /// How many times the random texture repeats over the bounding box.
         pub texture_scale: f32 => float,
-        pub _pad: [f32; 2] => float,
+        /// 1: a parallel projection (view rays along -z); 0: perspective
+        /// (view rays from the origin). For round tubes' rays.
+        pub parallel: f32 => float,
+        pub _pad: f32 => float,
     }
 }
 
@@ -132,6 +135,38 @@ const SLICE_CONSTANTS: &[(&str, Constant)] =
 /// The grey outlines are drawn in with --color-by direction.
 pub const GRAPHITE: f32 = 0.25;
 
+/// The pencil style's rules of pass 3 (sweep_pencil.glsl), each a bit of
+/// the sweep's `rules` push constant (`Settings::rules`); docs/PICTURES.md
+/// measures what each moves.
+pub mod rule {
+    /// A pixel with no 8-neighbour of its level on its surface is drawn as
+    /// its front-most neighbour.
+    pub const LONE_PIXELS: i32 = 1;
+    /// An outline pixel with no outline neighbour drawn as itself (a
+    /// silhouette a pixel long) is drawn as a neighbour on its surface.
+    pub const LONE_OUTLINES: i32 = 2;
+    /// A pixel whose surface does not go on along its fiber for a pixel
+    /// either way (the fiber runs pass) draws no stroke.
+    pub const RUNS: i32 = 4;
+    /// SSAO's factor averaged along the fiber's run on its surface.
+    pub const RUN_SSAO: i32 = 8;
+    /// A pixel off a run takes the mean SSAO factor of its neighbours on
+    /// its surface.
+    pub const OFF_RUN_SSAO: i32 = 16;
+    /// A pixel on a run is darkened by SSAO no more than the least of its
+    /// neighbours on its surface.
+    pub const SSAO_CAP: i32 = 32;
+    /// The sweep drags a dot only from a pixel with a run and where a
+    /// neighbour on the surface drags it too (else the darkest dot that
+    /// holds both).
+    pub const SHARED_DOTS: i32 = 64;
+    /// The sweep reads every pixel its line crosses within its reach, once
+    /// (the thesis: the pixel at each step).
+    pub const CROSSED_PIXELS: i32 = 128;
+    /// The rules that read the fiber runs pass's output.
+    pub const READ_RUNS: i32 = RUNS | RUN_SSAO | OFF_RUN_SSAO | SSAO_CAP | SHARED_DOTS;
+}
+
 /// The specialisation constants, declared once: the generated headers
 /// declare each for the interfaces that take it, `Passes` sets them by
 /// these declarations (`specialisation_data`), and src/shaders/reflect.rs
@@ -179,6 +214,15 @@ const SWEEP_CONSTANTS: &[(&str, Constant)] = &[
     ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL)),
     ("GRAPHITE", Constant::Float(GRAPHITE)),
     ("pencilRules", Constant::Spec(PENCIL_RULES)),
+    ("RULE_LONE_PIXELS", Constant::Int(rule::LONE_PIXELS)),
+    ("RULE_LONE_OUTLINES", Constant::Int(rule::LONE_OUTLINES)),
+    ("RULE_RUNS", Constant::Int(rule::RUNS)),
+    ("RULE_RUN_SSAO", Constant::Int(rule::RUN_SSAO)),
+    ("RULE_OFF_RUN_SSAO", Constant::Int(rule::OFF_RUN_SSAO)),
+    ("RULE_SSAO_CAP", Constant::Int(rule::SSAO_CAP)),
+    ("RULE_SHARED_DOTS", Constant::Int(rule::SHARED_DOTS)),
+    ("RULE_CROSSED_PIXELS", Constant::Int(rule::CROSSED_PIXELS)),
+    ("RULES_READ_RUNS", Constant::Int(rule::READ_RUNS)),
 ];
 
 /// Pass 3's as a compute shader: its workgroups too.
@@ -187,6 +231,15 @@ const SWEEP_COMPUTE_CONSTANTS: &[(&str, Constant)] = &[
     ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL)),
     ("GRAPHITE", Constant::Float(GRAPHITE)),
     ("pencilRules", Constant::Spec(PENCIL_RULES)),
+    ("RULE_LONE_PIXELS", Constant::Int(rule::LONE_PIXELS)),
+    ("RULE_LONE_OUTLINES", Constant::Int(rule::LONE_OUTLINES)),
+    ("RULE_RUNS", Constant::Int(rule::RUNS)),
+    ("RULE_RUN_SSAO", Constant::Int(rule::RUN_SSAO)),
+    ("RULE_OFF_RUN_SSAO", Constant::Int(rule::OFF_RUN_SSAO)),
+    ("RULE_SSAO_CAP", Constant::Int(rule::SSAO_CAP)),
+    ("RULE_SHARED_DOTS", Constant::Int(rule::SHARED_DOTS)),
+    ("RULE_CROSSED_PIXELS", Constant::Int(rule::CROSSED_PIXELS)),
+    ("RULES_READ_RUNS", Constant::Int(rule::READ_RUNS)),
     ("workgroup", Constant::Workgroup(WORKGROUP_X, WORKGROUP_Y)),
 ];
 
@@ -236,33 +289,18 @@ block! {
         /// stroke: 0 not at all (the thesis); the pencil style's taper over
         /// kernelSize + 1, so that it reaches white a step past the end.
         pub taper_step: f32 => float,
-        /// 1: a pixel with no neighbour of its level on its surface is drawn
-        /// as its front-most neighbour, an outline pixel with no outline
-        /// neighbour as a neighbour on its surface; 0: as itself (the
-        /// thesis).
-        pub join_lone_pixels: i32 => int,
+        /// The pencil style's rules that pass 3 takes, a bit each
+        /// (`rule`); 0: none (the thesis).
+        pub rules: i32 => int,
         /// How much of SSAO's darkening is applied: 1 all of it (the thesis).
         pub ssao_strength: f32 => float,
-        /// 1: pass 3 reads the fiber runs pass's output (runTex): a pixel
-        /// whose surface does not go on in view (not outline) for a pixel
-        /// along its fiber draws no stroke and takes the mean SSAO factor
-        /// its surface neighbours are drawn with, elsewhere SSAO's factor
-        /// is averaged along the fiber over 2 pixels either way on the
-        /// surface and lifted to the least of its neighbours', and (with
-        /// crossed_pixels) no dot is dragged from a pixel off a run nor
-        /// onto one pixel alone; 0: none of it (the thesis).
-        pub fiber_runs: i32 => int,
-        /// 1: the sweep reads every pixel its line crosses within
-        /// kernelSize steps of sweepStep, once; 0: the pixel at each step
-        /// (the thesis).
-        pub crossed_pixels: i32 => int,
         /// 1: a fiber pixel takes its fiber's direction from G-buffer 0's
         /// g and b (absolute, RAS+) as its colour instead of its level's,
         /// and outlines are graphite grey (--color-by direction); 0: the
         /// level's colour (the thesis).
         pub direction_colors: i32 => int,
         /// To a 16-byte multiple, where the level colours start.
-        pub _pad: [i32; 3] => int[3],
+        pub _pad: [i32; 1] => int[1],
     }
 }
 

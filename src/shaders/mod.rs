@@ -23,6 +23,8 @@ const BUILTIN: &[(&str, &[u8])] = builtin!(
     "geometry.vert",
     "neighbourhood.comp",
     "neighbourhood.frag",
+    "round_tube.frag",
+    "round_tube.vert",
     "runs.frag",
     "runs_fused.frag",
     "slice.frag",

@@ -4,6 +4,7 @@
 
 use fiberpencil::passes::neighbourhood::NeighbourhoodParams;
 use fiberpencil::passes::sweep::{SweepCommon, SweepParams};
+use fiberpencil::shaders::interface::rule;
 
 pub struct Texels<'a> {
     pub width: usize,
@@ -161,6 +162,7 @@ pub fn outline_drawn_as(
     direction_tex: &Texels,
     (px, py): (usize, usize),
     depth_threshold: f32,
+    lone_pixels: bool,
 ) -> (usize, usize) {
     let at = |t: &Texels, x: usize, y: usize| t.texels[y * t.width + x];
     let texel = at(color_tex, px, py);
@@ -169,7 +171,9 @@ pub fn outline_drawn_as(
     }
     let mut surface = (px, py);
     for (qx, qy) in neighbours(color_tex, (px, py)) {
-        if at(direction_tex, qx, qy)[2] < 0.0 && drawn_as(color_tex, (qx, qy), depth_threshold) == (qx, qy) {
+        if at(direction_tex, qx, qy)[2] < 0.0
+            && (!lone_pixels || drawn_as(color_tex, (qx, qy), depth_threshold) == (qx, qy))
+        {
             return (px, py);
         }
         if surface == (px, py) && (at(color_tex, qx, qy)[3] - texel[3]).abs() < depth_threshold {
@@ -205,7 +209,7 @@ fn sweep_crossed(
     let pixel = (at.0 as usize, at.1 as usize);
     let mut rules = Crossed::default();
     let (grey, from) = walk_crossed(color_tex, direction_tex, at, dir, p, false);
-    if p.fiber_runs == 0 || from == pixel {
+    if p.rules & rule::SHARED_DOTS == 0 || from == pixel {
         return (grey, rules);
     }
     rules.off_run = !has_run(color_tex, direction_tex, from, p);
@@ -257,13 +261,14 @@ pub fn crossed_rules(color_tex: &Texels, direction_tex: &Texels, (x, y): (usize,
 /// The fiber runs pass's output in thesis mode (sweep_pencil.glsl's
 /// pixelRun): whether the pixel `(x, y)` is in view, not outline and has a
 /// fiber run along its own direction, and SSAO's factor averaged along it
-/// (its own off view or outline).
+/// with RUN_SSAO (else, and off view or outline, its own).
 pub fn pixel_run(color_tex: &Texels, direction_tex: &Texels, (x, y): (usize, usize), p: &SweepCommon) -> (bool, f32) {
     let dir = direction_tex.texels[y * direction_tex.width + x];
     if dir[2] < 0.0 || color_tex.texels[y * color_tex.width + x][3] >= 1.0 {
         return (false, dir[3]);
     }
-    fiber_run(color_tex, direction_tex, (x as f32 + 0.5, y as f32 + 0.5), p)
+    let (run, ao) = fiber_run(color_tex, direction_tex, (x as f32 + 0.5, y as f32 + 0.5), p);
+    (run, if p.rules & rule::RUN_SSAO != 0 { ao } else { dir[3] })
 }
 
 /// sweep_pencil.glsl's surfaceAo in thesis mode: the mean and the least of
@@ -382,12 +387,15 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
     let mut out = Vec::with_capacity(color_tex.texels.len());
     for py in 0..color_tex.height {
         for px in 0..color_tex.width {
-            let (px, py) = if p.join_lone_pixels == 1 {
-                let lone = drawn_as(color_tex, (px, py), p.depth_threshold);
-                outline_drawn_as(color_tex, direction_tex, lone, p.depth_threshold)
-            } else {
-                (px, py)
-            };
+            let on = |bit: i32| p.rules & bit != 0;
+            let mut from = (px, py);
+            if on(rule::LONE_PIXELS) {
+                from = drawn_as(color_tex, from, p.depth_threshold);
+            }
+            if on(rule::LONE_OUTLINES) {
+                from = outline_drawn_as(color_tex, direction_tex, from, p.depth_threshold, on(rule::LONE_PIXELS));
+            }
+            let (px, py) = from;
             let (fx, fy) = (px as f32 + 0.5, py as f32 + 0.5);
             let current_texel = color_tex.texture(fx / w, fy / h);
             let current_dir = direction_tex.texture(fx / w, fy / h);
@@ -396,19 +404,20 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
                 continue;
             }
             let outline = current_dir[2] < 0.0;
-            let (run, ao) = if p.fiber_runs == 1 && !outline {
-                let (run, ao) = fiber_run(color_tex, direction_tex, (fx, fy), p);
-                match surface_ao(color_tex, direction_tex, (px, py), p) {
-                    Some((mean, _)) if !run => (run, mean),
-                    Some((_, least)) => (run, ao.max(least)),
-                    None => (run, ao),
-                }
+            let (run, ao) = if on(rule::READ_RUNS) && !outline {
+                let (run, ao) = pixel_run(color_tex, direction_tex, (px, py), p);
+                let ao = match surface_ao(color_tex, direction_tex, (px, py), p) {
+                    Some((mean, _)) if !run && on(rule::OFF_RUN_SSAO) => mean,
+                    Some((_, least)) if run && on(rule::SSAO_CAP) => ao.max(least),
+                    _ => ao,
+                };
+                (run || !on(rule::RUNS), ao)
             } else {
                 (true, current_dir[3])
             };
             let mut grey = if run { current_texel[0] } else { 1.0 };
             let mut color = if run { [current_texel[0], current_texel[1], current_texel[2], 1.0] } else { [1.0; 4] };
-            let crossed = if run && p.crossed_pixels == 1 && !outline {
+            let crossed = if run && on(rule::CROSSED_PIXELS) && !outline {
                 sweep_crossed(color_tex, direction_tex, (fx, fy), current_dir, p).0
             } else {
                 1.0
@@ -416,7 +425,7 @@ pub fn sweep(color_tex: &Texels, direction_tex: &Texels, params: &SweepParams) -
             if crossed < color[0] {
                 (grey, color) = (crossed, [crossed, crossed, crossed, 1.0]);
             }
-            for i in (-p.kernel_size..=p.kernel_size).filter(|_| run && p.crossed_pixels == 0) {
+            for i in (-p.kernel_size..=p.kernel_size).filter(|_| run && !on(rule::CROSSED_PIXELS)) {
                 let t = i as f32;
                 let step = t * p.sweep_step;
                 let aux = color_tex.texture((fx + current_dir[0] * step) / w, (fy + current_dir[1] * step) / h);
