@@ -3,14 +3,15 @@
 //! data/ukf_seeds_tc.vtk, 2 to 4 levels, zoom 1, 2 and 4, 1380x900, camera
 //! from the right): the worst view's figures, then the mean (for isolated
 //! dark pixels the sum), as the table "The pencil style's rules" gives them.
-//!   cargo run --release --example pencil_rules
+//!   cargo run --release --example pencil_rules [-- round [all]]
+//! With `round`, on round tubes (`--tubes round`); with `all`, the first row only.
 
 use std::path::PathBuf;
 
 use fiberpencil::gpu::GpuOptions;
 use fiberpencil::scene::{Scene, SceneOptions};
 use fiberpencil::session::{Look, Session, Source, View};
-use fiberpencil::settings::{Settings, Style};
+use fiberpencil::settings::{Settings, Style, Tubes};
 use fiberpencil::shaders::interface::rule;
 
 /// What turns one rule off.
@@ -35,8 +36,11 @@ fn main() -> fiberpencil::Result<()> {
             }
         }),
     ];
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let tubes = if args.iter().any(|a| a == "round") { Tubes::Round } else { Tubes::Sided };
+    let rows = if args.iter().any(|a| a == "all") { 1 } else { groups.len() };
     println!("| rules | along % | outline % | isolated dark pixels | level distance |\n|---|---|---|---|---|");
-    for (name, off) in groups {
+    for (name, off) in groups.into_iter().take(rows) {
         let (mut worst, mut sum) = ((f32::MAX, 0.0f32, 0, f32::MAX), (0.0f32, 0.0f32, 0, 0.0f32));
         for file in [None, Some(&bundle)] {
             for levels in [2, 3, 4] {
@@ -48,6 +52,7 @@ fn main() -> fiberpencil::Result<()> {
                 for zoom in [1.0, 2.0, 4.0] {
                     let view = View { zoom, ..View::default() };
                     let mut look = Look::default();
+                    look.settings.tubes = tubes;
                     off(&mut look.settings);
                     let picture = session.render(&scene, &view, &look)?;
                     let s = session.measure(&scene, &view, &look, &picture)?;

@@ -192,6 +192,48 @@ fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The tubes axis: a cell per kind of tube, each named by it; round tubes
+/// draw a quad a segment, at most a third of the sided tubes' triangles
+/// (counters).
+#[test]
+fn round_tubes_draw_at_most_a_third_of_the_sided_triangles() {
+    let _turn = one_at_a_time();
+    let dir = scratch("fiberpencil-bench-tubes");
+    let path = dir.join("tubes.json");
+    let out = bench(&[
+        "--levels",
+        "1",
+        "--kernels",
+        "5",
+        "--sizes",
+        "64x64",
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+        "--tubes",
+        "sided,round",
+        "--counters",
+        "--json",
+        path.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r = json(&path);
+    let cells = r["cells"].as_array().unwrap();
+    let tubes: Vec<&str> = cells.iter().map(|c| c["tubes"].as_str().unwrap()).collect();
+    assert_eq!(tubes, ["sided", "round"]);
+    let primitives = |c: &serde_json::Value| {
+        let geometry = c["passes"].as_array().unwrap().iter().find(|p| p["name"] == "level1/geometry").unwrap();
+        geometry["counters"]["input_assembly_primitives"].as_u64().unwrap()
+    };
+    let (sided, round) = (primitives(&cells[0]), primitives(&cells[1]));
+    assert_eq!(sided, r["dataset"]["triangles"].as_u64().unwrap());
+    // 8 (n - 1) + 4 triangles a sided tube of n points, 2 (n - 1) a round one.
+    assert!(round > 0 && round * 3 <= sided, "round {round}, sided {sided}");
+    assert_eq!(round % 2, 0, "two triangles a quad");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// `bench-compare` on a real report: against itself every cell and pass
 /// is the same; against a copy with every time ten times as long each is
 /// slower, and `--fail-above` makes that a failure in one sentence; the

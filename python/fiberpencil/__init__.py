@@ -433,6 +433,7 @@ class Session:
         kernel: int = 7,
         mode: Optional[str] = None,
         color_by: str = "level",
+        tubes: str = "sided",
         post: str = "fragment",
         gbuffer: str = "rgba32f",
         no_ssao: bool = False,
@@ -482,7 +483,9 @@ class Session:
         ``"thesis"`` (default: the style's); ``color_by`` ``"level"`` or
         ``"direction"`` (each pixel its fiber's direction as RGB, red
         left-right, green anterior-posterior, blue superior-inferior, with
-        the orientation marker in those colours as the legend); ``post`` ``"fragment"`` or
+        the orientation marker in those colours as the legend); ``tubes``
+        ``"sided"`` (the thesis's 4-sided tubes) or ``"round"`` (a quad a
+        segment, each pixel on the segment's capsule); ``post`` ``"fragment"`` or
         ``"compute"``; ``gbuffer`` ``"rgba32f"`` or ``"rgba16f"``;
         ``no_ssao``; ``ssao_scope`` ``"level"`` or ``"global"``;
         ``background`` (r, g, b); ``outline_size`` in pixels;
@@ -521,7 +524,7 @@ class Session:
             raise Error("give view= or azimuth= and elevation=, not both")
         given = dict(
             view=view, frame=frame, roll=roll, up=up, projection=projection, zoom=zoom, kernel=kernel, mode=mode,
-            color_by=color_by, post=post,
+            color_by=color_by, tubes=tubes, post=post,
             gbuffer=gbuffer, no_ssao=no_ssao, ssao=ssao_scope, background=background, outline_size=outline_size,
             direction=direction, signs=signs, surface_diameters=surface_diameters,
             outline_diameters=outline_diameters, dot_pixels=dot_pixels, stroke_pixels=stroke_pixels, wash=wash,

@@ -1,6 +1,7 @@
 """color_by="direction": the picture is the command line's --color-by
 direction, legend included, and differs from the levels' colours;
-palette="mono" is grey and refuses direction colours."""
+palette="mono" is grey and refuses direction colours; tubes="round" is the
+command line's --tubes round."""
 
 import numpy as np
 import pytest
@@ -29,3 +30,14 @@ def test_mono_is_grey_and_the_command_lines(tmp_path, session, stroke):
     assert np.array_equal(picture[..., 0], picture[..., 1]) and np.array_equal(picture[..., 1], picture[..., 2])
     with pytest.raises(fiberpencil.Error, match="greys only"):
         session.render(scene, size=SIZE, color_by="direction")
+
+
+def test_round_tubes_are_the_command_lines(tmp_path, session, stroke):
+    scene = session.load(stroke)
+    picture = np.asarray(session.render(scene, size=SIZE, view="superior", tubes="round"))
+    expected = cli(tmp_path, stroke, "--view", "superior", "--tubes", "round")
+    assert np.array_equal(picture, expected), f"{np.count_nonzero(picture != expected)} values differ"
+    sided = np.asarray(session.render(scene, size=SIZE, view="superior"))
+    assert np.count_nonzero(np.any(picture != sided, axis=-1)) > 0
+    with pytest.raises(fiberpencil.Error, match="tubes="):
+        session.render(scene, size=SIZE, tubes="square")

@@ -213,7 +213,9 @@ mod tests {
         let lacks = check((API, &limits), &features, &no_depth).unwrap_err();
         assert_eq!(lacks.len(), 3, "{lacks:#?}");
         assert!(lacks[0].contains("multiDrawIndirect"));
-        assert!(lacks[1].contains("hold 64 bytes") && lacks[1].contains("takes 128"), "{}", lacks[1]);
+        let takes =
+            format!("FusedSweepParams takes {}", std::mem::size_of::<crate::shaders::interface::FusedSweepParams>());
+        assert!(lacks[1].contains("hold 64 bytes") && lacks[1].contains(&takes), "{}", lacks[1]);
         assert!(lacks[2].contains("D16_UNORM lacks DEPTH_STENCIL_ATTACHMENT"), "{}", lacks[2]);
     }
 

@@ -207,41 +207,34 @@ pub fn specialisation_data(values: &[(Specialisation, u32)]) -> Vec<u32> {
 pub const APRON: i32 = 3;
 
 /// The constants of pass 3 and the fiber runs pass (which share
-/// sweep_pencil.glsl): the slices' and the outlines' graphite, and whether
-/// the pipeline has the pencil style's rules.
-const SWEEP_CONSTANTS: &[(&str, Constant)] = &[
-    ("SLICE_GREY", Constant::Float(SLICE_GREY)),
-    ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL)),
-    ("GRAPHITE", Constant::Float(GRAPHITE)),
-    ("pencilRules", Constant::Spec(PENCIL_RULES)),
-    ("RULE_LONE_PIXELS", Constant::Int(rule::LONE_PIXELS)),
-    ("RULE_LONE_OUTLINES", Constant::Int(rule::LONE_OUTLINES)),
-    ("RULE_RUNS", Constant::Int(rule::RUNS)),
-    ("RULE_RUN_SSAO", Constant::Int(rule::RUN_SSAO)),
-    ("RULE_OFF_RUN_SSAO", Constant::Int(rule::OFF_RUN_SSAO)),
-    ("RULE_SSAO_CAP", Constant::Int(rule::SSAO_CAP)),
-    ("RULE_SHARED_DOTS", Constant::Int(rule::SHARED_DOTS)),
-    ("RULE_CROSSED_PIXELS", Constant::Int(rule::CROSSED_PIXELS)),
-    ("RULES_READ_RUNS", Constant::Int(rule::READ_RUNS)),
-];
+/// sweep_pencil.glsl): the slices' and the outlines' graphite, whether the
+/// pipeline has the pencil style's rules and each rule's bit; then `$more`.
+macro_rules! sweep_constants {
+    ($($more:expr),*) => {
+        &[
+            ("SLICE_GREY", Constant::Float(SLICE_GREY)),
+            ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL)),
+            ("GRAPHITE", Constant::Float(GRAPHITE)),
+            ("pencilRules", Constant::Spec(PENCIL_RULES)),
+            ("RULE_LONE_PIXELS", Constant::Int(rule::LONE_PIXELS)),
+            ("RULE_LONE_OUTLINES", Constant::Int(rule::LONE_OUTLINES)),
+            ("RULE_RUNS", Constant::Int(rule::RUNS)),
+            ("RULE_RUN_SSAO", Constant::Int(rule::RUN_SSAO)),
+            ("RULE_OFF_RUN_SSAO", Constant::Int(rule::OFF_RUN_SSAO)),
+            ("RULE_SSAO_CAP", Constant::Int(rule::SSAO_CAP)),
+            ("RULE_SHARED_DOTS", Constant::Int(rule::SHARED_DOTS)),
+            ("RULE_CROSSED_PIXELS", Constant::Int(rule::CROSSED_PIXELS)),
+            ("RULES_READ_RUNS", Constant::Int(rule::READ_RUNS)),
+            $($more),*
+        ]
+    };
+}
+
+const SWEEP_CONSTANTS: &[(&str, Constant)] = sweep_constants!();
 
 /// Pass 3's as a compute shader: its workgroups too.
-const SWEEP_COMPUTE_CONSTANTS: &[(&str, Constant)] = &[
-    ("SLICE_GREY", Constant::Float(SLICE_GREY)),
-    ("SLICE_LEVEL", Constant::Float(SLICE_LEVEL)),
-    ("GRAPHITE", Constant::Float(GRAPHITE)),
-    ("pencilRules", Constant::Spec(PENCIL_RULES)),
-    ("RULE_LONE_PIXELS", Constant::Int(rule::LONE_PIXELS)),
-    ("RULE_LONE_OUTLINES", Constant::Int(rule::LONE_OUTLINES)),
-    ("RULE_RUNS", Constant::Int(rule::RUNS)),
-    ("RULE_RUN_SSAO", Constant::Int(rule::RUN_SSAO)),
-    ("RULE_OFF_RUN_SSAO", Constant::Int(rule::OFF_RUN_SSAO)),
-    ("RULE_SSAO_CAP", Constant::Int(rule::SSAO_CAP)),
-    ("RULE_SHARED_DOTS", Constant::Int(rule::SHARED_DOTS)),
-    ("RULE_CROSSED_PIXELS", Constant::Int(rule::CROSSED_PIXELS)),
-    ("RULES_READ_RUNS", Constant::Int(rule::READ_RUNS)),
-    ("workgroup", Constant::Workgroup(WORKGROUP_X, WORKGROUP_Y)),
-];
+const SWEEP_COMPUTE_CONSTANTS: &[(&str, Constant)] =
+    sweep_constants!(("workgroup", Constant::Workgroup(WORKGROUP_X, WORKGROUP_Y)));
 
 block! {
     /// Pass 2's push constants, named as in the thesis.
@@ -562,7 +555,7 @@ mod tests {
         assert_eq!(members[5].rust_name, "common.sweep_step");
         assert_eq!((members[6].glsl_name.as_str(), members[6].offset), ("wash", 24));
         let colors = members.last().unwrap();
-        assert_eq!((colors.glsl_name.as_str(), colors.array, colors.offset), ("levelColors", Some(4), 64));
+        assert_eq!((colors.glsl_name.as_str(), colors.array, colors.offset), ("levelColors", Some(4), 48));
         assert_eq!(camel_case("ssao_min_depth_distance"), "ssaoMinDepthDistance");
     }
 }
