@@ -80,8 +80,9 @@ pub struct Level {
     pub texture: TextureParams,
     pub shown: bool,
     pub fibers: usize,
-    /// Of its fibers' tubes.
+    /// Of its fibers' tubes: sided, and round (`Settings::tubes`).
     pub triangles: usize,
+    pub round_triangles: usize,
 }
 
 pub struct Scene {
@@ -229,16 +230,24 @@ impl Scene {
             let colors = self.palette.colors(count);
             let textures = texture::level_textures(self.palette, self.texture_density, count);
             self.levels = (0..count)
-                .map(|i| Level { color: colors[i], texture: textures[i], shown: true, fibers: 0, triangles: 0 })
+                .map(|i| Level {
+                    color: colors[i],
+                    texture: textures[i],
+                    shown: true,
+                    fibers: 0,
+                    triangles: 0,
+                    round_triangles: 0,
+                })
                 .collect();
         }
         for level in &mut self.levels {
-            (level.fibers, level.triangles) = (0, 0);
+            (level.fibers, level.triangles, level.round_triangles) = (0, 0, 0);
         }
         for (&u, &size) in self.uncertainty.iter().zip(&self.tubes) {
             let level = &mut self.levels[thresholds.level_of(u)];
             level.fibers += 1;
             level.triangles += size.triangles();
+            level.round_triangles += size.round_triangles();
         }
         self.thresholds = thresholds;
         self.revision = next_revision();
@@ -335,8 +344,17 @@ impl Scene {
         (0..self.levels.len()).filter(|&i| self.levels[i].triangles == 0).collect()
     }
 
+    /// Its sided tubes' triangles.
     pub fn triangles(&self) -> usize {
         self.levels.iter().map(|l| l.triangles).sum()
+    }
+
+    /// Its triangles as `tubes`.
+    pub fn triangles_for(&self, tubes: crate::settings::Tubes) -> usize {
+        match tubes {
+            crate::settings::Tubes::Sided => self.triangles(),
+            crate::settings::Tubes::Round => self.levels.iter().map(|l| l.round_triangles).sum(),
+        }
     }
 
     pub fn revision(&self) -> u64 {

@@ -192,9 +192,9 @@ fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// The tubes axis: a cell per kind of tube, each named by it; round tubes
-/// draw a quad a segment, at most a third of the sided tubes' triangles
-/// (counters).
+/// The tubes axis: a cell per kind of tube, each named by it and counting
+/// its own triangles; round tubes draw a quad a segment, at most a third of
+/// the sided tubes' triangles (counters).
 #[test]
 fn round_tubes_draw_at_most_a_third_of_the_sided_triangles() {
     let _turn = one_at_a_time();
@@ -231,6 +231,9 @@ fn round_tubes_draw_at_most_a_third_of_the_sided_triangles() {
     // 8 (n - 1) + 4 triangles a sided tube of n points, 2 (n - 1) a round one.
     assert!(round > 0 && round * 3 <= sided, "round {round}, sided {sided}");
     assert_eq!(round % 2, 0, "two triangles a quad");
+    // Each cell counts the triangles its own tubes draw.
+    assert_eq!(cells[0]["triangles"].as_u64(), Some(sided));
+    assert_eq!(cells[1]["triangles"].as_u64(), Some(round));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -88,6 +88,11 @@ impl TubeSize {
     pub fn triangles(self) -> usize {
         8 * (self.points - self.pieces) as usize + 4 * self.pieces as usize
     }
+
+    /// Its triangles as a round tube: a quad a segment.
+    pub fn round_triangles(self) -> usize {
+        2 * (self.points - self.pieces) as usize
+    }
 }
 
 /// The polylines of the fiber's tube pieces, one after the other into

@@ -19,9 +19,9 @@ use crate::camera::Camera;
 use crate::error::{Error, Result, VkContext};
 use crate::gpu::pipeline::{sampler, Descriptor, DescriptorSet};
 use crate::gpu::{Buffer, Gpu, Image, Owned, PassTime, Statistics, Timestamps};
-use crate::passes::{Passes, FLOAT4_FORMAT};
+use crate::passes::{PassId, Passes, FLOAT4_FORMAT};
 use crate::scene::Scene;
-use crate::settings::{GBuffer, Settings};
+use crate::settings::{GBuffer, Settings, Tubes};
 use crate::shaders::interface::{CameraUniform, SliceParams, SLICES, TUBES};
 use crate::shaders::Shaders;
 use crate::slices::Slice;
@@ -52,7 +52,8 @@ pub struct FrameReport {
 /// points binding both.
 pub(crate) struct GpuLevel {
     sets: Vec<DescriptorSet>,
-    triangles: usize,
+    /// Its triangles, by kind of tube (`Tubes as usize`).
+    triangles: [usize; 2],
     _texture: Image,
 }
 
@@ -275,7 +276,8 @@ impl Renderer {
                 let name = format!("level{} batch{b} tubes", i + 1);
                 sets.push(DescriptorSet::new(gpu, &name, set_layout, &types, &descriptors)?);
             }
-            levels.push(Some(GpuLevel { sets, triangles: level.triangles, _texture: texture }));
+            let triangles = [level.triangles, level.round_triangles];
+            levels.push(Some(GpuLevel { sets, triangles, _texture: texture }));
         }
         self.scene = Some(GpuScene { revision: scene.revision(), levels, tubes });
         Ok(())
@@ -549,7 +551,10 @@ impl Renderer {
             .collect();
         drawn.sort_unstable();
         drawn.dedup();
-        let triangles = drawn.iter().filter_map(|&i| levels.get(i).and_then(Option::as_ref)).map(|l| l.triangles).sum();
+        let round = plan.steps.iter().any(|s| matches!(s, plan::Step::Pass(p) if p.pass == PassId::GeometryRound));
+        let kind = if round { Tubes::Round } else { Tubes::Sided } as usize;
+        let triangles =
+            drawn.iter().filter_map(|&i| levels.get(i).and_then(Option::as_ref)).map(|l| l.triangles[kind]).sum();
         Ok(triangles)
     }
 }

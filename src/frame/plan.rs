@@ -479,7 +479,9 @@ impl fmt::Display for Plan {
                     if !p.levels.is_empty() {
                         let levels: Vec<String> = p.levels.iter().map(|l| (l + 1).to_string()).collect();
                         let s = if levels.len() > 1 { "s" } else { "" };
-                        reads.push(format!("the tubes of level{s} {}", levels.join(", ")));
+                        let round = matches!(desc.program, Program::Tubes { kind: Tubes::Round, .. });
+                        let tubes = if round { "round tubes" } else { "tubes" };
+                        reads.push(format!("the {tubes} of level{s} {}", levels.join(", ")));
                     }
                     if matches!(desc.program, Program::Slices { .. }) {
                         reads.push("each slice's image".into());

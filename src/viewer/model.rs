@@ -166,7 +166,7 @@ impl Viewer {
         let s = &mut self.state;
         s.level_counts = self.scene.levels.iter().map(|l| l.fibers).collect();
         s.thresholds = self.scene.thresholds.clone();
-        s.triangles = self.scene.triangles();
+        s.triangles = self.scene.triangles_for(s.settings.tubes);
         s.error = None;
         s.note = format!("levels rebuilt in {:.0} ms", started.elapsed().as_secs_f64() * 1e3);
         Ok(())
@@ -180,7 +180,7 @@ impl Viewer {
         self.scene_options.cut = cut;
         self.renderer.set_scene(&self.scene, self.seed)?;
         let s = &mut self.state;
-        s.triangles = self.scene.triangles();
+        s.triangles = self.scene.triangles_for(s.settings.tubes);
         s.error = None;
         let ms = started.elapsed().as_secs_f64() * 1e3;
         s.note = match self.scene.cut_note() {
@@ -270,7 +270,7 @@ impl Viewer {
         s.thresholds = scene.thresholds.clone();
         s.histogram = Histogram::new(&scene.uncertainty);
         s.fibers = scene.fibers.len();
-        s.triangles = scene.triangles();
+        s.triangles = scene.triangles_for(s.settings.tubes);
         s.bounds = scene.aabb;
         s.note = format!("loaded {name}");
         s.model = name;

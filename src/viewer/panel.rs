@@ -198,7 +198,7 @@ impl State {
             palette: scene.palette,
             model,
             fibers: scene.fibers.len(),
-            triangles: scene.triangles(),
+            triangles: scene.triangles_for(options.settings.tubes),
             settings: options.settings.clone(),
             load_path: options.file.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
             error: None,
