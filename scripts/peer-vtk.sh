@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # fiberpencil's frame against the peer's on the embedded scene's fibers,
 # in one run on this machine's Mesa rasteriser: fiberpencil (1 level, 7x7,
-# SSAO on; the thesis style and the pencil style, sided and round tubes),
+# SSAO on; the thesis style in thesis mode and the pencil style in fused
+# mode, its own, each with sided and round tubes),
 # then every configuration the peer's script runs (VTK 9: culled 4-sided
 # tubes and its tube impostors, each with and without its SSAO pass), then
 # fiberpencil again, so that the peer is bracketed by two runs of ours; at
@@ -20,9 +21,10 @@ cargo build --release --quiet
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 ours() {
-  for style in thesis pencil; do
-    target/release/fiberpencil bench --style "$style" --levels 1 --kernels 7 --sizes 500x500,1380x900 \
-      --tubes sided,round --frames "$frames" --json "$out/$style-$1.json" > /dev/null
+  # Each style in its own mode: the thesis's passes, the pencil style's fused frame.
+  for style in thesis:thesis pencil:fused; do
+    target/release/fiberpencil bench --style "${style%:*}" --modes "${style#*:}" --levels 1 --kernels 7 \
+      --sizes 500x500,1380x900 --tubes sided,round --frames "$frames" --json "$out/${style%:*}-$1.json" > /dev/null
   done
 }
 ours 1

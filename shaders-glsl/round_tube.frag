@@ -72,6 +72,9 @@ void main(void)
     if(!capsule(o, d, viewStart, viewEnd, tubeRadius, t, h))
         discard;
     vec3 hit = o + t * d;
+    // A capsule through the near plane: what lies before it is not drawn.
+    if(-hit.z < zNear)
+        discard;
     vec3 world = worldStart + transpose(mat3(modelView)) * (hit - viewStart);
     vec4 texCoord;
     texCoord.w = (-hit.z - zNear) / (zFar - zNear);

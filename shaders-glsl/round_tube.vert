@@ -6,13 +6,17 @@
 // end, so that consecutive segments join without gaps). Vertex 4s + c is
 // corner c of segment s: at its end (bit 0), on its side (bit 1).
 //
-// The quad covers the capsule's picture: at each end, a square of half
-// side `reach` about the end, across the view ray and pulled towards the
-// camera by `reach`, where reach is tubeRadius widened by how much nearer
-// a sphere's silhouette lies than its centre under perspective. So every
-// point of the capsule lies behind the quad, and the fragment shader,
-// which writes the surface's depth, declares depth_greater: a fragment
-// whose quad is behind what is drawn fails the early depth test too.
+// The quad covers the capsule's picture: at each end, a square about the
+// end across the view ray, as wide as the widest sphere of the capsule is
+// seen (under perspective, the one nearest the eye: a sphere of radius r
+// at distance d is seen within r / sqrt(d^2 - r^2) of its centre). Then
+// each corner slides along its own ray, which keeps it where it is on
+// screen, to in front of every point of the capsule: to the distance of
+// the segment's nearest point less the radius (in parallel, to the plane
+// before the nearer end). So the quad lies in front of the capsule, and
+// the fragment shader, which writes the surface's depth, declares
+// depth_greater: a fragment whose quad is behind what is drawn fails the
+// early depth test too.
 
 #include "tubes.glsl"
 #include "tube.glsl"
@@ -59,13 +63,14 @@ void main(void)
 
     bool atEnd = (corner & 1u) == 1u;
     vec3 centre = atEnd ? viewEnd : viewStart;
-    vec3 ray = parallel == 1.0 ? vec3(0.0, 0.0, -1.0) : normalize(centre);
-    // A sphere of radius r at distance d is seen within r / sqrt(d^2 - r^2)
-    // of its centre: r d / sqrt(d^2 - r^2) across the ray at distance d.
-    float r2 = tubeRadius * tubeRadius;
-    float widen = parallel == 1.0 ? 1.0 : inversesqrt(max(1.0 - r2 / dot(centre, centre), 0.01));
-    float reach = 1.01 * tubeRadius * widen;
     vec3 axis = viewEnd - viewStart;
+    bool orthographic = parallel == 1.0;
+    vec3 ray = orthographic ? vec3(0.0, 0.0, -1.0) : normalize(centre);
+    // The segment's nearest point to the eye, and how wide (in radians, or
+    // in parallel in millimetres) its widest sphere is seen, with a margin.
+    float nearest = length(viewStart + axis * clamp(-dot(viewStart, axis) / max(dot(axis, axis), 1e-30), 0.0, 1.0));
+    float r2 = tubeRadius * tubeRadius;
+    float reach = 1.01 * tubeRadius * (orthographic ? 1.0 : inversesqrt(max(nearest * nearest - r2, 0.01 * r2)));
     vec3 along = axis - ray * dot(axis, ray);
     // A segment along the view ray: any direction across it.
     if(dot(along, along) <= 1e-8 * dot(axis, axis))
@@ -73,7 +78,16 @@ void main(void)
     along = normalize(along);
     vec3 across = cross(ray, along);
     float side = (corner & 2u) == 0u ? -1.0 : 1.0;
-    quadPoint = centre + reach * ((atEnd ? 1.0 : -1.0) * along + side * across - ray);
+    vec3 offset = (atEnd ? 1.0 : -1.0) * along + side * across;
+    if(orthographic){
+        quadPoint = centre + tubeRadius * 1.01 * offset;
+        quadPoint.z = max(viewStart.z, viewEnd.z) + 1.01 * tubeRadius;
+    }else{
+        vec3 onScreen = normalize(centre + length(centre) * reach * offset);
+        // In front of the capsule, but not before the near plane.
+        float distance = max(nearest - 1.01 * tubeRadius, zNear / max(-onScreen.z, 1e-6));
+        quadPoint = onScreen * distance;
+    }
     // The view is rigid: the world point is its rotation's transpose of the view point less the translation.
     vec3 world = transpose(mat3(modelView)) * (quadPoint - modelView[3].xyz);
     gl_Position = modelViewProjection * vec4(world, 1.0);

@@ -204,6 +204,11 @@ impl Rules {
         self.0 & bits == bits
     }
 
+    /// Whether any rule of `bits` is in the set.
+    pub fn any(self, bits: i32) -> bool {
+        self.0 & bits != 0
+    }
+
     /// The set without the rules of `bits`.
     pub fn without(self, bits: i32) -> Rules {
         Rules(self.0 & !bits)
@@ -211,7 +216,7 @@ impl Rules {
 
     /// Whether pass 3 reads the fiber runs pass's output (so the frame runs it).
     pub fn read_runs(self) -> bool {
-        self.0 & rule::READ_RUNS != 0
+        self.any(rule::READ_RUNS)
     }
 }
 

@@ -12,7 +12,7 @@ mod common;
 use common::reference::{self, Texels};
 use fiberpencil::frame::targets::Target;
 use fiberpencil::passes::{neighbourhood, sweep};
-use fiberpencil::settings::{GBuffer, Mode, Pencil, Post, Settings, Style};
+use fiberpencil::settings::{GBuffer, Mode, Pencil, Post, Rules, Settings, Style};
 use fiberpencil::shaders::interface::rule;
 
 const W: usize = 96;
@@ -45,8 +45,10 @@ fn passes_2_and_3_match_the_cpu_reference() {
     // pixel directions and model strokes, 2 the pencil style, 3 the
     // thesis's values with half SSAO's darkening (on the ukf bundle); 4 the
     // pencil style on the whole brain, with silhouettes at jumps of 10 tube
-    // diameters (some of them a pixel long).
-    let cases = [(2, true, 0), (3, true, 0), (3, false, 0), (3, true, 1), (3, true, 2), (3, true, 3), (3, true, 4)];
+    // diameters (some of them a pixel long); 5 the pencil style with some
+    // of its rules only (no lone pixels, no SSAO off runs, no shared dots).
+    let cases =
+        [(2, true, 0), (3, true, 0), (3, false, 0), (3, true, 1), (3, true, 2), (3, true, 3), (3, true, 4), (3, true, 5)];
     let cases = cases.into_iter().flat_map(|c| [(c, Post::Fragment), (c, Post::Compute)]);
     // Every case on RGBA32F G-buffers; one fragment and one compute case on RGBA16F.
     let runs = cases
@@ -65,6 +67,10 @@ fn passes_2_and_3_match_the_cpu_reference() {
             2 => pencil,
             4 => Settings { style: Style::Pencil(Pencil { outline_diameters: 10.0, ..Pencil::default() }), ..pencil },
             3 => Settings { ssao_strength: 0.5, ..Settings::default() },
+            5 => Settings {
+                rules: Rules::ALL.without(rule::LONE_PIXELS | rule::OFF_RUN_SSAO | rule::SHARED_DOTS),
+                ..pencil
+            },
             _ => Settings::default(),
         };
         let settings = Settings {
@@ -84,7 +90,7 @@ fn passes_2_and_3_match_the_cpu_reference() {
         let join_lone_pixels = settings.rules.has(rule::LONE_PIXELS | rule::LONE_OUTLINES);
         let fiber_runs = settings.rules.has(rule::READ_RUNS);
         let crossed_pixels = settings.rules.has(rule::CROSSED_PIXELS);
-        if variant >= 2 && variant != 3 {
+        if variant == 2 || variant == 4 {
             assert!(settings.wash > 0.0 && settings.sweep_size != Some(kernel), "{settings:?}");
             assert!(settings.taper > 0.0 && join_lone_pixels && fiber_runs, "{settings:?}");
         }

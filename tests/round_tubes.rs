@@ -102,10 +102,15 @@ fn a_round_tube_is_its_capsule_at_every_pixel() {
         })
         .collect();
     let mut checked = 0;
-    for (azimuth, elevation, parallel) in
-        [(0.0, 0.0, false), (30.0, 20.0, false), (0.0, 0.0, true), (-40.0, 35.0, true)]
-    {
-        let mut camera = Camera::framing(scene.aabb.0, scene.aabb.1, azimuth, elevation, 1.0);
+    // Close up (zoom 4), perspective makes a segment's ends far apart in size.
+    for (azimuth, elevation, parallel, zoom) in [
+        (0.0, 0.0, false, 1.0),
+        (30.0, 20.0, false, 1.0),
+        (10.0, 5.0, false, 4.0),
+        (0.0, 0.0, true, 1.0),
+        (-40.0, 35.0, true, 1.0),
+    ] {
+        let mut camera = Camera::framing(scene.aabb.0, scene.aabb.1, azimuth, elevation, zoom);
         camera.parallel = parallel;
         common::draw(&mut r, &scene, &camera, &settings);
         let (g0, g1) = (r.read_f32(Target::GBuffer0).unwrap(), r.read_f32(Target::GBuffer1).unwrap());
@@ -209,7 +214,7 @@ fn a_round_tube_is_its_capsule_at_every_pixel() {
             }
         }
         eprintln!(
-            "azimuth {azimuth}, elevation {elevation}, parallel {parallel}: {covered} covered, {grazing} grazing; off: coverage {coverage_off}, depth {depth_off}, window depth {window_off}, direction {direction_off}, grey {grey_off} (+{edge} at an edge)"
+            "azimuth {azimuth}, elevation {elevation}, parallel {parallel}, zoom {zoom}: {covered} covered, {grazing} grazing; off: coverage {coverage_off}, depth {depth_off}, window depth {window_off}, direction {direction_off}, grey {grey_off} (+{edge} at an edge)"
         );
         assert!(covered > (w * h) as usize / 15, "too few fiber pixels to judge: {covered}");
         assert_eq!(coverage_off, 0, "pixels covered otherwise than the capsules");
@@ -223,4 +228,103 @@ fn a_round_tube_is_its_capsule_at_every_pixel() {
     assert!(checked > 0);
     drop(r);
     common::assert_no_validation_messages(&gpu);
+}
+
+/// round_tube.vert's corners, in f64 (view space, the eye at the origin
+/// looking down -z): corner `c` of the quad of segment a to b.
+fn corner(a: DVec3, b: DVec3, r: f64, parallel: bool, z_near: f64, c: u32) -> DVec3 {
+    let at_end = c & 1 == 1;
+    let centre = if at_end { b } else { a };
+    let axis = b - a;
+    let ray = if parallel { DVec3::NEG_Z } else { centre.normalize() };
+    let nearest = (a + axis * (-a.dot(axis) / axis.length_squared().max(1e-30)).clamp(0.0, 1.0)).length();
+    let reach = 1.01 * r * if parallel { 1.0 } else { 1.0 / (nearest * nearest - r * r).max(0.01 * r * r).sqrt() };
+    let mut along = axis - ray * axis.dot(ray);
+    if along.length_squared() <= 1e-8 * axis.length_squared() {
+        along = if ray.x.abs() < 0.9 { ray.cross(DVec3::X) } else { ray.cross(DVec3::Y) };
+    }
+    let along = along.normalize();
+    let across = ray.cross(along);
+    let side = if c & 2 == 0 { -1.0 } else { 1.0 };
+    let offset = along * if at_end { 1.0 } else { -1.0 } + across * side;
+    if parallel {
+        let mut q = centre + offset * (1.01 * r);
+        q.z = a.z.max(b.z) + 1.01 * r;
+        q
+    } else {
+        let on_screen = (centre + offset * (centre.length() * reach)).normalize();
+        on_screen * (nearest - 1.01 * r).max(z_near / (-on_screen.z).max(1e-6))
+    }
+}
+
+/// The quad lies in front of its capsule, as depth_greater promises (a GPU
+/// that honours it tests depth early on the quad's), and covers it, for
+/// segments at every tilt and distance, in perspective and parallel: every
+/// ray through the quad that meets the capsule meets it behind the quad,
+/// and every ray that meets the capsule crosses the quad. The GPU test
+/// above sees the coverage; lavapipe tests depth late, so this is where the
+/// promise is checked.
+#[test]
+fn the_quad_lies_in_front_of_its_capsule_and_covers_it() {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(9);
+    let r = 1.0;
+    let (mut behind, mut uncovered, mut hits) = (0, 0, 0);
+    for case in 0..400 {
+        let parallel = case % 2 == 1;
+        let d = [8.0, 20.0, 150.0][case % 3];
+        let a = DVec3::new(rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0), -d);
+        let dir = DVec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let b = a + dir.normalize_or(DVec3::X) * rng.random_range(0.5..6.0);
+        if a.z.max(b.z) > -2.0 * r {
+            continue;
+        }
+        let q: Vec<DVec3> = (0..4).map(|c| corner(a, b, r, parallel, 0.1, c)).collect();
+        // A ray of the view through a point: from the eye, or along -z.
+        let ray_through = |p: DVec3| {
+            if parallel {
+                (DVec3::new(p.x, p.y, 0.0), DVec3::NEG_Z)
+            } else {
+                (DVec3::ZERO, p.normalize())
+            }
+        };
+        // Where a ray crosses a triangle of the quad, if it does.
+        let crosses = |(o, d): (DVec3, DVec3), t: [DVec3; 3]| {
+            let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+            let p = d.cross(e2);
+            let det = e1.dot(p);
+            if det.abs() < 1e-12 {
+                return None;
+            }
+            let s = o - t[0];
+            let (u, v) = (s.dot(p) / det, d.dot(s.cross(e1)) / det);
+            (u >= -1e-9 && v >= -1e-9 && u + v <= 1.0 + 1e-9).then(|| e2.dot(s.cross(e1)) / det)
+        };
+        let triangles = [[q[0], q[1], q[2]], [q[2], q[1], q[3]]];
+        for _ in 0..200 {
+            // Through the quad: in front of any hit.
+            let t = triangles[rng.random_range(0..2)];
+            let (u, v) = (rng.random_range(0.0..1.0), rng.random_range(0.0..1.0));
+            let (u, v) = if u + v > 1.0 { (1.0 - u, 1.0 - v) } else { (u, v) };
+            let p = t[0] + (t[1] - t[0]) * u + (t[2] - t[0]) * v;
+            let ray = ray_through(p);
+            if let (Some((hit, _)), _) = capsule(ray.0, ray.1, a, b, r) {
+                hits += 1;
+                let quad_at = (p - ray.0).length();
+                behind += (hit < quad_at - 1e-9) as usize;
+            }
+            // A point on the capsule: its ray crosses the quad.
+            let on = a.lerp(b, rng.random_range(0.0..1.0))
+                + DVec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))
+                    .normalize_or(DVec3::X)
+                    * r;
+            let ray = ray_through(on);
+            if capsule(ray.0, ray.1, a, b, r).0.is_some() {
+                uncovered += triangles.iter().all(|&t| crosses(ray, t).is_none()) as usize;
+            }
+        }
+    }
+    assert!(hits > 10_000, "{hits} rays through quads met their capsule");
+    assert_eq!(behind, 0, "rays through the quad meeting the capsule in front of it");
+    assert_eq!(uncovered, 0, "rays meeting the capsule that miss its quad");
 }

@@ -45,9 +45,11 @@ pub struct Comparison {
     pub unmatched: Vec<String>,
 }
 
+/// A cell's name: what it ran (reports from before round tubes drew sided ones).
 fn cell_name(c: &Value) -> String {
     format!(
-        "{} {} SSAO {} {}, {} levels, {}x{}, {}x{}",
+        "{} tubes, {} {} SSAO {} {}, {} levels, {}x{}, {}x{}",
+        c["tubes"].as_str().unwrap_or("sided"),
         c["mode"].as_str().unwrap_or("?"),
         c["post"].as_str().unwrap_or("?"),
         c["ssao"].as_str().unwrap_or("?"),

@@ -27,10 +27,10 @@ pub fn reads_per_pixel(pass: PassId, settings: &Settings, gbuffer_bytes: usize) 
     // The pencil style's checks of pass 3: lone pixels read pass 2's output
     // at the centre, G-buffer 0 (and in fused mode G-buffer 1) at the
     // centre and its 8 neighbours.
-    let (mut checks, mut checks_fused) =
-        if settings.rules.has(rule::LONE_PIXELS) { (1.0 + 9.0, 1.0 + 18.0) } else { (0.0, 0.0) };
+    let lone = settings.rules.any(rule::LONE_PIXELS | rule::LONE_OUTLINES);
+    let (mut checks, mut checks_fused) = if lone { (1.0 + 9.0, 1.0 + 18.0) } else { (0.0, 0.0) };
     let (mut checks_bytes, mut checks_fused_bytes) =
-        if settings.rules.has(rule::LONE_PIXELS) { (output + 9.0 * g, output + 18.0 * g) } else { (0.0, 0.0) };
+        if lone { (output + 9.0 * g, output + 18.0 * g) } else { (0.0, 0.0) };
     // The fiber runs pass: G-buffer 0 and pass 2's output (and in fused
     // mode G-buffer 1) at the centre and at 4 pixels along the fiber.
     let (run, run_fused) = (5.0 * 2.0, 5.0 * 3.0);

@@ -379,7 +379,8 @@ fn counters_table(r: &Report) -> String {
     let opt = |v: Option<f64>, digits: usize| v.map_or("–".into(), |v| format!("{v:.digits$}"));
     for c in &r.cells {
         let cell = format!(
-            "{:?} {:?}, {} levels, {k}x{k}, {}x{}",
+            "{:?} tubes, {:?} {:?}, {} levels, {k}x{k}, {}x{}",
+            c.variant.tubes,
             c.variant.mode,
             c.variant.post,
             c.levels,

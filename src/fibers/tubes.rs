@@ -178,11 +178,6 @@ pub fn round_index_count(points: u32) -> u32 {
     6 * (points - 1)
 }
 
-/// The triangles of a round tube on `points` points: a quad a segment.
-pub fn round_triangles(points: u32) -> usize {
-    2 * points.saturating_sub(1) as usize
-}
-
 /// One index pattern for every round tube of at most `max_points` points
 /// (shaders-glsl/round_tube.vert): segment s is the quad of vertices 4s to
 /// 4s + 3, its corners at the segment's ends (bit 0) and sides (bit 1).
