@@ -47,8 +47,16 @@ fn passes_2_and_3_match_the_cpu_reference() {
     // pencil style on the whole brain, with silhouettes at jumps of 10 tube
     // diameters (some of them a pixel long); 5 the pencil style with some
     // of its rules only (no lone pixels, no SSAO off runs, no shared dots).
-    let cases =
-        [(2, true, 0), (3, true, 0), (3, false, 0), (3, true, 1), (3, true, 2), (3, true, 3), (3, true, 4), (3, true, 5)];
+    let cases = [
+        (2, true, 0),
+        (3, true, 0),
+        (3, false, 0),
+        (3, true, 1),
+        (3, true, 2),
+        (3, true, 3),
+        (3, true, 4),
+        (3, true, 5),
+    ];
     let cases = cases.into_iter().flat_map(|c| [(c, Post::Fragment), (c, Post::Compute)]);
     // Every case on RGBA32F G-buffers; one fragment and one compute case on RGBA16F.
     let runs = cases
