@@ -384,3 +384,16 @@ fn each_style_takes_its_own_flags_and_stats_are_written() {
     assert_one_sentence(&again, "stats.json already exists");
     assert!(!other.exists(), "nothing is written when an output would be replaced");
 }
+
+#[test]
+fn mono_with_four_levels_says_how_far_apart_they_can_lie() {
+    let ukf = common::data("ukf_seeds_tc.vtk");
+    for (levels, said) in [("3", false), ("4", true)] {
+        let out = scratch(&format!("mono-{levels}.png"));
+        let args = ["render", ukf.to_str().unwrap(), "--palette", "mono", "--levels", levels, "--size", "64x48"];
+        let args: Vec<&str> =
+            args.into_iter().chain(["--validation", "--overwrite", "-o", out.to_str().unwrap()]).collect();
+        let text = assert_rendered(&run(&args, &[]));
+        assert_eq!(text.contains("cannot all lie 25 apart"), said, "{levels} levels: {text}");
+    }
+}

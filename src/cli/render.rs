@@ -40,9 +40,17 @@ pub fn refuse_volume_frame_without_volume(scene: &Scene, view: &View) -> Result<
     Ok(())
 }
 
-/// A note for each level the frame cannot draw.
-pub fn empty_level_notes(scene: &Scene) -> Vec<String> {
+/// A note for each level the frame cannot draw, and where greys cannot set
+/// the levels well apart.
+pub fn level_notes(scene: &Scene) -> Vec<String> {
     let mut notes = Vec::new();
+    if scene.palette == crate::fibers::levels::Palette::Mono && scene.levels.len() >= 4 {
+        notes.push(format!(
+            "note: --palette mono's {} grey levels cannot all lie 25 apart in lightness (CIEDE2000) as 2 or 3 do \
+             (they lie about 18 apart): their hatching tells them apart",
+            scene.levels.len()
+        ));
+    }
     for i in scene.empty_levels() {
         let what = match (scene.levels[i].fibers, scene.cut.is_empty()) {
             (0, _) => "no fibers",
@@ -113,7 +121,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if let Some(note) = scene.cut_note() {
         say!("note: {note}");
     }
-    for note in empty_level_notes(&scene) {
+    for note in level_notes(&scene) {
         say!("{note}");
     }
     if args.print_plan {
