@@ -44,7 +44,7 @@ if [ -e "$dir" ]; then
   exit 1
 fi
 # Refused here (a CPU device, a debug build, the validation layer) before any folder is made.
-"$bin" bench --check --levels 1 --kernels 5 --sizes 16x16 --frames 1 --warmup 0 > /dev/null
+"$bin" bench --check --levels 1 --kernels 5 --sizes 16x16 --frames 1 --warmup 0 --warmup-seconds 1 > /dev/null
 mkdir -p "$dir"
 {
   echo "commit: $(git rev-parse HEAD 2>/dev/null || echo unknown)$(git diff --quiet 2>/dev/null || echo ' (with changes)')"
@@ -52,6 +52,10 @@ mkdir -p "$dir"
   echo "driver: $driver"
   echo "frames: $frames, warm-up: $warmup frames and $warmup_s s"
   echo "date: $(date -u +%FT%TZ)"
+  case "$device" in
+    *H100* | *H200* | *H800* | *A100* | *A800* | *B200*)
+      echo "note: a data-centre GPU: few of its units run graphics work, so its graphics figures do not stand for a graphics card's" ;;
+  esac
   if command -v nvidia-smi >/dev/null; then
     nvidia-smi --query-gpu=name,driver_version,clocks.gr,clocks.max.gr,clocks.mem,clocks.max.mem,power.draw,temperature.gpu \
       --format=csv

@@ -320,14 +320,17 @@ fn frames_auto_samples_until_the_median_is_known_and_check_refuses_a_debug_build
     assert!(within || started.elapsed() >= fiberpencil::bench::AUTO_CAP, "stopped before the interval was within 2 %");
     std::fs::remove_dir_all(&dir).unwrap();
 
-    // A debug build on lavapipe: both reasons, and --allow-cpu leaves the first.
+    // A debug build on lavapipe, not warmed for a second: each reason, and
+    // --allow-cpu and --warmup-seconds 1 leave the first.
     let out = bench(&["--check"]);
     assert!(!out.status.success());
     let said = String::from_utf8_lossy(&out.stderr);
-    assert!(said.contains("this is a debug build") && said.contains("is a CPU device, not a GPU"), "{said}");
-    let out = bench(&["--check", "--allow-cpu"]);
+    let reasons = ["this is a debug build", "is a CPU device, not a GPU", "too short for a GPU's clocks"];
+    assert!(reasons.iter().all(|r| said.contains(r)), "{said}");
+    let out = bench(&["--check", "--allow-cpu", "--warmup-seconds", "1"]);
     let said = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && said.contains("this is a debug build") && !said.contains("CPU device"), "{said}");
+    assert!(!out.status.success() && said.contains(reasons[0]), "{said}");
+    assert!(!said.contains(reasons[1]) && !said.contains(reasons[2]), "{said}");
 }
 
 /// `--isolate-passes`: in each frame of each cell the passes add up to

@@ -385,6 +385,8 @@ fn pipelines_a_device_chooses_draw_the_same() {
         };
         let other = fiberpencil::gpu::Gpu::new(&options).unwrap();
         assert_eq!((other.workgroup_side, other.specialise_kernel), (side, specialise));
+        let depth = if depth16 { ash::vk::Format::D16_UNORM } else { ash::vk::Format::D32_SFLOAT };
+        assert_eq!(other.depth_format, depth, "the depth format in force");
         let mut b = common::renderer(&other, &scene, 150, 110, 4);
         for (mode, style, kernel) in [
             (Mode::Thesis, Settings::default(), 3),

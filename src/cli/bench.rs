@@ -51,8 +51,9 @@ fn preflight(args: &BenchArgs) -> Result<()> {
 /// `--check`: refuses, naming every reason, a run whose figures would not
 /// be benchmarks: a debug build, the validation layer, a CPU device
 /// (unless `allow_cpu`; often a GPU whose driver is not visible, as in a
-/// container without its graphics capability).
-fn check(device: &crate::gpu::DeviceInfo, validation: bool, allow_cpu: bool) -> Result<()> {
+/// container without its graphics capability), and timed frames warmed for
+/// less than a second (a GPU's clocks take about that long to rise).
+fn check(device: &crate::gpu::DeviceInfo, validation: bool, allow_cpu: bool, args: &BenchArgs) -> Result<()> {
     let mut reasons = Vec::new();
     if cfg!(debug_assertions) {
         reasons.push("this is a debug build, whose figures are not benchmarks (build with --release)".to_string());
@@ -64,6 +65,12 @@ fn check(device: &crate::gpu::DeviceInfo, validation: bool, allow_cpu: bool) -> 
         reasons.push(format!(
             "{} is a CPU device, not a GPU (if a GPU is there, its Vulkan driver is not visible: in a container, give it the graphics capability); pass --allow-cpu to time it anyway",
             device.name
+        ));
+    }
+    if args.warmup_seconds < 1.0 && !args.counters {
+        reasons.push(format!(
+            "a warm-up of {} s is too short for a GPU's clocks to rise: pass --warmup-seconds 1 or more",
+            args.warmup_seconds
         ));
     }
     match reasons.is_empty() {
@@ -150,7 +157,7 @@ pub fn report(args: &BenchArgs, given: Option<(fibers::Fibers, String)>, stop: &
     let validation = args.input.gpu_options().validation;
     let gpu = Gpu::new(&args.input.gpu_options())?;
     if args.check {
-        check(&gpu.info, validation, args.allow_cpu)?;
+        check(&gpu.info, validation, args.allow_cpu, args)?;
     }
     let style = args.style.level_style();
     let workload = workload(args, given)?;

@@ -54,7 +54,7 @@ impl Timestamps {
         // SAFETY: `cmd` is recording; the pool lives as long as this struct.
         unsafe {
             self.gpu.device.cmd_reset_query_pool(cmd, pool, 0, self.capacity);
-            self.gpu.device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, pool, 0);
+            self.gpu.device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, pool, 0);
         }
         Ok(())
     }
