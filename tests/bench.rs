@@ -333,10 +333,13 @@ fn frames_auto_samples_until_the_median_is_known_and_check_refuses_a_debug_build
     assert!(!said.contains(reasons[1]) && !said.contains(reasons[2]), "{said}");
 }
 
-/// `--isolate-passes`: in each frame of each cell the passes add up to
-/// the frame within 5 %, clears are their own span (in compute mode, before
-/// the first pass), and the report says how the frames were warmed and
-/// timed; `--warmup-seconds` keeps warming a cell for its seconds.
+/// `--isolate-passes`: each frame records a full barrier before each of
+/// its timestamps, the first included (one barrier more per span, and one,
+/// than the same frame not isolated); in each frame of each cell the passes
+/// add up to the frame within 5 % (spans from mark to mark always do);
+/// clears are their own span (in compute mode, before the first pass), and
+/// the report says how the frames were warmed and timed; `--warmup-seconds`
+/// keeps warming a cell for its seconds.
 #[test]
 fn isolated_passes_add_up_to_the_frame_and_clears_are_their_own_span() {
     let _turn = one_at_a_time();
@@ -386,6 +389,16 @@ fn isolated_passes_add_up_to_the_frame_and_clears_are_their_own_span() {
         }
         let compute = cell["post"] == "compute";
         assert_eq!(passes[0]["name"] == "clear", compute, "{}: {passes:?}", cell["post"]);
+    }
+    let plain = dir.join("plain.json");
+    let grid = ["--levels", "1,2", "--kernels", "7", "--sizes", "96x96", "--posts", "fragment,compute"];
+    let out = bench(&[&grid[..], &["--frames", "1", "--warmup", "0", "--json", plain.to_str().unwrap()]].concat());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for (isolated, plain) in cells.iter().zip(json(&plain)["cells"].as_array().unwrap()) {
+        let barriers = |cell: &serde_json::Value| cell["barriers"].as_u64().unwrap();
+        let spans = isolated["passes"].as_array().unwrap().len() as u64;
+        assert!(barriers(plain) > 0, "{plain}");
+        assert_eq!(barriers(isolated), barriers(plain) + spans + 1, "{}", isolated["post"]);
     }
     let markdown = std::fs::read_to_string(&md).unwrap();
     assert!(markdown.contains("after 1 warm-up frames and 0.5 s"), "{markdown}");

@@ -34,6 +34,9 @@ pub struct Timing {
     pub wall_ms: Stats,
     pub fps_wall: Stats,
     pub triangles: usize,
+    /// The pipeline barriers a frame records (`--isolate-passes`: one more
+    /// before each timestamp).
+    pub barriers: usize,
 }
 
 impl Timing {
@@ -46,6 +49,7 @@ impl Timing {
             wall_ms: Stats::of(&wall),
             fps_wall: Stats::fps(&wall),
             triangles: frames[0].triangles,
+            barriers: frames[0].barriers,
         }
     }
 }

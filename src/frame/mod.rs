@@ -46,6 +46,9 @@ pub struct FrameReport {
     /// The drawn levels' triangles (the --ssao global pre-pass draws them
     /// once more).
     pub triangles: usize,
+    /// The pipeline barriers the frame recorded (with `set_isolate`, one
+    /// more before each timestamp).
+    pub barriers: usize,
 }
 
 /// A level of the scene on the GPU: its texture, and a set per batch of
@@ -88,6 +91,7 @@ struct FrameSlot {
 struct Pending {
     submitted: Instant,
     triangles: usize,
+    barriers: usize,
     /// Whether its passes were counted.
     counted: bool,
 }
@@ -414,7 +418,7 @@ impl Renderer {
         let frame = &mut self.frames[slot];
         // SAFETY: the fence is alive; waiting has no other requirement.
         unsafe { self.gpu.device.wait_for_fences(&[*frame.fence], true, u64::MAX) }.vk("vkWaitForFences")?;
-        let Some(Pending { submitted, triangles, counted }) = frame.pending.take() else {
+        let Some(Pending { submitted, triangles, barriers, counted }) = frame.pending.take() else {
             return Ok(None);
         };
         let wall_ms = submitted.elapsed().as_secs_f64() * 1e3;
@@ -424,7 +428,7 @@ impl Renderer {
                 pass.counters = Some(c);
             }
         }
-        Ok(Some(FrameReport { passes, gpu_ms, wall_ms, triangles }))
+        Ok(Some(FrameReport { passes, gpu_ms, wall_ms, triangles, barriers }))
     }
 
     /// Waits until the slot the next frame records into is free, and
@@ -486,7 +490,7 @@ impl Renderer {
         }
         // One label over the whole frame, its steps' labels inside.
         self.gpu.begin_label(cmd, &format!("frame {}", self.frame));
-        let triangles = self.record(slot, plan)?;
+        let (triangles, barriers) = self.record(slot, plan)?;
         let targets = self.targets.as_mut().expect("resize() before rendering");
         after(cmd, targets.image(Target::Color)?)?;
         self.gpu.end_label(cmd);
@@ -506,12 +510,13 @@ impl Renderer {
             .signal_semaphores(sync.signal)];
         let submitted = Instant::now();
         self.gpu.submit(&submit, fence)?;
-        self.frames[slot].pending = Some(Pending { submitted, triangles, counted: self.counters });
+        self.frames[slot].pending = Some(Pending { submitted, triangles, barriers, counted: self.counters });
         Ok(())
     }
 
-    /// Records `plan` into the slot's command buffer; the triangles it draws.
-    fn record(&mut self, slot: usize, plan: &Plan) -> Result<usize> {
+    /// Records `plan` into the slot's command buffer; the triangles it
+    /// draws and the pipeline barriers it records.
+    fn record(&mut self, slot: usize, plan: &Plan) -> Result<(usize, usize)> {
         let Some(view) = &plan.view else {
             return Err(Error::Usage("a plan of steps alone cannot be drawn: make it with Plan::resolve".into()));
         };
@@ -521,6 +526,7 @@ impl Renderer {
         self.camera.write(offset as usize, bytemuck::bytes_of(&view.uniform));
         let levels = &scene.levels;
         let frame = &mut self.frames[slot];
+        let isolating = self.isolate as usize;
         if self.isolate {
             record::full_barrier(&self.gpu, frame.cmd);
         }
@@ -539,7 +545,7 @@ impl Renderer {
             sampler: *self.gbuffer_sampler,
         };
         let recorder = Recorder::new(&self.gpu, frame.cmd, &mut self.passes, targets);
-        recorder.run(plan, &bindings, (&mut frame.timestamps, self.isolate), counters)?;
+        let barriers = isolating + recorder.run(plan, &bindings, (&mut frame.timestamps, self.isolate), counters)?;
         let mut drawn: Vec<usize> = plan
             .steps
             .iter()
@@ -555,7 +561,7 @@ impl Renderer {
         let kind = if round { Tubes::Round } else { Tubes::Sided } as usize;
         let triangles =
             drawn.iter().filter_map(|&i| levels.get(i).and_then(Option::as_ref)).map(|l| l.triangles[kind]).sum();
-        Ok(triangles)
+        Ok((triangles, barriers))
     }
 }
 

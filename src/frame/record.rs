@@ -101,6 +101,8 @@ pub(super) struct Recorder<'a> {
     passes: &'a mut Passes,
     targets: &'a mut super::targets::Targets,
     uses: BTreeMap<Target, Use>,
+    /// The pipeline barriers recorded so far.
+    barriers: usize,
 }
 
 impl<'a> Recorder<'a> {
@@ -110,20 +112,21 @@ impl<'a> Recorder<'a> {
         passes: &'a mut Passes,
         targets: &'a mut super::targets::Targets,
     ) -> Self {
-        Recorder { gpu, cmd, passes, targets, uses: BTreeMap::new() }
+        Recorder { gpu, cmd, passes, targets, uses: BTreeMap::new(), barriers: 0 }
     }
 
     /// Records every step of `plan`, each in a label for capture tools,
     /// marking its timestamps and, with `counters`, counting each pass; and
     /// leaves the final image in COLOR_ATTACHMENT_OPTIMAL. The targets
-    /// remember the layout each image ends in.
+    /// remember the layout each image ends in. The pipeline barriers it
+    /// recorded.
     pub fn run(
         mut self,
         plan: &Plan,
         bindings: &Bindings,
         (timestamps, isolate): (&mut Timestamps, bool),
         mut counters: Option<&mut Statistics>,
-    ) -> Result<()> {
+    ) -> Result<usize> {
         let written = plan.steps.iter().filter_map(|step| match step {
             Step::Pass(p) if matches!(p.pass.desc().program, Program::Compute { .. }) => Some(p.outputs.iter()),
             _ => None,
@@ -165,15 +168,16 @@ impl<'a> Recorder<'a> {
         }
         self.transition(&[(Target::Color, Use::attachment(false), false)])?;
         self.targets.layouts = self.uses.iter().map(|(t, u)| (*t, u.layout)).collect();
-        Ok(())
+        Ok(self.barriers)
     }
 
     /// Ends the span `name`; with `isolate`, once everything recorded
     /// before has finished (`full_barrier`), so that the span holds all of
     /// its work on every device.
-    fn mark(&self, timestamps: &mut Timestamps, name: &str, isolate: bool) {
+    fn mark(&mut self, timestamps: &mut Timestamps, name: &str, isolate: bool) {
         if isolate {
             full_barrier(self.gpu, self.cmd);
+            self.barriers += 1;
         }
         timestamps.mark(self.cmd, name);
     }
@@ -230,6 +234,7 @@ impl<'a> Recorder<'a> {
             // SAFETY: `cmd` is recording outside a render pass; the images live as long as the targets,
             // which the renderer keeps until the frame's fence.
             unsafe { d.cmd_pipeline_barrier(self.cmd, src, dst, vk::DependencyFlags::empty(), &[], &[], &barriers) };
+            self.barriers += 1;
         }
         Ok(())
     }
