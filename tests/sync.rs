@@ -231,11 +231,13 @@ fn pipelined_frames_are_hazard_free() {
     assert_hazard_free("pipelined-isolated", &[&args[..], &["--isolate-passes"]].concat());
 }
 
-/// Uploads: a generated model of a million points, and a scene whose
-/// points a level of detail reduced.
+/// Uploads: a generated model of 4.5 M points (72 MB at 16 bytes a point,
+/// more than one `STAGING_BYTES` chunk), and a scene whose points a level
+/// of detail reduced.
 #[test]
 fn uploads_are_hazard_free() {
-    in_parallel(&[("synthetic".into(), vec!["--model", "synthetic:20000x50"]), ("lod".into(), vec!["--lod", "1"])]);
+    assert!(90_000 * 50 * 16 > fiberpencil::gpu::memory::STAGING_BYTES, "the upload takes more than one chunk");
+    in_parallel(&[("synthetic".into(), vec!["--model", "synthetic:90000x50"]), ("lod".into(), vec!["--lod", "1"])]);
 }
 
 /// The viewer's scripted session on Xvfb with openbox (as tests/viewer.rs
