@@ -10,7 +10,8 @@
 # own. Writes JSON and markdown into results/<device>-<driver>/, which must
 # not exist yet, with the commit, the driver, the warm-up and the GPU's
 # clocks where nvidia-smi reports them (run.txt); RESULTS=dir writes under
-# dir instead, FIBERPENCIL_BIN=path runs that binary unbuilt. Pick a device with
+# dir instead, FIBERPENCIL_BIN=path runs that binary unbuilt (and skips the
+# setup). Pick a device with
 # FIBERPENCIL_DEVICE=name; more frames per cell with FRAMES=N (default 20,
 # or auto); WARMUP=N warm-up frames (default 5), for WARMUP_SECONDS at
 # least (default 1: a GPU's clocks take about that to rise). Each grid is
@@ -21,7 +22,8 @@
 # fiberpencil bench-compare A.json B.json
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if [ -f /etc/debian_version ] && command -v dpkg-query >/dev/null; then
+# A binary given (FIBERPENCIL_BIN) was built on a machine already set up.
+if [ -z "${FIBERPENCIL_BIN:-}" ] && [ -f /etc/debian_version ] && command -v dpkg-query >/dev/null; then
   scripts/setup-debian.sh
 fi
 if [ -n "${FIBERPENCIL_BIN:-}" ]; then
@@ -44,7 +46,7 @@ if [ -e "$dir" ]; then
   exit 1
 fi
 # Refused here (a CPU device, a debug build, the validation layer) before any folder is made.
-"$bin" bench --check --levels 1 --kernels 5 --sizes 16x16 --frames 1 --warmup 0 --warmup-seconds 1 > /dev/null
+"$bin" bench --check --levels 1 --kernels 5 --sizes 16x16 --frames 1 --warmup 0 --warmup-seconds "$warmup_s" > /dev/null
 mkdir -p "$dir"
 {
   echo "commit: $(git rev-parse HEAD 2>/dev/null || echo unknown)$(git diff --quiet 2>/dev/null || echo ' (with changes)')"

@@ -21,8 +21,13 @@ fn main() {
         })
         .collect();
     let archives = discover::archives(&dirs).unwrap_or_else(|e| panic!("{e}"));
+    // Again when an archive changes or goes (a glslang upgrade may drop some).
+    for archive in &archives {
+        println!("cargo:rerun-if-changed={}", archive.display());
+    }
+    let script = discover::group_script(&archives).unwrap_or_else(|e| panic!("{e}"));
     let out = PathBuf::from(std::env::var("OUT_DIR").unwrap());
-    std::fs::write(Path::new(&out).join("libfiberpencil_shaderc.so"), discover::group_script(&archives)).unwrap();
+    std::fs::write(Path::new(&out).join("libfiberpencil_shaderc.so"), script).unwrap();
     println!("cargo:rustc-link-search=native={}", out.display());
     println!("cargo:rustc-link-lib=dylib=fiberpencil_shaderc");
     println!("cargo:rustc-link-lib=dylib=stdc++");

@@ -47,10 +47,18 @@ pub fn archives(dirs: &[(PathBuf, Vec<String>)]) -> Result<Vec<PathBuf>, String>
 }
 
 /// A GNU linker script that links `archives` as one group: the text of a
-/// `lib*.so` the linker reads in place of a library.
-pub fn group_script(archives: &[PathBuf]) -> String {
-    let paths: Vec<String> = archives.iter().map(|p| p.display().to_string()).collect();
-    format!("/* Written by fiberpencil-shaderc-link's build script. */\nGROUP ( {} )\n", paths.join(" "))
+/// `lib*.so` the linker reads in place of a library. Each path is quoted
+/// (a space or a parenthesis in it stays part of it); one the script cannot
+/// spell (not UTF-8, or with a double quote) is refused.
+pub fn group_script(archives: &[PathBuf]) -> Result<String, String> {
+    let mut paths = Vec::new();
+    for p in archives {
+        match p.to_str() {
+            Some(s) if !s.contains('"') => paths.push(format!("\"{s}\"")),
+            _ => return Err(format!("{} cannot be named in a linker script: move it (or set SHADERC_LIB_DIR) to a path in UTF-8 without a double quote", p.display())),
+        }
+    }
+    Ok(format!("/* Written by fiberpencil-shaderc-link's build script. */\nGROUP ( {} )\n", paths.join(" ")))
 }
 
 /// The directories to search, in order: SHADERC_LIB_DIR where set, then the
@@ -159,8 +167,10 @@ mod tests {
 
     #[test]
     fn the_script_groups_every_archive_and_the_directories_start_with_the_override() {
-        let script = group_script(&[PathBuf::from("/a/libshaderc_combined.a"), PathBuf::from("/b/libglslang.a")]);
-        assert!(script.ends_with("GROUP ( /a/libshaderc_combined.a /b/libglslang.a )\n"), "{script}");
+        let script = group_script(&[PathBuf::from("/a b/libshaderc_combined.a"), PathBuf::from("/c(1)/libglslang.a")]);
+        let script = script.unwrap();
+        assert!(script.ends_with("GROUP ( \"/a b/libshaderc_combined.a\" \"/c(1)/libglslang.a\" )\n"), "{script}");
+        assert!(group_script(&[PathBuf::from("/a\"b/libglslang.a")]).is_err());
         let dirs = candidate_dirs(Some(Path::new("/sdk/lib")), "x86_64-linux-gnu");
         assert_eq!(dirs[..2], [PathBuf::from("/sdk/lib"), PathBuf::from("/usr/lib/x86_64-linux-gnu")]);
     }
