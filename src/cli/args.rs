@@ -396,7 +396,7 @@ pub struct BenchArgs {
     /// Count each pass's work (pipeline statistics) and its overdraw, into the reports.
     #[arg(long)]
     pub counters: bool,
-    /// Refuse to run where the figures would not be benchmarks: a debug build, the validation layer on, a CPU device (lavapipe) unless --allow-cpu, timed frames warmed for less than --warmup-seconds 1.
+    /// Refuse to run where the figures would not be benchmarks: a debug build, the validation layer on, a CPU device (lavapipe) unless --allow-cpu, timed frames warmed for less than --warmup-seconds 1 (runs with --counters, whose times are not the figures, excepted).
     #[arg(long)]
     pub check: bool,
     /// With --check, time a CPU device (lavapipe) too.

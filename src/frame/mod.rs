@@ -477,6 +477,15 @@ impl Renderer {
             return Err(Error::Usage("the scene changed since it was uploaded: call set_scene first".into()));
         }
         debug_assert_eq!(plan.check(Renderer::formats_of(&self.gpu, self.gbuffer)), Ok(()), "{plan}");
+        // Pass 2's pipelines are made for these (specialised where the device gains by it).
+        for step in &plan.steps {
+            if let plan::Step::Pass(plan::PassStep { push: crate::passes::Push::Neighbourhood(p), .. }) = step {
+                if ![2, 3].contains(&p.kernel_size) {
+                    let k = p.kernel_size;
+                    return Err(Error::Usage(format!("pass 2's kernel size is 2 (5x5) or 3 (7x7), not {k}")));
+                }
+            }
+        }
         let slot = self.next_slot();
         self.finish(slot)?;
         self.frame += 1;

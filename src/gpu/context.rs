@@ -13,6 +13,10 @@ use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
 use crate::error::{Error, Result, VkContext};
 
+/// The Vulkan version the instance asks for: a device runs the lower of
+/// it and its own.
+pub const API_VERSION: u32 = vk::API_VERSION_1_2;
+
 pub use super::options::{GpuOptions, WindowHandles};
 
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
@@ -144,7 +148,7 @@ impl Instance {
         })?;
         let (layers, extensions) = instance_layers_and_extensions(&entry, options)?;
         let debug_utils = extensions.contains(&debug_utils::NAME.as_ptr());
-        let app = vk::ApplicationInfo::default().application_name(c"fiberpencil").api_version(vk::API_VERSION_1_2);
+        let app = vk::ApplicationInfo::default().application_name(c"fiberpencil").api_version(API_VERSION);
         let info = vk::InstanceCreateInfo::default()
             .application_info(&app)
             .enabled_layer_names(&layers)

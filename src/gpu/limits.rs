@@ -81,7 +81,9 @@ pub fn check(
     let mut lacks = Vec::new();
     let spirv = crate::shaders::builtin_spirv_version();
     let version = |v: u32| format!("{}.{}", (v >> 16) & 0xff, (v >> 8) & 0xff);
-    // SPIR-V 1.0 from Vulkan 1.0, 1.3 from 1.1, 1.5 from 1.2, 1.6 from 1.3.
+    // SPIR-V 1.0 from Vulkan 1.0, 1.3 from 1.1, 1.5 from 1.2, 1.6 from 1.3,
+    // of the version the device runs for this instance.
+    let api_version = api_version.min(super::context::API_VERSION);
     let (major, minor) = (vk::api_version_major(api_version), vk::api_version_minor(api_version));
     let takes = match (major, minor) {
         (1, 0) => 0x1_0000,

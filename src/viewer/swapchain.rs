@@ -103,6 +103,14 @@ impl Swapchain {
         if extent.width == 0 || extent.height == 0 {
             return Ok(false);
         }
+        // Before anything is torn down, so that a refusal leaves the old swapchain whole.
+        use vk::ImageUsageFlags as U;
+        if !caps.supported_usage_flags.contains(U::TRANSFER_DST | U::COLOR_ATTACHMENT) {
+            return Err(Error::NoDevice(format!(
+                "this window's images take {:?}, and the viewer copies its view into them and draws its panel there (TRANSFER_DST, COLOR_ATTACHMENT)",
+                caps.supported_usage_flags
+            )));
+        }
         gpu.wait_idle();
         self.framebuffers.clear();
         self.views.clear();
@@ -111,13 +119,6 @@ impl Swapchain {
         let mut count = caps.min_image_count + 1;
         if caps.max_image_count > 0 {
             count = count.min(caps.max_image_count);
-        }
-        use vk::ImageUsageFlags as U;
-        if !caps.supported_usage_flags.contains(U::TRANSFER_DST | U::COLOR_ATTACHMENT) {
-            return Err(Error::NoDevice(format!(
-                "this window's images take {:?}, and the viewer copies its view into them and draws its panel there (TRANSFER_DST, COLOR_ATTACHMENT)",
-                caps.supported_usage_flags
-            )));
         }
         // Opaque where the surface takes it, else whatever it composites with.
         let alpha = [vk::CompositeAlphaFlagsKHR::OPAQUE, vk::CompositeAlphaFlagsKHR::INHERIT]
