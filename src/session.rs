@@ -374,9 +374,7 @@ impl Session {
     /// Draws `scene` in `view` and `look`, and reads the picture back.
     pub fn render(&mut self, scene: &Scene, view: &View, look: &Look) -> Result<Picture> {
         let direction = look.settings.color_by == crate::settings::ColorBy::Direction;
-        if direction && scene.palette == crate::fibers::levels::Palette::Mono {
-            return Err(Error::Usage("--palette mono draws in greys only: not with --color-by direction".into()));
-        }
+        refuse_mono_in_colour(scene.palette, &look.settings)?;
         let camera = view.camera(scene)?;
         let renderer = self.renderer(scene, view, look)?;
         let report = renderer.render(scene, &camera, &look.settings)?;
@@ -409,4 +407,15 @@ impl Session {
         self.check_validation()?;
         Ok(stats)
     }
+}
+
+/// Refuses direction colours with `--palette mono`, which draws in greys only.
+pub fn refuse_mono_in_colour(
+    palette: crate::fibers::levels::Palette,
+    settings: &crate::settings::Settings,
+) -> Result<()> {
+    if settings.color_by == crate::settings::ColorBy::Direction && palette == crate::fibers::levels::Palette::Mono {
+        return Err(Error::Usage("--palette mono draws in greys only: not with --color-by direction".into()));
+    }
+    Ok(())
 }

@@ -397,3 +397,11 @@ fn mono_with_four_levels_says_how_far_apart_they_can_lie() {
         assert_eq!(text.contains("cannot all lie 25 apart"), said, "{levels} levels: {text}");
     }
 }
+
+#[test]
+fn mono_refuses_direction_colours_in_render_and_view() {
+    for command in ["render", "view"] {
+        let out = run(&[command, "--palette", "mono", "--color-by", "direction"], &[]);
+        assert_one_sentence(&out, "--palette mono draws in greys only: not with --color-by direction");
+    }
+}

@@ -236,7 +236,7 @@ fn pipelined_frames_are_hazard_free() {
 /// of detail reduced.
 #[test]
 fn uploads_are_hazard_free() {
-    assert!(90_000 * 50 * 16 > fiberpencil::gpu::memory::STAGING_BYTES, "the upload takes more than one chunk");
+    const { assert!(90_000 * 50 * 16 > fiberpencil::gpu::memory::STAGING_BYTES, "the upload takes more than one chunk") };
     in_parallel(&[("synthetic".into(), vec!["--model", "synthetic:90000x50"]), ("lod".into(), vec!["--lod", "1"])]);
 }
 

@@ -87,6 +87,7 @@ pub fn parse(subcommand: &str, args: &[String]) -> Result<Cli> {
 
 fn view(args: &ViewArgs) -> Result<()> {
     let (scene, style, settings) = args.frame.resolve(&args.input, &args.style)?;
+    crate::session::refuse_mono_in_colour(scene.palette, &settings)?;
     crate::viewer::run(crate::viewer::Options {
         file: args.input.file.clone(),
         tsf: args.input.tsf.clone(),

@@ -92,10 +92,11 @@ impl Palette {
 
     /// Where `level` lies from the least uncertain (0) to the most (1):
     /// evenly, but for 4 levels, whose middle two mono sets apart in
-    /// CIEDE2000 lightness.
+    /// CIEDE2000 lightness, and for 1, drawn halfway (mid greys, hatched
+    /// and shaded, not black).
     fn t(level: usize, levels: usize) -> f32 {
         match levels {
-            1 => 1.0,
+            1 => 0.5,
             4 => [0.0, 0.36, 0.65, 1.0][level],
             _ => level as f32 / (levels - 1) as f32,
         }
@@ -210,6 +211,9 @@ mod tests {
             }
             assert_eq!(Palette::Distinct.density_scale(levels - 1, levels), 1.0);
         }
+        // One level is drawn halfway, between the least and the most uncertain looks.
+        let one = Palette::Mono.colors(1)[0][0];
+        assert!(one > Palette::Mono.colors(2)[1][0] && one < Palette::Mono.colors(2)[0][0], "{one}");
     }
 
     #[test]

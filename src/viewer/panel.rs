@@ -342,6 +342,7 @@ fn levels_and_passes(ui: &mut Ui, state: &mut State, levels: &mut [Level], actio
             ui.label(format!("{fibers} fibers"));
         });
     }
+    let mono = state.palette == Palette::Mono;
     let s = &mut state.settings;
 
     ui.separator();
@@ -360,7 +361,8 @@ fn levels_and_passes(ui: &mut Ui, state: &mut State, levels: &mut [Level], actio
     ui.horizontal(|ui| {
         ui.label("colour by");
         ui.radio_value(&mut s.color_by, ColorBy::Level, "level");
-        ui.radio_value(&mut s.color_by, ColorBy::Direction, "direction (RAS: RGB)");
+        // --palette mono draws in greys only.
+        ui.add_enabled_ui(!mono, |ui| ui.radio_value(&mut s.color_by, ColorBy::Direction, "direction (RAS: RGB)"));
     });
     ui.horizontal(|ui| {
         ui.label("background");
