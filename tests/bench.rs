@@ -163,6 +163,7 @@ fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
     // The tests run with validation, which always brings names and labels.
     assert_eq!(r["device"]["pipeline_statistics"], true);
     assert_eq!(r["device"]["debug_names"], true);
+    assert_eq!(r["device"]["class"], "CPU device", "lavapipe");
     for field in ["build", "cpu", "os", "presentation"] {
         assert!(r["environment"][field].as_str().is_some_and(|s| !s.is_empty()), "environment.{field}");
     }

@@ -578,6 +578,7 @@ impl Device {
             workgroup_side: gpu.workgroup_side,
             kernel_specialised: gpu.specialise_kernel,
             depth_format: format!("{:?}", gpu.depth_format),
+            class: report::device_class(&info.name, info.cpu),
         }
     }
 }
@@ -585,6 +586,14 @@ impl Device {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn data_centre_gpus_are_named_as_such() {
+        assert_eq!(report::device_class("NVIDIA H100 80GB HBM3", false), "data-centre GPU");
+        assert_eq!(report::device_class("NVIDIA H200", false), "data-centre GPU");
+        assert_eq!(report::device_class("NVIDIA GeForce RTX 4090", false), "GPU");
+        assert_eq!(report::device_class("llvmpipe (LLVM 15.0.6, 256 bits)", true), "CPU device");
+    }
 
     #[test]
     fn the_thesis_figures_are_found_by_cell() {

@@ -105,6 +105,20 @@ pub struct Device {
     pub workgroup_side: u32,
     pub kernel_specialised: bool,
     pub depth_format: String,
+    /// "CPU device", "data-centre GPU" (few of its units run graphics
+    /// work, so its graphics figures do not stand for a graphics card's)
+    /// or "GPU".
+    pub class: &'static str,
+}
+
+/// What kind of device `name` is, for the reader of its figures.
+pub fn device_class(name: &str, cpu: bool) -> &'static str {
+    const DATA_CENTRE: [&str; 8] = ["H100", "H200", "H800", "GH200", "A100", "A800", "B200", "V100"];
+    match () {
+        _ if cpu => "CPU device",
+        _ if DATA_CENTRE.iter().any(|m| name.contains(m)) => "data-centre GPU",
+        _ => "GPU",
+    }
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -232,13 +246,19 @@ pub fn markdown(r: &Report) -> String {
 fn header(r: &Report) -> String {
     let mut md = format!(
         "## {} on {}\n\n{} fibers, {} points, {} triangles as tubes; uncertainty: {}.\n\
-         Driver {} ({}), Vulkan {}; fiberpencil {} at {}; {} timed frames per cell after {} warm-up frames{}, camera turning {}° a frame{}.\n\n",
+         A {}{}. Driver {} ({}), Vulkan {}; fiberpencil {} at {}; {} timed frames per cell after {} warm-up frames{}, camera turning {}° a frame{}.\n\n",
         r.dataset.name,
         r.device.name,
         r.dataset.fibers,
         r.dataset.points,
         r.dataset.triangles,
         r.dataset.uncertainty,
+        r.device.class,
+        if r.device.class == "data-centre GPU" {
+            ": few of its units run graphics work, so its graphics figures do not stand for a graphics card's"
+        } else {
+            ""
+        },
         r.device.driver_name,
         r.device.driver_info,
         r.device.vulkan_api,
