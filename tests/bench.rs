@@ -332,6 +332,10 @@ fn frames_auto_samples_until_the_median_is_known_and_check_refuses_a_debug_build
     let said = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && said.contains(reasons[0]), "{said}");
     assert!(!said.contains(reasons[1]) && !said.contains(reasons[2]), "{said}");
+    // Counter runs, whose times are not the figures, are not held to the warm-up.
+    let out = bench(&["--check", "--allow-cpu", "--counters"]);
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains(reasons[0]) && !said.contains(reasons[2]), "{said}");
 }
 
 /// `--isolate-passes`: each frame records a full barrier before each of
@@ -395,7 +399,9 @@ fn isolated_passes_add_up_to_the_frame_and_clears_are_their_own_span() {
     let grid = ["--levels", "1,2", "--kernels", "7", "--sizes", "96x96", "--posts", "fragment,compute"];
     let out = bench(&[&grid[..], &["--frames", "1", "--warmup", "0", "--json", plain.to_str().unwrap()]].concat());
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    for (isolated, plain) in cells.iter().zip(json(&plain)["cells"].as_array().unwrap()) {
+    let plain = json(&plain)["cells"].as_array().unwrap().clone();
+    assert_eq!(plain.len(), cells.len());
+    for (isolated, plain) in cells.iter().zip(&plain) {
         let barriers = |cell: &serde_json::Value| cell["barriers"].as_u64().unwrap();
         let spans = isolated["passes"].as_array().unwrap().len() as u64;
         assert!(barriers(plain) > 0, "{plain}");

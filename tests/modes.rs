@@ -413,7 +413,7 @@ fn pipelines_a_device_chooses_draw_the_same() {
     // A kernel size pass 2 has no pipeline for is one sentence, before any pipeline is chosen.
     let settings = Settings { kernel_size: 4, ..Settings::default() };
     let error = a.render(&scene, &camera, &settings).unwrap_err().to_string();
-    assert!(error.contains("pass 2's kernel size is 2 (5x5) or 3 (7x7), not 4"), "{error}");
+    assert!(error.contains("pass 2's kernel size must be 2 (5x5) or 3 (7x7), not 4"), "{error}");
     drop(a);
     common::assert_no_validation_messages(&gpu);
 }

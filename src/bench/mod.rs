@@ -591,7 +591,9 @@ mod tests {
     fn data_centre_gpus_are_named_as_such() {
         assert_eq!(report::device_class("NVIDIA H100 80GB HBM3", false), "data-centre GPU");
         assert_eq!(report::device_class("NVIDIA H200", false), "data-centre GPU");
+        assert_eq!(report::device_class("NVIDIA A100-SXM4-80GB", false), "data-centre GPU");
         assert_eq!(report::device_class("NVIDIA GeForce RTX 4090", false), "GPU");
+        assert_eq!(report::device_class("NVIDIA RTX A1000", false), "GPU", "a whole word, not part of one");
         assert_eq!(report::device_class("llvmpipe (LLVM 15.0.6, 256 bits)", true), "CPU device");
     }
 

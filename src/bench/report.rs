@@ -111,12 +111,16 @@ pub struct Device {
     pub class: &'static str,
 }
 
+/// The models of data-centre GPUs, as words of a device's name
+/// (scripts/gpu-bench.sh has the same list).
+pub const DATA_CENTRE_GPUS: [&str; 8] = ["H100", "H200", "H800", "GH200", "A100", "A800", "B200", "V100"];
+
 /// What kind of device `name` is, for the reader of its figures.
 pub fn device_class(name: &str, cpu: bool) -> &'static str {
-    const DATA_CENTRE: [&str; 8] = ["H100", "H200", "H800", "GH200", "A100", "A800", "B200", "V100"];
+    let mut words = name.split(|c: char| !c.is_ascii_alphanumeric());
     match () {
         _ if cpu => "CPU device",
-        _ if DATA_CENTRE.iter().any(|m| name.contains(m)) => "data-centre GPU",
+        _ if words.any(|w| DATA_CENTRE_GPUS.contains(&w)) => "data-centre GPU",
         _ => "GPU",
     }
 }

@@ -69,7 +69,7 @@ fn check(device: &crate::gpu::DeviceInfo, validation: bool, allow_cpu: bool, arg
     }
     if args.warmup_seconds < 1.0 && !args.counters {
         reasons.push(format!(
-            "a warm-up of {} s is too short for a GPU's clocks to rise: pass --warmup-seconds 1 or more",
+            "--warmup-seconds {} is too short for a GPU's clocks to rise: pass --warmup-seconds 1 or more",
             args.warmup_seconds
         ));
     }

@@ -46,8 +46,8 @@ pub fn level_notes(scene: &Scene) -> Vec<String> {
     let mut notes = Vec::new();
     if scene.palette == crate::fibers::levels::Palette::Mono && scene.levels.len() >= 4 {
         notes.push(format!(
-            "note: --palette mono's {} grey levels cannot all lie 25 apart in lightness (CIEDE2000) as 2 or 3 do \
-             (they lie about 18 apart): their hatching tells them apart",
+            "note: with --palette mono, {} levels cannot all lie 25 apart in CIEDE2000 lightness \
+             (2 or 3 can; these lie about 18 apart), so their hatching tells them apart",
             scene.levels.len()
         ));
     }

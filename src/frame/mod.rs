@@ -46,8 +46,9 @@ pub struct FrameReport {
     /// The drawn levels' triangles (the --ssao global pre-pass draws them
     /// once more).
     pub triangles: usize,
-    /// The pipeline barriers the frame recorded (with `set_isolate`, one
-    /// more before each timestamp).
+    /// The pipeline barriers the frame's plan recorded (with `set_isolate`,
+    /// one more before each timestamp); not those a viewer records after
+    /// it to present.
     pub barriers: usize,
 }
 
@@ -482,7 +483,7 @@ impl Renderer {
             if let plan::Step::Pass(plan::PassStep { push: crate::passes::Push::Neighbourhood(p), .. }) = step {
                 if ![2, 3].contains(&p.kernel_size) {
                     let k = p.kernel_size;
-                    return Err(Error::Usage(format!("pass 2's kernel size is 2 (5x5) or 3 (7x7), not {k}")));
+                    return Err(Error::Usage(format!("pass 2's kernel size must be 2 (5x5) or 3 (7x7), not {k}")));
                 }
             }
         }
