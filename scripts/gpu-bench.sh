@@ -54,10 +54,6 @@ mkdir -p "$dir"
   echo "driver: $driver"
   echo "frames: $frames, warm-up: $warmup frames and $warmup_s s"
   echo "date: $(date -u +%FT%TZ)"
-  # As a word of the name (src/bench/report.rs's DATA_CENTRE_GPUS).
-  if echo "$device" | grep -qwE 'H100|H200|H800|GH200|A100|A800|B200|V100'; then
-    echo "note: a data-centre GPU: few of its units run graphics work, so its graphics figures do not stand for a graphics card's"
-  fi
   if command -v nvidia-smi >/dev/null; then
     nvidia-smi --query-gpu=name,driver_version,clocks.gr,clocks.max.gr,clocks.mem,clocks.max.mem,power.draw,temperature.gpu \
       --format=csv

@@ -351,27 +351,26 @@ fn isolated_passes_add_up_to_the_frame_and_clears_are_their_own_span() {
     let dir = scratch("fiberpencil-bench-isolate");
     let (path, md) = (dir.join("isolated.json"), dir.join("isolated.md"));
     let started = std::time::Instant::now();
-    let out = bench(&[
-        "--levels",
-        "1,2",
-        "--kernels",
-        "7",
-        "--sizes",
-        "96x96",
-        "--posts",
-        "fragment,compute",
-        "--frames",
-        "5",
-        "--warmup",
-        "1",
-        "--warmup-seconds",
-        "0.5",
-        "--isolate-passes",
-        "--json",
-        path.to_str().unwrap(),
-        "--markdown",
-        md.to_str().unwrap(),
-    ]);
+    let grid = ["--levels", "1,2", "--kernels", "7", "--sizes", "96x96", "--posts", "fragment,compute"];
+    let out = bench(
+        &[
+            &grid[..],
+            &[
+                "--frames",
+                "5",
+                "--warmup",
+                "1",
+                "--warmup-seconds",
+                "0.5",
+                "--isolate-passes",
+                "--json",
+                path.to_str().unwrap(),
+                "--markdown",
+                md.to_str().unwrap(),
+            ],
+        ]
+        .concat(),
+    );
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(started.elapsed().as_secs_f64() >= 4.0 * 0.5, "four cells warmed for half a second each");
     let r = json(&path);
@@ -396,7 +395,6 @@ fn isolated_passes_add_up_to_the_frame_and_clears_are_their_own_span() {
         assert_eq!(passes[0]["name"] == "clear", compute, "{}: {passes:?}", cell["post"]);
     }
     let plain = dir.join("plain.json");
-    let grid = ["--levels", "1,2", "--kernels", "7", "--sizes", "96x96", "--posts", "fragment,compute"];
     let out = bench(&[&grid[..], &["--frames", "1", "--warmup", "0", "--json", plain.to_str().unwrap()]].concat());
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let plain = json(&plain)["cells"].as_array().unwrap().clone();

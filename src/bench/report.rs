@@ -111,17 +111,17 @@ pub struct Device {
     pub class: &'static str,
 }
 
-/// The models of data-centre GPUs, as words of a device's name
-/// (scripts/gpu-bench.sh has the same list).
+/// The models of data-centre GPUs, as words of a device's name.
 pub const DATA_CENTRE_GPUS: [&str; 8] = ["H100", "H200", "H800", "GH200", "A100", "A800", "B200", "V100"];
 
 /// What kind of device `name` is, for the reader of its figures.
 pub fn device_class(name: &str, cpu: bool) -> &'static str {
-    let mut words = name.split(|c: char| !c.is_ascii_alphanumeric());
-    match () {
-        _ if cpu => "CPU device",
-        _ if words.any(|w| DATA_CENTRE_GPUS.contains(&w)) => "data-centre GPU",
-        _ => "GPU",
+    if cpu {
+        "CPU device"
+    } else if name.split(|c: char| !c.is_ascii_alphanumeric()).any(|w| DATA_CENTRE_GPUS.contains(&w)) {
+        "data-centre GPU"
+    } else {
+        "GPU"
     }
 }
 
