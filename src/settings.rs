@@ -166,6 +166,9 @@ pub struct Settings {
     /// How the geometry pass draws each fiber: the thesis's 4-sided tubes,
     /// or round ones shaded from a quad a segment.
     pub tubes: Tubes,
+    /// Draw the geometry pass in depth slabs, leaving out of each the
+    /// spans hidden behind the slabs before (src/frame/occlusion.rs).
+    pub occlusion_culling: bool,
 }
 
 /// How the geometry pass draws each fiber (`--tubes`).
@@ -262,6 +265,7 @@ impl Default for Settings {
             background: [1.0, 1.0, 1.0],
             color_by: ColorBy::Level,
             tubes: Tubes::Sided,
+            occlusion_culling: true,
         }
     }
 }

@@ -151,6 +151,8 @@ fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
         "0",
         "--radius",
         "1",
+        "--culling",
+        "off",
         "--counters",
         "--json",
         path.to_str().unwrap(),
@@ -193,8 +195,8 @@ fn counters_overdraw_and_what_makes_a_run_repeatable_are_in_the_report() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// The tubes axis: a cell per kind of tube, each named by it and counting
-/// its own triangles; round tubes draw a quad a segment, at most a third of
+/// The tubes and culling axes: a cell per kind of tube and culling, each
+/// named by them and counting its own triangles, culling drawing no more; round tubes draw a quad a segment, at most a third of
 /// the sided tubes' triangles (counters).
 #[test]
 fn round_tubes_draw_at_most_a_third_of_the_sided_triangles() {
@@ -214,6 +216,8 @@ fn round_tubes_draw_at_most_a_third_of_the_sided_triangles() {
         "0",
         "--tubes",
         "sided,round",
+        "--culling",
+        "off,on",
         "--counters",
         "--json",
         path.to_str().unwrap(),
@@ -221,20 +225,23 @@ fn round_tubes_draw_at_most_a_third_of_the_sided_triangles() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let r = json(&path);
     let cells = r["cells"].as_array().unwrap();
-    let tubes: Vec<&str> = cells.iter().map(|c| c["tubes"].as_str().unwrap()).collect();
-    assert_eq!(tubes, ["sided", "round"]);
+    let tubes: Vec<(&str, &str)> =
+        cells.iter().map(|c| (c["tubes"].as_str().unwrap(), c["culling"].as_str().unwrap())).collect();
+    assert_eq!(tubes, [("sided", "off"), ("sided", "on"), ("round", "off"), ("round", "on")]);
     let primitives = |c: &serde_json::Value| {
         let geometry = c["passes"].as_array().unwrap().iter().find(|p| p["name"] == "level1/geometry").unwrap();
         geometry["counters"]["input_assembly_primitives"].as_u64().unwrap()
     };
-    let (sided, round) = (primitives(&cells[0]), primitives(&cells[1]));
+    let (sided, round) = (primitives(&cells[0]), primitives(&cells[2]));
     assert_eq!(sided, r["dataset"]["triangles"].as_u64().unwrap());
+    // Culling draws no more than every tube.
+    assert!(primitives(&cells[1]) <= sided && primitives(&cells[3]) <= round);
     // 8 (n - 1) + 4 triangles a sided tube of n points, 2 (n - 1) a round one.
     assert!(round > 0 && round * 3 <= sided, "round {round}, sided {sided}");
     assert_eq!(round % 2, 0, "two triangles a quad");
     // Each cell counts the triangles its own tubes draw.
     assert_eq!(cells[0]["triangles"].as_u64(), Some(sided));
-    assert_eq!(cells[1]["triangles"].as_u64(), Some(round));
+    assert_eq!(cells[2]["triangles"].as_u64(), Some(round));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

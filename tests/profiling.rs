@@ -17,7 +17,9 @@ fn counters_agree_with_the_scene() {
     let mut r = common::renderer(&gpu, &scene, w, h, 1);
     assert!(r.set_counters(true));
     let camera = common::camera(&scene);
-    for settings in [Settings::default(), Settings { post: Post::Compute, ..Default::default() }] {
+    // Every tube drawn (culling leaves some out: tests/culling.rs).
+    let every = Settings { occlusion_culling: false, ..Default::default() };
+    for settings in [every.clone(), Settings { post: Post::Compute, ..every.clone() }] {
         let report = r.render(&scene, &camera, &settings).unwrap();
         // Compute mode's clears are a span of their own, which counts nothing.
         let (clears, passes): (Vec<_>, Vec<_>) = report.passes.iter().partition(|p| p.name == "clear");
@@ -70,7 +72,7 @@ fn counters_agree_with_the_scene() {
     }
     // Fused mode: one geometry pass over every shown level.
     scene.levels[1].shown = true;
-    let report = r.render(&scene, &camera, &Settings { mode: Mode::Fused, ..Default::default() }).unwrap();
+    let report = r.render(&scene, &camera, &Settings { mode: Mode::Fused, ..every }).unwrap();
     let geometry = report.passes[0].counters.unwrap();
     assert_eq!(geometry.input_assembly_primitives as usize, scene.triangles());
     drop(r);

@@ -434,6 +434,7 @@ class Session:
         mode: Optional[str] = None,
         color_by: str = "level",
         tubes: str = "sided",
+        no_culling: bool = False,
         post: str = "fragment",
         gbuffer: str = "rgba32f",
         no_ssao: bool = False,
@@ -485,7 +486,9 @@ class Session:
         left-right, green anterior-posterior, blue superior-inferior, with
         the orientation marker in those colours as the legend); ``tubes``
         ``"sided"`` (the thesis's 4-sided tubes) or ``"round"`` (a quad a
-        segment, each pixel on the segment's capsule); ``post`` ``"fragment"`` or
+        segment, each pixel on the segment's capsule); ``no_culling``: draw
+        every tube (without it, the tubes hidden behind nearer ones are
+        left out; the picture is the same); ``post`` ``"fragment"`` or
         ``"compute"``; ``gbuffer`` ``"rgba32f"`` or ``"rgba16f"``;
         ``no_ssao``; ``ssao_scope`` ``"level"`` or ``"global"``;
         ``background`` (r, g, b); ``outline_size`` in pixels;
@@ -524,7 +527,7 @@ class Session:
             raise Error("give view= or azimuth= and elevation=, not both")
         given = dict(
             view=view, frame=frame, roll=roll, up=up, projection=projection, zoom=zoom, kernel=kernel, mode=mode,
-            color_by=color_by, tubes=tubes, post=post,
+            color_by=color_by, tubes=tubes, no_culling=no_culling, post=post,
             gbuffer=gbuffer, no_ssao=no_ssao, ssao=ssao_scope, background=background, outline_size=outline_size,
             direction=direction, signs=signs, surface_diameters=surface_diameters,
             outline_diameters=outline_diameters, dot_pixels=dot_pixels, stroke_pixels=stroke_pixels, wash=wash,

@@ -36,7 +36,7 @@ def test_six_pictures_of_one_scene_are_the_command_lines(tmp_path, session, stro
         ({}, []),
         ({"azimuth": 90, "elevation": 20}, ["--azimuth", 90, "--elevation", 20]),
         ({"zoom": 2, "kernel": 5}, ["--zoom", 2, "--kernel", 5]),
-        ({"no_ssao": True, "mode": "thesis"}, ["--no-ssao", "--mode", "thesis"]),
+        ({"no_ssao": True, "mode": "thesis", "no_culling": True}, ["--no-ssao", "--mode", "thesis", "--no-culling"]),
         ({"size": "200x120", "roll": 30, "taper": 0.5}, ["--roll", 30, "--taper", 0.5]),
         ({"view": "superior", "frame": ((-96.5, -132.5, -78.5), (96.5, 96.5, 114.5))}, ["--view", "superior", "--frame", "mni"]),
     ]

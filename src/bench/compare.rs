@@ -45,11 +45,13 @@ pub struct Comparison {
     pub unmatched: Vec<String>,
 }
 
-/// A cell's name: what it ran (reports from before round tubes drew sided ones).
+/// A cell's name: what it ran (reports from before round tubes drew sided
+/// ones, those from before culling drew every tube).
 fn cell_name(c: &Value) -> String {
     format!(
-        "{} tubes, {} {} SSAO {} {}, {} levels, {}x{}, {}x{}",
+        "{} tubes, culling {}, {} {} SSAO {} {}, {} levels, {}x{}, {}x{}",
         c["tubes"].as_str().unwrap_or("sided"),
+        c["culling"].as_str().unwrap_or("off"),
         c["mode"].as_str().unwrap_or("?"),
         c["post"].as_str().unwrap_or("?"),
         c["ssao"].as_str().unwrap_or("?"),

@@ -79,6 +79,8 @@ pub struct Grid {
     pub gbuffers: Vec<GBuffer>,
     /// How the geometry pass draws the fibers.
     pub tubes: Vec<Tubes>,
+    /// Whether the geometry pass is occlusion-culled.
+    pub culling: Vec<Culling>,
 }
 
 impl Default for Grid {
@@ -100,6 +102,7 @@ impl Default for Grid {
             floor: false,
             gbuffers: vec![GBuffer::Rgba32f],
             tubes: vec![Tubes::Sided],
+            culling: vec![Culling::On],
         }
     }
 }
@@ -133,11 +136,13 @@ impl Grid {
     pub fn variants(&self) -> Vec<Variant> {
         let mut v = Vec::new();
         for &tubes in &self.tubes {
-            for &gbuffer in &self.gbuffers {
-                for &mode in &self.modes {
-                    for &post in &self.posts {
-                        for &ssao in &self.ssao {
-                            v.push(Variant { mode, post, ssao, gbuffer, tubes });
+            for &culling in &self.culling {
+                for &gbuffer in &self.gbuffers {
+                    for &mode in &self.modes {
+                        for &post in &self.posts {
+                            for &ssao in &self.ssao {
+                                v.push(Variant { mode, post, ssao, gbuffer, tubes, culling });
+                            }
                         }
                     }
                 }
@@ -190,6 +195,15 @@ pub enum Ssao {
     Off,
 }
 
+/// Whether the geometry pass is occlusion-culled (src/frame/occlusion.rs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Culling {
+    On,
+    /// Every tube drawn, as the thesis.
+    Off,
+}
+
 /// One way of running the frame: a column group of the tables.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub struct Variant {
@@ -198,11 +212,13 @@ pub struct Variant {
     pub ssao: Ssao,
     pub gbuffer: GBuffer,
     pub tubes: Tubes,
+    pub culling: Culling,
 }
 
 impl Variant {
     fn apply(&self, s: &mut Settings) {
         s.tubes = self.tubes;
+        s.occlusion_culling = self.culling == Culling::On;
         s.mode = self.mode;
         s.post = self.post;
         s.ssao = self.ssao != Ssao::Off;
@@ -220,9 +236,13 @@ impl std::fmt::Display for Variant {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{:?} mode, {:?} post passes, SSAO {:?}, {:?}", self.mode, self.post, self.ssao, self.gbuffer)?;
         // Sided tubes, the thesis's, go unsaid (as every report before round tubes).
-        match self.tubes {
-            Tubes::Sided => Ok(()),
-            Tubes::Round => write!(f, ", round tubes"),
+        if self.tubes == Tubes::Round {
+            write!(f, ", round tubes")?;
+        }
+        // So does drawing every tube (as every report before culling).
+        match self.culling {
+            Culling::On => write!(f, ", culled"),
+            Culling::Off => Ok(()),
         }
     }
 }

@@ -366,14 +366,15 @@ fn passes_table(r: &Report) -> String {
     let mut md = String::new();
     if r.device.timestamps {
         md += "### Where the time goes: median GPU ms per frame, each pass summed over the levels\n\n\
-               | tubes | mode | post | SSAO | G-buffers | levels | kernel | size | geometry | neighbourhood | sweep | frame | floor (tubes only) | frame / floor |\n\
-               |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+               | tubes | culling | mode | post | SSAO | G-buffers | levels | kernel | size | geometry | neighbourhood | sweep | frame | floor (every tube, trivially shaded) | frame / floor |\n\
+               |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
         for c in &r.cells {
             let frame = c.timing.gpu_ms.map_or(f64::NAN, |s| s.median);
             let floor = c.floor.as_ref().and_then(|f| f.gpu_ms).map(|s| s.median);
             md += &format!(
-                "| {:?} | {:?} | {:?} | {:?} | {:?} | {} | {k}x{k} | {}x{} | {:.2} | {:.2} | {:.2} | {frame:.2} | {} | {} |\n",
+                "| {:?} | {:?} | {:?} | {:?} | {:?} | {:?} | {} | {k}x{k} | {}x{} | {:.2} | {:.2} | {:.2} | {frame:.2} | {} | {} |\n",
                 c.variant.tubes,
+                c.variant.culling,
                 c.variant.mode,
                 c.variant.post,
                 c.variant.ssao,
@@ -407,8 +408,9 @@ fn counters_table(r: &Report) -> String {
     let opt = |v: Option<f64>, digits: usize| v.map_or("–".into(), |v| format!("{v:.digits$}"));
     for c in &r.cells {
         let cell = format!(
-            "{:?} tubes, {:?} {:?}, {} levels, {k}x{k}, {}x{}",
+            "{:?} tubes, culling {:?}, {:?} {:?}, {} levels, {k}x{k}, {}x{}",
             c.variant.tubes,
+            c.variant.culling,
             c.variant.mode,
             c.variant.post,
             c.levels,

@@ -73,6 +73,9 @@ pub struct FrameArgs {
     /// How each fiber is drawn: sided, the thesis's 4-sided tubes; round, round tubes from one quad a segment, each pixel on the segment's cylinder (fewer triangles).
     #[arg(long, value_enum, default_value = "sided")]
     pub tubes: crate::settings::Tubes,
+    /// Draw every tube: no occlusion culling (which draws the geometry pass in depth slabs, nearest first, and leaves out of each the tubes hidden behind the slabs before; the picture is the same).
+    #[arg(long)]
+    pub no_culling: bool,
     /// Draw only the parts of the fibers within THICKNESS/2 mm of a plane (e.g. axial:-30:6), cut where they leave the slab, the cut ends capped; with --volume and no --slices, the slab's centre slice is drawn.
     #[arg(long, value_name = "PLANE:MM:THICKNESS", value_parser = cut::parse_slab, allow_hyphen_values = true)]
     pub slab: Option<cut::Slab>,
@@ -90,6 +93,7 @@ impl FrameArgs {
         settings.mode = self.mode.unwrap_or(settings.mode);
         settings.color_by = self.color_by;
         settings.tubes = self.tubes;
+        settings.occlusion_culling = !self.no_culling;
         Ok((options, style.level_style(), settings))
     }
 }
@@ -357,6 +361,9 @@ pub struct BenchArgs {
     /// Tubes to time: sided (the thesis's 4-sided tubes), round (a quad a segment).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "sided")]
     pub tubes: Vec<crate::settings::Tubes>,
+    /// Occlusion culling of the geometry pass to time: on (in depth slabs, the tubes hidden behind those before left out; the picture is the same), off (every tube drawn, as the thesis).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "on")]
+    pub culling: Vec<crate::bench::Culling>,
     /// Resolutions to time, WIDTHxHEIGHT.
     #[arg(long, value_delimiter = ',', default_value = "500x500,1380x900", value_parser = parse_size)]
     pub sizes: Vec<(u32, u32)>,

@@ -147,6 +147,7 @@ fn grid(args: &BenchArgs) -> bench::Grid {
         floor: args.floor,
         gbuffers: args.gbuffers.clone(),
         tubes: args.tubes.clone(),
+        culling: args.culling.clone(),
     }
 }
 

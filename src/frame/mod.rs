@@ -4,6 +4,7 @@
 //! (record.rs) into the targets (targets.rs); the headless renderer and
 //! the viewer's window run the same frames.
 
+mod occlusion;
 pub mod plan;
 mod record;
 pub mod targets;
@@ -26,6 +27,7 @@ use crate::shaders::interface::{CameraUniform, SliceParams, SLICES, TUBES};
 use crate::shaders::Shaders;
 use crate::slices::Slice;
 use crate::texture::{self, TEXTURE_SIZE};
+use occlusion::Occlusion;
 use plan::Plan;
 use record::{Bindings, Recorder};
 use targets::{Target, Targets};
@@ -56,6 +58,8 @@ pub struct FrameReport {
 /// points binding both.
 pub(crate) struct GpuLevel {
     sets: Vec<DescriptorSet>,
+    /// The same, binding the spans occlusion culling keeps instead.
+    culled_sets: Vec<DescriptorSet>,
     /// Its triangles, by kind of tube (`Tubes as usize`).
     triangles: [usize; 2],
     _texture: Image,
@@ -109,6 +113,8 @@ pub struct FrameSync<'a> {
 pub struct Renderer {
     pub gpu: Arc<Gpu>,
     // Field order is drop order (after `Drop::drop` waited for the GPU).
+    /// Binds the scene's buffers and the targets' depth.
+    occlusion: Occlusion,
     scene: Option<GpuScene>,
     /// The slices drawn behind the fibers (`set_slices`).
     slices: Vec<GpuSlice>,
@@ -192,6 +198,7 @@ impl Renderer {
         let (nearest, clamp) = (vk::Filter::NEAREST, vk::SamplerAddressMode::CLAMP_TO_EDGE);
         Ok(Renderer {
             gpu: gpu.clone(),
+            occlusion: Occlusion::new(gpu, shaders)?,
             scene: None,
             targets: None,
             frames,
@@ -245,6 +252,7 @@ impl Renderer {
     /// triangles get nothing: no sets, no passes.
     pub fn set_scene(&mut self, scene: &Scene, seed: u64) -> Result<()> {
         self.wait_frames()?;
+        self.occlusion.unbind();
         let old = self.scene.take();
         let tubes = match old {
             Some(GpuScene { tubes: mut kept, levels, .. }) if kept.model == scene.model() => {
@@ -270,19 +278,23 @@ impl Renderer {
             let extent = vk::Extent2D { width: TEXTURE_SIZE, height: TEXTURE_SIZE };
             let name = format!("level{} random texture", i + 1);
             let texture = Image::with_data(gpu, &name, FLOAT4_FORMAT, extent, bytemuck::cast_slice(&texels))?;
-            let mut sets = Vec::with_capacity(tubes.batches.len());
+            let (mut sets, mut culled_sets) = (Vec::new(), Vec::new());
             for (b, batch) in tubes.batches.iter().enumerate() {
-                let descriptors = [
-                    Descriptor::Uniform(*self.camera.buffer, std::mem::size_of::<CameraUniform>() as u64),
-                    Descriptor::Sampled(*texture.view, *self.texture_sampler),
-                    Descriptor::Buffer(*batch.points.buffer),
-                    Descriptor::Buffer(*batch.spans.buffer),
-                ];
-                let name = format!("level{} batch{b} tubes", i + 1);
-                sets.push(DescriptorSet::new(gpu, &name, set_layout, &types, &descriptors)?);
+                for (spans, sets, what) in
+                    [(&batch.spans, &mut sets, ""), (&batch.culled_spans, &mut culled_sets, " culled")]
+                {
+                    let descriptors = [
+                        Descriptor::Uniform(*self.camera.buffer, std::mem::size_of::<CameraUniform>() as u64),
+                        Descriptor::Sampled(*texture.view, *self.texture_sampler),
+                        Descriptor::Buffer(*batch.points.buffer),
+                        Descriptor::Buffer(*spans.buffer),
+                    ];
+                    let name = format!("level{} batch{b}{what} tubes", i + 1);
+                    sets.push(DescriptorSet::new(gpu, &name, set_layout, &types, &descriptors)?);
+                }
             }
             let triangles = [level.triangles, level.round_triangles];
-            levels.push(Some(GpuLevel { sets, triangles, _texture: texture }));
+            levels.push(Some(GpuLevel { sets, culled_sets, triangles, _texture: texture }));
         }
         self.scene = Some(GpuScene { revision: scene.revision(), levels, tubes });
         Ok(())
@@ -355,6 +367,7 @@ impl Renderer {
     pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
         self.check_budget(vk::Extent2D { width, height }, self.see_through())?;
         self.wait_frames()?;
+        self.occlusion.unbind();
         self.targets = None;
         let formats = Renderer::formats_of(&self.gpu, self.gbuffer);
         self.targets = Some(Targets::new(&self.gpu, vk::Extent2D { width, height }, formats));
@@ -547,10 +560,18 @@ impl Renderer {
         } else {
             None
         };
+        let culls = view.settings.occlusion_culling
+            && plan.steps.iter().any(|s| matches!(s, plan::Step::Pass(p) if p.pass.culled()));
+        if culls {
+            let camera = (*self.camera.buffer, *self.gbuffer_sampler);
+            self.occlusion.bind(&self.gpu, &scene.tubes, targets, camera)?;
+        }
         let bindings = Bindings {
             levels,
             slices: &self.slices,
             tubes: &scene.tubes,
+            occlusion: culls.then_some(&self.occlusion),
+            model_view: glam::Mat4::from_cols_array_2d(&view.uniform.model_view),
             camera_offset: offset as u32,
             sampler: *self.gbuffer_sampler,
         };

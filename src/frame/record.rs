@@ -90,6 +90,10 @@ pub(super) struct Bindings<'a> {
     pub levels: &'a [Option<GpuLevel>],
     pub slices: &'a [super::GpuSlice],
     pub tubes: &'a super::tubes::GpuTubes,
+    /// Where the geometry pass is culled, bound to the scene and targets.
+    pub occlusion: Option<&'a super::occlusion::Occlusion>,
+    /// The frame's camera's, for the occlusion slabs' bounds.
+    pub model_view: glam::Mat4,
     pub camera_offset: u32,
     /// For the targets the passes sample.
     pub sampler: vk::Sampler,
@@ -285,38 +289,71 @@ impl<'a> Recorder<'a> {
     }
 
     /// Each level's tubes, batch by batch, with the level's set for the
-    /// batch and its index pushed. On a CPU device the render pass ends and
-    /// begins again (keeping its attachments) every `CPU_PASS_TRIANGLES`
-    /// triangles: lavapipe bins a render pass's triangles in host memory
-    /// and lets them pile up while its rasteriser threads fall behind.
+    /// batch and its index pushed; culled, in depth slabs with the culling
+    /// of each before its draws (src/frame/occlusion.rs). On a CPU device
+    /// the render pass ends and begins again (keeping its attachments)
+    /// every `CPU_PASS_TRIANGLES` triangles: lavapipe bins a render pass's
+    /// triangles in host memory and lets them pile up while its rasteriser
+    /// threads fall behind.
     fn draw_tubes(&mut self, step: &PassStep, bindings: &Bindings) -> Result<()> {
         let (pipeline, layout, stages) = self.pipeline(step);
         let Program::Tubes { kind, .. } = step.pass.desc().program else { unreachable!("a tube pass") };
-        self.begin_render_pass(step, pipeline)?;
+        let occlusion = bindings.occlusion.filter(|_| step.pass.culled());
+        let slabs = if occlusion.is_some() { super::occlusion::SLABS } else { 1 };
+        let bounds = super::occlusion::Occlusion::slab_bounds(bindings.tubes, &step.levels, bindings.model_view);
         let most = if self.gpu.info.cpu { CPU_PASS_TRIANGLES } else { u64::MAX };
         let mut in_pass = 0u64;
-        bindings.tubes.bind(self.gpu, self.cmd, kind);
-        for &index in &step.levels {
-            let Some(level) = bindings.levels.get(index).and_then(Option::as_ref) else { continue };
-            let Push::Levels { direction_colors } = step.push else { unreachable!("a tube pass pushes Levels") };
-            let push = LevelParams { level: index as i32, direction_colors: direction_colors as i32 };
-            let offsets = [bindings.camera_offset];
-            for (batch, set) in level.sets.iter().enumerate() {
-                let (d, cmd) = (&self.gpu.device, self.cmd);
-                // SAFETY: `cmd` is inside the pass's render pass with its pipeline bound; the level's
-                // sets and the buffers they bind live until the frame's fence (the renderer waits
-                // before replacing them). Bound sets and push constants outlast a render pass.
-                unsafe {
-                    d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, layout, 0, &[set.set], &offsets);
-                    d.cmd_push_constants(cmd, layout, stages, 0, bytemuck::bytes_of(&push));
+        for slab in 0..slabs {
+            if let Some(occlusion) = occlusion {
+                if slab > 0 {
+                    // SAFETY: the render pass begun for the slab before.
+                    unsafe { self.gpu.device.cmd_end_render_pass(self.cmd) };
+                    let depth = Use::sampled(vk::PipelineStageFlags::COMPUTE_SHADER);
+                    self.transition(&[(Target::GBufferDepth, depth, false)])?;
+                    self.barriers += occlusion.record_tiles(self.gpu, self.cmd, bindings.camera_offset);
                 }
-                for (range, triangles) in bindings.tubes.groups(kind, batch, index, most) {
-                    if in_pass > 0 && in_pass + triangles > most {
-                        self.split_render_pass(step, pipeline)?;
-                        in_pass = 0;
+                let culled = (bindings.tubes, kind, &step.levels[..]);
+                let bounds = (slab, (bounds[slab as usize], bounds[slab as usize + 1]));
+                self.barriers += occlusion.record_cull(self.gpu, self.cmd, culled, bounds, bindings.camera_offset);
+                if slab > 0 {
+                    self.begin_kept_render_pass(step, pipeline)?;
+                    in_pass = 0;
+                }
+            }
+            if slab == 0 {
+                self.begin_render_pass(step, pipeline)?;
+            }
+            bindings.tubes.bind(self.gpu, self.cmd, kind);
+            for &index in &step.levels {
+                let Some(level) = bindings.levels.get(index).and_then(Option::as_ref) else { continue };
+                let Push::Levels { direction_colors } = step.push else { unreachable!("a tube pass pushes Levels") };
+                let push = LevelParams { level: index as i32, direction_colors: direction_colors as i32 };
+                let offsets = [bindings.camera_offset];
+                let sets = if occlusion.is_some() { &level.culled_sets } else { &level.sets };
+                for (batch, set) in sets.iter().enumerate() {
+                    let (d, cmd) = (&self.gpu.device, self.cmd);
+                    // SAFETY: `cmd` is inside the pass's render pass with its pipeline bound; the level's
+                    // sets and the buffers they bind live until the frame's fence (the renderer waits
+                    // before replacing them). Bound sets and push constants outlast a render pass.
+                    unsafe {
+                        d.cmd_bind_descriptor_sets(
+                            cmd,
+                            vk::PipelineBindPoint::GRAPHICS,
+                            layout,
+                            0,
+                            &[set.set],
+                            &offsets,
+                        );
+                        d.cmd_push_constants(cmd, layout, stages, 0, bytemuck::bytes_of(&push));
                     }
-                    bindings.tubes.draw(self.gpu, self.cmd, kind, batch, range);
-                    in_pass += triangles;
+                    for (range, triangles) in bindings.tubes.groups(kind, batch, index, most) {
+                        if in_pass > 0 && in_pass + triangles > most {
+                            self.split_render_pass(step, pipeline)?;
+                            in_pass = 0;
+                        }
+                        bindings.tubes.draw(self.gpu, self.cmd, kind, (batch, occlusion.is_some()), range);
+                        in_pass += triangles;
+                    }
                 }
             }
         }
@@ -330,6 +367,12 @@ impl<'a> Recorder<'a> {
     fn split_render_pass(&mut self, step: &PassStep, pipeline: vk::Pipeline) -> Result<()> {
         // SAFETY: `cmd` is inside the step's render pass.
         unsafe { self.gpu.device.cmd_end_render_pass(self.cmd) };
+        self.begin_kept_render_pass(step, pipeline)
+    }
+
+    /// Begins the step's render pass keeping what its attachments hold
+    /// (after a barrier from what used them last).
+    fn begin_kept_render_pass(&mut self, step: &PassStep, pipeline: vk::Pipeline) -> Result<()> {
         let kept = PassStep {
             outputs: step.outputs.iter().map(|o| Output { load: Load::Keep, ..*o }).collect(),
             ..step.clone()

@@ -101,7 +101,9 @@ impl Target {
         match self {
             Target::GBuffer0 | Target::GBuffer1 => U::COLOR_ATTACHMENT | U::SAMPLED | U::TRANSFER_SRC,
             Target::Occluders | Target::Runs => U::COLOR_ATTACHMENT | U::SAMPLED,
-            Target::GBufferDepth | Target::SliceDepth => U::DEPTH_STENCIL_ATTACHMENT,
+            // Sampled by occlusion culling's tiles (src/frame/occlusion.rs).
+            Target::GBufferDepth => U::DEPTH_STENCIL_ATTACHMENT | U::SAMPLED,
+            Target::SliceDepth => U::DEPTH_STENCIL_ATTACHMENT,
             // Sampled by the see-through slices' pass, as the compute depth is.
             Target::ColorDepth => U::DEPTH_STENCIL_ATTACHMENT | U::SAMPLED,
             Target::SliceLayer => U::COLOR_ATTACHMENT | U::SAMPLED,

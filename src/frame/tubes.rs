@@ -13,7 +13,7 @@ use std::ops::Range;
 use std::sync::Arc;
 
 use ash::vk;
-use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
 use gpu_allocator::MemoryLocation;
 
 use crate::error::{Error, Result};
@@ -24,29 +24,31 @@ use crate::passes::Layout;
 use crate::progress::Step;
 use crate::scene::Scene;
 use crate::settings::Tubes;
-use crate::shaders::interface::{ProbeParams, ProbeVertex, TUBE_PROBE};
+use crate::shaders::interface::{
+    ChunkBound, ChunkRange, DrawCommand, ProbeParams, ProbeVertex, OCCLUSION_CHUNK, TUBE_PROBE,
+};
 use crate::shaders::{reflect, Shaders};
 
-/// VkDrawIndexedIndirectCommand.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-struct DrawCommand {
-    index_count: u32,
-    instance_count: u32,
-    first_index: u32,
-    vertex_offset: i32,
-    first_instance: u32,
+/// A span of a batch as `set_levels` sorts them (by level, then length).
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct Entry {
+    level: u32,
+    points: u32,
+    first: u32,
+    fiber: u32,
+    /// The chunks of its segments.
+    chunks: (u32, u32),
 }
 
 /// The runs of equal level and length in sorted `order`: (start, length).
-fn runs(order: &[(u32, u32, u32, u32)]) -> impl Iterator<Item = (usize, usize)> + '_ {
+fn runs(order: &[Entry]) -> impl Iterator<Item = (usize, usize)> + '_ {
     let mut start = 0;
     std::iter::from_fn(move || {
         if start == order.len() {
             return None;
         }
-        let key = (order[start].0, order[start].1);
-        let len = order[start..].iter().take_while(|o| (o.0, o.1) == key).count();
+        let key = (order[start].level, order[start].points);
+        let len = order[start..].iter().take_while(|e| (e.level, e.points) == key).count();
         let run = (start, len);
         start += len;
         Some(run)
@@ -87,11 +89,25 @@ pub(crate) struct Batch {
     slots: Vec<(u32, u32)>,
     /// Per kind of tube (`Tubes as usize`): one instanced draw per level
     /// and length (of at most `MAX_DRAW_TRIANGLES`), each level's together.
-    draws: [Buffer; 2],
+    pub draws: [Buffer; 2],
+    /// The same draws without instances, which occlusion culling copies
+    /// into `culled_draws` and adds the instances it keeps to
+    /// (src/frame/occlusion.rs).
+    pub zeroed: [Buffer; 2],
+    pub culled_draws: [Buffer; 2],
+    /// The spans occlusion culling keeps, at their draws' first instances.
+    pub culled_spans: Buffer,
+    /// The box of each chunk of `OCCLUSION_CHUNK` segments of each piece
+    /// of `lengths`, in order.
+    pub chunks: Buffer,
+    /// The chunks of each span, in the order of `spans`.
+    pub span_chunks: Buffer,
+    /// Each level's range of spans.
+    pub span_ranges: Vec<Range<u32>>,
     /// The triangles of each draw.
     triangles: [Vec<u64>; 2],
     /// Each level's range of `draws`.
-    levels: [Vec<Range<u32>>; 2],
+    pub levels: [Vec<Range<u32>>; 2],
 }
 
 pub(crate) struct GpuTubes {
@@ -100,7 +116,16 @@ pub(crate) struct GpuTubes {
     pub batches: Vec<Batch>,
     /// The index pattern of each kind of tube (`Tubes as usize`).
     patterns: [Buffer; 2],
+    /// Up to `SAMPLES` pieces' fibers and the mean of their chunks'
+    /// centres, evenly through the scene: where occlusion culling puts
+    /// its slabs' bounds.
+    samples: Vec<(u32, Vec3)>,
+    /// The same centres, by level (`set_levels`).
+    pub level_samples: Vec<Vec<Vec3>>,
 }
+
+/// The most pieces `GpuTubes::samples` holds.
+const SAMPLES: usize = 16384;
 
 impl GpuTubes {
     /// Uploads the scene's points, staged in bounded chunks, and its
@@ -136,11 +161,20 @@ impl GpuTubes {
         let total: u64 = scene.tubes.iter().map(|t| t.points as u64).sum();
         let step = Step::start(&format!("uploading {total} points"), Some(total));
         let mut uploaded = 0u64;
+        let pieces: usize = scene.tubes.iter().map(|t| t.pieces as usize).sum();
+        let (stride, mut sampled, mut samples) = (pieces.div_ceil(SAMPLES).max(1), 0, Vec::new());
         for (b, group) in groups.into_iter().enumerate() {
             let name = |what: &str| format!("batch{b} {what}");
             let points: u64 = group.iter().map(|&f| scene.tubes[f as usize].points as u64).sum();
             let mut upload = Buffer::upload(gpu, &name("points"), points * size, B::STORAGE_BUFFER)?;
-            let (mut lengths, mut piece) = (Vec::new(), Vec::new());
+            // At most a chunk per OCCLUSION_CHUNK points and one more per piece.
+            let most_chunks: u64 = group
+                .iter()
+                .map(|&f| (scene.tubes[f as usize].points / OCCLUSION_CHUNK + scene.tubes[f as usize].pieces) as u64)
+                .sum();
+            let chunk_bytes = most_chunks.max(1) * std::mem::size_of::<ChunkBound>() as u64;
+            let mut chunks = Buffer::upload(gpu, &name("chunk bounds"), chunk_bytes, B::STORAGE_BUFFER)?;
+            let (mut lengths, mut piece, mut bounds) = (Vec::new(), Vec::new(), Vec::new());
             for &f in &group {
                 scratch.clear();
                 let fiber = fibers.fiber(f as usize);
@@ -148,29 +182,44 @@ impl GpuTubes {
                 uploaded += tubes::push_points(fiber, scene.lod_mm, &scene.cut, lines, &mut piece, &mut scratch) as u64;
                 longest = piece.iter().fold(longest, |l, &n| l.max(n.min(PIECE_POINTS)));
                 lengths.extend_from_slice(&piece);
+                bounds.clear();
+                let mut at = 0;
+                for &n in &piece {
+                    let first = bounds.len();
+                    bounds.extend(chunk_ranges(n).map(|(start, end)| bound(&scratch[at + start..=at + end])));
+                    let centres = bounds[first..].iter().map(|b| Vec3::from_slice(&b.centre[..3]));
+                    if sampled % stride == 0 && bounds.len() > first {
+                        samples.push((f, centres.sum::<Vec3>() / (bounds.len() - first) as f32));
+                    }
+                    sampled += 1;
+                    at += n as usize;
+                }
+                chunks.push(bytemuck::cast_slice(&bounds))?;
                 upload.push(bytemuck::cast_slice(&scratch))?;
                 if f % 4096 == 0 {
                     step.set(uploaded);
                 }
             }
             let points = upload.finish()?;
-            let spans: usize = lengths.iter().map(|&n| splits(n).count()).sum();
-            let bytes = (spans * std::mem::size_of::<FiberSpan>()) as u64;
-            let spans = Buffer::new(
-                gpu,
-                &name("fiber spans"),
-                bytes,
-                B::STORAGE_BUFFER | B::TRANSFER_DST,
-                MemoryLocation::GpuOnly,
-            )?;
-            let draws = || Buffer::new(gpu, &name("draws"), 4, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu);
+            let spans: u64 = lengths.iter().map(|&n| splits(n).count() as u64).sum();
+            let gpu_only =
+                |what: &str, bytes: u64, usage| Buffer::new(gpu, &name(what), bytes, usage, MemoryLocation::GpuOnly);
+            let span_bytes = spans * std::mem::size_of::<FiberSpan>() as u64;
+            let range_bytes = spans * std::mem::size_of::<ChunkRange>() as u64;
+            let empty = || Buffer::new(gpu, &name("draws"), 4, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu);
             batches.push(Batch {
                 points,
-                spans,
+                spans: gpu_only("fiber spans", span_bytes, B::STORAGE_BUFFER | B::TRANSFER_DST)?,
                 fibers: group,
                 lengths,
                 slots: Vec::new(),
-                draws: [draws()?, draws()?],
+                draws: [empty()?, empty()?],
+                zeroed: [empty()?, empty()?],
+                culled_draws: [empty()?, empty()?],
+                culled_spans: gpu_only("culled fiber spans", span_bytes, B::STORAGE_BUFFER)?,
+                chunks: chunks.finish()?,
+                span_chunks: gpu_only("span chunks", range_bytes, B::STORAGE_BUFFER | B::TRANSFER_DST)?,
+                span_ranges: Vec::new(),
                 triangles: Default::default(),
                 levels: Default::default(),
             });
@@ -182,7 +231,7 @@ impl GpuTubes {
             pattern("tube index pattern", tubes::index_pattern(longest))?,
             pattern("round tube index pattern", tubes::round_index_pattern(longest))?,
         ];
-        let mut gpu_tubes = GpuTubes { model: scene.model(), batches, patterns };
+        let mut gpu_tubes = GpuTubes { model: scene.model(), batches, patterns, samples, level_samples: Vec::new() };
         gpu_tubes.set_levels(gpu, scene)?;
         Ok(gpu_tubes)
     }
@@ -192,7 +241,15 @@ impl GpuTubes {
         let batches: u64 = self
             .batches
             .iter()
-            .map(|b| b.points.size() + b.spans.size() + b.draws.iter().map(Buffer::size).sum::<u64>())
+            .map(|b| {
+                let draws: u64 = b.draws.iter().chain(&b.zeroed).chain(&b.culled_draws).map(Buffer::size).sum();
+                b.points.size()
+                    + b.spans.size()
+                    + b.culled_spans.size()
+                    + b.chunks.size()
+                    + b.span_chunks.size()
+                    + draws
+            })
             .sum();
         batches + self.patterns.iter().map(Buffer::size).sum::<u64>()
     }
@@ -201,30 +258,53 @@ impl GpuTubes {
     /// be using them.
     pub fn set_levels(&mut self, gpu: &Arc<Gpu>, scene: &Scene) -> Result<()> {
         use vk::BufferUsageFlags as B;
+        self.level_samples = vec![Vec::new(); scene.levels.len()];
+        for &(fiber, centre) in &self.samples {
+            if let Some(samples) = self.level_samples.get_mut(scene.level_of(fiber as usize)) {
+                samples.push(centre);
+            }
+        }
         for (b, batch) in self.batches.iter_mut().enumerate() {
-            // (level, points, first point, fiber), sorted: each run of one level
-            // and one length is one draw.
-            let (mut first, mut lengths) = (0, batch.lengths.iter());
-            let mut order: Vec<(u32, u32, u32, u32)> = Vec::with_capacity(batch.lengths.len());
-            for &f in &batch.fibers {
-                let level = scene.level_of(f as usize) as u32;
-                for &n in lengths.by_ref().take(scene.tubes[f as usize].pieces as usize) {
-                    order.extend(splits(n).map(|(start, count)| (level, count, first + start, f)));
+            // Sorted: each run of one level and one length is one draw.
+            let (mut first, mut chunk, mut lengths) = (0, 0, batch.lengths.iter());
+            let mut order: Vec<Entry> = Vec::with_capacity(batch.lengths.len());
+            for &fiber in &batch.fibers {
+                let level = scene.level_of(fiber as usize) as u32;
+                for &n in lengths.by_ref().take(scene.tubes[fiber as usize].pieces as usize) {
+                    order.extend(splits(n).map(|(start, points)| {
+                        let (at, count) = span_chunks(start, points);
+                        Entry { level, points, first: first + start, fiber, chunks: (chunk + at, count) }
+                    }));
                     first += n;
+                    chunk += chunk_ranges(n).count() as u32;
                 }
             }
             order.sort_unstable();
-            let spans: Vec<FiberSpan> = order.iter().map(|&(_, count, first, _)| FiberSpan { first, count }).collect();
+            let spans: Vec<FiberSpan> = order.iter().map(|e| FiberSpan { first: e.first, count: e.points }).collect();
             batch.spans.write_staged(gpu, bytemuck::cast_slice(&spans))?;
-            batch.slots = order.iter().map(|&(_, count, _, f)| (f, count)).collect();
+            let chunks: Vec<ChunkRange> =
+                order.iter().map(|e| ChunkRange { first: e.chunks.0, count: e.chunks.1 }).collect();
+            batch.span_chunks.write_staged(gpu, bytemuck::cast_slice(&chunks))?;
+            batch.slots = order.iter().map(|e| (e.fiber, e.points)).collect();
+            batch.span_ranges = vec![0..0; scene.levels.len()];
+            for (level, range) in batch.span_ranges.iter_mut().enumerate() {
+                let start = order.partition_point(|e| (e.level as usize) < level) as u32;
+                *range = start..order.partition_point(|e| (e.level as usize) <= level) as u32;
+            }
             for kind in [Tubes::Sided, Tubes::Round] {
                 let k = kind as usize;
                 let (draws, triangles) = draws(&order, kind, scene.levels.len(), &mut batch.levels[k]);
                 batch.triangles[k] = triangles;
                 let bytes = (draws.len() * std::mem::size_of::<DrawCommand>()) as u64;
-                let name = format!("batch{b} {kind:?} draws");
-                batch.draws[k] = Buffer::new(gpu, &name, bytes, B::INDIRECT_BUFFER, MemoryLocation::CpuToGpu)?;
+                let name = |what: &str| format!("batch{b} {kind:?} {what}");
+                let host = |what: &str, usage| Buffer::new(gpu, &name(what), bytes, usage, MemoryLocation::CpuToGpu);
+                batch.draws[k] = host("draws", B::INDIRECT_BUFFER | B::STORAGE_BUFFER)?;
                 batch.draws[k].write(0, bytemuck::cast_slice(&draws));
+                let zeroed: Vec<DrawCommand> = draws.iter().map(|d| DrawCommand { instance_count: 0, ..*d }).collect();
+                batch.zeroed[k] = host("zeroed draws", B::TRANSFER_SRC)?;
+                batch.zeroed[k].write(0, bytemuck::cast_slice(&zeroed));
+                let usage = B::INDIRECT_BUFFER | B::STORAGE_BUFFER | B::TRANSFER_DST;
+                batch.culled_draws[k] = Buffer::new(gpu, &name("culled draws"), bytes, usage, MemoryLocation::GpuOnly)?;
             }
         }
         Ok(())
@@ -256,10 +336,19 @@ impl GpuTubes {
         groups
     }
 
-    /// Draws `range` of one batch's draws; the pipeline, the batch's set
-    /// for the level and the index pattern are bound.
-    pub fn draw(&self, gpu: &Gpu, cmd: vk::CommandBuffer, kind: Tubes, batch: usize, range: Range<u32>) {
-        let draws = &self.batches[batch].draws[kind as usize];
+    /// Draws `range` of one batch's draws (with `culled`, as occlusion
+    /// culling left them); the pipeline, the batch's set for the level and
+    /// the index pattern are bound.
+    pub fn draw(
+        &self,
+        gpu: &Gpu,
+        cmd: vk::CommandBuffer,
+        kind: Tubes,
+        (batch, culled): (usize, bool),
+        range: Range<u32>,
+    ) {
+        let batch = &self.batches[batch];
+        let draws = if culled { &batch.culled_draws[kind as usize] } else { &batch.draws[kind as usize] };
         if range.is_empty() {
             return;
         }
@@ -278,20 +367,14 @@ impl GpuTubes {
     }
 }
 
-/// The draws of `kind` of sorted `order` ((level, points, first point,
-/// fiber) per span; each run of one level and one length is one draw of at
+/// The draws of `kind` of sorted `order` (each run of one level and one length is one draw of at
 /// most `MAX_DRAW_TRIANGLES`), with the triangles of each, and each of
 /// `levels` levels' range of them into `ranges`.
-fn draws(
-    order: &[(u32, u32, u32, u32)],
-    kind: Tubes,
-    levels: usize,
-    ranges: &mut Vec<Range<u32>>,
-) -> (Vec<DrawCommand>, Vec<u64>) {
+fn draws(order: &[Entry], kind: Tubes, levels: usize, ranges: &mut Vec<Range<u32>>) -> (Vec<DrawCommand>, Vec<u64>) {
     let (mut draws, mut triangles) = (Vec::new(), Vec::new());
     *ranges = vec![0..0; levels];
     for (start, run) in runs(order) {
-        let (level, count, ..) = order[start];
+        let Entry { level, points: count, .. } = order[start];
         let commands = &mut ranges[level as usize];
         if commands.start == commands.end {
             *commands = draws.len() as u32..draws.len() as u32;
@@ -316,6 +399,28 @@ fn draws(
         }
     }
     (draws, triangles)
+}
+
+/// The chunks of the segments of a piece of `n` points: the first and
+/// last point of each.
+fn chunk_ranges(n: u32) -> impl Iterator<Item = (usize, usize)> {
+    let last = n.saturating_sub(1) as usize;
+    (0..last).step_by(OCCLUSION_CHUNK as usize).map(move |start| (start, (start + OCCLUSION_CHUNK as usize).min(last)))
+}
+
+/// The chunks (of `chunk_ranges`) holding the segments of the span of
+/// `points` points from point `start` of its piece: the first, and how
+/// many.
+fn span_chunks(start: u32, points: u32) -> (u32, u32) {
+    let last_segment = start + points - 2;
+    (start / OCCLUSION_CHUNK, last_segment / OCCLUSION_CHUNK + 1 - start / OCCLUSION_CHUNK)
+}
+
+/// The box of the points.
+fn bound(points: &[TubePoint]) -> ChunkBound {
+    let at = |p: &TubePoint| Vec3::from_array(p.position);
+    let (lo, hi) = points.iter().fold((Vec3::MAX, Vec3::MIN), |(lo, hi), p| (lo.min(at(p)), hi.max(at(p))));
+    ChunkBound { centre: ((lo + hi) / 2.0).extend(0.0).to_array(), extent: ((hi - lo) / 2.0).extend(0.0).to_array() }
 }
 
 /// What the tube passes' vertex shader makes of every fiber with a tube
@@ -368,4 +473,34 @@ pub(crate) fn probe(gpu: &Arc<Gpu>, tubes: &GpuTubes, scene: &Scene) -> Result<V
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each span's chunks hold its points and no chunk of another piece,
+    /// for pieces about the chunk size and split ones.
+    #[test]
+    fn a_spans_chunks_hold_its_points() {
+        for n in (2..3 * OCCLUSION_CHUNK + 3).chain([PIECE_POINTS, PIECE_POINTS + 1, 2 * PIECE_POINTS + 5]) {
+            let chunks: Vec<(usize, usize)> = chunk_ranges(n).collect();
+            assert_eq!(chunks.first().map(|c| c.0), Some(0), "a piece of {n} points");
+            assert_eq!(chunks.last().map(|c| c.1), Some(n as usize - 1), "a piece of {n} points");
+            for (start, points) in splits(n) {
+                let (first, count) = span_chunks(start, points);
+                let held = &chunks[first as usize..(first + count) as usize];
+                let (lo, hi) = (held[0].0, held[held.len() - 1].1);
+                assert!(
+                    lo <= start as usize && hi >= (start + points - 1) as usize,
+                    "{n}: {start}+{points} in {held:?}"
+                );
+                // No chunk more than the span's segments need.
+                assert!(
+                    held.iter().all(|c| c.1 > start as usize && c.0 < (start + points - 1) as usize),
+                    "{n}: {held:?}"
+                );
+            }
+        }
+    }
 }

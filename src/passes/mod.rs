@@ -149,6 +149,12 @@ impl PassId {
         PassId::SweepFusedCompute,
     ];
 
+    /// Whether occlusion culling may leave spans out of its draws (the
+    /// geometry pass's, src/frame/occlusion.rs; the floor draws every one).
+    pub fn culled(self) -> bool {
+        matches!(self, PassId::Geometry | PassId::GeometryRound)
+    }
+
     pub fn desc(self) -> &'static PassDesc {
         match self {
             PassId::Geometry => &geometry::GEOMETRY,

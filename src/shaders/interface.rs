@@ -85,6 +85,77 @@ block! {
     }
 }
 
+/// The segments of a tube whose points one `ChunkBound` bounds (the last
+/// chunk of a piece may have fewer).
+pub const OCCLUSION_CHUNK: u32 = 16;
+
+block! {
+    /// The box of the points of `OCCLUSION_CHUNK` consecutive segments of
+    /// a tube (std430): its centre and half its sides (xyz, w unused), the
+    /// tubes' radius left out.
+    pub struct ChunkBound as "ChunkBound" {
+        pub centre: [f32; 4] => vec4,
+        pub extent: [f32; 4] => vec4,
+    }
+}
+
+block! {
+    /// The chunks of a span's segments: `first` and `count` in its batch's
+    /// chunk bounds.
+    pub struct ChunkRange as "ChunkRange" {
+        pub first: u32 => uint,
+        pub count: u32 => uint,
+    }
+}
+
+block! {
+    /// VkDrawIndexedIndirectCommand, as the occlusion pass reads and writes it.
+    pub struct DrawCommand as "DrawCommand" {
+        pub index_count: u32 => uint,
+        pub instance_count: u32 => uint,
+        pub first_index: u32 => uint,
+        pub vertex_offset: i32 => int,
+        pub first_instance: u32 => uint,
+    }
+}
+
+block! {
+    /// The largest window depth of a tile of 16 x 16 pixels, its float's
+    /// bits (depths are not negative, so they order as unsigned integers).
+    pub struct TileDepth as "TileDepth" {
+        pub bits: u32 => uint,
+    }
+}
+
+block! {
+    /// The occlusion pass's push constants (shaders-glsl/occlusion_*.comp).
+    pub struct OcclusionParams as "Occlusion" {
+        /// The spans tested: `first_span..first_span + span_count`.
+        pub first_span: u32 => uint,
+        pub span_count: u32 => uint,
+        /// The draws they belong to: `first_draw..first_draw + draw_count`.
+        pub first_draw: u32 => uint,
+        pub draw_count: u32 => uint,
+        /// The depth slab culled now: the spans whose mean distance from
+        /// the eye is in `nearest..farthest`, tested unless `tested` is 0
+        /// (the first slab, with nothing drawn before it).
+        pub nearest: f32 => float,
+        pub farthest: f32 => float,
+        pub tested: u32 => uint,
+        /// How many tube radii a tube's vertices lie from its points at most.
+        pub reach: f32 => float,
+        /// The tiles across and down.
+        pub tiles_wide: u32 => uint,
+        pub tiles_high: u32 => uint,
+        /// The depth's pixels across and down.
+        pub width: u32 => uint,
+        pub height: u32 => uint,
+    }
+}
+
+/// The pixels along a side of an occlusion tile.
+pub const OCCLUSION_TILE: u32 = 16;
+
 /// A tube's vertex indices: `4 * ring + corner` for the rings along the
 /// fiber, and `TUBE_END_CAP + corner` for the last ring seen from the end
 /// cap (so that one index pattern serves fibers of every length).
@@ -370,6 +441,64 @@ pub const TUBE_PROBE: Interface = Interface {
     constants: &[("TUBE_END_CAP", Constant::Uint(TUBE_END_CAP))],
 };
 
+/// The occlusion pass: the largest depth of each tile of the geometry
+/// pass's depth (occlusion_tiles.comp), and the spans of one depth slab
+/// whose bound is behind every tile it covers left out of the draws
+/// (occlusion_cull.comp): src/frame/occlusion.rs.
+pub const OCCLUSION: Interface = Interface {
+    name: "occlusion",
+    uniform: Some(block::<CameraUniform>()),
+    sampled: &[("depthTex", "the geometry pass's depth so far")],
+    storage: &[],
+    buffers: &[
+        TUBE_BUFFERS[1],
+        StorageBuffer {
+            block: "Chunks",
+            array: "chunks",
+            element: block::<ChunkBound>(),
+            read_only: true,
+            about: "the box of each chunk of the batch's tubes, piece by piece",
+        },
+        StorageBuffer {
+            block: "SpanChunks",
+            array: "spanChunks",
+            element: block::<ChunkRange>(),
+            read_only: true,
+            about: "the chunks of each span",
+        },
+        StorageBuffer {
+            block: "Draws",
+            array: "draws",
+            element: block::<DrawCommand>(),
+            read_only: true,
+            about: "the batch's draws of every span",
+        },
+        StorageBuffer {
+            block: "Tiles",
+            array: "tiles",
+            element: block::<TileDepth>(),
+            read_only: false,
+            about: "the largest depth of each tile, row by row",
+        },
+        StorageBuffer {
+            block: "CulledDraws",
+            array: "culledDraws",
+            element: block::<DrawCommand>(),
+            read_only: false,
+            about: "the draws, each with the instances of its spans kept",
+        },
+        StorageBuffer {
+            block: "CulledFibers",
+            array: "culledFibers",
+            element: block::<FiberSpan>(),
+            read_only: false,
+            about: "the spans kept, each at its draw's first instance and on",
+        },
+    ],
+    push: Some(block::<OcclusionParams>()),
+    constants: &[("OCCLUSION_TILE", Constant::Uint(OCCLUSION_TILE))],
+};
+
 /// The slice pass: a slice of a volume as a textured rectangle into the
 /// G-buffers, before each geometry pass (src/passes/slices.rs).
 pub const SLICES: Interface = Interface {
@@ -500,9 +629,10 @@ pub const SWEEP_FUSED_COMPUTE: Interface = Interface {
     ..SWEEP_FUSED
 };
 
-pub const INTERFACES: [&Interface; 11] = [
+pub const INTERFACES: [&Interface; 12] = [
     &TUBES,
     &TUBE_PROBE,
+    &OCCLUSION,
     &SLICES,
     &SLICES_OVER,
     &NEIGHBOURHOOD,

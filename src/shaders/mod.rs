@@ -23,6 +23,8 @@ const BUILTIN: &[(&str, &[u8])] = builtin!(
     "geometry.vert",
     "neighbourhood.comp",
     "neighbourhood.frag",
+    "occlusion_cull.comp",
+    "occlusion_tiles.comp",
     "round_tube.frag",
     "round_tube.vert",
     "runs.frag",
