@@ -99,7 +99,7 @@ fn a_dense_brain_draws_a_fraction_of_its_tubes() {
     ];
     let primitives = compare(&scene, (640, 480), &[("framed", common::camera(&scene))], &cases);
     for (&(all, kept), (name, _)) in primitives.iter().zip(&cases) {
-        // Drawn: 79 % (thesis) and 64 % (pencil, round tubes) when written.
+        // Drawn: 79 % (thesis) and 65 % (pencil, round tubes) when written.
         assert!((kept as f64) < 0.85 * all as f64, "{name}: culling kept {kept} of {all} primitives");
     }
 }

@@ -32,7 +32,7 @@ use crate::shaders::interface::{CameraUniform, OcclusionParams, OCCLUSION, OCCLU
 use crate::shaders::{reflect, Shaders};
 
 /// The depth slabs a geometry pass is drawn in.
-pub const SLABS: u32 = 16;
+pub const SLABS: u32 = 8;
 
 /// How many tube radii a tube's vertices lie from its points at most, by
 /// kind of tube: a sided tube's mitred corners slide along their segment
