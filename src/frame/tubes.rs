@@ -7,7 +7,9 @@
 //! serves every fiber. A draw per fiber would cost lavapipe about 3 KB of
 //! host memory each until the frame ends (3 GB for a million fibers); this
 //! makes a few hundred draws a level. New thresholds rewrite the spans and
-//! the draws, never the points.
+//! the draws, never the points. Occlusion culling (occlusion.rs) gets a
+//! box per `OCCLUSION_CHUNK` segments (2 bytes a point) and, per span,
+//! the draws it rewrites with the spans it keeps.
 
 use std::ops::Range;
 use std::sync::Arc;
