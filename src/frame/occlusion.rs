@@ -44,6 +44,10 @@ const REACH: [f32; 2] = [4.124, 1.0];
 /// The invocations of a workgroup of the occlusion shaders.
 const GROUP: u32 = 64;
 
+/// The most spans one culling dispatch tests: as many groups as every
+/// device allows (maxComputeWorkGroupCount[0] is at least 65,535).
+const DISPATCH_SPANS: u32 = 65_535 * GROUP;
+
 pub(crate) struct Occlusion {
     layout: Layout,
     tiles: Owned<vk::Pipeline>,
@@ -125,10 +129,13 @@ impl Occlusion {
     }
 
     /// Records the tiles' depths from the geometry pass's depth (sampled
-    /// by compute shaders), then a barrier before the culling reads them.
-    /// Outside a render pass; returns the barriers recorded.
+    /// by compute shaders), after the culling before read and wrote the
+    /// tiles, then a barrier before the culling reads them. Outside a
+    /// render pass; returns the barriers recorded.
     pub fn record_tiles(&self, gpu: &Gpu, cmd: vk::CommandBuffer, camera_offset: u32) -> usize {
         let bound = self.bound.as_ref().expect("bind() before recording");
+        let stage = vk::PipelineStageFlags::COMPUTE_SHADER;
+        memory_barrier(gpu, cmd, (stage, vk::AccessFlags::SHADER_WRITE), (stage, vk::AccessFlags::SHADER_WRITE));
         let push = OcclusionParams { tiles_wide: bound.wide, tiles_high: bound.high, ..bytemuck::Zeroable::zeroed() };
         let tiles = bound.wide * bound.high;
         let compute = vk::PipelineBindPoint::COMPUTE;
@@ -148,9 +155,8 @@ impl Occlusion {
             d.cmd_push_constants(cmd, *self.layout.pipeline, self.layout.push_stages, 0, bytemuck::bytes_of(&push));
             d.cmd_dispatch(cmd, tiles.div_ceil(GROUP), 1, 1);
         }
-        let stage = vk::PipelineStageFlags::COMPUTE_SHADER;
         memory_barrier(gpu, cmd, (stage, vk::AccessFlags::SHADER_WRITE), (stage, vk::AccessFlags::SHADER_READ));
-        1
+        2
     }
 
     /// The distances from the eye (`model_view`) that bound the slabs of
@@ -185,9 +191,10 @@ impl Occlusion {
         use vk::{AccessFlags as A, PipelineStageFlags as P};
         let bound = self.bound.as_ref().expect("bind() before recording");
         let k = kind as usize;
-        // The draws of the slab before read what is rewritten now.
+        // The draws of the slab before read, and its culling wrote, what is rewritten now.
         let readers = P::DRAW_INDIRECT | P::VERTEX_SHADER | P::COMPUTE_SHADER;
-        memory_barrier(gpu, cmd, (readers, A::empty()), (P::TRANSFER | P::COMPUTE_SHADER, A::empty()));
+        let rewriters = (P::TRANSFER | P::COMPUTE_SHADER, A::TRANSFER_WRITE | A::SHADER_WRITE);
+        memory_barrier(gpu, cmd, (readers, A::SHADER_WRITE), rewriters);
         let d = &gpu.device;
         for batch in &tubes.batches {
             let region = [vk::BufferCopy { src_offset: 0, dst_offset: 0, size: batch.culled_draws[k].size() }];
@@ -213,33 +220,32 @@ impl Occlusion {
                 let (Some(spans), Some(draws)) = (batch.span_ranges.get(level), batch.levels[k].get(level)) else {
                     continue;
                 };
-                if spans.is_empty() {
-                    continue;
-                }
-                let push = OcclusionParams {
-                    first_span: spans.start,
-                    span_count: spans.len() as u32,
-                    first_draw: draws.start,
-                    draw_count: draws.len() as u32,
-                    nearest: bounds.0,
-                    farthest: bounds.1,
-                    tested: (slab > 0) as u32,
-                    reach: REACH[k],
-                    tiles_wide: bound.wide,
-                    tiles_high: bound.high,
-                    width: bound.extent.width,
-                    height: bound.extent.height,
-                };
-                // SAFETY: the push constants are the interface's block.
-                unsafe {
-                    d.cmd_push_constants(
-                        cmd,
-                        *self.layout.pipeline,
-                        self.layout.push_stages,
-                        0,
-                        bytemuck::bytes_of(&push),
-                    );
-                    d.cmd_dispatch(cmd, push.span_count.div_ceil(GROUP), 1, 1);
+                for first in spans.clone().step_by(DISPATCH_SPANS as usize) {
+                    let push = OcclusionParams {
+                        first_span: first,
+                        span_count: DISPATCH_SPANS.min(spans.end - first),
+                        first_draw: draws.start,
+                        draw_count: draws.len() as u32,
+                        nearest: bounds.0,
+                        farthest: bounds.1,
+                        tested: (slab > 0) as u32,
+                        reach: REACH[k],
+                        tiles_wide: bound.wide,
+                        tiles_high: bound.high,
+                        width: bound.extent.width,
+                        height: bound.extent.height,
+                    };
+                    // SAFETY: the push constants are the interface's block.
+                    unsafe {
+                        d.cmd_push_constants(
+                            cmd,
+                            *self.layout.pipeline,
+                            self.layout.push_stages,
+                            0,
+                            bytemuck::bytes_of(&push),
+                        );
+                        d.cmd_dispatch(cmd, push.span_count.div_ceil(GROUP), 1, 1);
+                    }
                 }
             }
         }
