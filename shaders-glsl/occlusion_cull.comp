@@ -58,7 +58,7 @@ bool hidden(vec3 centre, vec3 extent)
         return false;
     for (uint y = first.y; y <= last.y; y++)
         for (uint x = first.x; x <= last.x; x++)
-            if (uintBitsToFloat(tiles[y * tilesWide + x].bits) >= depth)
+            if (tiles[y * tilesWide + x].depth >= depth)
                 return false;
     return true;
 }

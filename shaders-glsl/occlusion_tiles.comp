@@ -20,5 +20,5 @@ void main(void)
     for (int y = origin.y; y < end.y; y++)
         for (int x = origin.x; x < end.x; x++)
             deepest = max(deepest, texelFetch(depthTex, ivec2(x, y), 0).r);
-    tiles[tile].bits = floatBitsToUint(deepest);
+    tiles[tile].depth = deepest;
 }

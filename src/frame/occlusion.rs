@@ -21,6 +21,7 @@ use ash::vk;
 use glam::Mat4;
 use gpu_allocator::MemoryLocation;
 
+use super::record::memory_barrier;
 use super::targets::{Target, Targets};
 use super::tubes::GpuTubes;
 use crate::error::{Error, Result};
@@ -253,16 +254,4 @@ impl Occlusion {
         memory_barrier(gpu, cmd, (P::COMPUTE_SHADER, A::SHADER_WRITE), (draws, reads));
         3
     }
-}
-
-/// A global memory barrier from `src` (stages, accesses) to `dst`.
-fn memory_barrier(
-    gpu: &Gpu,
-    cmd: vk::CommandBuffer,
-    src: (vk::PipelineStageFlags, vk::AccessFlags),
-    dst: (vk::PipelineStageFlags, vk::AccessFlags),
-) {
-    let memory = [vk::MemoryBarrier::default().src_access_mask(src.1).dst_access_mask(dst.1)];
-    // SAFETY: `cmd` is recording outside a render pass.
-    unsafe { gpu.device.cmd_pipeline_barrier(cmd, src.0, dst.0, vk::DependencyFlags::empty(), &memory, &[], &[]) };
 }

@@ -300,7 +300,10 @@ impl<'a> Recorder<'a> {
         let Program::Tubes { kind, .. } = step.pass.desc().program else { unreachable!("a tube pass") };
         let occlusion = bindings.occlusion.filter(|_| step.pass.culled());
         let slabs = if occlusion.is_some() { super::occlusion::SLABS } else { 1 };
-        let bounds = super::occlusion::Occlusion::slab_bounds(bindings.tubes, &step.levels, bindings.model_view);
+        let bounds = match occlusion {
+            Some(_) => super::occlusion::Occlusion::slab_bounds(bindings.tubes, &step.levels, bindings.model_view),
+            None => Default::default(),
+        };
         let most = if self.gpu.info.cpu { CPU_PASS_TRIANGLES } else { u64::MAX };
         let mut in_pass = 0u64;
         for slab in 0..slabs {
@@ -504,10 +507,20 @@ fn set_viewport(device: &ash::Device, cmd: vk::CommandBuffer, extent: vk::Extent
 /// Everything recorded before finishes, and its writes are visible, before
 /// anything recorded after starts (`--isolate-passes`).
 pub(crate) fn full_barrier(gpu: &Gpu, cmd: vk::CommandBuffer) {
+    use vk::AccessFlags as A;
     let all = vk::PipelineStageFlags::ALL_COMMANDS;
-    let memory = vk::MemoryBarrier::default()
-        .src_access_mask(vk::AccessFlags::MEMORY_WRITE)
-        .dst_access_mask(vk::AccessFlags::MEMORY_READ | vk::AccessFlags::MEMORY_WRITE);
-    // SAFETY: `cmd` is recording outside a render pass (marks follow a pass's end).
-    unsafe { gpu.device.cmd_pipeline_barrier(cmd, all, all, vk::DependencyFlags::empty(), &[memory], &[], &[]) };
+    memory_barrier(gpu, cmd, (all, A::MEMORY_WRITE), (all, A::MEMORY_READ | A::MEMORY_WRITE));
+}
+
+/// A global memory barrier from `src` (stages, accesses) to `dst`, recorded
+/// outside a render pass (marks follow a pass's end).
+pub(super) fn memory_barrier(
+    gpu: &Gpu,
+    cmd: vk::CommandBuffer,
+    src: (vk::PipelineStageFlags, vk::AccessFlags),
+    dst: (vk::PipelineStageFlags, vk::AccessFlags),
+) {
+    let memory = [vk::MemoryBarrier::default().src_access_mask(src.1).dst_access_mask(dst.1)];
+    // SAFETY: `cmd` is recording outside a render pass.
+    unsafe { gpu.device.cmd_pipeline_barrier(cmd, src.0, dst.0, vk::DependencyFlags::empty(), &memory, &[], &[]) };
 }

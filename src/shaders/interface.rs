@@ -120,10 +120,9 @@ block! {
 }
 
 block! {
-    /// The largest window depth of a tile of 16 x 16 pixels, its float's
-    /// bits (depths are not negative, so they order as unsigned integers).
+    /// The largest window depth of a tile of 16 x 16 pixels.
     pub struct TileDepth as "TileDepth" {
-        pub bits: u32 => uint,
+        pub depth: f32 => float,
     }
 }
 
